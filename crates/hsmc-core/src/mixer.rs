@@ -94,6 +94,36 @@ mod tests {
         }
     }
 
+    /// The forward "+" mixer against hand-computed wrenches: rotors 2 and 4
+    /// roll (C1 = l kt (w4² - w2²)), 1 and 3 pitch (C2 = l kt (w3² - w1²)),
+    /// 2 and 4 spin against 1 and 3 (C3 = kd (-w1² + w2² - w3² + w4²)).
+    #[test]
+    fn forward_mixer_matches_hand_computed_wrenches() {
+        let r = RotorParams::default();
+        let (kt, kd, lk) = (8.54858e-6, 0.016 * 8.54858e-6, 0.246 * 8.54858e-6);
+        let cases: [([f64; 4], [f64; 4]); 3] = [
+            (
+                [1e5, 2e5, 3e5, 4e5],
+                [kt * 1e6, lk * 2e5, lk * 2e5, kd * 2e5],
+            ),
+            ([0.0, 0.0, 0.0, 5e5], [kt * 5e5, lk * 5e5, 0.0, kd * 5e5]),
+            (
+                [4e5, 1e5, 0.0, 0.0],
+                [kt * 5e5, -lk * 1e5, -lk * 4e5, -kd * 3e5],
+            ),
+        ];
+        for (w2, want) in cases {
+            let u = wrench_from_rotor_squares(&r, &w2);
+            for i in 0..4 {
+                assert_relative_eq!(u[i], want[i], max_relative = 1e-12);
+            }
+            let back = rotor_squares_from_wrench(&r, &u);
+            for i in 0..4 {
+                assert!((back[i] - w2[i]).abs() < 1e-6, "{w2:?} -> {back:?}");
+            }
+        }
+    }
+
     #[test]
     fn hover_needs_equal_rotor_speeds() {
         let (v, r) = (VehicleParams::default(), RotorParams::default());

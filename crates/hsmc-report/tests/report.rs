@@ -95,7 +95,7 @@ fn write_published(
 fn reproduce_passes_on_identical_curves_and_fails_on_a_shift() {
     let rs = runs(&SPREAD_SEEDS);
     let same = tmp("same");
-    write_published(&same, &rs, "xuav", 0.0);
+    write_published(&same, &rs, "xuav", f64::INFINITY);
     let devs = compare(&same, "setpoint", &rs).unwrap();
     assert_eq!(devs.len(), 2);
     assert!(devs.iter().all(|d| d.pass && d.rms < 1e-9), "{devs:?}");
@@ -129,7 +129,7 @@ fn bad_published_file_is_named() {
 fn reproduce_fails_a_run_that_stopped_early() {
     let mut rs = runs(&SPREAD_SEEDS);
     let dir = tmp("short");
-    write_published(&dir, &rs, "xuav", 0.0);
+    write_published(&dir, &rs, "xuav", f64::INFINITY);
     for r in &mut rs[0].1 {
         r.rows.truncate(100);
     }
@@ -234,4 +234,68 @@ fn replay_rejects_the_alternatives_to_the_preset() {
         std::mem::swap(&mut c.controllers.sosmc.eta, &mut c.controllers.sosmc.eps)
     });
     assert!(replay_deviation(&so, "zuav") > 1e-2);
+}
+
+/// Per controller and axis, the replayed run's RMS deviation from the
+/// published curve stays within 3x of what it measured (the table below,
+/// measured 2026-12-13; SO-SMC's x and y chatter
+/// with sign() and are the loosest), so a change of any one setting of the paper preset that moves a run by
+/// more than its own noise floor fails here (the bounds above are common
+/// to all axes and loose by up to 25x).
+#[test]
+fn replay_deviation_per_controller_and_axis_within_3x_of_measured() {
+    let measured: [(ControllerKind, [(&str, f64); 4]); 5] = [
+        (
+            ControllerKind::Pid,
+            [
+                ("xuav", 1.152e-04),
+                ("yuav", 1.149e-04),
+                ("zuav", 2.795e-05),
+                ("psiuav", 1.952e-06),
+            ],
+        ),
+        (
+            ControllerKind::Ahsmc,
+            [
+                ("xuav", 8.034e-04),
+                ("yuav", 1.022e-03),
+                ("zuav", 2.951e-04),
+                ("psiuav", 1.568e-06),
+            ],
+        ),
+        (
+            ControllerKind::Ihsmc,
+            [
+                ("xuav", 1.610e-03),
+                ("yuav", 1.840e-03),
+                ("zuav", 1.876e-04),
+                ("psiuav", 2.062e-05),
+            ],
+        ),
+        (
+            ControllerKind::Chsmc,
+            [
+                ("xuav", 7.159e-04),
+                ("yuav", 9.108e-04),
+                ("zuav", 9.052e-05),
+                ("psiuav", 1.707e-05),
+            ],
+        ),
+        (
+            ControllerKind::Sosmc,
+            [
+                ("xuav", 4.756e-03),
+                ("yuav", 3.650e-02),
+                ("zuav", 2.816e-05),
+                ("psiuav", 6.206e-05),
+            ],
+        ),
+    ];
+    for (kind, axes) in measured {
+        let r = replayed(kind, |_| {});
+        for (key, m) in axes {
+            let d = replay_deviation(&r, key);
+            assert!(d <= 3.0 * m, "{} {key}: {d:.3e} > 3 x {m:.3e}", kind.name());
+        }
+    }
 }

@@ -259,4 +259,102 @@ mod tests {
             .collect();
         assert_eq!(compute(&rows, 0.1).unwrap().x.settling_time, None);
     }
+
+    fn response(start: f64, target: f64, xs: &[f64]) -> Vec<LogRow> {
+        let mut rows: Vec<_> = xs
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| row(k as f64 * 0.1, x, target))
+            .collect();
+        rows[0].x[idx::X] = start;
+        rows
+    }
+
+    /// A step from a non-zero start (2 -> 3): overshoot is in percent of
+    /// the step size (1 m), not of the target; a sample at 3 % of the step
+    /// (outside the 2 % band, inside a 5 % one) holds the settling time.
+    #[test]
+    fn step_from_a_non_zero_start_uses_the_step_size() {
+        let xs = [2.0, 2.6, 3.25, 2.95, 3.03, 3.01, 3.0, 3.0];
+        let m = compute(&response(2.0, 3.0, &xs), 0.1).unwrap();
+        assert!(
+            (m.x.overshoot.unwrap() - 25.0).abs() < 1e-9,
+            "{:?}",
+            m.x.overshoot
+        );
+        // Last outside the 2 % band at t = 0.4 (3.03), inside from t = 0.5.
+        assert!(
+            (m.x.settling_time.unwrap() - 0.5).abs() < 1e-9,
+            "{:?}",
+            m.x.settling_time
+        );
+        assert!((m.x.max_abs_error - 1.0).abs() < 1e-12);
+        assert!((m.x.iae - xs.iter().map(|x| (x - 3.0f64).abs()).sum::<f64>() * 0.1).abs() < 1e-12);
+    }
+
+    /// A downward step: overshoot counts excursions below the new reference.
+    #[test]
+    fn downward_step_overshoot_is_measured_below_the_target() {
+        let xs = [3.0, 2.0, 0.8, 1.1, 1.0, 1.0];
+        let m = compute(&response(3.0, 1.0, &xs), 0.1).unwrap();
+        assert!(
+            (m.x.overshoot.unwrap() - 10.0).abs() < 1e-9,
+            "{:?}",
+            m.x.overshoot
+        );
+        assert!((m.x.settling_time.unwrap() - 0.4).abs() < 1e-9);
+    }
+
+    /// Two steps: the metrics are the worst over the steps, each measured
+    /// against its own size.
+    #[test]
+    fn second_step_is_measured_from_its_own_start() {
+        let mut rows = response(0.0, 1.0, &[0.0, 1.1, 1.0, 1.0, 1.0, 1.0]);
+        for (k, x) in [1.0, 1.5, 1.9, 2.0, 2.0].into_iter().enumerate() {
+            rows.push(row((6 + k) as f64 * 0.1, x, 2.0));
+        }
+        let m = compute(&rows, 0.1).unwrap();
+        // Step 1: 10 % overshoot, settled at 0.2 s; step 2 (t = 0.6): no
+        // overshoot, |e| = 0.1 > 0.02 until t = 0.8, settled 0.3 s after.
+        assert!((m.x.overshoot.unwrap() - 10.0).abs() < 1e-9);
+        assert!(
+            (m.x.settling_time.unwrap() - 0.3).abs() < 1e-9,
+            "{:?}",
+            m.x.settling_time
+        );
+    }
+
+    #[test]
+    fn effort_estimation_and_flags_are_time_weighted() {
+        let mut rows = response(0.0, 0.0, &[0.0, 0.0, 0.0, 0.0]);
+        for (k, r) in rows.iter_mut().enumerate() {
+            r.u = Input::new(10.0, 0.1 * k as f64, 0.0, -0.2);
+            r.x_hat[idx::Z] = 0.01 * k as f64;
+            r.thrust_clamped = k == 1;
+            r.rotor_saturated = k >= 2;
+            r.s_top = Some(-(k as f64));
+        }
+        let m = compute(&rows, 0.1).unwrap();
+        assert!((m.control_effort.fz - 4.0 * 100.0 * 0.1).abs() < 1e-12);
+        assert!((m.control_effort.c1 - (0.01 + 0.04 + 0.09) * 0.1).abs() < 1e-12);
+        assert!((m.control_effort.c3 - 4.0 * 0.04 * 0.1).abs() < 1e-12);
+        let want = ((1e-4 + 4e-4 + 9e-4) / 4.0f64).sqrt();
+        assert!((m.estimation_rmse["z"] - want).abs() < 1e-12);
+        assert_eq!(m.estimation_rmse["x"], 0.0);
+        assert_eq!(m.thrust_clamped_fraction, 0.25);
+        assert_eq!(m.rotor_saturated_fraction, 0.5);
+        assert_eq!(m.max_abs_s_top, Some(3.0));
+    }
+
+    #[test]
+    fn yaw_error_wraps_around_pi() {
+        let mut rows = response(0.0, 0.0, &[0.0, 0.0]);
+        for r in &mut rows {
+            r.x[idx::PSI] = 3.1;
+            r.reference.pos[3] = -3.1;
+        }
+        let m = compute(&rows, 0.1).unwrap();
+        let e = 6.2 - 2.0 * core::f64::consts::PI;
+        assert!((m.psi.rmse - e.abs()).abs() < 1e-12, "{}", m.psi.rmse);
+    }
 }

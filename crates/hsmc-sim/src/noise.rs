@@ -132,3 +132,161 @@ pub fn matched_process_noise(
     }
     (q, cross)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg() -> NoiseConfig {
+        NoiseConfig {
+            measurement_std: [0.5, 2.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 3.0],
+            ..NoiseConfig::default()
+        }
+    }
+
+    const N: usize = 20_000;
+
+    /// Sample mean and variance of component `i` of `N` measurements of 0.
+    fn moments(c: &NoiseConfig, i: usize) -> (f64, f64) {
+        let mut src = NoiseSources::new(c, 7);
+        let v: Vec<f64> = (0..N)
+            .map(|_| src.measure(&State::zeros(), 12)[i])
+            .collect();
+        let mean = v.iter().sum::<f64>() / N as f64;
+        (
+            mean,
+            v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (N - 1) as f64,
+        )
+    }
+
+    /// Each component has the configured variance (within 5 %: the
+    /// sample variance of 20 000 normals has a relative sd of 1 %).
+    #[test]
+    fn measurement_noise_has_the_configured_variance() {
+        for (i, sd) in [(0, 0.5), (1, 2.0), (11, 3.0)] {
+            let (mean, var) = moments(&cfg(), i);
+            assert!(
+                mean.abs() < 5.0 * sd / (N as f64).sqrt(),
+                "component {i}: mean {mean}"
+            );
+            assert!(
+                (var / (sd * sd) - 1.0).abs() < 0.05,
+                "component {i}: var {var}"
+            );
+        }
+        assert_eq!(moments(&cfg(), 2), (0.0, 0.0));
+    }
+
+    #[test]
+    fn independent_components_are_uncorrelated() {
+        let mut src = NoiseSources::new(&cfg(), 3);
+        let ys: Vec<State> = (0..N).map(|_| src.measure(&State::zeros(), 12)).collect();
+        let corr: f64 = ys.iter().map(|y| y[0] * y[1]).sum::<f64>() / N as f64 / (0.5 * 2.0);
+        assert!(corr.abs() < 0.05, "corr {corr}");
+    }
+
+    /// Common mode: one standard-normal draw per step, scaled by each
+    /// component's std, with unit variance after scaling.
+    #[test]
+    fn common_mode_is_one_draw_scaled_per_component() {
+        let c = NoiseConfig {
+            common_mode: true,
+            ..cfg()
+        };
+        let mut src = NoiseSources::new(&c, 11);
+        let mut sq = 0.0;
+        for _ in 0..N {
+            let y = src.measure(&State::zeros(), 12);
+            let n = y[3];
+            assert!((y[0] - 0.5 * n).abs() < 1e-15 && (y[1] - 2.0 * n).abs() < 1e-15);
+            assert_eq!(y[2], 0.0);
+            assert!((y[11] - 3.0 * n).abs() < 1e-15);
+            sq += n * n;
+        }
+        assert!((sq / N as f64 - 1.0).abs() < 0.05, "var {}", sq / N as f64);
+        // Only the first `dim` components are measured.
+        let y = NoiseSources::new(&c, 11).measure(&State::zeros(), 6);
+        assert!(y[6] == 0.0 && y[5] != 0.0);
+    }
+
+    /// Each source draws from its own stream: turning the disturbance on
+    /// leaves the measurement noise of the same seed unchanged, and the
+    /// seed changes both.
+    #[test]
+    fn streams_are_independent_per_source_and_per_seed() {
+        let quiet = cfg();
+        let noisy = NoiseConfig {
+            force_std: [1.0; 3],
+            torque_std: [0.1; 3],
+            ..cfg()
+        };
+        let (mut a, mut b, mut other) = (
+            NoiseSources::new(&quiet, 5),
+            NoiseSources::new(&noisy, 5),
+            NoiseSources::new(&quiet, 6),
+        );
+        let mut corr = 0.0;
+        for _ in 0..N {
+            let _ = a.disturbance();
+            let d = b.disturbance();
+            let (ya, yb) = (
+                a.measure(&State::zeros(), 12),
+                b.measure(&State::zeros(), 12),
+            );
+            assert_eq!(ya, yb);
+            assert_ne!(ya, other.measure(&State::zeros(), 12));
+            corr += d.force[0] * yb[3];
+        }
+        assert!((corr / N as f64).abs() < 0.05, "corr {}", corr / N as f64);
+    }
+
+    #[test]
+    fn disturbance_is_bias_plus_white_part() {
+        let c = NoiseConfig {
+            force_bias: [0.5, 0.0, -1.0],
+            torque_bias: [0.0, 0.01, 0.0],
+            force_std: [0.0, 2.0, 0.0],
+            ..NoiseConfig::default()
+        };
+        let mut src = NoiseSources::new(&c, 1);
+        let mut sq = 0.0;
+        for _ in 0..N {
+            let d = src.disturbance();
+            assert_eq!((d.force[0], d.force[2]), (0.5, -1.0));
+            assert_eq!(d.torque, [0.0, 0.01, 0.0]);
+            sq += d.force[1] * d.force[1];
+        }
+        assert!((sq / N as f64 / 4.0 - 1.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn initial_error_has_the_given_variances() {
+        let mut src = NoiseSources::new(&NoiseConfig::default(), 2);
+        let var = [4.0, 0.0, 1e-2, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+        let mut sq = [0.0; 3];
+        for _ in 0..N {
+            let e = src.initial_error(&var);
+            for i in 0..3 {
+                sq[i] += e[i] * e[i];
+            }
+        }
+        assert!((sq[0] / N as f64 / 4.0 - 1.0).abs() < 0.05);
+        assert_eq!(sq[1], 0.0);
+        assert!((sq[2] / N as f64 / 1e-2 - 1.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn matched_process_noise_of_a_held_white_force() {
+        let c = NoiseConfig {
+            force_std: [2.0, 0.0, 0.0],
+            torque_std: [0.0, 0.0, 0.1],
+            ..NoiseConfig::default()
+        };
+        let (q, cross) = matched_process_noise(&c, 2.0, &[1.0, 1.0, 0.5], 0.1);
+        // sigma_a = 1 m/s² on x, 0.2 rad/s² on psi.
+        assert!((q[0] - 0.25e-4).abs() < 1e-18 && (q[6] - 1e-2).abs() < 1e-15);
+        assert!((cross[0] - 0.5e-3).abs() < 1e-15);
+        assert!((q[5] - 0.25e-4 * 0.04).abs() < 1e-18 && (q[11] - 4e-4).abs() < 1e-15);
+        assert_eq!((q[1], q[7], cross[1]), (0.0, 0.0, 0.0));
+    }
+}

@@ -110,3 +110,102 @@ fn a_diverging_member_is_reported_not_fatal() {
     );
     assert!(r.diverged && r.diverged_at.is_some_and(|t| t > 0.0 && t < 15.0));
 }
+
+/// Each perturbation alone changes only its own parameter, within
+/// U(1 - f, 1 + f) of nominal, independently per component, and covers the
+/// range over seeds.
+#[test]
+fn each_perturbation_alone_changes_only_its_parameter() {
+    let nominal = hsmc_core::params::VehicleParams::default();
+    let cases = [
+        (
+            "mass",
+            Perturbation {
+                mass: 0.2,
+                ..Default::default()
+            },
+        ),
+        (
+            "inertia",
+            Perturbation {
+                inertia: 0.3,
+                ..Default::default()
+            },
+        ),
+        (
+            "drag",
+            Perturbation {
+                drag: 0.5,
+                ..Default::default()
+            },
+        ),
+    ];
+    for (name, p) in cases {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for seed in 0..400 {
+            let q = p.plant(&nominal, seed);
+            let (changed, unchanged, f): (Vec<f64>, Vec<f64>, f64) = match name {
+                "mass" => (
+                    vec![q.mass / nominal.mass],
+                    [q.inertia, q.drag]
+                        .concat()
+                        .iter()
+                        .zip([nominal.inertia, nominal.drag].concat())
+                        .map(|(a, b)| a / b)
+                        .collect(),
+                    p.mass,
+                ),
+                "inertia" => (
+                    q.inertia
+                        .iter()
+                        .zip(nominal.inertia)
+                        .map(|(a, b)| a / b)
+                        .collect(),
+                    [q.mass / nominal.mass]
+                        .into_iter()
+                        .chain(q.drag.iter().zip(nominal.drag).map(|(a, b)| a / b))
+                        .collect(),
+                    p.inertia,
+                ),
+                _ => (
+                    q.drag
+                        .iter()
+                        .zip(nominal.drag)
+                        .map(|(a, b)| a / b)
+                        .collect(),
+                    [q.mass / nominal.mass]
+                        .into_iter()
+                        .chain(q.inertia.iter().zip(nominal.inertia).map(|(a, b)| a / b))
+                        .collect(),
+                    p.drag,
+                ),
+            };
+            assert!(
+                unchanged.iter().all(|&u| u == 1.0),
+                "{name} seed {seed}: {unchanged:?}"
+            );
+            for &c in &changed {
+                assert!((1.0 - f..1.0 + f).contains(&c), "{name} seed {seed}: {c}");
+                lo = lo.min(c);
+                hi = hi.max(c);
+            }
+            if changed.len() == 3 {
+                assert!(
+                    changed[0] != changed[1] && changed[1] != changed[2],
+                    "{name}: not independent"
+                );
+            }
+            assert_eq!(q.gravity, nominal.gravity);
+            assert_eq!((q.fz_min, q.fz_max), (nominal.fz_min, nominal.fz_max));
+        }
+        // 400+ draws of U(1-f, 1+f) reach within 5 % of f of both ends.
+        assert!(
+            lo < 1.0 - 0.95 * p_f(&p) && hi > 1.0 + 0.95 * p_f(&p),
+            "{name}: [{lo}, {hi}]"
+        );
+    }
+}
+
+fn p_f(p: &Perturbation) -> f64 {
+    p.mass.max(p.inertia).max(p.drag)
+}

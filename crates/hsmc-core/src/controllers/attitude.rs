@@ -387,4 +387,43 @@ mod tests {
             assert!((sdot - want).abs() < 1e-9, "axis {i}: {sdot} vs {want}");
         }
     }
+
+    /// The attitude reaching law `ṡ = -s - K sat(s)` written out by region,
+    /// near the surface (|s| < 1) and far from it (|s| > 1).
+    #[test]
+    fn attitude_reaching_law_inside_and_outside_the_boundary_layer() {
+        let p = VehicleParams::default();
+        let g = PdSmcGains::default();
+        for (rate, inside) in [(0.05, true), (4.0, false)] {
+            let mut x = State::zeros();
+            x[idx::PHI] = 0.1;
+            x[idx::THETA] = -0.05;
+            x[idx::PSI] = 0.3;
+            x[idx::P] = rate;
+            x[idx::Q] = -rate;
+            x[idx::R] = rate;
+            let aref = AttitudeReference {
+                angle: [0.05, 0.02, 0.25],
+                rate: [0.0; 3],
+                accel: [0.0; 3],
+            };
+            let (tq, s) = pd_smc_attitude(&g, &x, &aref, &p);
+            let xdot = dynamics(
+                &x,
+                &Input::new(19.0, tq[0], tq[1], tq[2]),
+                &p,
+                &Disturbance::default(),
+            );
+            for i in 0..3 {
+                assert_eq!(s[i].abs() < 1.0, inside, "axis {i}: s = {}", s[i]);
+                let sdot = g.c[i] * xdot[idx::PHI + i] + xdot[idx::P + i];
+                let want = if inside {
+                    -s[i] - g.k[i] * s[i]
+                } else {
+                    -s[i] - g.k[i] * s[i].signum()
+                };
+                assert!((sdot - want).abs() < 1e-9, "axis {i}: {sdot} vs {want}");
+            }
+        }
+    }
 }

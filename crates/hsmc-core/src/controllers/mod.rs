@@ -339,6 +339,41 @@ pub(crate) mod test_support {
         }
     }
 
+    /// A reference close to `x`: every position surface lies inside the
+    /// boundary layer (|s| < 1), where sat is linear.
+    pub fn near_reference(x: &State) -> RefSample {
+        RefSample {
+            pos: [x[idx::X] - 0.02, x[idx::Y] + 0.03, x[idx::Z] - 0.01, 0.5],
+            vel: [
+                x[idx::VX] + 0.01,
+                x[idx::VY] - 0.02,
+                x[idx::VZ] + 0.015,
+                0.0,
+            ],
+            acc: [-0.1, 0.05, 0.0, 0.0],
+            jerk: [0.0; 4],
+        }
+    }
+
+    /// A reference far from [`tilted_state`]: the top surfaces lie outside
+    /// the boundary layer (|s| > 1).
+    pub fn far_reference() -> RefSample {
+        RefSample {
+            pos: [4.0, -5.0, 9.0, 0.5],
+            ..reference()
+        }
+    }
+
+    /// The reaching law `ṡ = -K s - η sat(s)` written out by region, not
+    /// through `sat`, so a wrong boundary layer cannot cancel on both sides.
+    pub fn reaching_rate(k: f64, eta: f64, s: f64) -> f64 {
+        if s.abs() <= 1.0 {
+            -k * s - eta * s
+        } else {
+            -k * s - eta * s.signum()
+        }
+    }
+
     pub fn terms(x: &State) -> AffineTerms {
         let p = VehicleParams::default();
         affine_terms(x, &p, &p.inertia)
