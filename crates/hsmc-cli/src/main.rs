@@ -45,11 +45,11 @@ struct Cli {
 enum Command {
     /// Run one controller on one scenario.
     Run(RunArgs),
-    /// Run all five controllers on one scenario and print a metrics table.
+    /// Run every controller on one scenario and print a metrics table.
     Compare(CompareArgs),
     /// Show the configuration.
     Config(ConfigArgs),
-    /// Run all five controllers with the paper preset and compare them with the published curves.
+    /// Run every controller with the paper preset and compare them with the published curves.
     Reproduce(ReproduceArgs),
     /// Write the paper's 16 figures (and a 3D path) for one scenario.
     Plot(PlotArgs),
@@ -74,7 +74,7 @@ struct BenchArgs {
 struct McArgs {
     #[command(flatten)]
     common: Common,
-    #[arg(long, value_parser = parse_controller)]
+    #[arg(long, value_parser = parse_controller, help = controller_help())]
     controller: ControllerKind,
     /// Number of runs in the whole batch (all shards).
     #[arg(long)]
@@ -222,8 +222,7 @@ struct Common {
 struct RunArgs {
     #[command(flatten)]
     common: Common,
-    /// ahsmc, ihsmc, chsmc, pid or sosmc.
-    #[arg(long, value_parser = parse_controller)]
+    #[arg(long, value_parser = parse_controller, help = controller_help())]
     controller: ControllerKind,
     /// Write the per-step log as CSV.
     #[arg(long)]
@@ -288,10 +287,13 @@ fn parse_scenario(s: &str) -> Result<ScenarioArg, String> {
 }
 
 fn parse_controller(s: &str) -> Result<ControllerKind, String> {
-    ControllerKind::from_name(s).ok_or_else(|| {
-        let names: Vec<_> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-        format!("expected one of {}", names.join(", "))
-    })
+    ControllerKind::from_name(s)
+        .ok_or_else(|| format!("expected one of {}", ControllerKind::NAMES.join(", ")))
+}
+
+/// `--controller`'s help: the controller table's names.
+fn controller_help() -> String {
+    format!("One of {}.", ControllerKind::NAMES.join(", "))
 }
 
 /// An input error: reported on one line with exit code 2.

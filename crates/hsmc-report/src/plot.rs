@@ -44,13 +44,8 @@ fn register_font() {
 
 /// Line colour of a controller (the same in every figure).
 pub fn color_of(kind: ControllerKind) -> RGBColor {
-    match kind {
-        ControllerKind::Pid => RGBColor(31, 119, 180),
-        ControllerKind::Sosmc => RGBColor(255, 127, 14),
-        ControllerKind::Ahsmc => RGBColor(44, 160, 44),
-        ControllerKind::Chsmc => RGBColor(214, 39, 40),
-        ControllerKind::Ihsmc => RGBColor(148, 103, 189),
-    }
+    let [r, g, b] = kind.colour();
+    RGBColor(r, g, b)
 }
 
 #[derive(Debug, thiserror::Error)]

@@ -95,7 +95,7 @@ fn write_published(
 fn reproduce_passes_on_identical_curves_and_fails_on_a_shift() {
     let rs = runs(&SPREAD_SEEDS);
     let same = tmp("same");
-    write_published(&same, &rs, "xuav", f64::INFINITY);
+    write_published(&same, &rs, "xuav", 0.0);
     let devs = compare(&same, "setpoint", &rs).unwrap();
     assert_eq!(devs.len(), 2);
     assert!(devs.iter().all(|d| d.pass && d.rms < 1e-9), "{devs:?}");
@@ -129,7 +129,7 @@ fn bad_published_file_is_named() {
 fn reproduce_fails_a_run_that_stopped_early() {
     let mut rs = runs(&SPREAD_SEEDS);
     let dir = tmp("short");
-    write_published(&dir, &rs, "xuav", f64::INFINITY);
+    write_published(&dir, &rs, "xuav", 0.0);
     for r in &mut rs[0].1 {
         r.rows.truncate(100);
     }

@@ -583,7 +583,7 @@ impl Config {
             if ControllerKind::from_name(name).is_none() {
                 return Err(invalid(
                     &format!("per_controller.{name}"),
-                    "is not a controller (ahsmc, ihsmc, chsmc, pid, sosmc)".into(),
+                    format!("is not a controller ({})", ControllerKind::NAMES.join(", ")),
                 ));
             }
         }
@@ -609,74 +609,14 @@ impl Config {
         Ok(())
     }
 
+    /// Each gains section checks itself (hsmc_core::controllers::Validate).
     fn validate_gains(&self) -> Result<(), ConfigError> {
-        let g = &self.controllers;
-        each("controllers.position_pd.kp", &g.position_pd.kp, finite)?;
-        each("controllers.position_pd.kd", &g.position_pd.kd, finite)?;
-        each("controllers.attitude.c", &g.attitude.c, finite)?;
-        each("controllers.attitude.k", &g.attitude.k, non_negative)?;
-        each(
-            "controllers.attitude.inertia",
-            &g.attitude.inertia,
-            positive,
-        )?;
-        let a = &g.ahsmc;
-        for (name, v) in [
-            ("c1", a.c1),
-            ("c2", a.c2),
-            ("c3", a.c3),
-            ("lambda1", a.lambda1),
-            ("lambda2", a.lambda2),
-        ] {
-            finite(&format!("controllers.ahsmc.{name}"), v)?;
-        }
-        non_negative("controllers.ahsmc.k", a.k)?;
-        non_negative("controllers.ahsmc.eta", a.eta)?;
-        let i = &g.ihsmc;
-        for (name, v) in [
-            ("c1", i.c1),
-            ("c2", i.c2),
-            ("c3", i.c3),
-            ("c4", i.c4),
-            ("c5", i.c5),
-        ] {
-            finite(&format!("controllers.ihsmc.{name}"), v)?;
-        }
-        non_negative("controllers.ihsmc.k", i.k)?;
-        non_negative("controllers.ihsmc.eta", i.eta)?;
-        let c = &g.chsmc;
-        for (name, v) in [("c1", c.c1), ("c2", c.c2), ("c3", c.c3), ("alpha", c.alpha)] {
-            finite(&format!("controllers.chsmc.{name}"), v)?;
-        }
-        non_negative("controllers.chsmc.k", c.k)?;
-        non_negative("controllers.chsmc.eta", c.eta)?;
-        let p = &g.pid;
-        for (name, v) in [("kp_z", p.kp_z), ("ki_z", p.ki_z), ("kd_z", p.kd_z)] {
-            finite(&format!("controllers.pid.{name}"), v)?;
-        }
-        each("controllers.pid.kp_att", &p.kp_att, finite)?;
-        each("controllers.pid.ki_att", &p.ki_att, finite)?;
-        each("controllers.pid.kd_att", &p.kd_att, finite)?;
-        positive("controllers.pid.max_tilt_reference", p.max_tilt_reference)?;
-        each("controllers.pid.max_torque", &p.max_torque, positive)?;
-        each(
-            "controllers.pid.derivative_filter",
-            &p.derivative_filter,
-            positive,
-        )?;
-        let s = &g.sosmc;
-        each("controllers.sosmc.c", &s.c, finite)?;
-        if s.c[2] == 0.0 || s.c[6] == 0.0 {
-            return Err(invalid(
-                "controllers.sosmc.c",
-                "c[2] and c[6] divide the law and must be non-zero".into(),
-            ));
-        }
-        finite("controllers.sosmc.c_z", s.c_z)?;
-        finite("controllers.sosmc.c_psi", s.c_psi)?;
-        each("controllers.sosmc.eta", &s.eta, non_negative)?;
-        each("controllers.sosmc.eps", &s.eps, non_negative)?;
-        Ok(())
+        self.controllers.validate().map_err(|(section, e)| {
+            invalid(
+                &format!("controllers.{section}.{}", e.path()),
+                e.to_string(),
+            )
+        })
     }
 }
 

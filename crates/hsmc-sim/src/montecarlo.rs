@@ -107,6 +107,8 @@ struct Running {
     sq: [f64; 4],
     last: [f64; 4],
     max_s: f64,
+    /// The controller reports a top surface.
+    has_top: bool,
 }
 
 impl Running {
@@ -122,6 +124,7 @@ impl Running {
         }
         if let Some(s) = r.s_top {
             self.max_s = self.max_s.max(s.abs());
+            self.has_top = true;
         }
         self.n += 1;
     }
@@ -162,7 +165,7 @@ pub fn run_one(
         final_y: acc.last[1],
         final_z: acc.last[2],
         final_psi: acc.last[3],
-        max_abs_s: kind.is_hsmc().then_some(acc.max_s),
+        max_abs_s: acc.has_top.then_some(acc.max_s),
         diverged: res.is_err(),
         diverged_at: res.err().map(|d| d.t),
         mass: plant.map_or(cfg.vehicle.mass, |p| p.mass),

@@ -153,7 +153,6 @@ fn simulate_body<R: Reference>(
     let mut ekf = Ekf::new(vehicle, &cfg.ekf, x0_hat);
     let mut controller = AnyController::new(spec.controller, &cfg.controllers, &vehicle, ts);
     let dim = cfg.ekf.measurement.dim();
-    let hsmc = spec.controller.is_hsmc();
     let sim = &cfg.simulation;
     // Posteriors not yet seen by the controller (estimate_delay of them).
     let delay = sim.estimate_delay as usize;
@@ -215,8 +214,8 @@ fn simulate_body<R: Reference>(
             rotor_saturated: act.rotor_saturated,
             surfaces: out.surfaces.values,
             n_surfaces: out.surfaces.len,
-            s_top: if hsmc { out.surfaces.top() } else { None },
-            lyapunov: if hsmc { out.lyapunov } else { None },
+            s_top: out.top,
+            lyapunov: out.lyapunov,
             nis,
             nees: if spec.nees { ekf.nees(&x) } else { None },
         });

@@ -1,6 +1,7 @@
 //! Aggregated hierarchical SMC (AHSMC, paper §5 "aggregated").
 
-use super::{ControllerKind, Hsmc, PositionLaw, Surfaces};
+use super::gains::{check, GainError, Rule, Validate};
+use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
 use crate::reference::RefSample;
@@ -107,10 +108,27 @@ pub fn ahsmc_thrust_paper_form(
 pub type Ahsmc = Hsmc<AhsmcGains>;
 
 impl PositionLaw for AhsmcGains {
-    const KIND: ControllerKind = ControllerKind::Ahsmc;
     fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
         let (u, s) = ahsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
+    }
+    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+        ahsmc_surfaces(self, e)[4]
+    }
+}
+
+impl Validate for AhsmcGains {
+    /// `c_i > 0` makes each `s_i = c_i e + ė` Hurwitz; `K, η >= 0` give
+    /// `V̇ = -K S3² - η S3 sat(S3) <= 0` (paper's Lyapunov argument).
+    fn validate(&self) -> Result<(), GainError> {
+        const HURWITZ: &str = "the surface s = c e + ė converges only for c > 0";
+        check("c1", self.c1, Rule::Positive, HURWITZ)?;
+        check("c2", self.c2, Rule::Positive, HURWITZ)?;
+        check("c3", self.c3, Rule::Positive, HURWITZ)?;
+        check("lambda1", self.lambda1, Rule::Finite, "")?;
+        check("lambda2", self.lambda2, Rule::Finite, "")?;
+        check("k", self.k, Rule::NonNegative, "")?;
+        check("eta", self.eta, Rule::NonNegative, "")
     }
 }
 

@@ -2,6 +2,7 @@
 //! paper-model.md §4): a PD on the position error gives the roll and pitch
 //! references, and a sliding-mode law tracks them.
 
+use super::gains::{check_each, GainError, Rule, Validate};
 use crate::math::{cos, sat, sin, wrap_angle};
 use crate::model::{affine_terms, thrust_direction, thrust_direction_rate};
 use crate::params::VehicleParams;
@@ -227,6 +228,22 @@ impl Default for PdSmcGains {
             use_plant_inertia: true,
             inertia: VehicleParams::PUBLISHED_CONTROLLER_INERTIA,
         }
+    }
+}
+
+impl Validate for PdSmcGains {
+    /// `K >= 0` gives `V̇ = -s² - K s sat(s) <= 0` (paper §4).
+    fn validate(&self) -> Result<(), GainError> {
+        check_each("c", &self.c, Rule::Finite, "")?;
+        check_each("k", &self.k, Rule::NonNegative, "")?;
+        check_each("inertia", &self.inertia, Rule::Positive, "")
+    }
+}
+
+impl Validate for PositionPdGains {
+    fn validate(&self) -> Result<(), GainError> {
+        check_each("kp", &self.kp, Rule::Finite, "")?;
+        check_each("kd", &self.kd, Rule::Finite, "")
     }
 }
 

@@ -1,6 +1,7 @@
 //! Combining hierarchical SMC (CHSMC, paper §5 "combining").
 
-use super::{ControllerKind, Hsmc, PositionLaw, Surfaces};
+use super::gains::{check, GainError, Rule, Validate};
+use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
 use crate::reference::RefSample;
@@ -96,10 +97,36 @@ pub fn chsmc_thrust(
 pub type Chsmc = Hsmc<ChsmcGains>;
 
 impl PositionLaw for ChsmcGains {
-    const KIND: ControllerKind = ControllerKind::Chsmc;
     fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
         let (u, s) = chsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
+    }
+    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+        chsmc_surfaces(self, e)[2]
+    }
+}
+
+impl Validate for ChsmcGains {
+    /// `α > 0` makes `S_c = α s + ṡ` drive s to zero; `c3 != 0` keeps the
+    /// denominator `c1 b_x + c2 b_y + c3 b_z` away from zero at level hover;
+    /// `K, η >= 0` give `V̇ <= 0`.
+    fn validate(&self) -> Result<(), GainError> {
+        check("c1", self.c1, Rule::Finite, "")?;
+        check("c2", self.c2, Rule::Finite, "")?;
+        check(
+            "c3",
+            self.c3,
+            Rule::NonZero,
+            "it divides the law at level hover",
+        )?;
+        check(
+            "alpha",
+            self.alpha,
+            Rule::Positive,
+            "S_c = alpha s + ṡ drives s to 0 only for alpha > 0",
+        )?;
+        check("k", self.k, Rule::NonNegative, "")?;
+        check("eta", self.eta, Rule::NonNegative, "")
     }
 }
 

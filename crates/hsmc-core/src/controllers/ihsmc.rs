@@ -1,6 +1,7 @@
 //! Incremental hierarchical SMC (IHSMC, paper §5 "incremental").
 
-use super::{ControllerKind, Hsmc, PositionLaw, Surfaces};
+use super::gains::{check, GainError, Rule, Validate};
+use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
 use crate::reference::RefSample;
@@ -89,10 +90,31 @@ pub fn ihsmc_thrust(
 pub type Ihsmc = Hsmc<IhsmcGains>;
 
 impl PositionLaw for IhsmcGains {
-    const KIND: ControllerKind = ControllerKind::Ihsmc;
     fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
         let (u, s) = ihsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
+    }
+    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+        ihsmc_surfaces(self, e)[4]
+    }
+}
+
+impl Validate for IhsmcGains {
+    /// `c5 != 0` keeps the law's denominator `c5 b_z + c3 b_y + c1 b_x`
+    /// away from zero at level hover; `K, η >= 0` give `V̇ <= 0`.
+    fn validate(&self) -> Result<(), GainError> {
+        check("c1", self.c1, Rule::Finite, "")?;
+        check("c2", self.c2, Rule::Finite, "")?;
+        check("c3", self.c3, Rule::Finite, "")?;
+        check("c4", self.c4, Rule::Finite, "")?;
+        check(
+            "c5",
+            self.c5,
+            Rule::NonZero,
+            "it divides the law at level hover",
+        )?;
+        check("k", self.k, Rule::NonNegative, "")?;
+        check("eta", self.eta, Rule::NonNegative, "")
     }
 }
 

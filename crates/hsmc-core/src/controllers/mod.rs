@@ -1,23 +1,37 @@
-//! Every controller of the paper behind one trait, and the one registry that
-//! lists them ([`ControllerKind::ALL`]); the CLI's `--controller` values come
-//! from it.
+//! Every controller of the paper behind one trait ([`Controller`]), listed
+//! once in the controller table of [`registry`]; the kinds, the dispatch,
+//! the gain sections, the name lists, the CLI's `--controller` values and
+//! the plot colours all come from that table.
 //!
-//! To add a controller: write a file next to these with a gains struct and a
-//! type implementing [`Controller`], add a variant to [`ControllerKind`],
-//! [`AnyController`] and [`ControllerGains`].
+//! To add a controller (docs/architecture.md has the details):
+//! 1. write one file next to these with its gains type (implementing
+//!    [`Validate`], `Default` with the paper's values and, under the `serde`
+//!    feature, `Serialize`/`Deserialize`) and its controller type
+//!    (implementing [`Controller`] and [`TableEntry`]); a new hierarchical
+//!    position law only implements [`hsmc::PositionLaw`] and is used as
+//!    `Hsmc<YourGains>`;
+//! 2. add one entry to the table in `registry.rs`.
 
 pub mod ahsmc;
 pub mod attitude;
 pub mod chsmc;
+#[cfg(test)]
+mod example_pd;
+pub mod gains;
+pub mod hsmc;
 pub mod ihsmc;
 pub mod pid;
+pub mod registry;
 pub mod sosmc;
 
-use crate::model::affine_terms;
 use crate::params::VehicleParams;
 use crate::reference::RefSample;
-use crate::{idx, Input, State};
-use attitude::{pd_smc_attitude, PdReferenceGenerator, PdSmcGains, PositionPdGains};
+use crate::{Input, State};
+use attitude::{PdSmcGains, PositionPdGains};
+
+pub use gains::{GainError, Rule, Validate};
+pub use hsmc::{position_errors, Cascade, Hsmc, PositionLaw};
+pub use registry::{top_surface, AnyController, ControllerGains, ControllerKind};
 
 /// Sliding surfaces a controller exposes for logging: up to five values, the
 /// last of which (`values[len - 1]`) is the top surface of a hierarchy.
@@ -34,7 +48,7 @@ impl Surfaces {
         values[..len].copy_from_slice(&vals[..len]);
         Self { values, len }
     }
-    /// The top surface (the one the switching term acts on).
+    /// The last surface (for a hierarchy: the one the switching term acts on).
     pub fn top(&self) -> Option<f64> {
         (self.len > 0).then(|| self.values[self.len - 1])
     }
@@ -52,6 +66,9 @@ pub struct ControlOutput {
     pub attitude_ref: [f64; 3],
     /// Position-loop sliding surfaces (empty for the PID baseline).
     pub surfaces: Surfaces,
+    /// Top surface of a hierarchical law (None for the baselines, whose
+    /// surfaces form no hierarchy).
+    pub top: Option<f64>,
     /// Lyapunov value `V = S²/2` of the top surface (HSMC controllers).
     pub lyapunov: Option<f64>,
 }
@@ -59,255 +76,32 @@ pub struct ControlOutput {
 /// The interface every controller implements. Controllers only ever see the
 /// state estimate.
 pub trait Controller {
-    /// Which registry entry this is.
-    fn kind(&self) -> ControllerKind;
     /// Forget internal state (integrators, previous commands).
     fn reset(&mut self);
     /// One control step from the estimate `x_hat` and reference `r`.
     fn update(&mut self, x_hat: &State, r: &RefSample) -> ControlOutput;
 }
 
-/// The registry: every controller by name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ControllerKind {
-    Ahsmc,
-    Ihsmc,
-    Chsmc,
-    Pid,
-    Sosmc,
+/// The gains every controller may share: the position PD that gives the
+/// attitude references, and the PD-SMC attitude law.
+#[derive(Clone, Copy, Debug)]
+pub struct SharedGains<'a> {
+    pub position_pd: &'a PositionPdGains,
+    pub attitude: &'a PdSmcGains,
 }
 
-impl ControllerKind {
-    pub const ALL: [ControllerKind; 5] = [
-        ControllerKind::Ahsmc,
-        ControllerKind::Ihsmc,
-        ControllerKind::Chsmc,
-        ControllerKind::Pid,
-        ControllerKind::Sosmc,
-    ];
-
-    /// Command-line name.
-    pub const fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Ahsmc => "ahsmc",
-            ControllerKind::Ihsmc => "ihsmc",
-            ControllerKind::Chsmc => "chsmc",
-            ControllerKind::Pid => "pid",
-            ControllerKind::Sosmc => "sosmc",
-        }
-    }
-
-    /// The paper's label (as in the published figures' legends).
-    pub const fn label(self) -> &'static str {
-        match self {
-            ControllerKind::Ahsmc => "AHSMC-EKF",
-            ControllerKind::Ihsmc => "IHSMC-EKF",
-            ControllerKind::Chsmc => "CHSMC-EKF",
-            ControllerKind::Pid => "PID-EKF",
-            ControllerKind::Sosmc => "SO-SMC-EKF",
-        }
-    }
-
-    pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == s)
-    }
-
-    /// Whether this is one of the paper's hierarchical sliding-mode laws.
-    pub const fn is_hsmc(self) -> bool {
-        matches!(
-            self,
-            ControllerKind::Ahsmc | ControllerKind::Ihsmc | ControllerKind::Chsmc
-        )
-    }
-}
-
-/// All controllers' gains; the defaults are the paper's table.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
-pub struct ControllerGains {
-    pub position_pd: PositionPdGains,
-    pub attitude: PdSmcGains,
-    pub ahsmc: ahsmc::AhsmcGains,
-    pub ihsmc: ihsmc::IhsmcGains,
-    pub chsmc: chsmc::ChsmcGains,
-    pub pid: pid::PidGains,
-    pub sosmc: sosmc::SosmcGains,
-}
-
-/// Any registered controller, dispatched without allocation.
-#[derive(Clone, Debug)]
-pub enum AnyController {
-    Ahsmc(ahsmc::Ahsmc),
-    Ihsmc(ihsmc::Ihsmc),
-    Chsmc(chsmc::Chsmc),
-    Pid(pid::Pid),
-    Sosmc(sosmc::Sosmc),
-}
-
-impl AnyController {
-    /// Builds the controller `kind` with `gains` for a vehicle whose nominal
-    /// parameters are `p`, running at period `ts`.
-    pub fn new(kind: ControllerKind, gains: &ControllerGains, p: &VehicleParams, ts: f64) -> Self {
-        let cascade = Cascade::new(gains.position_pd, gains.attitude, *p, ts);
-        match kind {
-            ControllerKind::Ahsmc => AnyController::Ahsmc(Hsmc::new(gains.ahsmc, cascade)),
-            ControllerKind::Ihsmc => AnyController::Ihsmc(Hsmc::new(gains.ihsmc, cascade)),
-            ControllerKind::Chsmc => AnyController::Chsmc(Hsmc::new(gains.chsmc, cascade)),
-            ControllerKind::Pid => {
-                AnyController::Pid(pid::Pid::new(gains.pid, gains.position_pd, *p, ts))
-            }
-            ControllerKind::Sosmc => {
-                AnyController::Sosmc(sosmc::Sosmc::new(gains.sosmc, gains.position_pd, *p, ts))
-            }
-        }
-    }
-
-    fn inner(&mut self) -> &mut dyn Controller {
-        match self {
-            AnyController::Ahsmc(c) => c,
-            AnyController::Ihsmc(c) => c,
-            AnyController::Chsmc(c) => c,
-            AnyController::Pid(c) => c,
-            AnyController::Sosmc(c) => c,
-        }
-    }
-}
-
-impl Controller for AnyController {
-    fn kind(&self) -> ControllerKind {
-        match self {
-            AnyController::Ahsmc(_) => ControllerKind::Ahsmc,
-            AnyController::Ihsmc(_) => ControllerKind::Ihsmc,
-            AnyController::Chsmc(_) => ControllerKind::Chsmc,
-            AnyController::Pid(_) => ControllerKind::Pid,
-            AnyController::Sosmc(_) => ControllerKind::Sosmc,
-        }
-    }
-    fn reset(&mut self) {
-        self.inner().reset()
-    }
-    fn update(&mut self, x_hat: &State, r: &RefSample) -> ControlOutput {
-        self.inner().update(x_hat, r)
-    }
-}
-
-/// Position/altitude errors of §5, `[e1..e6] = [x - x_r, xd - xd_r, y - y_r,
-/// yd - yd_r, z - z_r, zd - zd_r]` (paper's x1..x6 ordering).
-#[inline]
-pub fn position_errors(x: &State, r: &RefSample) -> [f64; 6] {
-    [
-        x[idx::X] - r.pos[0],
-        x[idx::VX] - r.vel[0],
-        x[idx::Y] - r.pos[1],
-        x[idx::VY] - r.vel[1],
-        x[idx::Z] - r.pos[2],
-        x[idx::VZ] - r.vel[2],
-    ]
-}
-
-/// A hierarchical sliding-mode position law: the thrust from the position
-/// errors (implemented by each HSMC's gains, in its own file).
-pub trait PositionLaw: Clone + core::fmt::Debug {
-    const KIND: ControllerKind;
-    /// Thrust command and the law's sliding surfaces (top one last).
-    fn thrust(&self, e: &[f64; 6], a: &crate::model::AffineTerms, r: &RefSample)
-        -> (f64, Surfaces);
-}
-
-/// An HSMC controller: its position law plus the shared attitude [`Cascade`].
-#[derive(Clone, Debug)]
-pub struct Hsmc<L: PositionLaw> {
-    pub gains: L,
-    cascade: Cascade,
-}
-
-impl<L: PositionLaw> Hsmc<L> {
-    pub fn new(gains: L, cascade: Cascade) -> Self {
-        Self { gains, cascade }
-    }
-}
-
-impl<L: PositionLaw> Controller for Hsmc<L> {
-    fn kind(&self) -> ControllerKind {
-        L::KIND
-    }
-    fn reset(&mut self) {
-        self.cascade.reset();
-    }
-    fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
-        let p = self.cascade.vehicle;
-        let a = affine_terms(x, &p, &p.inertia);
-        let (fz, s) = self.gains.thrust(&position_errors(x, r), &a, r);
-        self.cascade.finish(x, r, fz, s, &a)
-    }
-}
-
-/// Top sliding surface of an HSMC controller at state `x` (estimate or true
-/// state), `None` for the baselines.
-pub fn top_surface(
-    kind: ControllerKind,
-    g: &ControllerGains,
-    x: &State,
-    r: &RefSample,
-) -> Option<f64> {
-    let e = position_errors(x, r);
-    match kind {
-        ControllerKind::Ahsmc => Some(ahsmc::ahsmc_surfaces(&g.ahsmc, &e)[4]),
-        ControllerKind::Ihsmc => Some(ihsmc::ihsmc_surfaces(&g.ihsmc, &e)[4]),
-        ControllerKind::Chsmc => Some(chsmc::chsmc_surfaces(&g.chsmc, &e)[2]),
-        ControllerKind::Pid | ControllerKind::Sosmc => None,
-    }
-}
-
-/// The inner loop shared by the three HSMCs: given their thrust, the PD
-/// attitude references and the PD-SMC torques.
-#[derive(Clone, Debug)]
-pub struct Cascade {
-    pub pd: PdReferenceGenerator,
-    pub attitude: PdSmcGains,
-    pub vehicle: VehicleParams,
-    last_c3: f64,
-}
-
-impl Cascade {
-    pub fn new(pd: PositionPdGains, attitude: PdSmcGains, vehicle: VehicleParams, ts: f64) -> Self {
-        Self {
-            pd: PdReferenceGenerator::new(pd, ts),
-            attitude,
-            vehicle,
-            last_c3: 0.0,
-        }
-    }
-
-    pub fn reset(&mut self) {
-        self.last_c3 = 0.0;
-        self.pd.reset();
-    }
-
-    /// Completes a control step from the position law's thrust command.
-    /// `terms` are the plant-inertia affine terms at `x` the position law
-    /// already computed.
-    pub fn finish(
-        &mut self,
-        x: &State,
-        r: &RefSample,
-        fz_cmd: f64,
-        surfaces: Surfaces,
-        terms: &crate::model::AffineTerms,
-    ) -> ControlOutput {
-        let p = &self.vehicle;
-        let fz = p.clamp_thrust(fz_cmd);
-        let psi_acc = terms.f[5] + terms.b[5] * self.last_c3;
-        let aref = self.pd.update(x, r, fz, psi_acc, p);
-        let (tq, _) = pd_smc_attitude(&self.attitude, x, &aref, p);
-        self.last_c3 = tq[2];
-        ControlOutput {
-            u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
-            attitude_ref: aref.angle,
-            surfaces,
-            lyapunov: surfaces.top().map(|s| 0.5 * s * s),
-        }
+/// What the controller table needs of a controller type.
+pub trait TableEntry: Controller + Sized {
+    /// Its own section of [`ControllerGains`].
+    type Gains: Validate;
+    /// Builds it for a vehicle whose nominal parameters are `vehicle`, at
+    /// control period `ts`.
+    fn build(gains: &Self::Gains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self;
+    /// The top sliding surface of its hierarchy at state `x` (estimate or
+    /// true state); None for a law without one.
+    fn top_surface_at(gains: &Self::Gains, x: &State, r: &RefSample) -> Option<f64> {
+        let _ = (gains, x, r);
+        None
     }
 }
 

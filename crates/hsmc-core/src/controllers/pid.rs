@@ -2,7 +2,8 @@
 //! attitude errors, the same PD position loop for the attitude references.
 
 use super::attitude::{PdReferenceGenerator, PositionPdGains};
-use super::{ControlOutput, Controller, ControllerKind, Surfaces};
+use super::gains::{check, check_each, GainError, Rule, Validate};
+use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry};
 use crate::math::wrap_angle;
 use crate::model::affine_terms;
 use crate::params::VehicleParams;
@@ -114,10 +115,40 @@ impl Pid {
     }
 }
 
-impl Controller for Pid {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Pid
+impl TableEntry for Pid {
+    type Gains = PidGains;
+    fn build(gains: &PidGains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self {
+        Pid::new(*gains, *shared.position_pd, *vehicle, ts)
     }
+}
+
+impl Validate for PidGains {
+    /// The PID has no stability proof in the paper: finite gains and
+    /// positive limits and filter bandwidths.
+    fn validate(&self) -> Result<(), GainError> {
+        check("kp_z", self.kp_z, Rule::Finite, "")?;
+        check("ki_z", self.ki_z, Rule::Finite, "")?;
+        check("kd_z", self.kd_z, Rule::Finite, "")?;
+        check_each("kp_att", &self.kp_att, Rule::Finite, "")?;
+        check_each("ki_att", &self.ki_att, Rule::Finite, "")?;
+        check_each("kd_att", &self.kd_att, Rule::Finite, "")?;
+        check(
+            "max_tilt_reference",
+            self.max_tilt_reference,
+            Rule::Positive,
+            "",
+        )?;
+        check_each("max_torque", &self.max_torque, Rule::Positive, "")?;
+        check_each(
+            "derivative_filter",
+            &self.derivative_filter,
+            Rule::Positive,
+            "",
+        )
+    }
+}
+
+impl Controller for Pid {
     fn reset(&mut self) {
         self.integral = [0.0; 4];
         self.filter = [0.0; 4];
@@ -185,6 +216,7 @@ impl Controller for Pid {
             u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
             attitude_ref: aref.angle,
             surfaces: Surfaces::default(),
+            top: None,
             lyapunov: None,
         }
     }

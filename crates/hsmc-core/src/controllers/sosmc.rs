@@ -4,7 +4,8 @@
 //! It uses sign(), not sat(): it chatters by design.
 
 use super::attitude::{PdReferenceGenerator, PositionPdGains};
-use super::{ControlOutput, Controller, ControllerKind, Surfaces};
+use super::gains::{check, check_each, GainError, Rule, Validate};
+use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry};
 use crate::math::{cos, sign, sin, wrap_angle};
 use crate::model::affine_terms;
 use crate::params::VehicleParams;
@@ -106,10 +107,46 @@ impl Sosmc {
     }
 }
 
-impl Controller for Sosmc {
-    fn kind(&self) -> ControllerKind {
-        ControllerKind::Sosmc
+impl TableEntry for Sosmc {
+    type Gains = SosmcGains;
+    fn build(gains: &SosmcGains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self {
+        Sosmc::new(*gains, *shared.position_pd, *vehicle, ts)
     }
+}
+
+impl Validate for SosmcGains {
+    /// `c[2]`, `c[6]` divide the coupled laws; `ε, η >= 0` make
+    /// `s ṡ = -ε |s| - η s² <= 0` (the exponential reaching law's condition).
+    fn validate(&self) -> Result<(), GainError> {
+        check_each("c", &self.c, Rule::Finite, "")?;
+        check(
+            "c",
+            self.c[2],
+            Rule::NonZero,
+            "c[2] and c[6] divide the law",
+        )
+        .map_err(|e| GainError {
+            index: Some(2),
+            ..e
+        })?;
+        check(
+            "c",
+            self.c[6],
+            Rule::NonZero,
+            "c[2] and c[6] divide the law",
+        )
+        .map_err(|e| GainError {
+            index: Some(6),
+            ..e
+        })?;
+        check("c_z", self.c_z, Rule::Finite, "")?;
+        check("c_psi", self.c_psi, Rule::Finite, "")?;
+        check_each("eta", &self.eta, Rule::NonNegative, "")?;
+        check_each("eps", &self.eps, Rule::NonNegative, "")
+    }
+}
+
+impl Controller for Sosmc {
     fn reset(&mut self) {
         self.last_c3 = 0.0;
         self.prev_vel = None;
@@ -190,6 +227,7 @@ impl Controller for Sosmc {
             u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
             attitude_ref: aref.angle,
             surfaces: Surfaces::new(&[s1, s_pair[0], s_pair[1], s4]),
+            top: None,
             lyapunov: None,
         }
     }

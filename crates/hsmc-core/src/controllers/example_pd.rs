@@ -1,0 +1,110 @@
+//! A small extra controller, added the way docs/architecture.md says: this
+//! file (gains, law, checks) plus one entry in a controller table. The test
+//! builds a table with the five controllers and this one, and flies it.
+//!
+//! The law: a PD on altitude through the thrust, `z̈ = -kp e5 - kd e6 + z̈_r`
+//! (so its surface `s = (kp/kd) e5 + e6` has `ṡ = -(kp/kd) s`), with the
+//! shared PD-SMC attitude loop through `Hsmc<ExamplePdGains>`.
+
+use super::gains::{check, GainError, Rule, Validate};
+use super::{Hsmc, PositionLaw, Surfaces};
+use crate::model::AffineTerms;
+use crate::reference::RefSample;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+pub struct ExamplePdGains {
+    pub kp: f64,
+    pub kd: f64,
+}
+
+impl Default for ExamplePdGains {
+    fn default() -> Self {
+        Self { kp: 4.0, kd: 4.0 }
+    }
+}
+
+impl Validate for ExamplePdGains {
+    fn validate(&self) -> Result<(), GainError> {
+        check(
+            "kp",
+            self.kp,
+            Rule::Positive,
+            "the PD is stable only for kp, kd > 0",
+        )?;
+        check(
+            "kd",
+            self.kd,
+            Rule::Positive,
+            "the PD is stable only for kp, kd > 0",
+        )
+    }
+}
+
+impl PositionLaw for ExamplePdGains {
+    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
+        let u = (-self.kp * e[4] - self.kd * e[5] + r.acc[2] - a.f[2]) / a.b[2];
+        (u, Surfaces::new(&[self.top_surface(e)]))
+    }
+    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+        self.kp / self.kd * e[4] + e[5]
+    }
+}
+
+pub type ExamplePd = Hsmc<ExamplePdGains>;
+
+#[cfg(test)]
+#[allow(dead_code)] // the generated table has more than this test uses
+mod tests {
+    use super::super::{ahsmc, chsmc, ihsmc, pid, registry::controller_table, sosmc};
+    use crate::controllers::Controller as _;
+    use crate::model::{integrate, Disturbance};
+    use crate::params::VehicleParams;
+    use crate::reference::RefSample;
+    use crate::{idx, State};
+
+    // The production table plus one entry.
+    controller_table! {
+        Ahsmc { name: "ahsmc", label: "AHSMC-EKF", colour: [44, 160, 44], gains: ahsmc: ahsmc::AhsmcGains, controller: ahsmc::Ahsmc },
+        Ihsmc { name: "ihsmc", label: "IHSMC-EKF", colour: [148, 103, 189], gains: ihsmc: ihsmc::IhsmcGains, controller: ihsmc::Ihsmc },
+        Chsmc { name: "chsmc", label: "CHSMC-EKF", colour: [214, 39, 40], gains: chsmc: chsmc::ChsmcGains, controller: chsmc::Chsmc },
+        Pid { name: "pid", label: "PID-EKF", colour: [31, 119, 180], gains: pid: pid::PidGains, controller: pid::Pid },
+        Sosmc { name: "sosmc", label: "SO-SMC-EKF", colour: [255, 127, 14], gains: sosmc: sosmc::SosmcGains, controller: sosmc::Sosmc },
+        ExamplePd { name: "example_pd", label: "PD-example", colour: [0, 0, 0], gains: example_pd: super::ExamplePdGains, controller: super::ExamplePd },
+    }
+
+    #[test]
+    fn an_extra_table_entry_is_a_full_controller() {
+        assert_eq!(ControllerKind::ALL.len(), 6);
+        assert_eq!(
+            ControllerKind::from_name("example_pd"),
+            Some(ControllerKind::ExamplePd)
+        );
+        assert_eq!(ControllerKind::ExamplePd.label(), "PD-example");
+        assert!(ControllerKind::ExamplePd.has_top_surface());
+        assert!(!ControllerKind::Pid.has_top_surface());
+        let mut gains = ControllerGains::default();
+        assert_eq!(gains.validate(), Ok(()));
+        gains.example_pd.kd = -1.0;
+        let (section, e) = gains.validate().unwrap_err();
+        assert_eq!((section, e.field), ("example_pd", "kd"));
+        // Fly it: a 1 m climb with the true state fed back.
+        let p = VehicleParams::default();
+        let gains = ControllerGains::default();
+        let mut c = AnyController::new(ControllerKind::ExamplePd, &gains, &p, 0.01);
+        assert_eq!(c.kind(), ControllerKind::ExamplePd);
+        let r = RefSample::hold([0.0, 0.0, 1.0, 0.0]);
+        let mut x = State::zeros();
+        let mut s_top = std::vec::Vec::new();
+        for _ in 0..500 {
+            let out = c.update(&x, &r);
+            s_top.push(out.top.unwrap());
+            x = integrate(&x, &out.u, &p, &Disturbance::default(), 0.01, 10);
+        }
+        assert!((x[idx::Z] - 1.0).abs() < 1e-2, "z = {}", x[idx::Z]);
+        assert!(s_top.last().unwrap().abs() < 1e-3 * s_top[0].abs());
+        let ts = top_surface(ControllerKind::ExamplePd, &gains, &x, &r).unwrap();
+        assert!(ts.abs() < 1e-2);
+    }
+}

@@ -1,0 +1,210 @@
+//! The controller table: each controller listed once, with its command-line
+//! name, the paper's label, its plot colour, its gains section and type,
+//! and its controller type. [`ControllerKind`], [`ControllerGains`],
+//! [`AnyController`] and [`top_surface`] are generated from it; nothing
+//! else lists the controllers.
+
+/// Generates the registry types from a table of entries (see the table at
+/// the end of this file). Public inside the crate so a test can build a
+/// table with an extra controller.
+macro_rules! controller_table {
+    ($(
+        $variant:ident {
+            name: $name:literal,
+            label: $label:literal,
+            colour: $colour:expr,
+            gains: $field:ident: $gains:ty,
+            controller: $ctrl:ty $(,)?
+        }
+    ),+ $(,)?) => {
+        /// Every controller, by table entry.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        pub enum ControllerKind {
+            $($variant),+
+        }
+
+        impl ControllerKind {
+            /// The table's entries, in order.
+            pub const ALL: [ControllerKind; [$($name),+].len()] = [$(ControllerKind::$variant),+];
+            /// The command-line names, in table order.
+            pub const NAMES: [&'static str; [$($name),+].len()] = [$($name),+];
+
+            /// Command-line name (also the gains section and the
+            /// `per_controller` key).
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $(ControllerKind::$variant => $name),+
+                }
+            }
+
+            /// The paper's label (as in the published figures' legends).
+            pub const fn label(self) -> &'static str {
+                match self {
+                    $(ControllerKind::$variant => $label),+
+                }
+            }
+
+            /// Line colour in every figure, RGB.
+            pub const fn colour(self) -> [u8; 3] {
+                match self {
+                    $(ControllerKind::$variant => $colour),+
+                }
+            }
+
+            pub fn from_name(s: &str) -> Option<Self> {
+                Self::ALL.into_iter().find(|k| k.name() == s)
+            }
+
+            /// Whether the law has a hierarchical top surface (the HSMCs).
+            pub fn has_top_surface(self) -> bool {
+                top_surface(self, &ControllerGains::default(), &$crate::State::zeros(),
+                    &$crate::reference::RefSample::hold([0.0; 4])).is_some()
+            }
+
+            /// Whether this is one of the paper's hierarchical sliding-mode
+            /// laws (the controllers with a top surface).
+            pub fn is_hsmc(self) -> bool {
+                self.has_top_surface()
+            }
+        }
+
+        /// All controllers' gains, one section per table entry plus the
+        /// shared position PD and attitude law; the defaults are the paper's.
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
+        #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+        #[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+        pub struct ControllerGains {
+            pub position_pd: $crate::controllers::attitude::PositionPdGains,
+            pub attitude: $crate::controllers::attitude::PdSmcGains,
+            $(pub $field: $gains),+
+        }
+
+        impl ControllerGains {
+            /// The shared sections.
+            pub fn shared(&self) -> $crate::controllers::SharedGains<'_> {
+                $crate::controllers::SharedGains {
+                    position_pd: &self.position_pd,
+                    attitude: &self.attitude,
+                }
+            }
+
+            /// Checks every section; the error names the section.
+            pub fn validate(&self) -> Result<(), (&'static str, $crate::controllers::GainError)> {
+                use $crate::controllers::Validate;
+                self.position_pd.validate().map_err(|e| ("position_pd", e))?;
+                self.attitude.validate().map_err(|e| ("attitude", e))?;
+                $(self.$field.validate().map_err(|e| ($name, e))?;)+
+                Ok(())
+            }
+        }
+
+        /// Any controller of the table, dispatched without allocation.
+        #[derive(Clone, Debug)]
+        pub enum AnyController {
+            $($variant($ctrl)),+
+        }
+
+        impl AnyController {
+            /// Builds the controller `kind` with `gains` for a vehicle whose
+            /// nominal parameters are `p`, running at period `ts`.
+            pub fn new(
+                kind: ControllerKind,
+                gains: &ControllerGains,
+                p: &$crate::params::VehicleParams,
+                ts: f64,
+            ) -> Self {
+                use $crate::controllers::TableEntry;
+                match kind {
+                    $(ControllerKind::$variant => AnyController::$variant(
+                        <$ctrl>::build(&gains.$field, &gains.shared(), p, ts),
+                    )),+
+                }
+            }
+        }
+
+        impl AnyController {
+            /// Which table entry this is.
+            pub fn kind(&self) -> ControllerKind {
+                match self {
+                    $(AnyController::$variant(_) => ControllerKind::$variant),+
+                }
+            }
+        }
+
+        impl $crate::controllers::Controller for AnyController {
+            fn reset(&mut self) {
+                match self {
+                    $(AnyController::$variant(c) => c.reset()),+
+                }
+            }
+            #[inline]
+            fn update(
+                &mut self,
+                x_hat: &$crate::State,
+                r: &$crate::reference::RefSample,
+            ) -> $crate::controllers::ControlOutput {
+                match self {
+                    $(AnyController::$variant(c) => c.update(x_hat, r)),+
+                }
+            }
+        }
+
+        /// Top sliding surface of controller `kind` at state `x` (estimate
+        /// or true state), `None` for a law without a hierarchy.
+        pub fn top_surface(
+            kind: ControllerKind,
+            g: &ControllerGains,
+            x: &$crate::State,
+            r: &$crate::reference::RefSample,
+        ) -> Option<f64> {
+            use $crate::controllers::TableEntry;
+            match kind {
+                $(ControllerKind::$variant => <$ctrl>::top_surface_at(&g.$field, x, r)),+
+            }
+        }
+    };
+}
+
+#[cfg(test)]
+pub(crate) use controller_table;
+
+use super::{ahsmc, chsmc, ihsmc, pid, sosmc};
+
+// The table. Order is the order of every listing (tables, figures, CSVs).
+controller_table! {
+    Ahsmc {
+        name: "ahsmc",
+        label: "AHSMC-EKF",
+        colour: [44, 160, 44],
+        gains: ahsmc: ahsmc::AhsmcGains,
+        controller: ahsmc::Ahsmc,
+    },
+    Ihsmc {
+        name: "ihsmc",
+        label: "IHSMC-EKF",
+        colour: [148, 103, 189],
+        gains: ihsmc: ihsmc::IhsmcGains,
+        controller: ihsmc::Ihsmc,
+    },
+    Chsmc {
+        name: "chsmc",
+        label: "CHSMC-EKF",
+        colour: [214, 39, 40],
+        gains: chsmc: chsmc::ChsmcGains,
+        controller: chsmc::Chsmc,
+    },
+    Pid {
+        name: "pid",
+        label: "PID-EKF",
+        colour: [31, 119, 180],
+        gains: pid: pid::PidGains,
+        controller: pid::Pid,
+    },
+    Sosmc {
+        name: "sosmc",
+        label: "SO-SMC-EKF",
+        colour: [255, 127, 14],
+        gains: sosmc: sosmc::SosmcGains,
+        controller: sosmc::Sosmc,
+    },
+}
