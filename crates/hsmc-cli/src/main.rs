@@ -8,7 +8,7 @@ use hsmc_report::plot::{write_scenario_figures, Format, Series};
 use hsmc_report::{noise_recovery, reproduce};
 use hsmc_sim::montecarlo::{self, Perturbation, RunSummary};
 use hsmc_sim::output::{read_noise_csv, write_csv, write_json, write_noise_csv};
-use hsmc_sim::runner::{run, run_replayed, RunResult};
+use hsmc_sim::runner::{run, run_spec, spec_for, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use std::path::{Path, PathBuf};
@@ -389,18 +389,20 @@ fn cmd_run(a: &RunArgs) -> Result<u8> {
     let r = match (&a.perturb, &noise) {
         (None, Some(n)) => {
             let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
-            run_replayed(&resolved, &reference, a.controller, n)
+            run_spec(
+                &spec_for(&resolved, &reference, a.controller)
+                    .seed(0)
+                    .noise_replay(Some(n)),
+            )
         }
         (None, None) => run(&cfg, &reference, a.controller, a.common.seed).map_err(usage)?,
         (Some(p), _) => {
             let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
             let plant = p.plant(&resolved.vehicle, a.common.seed);
-            hsmc_sim::runner::run_with_plant(
-                &resolved,
-                &reference,
-                a.controller,
-                a.common.seed,
-                Some(plant),
+            run_spec(
+                &spec_for(&resolved, &reference, a.controller)
+                    .seed(a.common.seed)
+                    .plant(Some(plant)),
             )
         }
     };

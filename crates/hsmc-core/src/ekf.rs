@@ -117,6 +117,17 @@ pub enum EkfError {
     NonFiniteMeasurement,
 }
 
+impl core::fmt::Display for EkfError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            EkfError::InnovationNotPositiveDefinite => {
+                "the innovation covariance is not positive definite"
+            }
+            EkfError::NonFiniteMeasurement => "the measurement is not finite",
+        })
+    }
+}
+
 /// Result of a measurement update.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UpdateInfo {

@@ -20,7 +20,7 @@ use crate::published::{PublishedCurves, PublishedError};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
 use hsmc_sim::config::{Config, ConfigError};
-use hsmc_sim::runner::{run_replayed, RunResult};
+use hsmc_sim::runner::{run_spec, spec_for, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
 use std::path::Path;
 
@@ -106,7 +106,11 @@ pub fn recover(
     for pass in 0..=ITERATIONS {
         let mut r = vec![0.0; n];
         for (s, (kind, cfg)) in SOURCES.iter().zip(&configs).enumerate() {
-            let run = run_replayed(cfg, scenario, *kind, &samples);
+            let run = run_spec(
+                &spec_for(cfg, scenario, *kind)
+                    .seed(0)
+                    .noise_replay(Some(&samples)),
+            );
             for (k, row) in run.rows.iter().enumerate().take(n) {
                 for (j, &i) in STATE.iter().enumerate() {
                     r[k] += (errors[s][j][k] - (row.x_hat[i] - row.x[i])) / count;
@@ -138,7 +142,10 @@ pub fn replayed_runs(
     let mut runs = Vec::new();
     for k in ControllerKind::ALL {
         let c = paper.resolve(k, scenario.name())?;
-        runs.push((k, vec![run_replayed(&c, scenario, k, &noise.samples)]));
+        let spec = spec_for(&c, scenario, k)
+            .seed(0)
+            .noise_replay(Some(&noise.samples));
+        runs.push((k, vec![run_spec(&spec)]));
     }
     Ok(Some((noise, runs)))
 }

@@ -166,7 +166,12 @@ fn replayed(kind: ControllerKind, patch: impl Fn(&mut Config)) -> RunResult {
     let noise = recover(&published_dir(), &src, &cfg).unwrap().unwrap();
     let mut c = cfg.resolve(kind, "setpoint").unwrap();
     patch(&mut c);
-    hsmc_sim::runner::run_replayed(&c, &src, kind, &noise.samples)
+    use hsmc_sim::runner::{run_spec, spec_for};
+    run_spec(
+        &spec_for(&c, &src, kind)
+            .seed(0)
+            .noise_replay(Some(&noise.samples)),
+    )
 }
 
 /// RMS deviation of a replayed run from its published curve; a run that

@@ -113,16 +113,7 @@ fn scenario(c: &mut Criterion) {
     g.sample_size(20);
     let cfg = Config::default();
     let src = ReferenceSource::Scenario(Scenario::Square);
-    let spec = |kind| RunSpec {
-        config: &cfg,
-        controller: kind,
-        reference: &src,
-        duration: 60.0,
-        seed: 1,
-        nees: false,
-        plant: None,
-        noise_replay: None,
-    };
+    let spec = |kind| RunSpec::new(&cfg, kind, &src, 60.0);
     g.bench_function("square/ahsmc/logged", |b| {
         b.iter(|| black_box(simulate_logged(&spec(ControllerKind::Ahsmc))))
     });

@@ -19,16 +19,7 @@ pub fn sample_rows(kind: ControllerKind, measurement: MeasurementModel) -> Vec<L
     let mut cfg = Config::default();
     cfg.ekf.measurement = measurement;
     let src = ReferenceSource::Scenario(Scenario::Square);
-    let spec = RunSpec {
-        config: &cfg,
-        controller: kind,
-        reference: &src,
-        duration: 20.0,
-        seed: 1,
-        nees: false,
-        plant: None,
-        noise_replay: None,
-    };
+    let spec = RunSpec::new(&cfg, kind, &src, 20.0);
     simulate_logged(&spec).0
 }
 
@@ -91,16 +82,7 @@ pub fn plant_period_ns() -> f64 {
 pub fn scenario_pair_ms(s: Scenario, kind: ControllerKind) -> (f64, f64) {
     let cfg = Config::default();
     let src = ReferenceSource::Scenario(s);
-    let spec = RunSpec {
-        config: &cfg,
-        controller: kind,
-        reference: &src,
-        duration: cfg.simulation.durations.of(s),
-        seed: 1,
-        nees: false,
-        plant: None,
-        noise_replay: None,
-    };
+    let spec = RunSpec::new(&cfg, kind, &src, cfg.simulation.durations.of(s));
     let steps = (spec.duration / cfg.simulation.ts).round() as usize + 1;
     let time = |baseline: bool| {
         let t = Instant::now();

@@ -6,8 +6,8 @@
 
 use crate::config::Config;
 use crate::noise::stream;
-use crate::runner::duration_of;
-use crate::sim::{simulate, LogRow, RunSpec};
+use crate::runner::spec_for;
+use crate::sim::{simulate, LogRow};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
@@ -140,16 +140,7 @@ pub fn run_one(
     perturb: &Perturbation,
 ) -> RunSummary {
     let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
-    let spec = RunSpec {
-        config: cfg,
-        controller: kind,
-        reference,
-        duration: duration_of(cfg, reference),
-        seed,
-        nees: false,
-        plant,
-        noise_replay: None,
-    };
+    let spec = spec_for(cfg, reference, kind).seed(seed).plant(plant);
     let mut acc = Running::default();
     let res = simulate(&spec, &mut |r| acc.push(r));
     let n = acc.n.max(1) as f64;

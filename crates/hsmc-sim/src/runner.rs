@@ -56,68 +56,29 @@ pub fn run(
     seed: u64,
 ) -> Result<RunResult, ConfigError> {
     let resolved = cfg.resolve(kind, reference.name())?;
-    Ok(run_resolved(&resolved, reference, kind, seed))
+    Ok(run_spec(&spec_for(&resolved, reference, kind).seed(seed)))
 }
 
-/// Runs with a configuration already resolved for `kind` and `reference`.
-pub fn run_resolved(
-    cfg: &Config,
-    reference: &ReferenceSource,
+/// The spec of a run of `kind` on `reference` for the reference's duration
+/// under `cfg` (already resolved); set the rest with [`RunSpec`]'s setters.
+pub fn spec_for<'a>(
+    cfg: &'a Config,
+    reference: &'a ReferenceSource,
     kind: ControllerKind,
-    seed: u64,
-) -> RunResult {
-    run_with_plant(cfg, reference, kind, seed, None)
+) -> RunSpec<'a, ReferenceSource> {
+    RunSpec::new(cfg, kind, reference, duration_of(cfg, reference))
 }
 
-/// As [`run_resolved`], with the plant's parameters replaced by `plant`
-/// (the EKF and the controller keep `cfg.vehicle`).
-pub fn run_with_plant(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    seed: u64,
-    plant: Option<hsmc_core::params::VehicleParams>,
-) -> RunResult {
-    run_inner(cfg, reference, kind, seed, plant, None)
-}
-
-/// As [`run_resolved`], with the measurement noise replayed from `noise`
-/// (one common sample per step; see [`crate::noise::NoiseSources::with_replay`]).
-pub fn run_replayed(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    noise: &[f64],
-) -> RunResult {
-    run_inner(cfg, reference, kind, 0, None, Some(noise))
-}
-
-fn run_inner(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    seed: u64,
-    plant: Option<hsmc_core::params::VehicleParams>,
-    noise_replay: Option<&[f64]>,
-) -> RunResult {
-    let duration = duration_of(cfg, reference);
-    let spec = RunSpec {
-        config: cfg,
-        controller: kind,
-        reference,
-        duration,
-        seed,
-        nees: false,
-        plant,
-        noise_replay,
-    };
-    let (rows, res) = simulate_logged(&spec);
-    let metrics = metrics::compute(&rows, cfg.simulation.ts);
+/// The one runner entry point: simulates `spec`, keeps the log and computes
+/// the metrics. `spec.config` must be resolved ([`Config::resolve`]).
+pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>) -> RunResult {
+    let (rows, res) = simulate_logged(spec);
+    let metrics = metrics::compute(&rows, spec.config.simulation.ts);
     RunResult {
-        controller: kind,
-        reference: reference.name().to_string(),
-        seed,
-        duration,
+        controller: spec.controller,
+        reference: spec.reference.name().to_string(),
+        seed: spec.seed,
+        duration: spec.duration,
         rows,
         divergence: res.err(),
         metrics,

@@ -1,15 +1,23 @@
-//! The simulation loop, top to bottom in [`simulate`]:
-//! reference → measure → estimate → control → mix → log → integrate → predict.
+//! The simulation loop as stages, called in this order each control period
+//! by [`simulate`]:
+//!
+//! reference → [`Sensor`] → [`Estimator`] → controller → [`Actuators`] →
+//! [`Estimator`] (published order) → log → [`Plant`].
+//!
+//! The filter order and the estimate delay live in [`Estimator`] only.
 
-use crate::config::{Config, FilterInput, ReferenceDerivatives};
+use crate::config::{
+    Config, DivergenceConfig, FilterInput, ReferenceDerivatives, SimulationConfig,
+};
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
-use hsmc_core::ekf::Ekf;
-use hsmc_core::mixer::apply_actuators;
+use hsmc_core::ekf::{Ekf, EkfError};
+use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
 use hsmc_core::model::integrate_with;
-use hsmc_core::params::VehicleParams;
+use hsmc_core::params::{RotorParams, VehicleParams};
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{idx, Input, State};
+use std::collections::VecDeque;
 
 /// Everything recorded for one control step (time `t`, before integrating).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,15 +53,42 @@ pub struct LogRow {
     pub nees: Option<f64>,
 }
 
-/// Why a run stopped early.
+/// Why a run stopped early, and when.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("simulation diverged at t = {t:.2} s: {reason}")]
+#[error("simulation diverged at t = {t:.2} s: {kind}")]
 pub struct Divergence {
     pub t: f64,
-    pub reason: String,
+    pub kind: DivergenceKind,
 }
 
-/// One run's inputs.
+/// What made a run stop.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum DivergenceKind {
+    #[error("{controller} produced a non-finite command {command:?}")]
+    NonFiniteCommand {
+        controller: &'static str,
+        command: [f64; 4],
+    },
+    #[error("state {state} is {value}")]
+    NonFiniteState { state: &'static str, value: f64 },
+    #[error("|{state}| = {value:.4} exceeds {limit} = {bound}")]
+    LimitExceeded {
+        state: &'static str,
+        value: f64,
+        limit: &'static str,
+        bound: f64,
+    },
+    #[error("EKF update failed: {0}")]
+    Ekf(EkfError),
+}
+
+impl Divergence {
+    fn at(t: f64, kind: DivergenceKind) -> Self {
+        Self { t, kind }
+    }
+}
+
+/// One run's inputs; build with [`RunSpec::new`] and the setters.
 pub struct RunSpec<'a, R: Reference> {
     pub config: &'a Config,
     pub controller: ControllerKind,
@@ -68,6 +103,45 @@ pub struct RunSpec<'a, R: Reference> {
     /// Recorded measurement noise to replay instead of the seeded draws
     /// (see [`NoiseSources::with_replay`]).
     pub noise_replay: Option<&'a [f64]>,
+}
+
+impl<'a, R: Reference> RunSpec<'a, R> {
+    /// A run of `controller` on `reference` for `duration` seconds with
+    /// seed 1, the nominal plant, seeded noise and no NEES.
+    pub fn new(
+        config: &'a Config,
+        controller: ControllerKind,
+        reference: &'a R,
+        duration: f64,
+    ) -> Self {
+        Self {
+            config,
+            controller,
+            reference,
+            duration,
+            seed: 1,
+            nees: false,
+            plant: None,
+            noise_replay: None,
+        }
+    }
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    pub fn nees(mut self, on: bool) -> Self {
+        self.nees = on;
+        self
+    }
+    /// Fly a plant other than the nominal vehicle.
+    pub fn plant(mut self, plant: Option<VehicleParams>) -> Self {
+        self.plant = plant;
+        self
+    }
+    pub fn noise_replay(mut self, noise: Option<&'a [f64]>) -> Self {
+        self.noise_replay = noise;
+        self
+    }
 }
 
 /// Applies [`ReferenceDerivatives`] to the sampled reference; `prev` is the
@@ -91,6 +165,159 @@ fn reference_seen(
                 }
             }
             out
+        }
+    }
+}
+
+/// Sensor stage: the measurement of the true state.
+struct Sensor<'a> {
+    noise: NoiseSources<'a>,
+    dim: usize,
+}
+
+impl Sensor<'_> {
+    #[inline(always)]
+    fn measure(&mut self, x: &State) -> State {
+        self.noise.measure(x, self.dim)
+    }
+}
+
+/// Estimator stage: the EKF, the order of its prediction and update around
+/// the controller, and the delay before the controller sees an estimate.
+///
+/// - [`FilterInput::Previous`] (a correct EKF): before the controller,
+///   predict with the input applied over the last period, then update with
+///   this step's measurement.
+/// - [`FilterInput::Current`] (the published model): after the controller,
+///   predict with the input just computed, then update.
+///
+/// The controller sees the posterior of `delay` steps ago, or the initial
+/// estimate before there is one.
+struct Estimator {
+    ekf: Ekf,
+    order: FilterInput,
+    delay: usize,
+    /// Posteriors not yet seen by the controller.
+    pending: VecDeque<State>,
+    initial: State,
+    /// Input to predict with before the next update (order `Previous`).
+    last_input: Option<Input>,
+    nis: f64,
+}
+
+impl Estimator {
+    fn new(ekf: Ekf, sim: &SimulationConfig, initial: State) -> Self {
+        let delay = sim.estimate_delay as usize;
+        Self {
+            ekf,
+            order: sim.filter_input,
+            delay,
+            pending: VecDeque::with_capacity(delay + 1),
+            initial,
+            last_input: None,
+            nis: 0.0,
+        }
+    }
+
+    #[inline(always)]
+    fn filter(&mut self, u: &Input, y: &State, ts: f64, t: f64) -> Result<(), Divergence> {
+        self.ekf.predict(u, ts);
+        self.update(y, t)
+    }
+
+    #[inline(always)]
+    fn update(&mut self, y: &State, t: f64) -> Result<(), Divergence> {
+        self.nis = self
+            .ekf
+            .update(y)
+            .map_err(|e| Divergence::at(t, DivergenceKind::Ekf(e)))?
+            .nis;
+        self.pending.push_back(self.ekf.x);
+        Ok(())
+    }
+
+    /// The estimate the controller uses this step (order `Previous`: after
+    /// filtering `y`).
+    #[inline(always)]
+    fn before_control(&mut self, y: &State, ts: f64, t: f64) -> Result<State, Divergence> {
+        // Posteriors that must stay queued: `delay` of them, one fewer in the
+        // published order, whose posterior of this step comes later.
+        let keep = match self.order {
+            FilterInput::Previous => {
+                match self.last_input {
+                    Some(u) => self.filter(&u, y, ts, t)?,
+                    None => self.update(y, t)?,
+                }
+                self.delay
+            }
+            FilterInput::Current => self.delay.saturating_sub(1),
+        };
+        Ok(if self.pending.len() > keep {
+            self.pending.pop_front().unwrap_or(self.ekf.x)
+        } else {
+            self.initial
+        })
+    }
+
+    /// After the actuators: the published order filters here; the correct
+    /// order keeps the applied input for the next prediction.
+    #[inline(always)]
+    fn after_control(&mut self, u: &Input, y: &State, ts: f64, t: f64) -> Result<(), Divergence> {
+        match self.order {
+            FilterInput::Previous => {
+                self.last_input = Some(*u);
+                Ok(())
+            }
+            FilterInput::Current => self.filter(u, y, ts, t),
+        }
+    }
+}
+
+/// Actuator stage: the thrust limit, the mixer and the rotor limits of the
+/// plant's vehicle.
+struct Actuators<'a> {
+    vehicle: VehicleParams,
+    rotors: &'a RotorParams,
+}
+
+impl Actuators<'_> {
+    #[inline(always)]
+    fn apply(&self, cmd: &Input) -> ActuatorOutput {
+        apply_actuators(&self.vehicle, self.rotors, cmd)
+    }
+}
+
+/// Plant stage: the true state, its integrator, the ground and the
+/// divergence limits.
+struct Plant<'a> {
+    x: State,
+    params: VehicleParams,
+    sim: &'a SimulationConfig,
+    limits: &'a DivergenceConfig,
+    disturbance: NoiseSources<'a>,
+}
+
+impl Plant<'_> {
+    /// Integrates one control period with `u` held; `t` is the period's end.
+    #[inline(always)]
+    fn step(&mut self, u: &Input, t: f64) -> Result<(), Divergence> {
+        let sim = self.sim;
+        let dist = self.disturbance.disturbance();
+        self.x = integrate_with(
+            sim.integrator,
+            &self.x,
+            u,
+            &self.params,
+            &dist,
+            sim.ts,
+            sim.substeps,
+        );
+        if sim.ground_clamp && self.x[idx::Z] < 0.0 {
+            self.x[idx::Z] = 0.0;
+        }
+        match runaway(&self.x, self.limits) {
+            Some(kind) => Err(Divergence::at(t, kind)),
+            None => Ok(()),
         }
     }
 }
@@ -139,28 +366,36 @@ fn simulate_body<R: Reference>(
     sink: &mut dyn FnMut(&LogRow),
 ) -> Result<(), Divergence> {
     let cfg = spec.config;
-    let ts = cfg.simulation.ts;
+    let sim = &cfg.simulation;
+    let ts = sim.ts;
     let steps = (spec.duration / ts).round() as usize;
     let vehicle = cfg.vehicle;
-    let plant = spec.plant.unwrap_or(vehicle);
+    let plant_params = spec.plant.unwrap_or(vehicle);
+    // Each source draws from its own stream of the seed, so the sensor and
+    // the plant each hold a copy and use only their own streams.
     let mut noise = NoiseSources::with_replay(&cfg.noise, spec.seed, spec.noise_replay);
-    let mut x = State::from(cfg.initial.state);
     let mut x0_hat = State::from(cfg.initial.estimate);
-    // (x0_hat is also what a delayed controller sees before the first estimate arrives.)
     if cfg.initial.sample_estimate_error {
         x0_hat += noise.initial_error(&cfg.ekf.p0);
     }
-    let mut ekf = Ekf::new(vehicle, &cfg.ekf, x0_hat);
+    let mut sensor = Sensor {
+        noise,
+        dim: cfg.ekf.measurement.dim(),
+    };
+    let mut estimator = Estimator::new(Ekf::new(vehicle, &cfg.ekf, x0_hat), sim, x0_hat);
     let mut controller = AnyController::new(spec.controller, &cfg.controllers, &vehicle, ts);
-    let dim = cfg.ekf.measurement.dim();
-    let sim = &cfg.simulation;
-    // Posteriors not yet seen by the controller (estimate_delay of them).
-    let delay = sim.estimate_delay as usize;
-    let mut pending = std::collections::VecDeque::with_capacity(delay + 1);
+    let actuators = Actuators {
+        vehicle: plant_params,
+        rotors: &cfg.rotors,
+    };
+    let mut plant = Plant {
+        x: State::from(cfg.initial.state),
+        params: plant_params,
+        sim,
+        limits: &cfg.divergence,
+        disturbance: NoiseSources::new(&cfg.noise, spec.seed),
+    };
     let mut prev_ref: Option<RefSample> = None;
-    // Update before the controller (then predict after it with the applied
-    // input), or the published order: control, predict with it, update.
-    let filter_first = sim.filter_input == FilterInput::Previous;
     for k in 0..=steps {
         let t = k as f64 * ts;
         let r = reference_seen(
@@ -170,39 +405,22 @@ fn simulate_body<R: Reference>(
             ts,
         );
         prev_ref = Some(r);
-        let y = noise.measure(&x, dim);
-        let mut nis = 0.0;
-        if filter_first {
-            nis = filter_update(&mut ekf, &y, t)?;
-            pending.push_back(ekf.x);
-        }
-        // The controller sees the posterior of `delay` steps ago (the
-        // initial estimate before there is one).
-        let x_ctrl = if pending.len() > delay.saturating_sub(usize::from(!filter_first)) {
-            pending.pop_front().unwrap_or(ekf.x)
-        } else {
-            x0_hat
-        };
+        let y = sensor.measure(&plant.x);
+        let x_ctrl = estimator.before_control(&y, ts, t)?;
         let out = controller.update(&x_ctrl, &r);
         if out.u.iter().any(|v| !v.is_finite()) {
-            return Err(Divergence {
-                t,
-                reason: format!(
-                    "{} produced a non-finite command {:?}",
-                    spec.controller.name(),
-                    out.u.as_slice()
-                ),
-            });
+            let kind = DivergenceKind::NonFiniteCommand {
+                controller: spec.controller.name(),
+                command: [out.u[0], out.u[1], out.u[2], out.u[3]],
+            };
+            return Err(Divergence::at(t, kind));
         }
-        let act = apply_actuators(&plant, &cfg.rotors, &out.u);
-        if !filter_first {
-            ekf.predict(&act.u, ts);
-            nis = filter_update(&mut ekf, &y, t)?;
-            pending.push_back(ekf.x);
-        }
+        let act = actuators.apply(&out.u);
+        estimator.after_control(&act.u, &y, ts, t)?;
+        let ekf = &estimator.ekf;
         sink(&LogRow {
             t,
-            x,
+            x: plant.x,
             x_hat: ekf.x,
             y,
             reference: r,
@@ -216,33 +434,15 @@ fn simulate_body<R: Reference>(
             n_surfaces: out.surfaces.len,
             s_top: out.top,
             lyapunov: out.lyapunov,
-            nis,
-            nees: if spec.nees { ekf.nees(&x) } else { None },
+            nis: estimator.nis,
+            nees: if spec.nees { ekf.nees(&plant.x) } else { None },
         });
         if k == steps {
             break;
         }
-        let dist = noise.disturbance();
-        x = integrate_with(sim.integrator, &x, &act.u, &plant, &dist, ts, sim.substeps);
-        if sim.ground_clamp && x[idx::Z] < 0.0 {
-            x[idx::Z] = 0.0;
-        }
-        if let Some(reason) = runaway(&x, cfg) {
-            return Err(Divergence { t: t + ts, reason });
-        }
-        if filter_first {
-            ekf.predict(&act.u, ts);
-        }
+        plant.step(&act.u, t + ts)?;
     }
     Ok(())
-}
-
-#[inline(always)]
-fn filter_update(ekf: &mut Ekf, y: &State, t: f64) -> Result<f64, Divergence> {
-    ekf.update(y).map(|i| i.nis).map_err(|e| Divergence {
-        t,
-        reason: format!("EKF update failed: {e:?}"),
-    })
 }
 
 /// Runs and keeps every row in memory.
@@ -256,12 +456,14 @@ pub fn simulate_logged<R: Reference>(
 }
 
 /// The first divergence limit the state violates, if any.
-fn runaway(x: &State, cfg: &Config) -> Option<String> {
+fn runaway(x: &State, d: &DivergenceConfig) -> Option<DivergenceKind> {
     if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-        return Some(format!("state {} is {}", idx::NAMES[i], x[i]));
+        return Some(DivergenceKind::NonFiniteState {
+            state: idx::NAMES[i],
+            value: x[i],
+        });
     }
-    let d = &cfg.divergence;
-    let checks: [(usize, f64, &str); 12] = [
+    let checks: [(usize, f64, &'static str); 12] = [
         (idx::X, d.max_position, "divergence.max_position"),
         (idx::Y, d.max_position, "divergence.max_position"),
         (idx::Z, d.max_position, "divergence.max_position"),
@@ -278,11 +480,10 @@ fn runaway(x: &State, cfg: &Config) -> Option<String> {
     checks
         .iter()
         .find(|(i, lim, _)| x[*i].abs() > *lim)
-        .map(|(i, lim, name)| {
-            format!(
-                "|{}| = {:.4} exceeds {name} = {lim}",
-                idx::NAMES[*i],
-                x[*i].abs()
-            )
+        .map(|&(i, bound, limit)| DivergenceKind::LimitExceeded {
+            state: idx::NAMES[i],
+            value: x[i].abs(),
+            limit,
+            bound,
         })
 }

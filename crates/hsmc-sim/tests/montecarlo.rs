@@ -6,7 +6,7 @@ use hsmc_core::reference::Scenario;
 use hsmc_sim::montecarlo::{
     distributions, read_csv, run_batch, run_one, shard_range, write_csv, Perturbation,
 };
-use hsmc_sim::runner::{run, run_with_plant};
+use hsmc_sim::runner::{run, run_spec, spec_for};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
@@ -35,12 +35,10 @@ fn a_batch_member_is_the_single_run_with_its_seed() {
     let src = ReferenceSource::Scenario(Scenario::Setpoint);
     let p = Perturbation::parse("mass=0.2,inertia=0.3,drag=0.5").unwrap();
     let rows = batch(0..3, &p);
-    let single = run_with_plant(
-        &cfg,
-        &src,
-        ControllerKind::Chsmc,
-        102,
-        Some(p.plant(&cfg.vehicle, 102)),
+    let single = run_spec(
+        &spec_for(&cfg, &src, ControllerKind::Chsmc)
+            .seed(102)
+            .plant(Some(p.plant(&cfg.vehicle, 102))),
     );
     let m = single.metrics.unwrap();
     assert_eq!(rows[2].seed, 102);
