@@ -6,6 +6,7 @@ use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_report::plot::{write_scenario_figures, Format, Series};
 use hsmc_report::{noise_recovery, reproduce};
+use hsmc_sim::config::Preset;
 use hsmc_sim::montecarlo::{self, Perturbation, RunSummary};
 use hsmc_sim::output::{read_noise_csv, write_csv, write_json, write_noise_csv};
 use hsmc_sim::runner::{run, run_spec, spec_for, RunResult};
@@ -137,8 +138,8 @@ struct ReproduceArgs {
 struct PlotArgs {
     #[arg(long, value_parser = parse_paper_scenario)]
     scenario: Scenario,
-    #[arg(long, default_value = "default", value_parser = parse_preset)]
-    preset: String,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    preset: Preset,
     #[arg(long)]
     config: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
@@ -214,8 +215,8 @@ struct Common {
     #[arg(long)]
     config: Option<PathBuf>,
     /// default (the corrected model) or paper (how the published figures were made).
-    #[arg(long, default_value = "default", value_parser = parse_preset)]
-    preset: String,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    preset: Preset,
 }
 
 #[derive(Args)]
@@ -256,19 +257,8 @@ struct ConfigArgs {
     print: bool,
     #[arg(long)]
     config: Option<PathBuf>,
-    #[arg(long, default_value = "default", value_parser = parse_preset)]
-    preset: String,
-}
-
-fn parse_preset(s: &str) -> Result<String, String> {
-    if hsmc_sim::config::PRESETS.contains(&s) {
-        Ok(s.to_string())
-    } else {
-        Err(format!(
-            "expected one of {}",
-            hsmc_sim::config::PRESETS.join(", ")
-        ))
-    }
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    preset: Preset,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -310,9 +300,8 @@ fn usage(msg: impl std::fmt::Display) -> anyhow::Error {
     UsageError(msg.to_string()).into()
 }
 
-fn load_config(preset: &str, path: Option<&Path>) -> Result<Config> {
-    let base = Config::preset(preset)
-        .ok_or_else(|| usage(format!("--preset: unknown preset {preset}")))?;
+fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config> {
+    let base = preset.config();
     match path {
         Some(p) => base.overlay_file(p).map_err(usage),
         None => Ok(base),
@@ -378,7 +367,7 @@ fn table_row(r: &RunResult) -> String {
 }
 
 fn cmd_run(a: &RunArgs) -> Result<u8> {
-    let cfg = load_config(&a.common.preset, a.common.config.as_deref())?;
+    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     let noise = match &a.noise_file {
         Some(f) => Some(
@@ -426,7 +415,7 @@ fn report_divergence(r: &RunResult) -> u8 {
 }
 
 fn cmd_compare(a: &CompareArgs) -> Result<u8> {
-    let cfg = load_config(&a.common.preset, a.common.config.as_deref())?;
+    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     if let Some(d) = &a.out_dir {
         std::fs::create_dir_all(d)
@@ -458,7 +447,7 @@ fn cmd_compare(a: &CompareArgs) -> Result<u8> {
 }
 
 fn cmd_config(a: &ConfigArgs) -> Result<u8> {
-    let cfg = load_config(&a.preset, a.config.as_deref())?;
+    let cfg = load_config(a.preset, a.config.as_deref())?;
     if a.print {
         out!("{}", cfg.to_toml().trim_end());
     } else {
@@ -490,7 +479,7 @@ fn run_all(
 }
 
 fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
-    let cfg = load_config("paper", a.config.as_deref())?;
+    let cfg = load_config(Preset::Paper, a.config.as_deref())?;
     let dir = reference_dir(a.reference_dir.as_deref())?;
     let runs = run_all(&cfg, a.scenario, &reproduce::SPREAD_SEEDS)?;
     let mut code = 0;
@@ -582,7 +571,7 @@ fn replayed_comparison(cfg: &Config, dir: &Path, a: &ReproduceArgs) -> Result<()
 }
 
 fn cmd_plot(a: &PlotArgs) -> Result<u8> {
-    let cfg = load_config(&a.preset, a.config.as_deref())?;
+    let cfg = load_config(a.preset, a.config.as_deref())?;
     let runs = run_all(&cfg, a.scenario, &[a.seed])?;
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
@@ -593,7 +582,7 @@ fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     let n = write_figures(
         &a.out_dir,
         a.scenario,
-        &a.preset,
+        a.preset.name(),
         &runs,
         dir.as_deref(),
         a.format,
@@ -658,7 +647,7 @@ fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     if a.jobs == Some(0) {
         return Err(usage("--jobs must be at least 1"));
     }
-    let cfg = load_config(&a.common.preset, a.common.config.as_deref())?;
+    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     let (i, k) = a.shard.unwrap_or((1, 1));

@@ -1,0 +1,122 @@
+//! Reading and layering configurations: TOML text or files over a preset,
+//! and the per-scenario and per-controller patches of one run.
+
+use super::{invalid, Config, ConfigError};
+use hsmc_core::controllers::ControllerKind;
+use std::path::Path;
+
+impl Config {
+    /// The configuration one run uses: this one with its `per_scenario`
+    /// patch for `scenario` and then its `per_controller` patch for `kind`
+    /// merged in (the patches themselves are dropped).
+    pub fn resolve(&self, kind: ControllerKind, scenario: &str) -> Result<Config, ConfigError> {
+        let sp = self.per_scenario.get(scenario);
+        let cp = self.per_controller.get(kind.name());
+        if sp.is_none() && cp.is_none() {
+            let mut c = self.clone();
+            c.per_controller.clear();
+            c.per_scenario.clear();
+            return Ok(c);
+        }
+        let mut base = to_table(self)?;
+        base.remove("per_controller");
+        base.remove("per_scenario");
+        for (name, patch) in [
+            (format!("per_scenario.{scenario}"), sp),
+            (format!("per_controller.{}", kind.name()), cp),
+        ] {
+            if let Some(p) = patch {
+                merge(&mut base, p);
+                let c: Config = toml::Value::Table(base.clone())
+                    .try_into()
+                    .map_err(|e: toml::de::Error| invalid(&name, e.message().replace('\n', " ")))?;
+                c.validate().map_err(|e| invalid(&name, e.to_string()))?;
+            }
+        }
+        toml::Value::Table(base)
+            .try_into()
+            .map_err(|e: toml::de::Error| invalid("config", e.message().to_string()))
+    }
+}
+
+pub(super) fn to_table(c: &Config) -> Result<toml::Table, ConfigError> {
+    match toml::Value::try_from(c) {
+        Ok(toml::Value::Table(t)) => Ok(t),
+        Ok(_) => Err(invalid("config", "is not a table".into())),
+        Err(e) => Err(invalid("config", e.to_string())),
+    }
+}
+
+/// Deep merge of `patch` into `base` (tables merge, other values replace).
+pub(super) fn merge(base: &mut toml::Table, patch: &toml::Table) {
+    for (k, v) in patch {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(p)) => merge(b, p),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
+impl Config {
+    /// Parses TOML text over the defaults; unknown or mistyped fields are
+    /// errors naming the field and line.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
+        Self::default().overlay_toml(text, file)
+    }
+
+    /// Parses TOML text over this configuration (a preset): the text names
+    /// only what it changes. Every controller/scenario patch is checked too.
+    pub fn overlay_toml(&self, text: &str, file: &str) -> Result<Self, ConfigError> {
+        let parse_err = |e: toml::de::Error| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            let msg = e.message().replace('\n', " ");
+            ConfigError::Parse {
+                file: file.to_string(),
+                msg: match line {
+                    Some(l) => format!("line {l}: {msg}"),
+                    None => msg,
+                },
+            }
+        };
+        let patch: toml::Table = text.parse().map_err(parse_err)?;
+        // Check names and types against the schema with the file's own spans.
+        let _: Config = toml::from_str(text).map_err(parse_err)?;
+        let mut base = to_table(self)?;
+        merge(&mut base, &patch);
+        let cfg: Config = toml::Value::Table(base)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse {
+                file: file.to_string(),
+                msg: e.message().replace('\n', " "),
+            })?;
+        cfg.validate()?;
+        for kind in ControllerKind::ALL {
+            for sc in ["setpoint", "trajectory", "square", "custom"] {
+                cfg.resolve(kind, sc)?;
+            }
+        }
+        Ok(cfg)
+    }
+
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        Self::default().overlay_file(path)
+    }
+
+    /// Reads a TOML file over this configuration (a preset).
+    pub fn overlay_file(&self, path: &Path) -> Result<Self, ConfigError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: name.clone(),
+            source,
+        })?;
+        self.overlay_toml(&text, &name)
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("the configuration is always representable as TOML")
+    }
+}

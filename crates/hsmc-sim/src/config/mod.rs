@@ -1,0 +1,357 @@
+//! The whole configuration of a run: every parameter has a default and can
+//! be overridden from a TOML file. `Config::default()` is the corrected model
+//! of docs/deviations.md with the paper's gains.
+//!
+//! This file is the schema; [`merge`] reads and layers TOML (files, presets,
+//! per-controller and per-scenario patches), [`validate`] checks ranges and
+//! [`presets`] holds the `default` and `paper` presets and the corrections.
+
+mod merge;
+pub mod presets;
+mod validate;
+
+pub use presets::{corrections, Correction, Preset};
+
+use hsmc_core::controllers::ControllerGains;
+use hsmc_core::ekf::EkfConfig;
+use hsmc_core::model::Integrator;
+use hsmc_core::params::{RotorParams, VehicleParams};
+use hsmc_core::reference::Scenario;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub simulation: SimulationConfig,
+    pub vehicle: VehicleParams,
+    pub rotors: RotorParams,
+    pub ekf: EkfConfig,
+    pub noise: NoiseConfig,
+    pub initial: InitialConfig,
+    pub divergence: DivergenceConfig,
+    pub controllers: ControllerGains,
+    pub custom_reference: CustomReferenceConfig,
+    /// Settings that apply to one controller only: a partial configuration
+    /// per controller name, merged over the rest (e.g. `[per_controller.pid.ekf]`).
+    pub per_controller: BTreeMap<String, toml::Table>,
+    /// Settings that apply to one scenario only (`setpoint`, `trajectory`,
+    /// `square`, `custom`), merged before `per_controller`.
+    pub per_scenario: BTreeMap<String, toml::Table>,
+}
+
+/// Which control input the EKF's prediction receives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterInput {
+    /// The control that drove the plant over the last period: predict with
+    /// u_{k-1}, then update with y_k (a correct EKF).
+    #[default]
+    Previous,
+    /// The published model: the filter runs after the controller in the
+    /// same step and predicts with u_k, the control computed from the
+    /// previous estimate, before updating with y_k; so the prediction uses
+    /// the control one period ahead of the state it predicts, and the first
+    /// step already predicts from the initial estimate. Needs
+    /// `estimate_delay >= 1`.
+    Current,
+}
+
+/// How the reference's derivatives reach the controllers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceDerivatives {
+    /// The reference's own analytic derivatives.
+    #[default]
+    Analytic,
+    /// Backward differences of the sampled reference (published model,
+    /// scenario 2; gives one-sample spikes at steps).
+    BackwardDifference,
+    /// All derivatives zero (published model, scenarios 1 and 3).
+    Zero,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationConfig {
+    /// Control period Ts (s).
+    pub ts: f64,
+    /// RK4 plant sub-steps per control period.
+    pub substeps: u32,
+    /// Plant integration method.
+    pub integrator: Integrator,
+    /// Hold z at or above 0 (the published model's ground).
+    pub ground_clamp: bool,
+    /// Control periods between the EKF's output and its use by the
+    /// controller (the published model: 1).
+    pub estimate_delay: u32,
+    pub filter_input: FilterInput,
+    pub reference_derivatives: ReferenceDerivatives,
+    /// Duration of each scenario (s).
+    pub durations: Durations,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        Self {
+            ts: 0.01,
+            substeps: 10,
+            integrator: Integrator::Rk4,
+            ground_clamp: false,
+            estimate_delay: 0,
+            filter_input: FilterInput::Previous,
+            reference_derivatives: ReferenceDerivatives::Analytic,
+            durations: Durations::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Durations {
+    pub setpoint: f64,
+    pub trajectory: f64,
+    pub square: f64,
+}
+
+impl Default for Durations {
+    fn default() -> Self {
+        Self {
+            setpoint: Scenario::Setpoint.duration(),
+            trajectory: Scenario::Trajectory.duration(),
+            square: Scenario::Square.duration(),
+        }
+    }
+}
+
+impl Durations {
+    pub fn of(&self, s: Scenario) -> f64 {
+        match s {
+            Scenario::Setpoint => self.setpoint,
+            Scenario::Trajectory => self.trajectory,
+            Scenario::Square => self.square,
+        }
+    }
+}
+
+/// Measurement noise and process disturbances, all drawn from the run's seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseConfig {
+    /// Standard deviation of the additive white noise on each measured
+    /// component, in state order (pose measurement uses the first six).
+    pub measurement_std: [f64; 12],
+    /// Standard deviation of a white world-frame force (N), drawn once per
+    /// control period and held.
+    pub force_std: [f64; 3],
+    /// Standard deviation of a white body torque (N·m), held per period.
+    pub torque_std: [f64; 3],
+    /// Constant force added to the plant (N).
+    pub force_bias: [f64; 3],
+    /// Constant torque added to the plant (N·m).
+    pub torque_bias: [f64; 3],
+    /// Add ONE standard-normal sample per step, scaled by each component's
+    /// std, to every component (the published model's single noise block)
+    /// instead of independent samples.
+    pub common_mode: bool,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        Self {
+            measurement_std: [1e-3; 12],
+            force_std: [0.0; 3],
+            torque_std: [0.0; 3],
+            force_bias: [0.0; 3],
+            torque_bias: [0.0; 3],
+            common_mode: false,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialConfig {
+    /// True initial state (paper §7: all zero).
+    pub state: [f64; 12],
+    /// Initial estimate x̂0.
+    pub estimate: [f64; 12],
+    /// Add a draw from N(0, P0) to x̂0, so the initial error matches the
+    /// filter's initial covariance (for consistency studies).
+    pub sample_estimate_error: bool,
+}
+
+/// Limits beyond which a run is declared diverged and stopped.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DivergenceConfig {
+    /// Largest |x|, |y|, |z| (m).
+    pub max_position: f64,
+    /// Largest speed component (m/s).
+    pub max_velocity: f64,
+    /// Largest |phi|, |theta| (rad); beyond ~pi/2 the vehicle has flipped.
+    pub max_tilt: f64,
+    /// Largest body-rate component (rad/s).
+    pub max_rate: f64,
+}
+
+impl Default for DivergenceConfig {
+    fn default() -> Self {
+        Self {
+            max_position: 1e4,
+            max_velocity: 1e3,
+            max_tilt: 1.5,
+            max_rate: 1e3,
+        }
+    }
+}
+
+/// How waypoints are joined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Interpolation {
+    /// Piecewise constant: each waypoint is held until the next (steps).
+    #[default]
+    Hold,
+    /// Straight lines at constant speed between waypoints.
+    Linear,
+    /// Quintic minimum-jerk blends: position, velocity, acceleration and jerk continuous except at the waypoints' zero-rate joints.
+    Smooth,
+}
+
+/// A user reference for `--scenario custom`: a waypoint list or a CSV file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CustomReferenceConfig {
+    /// Rows `[t, x, y, z, psi]`, times increasing.
+    pub waypoints: Vec<[f64; 5]>,
+    /// CSV file with columns `t,x,y,z[,psi]` (used when not empty; relative
+    /// paths are relative to the working directory).
+    pub file: String,
+    pub interpolation: Interpolation,
+    /// Duration (s); 0 means last waypoint time + 10 s.
+    pub duration: f64,
+}
+
+impl Default for CustomReferenceConfig {
+    fn default() -> Self {
+        Self {
+            waypoints: Vec::new(),
+            file: String::new(),
+            interpolation: Interpolation::Hold,
+            duration: 0.0,
+        }
+    }
+}
+
+/// A configuration problem, naming the field.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{file}: {msg}")]
+    Parse { file: String, msg: String },
+    #[error("cannot read config {file}: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("config field {field}: {msg}")]
+    Invalid { field: String, msg: String },
+}
+
+pub(crate) fn invalid(field: &str, msg: String) -> ConfigError {
+    ConfigError::Invalid {
+        field: field.to_string(),
+        msg,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsmc_core::controllers::ControllerKind;
+
+    #[test]
+    fn default_round_trips_through_toml() {
+        let c = Config::default();
+        let back = Config::from_toml_str(&c.to_toml(), "default").unwrap();
+        assert_eq!(c, back);
+        let p = Config::paper();
+        let back = Config::default()
+            .overlay_toml(&p.to_toml(), "paper")
+            .unwrap();
+        assert_eq!(p, back);
+    }
+
+    #[test]
+    fn per_controller_and_scenario_patches_apply_in_order() {
+        let p = Config::paper();
+        let pid = p.resolve(ControllerKind::Pid, "square").unwrap();
+        assert_eq!(pid.ekf.q[0], 1e-6);
+        assert_eq!(pid.ekf.p0[3], 1e-3);
+        assert_eq!(
+            pid.simulation.reference_derivatives,
+            ReferenceDerivatives::Zero
+        );
+        assert!(pid.per_controller.is_empty());
+        let ah = p.resolve(ControllerKind::Ahsmc, "trajectory").unwrap();
+        assert_eq!(ah.ekf.q[0], 1e-5);
+        assert_eq!(
+            ah.simulation.reference_derivatives,
+            ReferenceDerivatives::BackwardDifference
+        );
+        let ch = p.resolve(ControllerKind::Chsmc, "setpoint").unwrap();
+        assert_eq!(ch.initial.state[6], 0.0);
+        assert_eq!(ch.initial.state[0], 0.01);
+        let e = Config::from_toml_str("[per_controller.lqr.ekf]\nq = 1\n", "f")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("per_controller.lqr"), "{e}");
+        let e = Config::from_toml_str("[per_controller.pid.vehicle]\nmass = -2.0\n", "f")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("per_controller.pid") && e.contains("vehicle.mass"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn partial_file_overrides_only_what_it_names() {
+        let c = Config::from_toml_str("[vehicle]\nmass = 2.5\n[controllers.ahsmc]\nk = 0.5\n", "t")
+            .unwrap();
+        assert_eq!(c.vehicle.mass, 2.5);
+        assert_eq!(c.controllers.ahsmc.k, 0.5);
+        assert_eq!(c.controllers.ahsmc.eta, 0.25);
+        assert_eq!(c.vehicle.inertia, VehicleParams::default().inertia);
+    }
+
+    #[test]
+    fn errors_name_the_field_on_one_line() {
+        let e = Config::from_toml_str("[vehicle]\nmas = 2.5\n", "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("mas") && e.contains("line 2") && !e.contains('\n'),
+            "{e}"
+        );
+        let e = Config::from_toml_str("[vehicle]\nmass = -1.0\n", "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("vehicle.mass") && e.contains("> 0"), "{e}");
+        let e = Config::from_toml_str("[ekf]\nmeasurement = \"gps\"\n", "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("gps") && !e.contains('\n'), "{e}");
+        let e = Config::from_toml_str("[simulation]\nsubsteps = 0\n", "f.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("simulation.substeps"), "{e}");
+        let e = Config::from_toml_str(
+            "[simulation]\nfilter_input = \"current\"\nestimate_delay = 0\n",
+            "f.toml",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("simulation.filter_input"), "{e}");
+    }
+}
