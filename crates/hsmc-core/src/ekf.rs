@@ -466,7 +466,7 @@ mod tests {
         y[idx::X] = 0.01;
         f.update(&y).unwrap();
         assert!(
-            f.x[idx::VX] > 0.0,
+            f.x[idx::XD] > 0.0,
             "velocity must follow a position innovation"
         );
         assert!(f.p.cholesky().is_some());

@@ -40,10 +40,10 @@ impl JacobianBlocks {
             a[(i, i + 6)] = 1.0;
         }
         for r in 0..3 {
-            a[(idx::VX + r, idx::VX + r)] = self.d[r];
+            a[(idx::XD + r, idx::XD + r)] = self.d[r];
             for c in 0..3 {
-                a[(idx::VX + r, idx::PHI + c)] = self.t[r][c];
-                a[(idx::P + r, idx::P + c)] = self.g[r][c];
+                a[(idx::XD + r, idx::PHI + c)] = self.t[r][c];
+                a[(idx::PHID + r, idx::PHID + c)] = self.g[r][c];
             }
         }
         a
@@ -61,7 +61,7 @@ pub fn state_jacobian_blocks(x: &State, u: &Input, p: &VehicleParams) -> Jacobia
     let (sf, cf) = sin_cos(x[idx::PHI]);
     let (st, ct) = sin_cos(x[idx::THETA]);
     let (ss, cs) = sin_cos(x[idx::PSI]);
-    let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
+    let (pr, qr, rr) = (x[idx::PHID], x[idx::THETAD], x[idx::PSID]);
     let (g1, g2, g3) = ((iyy - izz) / ixx, (izz - ixx) / iyy, (ixx - iyy) / izz);
     JacobianBlocks {
         t: [
@@ -91,7 +91,7 @@ pub fn state_jacobian_blocks(x: &State, u: &Input, p: &VehicleParams) -> Jacobia
 /// by the as-published filter ([`crate::ekf::EkfVariant::Published`]).
 pub fn appendix_state_jacobian(x: &State, p: &VehicleParams) -> Mat12 {
     let mut a = state_jacobian(x, &Input::zeros(), p);
-    for i in idx::VX..=idx::VZ {
+    for i in idx::XD..=idx::ZD {
         for j in idx::PHI..=idx::PSI {
             a[(i, j)] = 0.0;
         }

@@ -28,8 +28,10 @@ pub type Input = nalgebra::SVector<f64, 4>;
 /// 12×12 matrix (covariances, state Jacobian).
 pub type Mat12 = nalgebra::SMatrix<f64, 12, 12>;
 
-/// Indices into [`State`]; the paper's controller section renumbers the state
-/// (x1 = x, x2 = xd, ...), which this crate never uses.
+/// Indices into [`State`], named as the CSV columns: positions, Euler angles,
+/// their rates (`XD` = ẋ, ..., `PHID` = φ̇, the small-angle body rates). The
+/// paper's controller section renumbers the state (x1 = x, x2 = xd, ...),
+/// which this crate never uses.
 pub mod idx {
     pub const X: usize = 0;
     pub const Y: usize = 1;
@@ -37,12 +39,12 @@ pub mod idx {
     pub const PHI: usize = 3;
     pub const THETA: usize = 4;
     pub const PSI: usize = 5;
-    pub const VX: usize = 6;
-    pub const VY: usize = 7;
-    pub const VZ: usize = 8;
-    pub const P: usize = 9;
-    pub const Q: usize = 10;
-    pub const R: usize = 11;
+    pub const XD: usize = 6;
+    pub const YD: usize = 7;
+    pub const ZD: usize = 8;
+    pub const PHID: usize = 9;
+    pub const THETAD: usize = 10;
+    pub const PSID: usize = 11;
     /// Column names of the 12 states, in order.
     pub const NAMES: [&str; 12] = [
         "x", "y", "z", "phi", "theta", "psi", "xd", "yd", "zd", "phid", "thetad", "psid",

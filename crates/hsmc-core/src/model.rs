@@ -55,13 +55,13 @@ pub struct AffineTerms {
 pub fn affine_terms(x: &State, p: &VehicleParams, inertia: &[f64; 3]) -> AffineTerms {
     let [ixx, iyy, izz] = *inertia;
     let d = thrust_direction(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
-    let (pr, qr, rr) = (x[idx::P], x[idx::Q], x[idx::R]);
+    let (pr, qr, rr) = (x[idx::PHID], x[idx::THETAD], x[idx::PSID]);
     let m = p.mass;
     AffineTerms {
         f: [
-            -p.drag[0] * x[idx::VX] / m,
-            -p.drag[1] * x[idx::VY] / m,
-            -p.drag[2] * x[idx::VZ] / m - p.gravity,
+            -p.drag[0] * x[idx::XD] / m,
+            -p.drag[1] * x[idx::YD] / m,
+            -p.drag[2] * x[idx::ZD] / m - p.gravity,
             qr * rr * (iyy - izz) / ixx,
             rr * pr * (izz - ixx) / iyy,
             pr * qr * (ixx - iyy) / izz,
@@ -164,7 +164,7 @@ fn dynamics_trig(
 ) -> State {
     let [(sf, cf), (st, ct), (ss, cs)] = *t;
     let dir = [ss * sf + cs * st * cf, ss * st * cf - cs * sf, ct * cf];
-    let rates = [x[idx::P], x[idx::Q], x[idx::R]];
+    let rates = [x[idx::PHID], x[idx::THETAD], x[idx::PSID]];
     let gyro = [
         rates[1] * rates[2],
         rates[2] * rates[0],
@@ -176,7 +176,7 @@ fn dynamics_trig(
     }
     for i in 0..3 {
         xdot[6 + i] =
-            -c.drag_over_m[i] * x[idx::VX + i] + (dir[i] * u[0] + dist.force[i]) * c.inv_m;
+            -c.drag_over_m[i] * x[idx::XD + i] + (dir[i] * u[0] + dist.force[i]) * c.inv_m;
         xdot[9 + i] = gyro[i] * c.gyro[i] + (u[1 + i] + dist.torque[i]) * c.inv_i[i];
     }
     xdot[8] -= c.gravity;
@@ -319,7 +319,7 @@ mod tests {
             &p,
             &Disturbance::default(),
         );
-        assert!(xdot[idx::VX] > 0.0);
+        assert!(xdot[idx::XD] > 0.0);
         let mut x = State::zeros();
         x[idx::PHI] = 0.01;
         let xdot = dynamics(
@@ -328,7 +328,7 @@ mod tests {
             &p,
             &Disturbance::default(),
         );
-        assert!(xdot[idx::VY] < 0.0);
+        assert!(xdot[idx::YD] < 0.0);
     }
 
     #[test]
@@ -356,9 +356,9 @@ mod tests {
         x[idx::PHI] = 0.4;
         x[idx::THETA] = -0.3;
         x[idx::PSI] = 2.0;
-        x[idx::P] = 3.0;
-        x[idx::Q] = -2.5;
-        x[idx::R] = 1.5;
+        x[idx::PHID] = 3.0;
+        x[idx::THETAD] = -2.5;
+        x[idx::PSID] = 1.5;
         let u = Input::new(25.0, 0.01, -0.02, 0.005);
         let d = Disturbance::default();
         let carried = integrate(&x, &u, &p, &d, 0.01, 10);
@@ -380,9 +380,9 @@ mod tests {
         let mut x0 = State::zeros();
         x0[idx::PHI] = 0.3;
         x0[idx::THETA] = -0.2;
-        x0[idx::P] = 1.0;
-        x0[idx::Q] = -2.0;
-        x0[idx::R] = 3.0;
+        x0[idx::PHID] = 1.0;
+        x0[idx::THETAD] = -2.0;
+        x0[idx::PSID] = 3.0;
         let u = Input::new(25.0, 1e-3, -1e-3, 2e-3);
         let d = Disturbance::default();
         let exact = integrate(&x0, &u, &p, &d, 0.2, 4096);

@@ -469,12 +469,12 @@ fn runaway(x: &State, d: &DivergenceConfig) -> Option<DivergenceKind> {
         (idx::Z, d.max_position, "divergence.max_position"),
         (idx::PHI, d.max_tilt, "divergence.max_tilt"),
         (idx::THETA, d.max_tilt, "divergence.max_tilt"),
-        (idx::VX, d.max_velocity, "divergence.max_velocity"),
-        (idx::VY, d.max_velocity, "divergence.max_velocity"),
-        (idx::VZ, d.max_velocity, "divergence.max_velocity"),
-        (idx::P, d.max_rate, "divergence.max_rate"),
-        (idx::Q, d.max_rate, "divergence.max_rate"),
-        (idx::R, d.max_rate, "divergence.max_rate"),
+        (idx::XD, d.max_velocity, "divergence.max_velocity"),
+        (idx::YD, d.max_velocity, "divergence.max_velocity"),
+        (idx::ZD, d.max_velocity, "divergence.max_velocity"),
+        (idx::PHID, d.max_rate, "divergence.max_rate"),
+        (idx::THETAD, d.max_rate, "divergence.max_rate"),
+        (idx::PSID, d.max_rate, "divergence.max_rate"),
         (idx::PSI, f64::INFINITY, ""),
     ];
     checks

@@ -30,8 +30,8 @@ fn pose_only_velocity_estimate_beats_finite_differences_fivefold() {
             for axis in 0..3 {
                 let (mut ekf_sq, mut fd_sq) = (0.0, 0.0);
                 for i in 1..rows.len() {
-                    let v = rows[i].x[idx::VX + axis];
-                    ekf_sq += (rows[i].x_hat[idx::VX + axis] - v).powi(2);
+                    let v = rows[i].x[idx::XD + axis];
+                    ekf_sq += (rows[i].x_hat[idx::XD + axis] - v).powi(2);
                     let fd = (rows[i].y[axis] - rows[i - 1].y[axis]) / cfg.simulation.ts;
                     fd_sq += (fd - v).powi(2);
                 }

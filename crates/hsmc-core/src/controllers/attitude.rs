@@ -97,8 +97,8 @@ pub fn pd_attitude_reference(
     p: &VehicleParams,
 ) -> AttitudeReference {
     let angles = [x[idx::PHI], x[idx::THETA], x[idx::PSI]];
-    let rates = [x[idx::P], x[idx::Q], x[idx::R]];
-    let vel = [x[idx::VX], x[idx::VY]];
+    let rates = [x[idx::PHID], x[idx::THETAD], x[idx::PSID]];
+    let vel = [x[idx::XD], x[idx::YD]];
     let d = thrust_direction(angles[0], angles[1], angles[2]);
     let dd = thrust_direction_rate(angles, rates);
     let vr = if g.reference_velocity { 1.0 } else { 0.0 };
@@ -178,8 +178,8 @@ impl PdReferenceGenerator {
             let v = self.prev_pos.map_or([0.0; 2], |q| {
                 [(pos[0] - q[0]) / self.ts, (pos[1] - q[1]) / self.ts]
             });
-            xv[idx::VX] = v[0];
-            xv[idx::VY] = v[1];
+            xv[idx::XD] = v[0];
+            xv[idx::YD] = v[1];
             self.prev_pos = Some(pos);
         }
         let mut a = pd_attitude_reference(&self.gains, &xv, r, fz, psi_acc, p);
@@ -289,7 +289,7 @@ pub fn pd_smc_attitude(
         if i == 2 {
             e = wrap_angle(e);
         }
-        let ed = x[idx::P + i] - aref.rate[i];
+        let ed = x[idx::PHID + i] - aref.rate[i];
         let add_r = if g.reference_acceleration || i == 2 {
             aref.accel[i]
         } else {
@@ -324,7 +324,7 @@ mod tests {
         }
         let u = Input::new(21.0, 0.0, 0.0, 1e-3);
         let flow = |x: &State| dynamics(x, &u, &p, &Disturbance::default());
-        let psi_acc_of = |x: &State| flow(x)[idx::R];
+        let psi_acc_of = |x: &State| flow(x)[idx::PSID];
         let t = 3.3;
         let h = 1e-5;
         let at = |x: &State, t: f64| {
@@ -364,8 +364,8 @@ mod tests {
         let mut x = State::zeros();
         x[idx::X] = 1.0;
         x[idx::Y] = 2.0;
-        x[idx::VX] = 0.3;
-        x[idx::VY] = -0.4;
+        x[idx::XD] = 0.3;
+        x[idx::YD] = -0.4;
         let r = RefSample::hold([3.0, 5.0, 0.0, 0.0]);
         let a = pd_attitude_reference(&g, &x, &r, p.hover_thrust(), 0.0, &p);
         assert!((a.angle[1] - (0.1 * 2.0 - 0.15 * 0.3)).abs() < 1e-12);
@@ -382,9 +382,9 @@ mod tests {
         x[idx::PHI] = 0.2;
         x[idx::THETA] = -0.1;
         x[idx::PSI] = 0.3;
-        x[idx::P] = 0.5;
-        x[idx::Q] = -0.7;
-        x[idx::R] = 0.2;
+        x[idx::PHID] = 0.5;
+        x[idx::THETAD] = -0.7;
+        x[idx::PSID] = 0.2;
         let aref = AttitudeReference {
             angle: [0.05, 0.02, 0.5],
             rate: [0.1, -0.1, 0.0],
@@ -398,8 +398,8 @@ mod tests {
             &Disturbance::default(),
         );
         for i in 0..3 {
-            let sdot =
-                g.c[i] * (xdot[idx::PHI + i] - aref.rate[i]) + (xdot[idx::P + i] - aref.accel[i]);
+            let sdot = g.c[i] * (xdot[idx::PHI + i] - aref.rate[i])
+                + (xdot[idx::PHID + i] - aref.accel[i]);
             let want = -s[i] - g.k[i] * sat(s[i]);
             assert!((sdot - want).abs() < 1e-9, "axis {i}: {sdot} vs {want}");
         }
@@ -416,9 +416,9 @@ mod tests {
             x[idx::PHI] = 0.1;
             x[idx::THETA] = -0.05;
             x[idx::PSI] = 0.3;
-            x[idx::P] = rate;
-            x[idx::Q] = -rate;
-            x[idx::R] = rate;
+            x[idx::PHID] = rate;
+            x[idx::THETAD] = -rate;
+            x[idx::PSID] = rate;
             let aref = AttitudeReference {
                 angle: [0.05, 0.02, 0.25],
                 rate: [0.0; 3],
@@ -433,7 +433,7 @@ mod tests {
             );
             for i in 0..3 {
                 assert_eq!(s[i].abs() < 1.0, inside, "axis {i}: s = {}", s[i]);
-                let sdot = g.c[i] * xdot[idx::PHI + i] + xdot[idx::P + i];
+                let sdot = g.c[i] * xdot[idx::PHI + i] + xdot[idx::PHID + i];
                 let want = if inside {
                     -s[i] - g.k[i] * s[i]
                 } else {

@@ -16,11 +16,11 @@ use crate::{idx, Input, State};
 pub fn position_errors(x: &State, r: &RefSample) -> [f64; 6] {
     [
         x[idx::X] - r.pos[0],
-        x[idx::VX] - r.vel[0],
+        x[idx::XD] - r.vel[0],
         x[idx::Y] - r.pos[1],
-        x[idx::VY] - r.vel[1],
+        x[idx::YD] - r.vel[1],
         x[idx::Z] - r.pos[2],
-        x[idx::VZ] - r.vel[2],
+        x[idx::ZD] - r.vel[2],
     ]
 }
 

@@ -139,9 +139,9 @@ pub(crate) mod test_support {
         RefSample {
             pos: [x[idx::X] - 0.02, x[idx::Y] + 0.03, x[idx::Z] - 0.01, 0.5],
             vel: [
-                x[idx::VX] + 0.01,
-                x[idx::VY] - 0.02,
-                x[idx::VZ] + 0.015,
+                x[idx::XD] + 0.01,
+                x[idx::YD] - 0.02,
+                x[idx::ZD] + 0.015,
                 0.0,
             ],
             acc: [-0.1, 0.05, 0.0, 0.0],
@@ -184,11 +184,11 @@ pub(crate) mod test_support {
         );
         [
             xd[idx::X] - r.vel[0],
-            xd[idx::VX] - r.acc[0],
+            xd[idx::XD] - r.acc[0],
             xd[idx::Y] - r.vel[1],
-            xd[idx::VY] - r.acc[1],
+            xd[idx::YD] - r.acc[1],
             xd[idx::Z] - r.vel[2],
-            xd[idx::VZ] - r.acc[2],
+            xd[idx::ZD] - r.acc[2],
         ]
     }
 }

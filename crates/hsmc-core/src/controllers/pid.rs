@@ -170,7 +170,7 @@ impl Controller for Pid {
                 self.ts,
             )
         } else {
-            r.vel[2] - x[idx::VZ]
+            r.vel[2] - x[idx::ZD]
         };
         let fz_cmd = pid_thrust(g, ez, self.integral[0], ezd, p.hover_thrust());
         let terms = affine_terms(x, p, &p.inertia);
@@ -197,7 +197,7 @@ impl Controller for Pid {
                     self.ts,
                 )
             } else {
-                aref.rate[i] - x[idx::P + i]
+                aref.rate[i] - x[idx::PHID + i]
             };
             tq[i] = pid_torque(
                 g.kp_att[i],

@@ -164,7 +164,7 @@ impl Controller for Sosmc {
         // Altitude: Fz = (c_z ėz + zdd_r - f_z + ε1 sign(s1) + η1 s1) / b_z,
         // which gives ṡ1 = -ε1 sign(s1) - η1 s1 (f_z includes -g - d1).
         let ez = r.pos[2] - x[idx::Z];
-        let ezd = r.vel[2] - x[idx::VZ];
+        let ezd = r.vel[2] - x[idx::ZD];
         let s1 = sosmc_surface(g.c_z, ez, ezd);
         let fz_cmd =
             (g.c_z * ezd + r.acc[2] - t.f[2] + sosmc_reaching(g.eps[0], g.eta[0], s1)) / t.b[2];
@@ -182,7 +182,7 @@ impl Controller for Sosmc {
             0.0
         };
         let (sp, cp) = (sin(psi), cos(psi));
-        let vel = [x[idx::VX], x[idx::VY]];
+        let vel = [x[idx::XD], x[idx::YD]];
         let acc = match g.acceleration_source {
             AccelerationSource::Model => [t.f[0] + t.b[0] * fz, t.f[1] + t.b[1] * fz],
             AccelerationSource::VelocityDifference => self.prev_vel.map_or([0.0; 2], |q| {
@@ -191,7 +191,7 @@ impl Controller for Sosmc {
         };
         self.prev_vel = Some(vel);
         let e = [r.pos[0] - x[idx::X], r.pos[1] - x[idx::Y]];
-        let ed = [r.vel[0] - x[idx::VX], r.vel[1] - x[idx::VY]];
+        let ed = [r.vel[0] - x[idx::XD], r.vel[1] - x[idx::YD]];
         let edd = [r.acc[0] - acc[0], r.acc[1] - acc[1]];
         let y_dir = if g.published_y_sign {
             [-sp, cp]
@@ -209,7 +209,7 @@ impl Controller for Sosmc {
             let axis = if k == 0 { 1 } else { 0 };
             let proj = |v: [f64; 2]| dir[0] * v[0] + dir[1] * v[1];
             let ea = aref.angle[axis] - x[idx::PHI + axis];
-            let ead = aref.rate[axis] - x[idx::P + axis];
+            let ead = aref.rate[axis] - x[idx::PHID + axis];
             let s = sosmc_coupled_surface(cs, proj(e), proj(ed), ea, ead);
             // ṡ = c_a ë_p + c_b ė_p + c_c (add_r - f - b C) + c_d ė_a := -ε sign(s) - η s.
             let rest = cs[0] * proj(edd) + cs[1] * proj(ed) + cs[3] * ead;
@@ -218,7 +218,7 @@ impl Controller for Sosmc {
             s_pair[k] = s;
         }
         let epsi = wrap_angle(aref.angle[2] - x[idx::PSI]);
-        let epsid = aref.rate[2] - x[idx::R];
+        let epsid = aref.rate[2] - x[idx::PSID];
         let s4 = sosmc_surface(g.c_psi, epsi, epsid);
         tq[2] = (g.c_psi * epsid + aref.accel[2] - t.f[5] + sosmc_reaching(g.eps[3], g.eta[3], s4))
             / t.b[5];
@@ -248,17 +248,17 @@ mod tests {
         let mut c = Sosmc::new(g, PositionPdGains::default(), p, 0.01);
         let mut x = State::zeros();
         x[idx::Z] = 0.5;
-        x[idx::VZ] = 0.2;
+        x[idx::ZD] = 0.2;
         x[idx::PHI] = 0.05;
         x[idx::PSI] = 0.1;
-        x[idx::R] = 0.3;
+        x[idx::PSID] = 0.3;
         let r = RefSample::hold([0.0, 0.0, 1.0, 0.4]);
         let out = c.update(&x, &r);
         let xd = dynamics(&x, &out.u, &p, &Disturbance::default());
         let s = out.surfaces.as_slice();
-        let s1_dot = g.c_z * (-xd[idx::Z]) - xd[idx::VZ];
+        let s1_dot = g.c_z * (-xd[idx::Z]) - xd[idx::ZD];
         assert!((s1_dot + g.eps[0] * sign(s[0]) + g.eta[0] * s[0]).abs() < 1e-9);
-        let s4_dot = g.c_psi * (-xd[idx::PSI]) - xd[idx::R];
+        let s4_dot = g.c_psi * (-xd[idx::PSI]) - xd[idx::PSID];
         assert!((s4_dot + g.eps[3] * sign(s[3]) + g.eta[3] * s[3]).abs() < 1e-9);
     }
 }
