@@ -114,7 +114,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 fn parse_perturb(s: &str) -> Result<Perturbation, String> {
-    Perturbation::parse(s)
+    Perturbation::parse(s).map_err(|e| e.to_string())
 }
 
 #[derive(Args)]

@@ -7,3 +7,32 @@ pub mod published;
 pub mod report;
 pub mod reproduce;
 pub mod signals;
+
+use std::path::PathBuf;
+
+/// Why a figure, a comparison or the report could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Plot(#[from] plot::PlotError),
+    #[error(transparent)]
+    Published(#[from] published::PublishedError),
+    #[error(transparent)]
+    Recovery(#[from] noise_recovery::RecoveryError),
+    #[error(transparent)]
+    Config(#[from] hsmc_sim::config::ConfigError),
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl ReportError {
+    pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Self + '_ {
+        move |source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

@@ -373,22 +373,21 @@ pub fn write_scenario_figures(
     runs: &[Series<'_>],
     published: Option<&Path>,
     format: Format,
-) -> Result<Vec<Figure>, String> {
+) -> Result<Vec<Figure>, crate::ReportError> {
     let mut figs = Vec::new();
     for sig in &crate::signals::SIGNALS {
         let pubc = match published {
-            Some(d) => PublishedCurves::load(d, scenario, sig.key).map_err(|e| e.to_string())?,
+            Some(d) => PublishedCurves::load(d, scenario, sig.key)?,
             None => None,
         };
         let file = format!("{prefix}{scenario}_{}.{}", sig.key, format.ext());
         let title = format!("{scenario}: {} ({preset} preset)", sig.title);
-        plot_signal(&out.join(&file), format, &title, sig, runs, pubc.as_ref())
-            .map_err(|e| e.to_string())?;
+        plot_signal(&out.join(&file), format, &title, sig, runs, pubc.as_ref())?;
         figs.push(Figure { file, title });
     }
     let file = format!("{prefix}{scenario}_3d.{}", format.ext());
     let title = format!("{scenario}: 3D path ({preset} preset)");
-    plot_trajectory_3d(&out.join(&file), format, &title, runs).map_err(|e| e.to_string())?;
+    plot_trajectory_3d(&out.join(&file), format, &title, runs)?;
     figs.push(Figure { file, title });
     Ok(figs)
 }

@@ -19,6 +19,19 @@ use serde::Serialize;
 
 const PERTURB_STREAM: u64 = 4;
 
+/// A `--perturb` value that does not parse.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PerturbError {
+    #[error("'{0}' is not name=fraction")]
+    NotNameValue(String),
+    #[error("'{0}' is not a number")]
+    NotANumber(String),
+    #[error("{0}={1}: the fraction must be in [0, 1)")]
+    OutOfRange(String, f64),
+    #[error("unknown parameter '{0}' (mass, inertia, drag)")]
+    UnknownParameter(String),
+}
+
 /// Relative half-widths of the uniform plant-parameter perturbation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Perturbation {
@@ -29,24 +42,24 @@ pub struct Perturbation {
 
 impl Perturbation {
     /// Parses `mass=0.2,inertia=0.3,drag=0.5` (any subset).
-    pub fn parse(s: &str) -> Result<Self, String> {
+    pub fn parse(s: &str) -> Result<Self, PerturbError> {
         let mut p = Perturbation::default();
         for part in s.split(',').filter(|x| !x.trim().is_empty()) {
             let (k, v) = part
                 .split_once('=')
-                .ok_or_else(|| format!("'{part}' is not name=fraction"))?;
+                .ok_or_else(|| PerturbError::NotNameValue(part.to_string()))?;
             let v: f64 = v
                 .trim()
                 .parse()
-                .map_err(|_| format!("'{v}' is not a number"))?;
+                .map_err(|_| PerturbError::NotANumber(v.to_string()))?;
             if !(0.0..1.0).contains(&v) {
-                return Err(format!("{k}={v}: the fraction must be in [0, 1)"));
+                return Err(PerturbError::OutOfRange(k.to_string(), v));
             }
             match k.trim() {
                 "mass" => p.mass = v,
                 "inertia" => p.inertia = v,
                 "drag" => p.drag = v,
-                other => return Err(format!("unknown parameter '{other}' (mass, inertia, drag)")),
+                other => return Err(PerturbError::UnknownParameter(other.to_string())),
             }
         }
         Ok(p)
@@ -274,11 +287,25 @@ pub fn write_csv<W: std::io::Write>(w: W, rows: &[RunSummary]) -> Result<(), csv
     Ok(())
 }
 
+/// A Monte Carlo CSV that cannot be read, naming the file (and line).
+#[derive(Debug, thiserror::Error)]
+#[error("{file}{}: {source}", line.map_or(String::new(), |l| format!(" line {l}")))]
+pub struct SummaryReadError {
+    pub file: String,
+    pub line: Option<usize>,
+    pub source: csv::Error,
+}
+
 /// Reads summaries written by [`write_csv`] (for merging shards).
-pub fn read_csv(path: &std::path::Path) -> Result<Vec<RunSummary>, String> {
-    let mut rdr = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn read_csv(path: &std::path::Path) -> Result<Vec<RunSummary>, SummaryReadError> {
+    let err = |line, source| SummaryReadError {
+        file: path.display().to_string(),
+        line,
+        source,
+    };
+    let mut rdr = csv::Reader::from_path(path).map_err(|e| err(None, e))?;
     rdr.deserialize::<RunSummary>()
         .enumerate()
-        .map(|(n, r)| r.map_err(|e| format!("{} line {}: {e}", path.display(), n + 2)))
+        .map(|(n, r)| r.map_err(|e| err(Some(n + 2), e)))
         .collect()
 }

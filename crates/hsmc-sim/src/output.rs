@@ -120,27 +120,39 @@ pub fn write_noise_csv(path: &Path, ts: f64, samples: &[f64]) -> std::io::Result
     w.flush()
 }
 
+/// A problem reading one of our CSV inputs, naming the line when there is one.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{0}")]
+    Csv(#[from] csv::Error),
+    #[error("line {line}: {msg}")]
+    Line { line: usize, msg: String },
+    #[error("{0}")]
+    Content(&'static str),
+}
+
 /// Reads a `t,n` noise CSV; the error names the line.
-pub fn read_noise_csv(path: &Path) -> Result<Vec<f64>, String> {
-    let mut rdr = csv::Reader::from_path(path).map_err(|e| e.to_string())?;
-    let headers = rdr.headers().map_err(|e| e.to_string())?.clone();
+pub fn read_noise_csv(path: &Path) -> Result<Vec<f64>, ReadError> {
+    let mut rdr = csv::Reader::from_path(path)?;
+    let headers = rdr.headers()?.clone();
     if headers.len() != 2 || &headers[1] != "n" {
-        return Err("expected the two columns t,n".into());
+        return Err(ReadError::Content("expected the two columns t,n"));
     }
+    let line_err = |line: usize, msg: String| ReadError::Line { line, msg };
     let mut out = Vec::new();
     for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| format!("line {}: {e}", i + 2))?;
+        let rec = rec.map_err(|e| line_err(i + 2, e.to_string()))?;
         let v: f64 = rec[1]
             .trim()
             .parse()
-            .map_err(|_| format!("line {}: n is not a number", i + 2))?;
+            .map_err(|_| line_err(i + 2, "n is not a number".into()))?;
         if !v.is_finite() {
-            return Err(format!("line {}: n is not finite", i + 2));
+            return Err(line_err(i + 2, "n is not finite".into()));
         }
         out.push(v);
     }
     if out.is_empty() {
-        return Err("no samples".into());
+        return Err(ReadError::Content("no samples"));
     }
     Ok(out)
 }

@@ -61,12 +61,15 @@ fn perturbation_parsing_names_bad_parts() {
     assert!(Perturbation::parse("mass=0.2").is_ok());
     assert!(Perturbation::parse("weight=0.2")
         .unwrap_err()
+        .to_string()
         .contains("weight"));
     assert!(Perturbation::parse("mass=1.5")
         .unwrap_err()
+        .to_string()
         .contains("[0, 1)"));
     assert!(Perturbation::parse("mass")
         .unwrap_err()
+        .to_string()
         .contains("name=fraction"));
 }
 
