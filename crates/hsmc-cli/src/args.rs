@@ -1,0 +1,241 @@
+//! The command line: every subcommand's flags.
+
+use clap::{Args, Parser, Subcommand};
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use hsmc_report::plot::Format;
+use hsmc_sim::config::Preset;
+use hsmc_sim::montecarlo::Perturbation;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "hsmc",
+    version,
+    about = "Hierarchical sliding-mode control of a quadrotor with an EKF (Nguyen & La)"
+)]
+pub(crate) struct Cli {
+    #[command(subcommand)]
+    pub(crate) command: Command,
+}
+
+#[derive(Subcommand)]
+pub(crate) enum Command {
+    /// Run one controller on one scenario.
+    Run(RunArgs),
+    /// Run every controller on one scenario and print a metrics table.
+    Compare(CompareArgs),
+    /// Show the configuration.
+    Config(ConfigArgs),
+    /// Run every controller with the paper preset and compare them with the published curves.
+    Reproduce(ReproduceArgs),
+    /// Write the paper's 16 figures (and a 3D path) for one scenario.
+    Plot(PlotArgs),
+    /// Run every scenario with both presets and write an HTML report.
+    Report(ReportArgs),
+    /// N seeded runs in parallel; one CSV row per run and the distribution of each metric.
+    Montecarlo(McArgs),
+    /// The distribution table of Monte Carlo CSV files (e.g. merged shards).
+    McSummary(McSummaryArgs),
+    /// Measure this build's speed (about ten seconds).
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct BenchArgs {
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub(crate) json: bool,
+}
+
+#[derive(Args)]
+pub(crate) struct McArgs {
+    #[command(flatten)]
+    pub(crate) common: Common,
+    #[arg(long, value_parser = parse_controller, help = controller_help())]
+    pub(crate) controller: ControllerKind,
+    /// Number of runs in the whole batch (all shards).
+    #[arg(long)]
+    pub(crate) runs: usize,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub(crate) jobs: Option<usize>,
+    /// Run only slice I of K (1-based), e.g. 3/8 for a batch scheduler's array job.
+    #[arg(long, value_parser = parse_shard)]
+    pub(crate) shard: Option<(usize, usize)>,
+    /// Write one CSV row per run here.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// Perturb each run's plant uniformly within ± these fractions, e.g. mass=0.2,inertia=0.3,drag=0.5.
+    #[arg(long, value_parser = parse_perturb)]
+    pub(crate) perturb: Option<Perturbation>,
+}
+
+#[derive(Args)]
+pub(crate) struct McSummaryArgs {
+    /// CSV files written by `hsmc montecarlo --out`.
+    #[arg(required = true)]
+    pub(crate) files: Vec<PathBuf>,
+}
+
+pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, k) = s.split_once('/').ok_or("expected I/K, e.g. 2/8")?;
+    let (i, k): (usize, usize) = (
+        i.parse().map_err(|_| "I is not a number")?,
+        k.parse().map_err(|_| "K is not a number")?,
+    );
+    if k == 0 || i == 0 || i > k {
+        return Err(format!("{i}/{k}: need 1 <= I <= K"));
+    }
+    Ok((i, k))
+}
+
+pub(crate) fn parse_perturb(s: &str) -> Result<Perturbation, String> {
+    Perturbation::parse(s).map_err(|e| e.to_string())
+}
+
+#[derive(Args)]
+pub(crate) struct ReproduceArgs {
+    /// setpoint, trajectory, square (or 1, 2, 3).
+    #[arg(long, value_parser = parse_paper_scenario)]
+    pub(crate) scenario: Scenario,
+    /// Folder of published curves named `<scenario>_<signal>uav.csv`
+    /// [default: the checkout's reference/scenario1, else ../shared/reference/scenario1].
+    #[arg(long)]
+    pub(crate) reference_dir: Option<PathBuf>,
+    /// Write each run's CSV and the deviations as JSON here.
+    #[arg(long)]
+    pub(crate) out_dir: Option<PathBuf>,
+    /// TOML file overriding settings of the paper preset.
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub(crate) struct PlotArgs {
+    #[arg(long, value_parser = parse_paper_scenario)]
+    pub(crate) scenario: Scenario,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    pub(crate) preset: Preset,
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// Folder for the figures (created if missing).
+    #[arg(long, default_value = "figures")]
+    pub(crate) out_dir: PathBuf,
+    /// png or svg.
+    #[arg(long, default_value = "png", value_parser = parse_format)]
+    pub(crate) format: Format,
+    /// Overlay the published curves of this folder, dashed.
+    #[arg(long)]
+    pub(crate) reference_dir: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub(crate) struct ReportArgs {
+    /// Folder for report.html and its data (created if missing).
+    #[arg(long, default_value = "report")]
+    pub(crate) out_dir: PathBuf,
+    /// Published curves (default as for `reproduce`).
+    #[arg(long)]
+    pub(crate) reference_dir: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+}
+
+pub(crate) fn parse_paper_scenario(s: &str) -> Result<Scenario, String> {
+    Scenario::from_name(s)
+        .ok_or_else(|| "expected setpoint, trajectory, square, 1, 2 or 3".to_string())
+}
+
+pub(crate) fn parse_format(s: &str) -> Result<Format, String> {
+    match s {
+        "png" => Ok(Format::Png),
+        "svg" => Ok(Format::Svg),
+        _ => Err("expected png or svg".into()),
+    }
+}
+
+#[derive(Args)]
+pub(crate) struct Common {
+    /// setpoint, trajectory, square (or 1, 2, 3), or custom ([custom_reference] of --config).
+    #[arg(long, value_parser = parse_scenario)]
+    pub(crate) scenario: ScenarioArg,
+    /// Seed of all randomness (measurement noise, disturbances).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// TOML file overriding any setting of the preset (see `hsmc config --print`).
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+    /// default (the corrected model) or paper (how the published figures were made).
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    pub(crate) preset: Preset,
+}
+
+#[derive(Args)]
+pub(crate) struct RunArgs {
+    #[command(flatten)]
+    pub(crate) common: Common,
+    #[arg(long, value_parser = parse_controller, help = controller_help())]
+    pub(crate) controller: ControllerKind,
+    /// Write the per-step log as CSV.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// Write the metrics as JSON.
+    #[arg(long)]
+    pub(crate) metrics: Option<PathBuf>,
+    /// Perturb the plant as `hsmc montecarlo --perturb` does for this seed.
+    #[arg(long, value_parser = parse_perturb)]
+    pub(crate) perturb: Option<Perturbation>,
+    /// Replay this measurement noise (CSV `t,n`, one sample per step added
+    /// to every measured component, 0 past its end) instead of the seeded
+    /// draws; `hsmc reproduce --out-dir` writes the published runs' noise.
+    #[arg(long, conflicts_with = "perturb")]
+    pub(crate) noise_file: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub(crate) struct CompareArgs {
+    #[command(flatten)]
+    pub(crate) common: Common,
+    /// Directory for each run's CSV and JSON (created if missing).
+    #[arg(long)]
+    pub(crate) out_dir: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub(crate) struct ConfigArgs {
+    /// Print the full configuration (the preset merged with --config) as TOML.
+    #[arg(long)]
+    pub(crate) print: bool,
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    pub(crate) preset: Preset,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum ScenarioArg {
+    Paper(Scenario),
+    Custom,
+}
+
+pub(crate) fn parse_scenario(s: &str) -> Result<ScenarioArg, String> {
+    if s == "custom" {
+        return Ok(ScenarioArg::Custom);
+    }
+    Scenario::from_name(s)
+        .map(ScenarioArg::Paper)
+        .ok_or_else(|| "expected setpoint, trajectory, square, 1, 2, 3 or custom".to_string())
+}
+
+pub(crate) fn parse_controller(s: &str) -> Result<ControllerKind, String> {
+    ControllerKind::from_name(s)
+        .ok_or_else(|| format!("expected one of {}", ControllerKind::NAMES.join(", ")))
+}
+
+/// `--controller`'s help: the controller table's names.
+pub(crate) fn controller_help() -> String {
+    format!("One of {}.", ControllerKind::NAMES.join(", "))
+}

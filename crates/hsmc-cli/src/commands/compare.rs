@@ -1,0 +1,36 @@
+//! `hsmc compare`.
+
+use super::*;
+use crate::args::*;
+
+pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
+    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
+    let reference = reference_for(a.common.scenario, &cfg)?;
+    if let Some(d) = &a.out_dir {
+        std::fs::create_dir_all(d)
+            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+    }
+    out!(
+        "Scenario {} ({} s, seed {}, preset {}), all controllers:\n",
+        reference.name(),
+        hsmc_sim::runner::duration_of(&cfg, &reference),
+        a.common.seed,
+        a.common.preset
+    );
+    out!("{TABLE_HEAD}");
+    let mut code = 0;
+    for kind in ControllerKind::ALL {
+        let r = run(&cfg, &reference, kind, a.common.seed).map_err(usage)?;
+        if let Some(d) = &a.out_dir {
+            let stem = format!("{}_{}", reference.name(), kind.name());
+            write_outputs(
+                &r,
+                Some(&d.join(format!("{stem}.csv"))),
+                Some(&d.join(format!("{stem}.json"))),
+            )?;
+        }
+        out!("{}", table_row(&r));
+        code = code.max(report_divergence(&r));
+    }
+    Ok(code)
+}

@@ -1,0 +1,189 @@
+//! One file per subcommand; the helpers they share are here.
+
+mod bench;
+mod compare;
+mod config;
+mod montecarlo;
+mod plot;
+mod report;
+mod reproduce;
+mod run;
+
+pub(crate) use bench::cmd_bench;
+pub(crate) use compare::cmd_compare;
+pub(crate) use config::cmd_config;
+pub(crate) use montecarlo::{cmd_mc_summary, cmd_montecarlo};
+pub(crate) use plot::cmd_plot;
+pub(crate) use report::cmd_report;
+pub(crate) use reproduce::cmd_reproduce;
+pub(crate) use run::cmd_run;
+
+use crate::args::ScenarioArg;
+use crate::exit::{usage, EXIT_DIVERGED};
+use anyhow::{Context, Result};
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use hsmc_report::plot::{write_scenario_figures, Format, Series};
+use hsmc_sim::config::Preset;
+use hsmc_sim::montecarlo::{self as mc, RunSummary};
+use hsmc_sim::output::{write_csv, write_json};
+use hsmc_sim::runner::{run, RunResult};
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+use std::path::{Path, PathBuf};
+
+/// The published-curve folder: the flag, or the first default that exists.
+pub(crate) fn reference_dir(flag: Option<&Path>) -> Result<Option<PathBuf>> {
+    if let Some(d) = flag {
+        if !d.is_dir() {
+            return Err(usage(format!(
+                "--reference-dir {}: not a directory",
+                d.display()
+            )));
+        }
+        return Ok(Some(d.to_path_buf()));
+    }
+    // The checkout's copy (from its root, or wherever this binary was built
+    // from), then the shared folder next to the checkout.
+    let built_from = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
+    Ok([
+        PathBuf::from("reference/scenario1"),
+        built_from,
+        PathBuf::from("../shared/reference/scenario1"),
+    ]
+    .into_iter()
+    .find(|p| p.is_dir()))
+}
+
+pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config> {
+    let base = preset.config();
+    match path {
+        Some(p) => base.overlay_file(p).map_err(usage),
+        None => Ok(base),
+    }
+}
+
+pub(crate) fn reference_for(arg: ScenarioArg, cfg: &Config) -> Result<ReferenceSource> {
+    match arg {
+        ScenarioArg::Paper(s) => Ok(ReferenceSource::Scenario(s)),
+        ScenarioArg::Custom => ReferenceSource::custom(&cfg.custom_reference)
+            .map_err(|e| usage(format!("--scenario custom: {e}"))),
+    }
+}
+
+pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Path>) -> Result<()> {
+    if let Some(p) = csv {
+        write_csv(p, &r.rows).with_context(|| format!("cannot write --out {}", p.display()))?;
+    }
+    if let Some(p) = json {
+        write_json(p, &r.report())
+            .with_context(|| format!("cannot write --metrics {}", p.display()))?;
+    }
+    Ok(())
+}
+
+pub(crate) fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+pub(crate) const TABLE_HEAD: &str = "| controller | RMSE x (m) | RMSE y (m) | RMSE z (m) | RMSE psi (rad) | max final error (m) | overshoot z (%) | settling z (s) | ∫Fz² (N²s) | status |\n|---|---|---|---|---|---|---|---|---|---|";
+
+pub(crate) fn table_row(r: &RunResult) -> String {
+    let status = if r.divergence.is_some() {
+        "diverged"
+    } else {
+        "ok"
+    };
+    match &r.metrics {
+        None => format!(
+            "| {} | - | - | - | - | - | - | - | - | {status} |",
+            r.controller.label()
+        ),
+        Some(m) => {
+            let fin =
+                m.x.final_error
+                    .abs()
+                    .max(m.y.final_error.abs())
+                    .max(m.z.final_error.abs());
+            format!(
+                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {:.0} | {status} |",
+                r.controller.label(),
+                m.x.rmse,
+                m.y.rmse,
+                m.z.rmse,
+                m.psi.rmse,
+                fin,
+                fmt_opt(m.z.overshoot, 2),
+                fmt_opt(m.z.settling_time, 2),
+                m.control_effort.fz
+            )
+        }
+    }
+}
+
+pub(crate) fn report_divergence(r: &RunResult) -> u8 {
+    match &r.divergence {
+        Some(d) => {
+            eprintln!(
+                "error: {} on {}: {d} (outputs up to that point were written)",
+                r.controller.name(),
+                r.reference
+            );
+            EXIT_DIVERGED
+        }
+        None => 0,
+    }
+}
+
+/// Runs every controller on `scenario` with `seeds`, failing on bad config.
+pub(crate) fn run_all(
+    cfg: &Config,
+    scenario: Scenario,
+    seeds: &[u64],
+) -> Result<Vec<(ControllerKind, Vec<RunResult>)>> {
+    let src = ReferenceSource::Scenario(scenario);
+    ControllerKind::ALL
+        .iter()
+        .map(|&k| {
+            let runs = seeds
+                .iter()
+                .map(|&s| run(cfg, &src, k, s).map_err(usage))
+                .collect::<Result<Vec<_>>>()?;
+            Ok((k, runs))
+        })
+        .collect()
+}
+
+/// The 16 figures and the 3D path of one scenario; returns how many.
+pub(crate) fn write_figures(
+    out: &Path,
+    scenario: Scenario,
+    preset: &str,
+    runs: &[(ControllerKind, Vec<RunResult>)],
+    published: Option<&Path>,
+    format: Format,
+) -> Result<usize> {
+    let series = Series::first_of(runs);
+    let figs = write_scenario_figures(out, "", scenario.name(), preset, &series, published, format)
+        .map_err(usage)?;
+    Ok(figs.len())
+}
+
+pub(crate) fn print_distributions(rows: &[RunSummary]) {
+    let diverged = rows.iter().filter(|r| r.diverged).count();
+    out!("{} runs, {} diverged\n", rows.len(), diverged);
+    out!("| metric | mean | std | p5 | p50 | p95 | worst | worst seed |\n|---|---|---|---|---|---|---|---|");
+    for d in mc::distributions(rows) {
+        out!(
+            "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} |",
+            d.metric,
+            d.mean,
+            d.std,
+            d.p5,
+            d.p50,
+            d.p95,
+            d.worst,
+            d.worst_seed
+        );
+    }
+}

@@ -1,0 +1,14 @@
+//! `hsmc report`.
+
+use super::*;
+use crate::args::*;
+
+pub(crate) fn cmd_report(a: &ReportArgs) -> Result<u8> {
+    let dir = reference_dir(a.reference_dir.as_deref())?;
+    std::fs::create_dir_all(&a.out_dir)
+        .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
+    let path = hsmc_report::report::write_report(&a.out_dir, dir.as_deref(), a.seed)
+        .map_err(|e| anyhow::anyhow!(e))?;
+    out!("wrote {}", path.display());
+    Ok(0)
+}
