@@ -4,15 +4,22 @@
 //! - prediction with the nonlinear model F(X, U) (one RK4 step over Ts),
 //! - covariance propagation with the transition `Phi = I + A Ts`,
 //! - Joseph-form update, which keeps P symmetric positive definite.
+//!
+//! This file holds the filter's state and the dispatch; `structured.rs` is
+//! the fast covariance propagation and sequential update used by default,
+//! `dense.rs` the textbook dense forms (a reference the structured ones are
+//! tested against, selectable with `ekf.implementation = "dense"`), and
+//! `published.rs` the as-published filter of the paper preset.
 
-use crate::jacobian::{
-    appendix_state_jacobian, input_jacobian, state_jacobian, state_jacobian_blocks, JacobianBlocks,
-};
+mod dense;
+mod published;
+mod structured;
+
 use crate::math::wrap_angle;
 use crate::model::{rk4_step, Disturbance};
 use crate::params::VehicleParams;
 use crate::{idx, Input, Mat12, State};
-use nalgebra::{Cholesky, SMatrix, SVector};
+use nalgebra::{Cholesky, SVector};
 
 /// Which components of the state the sensor measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -183,16 +190,8 @@ impl Ekf {
             return self.predict_published(u, ts);
         }
         match self.implementation {
-            EkfImplementation::Dense => {
-                let a = state_jacobian(&self.x, u, &self.params);
-                let phi = Mat12::identity() + a * ts;
-                self.p = phi * self.p * phi.transpose() + self.q;
-                symmetrize(&mut self.p);
-            }
-            EkfImplementation::Structured => {
-                let a = state_jacobian_blocks(&self.x, u, &self.params);
-                propagate_structured(&mut self.p, &a, ts, &self.q);
-            }
+            EkfImplementation::Dense => self.propagate_dense(u, ts),
+            EkfImplementation::Structured => self.propagate_structured(u, ts),
         }
         self.x = rk4_step(&self.x, u, &self.params, &Disturbance::default(), ts);
     }
@@ -223,126 +222,6 @@ impl Ekf {
         }
     }
 
-    /// Dense update for a sensor that measures the first `M` states directly
-    /// (`H = [I_M 0]`), Joseph form `P = (I-KH) P (I-KH)ᵀ + K R Kᵀ`.
-    fn update_prefix<const M: usize>(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
-        let mut nu = SVector::<f64, M>::zeros();
-        for i in 0..M {
-            nu[i] = y[i] - self.x[i];
-            if (idx::PHI..=idx::PSI).contains(&i) {
-                nu[i] = wrap_angle(nu[i]);
-            }
-        }
-        let mut s: SMatrix<f64, M, M> = self.p.fixed_view::<M, M>(0, 0).into_owned();
-        for i in 0..M {
-            s[(i, i)] += self.r[i];
-        }
-        let pht: SMatrix<f64, 12, M> = self.p.fixed_view::<12, M>(0, 0).into_owned();
-        let chol = Cholesky::new(s).ok_or(EkfError::InnovationNotPositiveDefinite)?;
-        // K = P Hᵀ S⁻¹, solved as S Kᵀ = H P.
-        let k: SMatrix<f64, 12, M> = chol.solve(&pht.transpose()).transpose();
-        let nis = nu.dot(&chol.solve(&nu));
-        let mut ikh = Mat12::identity();
-        for j in 0..M {
-            for i in 0..12 {
-                ikh[(i, j)] -= k[(i, j)];
-            }
-        }
-        let mut kr = k;
-        for j in 0..M {
-            for i in 0..12 {
-                kr[(i, j)] *= self.r[j];
-            }
-        }
-        self.p = ikh * self.p * ikh.transpose() + kr * k.transpose();
-        symmetrize(&mut self.p);
-        self.x += k * nu;
-        Ok(UpdateInfo { nis })
-    }
-
-    /// The structured update: with R diagonal, the M components are fused one
-    /// at a time (sequential scalar updates give exactly the batch posterior
-    /// and the batch NIS: S = L D Lᵀ orthogonalizes the innovations). For a
-    /// scalar update with `a = P e_i`, `s = a_i + r_i` and the optimal gain
-    /// `k = a / s`, the Joseph form `P - k aᵀ - a kᵀ + s k kᵀ` equals
-    /// `P - a aᵀ / s` (the terms `s k kᵀ` and `k aᵀ` cancel up to rounding),
-    /// which is positive definite whenever P is: `P^½ (I - v vᵀ / s) P^½`
-    /// with `|v|² = a_i < s` has eigenvalues scaled by 1 or `r_i / s > 0`.
-    /// So one rank-1 update per component, no matrix inverse; the result is
-    /// symmetrized at the end.
-    #[inline(always)]
-    fn update_sequential<const M: usize>(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
-        let mut nis = 0.0;
-        let mut x = [0.0f64; 12];
-        x.copy_from_slice(self.x.as_slice());
-        // P as fixed-size columns (symmetric, so also rows): bounds-free,
-        // fully unrollable inner loops.
-        let mut p = [[0.0f64; 12]; 12];
-        for (c, col) in p.iter_mut().enumerate() {
-            col.copy_from_slice(&self.p.as_slice()[12 * c..12 * c + 12]);
-        }
-        for i in 0..M {
-            let mut nu = y[i] - x[i];
-            if (idx::PHI..=idx::PSI).contains(&i) {
-                nu = wrap_angle(nu);
-            }
-            let a = p[i];
-            let s = a[i] + self.r[i];
-            if s.is_nan() || s <= 0.0 || s.is_infinite() {
-                return Err(EkfError::InnovationNotPositiveDefinite);
-            }
-            let inv = 1.0 / s;
-            let k = a.map(|v| v * inv);
-            // P ← P - a kᵀ (= P - a aᵀ / s), column by column.
-            for c in 0..12 {
-                let kc = k[c];
-                let col = &mut p[c];
-                for r in 0..12 {
-                    col[r] -= kc * a[r];
-                }
-            }
-            for j in 0..12 {
-                x[j] += k[j] * nu;
-            }
-            nis += nu * nu * inv;
-        }
-        let dst = self.p.as_mut_slice();
-        for c in 0..12 {
-            for r in c..12 {
-                let v = 0.5 * (p[c][r] + p[r][c]);
-                dst[12 * c + r] = v;
-                dst[12 * r + c] = v;
-            }
-        }
-        self.x = State::from(x);
-        Ok(UpdateInfo { nis })
-    }
-
-    /// The published model's prediction (see [`EkfVariant::Published`]).
-    fn predict_published(&mut self, u: &Input, ts: f64) {
-        let a = appendix_state_jacobian(&self.x, &self.params);
-        let b = input_jacobian(&self.x, &self.params);
-        self.x += (a * self.x + b * u) * ts;
-        self.p = a * self.p * a.transpose() + self.q;
-    }
-
-    /// The published model's update with C = I (see [`EkfVariant::Published`]).
-    fn update_published(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
-        let mut s = self.p;
-        for i in 0..12 {
-            s[(i, i)] += self.r[i];
-        }
-        let s_inv = s
-            .try_inverse()
-            .ok_or(EkfError::InnovationNotPositiveDefinite)?;
-        let k = self.p * s_inv;
-        let nu = y - self.x;
-        let nis = nu.dot(&(s_inv * nu));
-        self.p = (Mat12::identity() - k * self.gain_factor) * self.p;
-        self.x += k * nu;
-        Ok(UpdateInfo { nis })
-    }
-
     /// Normalized estimation error squared `eᵀ P⁻¹ e` with `e = x_true - x̂`
     /// (chi-square with 12 dof for a consistent filter); `None` if P is not
     /// positive definite.
@@ -353,78 +232,6 @@ impl Ekf {
         }
         let chol = Cholesky::new(self.p)?;
         Some(e.dot(&chol.solve(&e)))
-    }
-}
-
-/// `P ← Φ P Φᵀ + Q` with `Φ = I + Ts A`, using A's fixed block pattern
-/// ([`JacobianBlocks`]): `M = Φ P` row block by row block, then `M Φᵀ`
-/// column block by column block, 2 × 12 × (6 + 8 + 3 + 6) = 552
-/// multiply-adds instead of 2 × 12³ = 3456, with every index fixed.
-#[inline(always)]
-fn propagate_structured(p: &mut Mat12, a: &JacobianBlocks, ts: f64, q: &Mat12) {
-    // P is symmetric: src[12 j + k] is both P[j][k] and P[k][j].
-    let src = p.as_slice();
-    let row = |j: usize| -> [f64; 12] {
-        let mut r = [0.0; 12];
-        r.copy_from_slice(&src[12 * j..12 * j + 12]);
-        r
-    };
-    let mut m = [[0.0f64; 12]; 12];
-    for k in 0..3 {
-        let (pos, ang, vel, rate) = (row(k), row(3 + k), row(6 + k), row(9 + k));
-        for c in 0..12 {
-            m[k][c] = pos[c] + ts * vel[c];
-            m[3 + k][c] = ang[c] + ts * rate[c];
-        }
-    }
-    for k in 0..3 {
-        let vel = row(6 + k);
-        let (a0, a1, a2) = (row(3), row(4), row(5));
-        let (r0, r1, r2) = (row(9), row(10), row(11));
-        let t = a.t[k];
-        let g = a.g[k];
-        for c in 0..12 {
-            m[6 + k][c] =
-                vel[c] + ts * (t[0] * a0[c] + t[1] * a1[c] + t[2] * a2[c] + a.d[k] * vel[c]);
-        }
-        let rate = row(9 + k);
-        for c in 0..12 {
-            m[9 + k][c] = rate[c] + ts * (g[0] * r0[c] + g[1] * r1[c] + g[2] * r2[c]);
-        }
-    }
-    // N = M Φᵀ, row by row of M.
-    let dst = p.as_mut_slice();
-    let qs = q.as_slice();
-    let mut n = [[0.0f64; 12]; 12];
-    for r in 0..12 {
-        let mr = m[r];
-        let nr = &mut n[r];
-        for k in 0..3 {
-            nr[k] = mr[k] + ts * mr[6 + k];
-            nr[3 + k] = mr[3 + k] + ts * mr[9 + k];
-            let (t, g) = (a.t[k], a.g[k]);
-            nr[6 + k] =
-                mr[6 + k] + ts * (t[0] * mr[3] + t[1] * mr[4] + t[2] * mr[5] + a.d[k] * mr[6 + k]);
-            nr[9 + k] = mr[9 + k] + ts * (g[0] * mr[9] + g[1] * mr[10] + g[2] * mr[11]);
-        }
-    }
-    for c in 0..12 {
-        for r in c..12 {
-            // Symmetrize while writing: average the two computed halves.
-            let v = 0.5 * (n[c][r] + n[r][c]) + qs[12 * c + r];
-            dst[12 * c + r] = v;
-            dst[12 * r + c] = v;
-        }
-    }
-}
-
-fn symmetrize(p: &mut Mat12) {
-    for i in 0..12 {
-        for j in (i + 1)..12 {
-            let v = 0.5 * (p[(i, j)] + p[(j, i)]);
-            p[(i, j)] = v;
-            p[(j, i)] = v;
-        }
     }
 }
 

@@ -1,0 +1,139 @@
+//! The default EKF arithmetic: covariance propagation on the Jacobian's
+//! fixed block pattern and one rank-1 update per measured component.
+
+use super::{Ekf, EkfError, UpdateInfo};
+use crate::jacobian::{state_jacobian_blocks, JacobianBlocks};
+use crate::math::wrap_angle;
+use crate::{idx, Input, Mat12, State};
+
+impl Ekf {
+    /// `P ← Φ P Φᵀ + Q` on A's block pattern ([`propagate_blocks`]).
+    #[inline(always)]
+    pub(super) fn propagate_structured(&mut self, u: &Input, ts: f64) {
+        let a = state_jacobian_blocks(&self.x, u, &self.params);
+        propagate_blocks(&mut self.p, &a, ts, &self.q);
+    }
+
+    /// The structured update: with R diagonal, the M components are fused one
+    /// at a time (sequential scalar updates give exactly the batch posterior
+    /// and the batch NIS: S = L D Lᵀ orthogonalizes the innovations). For a
+    /// scalar update with `a = P e_i`, `s = a_i + r_i` and the optimal gain
+    /// `k = a / s`, the Joseph form `P - k aᵀ - a kᵀ + s k kᵀ` equals
+    /// `P - a aᵀ / s` (the terms `s k kᵀ` and `k aᵀ` cancel up to rounding),
+    /// which is positive definite whenever P is: `P^½ (I - v vᵀ / s) P^½`
+    /// with `|v|² = a_i < s` has eigenvalues scaled by 1 or `r_i / s > 0`.
+    /// So one rank-1 update per component, no matrix inverse; the result is
+    /// symmetrized at the end.
+    #[inline(always)]
+    pub(super) fn update_sequential<const M: usize>(
+        &mut self,
+        y: &State,
+    ) -> Result<UpdateInfo, EkfError> {
+        let mut nis = 0.0;
+        let mut x = [0.0f64; 12];
+        x.copy_from_slice(self.x.as_slice());
+        // P as fixed-size columns (symmetric, so also rows): bounds-free,
+        // fully unrollable inner loops.
+        let mut p = [[0.0f64; 12]; 12];
+        for (c, col) in p.iter_mut().enumerate() {
+            col.copy_from_slice(&self.p.as_slice()[12 * c..12 * c + 12]);
+        }
+        for i in 0..M {
+            let mut nu = y[i] - x[i];
+            if (idx::PHI..=idx::PSI).contains(&i) {
+                nu = wrap_angle(nu);
+            }
+            let a = p[i];
+            let s = a[i] + self.r[i];
+            if s.is_nan() || s <= 0.0 || s.is_infinite() {
+                return Err(EkfError::InnovationNotPositiveDefinite);
+            }
+            let inv = 1.0 / s;
+            let k = a.map(|v| v * inv);
+            // P ← P - a kᵀ (= P - a aᵀ / s), column by column.
+            for c in 0..12 {
+                let kc = k[c];
+                let col = &mut p[c];
+                for r in 0..12 {
+                    col[r] -= kc * a[r];
+                }
+            }
+            for j in 0..12 {
+                x[j] += k[j] * nu;
+            }
+            nis += nu * nu * inv;
+        }
+        let dst = self.p.as_mut_slice();
+        for c in 0..12 {
+            for r in c..12 {
+                let v = 0.5 * (p[c][r] + p[r][c]);
+                dst[12 * c + r] = v;
+                dst[12 * r + c] = v;
+            }
+        }
+        self.x = State::from(x);
+        Ok(UpdateInfo { nis })
+    }
+}
+
+/// `P ← Φ P Φᵀ + Q` with `Φ = I + Ts A`, using A's fixed block pattern
+/// ([`JacobianBlocks`]): `M = Φ P` row block by row block, then `M Φᵀ`
+/// column block by column block, 2 × 12 × (6 + 8 + 3 + 6) = 552
+/// multiply-adds instead of 2 × 12³ = 3456, with every index fixed.
+#[inline(always)]
+fn propagate_blocks(p: &mut Mat12, a: &JacobianBlocks, ts: f64, q: &Mat12) {
+    // P is symmetric: src[12 j + k] is both P[j][k] and P[k][j].
+    let src = p.as_slice();
+    let row = |j: usize| -> [f64; 12] {
+        let mut r = [0.0; 12];
+        r.copy_from_slice(&src[12 * j..12 * j + 12]);
+        r
+    };
+    let mut m = [[0.0f64; 12]; 12];
+    for k in 0..3 {
+        let (pos, ang, vel, rate) = (row(k), row(3 + k), row(6 + k), row(9 + k));
+        for c in 0..12 {
+            m[k][c] = pos[c] + ts * vel[c];
+            m[3 + k][c] = ang[c] + ts * rate[c];
+        }
+    }
+    for k in 0..3 {
+        let vel = row(6 + k);
+        let (a0, a1, a2) = (row(3), row(4), row(5));
+        let (r0, r1, r2) = (row(9), row(10), row(11));
+        let t = a.t[k];
+        let g = a.g[k];
+        for c in 0..12 {
+            m[6 + k][c] =
+                vel[c] + ts * (t[0] * a0[c] + t[1] * a1[c] + t[2] * a2[c] + a.d[k] * vel[c]);
+        }
+        let rate = row(9 + k);
+        for c in 0..12 {
+            m[9 + k][c] = rate[c] + ts * (g[0] * r0[c] + g[1] * r1[c] + g[2] * r2[c]);
+        }
+    }
+    // N = M Φᵀ, row by row of M.
+    let dst = p.as_mut_slice();
+    let qs = q.as_slice();
+    let mut n = [[0.0f64; 12]; 12];
+    for r in 0..12 {
+        let mr = m[r];
+        let nr = &mut n[r];
+        for k in 0..3 {
+            nr[k] = mr[k] + ts * mr[6 + k];
+            nr[3 + k] = mr[3 + k] + ts * mr[9 + k];
+            let (t, g) = (a.t[k], a.g[k]);
+            nr[6 + k] =
+                mr[6 + k] + ts * (t[0] * mr[3] + t[1] * mr[4] + t[2] * mr[5] + a.d[k] * mr[6 + k]);
+            nr[9 + k] = mr[9 + k] + ts * (g[0] * mr[9] + g[1] * mr[10] + g[2] * mr[11]);
+        }
+    }
+    for c in 0..12 {
+        for r in c..12 {
+            // Symmetrize while writing: average the two computed halves.
+            let v = 0.5 * (n[c][r] + n[r][c]) + qs[12 * c + r];
+            dst[12 * c + r] = v;
+            dst[12 * r + c] = v;
+        }
+    }
+}
