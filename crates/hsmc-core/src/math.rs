@@ -69,6 +69,19 @@ mod tests {
         }
     }
 
+    /// Just past ±pi (a yaw error after a turn): wrapped by one period.
+    #[test]
+    fn wrap_angle_just_past_pi() {
+        use core::f64::consts::PI;
+        for &(a, want) in &[(3.5, 3.5 - 2.0 * PI), (-3.5, 2.0 * PI - 3.5), (PI, -PI)] {
+            assert!(
+                (wrap_angle(a) - want).abs() < 1e-12,
+                "wrap({a}) = {}",
+                wrap_angle(a)
+            );
+        }
+    }
+
     #[test]
     fn sat_and_sign() {
         assert_eq!(sat(3.0), 1.0);

@@ -1,0 +1,150 @@
+//! The speed kernel of the plant: the right-hand side with the constants
+//! folded (no division), the angles' sines and cosines carried through the
+//! RK4 stages and sub-steps by the addition formulas. It is tested equal to
+//! the plant as printed ([`super::equations`]) to rounding.
+
+use super::Disturbance;
+use crate::math::sin_cos;
+use crate::params::VehicleParams;
+use crate::{idx, Input, State};
+
+/// `(sin, cos)` of the three Euler angles of a state.
+pub type AngleTrig = [(f64, f64); 3];
+
+#[inline]
+pub(super) fn angle_trig(x: &State) -> AngleTrig {
+    [
+        sin_cos(x[idx::PHI]),
+        sin_cos(x[idx::THETA]),
+        sin_cos(x[idx::PSI]),
+    ]
+}
+
+/// Largest |δ| for which [`small_sin_cos`] is exact to rounding.
+pub(super) const SERIES_LIMIT: f64 = 0.004;
+
+/// sin δ, cos δ by their Taylor series for |δ| ≤ [`SERIES_LIMIT`] (the
+/// omitted terms δ⁷/5040 and δ⁸/40320 are below 1e-20).
+#[inline(always)]
+pub(super) fn small_sin_cos(delta: f64) -> (f64, f64) {
+    let d2 = delta * delta;
+    // Horner form; reciprocals spelled out so the compiler multiplies.
+    let sd = delta * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)));
+    let cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
+    (sd, cd)
+}
+
+/// `(sin(a + δ), cos(a + δ))` from `(sin a, cos a)` by the addition formulas
+/// with [`small_sin_cos`], so a stage or sub-step needs no new
+/// trigonometric calls. Larger δ falls back to `sin_cos(a + δ)`.
+#[inline(always)]
+pub(super) fn rotate_trig((s, c): (f64, f64), delta: f64, angle: f64) -> (f64, f64) {
+    if delta.abs() > SERIES_LIMIT {
+        return sin_cos(angle);
+    }
+    let (sd, cd) = small_sin_cos(delta);
+    (s * cd + c * sd, c * cd - s * sd)
+}
+
+/// Trigonometry of the stage state `xs = x + scale k` from that of `x`
+/// (the angle increments are `scale` times the angle rates in `k`).
+#[inline(always)]
+pub(super) fn stage_trig(t0: &AngleTrig, k: &State, scale: f64, xs: &State) -> AngleTrig {
+    let mut t = *t0;
+    for i in 0..3 {
+        t[i] = rotate_trig(t0[i], scale * k[idx::PHI + i], xs[idx::PHI + i]);
+    }
+    t
+}
+
+/// The plant's constants in the form the right-hand side uses, computed once
+/// per control period so that no evaluation divides.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Coefficients {
+    pub(super) inv_m: f64,
+    pub(super) drag_over_m: [f64; 3],
+    pub(super) gravity: f64,
+    pub(super) inv_i: [f64; 3],
+    /// (Iyy - Izz)/Ixx, (Izz - Ixx)/Iyy, (Ixx - Iyy)/Izz.
+    pub(super) gyro: [f64; 3],
+}
+
+impl Coefficients {
+    #[inline]
+    pub(super) fn new(p: &VehicleParams) -> Self {
+        let [ixx, iyy, izz] = p.inertia;
+        let inv_m = 1.0 / p.mass;
+        Self {
+            inv_m,
+            drag_over_m: p.drag.map(|d| d * inv_m),
+            gravity: p.gravity,
+            inv_i: [1.0 / ixx, 1.0 / iyy, 1.0 / izz],
+            gyro: [(iyy - izz) / ixx, (izz - ixx) / iyy, (ixx - iyy) / izz],
+        }
+    }
+}
+
+/// [`dynamics`] with the angles' sines and cosines and the constants given.
+#[inline(always)]
+pub(super) fn dynamics_trig(
+    x: &State,
+    u: &Input,
+    c: &Coefficients,
+    dist: &Disturbance,
+    t: &AngleTrig,
+) -> State {
+    let [(sf, cf), (st, ct), (ss, cs)] = *t;
+    let dir = [ss * sf + cs * st * cf, ss * st * cf - cs * sf, ct * cf];
+    let rates = [x[idx::PHID], x[idx::THETAD], x[idx::PSID]];
+    let gyro = [
+        rates[1] * rates[2],
+        rates[2] * rates[0],
+        rates[0] * rates[1],
+    ];
+    let mut xdot = State::zeros();
+    for i in 0..6 {
+        xdot[i] = x[i + 6];
+    }
+    for i in 0..3 {
+        xdot[6 + i] =
+            -c.drag_over_m[i] * x[idx::XD + i] + (dir[i] * u[0] + dist.force[i]) * c.inv_m;
+        xdot[9 + i] = gyro[i] * c.gyro[i] + (u[1 + i] + dist.torque[i]) * c.inv_i[i];
+    }
+    xdot[8] -= c.gravity;
+    xdot
+}
+
+#[inline(always)]
+pub(super) fn rk4_step_coeffs(
+    x: &State,
+    u: &Input,
+    p: &Coefficients,
+    dist: &Disturbance,
+    h: f64,
+) -> State {
+    rk4_step_trig(x, u, p, dist, h, &angle_trig(x)).0
+}
+
+/// One RK4 step from `x` whose angles' trigonometry `t0` is known; returns
+/// the new state and its angles' trigonometry (carried by [`rotate_trig`],
+/// so consecutive sub-steps call no trigonometric function).
+#[inline(always)]
+pub(super) fn rk4_step_trig(
+    x: &State,
+    u: &Input,
+    p: &Coefficients,
+    dist: &Disturbance,
+    h: f64,
+    t0: &AngleTrig,
+) -> (State, AngleTrig) {
+    let k1 = dynamics_trig(x, u, p, dist, t0);
+    let x2 = x + k1 * (0.5 * h);
+    let k2 = dynamics_trig(&x2, u, p, dist, &stage_trig(t0, &k1, 0.5 * h, &x2));
+    let x3 = x + k2 * (0.5 * h);
+    let k3 = dynamics_trig(&x3, u, p, dist, &stage_trig(t0, &k2, 0.5 * h, &x3));
+    let x4 = x + k3 * h;
+    let k4 = dynamics_trig(&x4, u, p, dist, &stage_trig(t0, &k3, h, &x4));
+    let incr = (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    let next = x + incr;
+    (next, stage_trig(t0, &incr, 1.0, &next))
+}
