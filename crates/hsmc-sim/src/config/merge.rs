@@ -48,7 +48,7 @@ pub(super) fn to_table(c: &Config) -> Result<toml::Table, ConfigError> {
 }
 
 /// Deep merge of `patch` into `base` (tables merge, other values replace).
-pub(super) fn merge(base: &mut toml::Table, patch: &toml::Table) {
+pub(crate) fn merge(base: &mut toml::Table, patch: &toml::Table) {
     for (k, v) in patch {
         match (base.get_mut(k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(p)) => merge(b, p),

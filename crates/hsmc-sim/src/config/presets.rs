@@ -77,13 +77,24 @@ pub fn corrections() -> &'static [Correction] {
     })
 }
 
-/// The default model with the patches of `corrections` applied in order.
+/// The default model with the patches of `corrections` applied in order
+/// (merged into one patch first, so the result is validated once).
 pub fn with_reverted<'a>(
     corrections: impl IntoIterator<Item = &'a Correction>,
 ) -> Result<Config, super::ConfigError> {
-    corrections.into_iter().try_fold(Config::default(), |c, k| {
-        c.overlay_toml(&k.revert, &format!("correction {}", k.id))
-    })
+    let mut patch = toml::Table::new();
+    for c in corrections {
+        let t: toml::Table =
+            c.revert
+                .parse()
+                .map_err(|e: toml::de::Error| super::ConfigError::Parse {
+                    file: format!("correction {}", c.id),
+                    msg: e.message().replace('\n', " "),
+                })?;
+        super::merge::merge(&mut patch, &t);
+    }
+    let text = toml::to_string(&patch).map_err(|e| super::invalid("corrections", e.to_string()))?;
+    Config::default().overlay_toml(&text, "presets/corrections.toml")
 }
 
 fn paper() -> &'static Config {
