@@ -4,6 +4,39 @@
 //!
 //! `#![no_std]`, no I/O and no allocation: every type is fixed-size, so the
 //! same code runs on a flight computer and inside a Monte Carlo batch.
+//!
+//! One closed-loop control period, as the simulator (hsmc-sim) runs it:
+//! measure, filter, control from the estimate, apply the actuator limits,
+//! integrate the plant.
+//!
+//! ```
+//! use hsmc_core::controllers::{AnyController, Controller, ControllerGains, ControllerKind};
+//! use hsmc_core::ekf::{Ekf, EkfConfig};
+//! use hsmc_core::mixer::apply_actuators;
+//! use hsmc_core::model::{integrate, Disturbance};
+//! use hsmc_core::params::{RotorParams, VehicleParams};
+//! use hsmc_core::reference::{Reference, Scenario};
+//! use hsmc_core::{idx, State};
+//!
+//! let (p, rotors, ts) = (VehicleParams::default(), RotorParams::default(), 0.01);
+//! let gains = ControllerGains::default(); // the paper's table
+//! let mut ekf = Ekf::new(p, &EkfConfig::default(), State::zeros());
+//! let mut controller = AnyController::new(ControllerKind::Ahsmc, &gains, &p, ts);
+//! let mut x = State::zeros();
+//! let mut applied = None; // the input that acted over the last period
+//! for k in 0..200 {
+//!     let r = Scenario::Setpoint.sample(k as f64 * ts); // step to (12, 12, 12) m
+//!     if let Some(u) = applied {
+//!         ekf.predict(&u, ts);
+//!     }
+//!     ekf.update(&x).unwrap(); // a noiseless full-state sensor
+//!     let out = controller.update(&ekf.x, &r); // the controller sees the estimate only
+//!     let act = apply_actuators(&p, &rotors, &out.u);
+//!     x = integrate(&x, &act.u, &p, &Disturbance::default(), ts, 10);
+//!     applied = Some(act.u);
+//! }
+//! assert!(x[idx::Z] > 0.5 && x[idx::X] > 0.0, "climbing towards the set point");
+//! ```
 #![no_std]
 #![forbid(unsafe_code)]
 

@@ -53,6 +53,15 @@ pub struct ActuatorOutput {
 /// Applies the actuator limits to a command: Fz is clamped to the vehicle's
 /// range; with `rotors.limits` the rotor speeds are clamped and the wrench
 /// recomputed from them.
+///
+/// ```
+/// use hsmc_core::mixer::apply_actuators;
+/// use hsmc_core::params::{RotorParams, VehicleParams};
+/// use hsmc_core::Input;
+/// let (v, r) = (VehicleParams::default(), RotorParams::default());
+/// let out = apply_actuators(&v, &r, &Input::new(80.0, 0.0, 0.0, 0.0));
+/// assert!(out.thrust_clamped && out.u[0] == v.fz_max); // Fz <= 50 N
+/// ```
 pub fn apply_actuators(v: &VehicleParams, r: &RotorParams, cmd: &Input) -> ActuatorOutput {
     let mut u = *cmd;
     let fz = v.clamp_thrust(u[0]);

@@ -18,6 +18,13 @@ macro_rules! controller_table {
         }
     ),+ $(,)?) => {
         /// Every controller, by table entry.
+        ///
+        /// ```
+        /// use hsmc_core::controllers::ControllerKind;
+        /// let k = ControllerKind::from_name("chsmc").unwrap();
+        /// assert_eq!((k.label(), k.has_top_surface()), ("CHSMC-EKF", true));
+        /// assert!(ControllerKind::NAMES.contains(&"pid"));
+        /// ```
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
         pub enum ControllerKind {
             $($variant),+

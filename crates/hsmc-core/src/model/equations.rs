@@ -21,6 +21,15 @@ use crate::{idx, Input, State};
 
 /// `Ẋ = F(X, U)` of eq. "fullmodeluav" written as printed (units: m, rad,
 /// s, N, N·m; returns the 12 state rates).
+///
+/// ```
+/// use hsmc_core::model::{equations::newton_euler, Disturbance};
+/// use hsmc_core::{params::VehicleParams, Input, State};
+/// let p = VehicleParams::default();
+/// // Level hover: thrust m g balances gravity, nothing accelerates.
+/// let rates = newton_euler(&State::zeros(), &Input::new(p.mass * p.gravity, 0.0, 0.0, 0.0), &p, &Disturbance::default());
+/// assert!(rates.iter().all(|v| v.abs() < 1e-12));
+/// ```
 pub fn newton_euler(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance) -> State {
     let (phi, theta, psi) = (x[idx::PHI], x[idx::THETA], x[idx::PSI]);
     let (xd, yd, zd) = (x[idx::XD], x[idx::YD], x[idx::ZD]);
