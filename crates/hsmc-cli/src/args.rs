@@ -97,7 +97,7 @@ pub(crate) fn parse_perturb(s: &str) -> Result<Perturbation, String> {
 #[derive(Args)]
 pub(crate) struct ReproduceArgs {
     /// setpoint, trajectory, square (or 1, 2, 3).
-    #[arg(long, value_parser = parse_paper_scenario)]
+    #[arg(long, value_enum)]
     pub(crate) scenario: Scenario,
     /// Folder of published curves named `<scenario>_<signal>uav.csv`
     /// [default: the checkout's reference/scenario1, else ../shared/reference/scenario1].
@@ -113,7 +113,7 @@ pub(crate) struct ReproduceArgs {
 
 #[derive(Args)]
 pub(crate) struct PlotArgs {
-    #[arg(long, value_parser = parse_paper_scenario)]
+    #[arg(long, value_enum)]
     pub(crate) scenario: Scenario,
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
@@ -142,11 +142,6 @@ pub(crate) struct ReportArgs {
     pub(crate) reference_dir: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
-}
-
-pub(crate) fn parse_paper_scenario(s: &str) -> Result<Scenario, String> {
-    Scenario::from_name(s)
-        .ok_or_else(|| "expected setpoint, trajectory, square, 1, 2 or 3".to_string())
 }
 
 pub(crate) fn parse_format(s: &str) -> Result<Format, String> {

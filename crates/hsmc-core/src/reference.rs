@@ -35,12 +35,16 @@ pub trait Reference {
 
 /// The paper's three scenarios.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Scenario {
     /// Scenario 1: set point [12, 12, 12, 0.5], 15 s.
+    #[cfg_attr(feature = "clap", value(alias = "1"))]
     Setpoint,
     /// Scenario 2: x = sin(pi t/5), y = -1 + cos(pi t/5), z = t/2, psi = 0.5, 60 s.
+    #[cfg_attr(feature = "clap", value(alias = "2"))]
     Trajectory,
     /// Scenario 3: six 10-s steps of a square at 3 m altitude, 60 s.
+    #[cfg_attr(feature = "clap", value(alias = "3"))]
     Square,
 }
 
