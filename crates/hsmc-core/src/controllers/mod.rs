@@ -20,7 +20,9 @@ mod example_pd;
 pub mod gains;
 pub mod hsmc;
 pub mod ihsmc;
+pub mod pd_smc;
 pub mod pid;
+pub mod position_pd;
 pub mod registry;
 pub mod sosmc;
 
