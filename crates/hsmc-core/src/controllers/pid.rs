@@ -148,6 +148,38 @@ impl Validate for PidGains {
     }
 }
 
+impl Pid {
+    /// The rate of error `e` of loop `i` (0 = z, 1..=3 = phi, theta, psi):
+    /// the exact rate of the paper's PD, or the published model's filtered
+    /// derivative of the error ([`filtered_derivative`]).
+    #[inline]
+    fn error_rate(&mut self, i: usize, e: f64, exact: f64) -> f64 {
+        match self.gains.structure {
+            PidStructure::Paper => exact,
+            PidStructure::Published => filtered_derivative(
+                1.0,
+                self.gains.derivative_filter[i],
+                e,
+                &mut self.filter[i],
+                self.ts,
+            ),
+        }
+    }
+}
+
+impl PidGains {
+    /// The published model's output clamps (tilt reference in rad, torques
+    /// in N·m), or no clamp (infinite limits) when `limit_outputs` is off;
+    /// clamping a finite value to ±∞ leaves it unchanged.
+    pub fn output_limits(&self) -> (f64, [f64; 3]) {
+        if self.limit_outputs {
+            (self.max_tilt_reference, self.max_torque)
+        } else {
+            (f64::INFINITY, [f64::INFINITY; 3])
+        }
+    }
+}
+
 impl Controller for Pid {
     fn reset(&mut self) {
         self.integral = [0.0; 4];
@@ -156,30 +188,18 @@ impl Controller for Pid {
         self.pd.reset();
     }
     fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
-        let p = &self.vehicle;
-        let g = &self.gains;
-        let published = g.structure == PidStructure::Published;
+        let p = self.vehicle;
         let ez = r.pos[2] - x[idx::Z];
         self.integral[0] += ez * self.ts;
-        let ezd = if published {
-            filtered_derivative(
-                1.0,
-                g.derivative_filter[0],
-                ez,
-                &mut self.filter[0],
-                self.ts,
-            )
-        } else {
-            r.vel[2] - x[idx::ZD]
-        };
-        let fz_cmd = pid_thrust(g, ez, self.integral[0], ezd, p.hover_thrust());
-        let terms = affine_terms(x, p, &p.inertia);
+        let ezd = self.error_rate(0, ez, r.vel[2] - x[idx::ZD]);
+        let g = self.gains;
+        let fz_cmd = pid_thrust(&g, ez, self.integral[0], ezd, p.hover_thrust());
+        let terms = affine_terms(x, &p, &p.inertia);
         let psi_acc = terms.f[5] + terms.b[5] * self.last_c3;
-        let mut aref = self.pd.update(x, r, p.clamp_thrust(fz_cmd), psi_acc, p);
-        if g.limit_outputs {
-            for a in &mut aref.angle[..2] {
-                *a = a.clamp(-g.max_tilt_reference, g.max_tilt_reference);
-            }
+        let mut aref = self.pd.update(x, r, p.clamp_thrust(fz_cmd), psi_acc, &p);
+        let (max_tilt, max_torque) = g.output_limits();
+        for a in &mut aref.angle[..2] {
+            *a = a.clamp(-max_tilt, max_tilt);
         }
         let mut tq = [0.0; 3];
         for i in 0..3 {
@@ -188,17 +208,7 @@ impl Controller for Pid {
                 e = wrap_angle(e);
             }
             self.integral[1 + i] += e * self.ts;
-            let ed = if published {
-                filtered_derivative(
-                    1.0,
-                    g.derivative_filter[1 + i],
-                    e,
-                    &mut self.filter[1 + i],
-                    self.ts,
-                )
-            } else {
-                aref.rate[i] - x[idx::PHID + i]
-            };
+            let ed = self.error_rate(1 + i, e, aref.rate[i] - x[idx::PHID + i]);
             tq[i] = pid_torque(
                 g.kp_att[i],
                 g.ki_att[i],
@@ -207,9 +217,7 @@ impl Controller for Pid {
                 self.integral[1 + i],
                 ed,
             );
-            if g.limit_outputs {
-                tq[i] = tq[i].clamp(-g.max_torque[i], g.max_torque[i]);
-            }
+            tq[i] = tq[i].clamp(-max_torque[i], max_torque[i]);
         }
         self.last_c3 = tq[2];
         ControlOutput {
