@@ -148,22 +148,14 @@ impl Validate for PidGains {
     }
 }
 
-impl Pid {
-    /// The rate of error `e` of loop `i` (0 = z, 1..=3 = phi, theta, psi):
-    /// the exact rate of the paper's PD, or the published model's filtered
-    /// derivative of the error ([`filtered_derivative`]).
-    #[inline]
-    fn error_rate(&mut self, i: usize, e: f64, exact: f64) -> f64 {
-        match self.gains.structure {
-            PidStructure::Paper => exact,
-            PidStructure::Published => filtered_derivative(
-                1.0,
-                self.gains.derivative_filter[i],
-                e,
-                &mut self.filter[i],
-                self.ts,
-            ),
-        }
+/// The rate of error `e` of loop `i` (0 = z, 1..=3 = phi, theta, psi):
+/// the exact rate of the paper's PD, or the published model's filtered
+/// derivative of the error ([`filtered_derivative`], state `filter`).
+#[inline]
+fn error_rate(g: &PidGains, i: usize, e: f64, exact: f64, filter: &mut f64, ts: f64) -> f64 {
+    match g.structure {
+        PidStructure::Paper => exact,
+        PidStructure::Published => filtered_derivative(1.0, g.derivative_filter[i], e, filter, ts),
     }
 }
 
@@ -188,15 +180,16 @@ impl Controller for Pid {
         self.pd.reset();
     }
     fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
-        let p = self.vehicle;
+        let p = &self.vehicle;
+        let g = &self.gains;
+        let ts = self.ts;
         let ez = r.pos[2] - x[idx::Z];
-        self.integral[0] += ez * self.ts;
-        let ezd = self.error_rate(0, ez, r.vel[2] - x[idx::ZD]);
-        let g = self.gains;
-        let fz_cmd = pid_thrust(&g, ez, self.integral[0], ezd, p.hover_thrust());
-        let terms = affine_terms(x, &p, &p.inertia);
+        self.integral[0] += ez * ts;
+        let ezd = error_rate(g, 0, ez, r.vel[2] - x[idx::ZD], &mut self.filter[0], ts);
+        let fz_cmd = pid_thrust(g, ez, self.integral[0], ezd, p.hover_thrust());
+        let terms = affine_terms(x, p, &p.inertia);
         let psi_acc = terms.f[5] + terms.b[5] * self.last_c3;
-        let mut aref = self.pd.update(x, r, p.clamp_thrust(fz_cmd), psi_acc, &p);
+        let mut aref = self.pd.update(x, r, p.clamp_thrust(fz_cmd), psi_acc, p);
         let (max_tilt, max_torque) = g.output_limits();
         for a in &mut aref.angle[..2] {
             *a = a.clamp(-max_tilt, max_tilt);
@@ -207,8 +200,9 @@ impl Controller for Pid {
             if i == 2 {
                 e = wrap_angle(e);
             }
-            self.integral[1 + i] += e * self.ts;
-            let ed = self.error_rate(1 + i, e, aref.rate[i] - x[idx::PHID + i]);
+            self.integral[1 + i] += e * ts;
+            let exact = aref.rate[i] - x[idx::PHID + i];
+            let ed = error_rate(g, 1 + i, e, exact, &mut self.filter[1 + i], ts);
             tq[i] = pid_torque(
                 g.kp_att[i],
                 g.ki_att[i],
