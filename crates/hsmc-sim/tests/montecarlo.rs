@@ -145,42 +145,21 @@ fn each_perturbation_alone_changes_only_its_parameter() {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for seed in 0..400 {
             let q = p.plant(&nominal, seed);
-            let (changed, unchanged, f): (Vec<f64>, Vec<f64>, f64) = match name {
-                "mass" => (
-                    vec![q.mass / nominal.mass],
-                    [q.inertia, q.drag]
-                        .concat()
-                        .iter()
-                        .zip([nominal.inertia, nominal.drag].concat())
-                        .map(|(a, b)| a / b)
-                        .collect(),
-                    p.mass,
-                ),
-                "inertia" => (
-                    q.inertia
-                        .iter()
-                        .zip(nominal.inertia)
-                        .map(|(a, b)| a / b)
-                        .collect(),
-                    [q.mass / nominal.mass]
-                        .into_iter()
-                        .chain(q.drag.iter().zip(nominal.drag).map(|(a, b)| a / b))
-                        .collect(),
-                    p.inertia,
-                ),
-                _ => (
-                    q.drag
-                        .iter()
-                        .zip(nominal.drag)
-                        .map(|(a, b)| a / b)
-                        .collect(),
-                    [q.mass / nominal.mass]
-                        .into_iter()
-                        .chain(q.inertia.iter().zip(nominal.inertia).map(|(a, b)| a / b))
-                        .collect(),
-                    p.drag,
-                ),
+            // Ratios to nominal, grouped as [mass], [inertia x3], [drag x3].
+            let ratio = |a: &[f64], b: &[f64]| -> Vec<f64> {
+                a.iter().zip(b).map(|(x, y)| x / y).collect()
             };
+            let groups = [
+                ("mass", ratio(&[q.mass], &[nominal.mass]), p.mass),
+                ("inertia", ratio(&q.inertia, &nominal.inertia), p.inertia),
+                ("drag", ratio(&q.drag, &nominal.drag), p.drag),
+            ];
+            let (_, changed, f) = groups.iter().find(|g| g.0 == name).unwrap().clone();
+            let unchanged: Vec<f64> = groups
+                .iter()
+                .filter(|g| g.0 != name)
+                .flat_map(|g| g.1.clone())
+                .collect();
             assert!(
                 unchanged.iter().all(|&u| u == 1.0),
                 "{name} seed {seed}: {unchanged:?}"

@@ -173,19 +173,7 @@ mod tests {
     #[test]
     fn reaching_law_inside_and_outside_the_boundary_layer() {
         let g = AhsmcGains::default();
-        let x = tilted_state();
-        for (r, inside) in [(near_reference(&x), true), (far_reference(), false)] {
-            let e = position_errors(&x, &r);
-            let (u, s) = ahsmc_thrust(&g, &e, &terms(&x), &r);
-            assert_eq!(s[4].abs() < 1.0, inside, "S3 = {}", s[4]);
-            let rate = ahsmc_surfaces(&g, &error_rates(&x, &r, u))[4];
-            let want = reaching_rate(g.k, g.eta, s[4]);
-            assert!(
-                (rate - want).abs() < 1e-9,
-                "S3 = {}: {rate} vs {want}",
-                s[4]
-            );
-        }
+        assert_reaching_law(&g, g.k, g.eta);
     }
 
     #[test]

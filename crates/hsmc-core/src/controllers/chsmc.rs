@@ -153,20 +153,7 @@ mod tests {
     #[test]
     fn reaching_law_inside_and_outside_the_boundary_layer() {
         let g = ChsmcGains::default();
-        let x = tilted_state();
-        for (r, inside) in [(near_reference(&x), true), (far_reference(), false)] {
-            let e = position_errors(&x, &r);
-            let (u, s) = chsmc_thrust(&g, &e, &terms(&x), &r);
-            assert_eq!(s[2].abs() < 1.0, inside, "S_c = {}", s[2]);
-            let ed = error_rates(&x, &r, u);
-            let sc_dot = g.alpha * s[1] + g.c1 * ed[1] + g.c2 * ed[3] + g.c3 * ed[5];
-            let want = reaching_rate(g.k, g.eta, s[2]);
-            assert!(
-                (sc_dot - want).abs() < 1e-9,
-                "S_c = {}: {sc_dot} vs {want}",
-                s[2]
-            );
-        }
+        assert_reaching_law(&g, g.k, g.eta);
     }
 
     #[test]

@@ -138,19 +138,7 @@ mod tests {
     #[test]
     fn reaching_law_inside_and_outside_the_boundary_layer() {
         let g = IhsmcGains::default();
-        let x = tilted_state();
-        for (r, inside) in [(near_reference(&x), true), (far_reference(), false)] {
-            let e = position_errors(&x, &r);
-            let (u, s) = ihsmc_thrust(&g, &e, &terms(&x), &r);
-            assert_eq!(s[4].abs() < 1.0, inside, "s5 = {}", s[4]);
-            let rate = ihsmc_surfaces(&g, &error_rates(&x, &r, u))[4];
-            let want = reaching_rate(g.k, g.eta, s[4]);
-            assert!(
-                (rate - want).abs() < 1e-9,
-                "s5 = {}: {rate} vs {want}",
-                s[4]
-            );
-        }
+        assert_reaching_law(&g, g.k, g.eta);
     }
 
     #[test]

@@ -170,6 +170,23 @@ pub(crate) mod test_support {
         }
     }
 
+    /// Checks that `law` enforces `Ṡ = -K S - η sat(S)` on its top surface
+    /// near the surface (|S| < 1) and far from it (|S| > 1). Every top
+    /// surface is linear in the errors, so its rate is the surface of the
+    /// error rates.
+    pub fn assert_reaching_law<L: super::PositionLaw>(law: &L, k: f64, eta: f64) {
+        let x = tilted_state();
+        for (r, inside) in [(near_reference(&x), true), (far_reference(), false)] {
+            let e = super::position_errors(&x, &r);
+            let (u, _) = law.thrust(&e, &terms(&x), &r);
+            let s = law.top_surface(&e);
+            assert_eq!(s.abs() < 1.0, inside, "S = {s}");
+            let rate = law.top_surface(&error_rates(&x, &r, u));
+            let want = reaching_rate(k, eta, s);
+            assert!((rate - want).abs() < 1e-9, "S = {s}: {rate} vs {want}");
+        }
+    }
+
     pub fn terms(x: &State) -> AffineTerms {
         let p = VehicleParams::default();
         affine_terms(x, &p, &p.inertia)
