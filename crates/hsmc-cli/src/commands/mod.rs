@@ -26,6 +26,7 @@ use hsmc_core::reference::Scenario;
 use hsmc_report::plot::{write_scenario_figures, Format, Series};
 use hsmc_sim::config::Preset;
 use hsmc_sim::montecarlo::{self as mc, RunSummary};
+use hsmc_sim::output::markdown::{table_row, TABLE_HEAD};
 use hsmc_sim::output::{write_csv, write_json};
 use hsmc_sim::runner::{run, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
@@ -80,45 +81,6 @@ pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Pat
             .with_context(|| format!("cannot write --metrics {}", p.display()))?;
     }
     Ok(())
-}
-
-pub(crate) fn fmt_opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |v| format!("{v:.digits$}"))
-}
-
-pub(crate) const TABLE_HEAD: &str = "| controller | RMSE x (m) | RMSE y (m) | RMSE z (m) | RMSE psi (rad) | max final error (m) | overshoot z (%) | settling z (s) | ∫Fz² (N²s) | status |\n|---|---|---|---|---|---|---|---|---|---|";
-
-pub(crate) fn table_row(r: &RunResult) -> String {
-    let status = if r.divergence.is_some() {
-        "diverged"
-    } else {
-        "ok"
-    };
-    match &r.metrics {
-        None => format!(
-            "| {} | - | - | - | - | - | - | - | - | {status} |",
-            r.controller.label()
-        ),
-        Some(m) => {
-            let fin =
-                m.x.final_error
-                    .abs()
-                    .max(m.y.final_error.abs())
-                    .max(m.z.final_error.abs());
-            format!(
-                "| {} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {:.0} | {status} |",
-                r.controller.label(),
-                m.x.rmse,
-                m.y.rmse,
-                m.z.rmse,
-                m.psi.rmse,
-                fin,
-                fmt_opt(m.z.overshoot, 2),
-                fmt_opt(m.z.settling_time, 2),
-                m.control_effort.fz
-            )
-        }
-    }
 }
 
 pub(crate) fn report_divergence(r: &RunResult) -> u8 {

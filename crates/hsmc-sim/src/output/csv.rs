@@ -1,9 +1,7 @@
-//! File formats: the per-step CSV log and the metrics JSON.
+//! The per-step CSV log: one row per control step (README "CSV log").
 
-use crate::metrics::Metrics;
 use crate::sim::LogRow;
 use hsmc_core::idx;
-use serde::Serialize;
 use std::io::Write;
 use std::path::Path;
 
@@ -89,72 +87,6 @@ pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
         writeln!(f, "{line}")?;
     }
     f.flush()
-}
-
-/// What the metrics JSON holds: the run's identity and its metrics.
-#[derive(Clone, Debug, Serialize)]
-pub struct RunReport {
-    pub scenario: String,
-    pub controller: String,
-    pub label: String,
-    pub seed: u64,
-    pub duration: f64,
-    /// Divergence message, or null when the run finished.
-    pub diverged: Option<String>,
-    pub metrics: Option<Metrics>,
-}
-
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
-    std::fs::write(path, text + "\n")
-}
-
-/// Writes a measurement-noise sequence as CSV `t,n` (one common sample per
-/// step, the format [`read_noise_csv`] and `hsmc run --noise-file` read).
-pub fn write_noise_csv(path: &Path, ts: f64, samples: &[f64]) -> std::io::Result<()> {
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "t,n")?;
-    for (k, n) in samples.iter().enumerate() {
-        writeln!(w, "{:.4},{n:e}", k as f64 * ts)?;
-    }
-    w.flush()
-}
-
-/// A problem reading one of our CSV inputs, naming the line when there is one.
-#[derive(Debug, thiserror::Error)]
-pub enum ReadError {
-    #[error("{0}")]
-    Csv(#[from] csv::Error),
-    #[error("line {line}: {msg}")]
-    Line { line: usize, msg: String },
-    #[error("{0}")]
-    Content(&'static str),
-}
-
-/// Reads a `t,n` noise CSV; the error names the line.
-pub fn read_noise_csv(path: &Path) -> Result<Vec<f64>, ReadError> {
-    let mut rdr = csv::Reader::from_path(path)?;
-    let headers = rdr.headers()?.clone();
-    if headers.len() != 2 || &headers[1] != "n" {
-        return Err(ReadError::Content("expected the two columns t,n"));
-    }
-    let line_err = |line: usize, msg: String| ReadError::Line { line, msg };
-    let mut out = Vec::new();
-    for (i, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| line_err(i + 2, e.to_string()))?;
-        let v: f64 = rec[1]
-            .trim()
-            .parse()
-            .map_err(|_| line_err(i + 2, "n is not a number".into()))?;
-        if !v.is_finite() {
-            return Err(line_err(i + 2, "n is not finite".into()));
-        }
-        out.push(v);
-    }
-    if out.is_empty() {
-        return Err(ReadError::Content("no samples"));
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

@@ -1,0 +1,12 @@
+//! File formats: the per-step CSV log ([`csv`]), the metrics JSON
+//! ([`json`]), measurement-noise sequences ([`noise`]) and the markdown
+//! comparison table ([`markdown`]).
+
+pub mod csv;
+pub mod json;
+pub mod markdown;
+pub mod noise;
+
+pub use self::csv::{csv_header, csv_line, write_csv};
+pub use json::{write_json, RunReport};
+pub use noise::{read_noise_csv, write_noise_csv, ReadError};
