@@ -10,6 +10,8 @@ use nalgebra::{Cholesky, SMatrix, SVector};
 
 impl Ekf {
     /// `P ← Φ P Φᵀ + Q`, `Φ = I + A(X, U) Ts`, dense.
+    // Inlined into predict as before the split (it was part of predict's body).
+    #[inline(always)]
     pub(super) fn propagate_dense(&mut self, u: &Input, ts: f64) {
         let a = state_jacobian(&self.x, u, &self.params);
         let phi = Mat12::identity() + a * ts;
