@@ -331,16 +331,9 @@ fn replayed_noise_overrides_the_seed() {
     let src = ReferenceSource::Scenario(Scenario::Setpoint);
     let replay = [1e-3, -2e-3, 5e-4];
     let rows_for = |seed| {
-        let spec = RunSpec {
-            config: &cfg,
-            controller: ControllerKind::Pid,
-            reference: &src,
-            duration: 0.05,
-            seed,
-            nees: false,
-            plant: None,
-            noise_replay: Some(&replay),
-        };
+        let spec = RunSpec::new(&cfg, ControllerKind::Pid, &src, 0.05)
+            .seed(seed)
+            .noise_replay(Some(&replay));
         simulate_logged(&spec).0
     };
     let (a, b) = (rows_for(1), rows_for(2));
@@ -376,16 +369,7 @@ fn avx2_and_baseline_loops_are_bit_identical() {
             for kind in ControllerKind::ALL {
                 let mut cfg = preset.resolve(kind, "square").unwrap();
                 cfg.ekf.measurement = measurement;
-                let spec = RunSpec {
-                    config: &cfg,
-                    controller: kind,
-                    reference: &src,
-                    duration: 12.0,
-                    seed: 5,
-                    nees: false,
-                    plant: None,
-                    noise_replay: None,
-                };
+                let spec = RunSpec::new(&cfg, kind, &src, 12.0).seed(5);
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 let ra = simulate(&spec, &mut |r| a.push(*r));
                 let rb = simulate_baseline(&spec, &mut |r| b.push(*r));

@@ -91,16 +91,9 @@ fn nees_and_nis_over_fifty_runs_lie_in_the_95_percent_band() {
     let mut nees_sum = vec![0.0; steps];
     let mut nis_sum = vec![0.0; steps];
     for seed in 0..runs as u64 {
-        let spec = RunSpec {
-            config: &cfg,
-            controller: ControllerKind::Ahsmc,
-            reference: &reference,
-            duration,
-            seed,
-            nees: true,
-            plant: None,
-            noise_replay: None,
-        };
+        let spec = RunSpec::new(&cfg, ControllerKind::Ahsmc, &reference, duration)
+            .seed(seed)
+            .nees(true);
         let (rows, res) = simulate_logged(&spec);
         assert!(res.is_ok(), "seed {seed}: {res:?}");
         for (i, r) in rows.iter().enumerate() {
@@ -152,16 +145,7 @@ fn nees_and_nis_over_fifty_runs_lie_in_the_95_percent_band() {
 fn paper_tuning_is_pessimistic_without_process_noise() {
     let cfg = pose_config();
     let reference = ReferenceSource::Scenario(Scenario::Square);
-    let spec = RunSpec {
-        config: &cfg,
-        controller: ControllerKind::Ahsmc,
-        reference: &reference,
-        duration: 10.0,
-        seed: 1,
-        nees: true,
-        plant: None,
-        noise_replay: None,
-    };
+    let spec = RunSpec::new(&cfg, ControllerKind::Ahsmc, &reference, 10.0).nees(true);
     let (rows, _) = simulate_logged(&spec);
     let mean = rows[100..].iter().map(|r| r.nees.unwrap()).sum::<f64>() / (rows.len() - 100) as f64;
     assert!(mean < 6.0, "mean NEES {mean}");
