@@ -173,30 +173,47 @@ impl PdReferenceGenerator {
         psi_acc: f64,
         p: &VehicleParams,
     ) -> AttitudeReference {
+        let xv = match self.gains.velocity_source {
+            VelocitySource::Estimate => *x,
+            VelocitySource::PositionDifference => self.published_velocity(x),
+        };
+        let a = pd_attitude_reference(&self.gains, &xv, r, fz, psi_acc, p);
+        match self.gains.rate_references {
+            RateReferences::Analytic => a,
+            RateReferences::BackwardDifference => self.published_rate_references(a),
+        }
+    }
+
+    /// The published CHSMC and IHSMC models' PD velocity: `x` with ẋ, ẏ
+    /// replaced by backward differences of the estimated position (zero on
+    /// the first step).
+    fn published_velocity(&mut self, x: &State) -> State {
         let mut xv = *x;
-        if self.gains.velocity_source == VelocitySource::PositionDifference {
-            let pos = [x[idx::X], x[idx::Y]];
-            let v = self.prev_pos.map_or([0.0; 2], |q| {
-                [(pos[0] - q[0]) / self.ts, (pos[1] - q[1]) / self.ts]
-            });
-            xv[idx::XD] = v[0];
-            xv[idx::YD] = v[1];
-            self.prev_pos = Some(pos);
-        }
-        let mut a = pd_attitude_reference(&self.gains, &xv, r, fz, psi_acc, p);
-        if self.gains.rate_references == RateReferences::BackwardDifference {
-            let ang = [a.angle[0], a.angle[1]];
-            let rate = self.prev_angle.map_or([0.0; 2], |q| {
-                [(ang[0] - q[0]) / self.ts, (ang[1] - q[1]) / self.ts]
-            });
-            let acc = self.prev_rate.map_or([0.0; 2], |q| {
-                [(rate[0] - q[0]) / self.ts, (rate[1] - q[1]) / self.ts]
-            });
-            self.prev_angle = Some(ang);
-            self.prev_rate = Some(rate);
-            a.rate[..2].copy_from_slice(&rate);
-            a.accel[..2].copy_from_slice(&acc);
-        }
+        let pos = [x[idx::X], x[idx::Y]];
+        let v = self.prev_pos.map_or([0.0; 2], |q| {
+            [(pos[0] - q[0]) / self.ts, (pos[1] - q[1]) / self.ts]
+        });
+        xv[idx::XD] = v[0];
+        xv[idx::YD] = v[1];
+        self.prev_pos = Some(pos);
+        xv
+    }
+
+    /// The published models' roll and pitch reference rates: backward
+    /// differences of phi_r, theta_r, and of those for the accelerations
+    /// (zero on the first step), in place of the analytic ones of `a`.
+    fn published_rate_references(&mut self, mut a: AttitudeReference) -> AttitudeReference {
+        let ang = [a.angle[0], a.angle[1]];
+        let rate = self.prev_angle.map_or([0.0; 2], |q| {
+            [(ang[0] - q[0]) / self.ts, (ang[1] - q[1]) / self.ts]
+        });
+        let acc = self.prev_rate.map_or([0.0; 2], |q| {
+            [(rate[0] - q[0]) / self.ts, (rate[1] - q[1]) / self.ts]
+        });
+        self.prev_angle = Some(ang);
+        self.prev_rate = Some(rate);
+        a.rate[..2].copy_from_slice(&rate);
+        a.accel[..2].copy_from_slice(&acc);
         a
     }
 }

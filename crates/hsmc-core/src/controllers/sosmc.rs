@@ -78,6 +78,13 @@ pub fn sosmc_coupled_surface(c: &[f64], ep: f64, epd: f64, ea: f64, ead: f64) ->
     c[0] * epd + c[1] * ep + c[2] * ead + c[3] * ea
 }
 
+/// The published model's lateral acceleration: the backward difference of
+/// the estimated velocity `vel` from `prev` (zero on the first step).
+#[inline]
+pub fn published_acceleration(vel: [f64; 2], prev: Option<[f64; 2]>, ts: f64) -> [f64; 2] {
+    prev.map_or([0.0; 2], |q| [(vel[0] - q[0]) / ts, (vel[1] - q[1]) / ts])
+}
+
 /// Reaching term `ε sign(s) + η s` of `ṡ = -ε sign(s) - η s`.
 #[inline]
 pub fn sosmc_reaching(eps: f64, eta: f64, s: f64) -> f64 {
@@ -185,9 +192,9 @@ impl Controller for Sosmc {
         let vel = [x[idx::XD], x[idx::YD]];
         let acc = match g.acceleration_source {
             AccelerationSource::Model => [t.f[0] + t.b[0] * fz, t.f[1] + t.b[1] * fz],
-            AccelerationSource::VelocityDifference => self.prev_vel.map_or([0.0; 2], |q| {
-                [(vel[0] - q[0]) / self.ts, (vel[1] - q[1]) / self.ts]
-            }),
+            AccelerationSource::VelocityDifference => {
+                published_acceleration(vel, self.prev_vel, self.ts)
+            }
         };
         self.prev_vel = Some(vel);
         let e = [r.pos[0] - x[idx::X], r.pos[1] - x[idx::Y]];
