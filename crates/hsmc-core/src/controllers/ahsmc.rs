@@ -64,7 +64,9 @@ fn equivalent_numerators(g: &AhsmcGains, e: &[f64; 6], a: &AffineTerms, r: &RefS
 /// `u = [λ1λ2 (-c1 e2 + xdd_r - f_x) + λ2 (-c2 e4 + ydd_r - f_y)
 ///       + (-c3 e6 + zdd_r - f_z) - K S3 - η sat(S3)] / (λ1λ2 b_x + λ2 b_y + b_z)`.
 ///
-/// It enforces `Ṡ3 = -K S3 - η sat(S3)`. Returns `(u, surfaces)`.
+/// Paper eqs. (58)–(63) (`controlahsmc`). It enforces `Ṡ3 = -K S3 - η sat(S3)`.
+/// Returns `(u, surfaces)`: the thrust command Fz (N) and `[s1, s2, s3, S2, S3]`
+/// (m/s for the lower surfaces with e in m and ė in m/s).
 pub fn ahsmc_thrust(
     g: &AhsmcGains,
     e: &[f64; 6],

@@ -81,8 +81,9 @@ pub fn chsmc_switching(g: &ChsmcGains, surfaces: &[f64; 3], a: &AffineTerms) -> 
     -(g.k * sigma + g.eta * sat(sigma)) / chsmc_denominator(g, a)
 }
 
-/// CHSMC thrust `u = u_eq + u_sw`; with the paper's switching it enforces
-/// `Ṡ_c = -K S_c - η sat(S_c)`.
+/// CHSMC thrust `u = u_eq + u_sw` (paper eqs. (80)–(84), `controlchsmc`);
+/// with the paper's switching it enforces `Ṡ_c = -K S_c - η sat(S_c)`.
+/// Returns the thrust command Fz (N) and `[s, ṡ, S_c]`.
 pub fn chsmc_thrust(
     g: &ChsmcGains,
     e: &[f64; 6],

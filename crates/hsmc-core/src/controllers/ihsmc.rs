@@ -72,7 +72,9 @@ fn ihsmc_denominator(g: &IhsmcGains, a: &AffineTerms) -> f64 {
     g.c5 * a.b[2] + g.c3 * a.b[1] + g.c1 * a.b[0]
 }
 
-/// IHSMC thrust `u = u_eq + u_sw`, enforcing `ṡ5 = -K s5 - η sat(s5)`.
+/// IHSMC thrust `u = u_eq + u_sw` (paper eqs. (72)–(76), `controlihsmc`),
+/// enforcing `ṡ5 = -K s5 - η sat(s5)`. Returns the thrust command Fz (N)
+/// and `[s1..s5]`.
 pub fn ihsmc_thrust(
     g: &IhsmcGains,
     e: &[f64; 6],

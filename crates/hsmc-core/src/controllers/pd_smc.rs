@@ -67,14 +67,17 @@ pub fn attitude_surface(c: f64, e: f64, ed: f64) -> f64 {
 
 /// Attitude SMC torque for one angle (paper eq. "ua", §4):
 /// `u = (-c e - (c + 1) ed - f - K sat(s) + add_r) / b`, which gives
-/// `sdot = -s - K sat(s)` and `Vdot = -s² - K s sat(s)`.
+/// `sdot = -s - K sat(s)` and `Vdot = -s² - K s sat(s)` (paper eqs. (40),
+/// (47), (48)). Angles in rad, rates in rad/s, `b` in 1/(kg·m²); returns
+/// the torque in N·m.
 #[inline]
 pub fn attitude_torque(c: f64, k: f64, e: f64, ed: f64, f: f64, b: f64, add_r: f64) -> f64 {
     let s = attitude_surface(c, e, ed);
     (-c * e - (c + 1.0) * ed - f - k * sat(s) + add_r) / b
 }
 
-/// Torques [C1, C2, C3] and surfaces [s_phi, s_theta, s_psi] of the PD-SMC.
+/// Torques [C1, C2, C3] (N·m) and surfaces [s_phi, s_theta, s_psi] (rad/s)
+/// of the PD-SMC (paper eqs. (37)–(48)).
 pub fn pd_smc_attitude(
     g: &PdSmcGains,
     x: &State,

@@ -68,14 +68,15 @@ impl Default for PidGains {
     }
 }
 
-/// Altitude PID (paper eq. "pidz"): `Fz = kpz ez + kiz ∫ez + kdz ėz + m g`
-/// with `ez = z_r - z`.
+/// Altitude PID (paper eq. (86)): `Fz = kpz ez + kiz ∫ez + kdz ėz + m g`
+/// with `ez = z_r - z` (m); returns Fz (N), `hover` = m g (N).
 #[inline]
 pub fn pid_thrust(g: &PidGains, ez: f64, ez_int: f64, ezd: f64, hover: f64) -> f64 {
     g.kp_z * ez + g.ki_z * ez_int + g.kd_z * ezd + hover
 }
 
-/// Attitude PID (paper eq. "pida"): `C = kp e + ki ∫e + kd ė`, `e = a_r - a`.
+/// Attitude PID (paper eqs. (87)–(89)): `C = kp e + ki ∫e + kd ė`,
+/// `e = a_r - a` (rad); returns the torque (N·m).
 #[inline]
 pub fn pid_torque(kp: f64, ki: f64, kd: f64, e: f64, e_int: f64, ed: f64) -> f64 {
     kp * e + ki * e_int + kd * ed

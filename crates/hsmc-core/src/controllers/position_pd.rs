@@ -78,7 +78,7 @@ pub struct AttitudeReference {
     pub accel: [f64; 3],
 }
 
-/// Roll/pitch references from the position PD (paper eq. "phir"/"thetar",
+/// Roll/pitch references (rad) from the position PD (paper eqs. (49), (50),
 /// sign-corrected as in the published model, see docs/deviations.md):
 ///
 /// `a = kp (p_r - p) + kd (v_r - v)` per axis, then, inverting the

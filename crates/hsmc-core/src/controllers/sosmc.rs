@@ -85,7 +85,8 @@ pub fn published_acceleration(vel: [f64; 2], prev: Option<[f64; 2]>, ts: f64) ->
     prev.map_or([0.0; 2], |q| [(vel[0] - q[0]) / ts, (vel[1] - q[1]) / ts])
 }
 
-/// Reaching term `ε sign(s) + η s` of `ṡ = -ε sign(s) - η s`.
+/// Reaching term `ε sign(s) + η s` of `ṡ = -ε sign(s) - η s` (paper eqs.
+/// (90)–(93)), in the units of ṡ.
 #[inline]
 pub fn sosmc_reaching(eps: f64, eta: f64, s: f64) -> f64 {
     eps * sign(s) + eta * s
