@@ -125,7 +125,7 @@ pub fn montecarlo_runs_per_second(kind: ControllerKind, runs: usize) -> f64 {
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
     pub threads: usize,
-    /// By "<controller>/<full|pose>".
+    /// By `"<controller>/<full|pose>"`.
     pub ns_per_control_step: std::collections::BTreeMap<String, f64>,
     pub ns_per_plant_period: f64,
     /// By scenario (AHSMC, logging to memory).

@@ -1,10 +1,11 @@
 //! The simulation loop as stages, called in this order each control period
 //! by [`simulate`]:
 //!
-//! reference → [`Sensor`] → [`Estimator`] → controller → [`Actuators`] →
-//! [`Estimator`] (published order) → log → [`Plant`].
+//! reference → `Sensor` → `Estimator` → controller → `Actuators` →
+//! `Estimator` (published order) → log → `Plant` (private stage types of
+//! this file; docs/architecture.md).
 //!
-//! The filter order and the estimate delay live in [`Estimator`] only.
+//! The filter order and the estimate delay live in `Estimator` only.
 
 use crate::config::{
     Config, DivergenceConfig, FilterInput, ReferenceDerivatives, SimulationConfig,

@@ -97,7 +97,7 @@ pub fn dynamics(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance) -> 
 
 /// One classical fourth-order Runge–Kutta step of length `h` with the input
 /// and disturbance held (zero-order hold). The stages' trigonometry is
-/// carried from the step's start by [`rotate_trig`].
+/// carried from the step's start by `rotate_trig` (fast.rs).
 #[inline(always)]
 pub fn rk4_step(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance, h: f64) -> State {
     rk4_step_coeffs(x, u, &Coefficients::new(p), dist, h)

@@ -2,8 +2,8 @@
 //! be overridden from a TOML file. `Config::default()` is the corrected model
 //! of docs/deviations.md with the paper's gains.
 //!
-//! This file is the schema; [`merge`] reads and layers TOML (files, presets,
-//! per-controller and per-scenario patches), [`validate`] checks ranges and
+//! This file is the schema; `merge.rs` reads and layers TOML (files, presets,
+//! per-controller and per-scenario patches), `validate.rs` checks ranges and
 //! [`presets`] holds the `default` and `paper` presets and the corrections.
 
 mod merge;
