@@ -108,16 +108,31 @@ pub fn pd_smc_attitude(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controllers::test_support::reaching_rate;
     use crate::model::{dynamics, Disturbance};
     use crate::Input;
 
-    /// The analytic derivatives of the PD references against central finite
-    /// differences along the model's flow (thrust and torques held).
+    /// The law's torques at `x` applied to the model: the surfaces `s` and
+    /// their rates `ṡ = c ė + ë` along the closed loop.
+    fn closed_loop_surface_rates(x: &State, aref: &AttitudeReference) -> ([f64; 3], [f64; 3]) {
+        let (p, g) = (VehicleParams::default(), PdSmcGains::default());
+        let (tq, s) = pd_smc_attitude(&g, x, aref, &p);
+        let xdot = dynamics(
+            x,
+            &Input::new(19.0, tq[0], tq[1], tq[2]),
+            &p,
+            &Disturbance::default(),
+        );
+        let sdot = core::array::from_fn(|i| {
+            g.c[i] * (xdot[idx::PHI + i] - aref.rate[i]) + (xdot[idx::PHID + i] - aref.accel[i])
+        });
+        (s, sdot)
+    }
+
     /// With the law's own inertias, the closed-loop surface obeys
     /// sdot = -s - K sat(s) exactly (the design equation of §4).
     #[test]
     fn attitude_law_enforces_its_reaching_law() {
-        let p = VehicleParams::default();
         let g = PdSmcGains::default();
         let mut x = State::zeros();
         x[idx::PHI] = 0.2;
@@ -131,26 +146,22 @@ mod tests {
             rate: [0.1, -0.1, 0.0],
             accel: [0.3, 0.2, 0.0],
         };
-        let (tq, s) = pd_smc_attitude(&g, &x, &aref, &p);
-        let xdot = dynamics(
-            &x,
-            &Input::new(19.0, tq[0], tq[1], tq[2]),
-            &p,
-            &Disturbance::default(),
-        );
+        let (s, sdot) = closed_loop_surface_rates(&x, &aref);
         for i in 0..3 {
-            let sdot = g.c[i] * (xdot[idx::PHI + i] - aref.rate[i])
-                + (xdot[idx::PHID + i] - aref.accel[i]);
             let want = -s[i] - g.k[i] * sat(s[i]);
-            assert!((sdot - want).abs() < 1e-9, "axis {i}: {sdot} vs {want}");
+            assert!(
+                (sdot[i] - want).abs() < 1e-9,
+                "axis {i}: {} vs {want}",
+                sdot[i]
+            );
         }
     }
 
-    /// The attitude reaching law `ṡ = -s - K sat(s)` written out by region,
-    /// near the surface (|s| < 1) and far from it (|s| > 1).
+    /// The attitude reaching law `ṡ = -s - K sat(s)` written out by region
+    /// (`reaching_rate` with unit linear gain), near the surface (|s| < 1)
+    /// and far from it (|s| > 1).
     #[test]
     fn attitude_reaching_law_inside_and_outside_the_boundary_layer() {
-        let p = VehicleParams::default();
         let g = PdSmcGains::default();
         for (rate, inside) in [(0.05, true), (4.0, false)] {
             let mut x = State::zeros();
@@ -165,22 +176,15 @@ mod tests {
                 rate: [0.0; 3],
                 accel: [0.0; 3],
             };
-            let (tq, s) = pd_smc_attitude(&g, &x, &aref, &p);
-            let xdot = dynamics(
-                &x,
-                &Input::new(19.0, tq[0], tq[1], tq[2]),
-                &p,
-                &Disturbance::default(),
-            );
+            let (s, sdot) = closed_loop_surface_rates(&x, &aref);
             for i in 0..3 {
                 assert_eq!(s[i].abs() < 1.0, inside, "axis {i}: s = {}", s[i]);
-                let sdot = g.c[i] * xdot[idx::PHI + i] + xdot[idx::PHID + i];
-                let want = if inside {
-                    -s[i] - g.k[i] * s[i]
-                } else {
-                    -s[i] - g.k[i] * s[i].signum()
-                };
-                assert!((sdot - want).abs() < 1e-9, "axis {i}: {sdot} vs {want}");
+                let want = reaching_rate(1.0, g.k[i], s[i]);
+                assert!(
+                    (sdot[i] - want).abs() < 1e-9,
+                    "axis {i}: {} vs {want}",
+                    sdot[i]
+                );
             }
         }
     }
