@@ -119,9 +119,8 @@ struct Running {
     n: usize,
     sq: [f64; 4],
     last: [f64; 4],
-    max_s: f64,
-    /// The controller reports a top surface.
-    has_top: bool,
+    /// max |S| of the top surface (None: the controller reports none).
+    max_s: Option<f64>,
 }
 
 impl Running {
@@ -136,8 +135,7 @@ impl Running {
             self.last[a] = e;
         }
         if let Some(s) = r.s_top {
-            self.max_s = self.max_s.max(s.abs());
-            self.has_top = true;
+            self.max_s = Some(self.max_s.map_or(s.abs(), |m| m.max(s.abs())));
         }
         self.n += 1;
     }
@@ -169,7 +167,7 @@ pub fn run_one(
         final_y: acc.last[1],
         final_z: acc.last[2],
         final_psi: acc.last[3],
-        max_abs_s: acc.has_top.then_some(acc.max_s),
+        max_abs_s: acc.max_s,
         diverged: res.is_err(),
         diverged_at: res.err().map(|d| d.t),
         mass: plant.map_or(cfg.vehicle.mass, |p| p.mass),
