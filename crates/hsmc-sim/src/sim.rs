@@ -14,7 +14,7 @@ use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{Ekf, EkfError};
 use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
-use hsmc_core::model::integrate_with;
+use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{idx, Input, State};
@@ -170,16 +170,16 @@ fn reference_seen(
     }
 }
 
-/// Sensor stage: the measurement of the true state.
-struct Sensor<'a> {
-    noise: NoiseSources<'a>,
+/// Sensor stage: the measurement of the true state (its first `dim`
+/// components) with the run's measurement noise.
+struct Sensor {
     dim: usize,
 }
 
-impl Sensor<'_> {
+impl Sensor {
     #[inline(always)]
-    fn measure(&mut self, x: &State) -> State {
-        self.noise.measure(x, self.dim)
+    fn measure(&self, noise: &mut NoiseSources<'_>, x: &State) -> State {
+        noise.measure(x, self.dim)
     }
 }
 
@@ -295,21 +295,20 @@ struct Plant<'a> {
     params: VehicleParams,
     sim: &'a SimulationConfig,
     limits: &'a DivergenceConfig,
-    disturbance: NoiseSources<'a>,
 }
 
 impl Plant<'_> {
-    /// Integrates one control period with `u` held; `t` is the period's end.
+    /// Integrates one control period with `u` and the disturbance `dist`
+    /// held; `t` is the period's end.
     #[inline(always)]
-    fn step(&mut self, u: &Input, t: f64) -> Result<(), Divergence> {
+    fn step(&mut self, u: &Input, dist: &Disturbance, t: f64) -> Result<(), Divergence> {
         let sim = self.sim;
-        let dist = self.disturbance.disturbance();
         self.x = integrate_with(
             sim.integrator,
             &self.x,
             u,
             &self.params,
-            &dist,
+            dist,
             sim.ts,
             sim.substeps,
         );
@@ -372,15 +371,14 @@ fn simulate_body<R: Reference>(
     let steps = (spec.duration / ts).round() as usize;
     let vehicle = cfg.vehicle;
     let plant_params = spec.plant.unwrap_or(vehicle);
-    // Each source draws from its own stream of the seed, so the sensor and
-    // the plant each hold a copy and use only their own streams.
+    // One generator per run; each of its sources (measurement, disturbance,
+    // initial error) draws from its own stream of the seed.
     let mut noise = NoiseSources::with_replay(&cfg.noise, spec.seed, spec.noise_replay);
     let mut x0_hat = State::from(cfg.initial.estimate);
     if cfg.initial.sample_estimate_error {
         x0_hat += noise.initial_error(&cfg.ekf.p0);
     }
-    let mut sensor = Sensor {
-        noise,
+    let sensor = Sensor {
         dim: cfg.ekf.measurement.dim(),
     };
     let mut estimator = Estimator::new(Ekf::new(vehicle, &cfg.ekf, x0_hat), sim, x0_hat);
@@ -394,7 +392,6 @@ fn simulate_body<R: Reference>(
         params: plant_params,
         sim,
         limits: &cfg.divergence,
-        disturbance: NoiseSources::new(&cfg.noise, spec.seed),
     };
     let mut prev_ref: Option<RefSample> = None;
     for k in 0..=steps {
@@ -406,7 +403,7 @@ fn simulate_body<R: Reference>(
             ts,
         );
         prev_ref = Some(r);
-        let y = sensor.measure(&plant.x);
+        let y = sensor.measure(&mut noise, &plant.x);
         let x_ctrl = estimator.before_control(&y, ts, t)?;
         let out = controller.update(&x_ctrl, &r);
         if out.u.iter().any(|v| !v.is_finite()) {
@@ -441,7 +438,7 @@ fn simulate_body<R: Reference>(
         if k == steps {
             break;
         }
-        plant.step(&act.u, t + ts)?;
+        plant.step(&act.u, &noise.disturbance(), t + ts)?;
     }
     Ok(())
 }
