@@ -47,8 +47,27 @@ pub(super) fn to_table(c: &Config) -> Result<toml::Table, ConfigError> {
     }
 }
 
+/// Parses a TOML patch; the error names `file` and the line.
+pub(super) fn parse_patch(text: &str, file: &str) -> Result<toml::Table, ConfigError> {
+    text.parse().map_err(|e| parse_error(&e, text, file))
+}
+
+fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
+    let line = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let msg = e.message().replace('\n', " ");
+    ConfigError::Parse {
+        file: file.to_string(),
+        msg: match line {
+            Some(l) => format!("line {l}: {msg}"),
+            None => msg,
+        },
+    }
+}
+
 /// Deep merge of `patch` into `base` (tables merge, other values replace).
-pub(crate) fn merge(base: &mut toml::Table, patch: &toml::Table) {
+pub(super) fn merge(base: &mut toml::Table, patch: &toml::Table) {
     for (k, v) in patch {
         match (base.get_mut(k), v) {
             (Some(toml::Value::Table(b)), toml::Value::Table(p)) => merge(b, p),
@@ -69,24 +88,21 @@ impl Config {
     /// Parses TOML text over this configuration (a preset): the text names
     /// only what it changes. Every controller/scenario patch is checked too.
     pub fn overlay_toml(&self, text: &str, file: &str) -> Result<Self, ConfigError> {
-        let parse_err = |e: toml::de::Error| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            let msg = e.message().replace('\n', " ");
-            ConfigError::Parse {
-                file: file.to_string(),
-                msg: match line {
-                    Some(l) => format!("line {l}: {msg}"),
-                    None => msg,
-                },
-            }
-        };
-        let patch: toml::Table = text.parse().map_err(parse_err)?;
+        let patch = parse_patch(text, file)?;
         // Check names and types against the schema with the file's own spans.
-        let _: Config = toml::from_str(text).map_err(parse_err)?;
+        let _: Config = toml::from_str(text).map_err(|e| parse_error(&e, text, file))?;
+        self.overlay_table(&patch, file)
+    }
+
+    /// Merges an already parsed patch over this configuration; the result
+    /// is validated, with every controller/scenario patch.
+    pub(crate) fn overlay_table(
+        &self,
+        patch: &toml::Table,
+        file: &str,
+    ) -> Result<Self, ConfigError> {
         let mut base = to_table(self)?;
-        merge(&mut base, &patch);
+        merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
             .try_into()
             .map_err(|e: toml::de::Error| ConfigError::Parse {

@@ -84,17 +84,10 @@ pub fn with_reverted<'a>(
 ) -> Result<Config, super::ConfigError> {
     let mut patch = toml::Table::new();
     for c in corrections {
-        let t: toml::Table =
-            c.revert
-                .parse()
-                .map_err(|e: toml::de::Error| super::ConfigError::Parse {
-                    file: format!("correction {}", c.id),
-                    msg: e.message().replace('\n', " "),
-                })?;
+        let t = super::merge::parse_patch(&c.revert, &format!("correction {}", c.id))?;
         super::merge::merge(&mut patch, &t);
     }
-    let text = toml::to_string(&patch).map_err(|e| super::invalid("corrections", e.to_string()))?;
-    Config::default().overlay_toml(&text, "presets/corrections.toml")
+    Config::default().overlay_table(&patch, "presets/corrections.toml")
 }
 
 fn paper() -> &'static Config {
