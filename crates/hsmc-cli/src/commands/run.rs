@@ -14,26 +14,16 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         ),
         None => None,
     };
-    let r = match (&a.perturb, &noise) {
-        (None, Some(n)) => {
-            let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
-            run_spec(
-                &spec_for(&resolved, &reference, a.controller)
-                    .seed(0)
-                    .noise_replay(Some(n)),
-            )
-        }
-        (None, None) => run(&cfg, &reference, a.controller, a.common.seed).map_err(usage)?,
-        (Some(p), _) => {
-            let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
-            let plant = p.plant(&resolved.vehicle, a.common.seed);
-            run_spec(
-                &spec_for(&resolved, &reference, a.controller)
-                    .seed(a.common.seed)
-                    .plant(Some(plant)),
-            )
-        }
-    };
+    let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
+    // A replayed run takes no seed of its own (0, as `hsmc reproduce`);
+    // --perturb and --noise-file exclude each other.
+    let seed = if noise.is_some() { 0 } else { a.common.seed };
+    let plant = a.perturb.map(|p| p.plant(&resolved.vehicle, seed));
+    let spec = spec_for(&resolved, &reference, a.controller)
+        .seed(seed)
+        .plant(plant)
+        .noise_replay(noise.as_deref());
+    let r = run_spec(&spec);
     write_outputs(&r, a.out.as_deref(), a.metrics.as_deref())?;
     out!("{TABLE_HEAD}\n{}", table_row(&r));
     Ok(report_divergence(&r))
