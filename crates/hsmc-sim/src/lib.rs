@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod config;
+pub mod faults;
 pub mod metrics;
 pub mod montecarlo;
 pub mod noise;

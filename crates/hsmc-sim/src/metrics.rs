@@ -225,6 +225,7 @@ mod tests {
             lyapunov: None,
             nis: 0.0,
             nees: None,
+            ekf_status: Default::default(),
         }
     }
 

@@ -10,9 +10,10 @@
 use crate::config::{
     Config, DivergenceConfig, FilterInput, ReferenceDerivatives, SimulationConfig,
 };
+use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
-use hsmc_core::ekf::{Ekf, EkfError};
+use hsmc_core::ekf::{ChannelMask, Ekf, EkfError, ALL_CHANNELS};
 use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
 use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
@@ -52,6 +53,31 @@ pub struct LogRow {
     pub nis: f64,
     /// NEES of the a posteriori estimate (computed when asked for).
     pub nees: Option<f64>,
+    /// What the EKF did with this step's measurement.
+    pub ekf_status: EkfStatus,
+}
+
+/// What the EKF did with a step's measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EkfStatus {
+    /// Fused (all channels that arrived).
+    #[default]
+    Updated,
+    /// No channel arrived (dropout, lower rate): prediction only.
+    Predicted,
+    /// The innovation gate rejected the update: prediction only.
+    Rejected,
+}
+
+impl EkfStatus {
+    /// The CSV code: 1 updated, 0 predicted only, -1 rejected by the gate.
+    pub fn code(self) -> i8 {
+        match self {
+            EkfStatus::Updated => 1,
+            EkfStatus::Predicted => 0,
+            EkfStatus::Rejected => -1,
+        }
+    }
 }
 
 /// Why a run stopped early, and when.
@@ -70,8 +96,22 @@ pub enum DivergenceKind {
         controller: &'static str,
         command: [f64; 4],
     },
-    #[error("state {state} is {value}")]
+    #[error("the plant state {state} became {value} while integrating a finite state and input (the plant's dynamics overflowed)")]
     NonFiniteState { state: &'static str, value: f64 },
+    #[error("the measurement of {state} is {value} (sensor stage, before the EKF)")]
+    NonFiniteMeasurement { state: &'static str, value: f64 },
+    #[error("the EKF estimate of {state} became {value} in its {stage} from finite inputs")]
+    NonFiniteEstimate {
+        state: &'static str,
+        value: f64,
+        stage: &'static str,
+    },
+    #[error("lost: the {axis} tracking error {error:.2} m exceeds divergence.max_tracking_error = {bound} m")]
+    Lost {
+        axis: &'static str,
+        error: f64,
+        bound: f64,
+    },
     #[error("|{state}| = {value:.4} exceeds {limit} = {bound}")]
     LimitExceeded {
         state: &'static str,
@@ -174,12 +214,32 @@ fn reference_seen(
 /// components) with the run's measurement noise.
 struct Sensor {
     dim: usize,
+    faults: SensorFaults,
 }
 
 impl Sensor {
+    /// The measurement and the channels that arrive.
     #[inline(always)]
-    fn measure(&self, noise: &mut NoiseSources<'_>, x: &State) -> State {
-        noise.measure(x, self.dim)
+    fn measure(
+        &mut self,
+        noise: &mut NoiseSources<'_>,
+        x: &State,
+        t: f64,
+    ) -> Result<(State, ChannelMask), Divergence> {
+        let mut y = noise.measure(x, self.dim);
+        let mask = if self.faults.is_empty() {
+            ALL_CHANNELS
+        } else {
+            self.faults.apply(t, &mut y)
+        };
+        if let Some(i) = (0..self.dim).position(|i| !y[i].is_finite()) {
+            let kind = DivergenceKind::NonFiniteMeasurement {
+                state: idx::NAMES[i],
+                value: y[i],
+            };
+            return Err(Divergence::at(t, kind));
+        }
+        Ok((y, mask))
     }
 }
 
@@ -204,13 +264,31 @@ struct Estimator {
     /// Input to predict with before the next update (order `Previous`).
     last_input: Option<Input>,
     nis: f64,
+    status: EkfStatus,
+}
+
+/// Chi-square quantiles of probability `p` for 1..=12 degrees of freedom
+/// (index = dof), the innovation gate's thresholds; None if `p` is 0.
+pub fn gate_thresholds(p: f64) -> Option<[f64; 13]> {
+    use statrs::distribution::{ChiSquared, ContinuousCDF};
+    (p > 0.0).then(|| {
+        let mut th = [f64::INFINITY; 13];
+        for (k, t) in th.iter_mut().enumerate().skip(1) {
+            *t = ChiSquared::new(k as f64)
+                .map(|d| d.inverse_cdf(p))
+                .unwrap_or(f64::INFINITY);
+        }
+        th
+    })
 }
 
 impl Estimator {
-    fn new(ekf: Ekf, sim: &SimulationConfig, initial: State) -> Self {
+    fn new(mut ekf: Ekf, sim: &SimulationConfig, gate_probability: f64, initial: State) -> Self {
         let delay = sim.estimate_delay as usize;
+        ekf.set_gate(gate_thresholds(gate_probability));
         Self {
             ekf,
+            status: EkfStatus::Updated,
             order: sim.filter_input,
             delay,
             pending: VecDeque::with_capacity(delay + 1),
@@ -221,33 +299,71 @@ impl Estimator {
     }
 
     #[inline(always)]
-    fn filter(&mut self, u: &Input, y: &State, ts: f64, t: f64) -> Result<(), Divergence> {
+    fn filter(
+        &mut self,
+        u: &Input,
+        y: &State,
+        mask: ChannelMask,
+        ts: f64,
+        t: f64,
+    ) -> Result<(), Divergence> {
         self.ekf.predict(u, ts);
-        self.update(y, t)
+        self.check_finite("prediction", t)?;
+        self.update(y, mask, t)
     }
 
     #[inline(always)]
-    fn update(&mut self, y: &State, t: f64) -> Result<(), Divergence> {
-        self.nis = self
+    fn update(&mut self, y: &State, mask: ChannelMask, t: f64) -> Result<(), Divergence> {
+        let g = self
             .ekf
-            .update(y)
-            .map_err(|e| Divergence::at(t, DivergenceKind::Ekf(e)))?
-            .nis;
+            .update_gated(y, mask)
+            .map_err(|e| Divergence::at(t, DivergenceKind::Ekf(e)))?;
+        self.nis = g.nis;
+        self.status = if g.dof == 0 {
+            EkfStatus::Predicted
+        } else if g.accepted {
+            EkfStatus::Updated
+        } else {
+            EkfStatus::Rejected
+        };
+        self.check_finite("update", t)?;
         self.pending.push_back(self.ekf.x);
         Ok(())
+    }
+
+    /// Names the first estimate component that is not finite.
+    #[inline(always)]
+    fn check_finite(&self, stage: &'static str, t: f64) -> Result<(), Divergence> {
+        match self.ekf.x.iter().position(|v| !v.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(Divergence::at(
+                t,
+                DivergenceKind::NonFiniteEstimate {
+                    state: idx::NAMES[i],
+                    value: self.ekf.x[i],
+                    stage,
+                },
+            )),
+        }
     }
 
     /// The estimate the controller uses this step (order `Previous`: after
     /// filtering `y`).
     #[inline(always)]
-    fn before_control(&mut self, y: &State, ts: f64, t: f64) -> Result<State, Divergence> {
+    fn before_control(
+        &mut self,
+        y: &State,
+        mask: ChannelMask,
+        ts: f64,
+        t: f64,
+    ) -> Result<State, Divergence> {
         // Posteriors that must stay queued: `delay` of them, one fewer in the
         // published order, whose posterior of this step comes later.
         let keep = match self.order {
             FilterInput::Previous => {
                 match self.last_input {
-                    Some(u) => self.filter(&u, y, ts, t)?,
-                    None => self.update(y, t)?,
+                    Some(u) => self.filter(&u, y, mask, ts, t)?,
+                    None => self.update(y, mask, t)?,
                 }
                 self.delay
             }
@@ -263,13 +379,20 @@ impl Estimator {
     /// After the actuators: the published order filters here; the correct
     /// order keeps the applied input for the next prediction.
     #[inline(always)]
-    fn after_control(&mut self, u: &Input, y: &State, ts: f64, t: f64) -> Result<(), Divergence> {
+    fn after_control(
+        &mut self,
+        u: &Input,
+        y: &State,
+        mask: ChannelMask,
+        ts: f64,
+        t: f64,
+    ) -> Result<(), Divergence> {
         match self.order {
             FilterInput::Previous => {
                 self.last_input = Some(*u);
                 Ok(())
             }
-            FilterInput::Current => self.filter(u, y, ts, t),
+            FilterInput::Current => self.filter(u, y, mask, ts, t),
         }
     }
 }
@@ -279,12 +402,21 @@ impl Estimator {
 struct Actuators<'a> {
     vehicle: VehicleParams,
     rotors: &'a RotorParams,
+    faults: ActuatorFaults,
 }
 
 impl Actuators<'_> {
+    /// The limited command (what the flight computer knows it applied)
+    /// and the wrench the rotors produce (different under actuator faults).
     #[inline(always)]
-    fn apply(&self, cmd: &Input) -> ActuatorOutput {
-        apply_actuators(&self.vehicle, self.rotors, cmd)
+    fn apply(&mut self, cmd: &Input, t: f64) -> (ActuatorOutput, Input) {
+        let act = apply_actuators(&self.vehicle, self.rotors, cmd);
+        let produced = if self.faults.is_empty() {
+            act.u
+        } else {
+            self.faults.apply(t, &act.w, self.rotors)
+        };
+        (act, produced)
     }
 }
 
@@ -295,6 +427,7 @@ struct Plant<'a> {
     params: VehicleParams,
     sim: &'a SimulationConfig,
     limits: &'a DivergenceConfig,
+    wind: Wind,
 }
 
 impl Plant<'_> {
@@ -303,6 +436,15 @@ impl Plant<'_> {
     #[inline(always)]
     fn step(&mut self, u: &Input, dist: &Disturbance, t: f64) -> Result<(), Divergence> {
         let sim = self.sim;
+        let mut dist = *dist;
+        if !self.wind.is_empty() {
+            // Drag on the air-relative velocity: -K (v - w) = -K v + K w.
+            let w = self.wind.velocity(t - sim.ts);
+            for i in 0..3 {
+                dist.force[i] += self.params.drag[i] * w[i];
+            }
+        }
+        let dist = &dist;
         self.x = integrate_with(
             sim.integrator,
             &self.x,
@@ -319,6 +461,20 @@ impl Plant<'_> {
             Some(kind) => Err(Divergence::at(t, kind)),
             None => Ok(()),
         }
+    }
+
+    /// Stops a run whose vehicle is far from its reference.
+    #[inline(always)]
+    fn check_tracking(&self, r: &RefSample, t: f64) -> Result<(), Divergence> {
+        let bound = self.limits.max_tracking_error;
+        for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+            let error = (self.x[a] - r.pos[a]).abs();
+            if error > bound {
+                let kind = DivergenceKind::Lost { axis, error, bound };
+                return Err(Divergence::at(t, kind));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -368,7 +524,8 @@ fn simulate_body<R: Reference>(
     let cfg = spec.config;
     let sim = &cfg.simulation;
     let ts = sim.ts;
-    let steps = (spec.duration / ts).round() as usize;
+    // Capped for safety; the configuration's validation rejects longer runs.
+    let steps = (spec.duration / ts).round().min(crate::config::MAX_STEPS) as usize;
     let vehicle = cfg.vehicle;
     let plant_params = spec.plant.unwrap_or(vehicle);
     // One generator per run; each of its sources (measurement, disturbance,
@@ -378,20 +535,29 @@ fn simulate_body<R: Reference>(
     if cfg.initial.sample_estimate_error {
         x0_hat += noise.initial_error(&cfg.ekf.p0);
     }
-    let sensor = Sensor {
-        dim: cfg.ekf.measurement.dim(),
+    let dim = cfg.ekf.measurement.dim();
+    let mut sensor = Sensor {
+        dim,
+        faults: SensorFaults::new(&cfg.faults, &cfg.noise.measurement_std, dim, ts, spec.seed),
     };
-    let mut estimator = Estimator::new(Ekf::new(vehicle, &cfg.ekf, x0_hat), sim, x0_hat);
+    let mut estimator = Estimator::new(
+        Ekf::new(vehicle, &cfg.ekf, x0_hat),
+        sim,
+        cfg.ekf.gate_probability,
+        x0_hat,
+    );
     let mut controller = AnyController::new(spec.controller, &cfg.controllers, &vehicle, ts);
-    let actuators = Actuators {
+    let mut actuators = Actuators {
         vehicle: plant_params,
         rotors: &cfg.rotors,
+        faults: ActuatorFaults::new(&cfg.faults, ts),
     };
     let mut plant = Plant {
         x: State::from(cfg.initial.state),
         params: plant_params,
         sim,
         limits: &cfg.divergence,
+        wind: Wind::new(&cfg.faults, ts, spec.seed),
     };
     let mut prev_ref: Option<RefSample> = None;
     for k in 0..=steps {
@@ -403,8 +569,8 @@ fn simulate_body<R: Reference>(
             ts,
         );
         prev_ref = Some(r);
-        let y = sensor.measure(&mut noise, &plant.x);
-        let x_ctrl = estimator.before_control(&y, ts, t)?;
+        let (y, mask) = sensor.measure(&mut noise, &plant.x, t)?;
+        let x_ctrl = estimator.before_control(&y, mask, ts, t)?;
         let out = controller.update(&x_ctrl, &r);
         if out.u.iter().any(|v| !v.is_finite()) {
             let kind = DivergenceKind::NonFiniteCommand {
@@ -413,8 +579,8 @@ fn simulate_body<R: Reference>(
             };
             return Err(Divergence::at(t, kind));
         }
-        let act = actuators.apply(&out.u);
-        estimator.after_control(&act.u, &y, ts, t)?;
+        let (act, produced) = actuators.apply(&out.u, t);
+        estimator.after_control(&act.u, &y, mask, ts, t)?;
         let ekf = &estimator.ekf;
         sink(&LogRow {
             t,
@@ -424,7 +590,7 @@ fn simulate_body<R: Reference>(
             reference: r,
             attitude_ref: out.attitude_ref,
             u_cmd: out.u,
-            u: act.u,
+            u: produced,
             w: act.w,
             thrust_clamped: act.thrust_clamped,
             rotor_saturated: act.rotor_saturated,
@@ -434,11 +600,13 @@ fn simulate_body<R: Reference>(
             lyapunov: out.lyapunov,
             nis: estimator.nis,
             nees: if spec.nees { ekf.nees(&plant.x) } else { None },
+            ekf_status: estimator.status,
         });
+        plant.check_tracking(&r, t)?;
         if k == steps {
             break;
         }
-        plant.step(&act.u, &noise.disturbance(), t + ts)?;
+        plant.step(&produced, &noise.disturbance(), t + ts)?;
     }
     Ok(())
 }

@@ -97,6 +97,9 @@ pub struct EkfConfig {
     pub r: [f64; 12],
     /// Initial covariance diagonal.
     pub p0: [f64; 12],
+    /// Innovation gate: reject an update whose NIS exceeds the chi-square
+    /// quantile of this probability (e.g. 0.9999); 0 turns the gate off.
+    pub gate_probability: f64,
 }
 
 impl Default for EkfConfig {
@@ -111,6 +114,7 @@ impl Default for EkfConfig {
             q_cross: [0.0; 6],
             r: [1e-6; 12],
             p0: [1.0; 12],
+            gate_probability: 0.0,
         }
     }
 }
@@ -142,6 +146,24 @@ pub struct UpdateInfo {
     pub nis: f64,
 }
 
+/// Which of the measured components arrived this step: bit `i` for state
+/// component `i` (only the first `dim()` bits are read).
+pub type ChannelMask = u16;
+
+/// Every component measured.
+pub const ALL_CHANNELS: ChannelMask = 0x0fff;
+
+/// Outcome of [`Ekf::update_gated`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GatedUpdate {
+    /// NIS of the innovation of the channels that arrived (0 if none).
+    pub nis: f64,
+    /// Number of channels fused (the NIS's degrees of freedom).
+    pub dof: usize,
+    /// False if the innovation gate rejected the update (state unchanged).
+    pub accepted: bool,
+}
+
 /// The filter: estimate, covariance and the model it predicts with.
 #[derive(Clone, Debug)]
 pub struct Ekf {
@@ -154,6 +176,9 @@ pub struct Ekf {
     implementation: EkfImplementation,
     gain_factor: f64,
     params: VehicleParams,
+    /// Innovation-gate thresholds by degrees of freedom (index 1..=12), if
+    /// the gate is on.
+    gate: Option<[f64; 13]>,
 }
 
 impl Ekf {
@@ -174,7 +199,69 @@ impl Ekf {
             implementation: cfg.implementation,
             gain_factor: cfg.published_gain_factor,
             params,
+            gate: None,
         }
+    }
+
+    /// Turns on the innovation gate: an update whose NIS over `dof` fused
+    /// channels exceeds `thresholds[dof]` (the chi-square quantile with
+    /// `dof` degrees of freedom, computed by the caller) is rejected.
+    pub fn set_gate(&mut self, thresholds: Option<[f64; 13]>) {
+        self.gate = thresholds;
+    }
+
+    /// [`Ekf::update`] of the channels in `mask` only, through the innovation
+    /// gate if one is set. A rejected update leaves the filter unchanged.
+    /// An empty mask is no update (prediction only). A partial mask needs
+    /// the corrected structured filter (sequential fusion skips channels);
+    /// other filters fuse all channels.
+    #[inline(always)]
+    pub fn update_gated(&mut self, y: &State, mask: ChannelMask) -> Result<GatedUpdate, EkfError> {
+        let dim = self.measurement.dim();
+        let full = ALL_CHANNELS >> (12 - dim);
+        let mask = mask & full;
+        if mask == 0 {
+            return Ok(GatedUpdate {
+                nis: 0.0,
+                dof: 0,
+                accepted: true,
+            });
+        }
+        let saved = self.gate.map(|_| (self.x, self.p));
+        let sequential = self.variant == EkfVariant::Corrected
+            && self.implementation == EkfImplementation::Structured;
+        let nis = if mask == full || !sequential {
+            self.update(y)?.nis
+        } else {
+            if (0..dim).any(|i| mask & (1 << i) != 0 && !y[i].is_finite()) {
+                return Err(EkfError::NonFiniteMeasurement);
+            }
+            match self.measurement {
+                MeasurementModel::Full => self.update_sequential::<12>(y, mask)?.nis,
+                MeasurementModel::Pose => self.update_sequential::<6>(y, mask)?.nis,
+            }
+        };
+        let dof = if sequential {
+            mask.count_ones() as usize
+        } else {
+            dim
+        };
+        if let (Some(th), Some((x, p))) = (self.gate, saved) {
+            if nis > th[dof] {
+                self.x = x;
+                self.p = p;
+                return Ok(GatedUpdate {
+                    nis,
+                    dof,
+                    accepted: false,
+                });
+            }
+        }
+        Ok(GatedUpdate {
+            nis,
+            dof,
+            accepted: true,
+        })
     }
 
     pub fn measurement_model(&self) -> MeasurementModel {
@@ -212,10 +299,10 @@ impl Ekf {
         }
         match (self.implementation, self.measurement) {
             (EkfImplementation::Structured, MeasurementModel::Full) => {
-                self.update_sequential::<12>(y)
+                self.update_sequential::<12>(y, ALL_CHANNELS)
             }
             (EkfImplementation::Structured, MeasurementModel::Pose) => {
-                self.update_sequential::<6>(y)
+                self.update_sequential::<6>(y, ALL_CHANNELS)
             }
             (EkfImplementation::Dense, MeasurementModel::Full) => self.update_prefix::<12>(y),
             (EkfImplementation::Dense, MeasurementModel::Pose) => self.update_prefix::<6>(y),

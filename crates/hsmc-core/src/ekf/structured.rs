@@ -1,7 +1,7 @@
 //! The default EKF arithmetic: covariance propagation on the Jacobian's
 //! fixed block pattern and one rank-1 update per measured component.
 
-use super::{Ekf, EkfError, UpdateInfo};
+use super::{ChannelMask, Ekf, EkfError, UpdateInfo};
 use crate::jacobian::{state_jacobian_blocks, JacobianBlocks};
 use crate::math::wrap_angle;
 use crate::{idx, Input, Mat12, State};
@@ -23,11 +23,12 @@ impl Ekf {
     /// which is positive definite whenever P is: `P^½ (I - v vᵀ / s) P^½`
     /// with `|v|² = a_i < s` has eigenvalues scaled by 1 or `r_i / s > 0`.
     /// So one rank-1 update per component, no matrix inverse; the result is
-    /// symmetrized at the end.
+    /// symmetrized at the end. Components not in `mask` are skipped.
     #[inline(always)]
     pub(super) fn update_sequential<const M: usize>(
         &mut self,
         y: &State,
+        mask: ChannelMask,
     ) -> Result<UpdateInfo, EkfError> {
         let mut nis = 0.0;
         let mut x = [0.0f64; 12];
@@ -39,6 +40,9 @@ impl Ekf {
             col.copy_from_slice(&self.p.as_slice()[12 * c..12 * c + 12]);
         }
         for i in 0..M {
+            if mask & (1 << i) == 0 {
+                continue;
+            }
             let mut nu = y[i] - x[i];
             if (idx::PHI..=idx::PSI).contains(&i) {
                 nu = wrap_angle(nu);

@@ -9,9 +9,11 @@
 mod merge;
 pub mod presets;
 mod validate;
+pub use validate::{check_steps, MAX_STEPS};
 
 pub use presets::{corrections, Correction, Preset};
 
+use crate::faults::FaultConfig;
 use hsmc_core::controllers::ControllerGains;
 use hsmc_core::ekf::EkfConfig;
 use hsmc_core::model::Integrator;
@@ -32,6 +34,8 @@ pub struct Config {
     pub divergence: DivergenceConfig,
     pub controllers: ControllerGains,
     pub custom_reference: CustomReferenceConfig,
+    /// Faults injected into the run (`[[faults]]`, see `hsmc_sim::faults`).
+    pub faults: Vec<FaultConfig>,
     /// Settings that apply to one controller only: a partial configuration
     /// per controller name, merged over the rest (e.g. `[per_controller.pid.ekf]`).
     pub per_controller: BTreeMap<String, toml::Table>,
@@ -193,15 +197,20 @@ pub struct DivergenceConfig {
     pub max_tilt: f64,
     /// Largest body-rate component (rad/s).
     pub max_rate: f64,
+    /// Largest position tracking error on any of x, y, z (m): beyond it the
+    /// run is "lost" (the vehicle is not where the reference is, e.g.
+    /// falling), and stopped.
+    pub max_tracking_error: f64,
 }
 
 impl Default for DivergenceConfig {
     fn default() -> Self {
         Self {
-            max_position: 1e4,
-            max_velocity: 1e3,
+            max_position: 1e3,
+            max_velocity: 100.0,
             max_tilt: 1.5,
             max_rate: 1e3,
+            max_tracking_error: 50.0,
         }
     }
 }

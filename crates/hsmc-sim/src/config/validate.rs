@@ -1,8 +1,34 @@
 //! Range checks of every field; the first problem names the field.
 
 use super::{invalid, Config, ConfigError, FilterInput};
+use crate::faults::FaultKind;
 use hsmc_core::controllers::ControllerKind;
-use hsmc_core::ekf::{EkfVariant, MeasurementModel};
+use hsmc_core::ekf::{EkfImplementation, EkfVariant, MeasurementModel};
+
+/// Most control steps in one run (1e7: 27.8 h at the paper's Ts = 0.01 s).
+/// Memory does not grow with the steps where outputs stream (`hsmc run
+/// --out`, Monte Carlo); the cap bounds the work of one run.
+pub const MAX_STEPS: f64 = 1e7;
+
+/// A run of `duration` at period `ts` has between 1 and [`MAX_STEPS`] steps.
+pub fn check_steps(field: &str, duration: f64, ts: f64) -> Result<(), ConfigError> {
+    if duration < ts {
+        return Err(invalid(
+            field,
+            format!("{duration} s is shorter than one control period simulation.ts = {ts} s"),
+        ));
+    }
+    if duration / ts > MAX_STEPS {
+        return Err(invalid(
+            field,
+            format!(
+                "{duration} s at simulation.ts = {ts} s is {:.3e} steps, more than the cap of {MAX_STEPS:e}",
+                duration / ts
+            ),
+        ));
+    }
+    Ok(())
+}
 
 fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v > 0.0 {
@@ -56,9 +82,22 @@ impl Config {
                 format!("must be in 1..=10000 (got {})", s.substeps),
             ));
         }
+        if s.ts > 1.0 {
+            return Err(invalid(
+                "simulation.ts",
+                format!("must be at most 1 s (got {})", s.ts),
+            ));
+        }
         positive("simulation.durations.setpoint", s.durations.setpoint)?;
         positive("simulation.durations.trajectory", s.durations.trajectory)?;
         positive("simulation.durations.square", s.durations.square)?;
+        for (name, d) in [
+            ("setpoint", s.durations.setpoint),
+            ("trajectory", s.durations.trajectory),
+            ("square", s.durations.square),
+        ] {
+            check_steps(&format!("simulation.durations.{name}"), d, s.ts)?;
+        }
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         non_negative("vehicle.gravity", v.gravity)?;
@@ -66,10 +105,39 @@ impl Config {
         each("vehicle.drag", &v.drag, non_negative)?;
         finite("vehicle.fz_min", v.fz_min)?;
         finite("vehicle.fz_max", v.fz_max)?;
+        if v.fz_min < 0.0 {
+            return Err(invalid(
+                "vehicle.fz_min",
+                format!(
+                    "must be >= 0: rotors cannot pull downwards (got {})",
+                    v.fz_min
+                ),
+            ));
+        }
         if v.fz_min >= v.fz_max {
             return Err(invalid(
                 "vehicle.fz_max",
                 format!("must exceed vehicle.fz_min ({} >= {})", v.fz_min, v.fz_max),
+            ));
+        }
+        if v.fz_max <= v.hover_thrust() {
+            return Err(invalid(
+                "vehicle.fz_max",
+                format!(
+                    "must exceed the hover thrust m g = {:.3} N, or the vehicle cannot fly (got {})",
+                    v.hover_thrust(),
+                    v.fz_max
+                ),
+            ));
+        }
+        if v.fz_min >= v.hover_thrust() {
+            return Err(invalid(
+                "vehicle.fz_min",
+                format!(
+                    "must be below the hover thrust m g = {:.3} N, or the vehicle cannot descend (got {})",
+                    v.hover_thrust(),
+                    v.fz_min
+                ),
             ));
         }
         let r = &self.rotors;
@@ -84,7 +152,38 @@ impl Config {
                 format!("must exceed rotors.w_min ({} >= {})", r.w_min, r.w_max),
             ));
         }
+        if r.limits {
+            let most = 4.0 * r.kt * r.w_max * r.w_max;
+            if most <= v.hover_thrust() {
+                return Err(invalid(
+                    "rotors.w_max",
+                    format!(
+                        "four rotors at w_max give {most:.3} N, not more than the hover thrust {:.3} N",
+                        v.hover_thrust()
+                    ),
+                ));
+            }
+            let least = 4.0 * r.kt * r.w_min * r.w_min;
+            if least >= v.hover_thrust() {
+                return Err(invalid(
+                    "rotors.w_min",
+                    format!(
+                        "four rotors at w_min give {least:.3} N, not less than the hover thrust {:.3} N",
+                        v.hover_thrust()
+                    ),
+                ));
+            }
+        }
         let e = &self.ekf;
+        if !(e.gate_probability == 0.0 || (e.gate_probability > 0.5 && e.gate_probability < 1.0)) {
+            return Err(invalid(
+                "ekf.gate_probability",
+                format!(
+                    "must be 0 (gate off) or in (0.5, 1) (got {})",
+                    e.gate_probability
+                ),
+            ));
+        }
         each("ekf.q", &e.q, non_negative)?;
         each("ekf.q_cross", &e.q_cross, finite)?;
         for i in 0..6 {
@@ -137,6 +236,22 @@ impl Config {
         positive("divergence.max_velocity", d.max_velocity)?;
         positive("divergence.max_tilt", d.max_tilt)?;
         positive("divergence.max_rate", d.max_rate)?;
+        positive("divergence.max_tracking_error", d.max_tracking_error)?;
+        let dim = e.measurement.dim();
+        for (i, f) in self.faults.iter().enumerate() {
+            f.validate(i, s.ts, dim)?;
+            let partial = matches!(f.kind, FaultKind::Rate)
+                || (f.kind == FaultKind::Dropout && f.channels.is_some());
+            if partial
+                && (e.variant != EkfVariant::Corrected
+                    || e.implementation != EkfImplementation::Structured)
+            {
+                return Err(invalid(
+                    &format!("faults[{i}].kind"),
+                    "a fault on some channels only needs ekf.variant = \"corrected\" and ekf.implementation = \"structured\" (sequential fusion)".into(),
+                ));
+            }
+        }
         self.validate_gains()?;
         for name in self.per_controller.keys() {
             if ControllerKind::from_name(name).is_none() {
@@ -156,6 +271,9 @@ impl Config {
         }
         let c = &self.custom_reference;
         non_negative("custom_reference.duration", c.duration)?;
+        if c.duration > 0.0 {
+            check_steps("custom_reference.duration", c.duration, s.ts)?;
+        }
         for (i, w) in c.waypoints.iter().enumerate() {
             each(&format!("custom_reference.waypoints[{i}]"), w, finite)?;
             if i > 0 && w[0] <= c.waypoints[i - 1][0] {

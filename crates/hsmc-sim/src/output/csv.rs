@@ -29,6 +29,7 @@ pub fn csv_header() -> Vec<String> {
         "s4",
         "s5",
         "nis",
+        "ekf_update",
     ] {
         h.push(s.into());
     }
@@ -75,6 +76,7 @@ pub fn csv_line(row: &LogRow, line: &mut String) {
         push_opt(line, (i < row.n_surfaces).then(|| row.surfaces[i]));
     }
     push_f(line, row.nis);
+    let _ = write!(line, ",{}", row.ekf_status.code());
 }
 
 /// Writes the whole log as CSV.
