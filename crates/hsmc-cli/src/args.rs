@@ -39,6 +39,40 @@ pub(crate) enum Command {
     McSummary(McSummaryArgs),
     /// Measure this build's speed (about ten seconds).
     Bench(BenchArgs),
+    /// The standard fault suite: every fault alone, N seeds, held / degraded / lost per controller.
+    Faults(FaultsArgs),
+}
+
+/// Most worker threads `--jobs` accepts.
+pub(crate) const MAX_JOBS: usize = 256;
+/// Most runs in one batch (`--runs`).
+pub(crate) const MAX_RUNS: usize = 1_000_000_000;
+
+#[derive(Args)]
+pub(crate) struct FaultsArgs {
+    /// setpoint, trajectory, square (or 1, 2, 3).
+    #[arg(long, value_enum)]
+    pub(crate) scenario: Scenario,
+    /// Only this controller [default: all].
+    #[arg(long, value_parser = parse_controller)]
+    pub(crate) controller: Option<ControllerKind>,
+    /// Seeds per fault and controller.
+    #[arg(long, default_value_t = 20)]
+    pub(crate) runs: usize,
+    /// First seed (seeds SEED..SEED+RUNS-1).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    pub(crate) preset: Preset,
+    /// TOML file overriding settings of the preset.
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+    /// Write faults_<scenario>.csv, .json and the heat map .png here (created if missing).
+    #[arg(long)]
+    pub(crate) out_dir: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub(crate) jobs: Option<usize>,
 }
 
 #[derive(Args)]
@@ -63,9 +97,13 @@ pub(crate) struct McArgs {
     /// Run only slice I of K (1-based), e.g. 3/8 for a batch scheduler's array job.
     #[arg(long, value_parser = parse_shard)]
     pub(crate) shard: Option<(usize, usize)>,
-    /// Write one CSV row per run here.
+    /// Write one CSV row per run here (rows stream to OUT.partial as runs
+    /// finish; OUT appears, sorted, when the batch is complete).
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+    /// Continue a killed batch from OUT.partial (same flags), skipping the runs it holds.
+    #[arg(long, requires = "out")]
+    pub(crate) resume: bool,
     /// Perturb each run's plant uniformly within ± these fractions, e.g. mass=0.2,inertia=0.3,drag=0.5.
     #[arg(long, value_parser = parse_perturb)]
     pub(crate) perturb: Option<Perturbation>,

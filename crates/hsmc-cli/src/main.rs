@@ -10,7 +10,7 @@ mod commands;
 
 use args::{Cli, Command};
 use clap::Parser;
-use exit::{one_line, UsageError, EXIT_USAGE};
+use exit::{finish, one_line, UsageError, EXIT_USAGE};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -24,16 +24,20 @@ fn main() -> ExitCode {
                     | ErrorKind::DisplayVersion
                     | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
             ) {
-                let _ = e.print();
-                return ExitCode::from(
+                if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    err!("{}", e.render());
+                } else {
+                    out!("{}", e.render().to_string().trim_end());
+                }
+                return ExitCode::from(finish(
                     if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
                         EXIT_USAGE
                     } else {
                         0
                     },
-                );
+                ));
             }
-            eprintln!("{}", one_line(&e));
+            err!("error: {}", one_line(&e).trim_start_matches("error: "));
             return ExitCode::from(EXIT_USAGE);
         }
     };
@@ -47,13 +51,15 @@ fn main() -> ExitCode {
         Command::Montecarlo(a) => commands::cmd_montecarlo(a),
         Command::McSummary(a) => commands::cmd_mc_summary(a),
         Command::Bench(a) => commands::cmd_bench(a),
+        Command::Faults(a) => commands::cmd_faults(a),
     };
-    match res {
-        Ok(code) => ExitCode::from(code),
+    let code = match res {
+        Ok(code) => code,
         Err(e) => {
             let code = if e.is::<UsageError>() { EXIT_USAGE } else { 1 };
-            eprintln!("error: {}", format!("{e:#}").replace('\n', " "));
-            ExitCode::from(code)
+            err!("error: {}", format!("{e:#}").replace('\n', " "));
+            code
         }
-    }
+    };
+    ExitCode::from(finish(code))
 }

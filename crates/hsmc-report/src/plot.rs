@@ -29,11 +29,11 @@ impl Format {
 
 const SIZE: (u32, u32) = (1100, 620);
 const LEGEND_WIDTH: u32 = 230;
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 /// The embedded DejaVu Sans (assets/, Bitstream Vera licence), so figures
 /// render the same on any machine without system fonts.
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");

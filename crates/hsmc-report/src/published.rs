@@ -36,7 +36,8 @@ impl PublishedCurves {
             file: file.clone(),
             msg,
         };
-        let mut rdr = csv::Reader::from_path(&path).map_err(|e| err(e.to_string()))?;
+        let bytes = hsmc_sim::output::read_capped(&path).map_err(|e| err(e.to_string()))?;
+        let mut rdr = csv::Reader::from_reader(bytes.as_slice());
         let headers: Vec<String> = rdr
             .headers()
             .map_err(|e| err(e.to_string()))?
@@ -58,6 +59,22 @@ impl PublishedCurves {
                     ))
                 })?;
                 cols[i].push(x);
+            }
+        }
+        let t = &cols[0];
+        if t.is_empty() {
+            return Err(err("no rows".into()));
+        }
+        if t[0].abs() > 1e-9 {
+            return Err(err(format!("t must start at 0 (line 2 has t = {})", t[0])));
+        }
+        let dt = t.get(1).map_or(0.0, |t1| t1 - t[0]);
+        for (k, &tk) in t.iter().enumerate() {
+            if !tk.is_finite() || (tk - k as f64 * dt).abs() > 5e-5 {
+                return Err(err(format!(
+                    "line {}: t = {tk} breaks the uniform time column (step {dt} s from 0)",
+                    k + 2
+                )));
             }
         }
         let mut methods = BTreeMap::new();

@@ -97,6 +97,7 @@ pub fn compare(
             continue;
         };
         let sig = by_key(key).expect("reproduced signals are in SIGNALS");
+        check_time_column(dir, scenario, key, &published, runs)?;
         for (kind, seeds) in runs {
             let Some(col) = published.methods.get(kind.label()) else {
                 continue;
@@ -124,6 +125,46 @@ pub fn compare(
         }
     }
     Ok(out)
+}
+
+/// The published time column must be the runs' own: the same step and
+/// the whole scenario (`duration / ts + 1` samples).
+fn check_time_column(
+    dir: &Path,
+    scenario: &str,
+    key: &str,
+    published: &PublishedCurves,
+    runs: &[(ControllerKind, Vec<RunResult>)],
+) -> Result<(), PublishedError> {
+    let Some(run) = runs.first().and_then(|(_, r)| r.first()) else {
+        return Ok(());
+    };
+    let err = |msg: String| PublishedError {
+        file: crate::published::path_for(dir, scenario, key)
+            .display()
+            .to_string(),
+        msg,
+    };
+    if run.rows.len() < 2 {
+        return Ok(());
+    }
+    let ts = run.rows[1].t - run.rows[0].t;
+    let want = (run.duration / ts).round() as usize + 1;
+    let t = &published.t;
+    let dt = if t.len() > 1 { t[1] - t[0] } else { f64::NAN };
+    if dt.is_nan() || (dt - ts).abs() >= 1e-6 {
+        return Err(err(format!(
+            "time step {dt} s differs from the runs' simulation.ts = {ts} s"
+        )));
+    }
+    if t.len() != want {
+        return Err(err(format!(
+            "{} samples, but the {scenario} scenario has {want} ({} s at {ts} s)",
+            t.len(),
+            run.duration
+        )));
+    }
+    Ok(())
 }
 
 /// Markdown table of the deviations.

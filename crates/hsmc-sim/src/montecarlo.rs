@@ -30,6 +30,8 @@ pub enum PerturbError {
     OutOfRange(String, f64),
     #[error("unknown parameter '{0}' (mass, inertia, drag)")]
     UnknownParameter(String),
+    #[error("'{0}' is given twice")]
+    Duplicate(String),
 }
 
 /// Relative half-widths of the uniform plant-parameter perturbation.
@@ -44,6 +46,7 @@ impl Perturbation {
     /// Parses `mass=0.2,inertia=0.3,drag=0.5` (any subset).
     pub fn parse(s: &str) -> Result<Self, PerturbError> {
         let mut p = Perturbation::default();
+        let mut seen: Vec<&str> = Vec::new();
         for part in s.split(',').filter(|x| !x.trim().is_empty()) {
             let (k, v) = part
                 .split_once('=')
@@ -55,7 +58,12 @@ impl Perturbation {
             if !(0.0..1.0).contains(&v) {
                 return Err(PerturbError::OutOfRange(k.to_string(), v));
             }
-            match k.trim() {
+            let key = k.trim();
+            if seen.contains(&key) {
+                return Err(PerturbError::Duplicate(key.to_string()));
+            }
+            seen.push(key);
+            match key {
                 "mass" => p.mass = v,
                 "inertia" => p.inertia = v,
                 "drag" => p.drag = v,
@@ -63,6 +71,17 @@ impl Perturbation {
             }
         }
         Ok(p)
+    }
+
+    /// The `--perturb` text of this perturbation (empty if none).
+    pub fn spec(&self) -> String {
+        if self.is_none() {
+            return String::new();
+        }
+        format!(
+            "mass={},inertia={},drag={}",
+            self.mass, self.inertia, self.drag
+        )
     }
 
     pub fn is_none(&self) -> bool {
@@ -92,9 +111,28 @@ impl Perturbation {
     }
 }
 
+/// What identifies a batch: rows of different batches must not be merged.
+#[derive(Clone, Debug, Default, Serialize, serde::Deserialize, PartialEq)]
+pub struct BatchId {
+    pub scenario: String,
+    pub controller: String,
+    pub preset: String,
+    pub base_seed: u64,
+    /// Runs in the whole batch (all shards).
+    pub batch_runs: usize,
+    /// The `--perturb` half-widths (empty: none).
+    pub perturb: String,
+}
+
 /// Summary of one run, accumulated step by step.
 #[derive(Clone, Debug, Serialize, serde::Deserialize, PartialEq)]
 pub struct RunSummary {
+    pub scenario: String,
+    pub controller: String,
+    pub preset: String,
+    pub base_seed: u64,
+    pub batch_runs: usize,
+    pub perturb: String,
     pub index: usize,
     pub seed: u64,
     pub rmse_x: f64,
@@ -110,7 +148,28 @@ pub struct RunSummary {
     pub diverged: bool,
     /// Time of the divergence (empty if none).
     pub diverged_at: Option<f64>,
+    /// The plant this run flew (the perturbation drawn).
     pub mass: f64,
+    pub ixx: f64,
+    pub iyy: f64,
+    pub izz: f64,
+    pub drag_x: f64,
+    pub drag_y: f64,
+    pub drag_z: f64,
+}
+
+impl RunSummary {
+    /// This row's batch.
+    pub fn batch(&self) -> BatchId {
+        BatchId {
+            scenario: self.scenario.clone(),
+            controller: self.controller.clone(),
+            preset: self.preset.clone(),
+            base_seed: self.base_seed,
+            batch_runs: self.batch_runs,
+            perturb: self.perturb.clone(),
+        }
+    }
 }
 
 /// Streaming accumulator of the tracking errors.
@@ -151,12 +210,31 @@ pub fn run_one(
     perturb: &Perturbation,
 ) -> RunSummary {
     let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
+    run_member(cfg, reference, kind, index, seed, plant)
+}
+
+/// Runs one member with the plant `plant` (None: the nominal vehicle).
+pub fn run_member(
+    cfg: &Config,
+    reference: &ReferenceSource,
+    kind: ControllerKind,
+    index: usize,
+    seed: u64,
+    plant: Option<VehicleParams>,
+) -> RunSummary {
     let spec = spec_for(cfg, reference, kind).seed(seed).plant(plant);
     let mut acc = Running::default();
     let res = simulate(&spec, &mut |r| acc.push(r));
     let n = acc.n.max(1) as f64;
     let rm = acc.sq.map(|s| (s / n).sqrt());
+    let p = plant.unwrap_or(cfg.vehicle);
     RunSummary {
+        scenario: reference.name().to_string(),
+        controller: kind.name().to_string(),
+        preset: String::new(),
+        base_seed: seed.wrapping_sub(index as u64),
+        batch_runs: 0,
+        perturb: String::new(),
         index,
         seed,
         rmse_x: rm[0],
@@ -169,14 +247,22 @@ pub fn run_one(
         final_psi: acc.last[3],
         max_abs_s: acc.max_s,
         diverged: res.is_err(),
-        diverged_at: res.err().map(|d| d.t),
-        mass: plant.map_or(cfg.vehicle.mass, |p| p.mass),
+        diverged_at: res.as_ref().err().map(|d| d.t),
+        mass: p.mass,
+        ixx: p.inertia[0],
+        iyy: p.inertia[1],
+        izz: p.inertia[2],
+        drag_x: p.drag[0],
+        drag_y: p.drag[1],
+        drag_z: p.drag[2],
     }
 }
 
 /// The index range of shard `i` (1-based) of `k` over `n` runs.
 pub fn shard_range(n: usize, i: usize, k: usize) -> std::ops::Range<usize> {
-    (i - 1) * n / k..i * n / k
+    // In u128: (i - 1) * n overflows usize for very large batches.
+    let at = |j: usize| (j as u128 * n as u128 / k.max(1) as u128) as usize;
+    at(i.saturating_sub(1))..at(i)
 }
 
 /// Runs indices `range` of a batch in parallel; `tick` is called after each run.
@@ -190,21 +276,38 @@ pub fn run_batch(
     perturb: &Perturbation,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunSummary> {
-    range
-        .into_par_iter()
-        .map(|i| {
-            let r = run_one(
-                cfg,
-                reference,
-                kind,
-                i,
-                base_seed.wrapping_add(i as u64),
-                perturb,
-            );
-            tick();
-            r
-        })
-        .collect()
+    let rows = std::sync::Mutex::new(Vec::with_capacity(range.len()));
+    let indices: Vec<usize> = range.collect();
+    run_indices(cfg, reference, kind, base_seed, &indices, perturb, &|r| {
+        rows.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+        tick();
+    });
+    let mut rows = rows.into_inner().unwrap_or_else(|e| e.into_inner());
+    rows.sort_by_key(|r| r.index);
+    rows
+}
+
+/// Runs the batch members `indices` in parallel, handing each summary to
+/// `sink` as it finishes (in completion order, from the worker threads).
+pub fn run_indices(
+    cfg: &Config,
+    reference: &ReferenceSource,
+    kind: ControllerKind,
+    base_seed: u64,
+    indices: &[usize],
+    perturb: &Perturbation,
+    sink: &(dyn Fn(RunSummary) + Sync),
+) {
+    indices.par_iter().for_each(|&i| {
+        sink(run_one(
+            cfg,
+            reference,
+            kind,
+            i,
+            base_seed.wrapping_add(i as u64),
+            perturb,
+        ))
+    });
 }
 
 /// Distribution of one metric over a batch (non-finite values skipped).
@@ -230,7 +333,9 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
 }
 
-/// Per-metric statistics of the summaries; final errors by absolute value.
+/// Per-metric statistics of the summaries that finished (a diverged run's
+/// metrics cover only its steps before the divergence, so they are left
+/// out); final errors by absolute value.
 pub fn distributions(rows: &[RunSummary]) -> Vec<Distribution> {
     type Get = fn(&RunSummary) -> f64;
     let metrics: [(&str, Get); 9] = [
@@ -249,6 +354,7 @@ pub fn distributions(rows: &[RunSummary]) -> Vec<Distribution> {
         .filter_map(|(name, get)| {
             let mut vals: Vec<(f64, u64)> = rows
                 .iter()
+                .filter(|r| !r.diverged)
                 .map(|r| (get(r), r.seed))
                 .filter(|v| v.0.is_finite())
                 .collect();
@@ -287,23 +393,73 @@ pub fn write_csv<W: std::io::Write>(w: W, rows: &[RunSummary]) -> Result<(), csv
 
 /// A Monte Carlo CSV that cannot be read, naming the file (and line).
 #[derive(Debug, thiserror::Error)]
-#[error("{file}{}: {source}", line.map_or(String::new(), |l| format!(" line {l}")))]
+#[error("{file}{}: {msg}", line.map_or(String::new(), |l| format!(" line {l}")))]
 pub struct SummaryReadError {
     pub file: String,
     pub line: Option<usize>,
-    pub source: csv::Error,
+    pub msg: String,
 }
 
-/// Reads summaries written by [`write_csv`] (for merging shards).
+/// Reads summaries written by [`write_csv`] (for merging shards and for
+/// `--resume`): every row of one batch, the metrics of finished runs finite.
+/// An empty or header-only file is an error unless `allow_empty`.
 pub fn read_csv(path: &std::path::Path) -> Result<Vec<RunSummary>, SummaryReadError> {
-    let err = |line, source| SummaryReadError {
+    read_csv_rows(path, false)
+}
+
+pub fn read_csv_rows(
+    path: &std::path::Path,
+    allow_empty: bool,
+) -> Result<Vec<RunSummary>, SummaryReadError> {
+    let err = |line, msg: String| SummaryReadError {
         file: path.display().to_string(),
         line,
-        source,
+        msg,
     };
-    let mut rdr = csv::Reader::from_path(path).map_err(|e| err(None, e))?;
-    rdr.deserialize::<RunSummary>()
-        .enumerate()
-        .map(|(n, r)| r.map_err(|e| err(Some(n + 2), e)))
-        .collect()
+    let bytes = crate::output::read_capped(path).map_err(|e| err(None, e.to_string()))?;
+    let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+    let mut rows: Vec<RunSummary> = Vec::new();
+    for (n, r) in rdr.deserialize::<RunSummary>().enumerate() {
+        let line = Some(n + 2);
+        let r = r.map_err(|e| err(line, e.to_string()))?;
+        if let Some(first) = rows.first() {
+            if r.batch() != first.batch() {
+                return Err(err(
+                    line,
+                    format!(
+                        "row of another batch ({:?}, first row {:?})",
+                        r.batch(),
+                        first.batch()
+                    ),
+                ));
+            }
+        }
+        let metrics = [
+            r.rmse_x,
+            r.rmse_y,
+            r.rmse_z,
+            r.rmse_psi,
+            r.final_x,
+            r.final_y,
+            r.final_z,
+            r.final_psi,
+        ];
+        if !r.diverged && metrics.iter().any(|v| !v.is_finite()) {
+            return Err(err(line, "a finished run with a non-finite metric".into()));
+        }
+        if r.batch_runs > 0 && r.index >= r.batch_runs {
+            return Err(err(
+                line,
+                format!(
+                    "index {} outside the batch of {} runs",
+                    r.index, r.batch_runs
+                ),
+            ));
+        }
+        rows.push(r);
+    }
+    if rows.is_empty() && !allow_empty {
+        return Err(err(None, "no runs (empty or header only)".into()));
+    }
+    Ok(rows)
 }

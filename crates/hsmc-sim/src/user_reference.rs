@@ -56,10 +56,10 @@ impl Waypoints {
             file: file.clone(),
             msg,
         };
+        let bytes = crate::output::read_capped(path).map_err(|e| err(e.to_string()))?;
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
-            .from_path(path)
-            .map_err(|e| err(e.to_string()))?;
+            .from_reader(bytes.as_slice());
         let headers = rdr.headers().map_err(|e| err(e.to_string()))?.clone();
         let col = |name: &str| headers.iter().position(|h| h == name);
         let need = |name: &str| {
@@ -99,6 +99,11 @@ impl Waypoints {
                 get(cz, "z")?,
                 psi,
             ]);
+        }
+        if points.is_empty() {
+            return Err(err(
+                "no waypoints: the file has a header but no rows (need rows t,x,y,z[,psi])".into(),
+            ));
         }
         Self::new(points, interpolation)
             .map_err(|e| err(e.to_string().trim_start_matches("reference: ").to_string()))

@@ -23,11 +23,17 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         let r = run(&cfg, &reference, kind, a.common.seed).map_err(usage)?;
         if let Some(d) = &a.out_dir {
             let stem = format!("{}_{}", reference.name(), kind.name());
-            write_outputs(
-                &r,
-                Some(&d.join(format!("{stem}.csv"))),
-                Some(&d.join(format!("{stem}.json"))),
-            )?;
+            let (csv, json) = (
+                d.join(format!("{stem}.csv")),
+                d.join(format!("{stem}.json")),
+            );
+            if let Some(c) = &a.common.config {
+                check_distinct(
+                    &[("--config", c)],
+                    &[("--out-dir", &csv), ("--out-dir", &json)],
+                )?;
+            }
+            write_outputs(&r, Some(&csv), Some(&json))?;
         }
         out!("{}", table_row(&r));
         code = code.max(report_divergence(&r));

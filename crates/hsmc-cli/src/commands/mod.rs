@@ -3,6 +3,7 @@
 mod bench;
 mod compare;
 mod config;
+mod faults;
 mod montecarlo;
 mod plot;
 mod report;
@@ -12,13 +13,14 @@ mod run;
 pub(crate) use bench::cmd_bench;
 pub(crate) use compare::cmd_compare;
 pub(crate) use config::cmd_config;
+pub(crate) use faults::cmd_faults;
 pub(crate) use montecarlo::{cmd_mc_summary, cmd_montecarlo};
 pub(crate) use plot::cmd_plot;
 pub(crate) use report::cmd_report;
 pub(crate) use reproduce::cmd_reproduce;
 pub(crate) use run::cmd_run;
 
-use crate::args::ScenarioArg;
+use crate::args::{ScenarioArg, MAX_JOBS, MAX_RUNS};
 use crate::exit::{usage, EXIT_DIVERGED};
 use anyhow::{Context, Result};
 use hsmc_core::controllers::ControllerKind;
@@ -72,6 +74,72 @@ pub(crate) fn reference_for(arg: ScenarioArg, cfg: &Config) -> Result<ReferenceS
     }
 }
 
+/// `--runs` and `--jobs` within their bounds.
+pub(crate) fn check_runs_jobs(runs: usize, jobs: Option<usize>) -> Result<()> {
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(usage(format!(
+            "--runs must be in 1..={MAX_RUNS} (got {runs})"
+        )));
+    }
+    if let Some(j) = jobs {
+        if j == 0 || j > MAX_JOBS {
+            return Err(usage(format!("--jobs must be in 1..={MAX_JOBS} (got {j})")));
+        }
+    }
+    Ok(())
+}
+
+/// Writes `path` atomically ([`hsmc_sim::output::write_atomic`]); errors
+/// name the flag.
+pub(crate) fn write_atomic(
+    path: &Path,
+    flag: &str,
+    f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<()> {
+    hsmc_sim::output::write_atomic(path, f)
+        .with_context(|| format!("cannot write {flag} {}", path.display()))
+}
+
+/// The path a file would have once created: the canonical parent joined
+/// with the file name (so `./a.csv` and `a.csv` compare equal).
+fn identity(p: &Path) -> PathBuf {
+    if let Ok(c) = p.canonicalize() {
+        return c;
+    }
+    let parent = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (parent.canonicalize(), p.file_name()) {
+        (Ok(d), Some(n)) => d.join(n),
+        _ => p.to_path_buf(),
+    }
+}
+
+/// No output replaces an input or another output of the same command.
+pub(crate) fn check_distinct(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
+    for (i, (flag, out)) in outputs.iter().enumerate() {
+        let id = identity(out);
+        for (in_flag, input) in inputs {
+            if identity(input) == id {
+                return Err(usage(format!(
+                    "{flag} {} is the input {in_flag}: it would be overwritten",
+                    out.display()
+                )));
+            }
+        }
+        for (other_flag, other) in &outputs[..i] {
+            if identity(other) == id {
+                return Err(usage(format!(
+                    "{flag} {} is also {other_flag}: one output would replace the other",
+                    out.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Path>) -> Result<()> {
     if let Some(p) = csv {
         write_csv(p, &r.rows).with_context(|| format!("cannot write --out {}", p.display()))?;
@@ -86,7 +154,7 @@ pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Pat
 pub(crate) fn report_divergence(r: &RunResult) -> u8 {
     match &r.divergence {
         Some(d) => {
-            eprintln!(
+            err!(
                 "error: {} on {}: {d} (outputs up to that point were written)",
                 r.controller.name(),
                 r.reference

@@ -30,6 +30,14 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
         return Ok(code);
     };
     let devs = reproduce::compare(&dir, a.scenario.name(), &runs).map_err(usage)?;
+    if devs.is_empty() && a.reference_dir.is_some() {
+        return Err(usage(format!(
+            "--reference-dir {}: no published curves for scenario {} (files {}_<signal>uav.csv)",
+            dir.display(),
+            a.scenario.name(),
+            a.scenario.name()
+        )));
+    }
     if devs.is_empty() {
         out!(
             "no published curves for scenario {} in {}",
@@ -55,7 +63,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     replayed_comparison(&cfg, &dir, a)?;
     let bad = devs.iter().filter(|d| !d.pass).count();
     if bad > 0 {
-        eprintln!(
+        err!(
             "error: {bad} of {} curves deviate from the published ones beyond their tolerance",
             devs.len()
         );

@@ -2,19 +2,41 @@
 
 use super::*;
 use crate::args::*;
+use hsmc_sim::config::check_steps;
 use hsmc_sim::output::read_noise_csv;
 use hsmc_sim::runner::{run_spec, spec_for};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
+    let mut inputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(c) = &a.common.config {
+        inputs.push(("--config", c));
+    }
+    if let Some(n) = &a.noise_file {
+        inputs.push(("--noise-file", n));
+    }
+    let reference_file = PathBuf::from(&cfg.custom_reference.file);
+    if matches!(a.common.scenario, ScenarioArg::Custom) && !cfg.custom_reference.file.is_empty() {
+        inputs.push(("custom_reference.file", &reference_file));
+    }
+    let mut outputs: Vec<(&str, &Path)> = Vec::new();
+    if let Some(o) = &a.out {
+        outputs.push(("--out", o));
+    }
+    if let Some(m) = &a.metrics {
+        outputs.push(("--metrics", m));
+    }
+    check_distinct(&inputs, &outputs)?;
     let reference = reference_for(a.common.scenario, &cfg)?;
+    let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
+    let ts = resolved.simulation.ts;
     let noise = match &a.noise_file {
         Some(f) => Some(
-            read_noise_csv(f).map_err(|e| usage(format!("--noise-file {}: {e}", f.display())))?,
+            read_noise_csv(f, ts)
+                .map_err(|e| usage(format!("--noise-file {}: {e}", f.display())))?,
         ),
         None => None,
     };
-    let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     // A replayed run takes no seed of its own (0, as `hsmc reproduce`);
     // --perturb and --noise-file exclude each other.
     let seed = if noise.is_some() { 0 } else { a.common.seed };
@@ -23,6 +45,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         .seed(seed)
         .plant(plant)
         .noise_replay(noise.as_deref());
+    check_steps("the run's duration", spec.duration, ts).map_err(usage)?;
     let r = run_spec(&spec);
     write_outputs(&r, a.out.as_deref(), a.metrics.as_deref())?;
     out!("{TABLE_HEAD}\n{}", table_row(&r));

@@ -100,6 +100,11 @@ pub struct EkfConfig {
     /// Innovation gate: reject an update whose NIS exceeds the chi-square
     /// quantile of this probability (e.g. 0.9999); 0 turns the gate off.
     pub gate_probability: f64,
+    /// After this many consecutive rejections the next update is accepted
+    /// whatever its NIS: a filter whose estimate has left the truth (e.g. an
+    /// outlier fused while P was still large) would otherwise reject every
+    /// later measurement and never recover.
+    pub gate_max_rejections: u32,
 }
 
 impl Default for EkfConfig {
@@ -114,7 +119,8 @@ impl Default for EkfConfig {
             q_cross: [0.0; 6],
             r: [1e-6; 12],
             p0: [1.0; 12],
-            gate_probability: 0.0,
+            gate_probability: 0.9999,
+            gate_max_rejections: 10,
         }
     }
 }
@@ -179,6 +185,8 @@ pub struct Ekf {
     /// Innovation-gate thresholds by degrees of freedom (index 1..=12), if
     /// the gate is on.
     gate: Option<[f64; 13]>,
+    max_rejections: u32,
+    rejections: u32,
 }
 
 impl Ekf {
@@ -200,6 +208,8 @@ impl Ekf {
             gain_factor: cfg.published_gain_factor,
             params,
             gate: None,
+            max_rejections: cfg.gate_max_rejections,
+            rejections: 0,
         }
     }
 
@@ -211,7 +221,8 @@ impl Ekf {
     }
 
     /// [`Ekf::update`] of the channels in `mask` only, through the innovation
-    /// gate if one is set. A rejected update leaves the filter unchanged.
+    /// gate if one is set. A rejected update leaves the filter unchanged;
+    /// after `gate_max_rejections` rejections in a row one is accepted.
     /// An empty mask is no update (prediction only). A partial mask needs
     /// the corrected structured filter (sequential fusion skips channels);
     /// other filters fuse all channels.
@@ -247,7 +258,8 @@ impl Ekf {
             dim
         };
         if let (Some(th), Some((x, p))) = (self.gate, saved) {
-            if nis > th[dof] {
+            if nis > th[dof] && self.rejections < self.max_rejections {
+                self.rejections += 1;
                 self.x = x;
                 self.p = p;
                 return Ok(GatedUpdate {
@@ -257,6 +269,7 @@ impl Ekf {
                 });
             }
         }
+        self.rejections = 0;
         Ok(GatedUpdate {
             nis,
             dof,

@@ -125,10 +125,13 @@ impl Config {
     /// Reads a TOML file over this configuration (a preset).
     pub fn overlay_file(&self, path: &Path) -> Result<Self, ConfigError> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        let io = |source| ConfigError::Io {
             file: name.clone(),
             source,
-        })?;
+        };
+        let bytes = crate::output::read_capped(path).map_err(io)?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
         self.overlay_toml(&text, &name)
     }
 

@@ -74,7 +74,7 @@ impl SensorFaults {
                 FaultKind::Rate => {
                     let period = (1.0 / (f.rate_hz.unwrap_or(1.0) * self.ts)).round() as usize;
                     let since = ((t - f.start) / self.ts).round() as usize;
-                    if since % period.max(1) != 0 {
+                    if !since.is_multiple_of(period.max(1)) {
                         arrived &= !mask;
                     }
                 }

@@ -87,7 +87,7 @@ impl DrydenTurbulence {
     }
 
     /// The turbulence velocity for this step, then advances one step.
-    pub fn next(&mut self) -> [f64; 3] {
+    pub fn sample(&mut self) -> [f64; 3] {
         let s3 = 3f64.sqrt();
         let out = [
             self.gain[0] * self.p[0],
@@ -110,7 +110,7 @@ impl DrydenTurbulence {
         let slowest = self.a.iter().cloned().fold(0.0, f64::max);
         let n = (20.0 / (1.0 - slowest)).min(2e6) as usize;
         for _ in 0..n {
-            self.next();
+            self.sample();
         }
     }
 }
@@ -158,7 +158,7 @@ impl Wind {
         let mut w = [0.0; 3];
         for (f, turb) in &mut self.faults {
             let v = match turb {
-                Some(d) => d.next(),
+                Some(d) => d.sample(),
                 None => f.velocity.unwrap_or([0.0; 3]),
             };
             if !f.active(t) {
@@ -212,7 +212,7 @@ mod tests {
         d.warm_up();
         let seg = 16384usize;
         let nseg = 40;
-        let x: Vec<[f64; 3]> = (0..seg * nseg).map(|_| d.next()).collect();
+        let x: Vec<[f64; 3]> = (0..seg * nseg).map(|_| d.sample()).collect();
         let win: Vec<f64> = (0..seg)
             .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / seg as f64).cos())
             .collect();

@@ -1,8 +1,8 @@
 //! The per-step CSV log: one row per control step (README "CSV log").
 
+use super::write_atomic;
 use crate::sim::LogRow;
 use hsmc_core::idx;
-use std::io::Write;
 use std::path::Path;
 
 /// CSV column names, in order.
@@ -79,16 +79,17 @@ pub fn csv_line(row: &LogRow, line: &mut String) {
     let _ = write!(line, ",{}", row.ekf_status.code());
 }
 
-/// Writes the whole log as CSV.
+/// Writes the whole log as CSV (atomically: [`write_atomic`]).
 pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "{}", csv_header().join(","))?;
-    let mut line = String::with_capacity(1024);
-    for r in rows {
-        csv_line(r, &mut line);
-        writeln!(f, "{line}")?;
-    }
-    f.flush()
+    write_atomic(path, |f| {
+        writeln!(f, "{}", csv_header().join(","))?;
+        let mut line = String::with_capacity(1024);
+        for r in rows {
+            csv_line(r, &mut line);
+            writeln!(f, "{line}")?;
+        }
+        Ok(())
+    })
 }
 
 #[cfg(test)]

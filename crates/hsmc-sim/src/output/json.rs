@@ -19,5 +19,5 @@ pub struct RunReport {
 
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
-    std::fs::write(path, text + "\n")
+    super::write_atomic(path, |w| w.write_all((text + "\n").as_bytes()))
 }

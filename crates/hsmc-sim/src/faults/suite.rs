@@ -1,0 +1,415 @@
+//! The standard fault suite of `hsmc faults`: each fault alone at a stated
+//! severity, every controller, N seeds; each run is classified against the
+//! fault-free run of the same seed on the same airframe.
+
+use super::{FaultConfig, FaultKind};
+use crate::config::{Config, ConfigError};
+use crate::montecarlo::{run_member, Perturbation, RunSummary};
+use crate::user_reference::ReferenceSource;
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::ekf::MeasurementModel;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
+/// paper's 5.6e-4 N·s/m turns a 10 m/s wind into 5.6 mN (0.03 % of the
+/// hover thrust), which no controller notices; 0.3 N·s/m is the order of
+/// the rotor drag of a 2 kg multirotor. The controller and the EKF keep
+/// the paper's drag (a model mismatch that the fault-free baseline of
+/// these rows shares, so the rows measure the wind alone).
+pub const AIRFRAME_DRAG: f64 = 0.3;
+
+/// Held: position RMSE at most this factor of the fault-free run's plus
+/// [`HELD_SLACK`], and the final position error at most this factor of the
+/// fault-free one plus [`HELD_FINAL_SLACK`]. The final error matters because
+/// the set-point RMSE is dominated by the 12 m step: a 0.2 m steady offset
+/// moves it by under 1 %.
+pub const HELD_FACTOR: f64 = 1.2;
+/// Absolute slack of the held RMSE test (m): below a centimetre the factor
+/// would judge noise.
+pub const HELD_SLACK: f64 = 0.01;
+/// Absolute slack of the held final-error test (m).
+pub const HELD_FINAL_SLACK: f64 = 0.05;
+/// Degraded: position RMSE at most this factor plus [`LOST_SLACK`] and the
+/// final error at most [`LOST_FINAL`]; beyond either the run is lost.
+pub const LOST_FACTOR: f64 = 3.0;
+pub const LOST_SLACK: f64 = 0.1;
+/// Final position error (m) beyond which a run is lost.
+pub const LOST_FINAL: f64 = 1.0;
+
+/// One row of the suite.
+#[derive(Clone, Debug)]
+pub struct SuiteEntry {
+    pub name: &'static str,
+    /// The severity in words (docs/robustness.md shows it).
+    pub severity: &'static str,
+    pub faults: Vec<FaultConfig>,
+    /// Plant mass/inertia/drag perturbation (the model-mismatch row).
+    pub perturb: Option<Perturbation>,
+    /// The airframe's drag instead of the paper's (wind rows); the
+    /// fault-free baseline flies it too.
+    pub airframe_drag: Option<f64>,
+    /// Measurement model instead of the configured one.
+    pub measurement: Option<MeasurementModel>,
+    /// Innovation gate probability instead of the configured one.
+    pub gate_probability: Option<f64>,
+}
+
+impl SuiteEntry {
+    fn new(name: &'static str, severity: &'static str, faults: Vec<FaultConfig>) -> Self {
+        Self {
+            name,
+            severity,
+            faults,
+            perturb: None,
+            airframe_drag: None,
+            measurement: None,
+            gate_probability: None,
+        }
+    }
+
+    /// The configuration of this row and of its fault-free baseline.
+    pub fn configs(&self, base: &Config) -> (Config, Config) {
+        let mut nominal = base.clone();
+        if let Some(m) = self.measurement {
+            nominal.ekf.measurement = m;
+        }
+        let mut faulty = nominal.clone();
+        faulty.faults.extend(self.faults.iter().cloned());
+        if let Some(g) = self.gate_probability {
+            faulty.ekf.gate_probability = g;
+        }
+        (faulty, nominal)
+    }
+
+    /// The plant of seed `seed` (the controller's model stays `cfg.vehicle`).
+    fn plant(
+        &self,
+        cfg: &Config,
+        seed: u64,
+        faulty: bool,
+    ) -> Option<hsmc_core::params::VehicleParams> {
+        let mut p = cfg.vehicle;
+        if let Some(d) = self.airframe_drag {
+            p.drag = [d; 3];
+        }
+        if faulty {
+            if let Some(pert) = &self.perturb {
+                p = pert.plant(&p, seed);
+            }
+        }
+        (p != cfg.vehicle).then_some(p)
+    }
+}
+
+fn fault(
+    kind: FaultKind,
+    start: f64,
+    duration: f64,
+    set: impl FnOnce(&mut FaultConfig),
+) -> FaultConfig {
+    let mut f = FaultConfig::new(kind, start, duration);
+    set(&mut f);
+    f
+}
+
+/// The standard suite (docs/robustness.md lists it with its severities).
+pub fn standard_suite() -> Vec<SuiteEntry> {
+    let pos = || Some(vec!["x".to_string(), "y".to_string(), "z".to_string()]);
+    let mut v = vec![
+        SuiteEntry::new(
+            "wind",
+            "5 m/s along x from t = 2 s",
+            vec![fault(FaultKind::Wind, 2.0, 0.0, |f| {
+                f.velocity = Some([5.0, 0.0, 0.0])
+            })],
+        ),
+        SuiteEntry::new(
+            "gust",
+            "1-cosine gust, peak (8, 4, 0) m/s, 3-7 s",
+            vec![fault(FaultKind::Gust, 3.0, 4.0, |f| {
+                f.velocity = Some([8.0, 4.0, 0.0])
+            })],
+        ),
+        SuiteEntry::new(
+            "turbulence",
+            "Dryden, moderate (W20 = 15.4 m/s), h = 10 m, V = 5 m/s",
+            vec![fault(FaultKind::Turbulence, 0.0, 0.0, |f| {
+                f.wind_speed_20ft = Some(15.4);
+                f.altitude = Some(10.0);
+                f.airspeed = Some(5.0);
+            })],
+        ),
+        SuiteEntry::new(
+            "dropout",
+            "no measurement for 1 s from t = 5 s",
+            vec![fault(FaultKind::Dropout, 5.0, 1.0, |_| {})],
+        ),
+        SuiteEntry::new(
+            "outliers",
+            "5 % of samples, 100 σ on every channel, gate off",
+            vec![fault(FaultKind::Outliers, 0.0, 0.0, |f| {
+                f.fraction = Some(0.05);
+                f.sigma = Some(100.0);
+            })],
+        ),
+        SuiteEntry::new(
+            "outliers_gated",
+            "as outliers, chi-square gate p = 0.9999 (the default)",
+            vec![fault(FaultKind::Outliers, 0.0, 0.0, |f| {
+                f.fraction = Some(0.05);
+                f.sigma = Some(100.0);
+            })],
+        ),
+        SuiteEntry::new(
+            "bias",
+            "z measured 0.2 m high from t = 2 s",
+            vec![fault(FaultKind::Bias, 2.0, 0.0, |f| {
+                f.channels = Some(vec!["z".into()]);
+                f.value = Some(0.2);
+            })],
+        ),
+        SuiteEntry::new(
+            "drift",
+            "x drifts 0.02 m/s from t = 2 s",
+            vec![fault(FaultKind::Drift, 2.0, 0.0, |f| {
+                f.channels = Some(vec!["x".into()]);
+                f.value = Some(0.02);
+            })],
+        ),
+        SuiteEntry::new(
+            "slow_position",
+            "x, y, z at 20 Hz (control at 100 Hz)",
+            vec![fault(FaultKind::Rate, 0.0, 0.0, |f| {
+                f.channels = pos();
+                f.rate_hz = Some(20.0);
+            })],
+        ),
+        SuiteEntry::new(
+            "pose_only",
+            "pose measurement (x, y, z, phi, theta, psi)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "rotor_loss",
+            "rotor 1 loses 10 % of its thrust from t = 5 s",
+            vec![fault(FaultKind::RotorLoss, 5.0, 0.0, |f| {
+                f.rotor = Some(1);
+                f.loss = Some(0.1);
+            })],
+        ),
+        SuiteEntry::new(
+            "motor_lag",
+            "rotor speeds lag with tau = 50 ms",
+            vec![fault(FaultKind::MotorLag, 0.0, 0.0, |f| f.tau = Some(0.05))],
+        ),
+        SuiteEntry::new(
+            "mismatch",
+            "plant mass, inertia, drag each U(±30 %)",
+            vec![],
+        ),
+    ];
+    for e in &mut v {
+        match e.name {
+            "wind" | "gust" | "turbulence" => e.airframe_drag = Some(AIRFRAME_DRAG),
+            "outliers" => e.gate_probability = Some(0.0),
+            "outliers_gated" => e.gate_probability = Some(0.9999),
+            "pose_only" => e.measurement = Some(MeasurementModel::Pose),
+            "mismatch" => {
+                e.perturb = Some(Perturbation {
+                    mass: 0.3,
+                    inertia: 0.3,
+                    drag: 0.3,
+                })
+            }
+            _ => {}
+        }
+    }
+    v
+}
+
+/// How a run fared against its fault-free run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Held,
+    Degraded,
+    Lost,
+    Diverged,
+}
+
+/// Position RMSE (m) of a run: the norm over x, y, z.
+pub fn position_rmse(r: &RunSummary) -> f64 {
+    (r.rmse_x * r.rmse_x + r.rmse_y * r.rmse_y + r.rmse_z * r.rmse_z).sqrt()
+}
+
+/// Position error (m) at the last step.
+pub fn final_error(r: &RunSummary) -> f64 {
+    (r.final_x * r.final_x + r.final_y * r.final_y + r.final_z * r.final_z).sqrt()
+}
+
+pub fn classify(run: &RunSummary, baseline: &RunSummary) -> Outcome {
+    if run.diverged {
+        return Outcome::Diverged;
+    }
+    let (e, b) = (position_rmse(run), position_rmse(baseline));
+    let (f, fb) = (final_error(run), final_error(baseline));
+    if !e.is_finite() || !f.is_finite() {
+        Outcome::Diverged
+    } else if e <= HELD_FACTOR * b + HELD_SLACK && f <= HELD_FACTOR * fb + HELD_FINAL_SLACK {
+        Outcome::Held
+    } else if e <= LOST_FACTOR * b + LOST_SLACK && f <= LOST_FINAL {
+        Outcome::Degraded
+    } else {
+        Outcome::Lost
+    }
+}
+
+/// One cell of the table: a controller under one fault over N seeds.
+#[derive(Clone, Debug, Serialize)]
+pub struct SuiteCell {
+    pub scenario: String,
+    pub fault: String,
+    pub severity: String,
+    pub controller: String,
+    pub seeds: usize,
+    pub held: f64,
+    pub degraded: f64,
+    pub lost: f64,
+    pub diverged: f64,
+    /// Median time of divergence over the diverged seeds (s).
+    pub median_divergence_time: Option<f64>,
+    /// Median position RMSE under the fault and without it (m).
+    pub median_rmse: f64,
+    pub median_rmse_fault_free: f64,
+    /// Median final position error under the fault and without it (m).
+    pub median_final_error: f64,
+    pub median_final_error_fault_free: f64,
+    /// Why the row could not run with this configuration (else None).
+    pub not_applicable: Option<String>,
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+/// Runs `entries` for `controllers` with seeds `base_seed..base_seed + runs`
+/// in parallel; `tick` is called after each run.
+pub fn run_suite(
+    base: &Config,
+    reference: &ReferenceSource,
+    controllers: &[ControllerKind],
+    entries: &[SuiteEntry],
+    runs: usize,
+    base_seed: u64,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<SuiteCell>, ConfigError> {
+    let mut cells = Vec::new();
+    for e in entries {
+        let (faulty, nominal) = e.configs(base);
+        for &kind in controllers {
+            let resolved = (
+                faulty.resolve(kind, reference.name()),
+                nominal.resolve(kind, reference.name())?,
+            );
+            let blank = |why: String| SuiteCell {
+                scenario: reference.name().to_string(),
+                fault: e.name.to_string(),
+                severity: e.severity.to_string(),
+                controller: kind.name().to_string(),
+                seeds: 0,
+                held: 0.0,
+                degraded: 0.0,
+                lost: 0.0,
+                diverged: 0.0,
+                median_divergence_time: None,
+                median_rmse: f64::NAN,
+                median_rmse_fault_free: f64::NAN,
+                median_final_error: f64::NAN,
+                median_final_error_fault_free: f64::NAN,
+                not_applicable: Some(why),
+            };
+            let (f_cfg, n_cfg) = match resolved {
+                (Ok(f), n) => (f, n),
+                (Err(err), _) => {
+                    cells.push(blank(err.to_string()));
+                    continue;
+                }
+            };
+            let pairs: Vec<(RunSummary, RunSummary)> = (0..runs)
+                .into_par_iter()
+                .map(|i| {
+                    let seed = base_seed.wrapping_add(i as u64);
+                    let run = run_member(
+                        &f_cfg,
+                        reference,
+                        kind,
+                        i,
+                        seed,
+                        e.plant(&f_cfg, seed, true),
+                    );
+                    let free = run_member(
+                        &n_cfg,
+                        reference,
+                        kind,
+                        i,
+                        seed,
+                        e.plant(&n_cfg, seed, false),
+                    );
+                    tick();
+                    (run, free)
+                })
+                .collect();
+            let outcomes: Vec<Outcome> = pairs.iter().map(|(r, b)| classify(r, b)).collect();
+            let frac =
+                |o: Outcome| outcomes.iter().filter(|&&x| x == o).count() as f64 / runs as f64;
+            cells.push(SuiteCell {
+                seeds: runs,
+                held: frac(Outcome::Held),
+                degraded: frac(Outcome::Degraded),
+                lost: frac(Outcome::Lost),
+                diverged: frac(Outcome::Diverged),
+                median_divergence_time: median(
+                    pairs.iter().filter_map(|(r, _)| r.diverged_at).collect(),
+                ),
+                median_rmse: median(
+                    pairs
+                        .iter()
+                        .filter(|(r, _)| !r.diverged)
+                        .map(|(r, _)| position_rmse(r))
+                        .collect(),
+                )
+                .unwrap_or(f64::NAN),
+                median_rmse_fault_free: median(
+                    pairs.iter().map(|(_, b)| position_rmse(b)).collect(),
+                )
+                .unwrap_or(f64::NAN),
+                median_final_error: median(
+                    pairs
+                        .iter()
+                        .filter(|(r, _)| !r.diverged)
+                        .map(|(r, _)| final_error(r))
+                        .collect(),
+                )
+                .unwrap_or(f64::NAN),
+                median_final_error_fault_free: median(
+                    pairs.iter().map(|(_, b)| final_error(b)).collect(),
+                )
+                .unwrap_or(f64::NAN),
+                not_applicable: None,
+                ..blank(String::new())
+            });
+        }
+    }
+    Ok(cells)
+}
