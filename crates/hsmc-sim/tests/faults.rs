@@ -1,0 +1,223 @@
+//! The EKF under sensor faults: dropout recovery, outliers with and without
+//! the innovation gate, and the other faults acting where they should.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::ekf::MeasurementModel;
+use hsmc_core::reference::Scenario;
+use hsmc_sim::faults::{FaultConfig, FaultKind};
+use hsmc_sim::runner::{run, RunResult};
+use hsmc_sim::sim::EkfStatus;
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+
+fn fly(cfg: &Config, scenario: Scenario, kind: ControllerKind, seed: u64) -> RunResult {
+    cfg.validate().unwrap();
+    let r = run(cfg, &ReferenceSource::Scenario(scenario), kind, seed).unwrap();
+    assert!(r.divergence.is_none(), "{:?}", r.divergence);
+    r
+}
+
+/// Estimation error |x̂ - x| of the states `states` (position 0..3,
+/// velocity 6..9) per step.
+fn est_error(r: &RunResult, states: std::ops::Range<usize>) -> Vec<(f64, f64)> {
+    r.rows
+        .iter()
+        .map(|row| {
+            let e: f64 = states
+                .clone()
+                .map(|i| (row.x_hat[i] - row.x[i]).powi(2))
+                .sum();
+            (row.t, e.sqrt())
+        })
+        .collect()
+}
+
+fn rms(v: &[(f64, f64)], from: f64, to: f64) -> f64 {
+    let s: Vec<f64> = v
+        .iter()
+        .filter(|(t, _)| *t >= from && *t < to)
+        .map(|(_, e)| e * e)
+        .collect();
+    (s.iter().sum::<f64>() / s.len() as f64).sqrt()
+}
+
+/// 1 s without measurements from t = 20 s on the square scenario: the EKF
+/// predicts only (the status column says so), its error grows, and within
+/// 2 s after the measurements return it is back at its steady level: the
+/// RMS over each 0.2 s window for the next 4 s is within 1.5× the RMS of
+/// the 10 s before the dropout, in position and in velocity.
+#[test]
+fn ekf_recovers_from_a_one_second_dropout_within_two_seconds() {
+    for (kind, meas) in [
+        (ControllerKind::Ahsmc, MeasurementModel::Full),
+        (ControllerKind::Pid, MeasurementModel::Full),
+        (ControllerKind::Ahsmc, MeasurementModel::Pose),
+        (ControllerKind::Sosmc, MeasurementModel::Pose),
+    ] {
+        let mut cfg = Config::default();
+        cfg.ekf.measurement = meas;
+        cfg.faults
+            .push(FaultConfig::new(FaultKind::Dropout, 20.0, 1.0));
+        let r = fly(&cfg, Scenario::Square, kind, 3);
+        let predicted: Vec<f64> = r
+            .rows
+            .iter()
+            .filter(|row| row.ekf_status == EkfStatus::Predicted)
+            .map(|row| row.t)
+            .collect();
+        assert_eq!(
+            predicted.len(),
+            100,
+            "{kind:?}: one second of prediction only"
+        );
+        assert!((predicted[0] - 20.0).abs() < 1e-9 && (predicted[99] - 20.99).abs() < 1e-9);
+        for (what, states) in [("position", 0..3), ("velocity", 6..9)] {
+            let e = est_error(&r, states);
+            let steady = rms(&e, 10.0, 20.0);
+            let during = rms(&e, 20.5, 21.0);
+            // The prediction model is the plant's, so the error grows slowly
+            // (measured: 2.2-3.9× in position); 1.5× shows the dropout acted.
+            assert!(
+                during > 1.5 * steady,
+                "{kind:?} {meas:?} {what}: dropout has no effect ({during} vs {steady})"
+            );
+            let back = (0..100)
+                .map(|i| 21.0 + 0.1 * i as f64)
+                .find(|&t| {
+                    (0..20).all(|j| {
+                        rms(&e, t + 0.2 * j as f64, t + 0.2 * (j + 1) as f64) < 1.5 * steady
+                    })
+                })
+                .unwrap_or(f64::INFINITY);
+            println!(
+                "{kind:?} {meas:?} {what}: steady {steady:.2e}, during dropout {during:.2e}, back within 1.5x steady {:.1} s after the measurements return",
+                back - 21.0
+            );
+            assert!(
+                back - 21.0 <= 2.0 + 1e-9,
+                "{kind:?} {meas:?} {what}: not back within 2 s"
+            );
+        }
+    }
+}
+
+fn outliers(gate: f64) -> Config {
+    let mut cfg = Config::default();
+    cfg.ekf.gate_probability = gate;
+    let mut f = FaultConfig::new(FaultKind::Outliers, 0.0, 0.0);
+    f.fraction = Some(0.05);
+    f.sigma = Some(100.0);
+    cfg.faults.push(f);
+    cfg
+}
+
+fn position_estimation_rmse(r: &RunResult) -> f64 {
+    let m = r.metrics.as_ref().unwrap();
+    let e = &m.estimation_rmse;
+    (e["x"].powi(2) + e["y"].powi(2) + e["z"].powi(2)).sqrt()
+}
+
+/// 5 % outliers of 100 σ: with the gate (the default) the position
+/// estimation RMSE stays within 2× the fault-free one; without it, it is
+/// several times larger.
+#[test]
+fn the_gate_keeps_outliers_out_of_the_estimate() {
+    for scenario in [Scenario::Trajectory, Scenario::Square] {
+        for seed in [1, 2] {
+            let kind = ControllerKind::Chsmc;
+            let free = position_estimation_rmse(&fly(&Config::default(), scenario, kind, seed));
+            let gated_run = fly(&outliers(0.9999), scenario, kind, seed);
+            let gated = position_estimation_rmse(&gated_run);
+            let rejected = gated_run
+                .rows
+                .iter()
+                .filter(|r| r.ekf_status == EkfStatus::Rejected)
+                .count();
+            let ungated = position_estimation_rmse(&fly(&outliers(0.0), scenario, kind, seed));
+            println!(
+                "{scenario:?} seed {seed}: fault-free {free:.3e}, gated {gated:.3e} ({rejected} rejected of {}), ungated {ungated:.3e} m",
+                gated_run.rows.len()
+            );
+            assert!(gated < 2.0 * free, "gated {gated} vs fault-free {free}");
+            assert!(
+                ungated > 5.0 * free,
+                "ungated {ungated} vs fault-free {free}"
+            );
+            // About 5 % of the steps carry an outlier; all are rejected.
+            let n = gated_run.rows.len() as f64;
+            assert!(
+                (rejected as f64 / n - 0.05).abs() < 0.015,
+                "{rejected} rejected of {n}"
+            );
+        }
+    }
+}
+
+/// A measurement at 20 Hz on x, y, z: the EKF fuses those channels one
+/// step in five and the others every step, and tracking still works.
+#[test]
+fn a_slow_position_sensor_is_fused_at_its_rate() {
+    let mut cfg = Config::default();
+    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
+    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
+    f.rate_hz = Some(20.0);
+    cfg.faults.push(f);
+    let slow = fly(&cfg, Scenario::Square, ControllerKind::Ahsmc, 1);
+    let fast = fly(
+        &Config::default(),
+        Scenario::Square,
+        ControllerKind::Ahsmc,
+        1,
+    );
+    let (es, ef) = (
+        position_estimation_rmse(&slow),
+        position_estimation_rmse(&fast),
+    );
+    // Fewer position samples: a larger error, but of the same order.
+    assert!(es > ef && es < 3.0 * ef, "20 Hz {es:e} vs 100 Hz {ef:e}");
+}
+
+/// Wind acts through the drag on the air-relative velocity: a constant
+/// wind w on a hovering vehicle is the force K w.
+#[test]
+fn wind_is_the_drag_force_on_the_air_relative_velocity() {
+    let mut cfg = Config::default();
+    let mut f = FaultConfig::new(FaultKind::Wind, 0.0, 0.0);
+    f.velocity = Some([10.0, 0.0, 0.0]);
+    cfg.faults.push(f);
+    let mut with_force = Config::default();
+    with_force.noise.force_bias = [cfg.vehicle.drag[0] * 10.0, 0.0, 0.0];
+    let a = fly(&cfg, Scenario::Setpoint, ControllerKind::Pid, 1);
+    let b = fly(&with_force, Scenario::Setpoint, ControllerKind::Pid, 1);
+    assert_eq!(a.rows.last().unwrap().x, b.rows.last().unwrap().x);
+}
+
+/// A rotor that loses thrust: the applied wrench differs from the command
+/// the EKF is told about, from the fault's start on.
+#[test]
+fn rotor_loss_changes_the_applied_wrench_only_after_its_start() {
+    let mut cfg = Config::default();
+    let mut f = FaultConfig::new(FaultKind::RotorLoss, 2.0, 0.0);
+    f.rotor = Some(2);
+    f.loss = Some(0.01);
+    cfg.faults.push(f);
+    let r = run(
+        &cfg,
+        &ReferenceSource::Scenario(Scenario::Setpoint),
+        ControllerKind::Pid,
+        1,
+    )
+    .unwrap();
+    for row in &r.rows {
+        let same = (row.u[0] - row.u_cmd[0].clamp(0.0, 50.0)).abs() < 1e-9;
+        if row.t < 2.0 - 1e-9 {
+            assert!(same, "t = {}: {} vs {}", row.t, row.u[0], row.u_cmd[0]);
+        } else {
+            assert!(
+                !same && row.u[0] < row.u_cmd[0].clamp(0.0, 50.0),
+                "t = {}",
+                row.t
+            );
+        }
+    }
+}
