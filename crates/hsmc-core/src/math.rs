@@ -52,9 +52,41 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
+/// Whether every value is finite, without a branch per value: `x * 0` is 0
+/// for a finite x and NaN for NaN or ±inf, and a NaN survives the sum
+/// (four independent sums, so the loop vectorizes).
+#[inline(always)]
+pub fn all_finite(v: &[f64]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for i in 0..4 {
+            acc[i] += c[i] * 0.0;
+        }
+    }
+    let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    for &x in rest {
+        s += x * 0.0;
+    }
+    s == 0.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn all_finite_spots_every_kind_of_non_finite_value() {
+        assert!(all_finite(&[0.0, -1e308, 1e308, 1e308, 5.0]));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for i in 0..4 {
+                let mut v = [1.0, 1e308, -2.0, 3.0];
+                v[i] = bad;
+                assert!(!all_finite(&v), "{bad} at {i}");
+            }
+        }
+    }
 
     #[test]
     fn wrap_angle_maps_into_half_open_interval() {

@@ -18,6 +18,7 @@ use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
 use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
 use hsmc_core::reference::{RefSample, Reference};
+use hsmc_core::math::all_finite;
 use hsmc_core::{idx, Input, State};
 use std::collections::VecDeque;
 
@@ -232,12 +233,14 @@ impl Sensor {
         } else {
             self.faults.apply(t, &mut y)
         };
-        if let Some(i) = (0..self.dim).position(|i| !y[i].is_finite()) {
-            let kind = DivergenceKind::NonFiniteMeasurement {
-                state: idx::NAMES[i],
-                value: y[i],
-            };
-            return Err(Divergence::at(t, kind));
+        if !all_finite(&y.as_slice()[..self.dim]) {
+            if let Some(i) = (0..self.dim).position(|i| !y[i].is_finite()) {
+                let kind = DivergenceKind::NonFiniteMeasurement {
+                    state: idx::NAMES[i],
+                    value: y[i],
+                };
+                return Err(Divergence::at(t, kind));
+            }
         }
         Ok((y, mask))
     }
@@ -334,6 +337,9 @@ impl Estimator {
     /// Names the first estimate component that is not finite.
     #[inline(always)]
     fn check_finite(&self, stage: &'static str, t: f64) -> Result<(), Divergence> {
+        if all_finite(self.ekf.x.as_slice()) {
+            return Ok(());
+        }
         match self.ekf.x.iter().position(|v| !v.is_finite()) {
             None => Ok(()),
             Some(i) => Err(Divergence::at(
@@ -572,7 +578,7 @@ fn simulate_body<R: Reference>(
         let (y, mask) = sensor.measure(&mut noise, &plant.x, t)?;
         let x_ctrl = estimator.before_control(&y, mask, ts, t)?;
         let out = controller.update(&x_ctrl, &r);
-        if out.u.iter().any(|v| !v.is_finite()) {
+        if !all_finite(out.u.as_slice()) {
             let kind = DivergenceKind::NonFiniteCommand {
                 controller: spec.controller.name(),
                 command: [out.u[0], out.u[1], out.u[2], out.u[3]],

@@ -221,3 +221,14 @@ fn rotor_loss_changes_the_applied_wrench_only_after_its_start() {
         }
     }
 }
+
+/// The gate's thresholds are the chi-square quantiles (tables: 0.9999 with
+/// 1 dof 15.137, 2 dof 18.421, 6 dof 27.856, 12 dof 39.134).
+#[test]
+fn gate_thresholds_are_chi_square_quantiles() {
+    let th = hsmc_sim::sim::gate_thresholds(0.9999).unwrap();
+    for (dof, want) in [(1, 15.137), (2, 18.421), (6, 27.856), (12, 39.134)] {
+        assert!((th[dof] - want).abs() < 2e-3, "{dof} dof: {}", th[dof]);
+    }
+    assert!(hsmc_sim::sim::gate_thresholds(0.0).is_none());
+}

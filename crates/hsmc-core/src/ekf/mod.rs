@@ -238,43 +238,51 @@ impl Ekf {
                 accepted: true,
             });
         }
-        let saved = self.gate.map(|_| (self.x, self.p));
+        let finite = if mask == full {
+            crate::math::all_finite(&y.as_slice()[..dim])
+        } else {
+            (0..dim).all(|i| mask & (1 << i) == 0 || y[i].is_finite())
+        };
+        if !finite {
+            return Err(EkfError::NonFiniteMeasurement);
+        }
         let sequential = self.variant == EkfVariant::Corrected
             && self.implementation == EkfImplementation::Structured;
-        let nis = if mask == full || !sequential {
-            self.update(y)?.nis
-        } else {
-            if (0..dim).any(|i| mask & (1 << i) != 0 && !y[i].is_finite()) {
-                return Err(EkfError::NonFiniteMeasurement);
-            }
-            match self.measurement {
-                MeasurementModel::Full => self.update_sequential::<12>(y, mask)?.nis,
-                MeasurementModel::Pose => self.update_sequential::<6>(y, mask)?.nis,
-            }
-        };
         let dof = if sequential {
             mask.count_ones() as usize
         } else {
             dim
         };
-        if let (Some(th), Some((x, p))) = (self.gate, saved) {
-            if nis > th[dof] && self.rejections < self.max_rejections {
-                self.rejections += 1;
-                self.x = x;
-                self.p = p;
-                return Ok(GatedUpdate {
-                    nis,
-                    dof,
-                    accepted: false,
-                });
+        let threshold = match self.gate {
+            Some(th) if self.rejections < self.max_rejections => th[dof],
+            _ => f64::INFINITY,
+        };
+        let (nis, accepted) = if sequential {
+            // The sequential update decides before it writes the result back:
+            // no copy of the filter state.
+            let info = match self.measurement {
+                MeasurementModel::Full => self.update_sequential::<12>(y, mask, threshold)?,
+                MeasurementModel::Pose => self.update_sequential::<6>(y, mask, threshold)?,
+            };
+            (info.nis, info.nis <= threshold)
+        } else {
+            let saved = (threshold < f64::INFINITY).then_some((self.x, self.p));
+            let nis = self.update(y)?.nis;
+            match saved {
+                Some((x, p)) if nis > threshold => {
+                    self.x = x;
+                    self.p = p;
+                    (nis, false)
+                }
+                _ => (nis, true),
             }
+        };
+        if accepted {
+            self.rejections = 0;
+        } else {
+            self.rejections += 1;
         }
-        self.rejections = 0;
-        Ok(GatedUpdate {
-            nis,
-            dof,
-            accepted: true,
-        })
+        Ok(GatedUpdate { nis, dof, accepted })
     }
 
     pub fn measurement_model(&self) -> MeasurementModel {
@@ -301,10 +309,7 @@ impl Ekf {
     // Inlined so that hsmc-sim's AVX2 copy of the loop compiles it for AVX2.
     #[inline(always)]
     pub fn update(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
-        if y.iter()
-            .take(self.measurement.dim())
-            .any(|v| !v.is_finite())
-        {
+        if !crate::math::all_finite(&y.as_slice()[..self.measurement.dim()]) {
             return Err(EkfError::NonFiniteMeasurement);
         }
         if self.variant == EkfVariant::Published {
@@ -312,10 +317,10 @@ impl Ekf {
         }
         match (self.implementation, self.measurement) {
             (EkfImplementation::Structured, MeasurementModel::Full) => {
-                self.update_sequential::<12>(y, ALL_CHANNELS)
+                self.update_sequential::<12>(y, ALL_CHANNELS, f64::INFINITY)
             }
             (EkfImplementation::Structured, MeasurementModel::Pose) => {
-                self.update_sequential::<6>(y, ALL_CHANNELS)
+                self.update_sequential::<6>(y, ALL_CHANNELS, f64::INFINITY)
             }
             (EkfImplementation::Dense, MeasurementModel::Full) => self.update_prefix::<12>(y),
             (EkfImplementation::Dense, MeasurementModel::Pose) => self.update_prefix::<6>(y),
@@ -433,5 +438,75 @@ mod tests {
         y[3] = f64::NAN;
         assert_eq!(f.update(&y), Err(EkfError::NonFiniteMeasurement));
         assert_eq!(f.x, State::zeros());
+    }
+
+    fn gate() -> [f64; 13] {
+        // Chi-square 0.9999 quantiles for 1..=12 dof (from statrs, as
+        // hsmc-sim computes them), rounded up.
+        [
+            f64::INFINITY, 15.14, 18.43, 21.11, 23.52, 25.75, 27.86, 29.88, 31.83, 33.73, 35.57,
+            37.37, 39.14,
+        ]
+    }
+
+    #[test]
+    fn gate_rejects_an_outlier_and_leaves_the_filter_unchanged() {
+        let p = VehicleParams::default();
+        for implementation in [EkfImplementation::Structured, EkfImplementation::Dense] {
+            let cfg = EkfConfig {
+                p0: [1e-6; 12],
+                implementation,
+                gate_max_rejections: 3,
+                ..EkfConfig::default()
+            };
+            let mut f = Ekf::new(p, &cfg, State::zeros());
+            f.set_gate(Some(gate()));
+            let before = (f.x, f.p);
+            // 100 σ on one channel: NIS = 1e4 / 2.
+            let mut y = State::zeros();
+            y[2] = 0.1;
+            for _ in 0..3 {
+                let g = f.update_gated(&y, ALL_CHANNELS).unwrap();
+                assert!(!g.accepted && g.nis > 4000.0 && g.dof == 12, "{implementation:?}");
+                assert_eq!((f.x, f.p), before);
+            }
+            // The fourth in a row is accepted (re-acquisition).
+            assert!(f.update_gated(&y, ALL_CHANNELS).unwrap().accepted);
+            assert!(f.x[2] > 0.04);
+            // A small innovation passes.
+            let mut g2 = Ekf::new(p, &cfg, State::zeros());
+            g2.set_gate(Some(gate()));
+            let small = State::from_element(1e-3);
+            assert!(g2.update_gated(&small, ALL_CHANNELS).unwrap().accepted);
+        }
+    }
+
+    #[test]
+    fn masked_update_fuses_only_the_channels_that_arrived() {
+        let p = VehicleParams::default();
+        let mut f = Ekf::new(p, &EkfConfig::default(), State::zeros());
+        let y = State::from_element(0.5);
+        // No channel: nothing happens.
+        let g = f.update_gated(&y, 0).unwrap();
+        assert_eq!((g.dof, g.accepted), (0, true));
+        assert_eq!(f.x, State::zeros());
+        // x and psi only (P0 diagonal: no cross-talk to the others).
+        let g = f.update_gated(&y, 1 << idx::X | 1 << idx::PSI).unwrap();
+        assert_eq!(g.dof, 2);
+        for i in 0..12 {
+            let moved = f.x[i] != 0.0;
+            assert_eq!(moved, i == idx::X || i == idx::PSI, "state {i}");
+        }
+        // The full mask equals the plain update.
+        let mut a = Ekf::new(p, &EkfConfig::default(), State::zeros());
+        let mut b = a.clone();
+        a.update(&y).unwrap();
+        b.update_gated(&y, ALL_CHANNELS).unwrap();
+        assert_eq!((a.x, a.p), (b.x, b.p));
+        // A non-finite value on a channel that did not arrive is ignored.
+        let mut y2 = y;
+        y2[idx::Z] = f64::NAN;
+        assert!(f.update_gated(&y2, 1 << idx::X).is_ok());
+        assert_eq!(f.update_gated(&y2, 1 << idx::Z), Err(EkfError::NonFiniteMeasurement));
     }
 }

@@ -23,12 +23,14 @@ impl Ekf {
     /// which is positive definite whenever P is: `P^½ (I - v vᵀ / s) P^½`
     /// with `|v|² = a_i < s` has eigenvalues scaled by 1 or `r_i / s > 0`.
     /// So one rank-1 update per component, no matrix inverse; the result is
-    /// symmetrized at the end. Components not in `mask` are skipped.
+    /// symmetrized at the end. Components not in `mask` are skipped; if the
+    /// NIS exceeds `gate` nothing is written back.
     #[inline(always)]
     pub(super) fn update_sequential<const M: usize>(
         &mut self,
         y: &State,
         mask: ChannelMask,
+        gate: f64,
     ) -> Result<UpdateInfo, EkfError> {
         let mut nis = 0.0;
         let mut x = [0.0f64; 12];
@@ -66,6 +68,10 @@ impl Ekf {
                 x[j] += k[j] * nu;
             }
             nis += nu * nu * inv;
+        }
+        if nis > gate {
+            // Rejected by the innovation gate: the filter keeps its state.
+            return Ok(UpdateInfo { nis });
         }
         let dst = self.p.as_mut_slice();
         for c in 0..12 {
