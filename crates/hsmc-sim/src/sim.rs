@@ -14,11 +14,11 @@ use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{ChannelMask, Ekf, EkfError, ALL_CHANNELS};
+use hsmc_core::math::all_finite;
 use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
 use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
 use hsmc_core::reference::{RefSample, Reference};
-use hsmc_core::math::all_finite;
 use hsmc_core::{idx, Input, State};
 use std::collections::VecDeque;
 

@@ -444,8 +444,19 @@ mod tests {
         // Chi-square 0.9999 quantiles for 1..=12 dof (from statrs, as
         // hsmc-sim computes them), rounded up.
         [
-            f64::INFINITY, 15.14, 18.43, 21.11, 23.52, 25.75, 27.86, 29.88, 31.83, 33.73, 35.57,
-            37.37, 39.14,
+            f64::INFINITY,
+            15.14,
+            18.43,
+            21.11,
+            23.52,
+            25.75,
+            27.86,
+            29.88,
+            31.83,
+            33.73,
+            35.57,
+            37.37,
+            39.14,
         ]
     }
 
@@ -467,7 +478,10 @@ mod tests {
             y[2] = 0.1;
             for _ in 0..3 {
                 let g = f.update_gated(&y, ALL_CHANNELS).unwrap();
-                assert!(!g.accepted && g.nis > 4000.0 && g.dof == 12, "{implementation:?}");
+                assert!(
+                    !g.accepted && g.nis > 4000.0 && g.dof == 12,
+                    "{implementation:?}"
+                );
                 assert_eq!((f.x, f.p), before);
             }
             // The fourth in a row is accepted (re-acquisition).
@@ -507,6 +521,9 @@ mod tests {
         let mut y2 = y;
         y2[idx::Z] = f64::NAN;
         assert!(f.update_gated(&y2, 1 << idx::X).is_ok());
-        assert_eq!(f.update_gated(&y2, 1 << idx::Z), Err(EkfError::NonFiniteMeasurement));
+        assert_eq!(
+            f.update_gated(&y2, 1 << idx::Z),
+            Err(EkfError::NonFiniteMeasurement)
+        );
     }
 }
