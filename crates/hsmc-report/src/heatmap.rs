@@ -1,6 +1,6 @@
 //! The fault-suite heat map: faults × controllers, each cell coloured by
 //! the share of seeds that held (green) down to lost or diverged (red),
-//! labelled with the held and diverged percentages.
+//! labelled with the percentages of seeds held, degraded, lost, diverged.
 
 use crate::plot::{register_font, PlotError, FONT};
 use hsmc_sim::faults::suite::SuiteCell;
@@ -68,7 +68,13 @@ pub fn write_fault_heatmap(path: &Path, title: &str, cells: &[SuiteCell]) -> Res
             let (fill, label) = match c {
                 Some(c) if c.not_applicable.is_none() => (
                     colour(score(c)),
-                    format!("{:.0}% held {:.0}% div", 100.0 * c.held, 100.0 * c.diverged),
+                    format!(
+                        "H{:.0} D{:.0} L{:.0} X{:.0}",
+                        100.0 * c.held,
+                        100.0 * c.degraded,
+                        100.0 * c.lost,
+                        100.0 * c.diverged
+                    ),
                 ),
                 _ => (RGBColor(200, 200, 200), "n/a".to_string()),
             };
@@ -81,7 +87,7 @@ pub fn write_fault_heatmap(path: &Path, title: &str, cells: &[SuiteCell]) -> Res
         }
     }
     text(
-        "colour: share held + half the share degraded (green 100 %, red 0 %)",
+        "% of seeds held (H), degraded (D), lost (L), diverged (X); colour: H + D/2 (green 100 %, red 0 %)",
         10,
         top + ch * faults.len() as i32 + 16,
         13,

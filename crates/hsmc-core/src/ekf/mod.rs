@@ -102,8 +102,11 @@ pub struct EkfConfig {
     pub gate_probability: f64,
     /// After this many consecutive rejections the next update is accepted
     /// whatever its NIS: a filter whose estimate has left the truth (e.g. an
-    /// outlier fused while P was still large) would otherwise reject every
-    /// later measurement and never recover.
+    /// outlier fused while P was still large, or a plant with a lag the
+    /// model lacks) would otherwise reject every later measurement and never
+    /// recover. 3 (30 ms at 100 Hz): with 10, PID-EKF flips under a 50 ms
+    /// motor lag (docs/robustness.md); four 5 % outliers in a row happen
+    /// once in 160 000 steps.
     pub gate_max_rejections: u32,
 }
 
@@ -120,7 +123,7 @@ impl Default for EkfConfig {
             r: [1e-6; 12],
             p0: [1.0; 12],
             gate_probability: 0.9999,
-            gate_max_rejections: 10,
+            gate_max_rejections: 3,
         }
     }
 }

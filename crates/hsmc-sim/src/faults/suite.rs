@@ -53,6 +53,9 @@ pub struct SuiteEntry {
     pub measurement: Option<MeasurementModel>,
     /// Innovation gate probability instead of the configured one.
     pub gate_probability: Option<f64>,
+    /// Constant body torque (N·m) on the plant from the start: a matched
+    /// disturbance.
+    pub torque: Option<[f64; 3]>,
 }
 
 impl SuiteEntry {
@@ -65,6 +68,7 @@ impl SuiteEntry {
             airframe_drag: None,
             measurement: None,
             gate_probability: None,
+            torque: None,
         }
     }
 
@@ -78,6 +82,11 @@ impl SuiteEntry {
         faulty.faults.extend(self.faults.iter().cloned());
         if let Some(g) = self.gate_probability {
             faulty.ekf.gate_probability = g;
+        }
+        if let Some(t) = self.torque {
+            for i in 0..3 {
+                faulty.noise.torque_bias[i] += t[i];
+            }
         }
         (faulty, nominal)
     }
@@ -191,7 +200,25 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
             vec![],
         ),
         SuiteEntry::new(
-            "rotor_loss",
+            "torque_in_bound",
+            "roll torque 0.3 mN·m (half the PD-SMC bound I_xx k_phi = 0.6 mN·m)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "torque_3x_bound",
+            "roll torque 1.8 mN·m (3 × the PD-SMC bound)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "rotor_loss_1",
+            "rotor 1 loses 1 % of its thrust from t = 5 s (12 mN·m of pitch torque)",
+            vec![fault(FaultKind::RotorLoss, 5.0, 0.0, |f| {
+                f.rotor = Some(1);
+                f.loss = Some(0.01);
+            })],
+        ),
+        SuiteEntry::new(
+            "rotor_loss_10",
             "rotor 1 loses 10 % of its thrust from t = 5 s",
             vec![fault(FaultKind::RotorLoss, 5.0, 0.0, |f| {
                 f.rotor = Some(1);
@@ -213,6 +240,8 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         match e.name {
             "wind" | "gust" | "turbulence" => e.airframe_drag = Some(AIRFRAME_DRAG),
             "outliers" => e.gate_probability = Some(0.0),
+            "torque_in_bound" => e.torque = Some([0.3e-3, 0.0, 0.0]),
+            "torque_3x_bound" => e.torque = Some([1.8e-3, 0.0, 0.0]),
             "outliers_gated" => e.gate_probability = Some(0.9999),
             "pose_only" => e.measurement = Some(MeasurementModel::Pose),
             "mismatch" => {
