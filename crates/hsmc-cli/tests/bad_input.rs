@@ -199,6 +199,14 @@ fn steps_are_bounded() {
             "shorter than one control period",
         ],
     );
+    // 60. A run kept in memory (compare) has a lower cap than a streamed one.
+    case(
+        "compare_long",
+        &[("c.toml", "[simulation.durations]\nsetpoint = 36000.0\n")],
+        &["compare", "--scenario", "1", "--config", "c.toml"],
+        2,
+        &["simulation.durations.setpoint", "in memory"],
+    );
     cfg_case(
         "huge_ts",
         "[simulation]\nts = 5.0\n",

@@ -74,128 +74,229 @@ fn axis_error(row: &LogRow, a: usize) -> f64 {
     }
 }
 
-/// Steps of axis `a`: (row index, value before, value after). A reference
-/// that differs from the initial state at t = 0 counts as a step from it.
-fn steps_of(rows: &[LogRow], a: usize) -> Vec<(usize, f64, f64)> {
-    let mut out = Vec::new();
-    let first = &rows[0];
-    let start = first.x[AXIS_STATE[a]];
-    if (first.reference.pos[a] - start).abs() > 1e-9 {
-        out.push((0, start, first.reference.pos[a]));
-    }
-    for k in 1..rows.len() {
-        let (p, q) = (rows[k - 1].reference.pos[a], rows[k].reference.pos[a]);
-        if (q - p).abs() > 1e-9 {
-            out.push((k, p, q));
-        }
-    }
-    out
+/// One axis's metrics, accumulated row by row (memory independent of the
+/// run's length). Steps of the reference are changes of its value between
+/// consecutive rows; a reference that differs from the initial state at
+/// t = 0 counts as a step from it. Each step opens a segment that lasts
+/// until the next step.
+#[derive(Clone, Debug)]
+struct AxisAccumulator {
+    a: usize,
+    sq: f64,
+    abs: f64,
+    max: f64,
+    last_error: f64,
+    /// Every row so far has zero reference rate and acceleration.
+    stepwise: bool,
+    prev_ref: Option<f64>,
+    segment: Option<Segment>,
+    any_step: bool,
+    overshoot: f64,
+    /// Settling time over the closed segments (None: one never settled).
+    settling: Option<f64>,
 }
 
-fn step_metrics(rows: &[LogRow], a: usize) -> (Option<f64>, Option<f64>) {
-    let stepwise = rows
-        .iter()
-        .all(|r| r.reference.vel[a] == 0.0 && r.reference.acc[a] == 0.0);
-    let steps = steps_of(rows, a);
-    if !stepwise || steps.is_empty() {
-        return (None, None);
-    }
-    let mut overshoot: f64 = 0.0;
-    let mut settling: Option<f64> = Some(0.0);
-    for (n, &(k0, from, to)) in steps.iter().enumerate() {
-        let end = steps.get(n + 1).map_or(rows.len(), |s| s.0);
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    t0: f64,
+    size: f64,
+    dir: f64,
+    band: f64,
+    ever_out: bool,
+    /// The latest row was outside the band.
+    last_out: bool,
+    /// Time of the row after the latest row outside the band.
+    after_out: Option<f64>,
+}
+
+impl Segment {
+    fn new(t0: f64, from: f64, to: f64) -> Self {
         let size = to - from;
-        let dir = size.signum();
-        let band = SETTLING_BAND * size.abs();
-        let mut last_out = None;
-        for (k, row) in rows.iter().enumerate().take(end).skip(k0) {
-            let e = axis_error(row, a);
-            overshoot = overshoot.max(100.0 * e * dir / size.abs());
-            if e.abs() > band {
-                last_out = Some(k);
+        Self {
+            t0,
+            size,
+            dir: size.signum(),
+            band: SETTLING_BAND * size.abs(),
+            ever_out: false,
+            last_out: false,
+            after_out: None,
+        }
+    }
+
+    /// Time from the step until |e| last left the band; None if it was
+    /// outside at the segment's last row.
+    fn settling(&self) -> Option<f64> {
+        match (self.ever_out, self.last_out, self.after_out) {
+            (false, _, _) => Some(0.0),
+            (true, true, _) | (true, false, None) => None,
+            (true, false, Some(t)) => Some(t - self.t0),
+        }
+    }
+}
+
+impl AxisAccumulator {
+    fn new(a: usize) -> Self {
+        Self {
+            a,
+            sq: 0.0,
+            abs: 0.0,
+            max: 0.0,
+            last_error: 0.0,
+            stepwise: true,
+            prev_ref: None,
+            segment: None,
+            any_step: false,
+            overshoot: 0.0,
+            settling: Some(0.0),
+        }
+    }
+
+    fn close_segment(&mut self) {
+        if let Some(seg) = self.segment.take() {
+            self.settling = match (self.settling, seg.settling()) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                _ => None,
+            };
+        }
+    }
+
+    fn push(&mut self, row: &LogRow) {
+        let a = self.a;
+        let e = axis_error(row, a);
+        self.sq += e * e;
+        self.abs += e.abs();
+        self.max = self.max.max(e.abs());
+        self.last_error = e;
+        self.stepwise &= row.reference.vel[a] == 0.0 && row.reference.acc[a] == 0.0;
+        let q = row.reference.pos[a];
+        let from = self.prev_ref.unwrap_or(row.x[AXIS_STATE[a]]);
+        if (q - from).abs() > 1e-9 {
+            self.close_segment();
+            self.segment = Some(Segment::new(row.t, from, q));
+            self.any_step = true;
+        }
+        self.prev_ref = Some(q);
+        if let Some(seg) = &mut self.segment {
+            self.overshoot = self.overshoot.max(100.0 * e * seg.dir / seg.size.abs());
+            if e.abs() > seg.band {
+                seg.ever_out = true;
+                seg.last_out = true;
+            } else if seg.last_out {
+                seg.last_out = false;
+                seg.after_out = Some(row.t);
             }
         }
-        let this = match last_out {
-            None => Some(0.0),
-            Some(k) if k + 1 < end => Some(rows[k + 1].t - rows[k0].t),
-            Some(_) => None,
-        };
-        settling = match (settling, this) {
-            (Some(a), Some(b)) => Some(a.max(b)),
-            _ => None,
-        };
     }
-    (Some(overshoot), settling)
-}
 
-fn axis_metrics(rows: &[LogRow], a: usize, ts: f64) -> AxisMetrics {
-    let n = rows.len() as f64;
-    let (mut sq, mut abs, mut max) = (0.0, 0.0, 0.0f64);
-    for r in rows {
-        let e = axis_error(r, a);
-        sq += e * e;
-        abs += e.abs();
-        max = max.max(e.abs());
-    }
-    let (overshoot, settling_time) = step_metrics(rows, a);
-    AxisMetrics {
-        rmse: (sq / n).sqrt(),
-        iae: abs * ts,
-        max_abs_error: max,
-        final_error: axis_error(&rows[rows.len() - 1], a),
-        overshoot,
-        settling_time,
+    fn finish(mut self, n: f64, ts: f64) -> AxisMetrics {
+        self.close_segment();
+        let (overshoot, settling_time) = if self.stepwise && self.any_step {
+            (Some(self.overshoot), self.settling)
+        } else {
+            (None, None)
+        };
+        AxisMetrics {
+            rmse: (self.sq / n).sqrt(),
+            iae: self.abs * ts,
+            max_abs_error: self.max,
+            final_error: self.last_error,
+            overshoot,
+            settling_time,
+        }
     }
 }
 
-/// Metrics of a logged run; `None` for an empty log.
-pub fn compute(rows: &[LogRow], ts: f64) -> Option<Metrics> {
-    if rows.is_empty() {
-        return None;
+/// All metrics of a run, accumulated row by row: [`compute`] for a logged
+/// run, or fed from the simulation's sink so that a run of any length needs
+/// no log in memory.
+#[derive(Clone, Debug)]
+pub struct MetricsAccumulator {
+    ts: f64,
+    n: usize,
+    axes: [AxisAccumulator; 4],
+    effort: [f64; 4],
+    est: [f64; 12],
+    clamped: usize,
+    saturated: usize,
+    max_s: Option<f64>,
+}
+
+impl MetricsAccumulator {
+    pub fn new(ts: f64) -> Self {
+        Self {
+            ts,
+            n: 0,
+            axes: [0, 1, 2, 3].map(AxisAccumulator::new),
+            effort: [0.0; 4],
+            est: [0.0; 12],
+            clamped: 0,
+            saturated: 0,
+            max_s: None,
+        }
     }
-    let n = rows.len() as f64;
-    let mut effort = [0.0; 4];
-    let mut est = [0.0; 12];
-    let (mut clamped, mut saturated) = (0usize, 0usize);
-    let mut max_s: Option<f64> = None;
-    for r in rows {
+
+    pub fn push(&mut self, r: &LogRow) {
+        let ts = self.ts;
+        for ax in &mut self.axes {
+            ax.push(r);
+        }
         for i in 0..4 {
-            effort[i] += r.u[i] * r.u[i] * ts;
+            self.effort[i] += r.u[i] * r.u[i] * ts;
         }
         for i in 0..12 {
             let mut e = r.x_hat[i] - r.x[i];
             if (idx::PHI..=idx::PSI).contains(&i) {
                 e = wrap_angle(e);
             }
-            est[i] += e * e;
+            self.est[i] += e * e;
         }
-        clamped += usize::from(r.thrust_clamped);
-        saturated += usize::from(r.rotor_saturated);
+        self.clamped += usize::from(r.thrust_clamped);
+        self.saturated += usize::from(r.rotor_saturated);
         if let Some(s) = r.s_top {
-            max_s = Some(max_s.map_or(s.abs(), |m: f64| m.max(s.abs())));
+            self.max_s = Some(self.max_s.map_or(s.abs(), |m: f64| m.max(s.abs())));
         }
+        self.n += 1;
     }
-    Some(Metrics {
-        x: axis_metrics(rows, 0, ts),
-        y: axis_metrics(rows, 1, ts),
-        z: axis_metrics(rows, 2, ts),
-        psi: axis_metrics(rows, 3, ts),
-        control_effort: ControlEffort {
-            fz: effort[0],
-            c1: effort[1],
-            c2: effort[2],
-            c3: effort[3],
-        },
-        estimation_rmse: idx::NAMES
-            .iter()
-            .zip(est)
-            .map(|(name, s)| (name.to_string(), (s / n).sqrt()))
-            .collect(),
-        thrust_clamped_fraction: clamped as f64 / n,
-        rotor_saturated_fraction: saturated as f64 / n,
-        max_abs_s_top: max_s,
-        steps: rows.len(),
-    })
+
+    /// The metrics; `None` if no row was pushed.
+    pub fn finish(self) -> Option<Metrics> {
+        if self.n == 0 {
+            return None;
+        }
+        let n = self.n as f64;
+        let ts = self.ts;
+        let [x, y, z, psi] = self.axes.map(|a| a.finish(n, ts));
+        Some(Metrics {
+            x,
+            y,
+            z,
+            psi,
+            control_effort: ControlEffort {
+                fz: self.effort[0],
+                c1: self.effort[1],
+                c2: self.effort[2],
+                c3: self.effort[3],
+            },
+            estimation_rmse: idx::NAMES
+                .iter()
+                .zip(self.est)
+                .map(|(name, s)| (name.to_string(), (s / n).sqrt()))
+                .collect(),
+            thrust_clamped_fraction: self.clamped as f64 / n,
+            rotor_saturated_fraction: self.saturated as f64 / n,
+            max_abs_s_top: self.max_s,
+            steps: self.n,
+        })
+    }
+}
+
+/// Metrics of a logged run; `None` for an empty log.
+pub fn compute(rows: &[LogRow], ts: f64) -> Option<Metrics> {
+    let mut acc = MetricsAccumulator::new(ts);
+    for r in rows {
+        acc.push(r);
+    }
+    acc.finish()
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use crate::config::{Config, ConfigError};
 use crate::metrics::{self, Metrics};
 use crate::output::RunReport;
-use crate::sim::{simulate_logged, Divergence, LogRow, RunSpec};
+use crate::sim::{simulate, simulate_logged, Divergence, LogRow, RunSpec};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 
@@ -56,8 +56,40 @@ pub fn run(
     seed: u64,
 ) -> Result<RunResult, ConfigError> {
     let resolved = cfg.resolve(kind, reference.name())?;
+    check_logged(&resolved, reference)?;
     Ok(run_spec(&spec_for(&resolved, reference, kind).seed(seed)))
 }
+
+/// The configuration field that sets a reference's duration.
+pub fn duration_field(reference: &ReferenceSource) -> String {
+    match reference {
+        ReferenceSource::Scenario(s) => format!("simulation.durations.{}", s.name()),
+        ReferenceSource::Custom(_) => "custom_reference.duration".into(),
+    }
+}
+
+/// The run of `reference` under `cfg` fits the caps of a run whose log is
+/// kept in memory ([`MAX_LOGGED_STEPS`]) and of any run ([`crate::config::MAX_STEPS`]).
+pub fn check_logged(cfg: &Config, reference: &ReferenceSource) -> Result<(), ConfigError> {
+    let (duration, ts) = (duration_of(cfg, reference), cfg.simulation.ts);
+    crate::config::check_steps(&duration_field(reference), duration, ts)?;
+    let steps = duration / ts;
+    if steps > MAX_LOGGED_STEPS {
+        return Err(crate::config::invalid(
+            &duration_field(reference),
+            format!(
+                "{:.3e} steps: a run kept in memory (compare, plot, reproduce, report) is capped at {MAX_LOGGED_STEPS:e} steps; `hsmc run` and `hsmc montecarlo` stream and take up to {:e}",
+                steps,
+                crate::config::MAX_STEPS
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Most steps of a run whose log is kept in memory ([`run`]): 1e6 rows of
+/// about 700 bytes, 0.7 GB.
+pub const MAX_LOGGED_STEPS: f64 = 1e6;
 
 /// The spec of a run of `kind` on `reference` for the reference's duration
 /// under `cfg` (already resolved); set the rest with [`RunSpec`]'s setters.
@@ -82,5 +114,28 @@ pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>) -> RunResult {
         rows,
         divergence: res.err(),
         metrics,
+    }
+}
+
+/// As [`run_spec`], but keeps no log: each row goes to `sink` as it is
+/// simulated and the metrics are accumulated on the way, so memory does not
+/// depend on the run's length (`hsmc run`). The result's `rows` is empty.
+pub fn run_streamed(
+    spec: &RunSpec<'_, ReferenceSource>,
+    sink: &mut dyn FnMut(&LogRow),
+) -> RunResult {
+    let mut acc = metrics::MetricsAccumulator::new(spec.config.simulation.ts);
+    let res = simulate(spec, &mut |r| {
+        acc.push(r);
+        sink(r);
+    });
+    RunResult {
+        controller: spec.controller,
+        reference: spec.reference.name().to_string(),
+        seed: spec.seed,
+        duration: spec.duration,
+        rows: Vec::new(),
+        divergence: res.err(),
+        metrics: acc.finish(),
     }
 }

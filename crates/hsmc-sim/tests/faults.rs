@@ -232,3 +232,31 @@ fn gate_thresholds_are_chi_square_quantiles() {
     }
     assert!(hsmc_sim::sim::gate_thresholds(0.0).is_none());
 }
+
+/// `hsmc run` keeps no log: its streamed metrics equal those computed from
+/// the kept log, for step and smooth references, every controller, and a
+/// run that stops early.
+#[test]
+fn streamed_metrics_equal_the_logged_ones() {
+    use hsmc_sim::runner::{run_spec, run_streamed, spec_for};
+    let mut stopping = Config::default();
+    let mut f = FaultConfig::new(FaultKind::RotorLoss, 3.0, 0.0);
+    f.rotor = Some(1);
+    f.loss = Some(0.5);
+    stopping.faults.push(f);
+    for cfg in [Config::default(), Config::paper(), stopping] {
+        for scenario in [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square] {
+            for kind in ControllerKind::ALL {
+                let src = ReferenceSource::Scenario(scenario);
+                let resolved = cfg.resolve(kind, scenario.name()).unwrap();
+                let spec = spec_for(&resolved, &src, kind).seed(4);
+                let logged = run_spec(&spec);
+                let mut n = 0;
+                let streamed = run_streamed(&spec, &mut |_| n += 1);
+                assert_eq!(n, logged.rows.len());
+                assert_eq!(streamed.metrics, logged.metrics, "{kind:?} {scenario:?}");
+                assert_eq!(streamed.divergence, logged.divergence);
+            }
+        }
+    }
+}

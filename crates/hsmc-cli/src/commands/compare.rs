@@ -6,6 +6,7 @@ use crate::args::*;
 pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
+    hsmc_sim::runner::check_logged(&cfg, &reference).map_err(usage)?;
     if let Some(d) = &a.out_dir {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;

@@ -19,7 +19,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     let reference = reference_for(a.common.scenario, &cfg)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     hsmc_sim::config::check_steps(
-        "the run's duration",
+        &hsmc_sim::runner::duration_field(&reference),
         hsmc_sim::runner::duration_of(&resolved, &reference),
         resolved.simulation.ts,
     )

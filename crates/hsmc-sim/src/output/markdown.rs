@@ -11,10 +11,10 @@ pub const TABLE_HEAD: &str = "| controller | RMSE x (m) | RMSE y (m) | RMSE z (m
 
 /// One markdown row of the comparison table.
 pub fn table_row(r: &RunResult) -> String {
-    let status = if r.divergence.is_some() {
-        "diverged"
-    } else {
-        "ok"
+    let status = match &r.divergence {
+        None => "ok",
+        Some(d) if matches!(d.kind, crate::sim::DivergenceKind::Lost { .. }) => "lost",
+        Some(_) => "diverged",
     };
     match &r.metrics {
         None => format!(
