@@ -49,7 +49,8 @@ pub struct SuiteEntry {
     /// The airframe's drag instead of the paper's (wind rows); the
     /// fault-free baseline flies it too.
     pub airframe_drag: Option<f64>,
-    /// Measurement model instead of the configured one.
+    /// Measurement model instead of the configured one (the fault-free
+    /// baseline keeps the configured one).
     pub measurement: Option<MeasurementModel>,
     /// Innovation gate probability instead of the configured one.
     pub gate_probability: Option<f64>,
@@ -74,11 +75,11 @@ impl SuiteEntry {
 
     /// The configuration of this row and of its fault-free baseline.
     pub fn configs(&self, base: &Config) -> (Config, Config) {
-        let mut nominal = base.clone();
-        if let Some(m) = self.measurement {
-            nominal.ekf.measurement = m;
-        }
+        let nominal = base.clone();
         let mut faulty = nominal.clone();
+        if let Some(m) = self.measurement {
+            faulty.ekf.measurement = m;
+        }
         faulty.faults.extend(self.faults.iter().cloned());
         if let Some(g) = self.gate_probability {
             faulty.ekf.gate_probability = g;
@@ -441,4 +442,78 @@ pub fn run_suite(
         }
     }
     Ok(cells)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(rmse: f64, final_error: f64, diverged: bool) -> RunSummary {
+        RunSummary {
+            scenario: String::new(),
+            controller: String::new(),
+            preset: String::new(),
+            base_seed: 0,
+            batch_runs: 0,
+            perturb: String::new(),
+            index: 0,
+            seed: 0,
+            rmse_x: rmse,
+            rmse_y: 0.0,
+            rmse_z: 0.0,
+            rmse_psi: 0.0,
+            final_x: final_error,
+            final_y: 0.0,
+            final_z: 0.0,
+            final_psi: 0.0,
+            max_abs_s: None,
+            diverged,
+            diverged_at: diverged.then_some(1.0),
+            mass: 1.0,
+            ixx: 1.0,
+            iyy: 1.0,
+            izz: 1.0,
+            drag_x: 0.0,
+            drag_y: 0.0,
+            drag_z: 0.0,
+        }
+    }
+
+    #[test]
+    fn classification_follows_the_stated_bounds() {
+        let base = summary(1.0, 0.01, false);
+        // RMSE at 1.2 × + 1 cm and final error at 1.2 × + 5 cm: held.
+        assert_eq!(classify(&summary(1.21, 0.062, false), &base), Outcome::Held);
+        // Just past either bound: degraded.
+        assert_eq!(classify(&summary(1.22, 0.01, false), &base), Outcome::Degraded);
+        assert_eq!(classify(&summary(1.0, 0.063, false), &base), Outcome::Degraded);
+        // RMSE past 3 × + 0.1 m, or final error past 1 m: lost.
+        assert_eq!(classify(&summary(3.11, 0.01, false), &base), Outcome::Lost);
+        assert_eq!(classify(&summary(1.0, 1.01, false), &base), Outcome::Lost);
+        assert_eq!(classify(&summary(3.09, 0.99, false), &base), Outcome::Degraded);
+        // Stopped runs, and non-finite metrics.
+        assert_eq!(classify(&summary(0.5, 0.0, true), &base), Outcome::Diverged);
+        assert_eq!(classify(&summary(f64::NAN, 0.0, false), &base), Outcome::Diverged);
+    }
+
+    /// Every row of the suite is a valid configuration of the default
+    /// preset, and its baseline has no faults.
+    #[test]
+    fn every_suite_row_is_a_valid_configuration() {
+        let base = Config::default();
+        let suite = standard_suite();
+        assert_eq!(suite.len(), 16);
+        for e in &suite {
+            let (faulty, nominal) = e.configs(&base);
+            faulty.validate().unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            nominal.validate().unwrap();
+            assert!(nominal.faults.is_empty());
+            assert_ne!(
+                (faulty.clone(), e.plant(&faulty, 1, true)),
+                (nominal.clone(), e.plant(&nominal, 1, false)),
+                "{}: the row changes nothing",
+                e.name
+            );
+        }
+    }
 }
