@@ -2,7 +2,7 @@
 //! an axis is `e = actual - reference` with the TRUE state (psi wrapped to
 //! [-pi, pi)); sums run over every logged control step.
 
-use crate::sim::LogRow;
+use crate::sim::{EkfStatus, LogRow};
 use hsmc_core::idx;
 use hsmc_core::math::wrap_angle;
 use serde::Serialize;
@@ -57,6 +57,10 @@ pub struct Metrics {
     /// max |S| of the top sliding surface (HSMC only).
     pub max_abs_s_top: Option<f64>,
     pub steps: usize,
+    /// Steps whose measurement the innovation gate rejected.
+    pub ekf_rejected_updates: usize,
+    /// Steps without any measurement (dropout, lower sensor rates).
+    pub ekf_prediction_only: usize,
 }
 
 impl Metrics {
@@ -219,6 +223,8 @@ pub struct MetricsAccumulator {
     clamped: usize,
     saturated: usize,
     max_s: Option<f64>,
+    rejected: usize,
+    predicted: usize,
 }
 
 impl MetricsAccumulator {
@@ -232,6 +238,8 @@ impl MetricsAccumulator {
             clamped: 0,
             saturated: 0,
             max_s: None,
+            rejected: 0,
+            predicted: 0,
         }
     }
 
@@ -252,6 +260,8 @@ impl MetricsAccumulator {
         }
         self.clamped += usize::from(r.thrust_clamped);
         self.saturated += usize::from(r.rotor_saturated);
+        self.rejected += usize::from(r.ekf_status == EkfStatus::Rejected);
+        self.predicted += usize::from(r.ekf_status == EkfStatus::Predicted);
         if let Some(s) = r.s_top {
             self.max_s = Some(self.max_s.map_or(s.abs(), |m: f64| m.max(s.abs())));
         }
@@ -286,6 +296,8 @@ impl MetricsAccumulator {
             rotor_saturated_fraction: self.saturated as f64 / n,
             max_abs_s_top: self.max_s,
             steps: self.n,
+            ekf_rejected_updates: self.rejected,
+            ekf_prediction_only: self.predicted,
         })
     }
 }
