@@ -63,7 +63,6 @@ pub(crate) fn suite_table(cells: &[SuiteCell], controllers: &[ControllerKind]) -
 }
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
-    use std::io::IsTerminal;
     check_runs_jobs(a.runs, a.jobs)?;
     let cfg = load_config(a.preset, a.config.as_deref())?;
     let controllers: Vec<ControllerKind> = match a.controller {
@@ -85,15 +84,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     let suite = standard_suite();
     let reference = ReferenceSource::Scenario(a.scenario);
     let total = (suite.len() * controllers.len() * a.runs) as u64;
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(total)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
+    let (bar, pool) = progress_and_pool(total, a.jobs)?;
     let cells = pool
         .install(|| {
             run_suite(

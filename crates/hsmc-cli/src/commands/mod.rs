@@ -74,6 +74,25 @@ pub(crate) fn reference_for(arg: ScenarioArg, cfg: &Config) -> Result<ReferenceS
     }
 }
 
+/// A progress bar on stderr when it is a terminal (hidden otherwise) and
+/// the worker pool of `--jobs` threads (all cores by default).
+pub(crate) fn progress_and_pool(
+    total: u64,
+    jobs: Option<usize>,
+) -> Result<(indicatif::ProgressBar, rayon::ThreadPool)> {
+    use std::io::IsTerminal;
+    let bar = if std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::new(total)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    Ok((bar, pool))
+}
+
 /// `--runs` and `--jobs` within their bounds.
 pub(crate) fn check_runs_jobs(runs: usize, jobs: Option<usize>) -> Result<()> {
     if runs == 0 || runs > MAX_RUNS {

@@ -13,7 +13,6 @@ fn partial_path(out: &Path) -> PathBuf {
 }
 
 pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
-    use std::io::IsTerminal;
     check_runs_jobs(a.runs, a.jobs)?;
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
@@ -91,15 +90,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     };
     let have: std::collections::BTreeSet<usize> = done.iter().map(|r| r.index).collect();
     let todo: Vec<usize> = range.clone().filter(|i| !have.contains(i)).collect();
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(todo.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
-        .build()
-        .context("cannot start the worker threads")?;
+    let (bar, pool) = progress_and_pool(todo.len() as u64, a.jobs)?;
     let start = std::time::Instant::now();
     let rows = Mutex::new(Vec::with_capacity(todo.len()));
     let write_error: Mutex<Option<String>> = Mutex::new(None);

@@ -485,15 +485,27 @@ mod tests {
         // RMSE at 1.2 × + 1 cm and final error at 1.2 × + 5 cm: held.
         assert_eq!(classify(&summary(1.21, 0.062, false), &base), Outcome::Held);
         // Just past either bound: degraded.
-        assert_eq!(classify(&summary(1.22, 0.01, false), &base), Outcome::Degraded);
-        assert_eq!(classify(&summary(1.0, 0.063, false), &base), Outcome::Degraded);
+        assert_eq!(
+            classify(&summary(1.22, 0.01, false), &base),
+            Outcome::Degraded
+        );
+        assert_eq!(
+            classify(&summary(1.0, 0.063, false), &base),
+            Outcome::Degraded
+        );
         // RMSE past 3 × + 0.1 m, or final error past 1 m: lost.
         assert_eq!(classify(&summary(3.11, 0.01, false), &base), Outcome::Lost);
         assert_eq!(classify(&summary(1.0, 1.01, false), &base), Outcome::Lost);
-        assert_eq!(classify(&summary(3.09, 0.99, false), &base), Outcome::Degraded);
+        assert_eq!(
+            classify(&summary(3.09, 0.99, false), &base),
+            Outcome::Degraded
+        );
         // Stopped runs, and non-finite metrics.
         assert_eq!(classify(&summary(0.5, 0.0, true), &base), Outcome::Diverged);
-        assert_eq!(classify(&summary(f64::NAN, 0.0, false), &base), Outcome::Diverged);
+        assert_eq!(
+            classify(&summary(f64::NAN, 0.0, false), &base),
+            Outcome::Diverged
+        );
     }
 
     /// Every row of the suite is a valid configuration of the default
@@ -505,7 +517,9 @@ mod tests {
         assert_eq!(suite.len(), 16);
         for e in &suite {
             let (faulty, nominal) = e.configs(&base);
-            faulty.validate().unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            faulty
+                .validate()
+                .unwrap_or_else(|err| panic!("{}: {err}", e.name));
             nominal.validate().unwrap();
             assert!(nominal.faults.is_empty());
             assert_ne!(
