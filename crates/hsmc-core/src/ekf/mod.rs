@@ -490,11 +490,17 @@ mod tests {
             // The fourth in a row is accepted (re-acquisition).
             assert!(f.update_gated(&y, ALL_CHANNELS).unwrap().accepted);
             assert!(f.x[2] > 0.04);
-            // A small innovation passes.
-            let mut g2 = Ekf::new(p, &cfg, State::zeros());
-            g2.set_gate(Some(gate()));
-            let small = State::from_element(1e-3);
-            assert!(g2.update_gated(&small, ALL_CHANNELS).unwrap().accepted);
+            // At the threshold: S = 2e-6 per channel, one channel off by ν
+            // gives NIS = ν² / 2e-6 against 39.14 (12 dof).
+            for (nu, accepted) in [(8.7e-3, true), (9.0e-3, false)] {
+                let mut g2 = Ekf::new(p, &cfg, State::zeros());
+                g2.set_gate(Some(gate()));
+                let mut y = State::zeros();
+                y[0] = nu;
+                let g = g2.update_gated(&y, ALL_CHANNELS).unwrap();
+                assert!((g.nis - nu * nu / 2e-6).abs() < 1e-6, "{}", g.nis);
+                assert_eq!(g.accepted, accepted, "ν = {nu}, NIS {}", g.nis);
+            }
         }
     }
 
