@@ -500,6 +500,8 @@ mod tests {
                 let g = g2.update_gated(&y, ALL_CHANNELS).unwrap();
                 assert!((g.nis - nu * nu / 2e-6).abs() < 1e-6, "{}", g.nis);
                 assert_eq!(g.accepted, accepted, "ν = {nu}, NIS {}", g.nis);
+                // The state moved exactly when the update was accepted.
+                assert_eq!(g2.x[0] != 0.0, accepted, "ν = {nu}: x = {}", g2.x[0]);
             }
         }
     }
