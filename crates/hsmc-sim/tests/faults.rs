@@ -260,3 +260,34 @@ fn streamed_metrics_equal_the_logged_ones() {
         }
     }
 }
+
+/// A 50 ms motor lag: the applied thrust is that of rotor speeds following
+/// the commanded ones through w_k = w_{k-1} + (1 - e^{-Ts/τ}) (w_cmd - w_{k-1}).
+#[test]
+fn motor_lag_is_a_first_order_lag_of_the_rotor_speeds() {
+    let mut cfg = Config::default();
+    let mut f = FaultConfig::new(FaultKind::MotorLag, 0.0, 0.0);
+    f.tau = Some(0.05);
+    cfg.faults.push(f);
+    let r = fly(&cfg, Scenario::Square, ControllerKind::Pid, 1);
+    let alpha = 1.0 - (-0.01f64 / 0.05).exp();
+    let kt = cfg.rotors.kt;
+    let mut w = r.rows[0].w;
+    let mut lagged_somewhere = false;
+    for (k, row) in r.rows.iter().enumerate() {
+        if k > 0 {
+            for i in 0..4 {
+                w[i] += alpha * (row.w[i] - w[i]);
+            }
+        }
+        let fz: f64 = kt * w.iter().map(|v| v * v.abs()).sum::<f64>();
+        assert!(
+            (fz - row.u[0]).abs() < 1e-9 * fz.abs().max(1.0),
+            "step {k}: {fz} vs {}",
+            row.u[0]
+        );
+        let commanded: f64 = kt * row.w.iter().map(|v| v * v.abs()).sum::<f64>();
+        lagged_somewhere |= (commanded - row.u[0]).abs() > 1e-3;
+    }
+    assert!(lagged_somewhere, "the lag never showed");
+}
