@@ -41,6 +41,69 @@ pub(crate) enum Command {
     Bench(BenchArgs),
     /// The standard fault suite: every fault alone, N seeds, held / degraded / lost per controller.
     Faults(FaultsArgs),
+    /// Tune one controller's gains with CMA-ES on chosen scenarios and seeds.
+    Tune(TuneArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct TuneArgs {
+    #[arg(long, value_parser = parse_controller, help = controller_help())]
+    pub(crate) controller: ControllerKind,
+    /// Comma-separated scenarios each candidate flies.
+    #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
+    pub(crate) scenarios: ScenarioList,
+    #[arg(long, value_enum, default_value_t = hsmc_sim::tune::Objective::Rmse)]
+    pub(crate) objective: hsmc_sim::tune::Objective,
+    /// Candidate evaluations (each flies every scenario and seed).
+    #[arg(long, default_value_t = 240)]
+    pub(crate) budget: usize,
+    /// Training seeds A..B (inclusive).
+    #[arg(long, default_value = "0..9", value_parser = parse_seed_range)]
+    pub(crate) seeds: SeedRange,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub(crate) jobs: Option<usize>,
+    /// Seed of the search itself (same seed, same file).
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    pub(crate) preset: Preset,
+    /// Write the best gains here as a TOML file loadable with --config (and the convergence figure next to it, .png).
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+}
+
+/// Scenarios of `--scenarios`.
+#[derive(Clone, Debug)]
+pub(crate) struct ScenarioList(pub(crate) Vec<Scenario>);
+
+/// Seeds of `--seeds A..B`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SeedRange(pub(crate) u64, pub(crate) u64);
+
+pub(crate) fn parse_scenarios(s: &str) -> Result<ScenarioList, String> {
+    let mut v = Vec::new();
+    for part in s.split(',').map(str::trim) {
+        let sc = Scenario::from_name(part)
+            .ok_or_else(|| format!("'{part}' is not a scenario (setpoint, trajectory, square)"))?;
+        if v.contains(&sc) {
+            return Err(format!("'{part}' is given twice"));
+        }
+        v.push(sc);
+    }
+    Ok(ScenarioList(v))
+}
+
+pub(crate) fn parse_seed_range(s: &str) -> Result<SeedRange, String> {
+    let (a, b) = s.split_once("..").ok_or("expected A..B, e.g. 0..9")?;
+    let (a, b): (u64, u64) = (
+        a.trim().parse().map_err(|_| "A is not a number")?,
+        b.trim().parse().map_err(|_| "B is not a number")?,
+    );
+    if b < a || b - a >= 10_000 {
+        return Err(format!("{a}..{b}: need A <= B and at most 10000 seeds"));
+    }
+    Ok(SeedRange(a, b))
 }
 
 /// Most worker threads `--jobs` accepts.

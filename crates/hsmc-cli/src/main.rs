@@ -52,6 +52,7 @@ fn main() -> ExitCode {
         Command::McSummary(a) => commands::cmd_mc_summary(a),
         Command::Bench(a) => commands::cmd_bench(a),
         Command::Faults(a) => commands::cmd_faults(a),
+        Command::Tune(a) => commands::cmd_tune(a),
     };
     let code = match res {
         Ok(code) => code,

@@ -574,7 +574,7 @@ fn diverged_runs_are_not_pooled() {
 
 fn published(name: &str) -> String {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/reference/scenario1")
+        .join("../../reference/scenario1")
         .join(name);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }

@@ -1,6 +1,7 @@
 //! Figures, the comparison with the published curves (`hsmc reproduce`) and
 //! the HTML report (`hsmc report`).
 
+pub mod convergence;
 pub mod heatmap;
 pub mod noise_recovery;
 pub mod plot;

@@ -10,6 +10,7 @@ pub mod noise;
 pub mod output;
 pub mod runner;
 pub mod sim;
+pub mod tune;
 pub mod user_reference;
 
 pub use config::Config;

@@ -9,6 +9,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod run;
+mod tune;
 
 pub(crate) use bench::cmd_bench;
 pub(crate) use compare::cmd_compare;
@@ -19,6 +20,7 @@ pub(crate) use plot::cmd_plot;
 pub(crate) use report::cmd_report;
 pub(crate) use reproduce::cmd_reproduce;
 pub(crate) use run::cmd_run;
+pub(crate) use tune::cmd_tune;
 
 use crate::args::{ScenarioArg, MAX_JOBS, MAX_RUNS};
 use crate::exit::{usage, EXIT_DIVERGED};

@@ -1,0 +1,123 @@
+//! `hsmc tune`.
+
+use super::*;
+use crate::args::*;
+use hsmc_report::convergence::write_convergence;
+use hsmc_sim::tune::{self, TuneRequest, DECADES};
+
+pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
+    check_runs_jobs(1, a.jobs)?;
+    if a.budget < 10 || a.budget > 100_000 {
+        return Err(usage(format!(
+            "--budget must be in 10..=100000 (got {})",
+            a.budget
+        )));
+    }
+    let figure = a.out.as_ref().map(|p| p.with_extension("png"));
+    if let (Some(out), Some(fig)) = (&a.out, &figure) {
+        check_distinct(&[], &[("--out", out), ("--out (figure)", fig)])?;
+        // The output's folder must be writable before hours of search.
+        write_atomic(out, "--out", |w| writeln!(w, "# hsmc tune: in progress"))?;
+    }
+    let base = a.preset.config();
+    let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).collect();
+    let scenarios = &a.scenarios.0;
+    let (bar, pool) = progress_and_pool(a.budget as u64, a.jobs)?;
+    let start = std::time::Instant::now();
+    let req = TuneRequest {
+        base: &base,
+        kind: a.controller,
+        scenarios,
+        seeds: &seeds,
+        objective: a.objective,
+        budget: a.budget,
+        seed: a.seed,
+    };
+    let r = pool
+        .install(|| {
+            tune::tune(&req, &|n, cost| {
+                bar.set_position(n as u64);
+                bar.set_message(format!("cost {cost:.4}"));
+            })
+        })
+        .map_err(usage)?;
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    let names: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
+    let command = format!(
+        "hsmc tune --controller {} --scenarios {} --objective {} --budget {} --seeds {}..{} --seed {} --preset {}",
+        a.controller.name(),
+        names.join(","),
+        a.objective.name(),
+        a.budget,
+        a.seeds.0,
+        a.seeds.1,
+        a.seed,
+        a.preset
+    );
+    let summary = |label: &str, e: &hsmc_sim::tune::Evaluation| {
+        format!(
+            "{label}: objective {:.4} (cost {:.4}), RMSE x {:.4} y {:.4} z {:.4} psi {:.4}, effort {:.1} N², thrust at a limit {:.2} % of steps, {} of {} runs diverged",
+            e.objective,
+            e.cost,
+            e.rmse[0],
+            e.rmse[1],
+            e.rmse[2],
+            e.rmse[3],
+            e.effort,
+            100.0 * e.limit_share,
+            e.diverged,
+            e.runs
+        )
+    };
+    out!(
+        "{} tuned with CMA-ES: {} evaluations of {} runs ({} × seeds {}..{}), {:.1} s\n",
+        a.controller.label(),
+        r.history.len(),
+        r.before.runs,
+        names.join(", "),
+        a.seeds.0,
+        a.seeds.1,
+        secs
+    );
+    out!("| gain | paper | tuned | search range |\n|---|---|---|---|");
+    for (g, v) in r.space.iter().zip(&r.best) {
+        out!(
+            "| {} | {} | {:.6} | {:.4} .. {:.4} |",
+            g.label(),
+            g.initial,
+            v,
+            g.lower(),
+            g.upper()
+        );
+    }
+    out!(
+        "\n{}\n{}",
+        summary("before", &r.before),
+        summary("after", &r.after)
+    );
+    if let (Some(out), Some(fig)) = (&a.out, &figure) {
+        let patch = tune::patch(&base, a.controller, &r.space, &r.best);
+        let body = toml::to_string(&patch).context("cannot write the tuned gains as TOML")?;
+        let header = format!(
+            "# Tuned gains of {}, loadable with `--config` on the {} preset.\n# {command}\n# {}\n# {}\n# Search: CMA-ES, each gain log-uniform within {DECADES} decade of the paper's value.\n",
+            a.controller.label(),
+            a.preset,
+            summary("before", &r.before),
+            summary("after", &r.after)
+        );
+        write_atomic(out, "--out", |w| write!(w, "{header}{body}"))?;
+        write_convergence(
+            fig,
+            &format!(
+                "{} tuning, {} objective",
+                a.controller.label(),
+                a.objective.name()
+            ),
+            &r.history,
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        out!("\nwrote {} and {}", out.display(), fig.display());
+    }
+    Ok(0)
+}

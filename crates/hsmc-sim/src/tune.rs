@@ -1,0 +1,489 @@
+//! Gain tuning with CMA-ES (`hsmc tune`): a derivative-free search over a
+//! controller's gains, each candidate flown on every chosen scenario and
+//! seed, with one objective and one budget for every controller.
+//!
+//! The search runs in a normalised space: gain `g = g0 · 10^u` with the
+//! paper's value `g0` and `u ∈ [-1, 1]` (a decade either way, log-uniform),
+//! so every gain keeps the sign the stability proofs ask for (all the tuned
+//! gains are positive) and the bounds are the same for all. A candidate
+//! outside the box is clamped onto it and penalised by its squared distance.
+
+use crate::config::{Config, ConfigError};
+use crate::runner::spec_for;
+use crate::sim::{simulate, LogRow};
+use crate::user_reference::ReferenceSource;
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::idx;
+use hsmc_core::math::wrap_angle;
+use hsmc_core::reference::Scenario;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// Half-width of the search box in decades.
+pub const DECADES: f64 = 1.0;
+/// Cost of a diverged run: this plus the same times the share of the run it
+/// did not fly.
+pub const DIVERGED_COST: f64 = 100.0;
+/// Share of steps with the thrust at a limit allowed without penalty.
+pub const LIMIT_SHARE_FREE: f64 = 0.02;
+/// Penalty per unit of limit share beyond [`LIMIT_SHARE_FREE`].
+pub const LIMIT_PENALTY: f64 = 10.0;
+
+/// What a candidate is judged on (per run; the mean over runs is minimised).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// RMSE x + y + z (m) + psi (rad).
+    Rmse,
+    /// Σ over x, y, z, psi of ∫ t |e| dt / T² (time-weighted: late errors
+    /// cost more), in m (rad for psi).
+    Itae,
+    /// RMSE objective + 0.1 × RMS((Fz - m g) / m g) + 10 × RMS |torque|
+    /// (N·m): does not reward chattering or hard thrust.
+    EffortWeighted,
+}
+
+impl Objective {
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Rmse => "rmse",
+            Objective::Itae => "itae",
+            Objective::EffortWeighted => "effort-weighted",
+        }
+    }
+}
+
+/// One tunable gain: its TOML path under `controllers`, the elements of an
+/// array field it sets (they keep their ratios to the first, e.g. the
+/// paper's x and y gains), and its starting value (the first element's).
+#[derive(Clone, Debug, Serialize)]
+pub struct Gain {
+    /// Section under `controllers` (e.g. `ahsmc`, `position_pd`).
+    pub section: &'static str,
+    pub field: &'static str,
+    /// The array elements this gain sets (empty: a scalar field).
+    pub elements: &'static [usize],
+    pub initial: f64,
+}
+
+impl Gain {
+    /// `section.field[elements]`.
+    pub fn label(&self) -> String {
+        if self.elements.is_empty() {
+            format!("{}.{}", self.section, self.field)
+        } else {
+            let e: Vec<String> = self.elements.iter().map(|i| i.to_string()).collect();
+            format!("{}.{}[{}]", self.section, self.field, e.join(","))
+        }
+    }
+
+    pub fn lower(&self) -> f64 {
+        self.initial * 10f64.powf(-DECADES)
+    }
+    pub fn upper(&self) -> f64 {
+        self.initial * 10f64.powf(DECADES)
+    }
+}
+
+fn scalar(section: &'static str, field: &'static str, v: f64) -> Gain {
+    Gain {
+        section,
+        field,
+        elements: &[],
+        initial: v,
+    }
+}
+
+fn elements(
+    section: &'static str,
+    field: &'static str,
+    elements: &'static [usize],
+    v: f64,
+) -> Gain {
+    Gain {
+        section,
+        field,
+        elements,
+        initial: v,
+    }
+}
+
+/// The gains `hsmc tune` searches for `kind`, starting from `cfg`'s
+/// values. Groups of array elements move together with their ratios kept
+/// (x and y, SO-SMC's four switching gains); structural switches (PID
+/// structure, sign conventions) are not tuned.
+pub fn search_space(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
+    let g = &cfg.controllers;
+    let pd = &g.position_pd;
+    let att = &g.attitude;
+    let position = || {
+        vec![
+            elements("position_pd", "kp", &[0, 1], pd.kp[0]),
+            elements("position_pd", "kd", &[0, 1], pd.kd[0]),
+        ]
+    };
+    let attitude = || {
+        vec![
+            elements("attitude", "c", &[0, 1], att.c[0]),
+            elements("attitude", "c", &[2], att.c[2]),
+            elements("attitude", "k", &[0, 1], att.k[0]),
+            elements("attitude", "k", &[2], att.k[2]),
+        ]
+    };
+    let mut v = match kind {
+        ControllerKind::Ahsmc => {
+            let a = &g.ahsmc;
+            vec![
+                scalar("ahsmc", "c1", a.c1),
+                scalar("ahsmc", "c2", a.c2),
+                scalar("ahsmc", "c3", a.c3),
+                scalar("ahsmc", "lambda1", a.lambda1),
+                scalar("ahsmc", "lambda2", a.lambda2),
+                scalar("ahsmc", "k", a.k),
+                scalar("ahsmc", "eta", a.eta),
+            ]
+        }
+        ControllerKind::Ihsmc => {
+            let a = &g.ihsmc;
+            vec![
+                scalar("ihsmc", "c1", a.c1),
+                scalar("ihsmc", "c2", a.c2),
+                scalar("ihsmc", "c3", a.c3),
+                scalar("ihsmc", "c4", a.c4),
+                scalar("ihsmc", "c5", a.c5),
+                scalar("ihsmc", "k", a.k),
+                scalar("ihsmc", "eta", a.eta),
+            ]
+        }
+        ControllerKind::Chsmc => {
+            let a = &g.chsmc;
+            vec![
+                scalar("chsmc", "c1", a.c1),
+                scalar("chsmc", "c2", a.c2),
+                scalar("chsmc", "c3", a.c3),
+                scalar("chsmc", "alpha", a.alpha),
+                scalar("chsmc", "k", a.k),
+                scalar("chsmc", "eta", a.eta),
+            ]
+        }
+        ControllerKind::Pid => {
+            let a = &g.pid;
+            vec![
+                scalar("pid", "kp_z", a.kp_z),
+                scalar("pid", "kd_z", a.kd_z),
+                elements("pid", "kp_att", &[0, 1], a.kp_att[0]),
+                elements("pid", "kp_att", &[2], a.kp_att[2]),
+                elements("pid", "kd_att", &[0, 1], a.kd_att[0]),
+                elements("pid", "kd_att", &[2], a.kd_att[2]),
+            ]
+        }
+        ControllerKind::Sosmc => {
+            let a = &g.sosmc;
+            vec![
+                elements("sosmc", "c", &[0, 4], a.c[0]),
+                elements("sosmc", "c", &[1, 5], a.c[1]),
+                elements("sosmc", "c", &[2, 6], a.c[2]),
+                elements("sosmc", "c", &[3, 7], a.c[3]),
+                scalar("sosmc", "c_z", a.c_z),
+                scalar("sosmc", "c_psi", a.c_psi),
+                elements("sosmc", "eta", &[0, 1, 2, 3], a.eta[0]),
+                elements("sosmc", "eps", &[0, 1, 2, 3], a.eps[0]),
+            ]
+        }
+    };
+    v.extend(position());
+    if kind.is_hsmc() {
+        v.extend(attitude());
+    }
+    v.retain(|g| g.initial > 0.0);
+    v
+}
+
+/// The configuration patch (`[per_controller.<kind>.controllers.<section>]`)
+/// that sets `values` (one per gain of `space`) over `cfg`.
+pub fn patch(cfg: &Config, kind: ControllerKind, space: &[Gain], values: &[f64]) -> toml::Table {
+    let current = toml::Table::try_from(cfg.controllers).unwrap_or_default();
+    let mut sections = toml::Table::new();
+    for (g, &v) in space.iter().zip(values) {
+        let section = sections
+            .entry(g.section)
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .expect("a section is a table");
+        if g.elements.is_empty() {
+            section.insert(g.field.into(), toml::Value::Float(v));
+        } else {
+            let arr = section.entry(g.field).or_insert_with(|| {
+                current
+                    .get(g.section)
+                    .and_then(|s| s.get(g.field))
+                    .cloned()
+                    .unwrap_or(toml::Value::Array(vec![]))
+            });
+            let start: Vec<f64> = current
+                .get(g.section)
+                .and_then(|s| s.get(g.field))
+                .and_then(|v| v.as_array())
+                .map(|a| a.iter().map(|x| x.as_float().unwrap_or(0.0)).collect())
+                .unwrap_or_default();
+            if let toml::Value::Array(a) = arr {
+                // The group's elements keep their ratios to its first one.
+                let first = start.get(g.elements[0]).copied().unwrap_or(1.0);
+                for &i in g.elements {
+                    if i < a.len() {
+                        let ratio = start.get(i).map_or(1.0, |s| s / first);
+                        a[i] = toml::Value::Float(v * ratio);
+                    }
+                }
+            }
+        }
+    }
+    let mut controllers = toml::Table::new();
+    controllers.insert("controllers".into(), toml::Value::Table(sections));
+    let mut per = toml::Table::new();
+    per.insert(kind.name().into(), toml::Value::Table(controllers));
+    let mut root = toml::Table::new();
+    root.insert("per_controller".into(), toml::Value::Table(per));
+    root
+}
+
+/// How one candidate did, averaged over its runs.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Evaluation {
+    /// The minimised value (objective plus penalties).
+    pub cost: f64,
+    /// The objective alone, over the runs that finished.
+    pub objective: f64,
+    pub rmse: [f64; 4],
+    /// ∫ Fz² dt / T (N²), mean over runs.
+    pub effort: f64,
+    /// Share of steps with Fz at a limit.
+    pub limit_share: f64,
+    pub diverged: usize,
+    pub runs: usize,
+}
+
+/// Per-run accumulator of what the objectives need.
+#[derive(Default)]
+struct RunCost {
+    n: usize,
+    sq: [f64; 4],
+    itae: [f64; 4],
+    thrust_dev: f64,
+    torque: f64,
+    effort: f64,
+    clamped: usize,
+}
+
+impl RunCost {
+    fn push(&mut self, r: &LogRow, hover: f64, ts: f64) {
+        let st = [idx::X, idx::Y, idx::Z, idx::PSI];
+        for a in 0..4 {
+            let mut e = r.x[st[a]] - r.reference.pos[a];
+            if a == 3 {
+                e = wrap_angle(e);
+            }
+            self.sq[a] += e * e;
+            self.itae[a] += r.t * e.abs() * ts;
+        }
+        let d = (r.u[0] - hover) / hover;
+        self.thrust_dev += d * d;
+        self.torque += r.u[1] * r.u[1] + r.u[2] * r.u[2] + r.u[3] * r.u[3];
+        self.effort += r.u[0] * r.u[0] * ts;
+        self.clamped += usize::from(r.thrust_clamped);
+        self.n += 1;
+    }
+}
+
+/// Flies `cfg` (the preset with the candidate's patch) for `kind` on every
+/// scenario and seed, in parallel.
+pub fn evaluate(
+    cfg: &Config,
+    kind: ControllerKind,
+    scenarios: &[Scenario],
+    seeds: &[u64],
+    objective: Objective,
+) -> Result<Evaluation, ConfigError> {
+    let mut jobs = Vec::new();
+    for &s in scenarios {
+        let resolved = cfg.resolve(kind, s.name())?;
+        for &seed in seeds {
+            jobs.push((s, resolved.clone(), seed));
+        }
+    }
+    let results: Vec<(f64, f64, [f64; 4], f64, f64, bool)> = jobs
+        .par_iter()
+        .map(|(s, resolved, seed)| {
+            let src = ReferenceSource::Scenario(*s);
+            let spec = spec_for(resolved, &src, kind).seed(*seed);
+            let hover = resolved.vehicle.hover_thrust();
+            let ts = resolved.simulation.ts;
+            let mut acc = RunCost::default();
+            let res = simulate(&spec, &mut |r| acc.push(r, hover, ts));
+            let n = acc.n.max(1) as f64;
+            let rmse = acc.sq.map(|v| (v / n).sqrt());
+            let duration = spec.duration;
+            let obj = match objective {
+                Objective::Rmse => rmse.iter().sum(),
+                Objective::Itae => acc.itae.iter().sum::<f64>() / (duration * duration),
+                Objective::EffortWeighted => {
+                    rmse.iter().sum::<f64>()
+                        + 0.1 * (acc.thrust_dev / n).sqrt()
+                        + 10.0 * (acc.torque / n).sqrt()
+                }
+            };
+            let share = acc.clamped as f64 / n;
+            let mut cost = obj + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0);
+            let diverged = match &res {
+                Ok(()) => false,
+                Err(d) => {
+                    cost = DIVERGED_COST * (2.0 - d.t / duration);
+                    true
+                }
+            };
+            if !cost.is_finite() {
+                cost = 2.0 * DIVERGED_COST;
+            }
+            (cost, obj, rmse, acc.effort / duration, share, diverged)
+        })
+        .collect();
+    let runs = results.len();
+    let m = runs.max(1) as f64;
+    let finished: Vec<_> = results.iter().filter(|r| !r.5).collect();
+    let f = finished.len().max(1) as f64;
+    let mut e = Evaluation {
+        runs,
+        diverged: runs - finished.len(),
+        ..Default::default()
+    };
+    for r in &results {
+        e.cost += r.0 / m;
+    }
+    for r in &finished {
+        e.objective += r.1 / f;
+        for a in 0..4 {
+            e.rmse[a] += r.2[a] / f;
+        }
+        e.effort += r.3 / f;
+        e.limit_share += r.4 / f;
+    }
+    if finished.is_empty() {
+        e.objective = f64::NAN;
+    }
+    Ok(e)
+}
+
+/// What `hsmc tune` asks for.
+pub struct TuneRequest<'a> {
+    pub base: &'a Config,
+    pub kind: ControllerKind,
+    pub scenarios: &'a [Scenario],
+    pub seeds: &'a [u64],
+    pub objective: Objective,
+    /// Candidate evaluations (each flies every scenario and seed).
+    pub budget: usize,
+    /// Seed of the search itself.
+    pub seed: u64,
+}
+
+/// The search's result.
+#[derive(Clone, Debug, Serialize)]
+pub struct TuneResult {
+    pub space: Vec<Gain>,
+    pub best: Vec<f64>,
+    pub before: Evaluation,
+    pub after: Evaluation,
+    /// Cost of every evaluation, in order.
+    pub history: Vec<f64>,
+}
+
+/// Gains of the normalised point `u` (clamped to the box) and the
+/// squared distance it lay outside.
+fn gains_of(space: &[Gain], u: &[f64]) -> (Vec<f64>, f64) {
+    let mut out = 0.0;
+    let g = space
+        .iter()
+        .zip(u)
+        .map(|(g, &x)| {
+            let c = x.clamp(-DECADES, DECADES);
+            out += (x - c) * (x - c);
+            g.initial * 10f64.powf(c)
+        })
+        .collect();
+    (g, out)
+}
+
+/// Runs CMA-ES over the gains of `req.kind`; `tick` is called after each
+/// evaluation. Deterministic for a given request (the search is sequential,
+/// each evaluation's runs parallel and order-independent).
+pub fn tune(
+    req: &TuneRequest,
+    tick: &(dyn Fn(usize, f64) + Sync),
+) -> Result<TuneResult, ConfigError> {
+    let space = search_space(req.base, req.kind);
+    let candidate = |gains: &[f64]| -> Result<Config, ConfigError> {
+        req.base
+            .overlay_table(&patch(req.base, req.kind, &space, gains), "tune")
+    };
+    let score = |gains: &[f64]| -> Result<Evaluation, ConfigError> {
+        evaluate(
+            &candidate(gains)?,
+            req.kind,
+            req.scenarios,
+            req.seeds,
+            req.objective,
+        )
+    };
+    let initial: Vec<f64> = space.iter().map(|g| g.initial).collect();
+    let before = score(&initial)?;
+    let history = std::sync::Mutex::new(Vec::new());
+    let failure = std::sync::Mutex::new(None);
+    let dim = space.len();
+    let objective = |u: &cmaes::DVector<f64>| -> f64 {
+        let (gains, outside) = gains_of(&space, u.as_slice());
+        let cost = match score(&gains) {
+            Ok(e) => e.cost,
+            Err(err) => {
+                // A candidate the validation refuses (cannot happen inside
+                // the box, but never silently): worst cost, and reported.
+                failure
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner())
+                    .get_or_insert(err);
+                4.0 * DIVERGED_COST
+            }
+        } + 100.0 * outside;
+        let mut h = history.lock().unwrap_or_else(|p| p.into_inner());
+        h.push(cost);
+        tick(h.len(), cost);
+        cost
+    };
+    let mut state = cmaes::CMAESOptions::new(vec![0.0; dim], 0.3)
+        .seed(req.seed)
+        .max_function_evals(req.budget)
+        .build(objective)
+        .map_err(|e| crate::config::invalid("tune", format!("cannot start CMA-ES: {e:?}")))?;
+    let results = state.run();
+    if let Some(err) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(err);
+    }
+    let best_u: Vec<f64> = results
+        .overall_best
+        .map(|b| b.point.iter().copied().collect())
+        .unwrap_or_else(|| vec![0.0; dim]);
+    let (mut best, _) = gains_of(&space, &best_u);
+    let mut after = score(&best)?;
+    // Never report a tuning worse than where it started.
+    if after.cost > before.cost {
+        best = initial;
+        after = before.clone();
+    }
+    Ok(TuneResult {
+        space,
+        best,
+        before,
+        after,
+        history: history.into_inner().unwrap_or_else(|p| p.into_inner()),
+    })
+}

@@ -1,0 +1,75 @@
+//! `hsmc tune`'s search: reproducible per seed, never worse than the
+//! paper's gains, and its patch reproduces the reported objective.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use hsmc_sim::tune::{evaluate, patch, search_space, tune, Objective, TuneRequest};
+use hsmc_sim::Config;
+
+fn request(base: &Config, seed: u64) -> TuneRequest<'_> {
+    TuneRequest {
+        base,
+        kind: ControllerKind::Chsmc,
+        scenarios: &[Scenario::Setpoint],
+        seeds: &[0, 1],
+        objective: Objective::Rmse,
+        budget: 24,
+        seed,
+    }
+}
+
+#[test]
+fn tuning_is_reproducible_and_its_file_gives_the_reported_objective() {
+    let base = Config::default();
+    let a = tune(&request(&base, 3), &|_, _| {}).unwrap();
+    let b = tune(&request(&base, 3), &|_, _| {}).unwrap();
+    assert_eq!(a.best, b.best);
+    assert_eq!(a.history, b.history);
+    assert!(a.history.len() >= 24);
+    assert!(a.after.cost <= a.before.cost);
+    // Every gain stays inside its box and positive (the proofs' signs).
+    for (g, v) in a.space.iter().zip(&a.best) {
+        assert!(
+            *v >= g.lower() * (1.0 - 1e-12) && *v <= g.upper() * (1.0 + 1e-12),
+            "{}",
+            g.label()
+        );
+        assert!(*v > 0.0);
+    }
+    // The TOML written for --config, read back, flies to the same numbers.
+    let text = toml::to_string(&patch(&base, ControllerKind::Chsmc, &a.space, &a.best)).unwrap();
+    let loaded = base.overlay_toml(&text, "tuned.toml").unwrap();
+    let again = evaluate(
+        &loaded,
+        ControllerKind::Chsmc,
+        &[Scenario::Setpoint],
+        &[0, 1],
+        Objective::Rmse,
+    )
+    .unwrap();
+    assert_eq!(again, a.after);
+    // A different search seed explores differently.
+    let c = tune(&request(&base, 4), &|_, _| {}).unwrap();
+    assert_ne!(c.history, a.history);
+}
+
+#[test]
+fn every_controller_has_a_search_space_of_positive_gains() {
+    let base = Config::default();
+    for kind in ControllerKind::ALL {
+        let space = search_space(&base, kind);
+        assert!(space.len() >= 6, "{kind:?}: {} gains", space.len());
+        for g in &space {
+            assert!(g.initial > 0.0 && g.lower() < g.initial && g.initial < g.upper());
+        }
+        // The paper's values as a patch leave the configuration unchanged.
+        let values: Vec<f64> = space.iter().map(|g| g.initial).collect();
+        let text = toml::to_string(&patch(&base, kind, &space, &values)).unwrap();
+        let same = base.overlay_toml(&text, "p").unwrap();
+        assert_eq!(
+            same.resolve(kind, "square").unwrap().controllers,
+            base.controllers,
+            "{kind:?}"
+        );
+    }
+}
