@@ -69,6 +69,12 @@ impl Metrics {
     }
 }
 
+/// The tracking errors `actual - reference` of x, y, z and psi (wrapped).
+#[inline]
+pub fn tracking_errors(row: &LogRow) -> [f64; 4] {
+    [0, 1, 2, 3].map(|a| axis_error(row, a))
+}
+
 fn axis_error(row: &LogRow, a: usize) -> f64 {
     let e = row.x[AXIS_STATE[a]] - row.reference.pos[a];
     if a == 3 {

@@ -10,8 +10,6 @@ use crate::runner::spec_for;
 use crate::sim::{simulate, LogRow};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
-use hsmc_core::idx;
-use hsmc_core::math::wrap_angle;
 use hsmc_core::params::VehicleParams;
 use rand::Rng;
 use rayon::prelude::*;
@@ -184,12 +182,8 @@ struct Running {
 
 impl Running {
     fn push(&mut self, r: &LogRow) {
-        let st = [idx::X, idx::Y, idx::Z, idx::PSI];
-        for a in 0..4 {
-            let mut e = r.x[st[a]] - r.reference.pos[a];
-            if a == 3 {
-                e = wrap_angle(e);
-            }
+        let errors = crate::metrics::tracking_errors(r);
+        for (a, e) in errors.into_iter().enumerate() {
             self.sq[a] += e * e;
             self.last[a] = e;
         }

@@ -13,8 +13,6 @@ use crate::runner::spec_for;
 use crate::sim::{simulate, LogRow};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
-use hsmc_core::idx;
-use hsmc_core::math::wrap_angle;
 use hsmc_core::reference::Scenario;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -278,12 +276,8 @@ struct RunCost {
 
 impl RunCost {
     fn push(&mut self, r: &LogRow, hover: f64, ts: f64) {
-        let st = [idx::X, idx::Y, idx::Z, idx::PSI];
-        for a in 0..4 {
-            let mut e = r.x[st[a]] - r.reference.pos[a];
-            if a == 3 {
-                e = wrap_angle(e);
-            }
+        let errors = crate::metrics::tracking_errors(r);
+        for (a, e) in errors.into_iter().enumerate() {
             self.sq[a] += e * e;
             self.itae[a] += r.t * e.abs() * ts;
         }
