@@ -16,8 +16,10 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
         check_distinct(&[], &[("--out", out), ("--out (figure)", fig)])?;
-        // The output's folder must be writable before hours of search.
-        write_atomic(out, "--out", |w| writeln!(w, "# hsmc tune: in progress"))?;
+        // The output's folder must be writable before a long search (an
+        // existing file is left as it is until the new one replaces it).
+        hsmc_sim::output::check_writable(out)
+            .with_context(|| format!("cannot write --out {}", out.display()))?;
     }
     let base = a.preset.config();
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).collect();

@@ -34,6 +34,20 @@ where
     tmp.persist(path).map(|_| ()).map_err(|e| e.error)
 }
 
+/// Whether `path` could be written: a temporary file is created in its
+/// folder and removed (checked before long work, without touching `path`).
+pub fn check_writable(path: &Path) -> io::Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    tempfile::Builder::new()
+        .prefix(".hsmc-")
+        .suffix(".probe")
+        .tempfile_in(dir)
+        .map(drop)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

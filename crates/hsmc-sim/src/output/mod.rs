@@ -9,7 +9,7 @@ pub mod markdown;
 pub mod noise;
 
 pub use self::csv::{csv_header, csv_line, write_csv};
-pub use atomic::write_atomic;
+pub use atomic::{check_writable, write_atomic};
 pub use json::{write_json, RunReport};
 pub use noise::{read_noise_csv, write_noise_csv, ReadError};
 
