@@ -834,6 +834,50 @@ fn fault_entries_are_checked() {
 // --- flags -----------------------------------------------------------------
 
 #[test]
+fn tune_checks_its_arguments_first() {
+    let tune = ["tune", "--controller", "ahsmc"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        tune.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    // 61-65.
+    case(
+        "tune_budget",
+        &[],
+        &with(&["--budget", "5"]),
+        2,
+        &["--budget"],
+    );
+    case(
+        "tune_seeds",
+        &[],
+        &with(&["--seeds", "9..0"]),
+        2,
+        &["--seeds", "9..0"],
+    );
+    case(
+        "tune_scenarios",
+        &[],
+        &with(&["--scenarios", "setpoint,moon"]),
+        2,
+        &["--scenarios", "moon"],
+    );
+    case(
+        "tune_scenarios_twice",
+        &[],
+        &with(&["--scenarios", "square,square"]),
+        2,
+        &["twice"],
+    );
+    case(
+        "tune_out_dir",
+        &[],
+        &with(&["--out", "no/dir/t.toml"]),
+        1,
+        &["cannot write --out"],
+    );
+}
+
+#[test]
 fn flags_are_checked() {
     // 57-59.
     case(
