@@ -1,0 +1,148 @@
+//! Helpers of the bad-input tests (docs/robustness.md §6 lists the cases):
+//! each case checks the exit code, a one-line message naming the problem,
+//! no panic, and that no input or earlier output was destroyed.
+// Each test binary uses only some of them.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+pub const BIN: &str = env!("CARGO_BIN_EXE_hsmc");
+
+/// A fresh folder per case (the process id keeps parallel test runs apart).
+pub fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("hsmc-bad-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn run_in(d: &Path, args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(d)
+        .output()
+        .expect("hsmc runs")
+}
+
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The files of `d` and their contents (to check nothing was destroyed).
+pub fn snapshot(d: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().is_file())
+        .map(|e| (e.path(), std::fs::read(e.path()).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `args` in a folder holding `files`; asserts exit `code`, a single
+/// stderr line containing every `needles` entry (for a non-zero code), no
+/// panic, and that the folder's files are unchanged and no new one appeared.
+pub fn case(
+    name: &str,
+    files: &[(&str, &str)],
+    args: &[&str],
+    code: i32,
+    needles: &[&str],
+) -> Output {
+    let d = dir(name);
+    for (f, content) in files {
+        std::fs::write(d.join(f), content).unwrap();
+    }
+    let before = snapshot(&d);
+    let o = run_in(&d, args);
+    let err = text(&o.stderr);
+    assert!(!err.contains("panicked"), "{name}: panic: {err}");
+    assert_eq!(o.status.code(), Some(code), "{name}: stderr {err}");
+    if code != 0 {
+        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert_eq!(lines.len(), 1, "{name}: not one line: {err}");
+        for n in needles {
+            assert!(lines[0].contains(n), "{name}: '{n}' not in: {}", lines[0]);
+        }
+    }
+    assert_eq!(
+        snapshot(&d),
+        before,
+        "{name}: a file was changed, removed or added"
+    );
+    o
+}
+
+pub fn cfg_case(name: &str, toml: &str, needles: &[&str]) {
+    case(
+        name,
+        &[("c.toml", toml)],
+        &[
+            "run",
+            "--scenario",
+            "1",
+            "--controller",
+            "ahsmc",
+            "--config",
+            "c.toml",
+        ],
+        2,
+        needles,
+    );
+}
+
+// --- closed or full standard output, unwritable standard error -----------
+
+/// Spawns with stdout as the write end of a pipe whose read end is closed.
+pub fn with_closed_stdout(d: &Path, args: &[&str]) -> std::process::ExitStatus {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    Command::new(BIN)
+        .args(args)
+        .current_dir(d)
+        .stdout(writer)
+        .stderr(Stdio::null())
+        .status()
+        .unwrap()
+}
+
+pub fn with_stdout_file(d: &Path, args: &[&str], path: &str) -> Output {
+    let f = std::fs::OpenOptions::new().write(true).open(path).unwrap();
+    Command::new(BIN)
+        .args(args)
+        .current_dir(d)
+        .stdout(f)
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap()
+}
+
+pub const FREE_FALL: &str = "[[faults]]\nkind = \"rotor_loss\"\nrotor = 1\nloss = 1.0\n[[faults]]\nkind = \"rotor_loss\"\nrotor = 2\nloss = 1.0\n[[faults]]\nkind = \"rotor_loss\"\nrotor = 3\nloss = 1.0\n[[faults]]\nkind = \"rotor_loss\"\nrotor = 4\nloss = 1.0\n";
+
+pub fn mc_file(d: &Path, name: &str, controller: &str, runs: &str) -> String {
+    let o = run_in(
+        d,
+        &[
+            "montecarlo",
+            "--scenario",
+            "1",
+            "--controller",
+            controller,
+            "--runs",
+            runs,
+            "--out",
+            name,
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    std::fs::read_to_string(d.join(name)).unwrap()
+}
+
+pub fn published(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../reference/scenario1")
+        .join(name);
+    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
