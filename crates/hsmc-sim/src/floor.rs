@@ -1,17 +1,30 @@
 //! The physical floor of the set-point RMSE: no controller can track a
 //! step better than the thrust limit allows.
 //!
-//! Starting at rest a distance D from the target, with the acceleration
-//! along the axis bounded by `a`, the distance left at time t is at least
-//! `max(0, D - a t² / 2)` (full acceleration towards the target, without
-//! even braking, is the fastest any trajectory can close it). So for every
-//! feasible trajectory `∫₀ᵀ e² dt ≥ ∫₀^{T₀} (D - a t²/2)² dt = (8/15) D² T₀`
-//! with `T₀ = √(2D/a)` (for `T₀ ≤ T`), and `RMSE ≥ √((8/15) D² T₀ / T)`.
-//! The bound on `a` per axis alone (each axis may have all the thrust):
-//! up `Fz_max/m - g`, down `g - Fz_min/m`, horizontal `√((Fz_max/m)² - g²)`
-//! (the thrust tilted just enough to hold the altitude). It ignores the
-//! attitude dynamics (the tilt takes time), the sharing of the thrust
-//! between axes and the sampling, so the true floor is higher.
+//! The vehicle's acceleration is `f/m - g e3` with the thrust vector `f`
+//! of magnitude at most `Fz_max` in any direction (the tilt turns it; the
+//! attitude dynamics that take time to tilt are ignored, which keeps the
+//! bounds below every real manoeuvre). Starting at rest at offset `D` from
+//! the target, every position reachable at time t lies in the ball of
+//! centre `-(t²/2) g e3` and radius `(t²/2) Fz_max/m` (the set of
+//! `∫(t-s) a(s) ds` with `a` in a convex set `U` is `(t²/2) U`). So:
+//!
+//! - per axis, the error left at time t is at least `max(0, D_i - a_i t²/2)`
+//!   with `a_i` the ball's reach along the axis (horizontal `Fz_max/m`, all
+//!   the thrust tilted sideways; up `Fz_max/m - g`), which integrates to
+//!   `RMSE_i ≥ √((8/15) D_i² √(2 D_i / a_i) / T)` ([`step_rmse_floor`]);
+//! - jointly, the position error is at least `d(t) = max(0, |D + (t²/2) g
+//!   e3| - (t²/2) Fz_max/m)`, the distance of the target from the reachable
+//!   ball, so the position RMSE (norm over x, y, z) is at least
+//!   `√(∫ d² dt / T)`: the thrust is shared between the axes that move at
+//!   once, which the per-axis bounds let each axis have alone;
+//! - no manoeuvre reaches the target before `d(t)` first vanishes.
+//!
+//! Next to the bounds, [`SetpointFloor::manoeuvre`] is a feasible
+//! minimum-time manoeuvre (for the point-mass with instant tilt): along the
+//! straight line, full acceleration then full braking with the largest
+//! acceleration whose reverse the thrust also allows, rest to rest; its
+//! RMSE is what an ideal controller flying it would score, above the bound.
 
 use hsmc_core::params::VehicleParams;
 
@@ -36,21 +49,102 @@ pub fn step_rmse_floor(distance: f64, accel: f64, duration: f64) -> f64 {
     (integral / duration).sqrt()
 }
 
-/// Per-axis RMSE floors [x, y, z] (m) of a step `step` (m) from rest.
-pub fn setpoint_floor(v: &VehicleParams, step: [f64; 3], duration: f64) -> [f64; 3] {
+/// The floors of a set-point step and a minimum-time manoeuvre that flies it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct SetpointFloor {
+    /// Lower bound on the RMSE per axis [x, y, z] (m), each axis alone.
+    pub axis: [f64; 3],
+    /// Lower bound on the position RMSE (norm over x, y, z) with the thrust
+    /// shared (m).
+    pub position: f64,
+    /// No manoeuvre reaches the target earlier (s).
+    pub reach_time: f64,
+    /// Duration of the straight-line minimum-time manoeuvre, rest to rest (s).
+    pub manoeuvre_time: f64,
+    /// RMSE per axis of that manoeuvre (m).
+    pub manoeuvre_axis: [f64; 3],
+    /// Its position RMSE (m).
+    pub manoeuvre_position: f64,
+}
+
+/// Simpson's rule of `f` over `[0, end]`.
+fn integrate(f: impl Fn(f64) -> f64, end: f64) -> f64 {
+    const N: usize = 20_000;
+    if end <= 0.0 {
+        return 0.0;
+    }
+    let h = end / N as f64;
+    let mut sum = f(0.0) + f(end);
+    for i in 1..N {
+        sum += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * h / 3.0
+}
+
+/// The floors of a step `step` (m, from rest) over `duration` (s).
+pub fn setpoint_floor(v: &VehicleParams, step: [f64; 3], duration: f64) -> SetpointFloor {
     let top = v.fz_max / v.mass;
     let g = v.gravity;
-    let horizontal = (top * top - g * g).max(0.0).sqrt();
-    let vertical = if step[2] >= 0.0 {
-        top - g
-    } else {
-        g - v.fz_min / v.mass
-    };
-    [
-        step_rmse_floor(step[0], horizontal, duration),
-        step_rmse_floor(step[1], horizontal, duration),
+    // Down, a flipped vehicle could add its thrust to gravity.
+    let vertical = if step[2] >= 0.0 { top - g } else { top + g };
+    let axis = [
+        step_rmse_floor(step[0], top, duration),
+        step_rmse_floor(step[1], top, duration),
         step_rmse_floor(step[2], vertical, duration),
-    ]
+    ];
+    let norm = (step[0] * step[0] + step[1] * step[1] + step[2] * step[2]).sqrt();
+    let gap = |t: f64| {
+        let h = t * t / 2.0;
+        let c = [step[0], step[1], step[2] + h * g];
+        ((c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() - h * top).max(0.0)
+    };
+    // d(t) = 0 where h² (A² - g²) - 2 g D_z h - |D|² = 0, h = t²/2.
+    let k = top * top - g * g;
+    let h = (g * step[2] + (g * g * step[2] * step[2] + k * norm * norm).sqrt()) / k;
+    let reach_time = (2.0 * h).sqrt();
+    let position = (integrate(|t| gap(t).powi(2), reach_time.min(duration)) / duration).sqrt();
+    // Straight line: the largest s with s u and -s u both reachable, i.e.
+    // |s u ± g e3| <= A: s² + 2 g s |u_z| + g² <= A².
+    let uz = if norm > 0.0 {
+        (step[2] / norm).abs()
+    } else {
+        0.0
+    };
+    let s = -g * uz + (g * g * uz * uz + k).sqrt();
+    let manoeuvre_time = 2.0 * (norm / s).sqrt();
+    let half = manoeuvre_time / 2.0;
+    let left = |t: f64| {
+        if t < half {
+            norm - s * t * t / 2.0
+        } else if t < manoeuvre_time {
+            s * (manoeuvre_time - t).powi(2) / 2.0
+        } else {
+            0.0
+        }
+    };
+    let manoeuvre_position =
+        (integrate(|t| left(t).powi(2), manoeuvre_time.min(duration)) / duration).sqrt();
+    let share = |i: usize| {
+        if norm > 0.0 {
+            step[i].abs() / norm
+        } else {
+            0.0
+        }
+    };
+    SetpointFloor {
+        axis,
+        position,
+        reach_time,
+        manoeuvre_time,
+        manoeuvre_axis: [0, 1, 2].map(|i| share(i) * manoeuvre_position),
+        manoeuvre_position,
+    }
+}
+
+/// The floors of the paper's set point ([12, 12, 12] m from the origin,
+/// 15 s) for `v`.
+pub fn papers_setpoint_floor(v: &VehicleParams) -> SetpointFloor {
+    setpoint_floor(v, [12.0, 12.0, 12.0], 15.0)
 }
 
 #[cfg(test)]
@@ -60,22 +154,49 @@ mod tests {
     #[test]
     fn floor_of_the_papers_set_point() {
         let v = VehicleParams::default();
-        let f = setpoint_floor(&v, [12.0, 12.0, 12.0], 15.0);
+        let f = papers_setpoint_floor(&v);
         // z: a = 50/1.96 - 9.81 = 15.70 m/s², T0 = 1.236 s,
         // sqrt(8/15 · 144 · 1.236 / 15) = 2.516 m.
         let az: f64 = 50.0 / 1.96 - 9.81;
         let want = (8.0 / 15.0 * 144.0 * (24.0 / az).sqrt() / 15.0).sqrt();
         assert!(
-            (f[2] - want).abs() < 1e-12 && (f[2] - 2.516).abs() < 1e-3,
-            "{}",
-            f[2]
+            (f.axis[2] - want).abs() < 1e-12 && (f.axis[2] - 2.516).abs() < 1e-3,
+            "{:?}",
+            f.axis
         );
-        assert!(f[0] == f[1] && f[0] < f[2], "{f:?}");
+        assert!(f.axis[0] == f.axis[1] && f.axis[0] < f.axis[2], "{f:?}");
+        // The joint bound is at least the per-axis ones together (each
+        // coordinate of the reachable ball obeys its axis's bound) and the
+        // manoeuvre lies above it.
+        let hypot = f.axis.iter().map(|x| x * x).sum::<f64>().sqrt();
+        assert!(f.position >= hypot - 1e-9, "{} < {hypot}", f.position);
+        assert!(f.manoeuvre_position > f.position && f.manoeuvre_time > f.reach_time);
         // The integral closes continuously when the target is just reached.
         let t0 = (2.0 * 12.0 / az).sqrt();
         let a = step_rmse_floor(12.0, az, t0);
         let b = step_rmse_floor(12.0, az, t0 * (1.0 - 1e-9));
         assert!((a - b).abs() < 1e-6);
+    }
+
+    /// Without gravity a step along one axis has the joint bound equal to
+    /// that axis's closed form, the reach time √(2D/A) and the rest-to-rest
+    /// bang-bang time 2√(D/A) with RMSE from its closed form.
+    #[test]
+    fn joint_floor_reduces_to_the_closed_forms() {
+        let v = VehicleParams {
+            gravity: 0.0,
+            ..VehicleParams::default()
+        };
+        let (d, a, t) = (12.0, 50.0 / 1.96, 15.0);
+        let f = setpoint_floor(&v, [d, 0.0, 0.0], t);
+        assert!((f.position - f.axis[0]).abs() < 1e-9, "{f:?}");
+        assert!((f.reach_time - (2.0 * d / a).sqrt()).abs() < 1e-12);
+        assert!((f.manoeuvre_time - 2.0 * (d / a).sqrt()).abs() < 1e-12);
+        // ∫ over each half: (D - a t²/2)² and (a t²/2)² from 0 to τ = √(D/a).
+        let tau = (d / a).sqrt();
+        let i = d * d * tau - d * a * tau.powi(3) / 3.0 + a * a * tau.powi(5) / 10.0;
+        assert!((f.manoeuvre_position - (i / t).sqrt()).abs() < 1e-9);
+        assert!((f.manoeuvre_axis[0] - f.manoeuvre_position).abs() < 1e-12);
     }
 
     /// Every controller, with the paper's and the tuned gains, stays above
@@ -93,7 +214,7 @@ mod tests {
                 .overlay_toml(tuned, "tuned.toml")
                 .unwrap(),
         ] {
-            let f = setpoint_floor(&cfg.vehicle, [12.0, 12.0, 12.0], 15.0);
+            let f = papers_setpoint_floor(&cfg.vehicle);
             for kind in ControllerKind::ALL {
                 let r = run(
                     &cfg,
@@ -103,13 +224,16 @@ mod tests {
                 )
                 .unwrap();
                 let m = r.metrics.unwrap();
-                for (a, rmse) in [m.x.rmse, m.y.rmse, m.z.rmse].into_iter().enumerate() {
+                let rmse = [m.x.rmse, m.y.rmse, m.z.rmse];
+                for (a, r) in rmse.into_iter().enumerate() {
                     assert!(
-                        rmse > f[a],
-                        "{kind:?} axis {a}: {rmse} below the floor {}",
-                        f[a]
+                        r > f.axis[a],
+                        "{kind:?} axis {a}: {r} below the floor {}",
+                        f.axis[a]
                     );
                 }
+                let p = rmse.iter().map(|x| x * x).sum::<f64>().sqrt();
+                assert!(p > f.position, "{kind:?}: {p} below {}", f.position);
             }
         }
     }

@@ -9,6 +9,7 @@ pub mod metrics;
 pub mod montecarlo;
 pub mod noise;
 pub mod output;
+pub mod published;
 pub mod runner;
 pub mod sim;
 pub mod tune;

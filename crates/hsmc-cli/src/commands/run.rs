@@ -73,5 +73,8 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     };
     write_outputs(&r, None, a.metrics.as_deref())?;
     out!("{TABLE_HEAD}\n{}", table_row(&r));
+    if let Some(row) = hsmc_sim::output::markdown::floor_row(&cfg, &reference) {
+        out!("{row}");
+    }
     Ok(report_divergence(&r))
 }

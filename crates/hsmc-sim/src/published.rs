@@ -1,0 +1,199 @@
+//! The paper's published tracking RMSE per method, scenario and axis: the
+//! targets the tuned configurations are judged against.
+//!
+//! Scenario 1 from the published curves (reference/scenario1, the RMSE of
+//! each method's curve against the published reference); scenarios 2 and 3,
+//! whose curves the paper does not publish as data, from the `paper`
+//! preset's re-simulation of the published model (which matches the
+//! scenario-1 curves within 0.2 % on x, y, z), averaged over the held-out
+//! seeds 100..=199. [`resimulate`] and [`from_curves`] recompute them; a test
+//! checks the table against both.
+
+use crate::config::{Config, ConfigError};
+use crate::montecarlo::run_member;
+use crate::user_reference::ReferenceSource;
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use rayon::prelude::*;
+
+/// Seeds of the re-simulated scenarios 2 and 3 (the leaderboard's held-out
+/// seeds).
+pub const RESIMULATION_SEEDS: std::ops::RangeInclusive<u64> = 100..=199;
+
+/// Published RMSE [x, y, z (m), psi (rad)] of `kind` on `scenario`.
+pub fn published_rmse(scenario: Scenario, kind: ControllerKind) -> [f64; 4] {
+    use ControllerKind::*;
+    let s = match scenario {
+        Scenario::Setpoint => 0,
+        Scenario::Trajectory => 1,
+        Scenario::Square => 2,
+    };
+    let k = match kind {
+        Ahsmc => 0,
+        Ihsmc => 1,
+        Chsmc => 2,
+        Pid => 3,
+        Sosmc => 4,
+    };
+    PUBLISHED[s][k]
+}
+
+/// Rows: scenario 1, 2, 3; columns: AHSMC, IHSMC, CHSMC, PID, SO-SMC.
+const PUBLISHED: [[[f64; 4]; 5]; 3] = [
+    [
+        [4.2171, 4.2201, 4.6207, 0.1755],
+        [4.3088, 4.3358, 2.9958, 0.1776],
+        [4.2752, 4.2895, 4.0828, 0.1803],
+        [4.8988, 4.5011, 2.6791, 0.0894],
+        [4.0005, 4.2752, 2.6742, 0.1803],
+    ],
+    [
+        [0.5702, 0.5759, 0.0435, 0.0813],
+        [0.5701, 0.5694, 0.0527, 0.0850],
+        [0.5697, 0.5705, 0.0550, 0.0850],
+        [0.5753, 0.5881, 0.1060, 0.0445],
+        [0.3390, 0.8616, 0.0018, 0.0902],
+    ],
+    [
+        [0.5939, 0.6020, 0.7501, 0.0461],
+        [0.6109, 0.6231, 0.5146, 0.0524],
+        [0.6076, 0.6178, 0.6785, 0.0523],
+        [0.5696, 0.5788, 0.3650, 0.0240],
+        [0.5942, 0.6204, 0.3928, 0.0508],
+    ],
+];
+
+/// The target for a tuned configuration: at least 20 % below the
+/// published RMSE on x and y, no worse on z and psi.
+pub fn target_rmse(scenario: Scenario, kind: ControllerKind) -> [f64; 4] {
+    let p = published_rmse(scenario, kind);
+    [0.8 * p[0], 0.8 * p[1], p[2], p[3]]
+}
+
+/// The best of the five published methods per axis on `scenario`.
+pub fn best_published(scenario: Scenario) -> [f64; 4] {
+    let mut best = [f64::INFINITY; 4];
+    for k in ControllerKind::ALL {
+        let p = published_rmse(scenario, k);
+        for a in 0..4 {
+            best[a] = best[a].min(p[a]);
+        }
+    }
+    best
+}
+
+/// The median of the five published methods per axis on `scenario`: one
+/// scale for every controller (the best would let SO-SMC-EKF's 1.8 mm z on
+/// the trajectory dominate any sum).
+pub fn median_published(scenario: Scenario) -> [f64; 4] {
+    let mut m = [0.0; 4];
+    for (a, v) in m.iter_mut().enumerate() {
+        let mut col: Vec<f64> = ControllerKind::ALL
+            .iter()
+            .map(|&k| published_rmse(scenario, k)[a])
+            .collect();
+        col.sort_by(f64::total_cmp);
+        *v = col[col.len() / 2];
+    }
+    m
+}
+
+/// RMSE [x, y, z, psi] of each method's published scenario-1 curves in
+/// `dir` (`setpoint_<signal>uav.csv`, columns `t, Reference, <method>...`).
+pub fn from_curves(dir: &std::path::Path, kind: ControllerKind) -> Result<[f64; 4], String> {
+    let mut out = [0.0; 4];
+    for (a, sig) in ["x", "y", "z", "psi"].iter().enumerate() {
+        let path = dir.join(format!("setpoint_{sig}uav.csv"));
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+        let col = header
+            .iter()
+            .position(|h| *h == kind.label())
+            .ok_or_else(|| format!("{}: no column {}", path.display(), kind.label()))?;
+        let (mut sq, mut n) = (0.0, 0usize);
+        for l in lines {
+            let v: Vec<f64> = l.split(',').filter_map(|s| s.parse().ok()).collect();
+            if v.len() > col {
+                sq += (v[col] - v[1]).powi(2);
+                n += 1;
+            }
+        }
+        out[a] = (sq / n.max(1) as f64).sqrt();
+    }
+    Ok(out)
+}
+
+/// Mean RMSE [x, y, z, psi] of the `paper` preset's re-simulation of `kind`
+/// on `scenario` over `seeds` (in parallel).
+pub fn resimulate(
+    scenario: Scenario,
+    kind: ControllerKind,
+    seeds: &[u64],
+) -> Result<[f64; 4], ConfigError> {
+    let cfg = Config::paper().resolve(kind, scenario.name())?;
+    let src = ReferenceSource::Scenario(scenario);
+    let runs: Vec<[f64; 4]> = seeds
+        .par_iter()
+        .enumerate()
+        .map(|(i, &seed)| {
+            let r = run_member(&cfg, &src, kind, i, seed, None);
+            [r.rmse_x, r.rmse_y, r.rmse_z, r.rmse_psi]
+        })
+        .collect();
+    let mut mean = [0.0; 4];
+    for r in &runs {
+        for a in 0..4 {
+            mean[a] += r[a] / runs.len().max(1) as f64;
+        }
+    }
+    Ok(mean)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The table is what its sources give: the checkout's published curves
+    /// for scenario 1 and the paper preset's re-simulation over seeds
+    /// 100..=199 for scenarios 2 and 3 (to the table's 4 decimals).
+    #[test]
+    fn table_matches_its_sources() {
+        let dir =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
+        let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();
+        for s in Scenario::ALL {
+            for k in ControllerKind::ALL {
+                let got = if s == Scenario::Setpoint {
+                    from_curves(&dir, k).unwrap()
+                } else {
+                    resimulate(s, k, &seeds).unwrap()
+                };
+                let table = published_rmse(s, k);
+                let tol = |v: f64| {
+                    if s == Scenario::Setpoint {
+                        0.5e-4 + 1e-12
+                    } else {
+                        0.01 * v
+                    }
+                };
+                for a in 0..4 {
+                    assert!(
+                        (got[a] - table[a]).abs() <= tol(table[a]),
+                        "{k:?} on {s:?} axis {a}: {} vs the table's {}",
+                        got[a],
+                        table[a]
+                    );
+                }
+            }
+        }
+        // The target is 0.8 × on x, y and 1 × on z, psi.
+        let (p, t) = (
+            published_rmse(Scenario::Square, ControllerKind::Ahsmc),
+            target_rmse(Scenario::Square, ControllerKind::Ahsmc),
+        );
+        assert_eq!(t, [0.8 * p[0], 0.8 * p[1], p[2], p[3]]);
+        assert_eq!(best_published(Scenario::Trajectory)[2], 0.0018);
+    }
+}
