@@ -43,6 +43,33 @@ pub(crate) enum Command {
     Faults(FaultsArgs),
     /// Tune one controller's gains with CMA-ES on chosen scenarios and seeds.
     Tune(TuneArgs),
+    /// Paper vs tuned gains of every controller on held-out seeds, nominal and under the fault suite, with 95 % intervals and ranks.
+    Leaderboard(LeaderboardArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct LeaderboardArgs {
+    /// Seeds per cell (seeds SEED..SEED+RUNS-1).
+    #[arg(long, default_value_t = 100)]
+    pub(crate) runs: usize,
+    /// First seed; the tuning trained on 0..9, so the default holds them out.
+    #[arg(long, default_value_t = 100)]
+    pub(crate) seed: u64,
+    /// Comma-separated scenarios.
+    #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
+    pub(crate) scenarios: ScenarioList,
+    /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all.
+    #[arg(long, default_value = "all")]
+    pub(crate) conditions: String,
+    /// TOML file of the tuned gains [default: the built-in configs/tuned.toml].
+    #[arg(long)]
+    pub(crate) tuned: Option<PathBuf>,
+    /// Write leaderboard.md, .csv, .json and the figure leaderboard.png here (created if missing).
+    #[arg(long)]
+    pub(crate) out_dir: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub(crate) jobs: Option<usize>,
 }
 
 #[derive(Args)]
@@ -52,7 +79,7 @@ pub(crate) struct TuneArgs {
     /// Comma-separated scenarios each candidate flies.
     #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
     pub(crate) scenarios: ScenarioList,
-    #[arg(long, value_enum, default_value_t = hsmc_sim::tune::Objective::Rmse)]
+    #[arg(long, value_enum, default_value_t = hsmc_sim::tune::Objective::Target)]
     pub(crate) objective: hsmc_sim::tune::Objective,
     /// Candidate evaluations (each flies every scenario and seed).
     #[arg(long, default_value_t = 240)]

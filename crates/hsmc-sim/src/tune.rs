@@ -26,12 +26,45 @@ pub const DIVERGED_COST: f64 = 100.0;
 pub const LIMIT_SHARE_FREE: f64 = 0.02;
 /// Penalty per unit of limit share beyond [`LIMIT_SHARE_FREE`].
 pub const LIMIT_PENALTY: f64 = 10.0;
+/// Variation of the applied thrust, Σ|ΔFz| / T (N/s), allowed without
+/// penalty: far above the smooth laws (0.4-10 N/s with the paper's or tuned
+/// gains), below SO-SMC-EKF's switching (590-680 N/s with the paper's gains).
+pub const CHATTER_FREE: f64 = 100.0;
+/// Penalty per N/s of thrust variation beyond [`CHATTER_FREE`]: 1 for
+/// 100 N/s more, about the objective's value at its optimum (with 1e-3 the
+/// search bought 0.02 of RMSE objective with SO-SMC-EKF switching 50 % more
+/// than with the paper's gains).
+pub const CHATTER_PENALTY: f64 = 1e-2;
+
+/// The target objective aims this far inside the target, so that seeds
+/// other than the training ones meet it too.
+pub const TARGET_MARGIN: f64 = 0.95;
+/// Penalty of the target objective per unit of relative excess.
+pub const TARGET_PENALTY: f64 = 10.0;
+
+/// The target objective of one run with per-axis `rmse`.
+pub fn target_objective(rmse: &[f64; 4], scenario: Scenario, kind: ControllerKind) -> f64 {
+    let scale = crate::published::median_published(scenario);
+    let target = crate::published::target_rmse(scenario, kind);
+    (0..4)
+        .map(|a| {
+            rmse[a] / scale[a] / 4.0
+                + TARGET_PENALTY * (rmse[a] / (TARGET_MARGIN * target[a]) - 1.0).max(0.0)
+        })
+        .sum()
+}
 
 /// What a candidate is judged on (per run; the mean over runs is minimised).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Objective {
+    /// Each axis's RMSE relative to the median of the five published
+    /// methods' on that scenario (one scale for every controller), averaged
+    /// over x, y, z, psi, plus [`TARGET_PENALTY`] per unit by which an axis
+    /// exceeds [`TARGET_MARGIN`] × the method's target (20 % below its
+    /// published RMSE on x and y, no worse on z and psi; `published`).
+    Target,
     /// RMSE x + y + z (m) + psi (rad).
     Rmse,
     /// Σ over x, y, z, psi of ∫ t |e| dt / T² (time-weighted: late errors
@@ -45,6 +78,7 @@ pub enum Objective {
 impl Objective {
     pub fn name(self) -> &'static str {
         match self {
+            Objective::Target => "target",
             Objective::Rmse => "rmse",
             Objective::Itae => "itae",
             Objective::EffortWeighted => "effort-weighted",
@@ -258,6 +292,8 @@ pub struct Evaluation {
     pub effort: f64,
     /// Share of steps with Fz at a limit.
     pub limit_share: f64,
+    /// Σ|ΔFz| / T of the applied thrust (N/s), mean over runs.
+    pub fz_variation: f64,
     pub diverged: usize,
     pub runs: usize,
 }
@@ -272,6 +308,8 @@ struct RunCost {
     torque: f64,
     effort: f64,
     clamped: usize,
+    last_fz: Option<f64>,
+    fz_variation: f64,
 }
 
 impl RunCost {
@@ -286,6 +324,10 @@ impl RunCost {
         self.torque += r.u[1] * r.u[1] + r.u[2] * r.u[2] + r.u[3] * r.u[3];
         self.effort += r.u[0] * r.u[0] * ts;
         self.clamped += usize::from(r.thrust_clamped);
+        if let Some(prev) = self.last_fz {
+            self.fz_variation += (r.u[0] - prev).abs();
+        }
+        self.last_fz = Some(r.u[0]);
         self.n += 1;
     }
 }
@@ -306,7 +348,8 @@ pub fn evaluate(
             jobs.push((s, resolved.clone(), seed));
         }
     }
-    let results: Vec<(f64, f64, [f64; 4], f64, f64, bool)> = jobs
+    // One Evaluation per run (runs = 1), averaged below in a fixed order.
+    let results: Vec<Evaluation> = jobs
         .par_iter()
         .map(|(s, resolved, seed)| {
             let src = ReferenceSource::Scenario(*s);
@@ -319,6 +362,7 @@ pub fn evaluate(
             let rmse = acc.sq.map(|v| (v / n).sqrt());
             let duration = spec.duration;
             let obj = match objective {
+                Objective::Target => target_objective(&rmse, *s, kind),
                 Objective::Rmse => rmse.iter().sum(),
                 Objective::Itae => acc.itae.iter().sum::<f64>() / (duration * duration),
                 Objective::EffortWeighted => {
@@ -328,7 +372,10 @@ pub fn evaluate(
                 }
             };
             let share = acc.clamped as f64 / n;
-            let mut cost = obj + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0);
+            let chatter = acc.fz_variation / duration;
+            let mut cost = obj
+                + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0)
+                + CHATTER_PENALTY * (chatter - CHATTER_FREE).max(0.0);
             let diverged = match &res {
                 Ok(()) => false,
                 Err(d) => {
@@ -339,12 +386,21 @@ pub fn evaluate(
             if !cost.is_finite() {
                 cost = 2.0 * DIVERGED_COST;
             }
-            (cost, obj, rmse, acc.effort / duration, share, diverged)
+            Evaluation {
+                cost,
+                objective: obj,
+                rmse,
+                effort: acc.effort / duration,
+                limit_share: share,
+                fz_variation: chatter,
+                diverged: usize::from(diverged),
+                runs: 1,
+            }
         })
         .collect();
     let runs = results.len();
     let m = runs.max(1) as f64;
-    let finished: Vec<_> = results.iter().filter(|r| !r.5).collect();
+    let finished: Vec<_> = results.iter().filter(|r| r.diverged == 0).collect();
     let f = finished.len().max(1) as f64;
     let mut e = Evaluation {
         runs,
@@ -352,15 +408,16 @@ pub fn evaluate(
         ..Default::default()
     };
     for r in &results {
-        e.cost += r.0 / m;
+        e.cost += r.cost / m;
     }
     for r in &finished {
-        e.objective += r.1 / f;
+        e.objective += r.objective / f;
         for a in 0..4 {
-            e.rmse[a] += r.2[a] / f;
+            e.rmse[a] += r.rmse[a] / f;
         }
-        e.effort += r.3 / f;
-        e.limit_share += r.4 / f;
+        e.effort += r.effort / f;
+        e.limit_share += r.limit_share / f;
+        e.fz_variation += r.fz_variation / f;
     }
     if finished.is_empty() {
         e.objective = f64::NAN;

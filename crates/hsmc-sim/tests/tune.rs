@@ -73,3 +73,50 @@ fn every_controller_has_a_search_space_of_positive_gains() {
         );
     }
 }
+
+/// Each shipped `configs/tuned-<controller>.toml`, loaded as `--config`
+/// loads it, flies the default tuning set (three scenarios × seeds 0..9) to
+/// the objective and cost its header records.
+#[test]
+fn shipped_tuned_files_reproduce_their_recorded_objective() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let seeds: Vec<u64> = (0..=9).collect();
+    for kind in ControllerKind::ALL {
+        let path = dir.join(format!("tuned-{}.toml", kind.name()));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("--objective target --budget 240 --seeds 0..9 --seed 1"));
+        let after = text.lines().find(|l| l.starts_with("# after:")).unwrap();
+        let field = |name: &str| -> f64 {
+            let rest = &after[after.find(name).unwrap() + name.len()..];
+            let end = rest.find([' ', ')', ',']).unwrap();
+            rest[..end].parse().unwrap()
+        };
+        let loaded = Config::default().overlay_file(&path).unwrap();
+        let e = evaluate(&loaded, kind, &Scenario::ALL, &seeds, Objective::Target).unwrap();
+        assert!(
+            (e.objective - field("objective ")).abs() < 1e-4
+                && (e.cost - field("(cost ")).abs() < 1e-4,
+            "{kind:?}: {} / {} vs the header's {after}",
+            e.objective,
+            e.cost
+        );
+    }
+}
+
+/// The target objective by hand: at the margin × target on every axis
+/// only the scaled RMSE counts; 1 % past it adds the penalty.
+#[test]
+fn target_objective_matches_its_definition() {
+    use hsmc_sim::published::{median_published, target_rmse};
+    use hsmc_sim::tune::{target_objective, TARGET_MARGIN, TARGET_PENALTY};
+    let (s, k) = (Scenario::Square, ControllerKind::Ihsmc);
+    let t = target_rmse(s, k);
+    let m = median_published(s);
+    let at = t.map(|v| v * TARGET_MARGIN);
+    let base: f64 = (0..4).map(|a| at[a] / m[a] / 4.0).sum();
+    assert!((target_objective(&at, s, k) - base).abs() < 1e-12);
+    let mut past = at;
+    past[2] *= 1.01;
+    let want = base + at[2] * 0.01 / m[2] / 4.0 + TARGET_PENALTY * 0.01;
+    assert!((target_objective(&past, s, k) - want).abs() < 1e-9);
+}

@@ -59,7 +59,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     );
     let summary = |label: &str, e: &hsmc_sim::tune::Evaluation| {
         format!(
-            "{label}: objective {:.4} (cost {:.4}), RMSE x {:.4} y {:.4} z {:.4} psi {:.4}, effort {:.1} N², thrust at a limit {:.2} % of steps, {} of {} runs diverged",
+            "{label}: objective {:.4} (cost {:.4}), RMSE x {:.4} y {:.4} z {:.4} psi {:.4}, effort {:.1} N², thrust at a limit {:.2} % of steps, thrust variation {:.1} N/s, {} of {} runs diverged",
             e.objective,
             e.cost,
             e.rmse[0],
@@ -68,6 +68,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
             e.rmse[3],
             e.effort,
             100.0 * e.limit_share,
+            e.fz_variation,
             e.diverged,
             e.runs
         )
