@@ -53,6 +53,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => commands::cmd_bench(a),
         Command::Faults(a) => commands::cmd_faults(a),
         Command::Tune(a) => commands::cmd_tune(a),
+        Command::Leaderboard(a) => commands::cmd_leaderboard(a),
     };
     let code = match res {
         Ok(code) => code,

@@ -218,6 +218,49 @@ fn tune_checks_its_arguments_first() {
 }
 
 #[test]
+fn leaderboard_checks_its_arguments_first() {
+    // 66-69.
+    let lb = |extra: &[&'static str]| -> Vec<&'static str> {
+        ["leaderboard", "--runs", "2"]
+            .iter()
+            .copied()
+            .chain(extra.iter().copied())
+            .collect()
+    };
+    case(
+        "lb_condition",
+        &[],
+        &lb(&["--conditions", "nominal,hail"]),
+        2,
+        &["--conditions", "hail"],
+    );
+    case(
+        "lb_condition_twice",
+        &[],
+        &lb(&["--conditions", "nominal,nominal"]),
+        2,
+        &["--conditions", "twice"],
+    );
+    case(
+        "lb_runs",
+        &[],
+        &["leaderboard", "--runs", "0"],
+        2,
+        &["--runs"],
+    );
+    case(
+        "lb_tuned",
+        &[(
+            "t.toml",
+            "[per_controller.ahsmc.controllers.ahsmc]\nc1 = -1.0\n",
+        )],
+        &lb(&["--tuned", "t.toml"]),
+        2,
+        &["c1"],
+    );
+}
+
+#[test]
 fn flags_are_checked() {
     // 57-59.
     case(

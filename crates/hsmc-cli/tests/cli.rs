@@ -327,3 +327,46 @@ fn noise_file_is_replayed_and_a_bad_one_is_named() {
         "{e}"
     );
 }
+
+#[test]
+fn leaderboard_writes_its_tables_with_the_floor_and_figure() {
+    let d = tmp("leaderboard");
+    let o = hsmc(&[
+        "leaderboard",
+        "--runs",
+        "2",
+        "--scenarios",
+        "setpoint",
+        "--conditions",
+        "nominal,dropout",
+        "--out-dir",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(d.join("leaderboard.md")).unwrap();
+    assert_eq!(
+        md,
+        String::from_utf8_lossy(&o.stdout)
+            .trim_end_matches('\n')
+            .to_string()
+            + "\n"
+    );
+    for needle in [
+        "physical floor",
+        "minimum-time manoeuvre",
+        "AHSMC-EKF (tuned)",
+        "PID-EKF (published model)",
+        "| setpoint | AHSMC-EKF | published | 4.2171 |",
+        "dropout",
+    ] {
+        assert!(md.contains(needle), "no '{needle}' in\n{md}");
+    }
+    let csv = std::fs::read_to_string(d.join("leaderboard.csv")).unwrap();
+    // Header + 2 conditions × 10 entries + 5 published-model cells.
+    assert_eq!(csv.lines().count(), 1 + 20 + 5);
+    let png = std::fs::read(d.join("leaderboard.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("leaderboard.json")).unwrap()).unwrap();
+    assert_eq!(json.as_array().unwrap().len(), 25);
+}

@@ -3,6 +3,7 @@
 
 pub mod convergence;
 pub mod heatmap;
+pub mod leaderboard;
 pub mod noise_recovery;
 pub mod plot;
 pub mod published;

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod config;
 pub mod faults;
 pub mod floor;
+pub mod leaderboard;
 pub mod metrics;
 pub mod montecarlo;
 pub mod noise;

@@ -93,7 +93,7 @@ impl SuiteEntry {
     }
 
     /// The plant of seed `seed` (the controller's model stays `cfg.vehicle`).
-    fn plant(
+    pub fn plant(
         &self,
         cfg: &Config,
         seed: u64,

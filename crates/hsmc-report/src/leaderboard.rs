@@ -1,0 +1,133 @@
+//! The leaderboard figure: per scenario, the nominal position RMSE of each
+//! controller with the paper's gains (grey) and tuned (blue), with its 95 %
+//! bootstrap interval as an error bar.
+
+use crate::plot::{register_font, PlotError, FONT};
+use hsmc_sim::leaderboard::{Cell, Gains};
+use plotters::prelude::*;
+use std::path::Path;
+
+const SHORT: [(&str, &str); 5] = [
+    ("ahsmc", "AHSMC"),
+    ("ihsmc", "IHSMC"),
+    ("chsmc", "CHSMC"),
+    ("pid", "PID"),
+    ("sosmc", "SO-SMC"),
+];
+
+/// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
+/// a red line on its panel.
+pub fn write_leaderboard_figure(
+    path: &Path,
+    title: &str,
+    cells: &[Cell],
+    setpoint_floor: Option<f64>,
+) -> Result<(), PlotError> {
+    register_font();
+    let err = |e: String| PlotError {
+        file: path.display().to_string(),
+        msg: e,
+    };
+    let mut scenarios: Vec<&str> = Vec::new();
+    for c in cells.iter().filter(|c| c.condition == "nominal") {
+        if !scenarios.contains(&c.scenario.as_str()) {
+            scenarios.push(&c.scenario);
+        }
+    }
+    let panels = scenarios.len().max(1);
+    let root = BitMapBackend::new(path, (420 * panels as u32 + 40, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let root = root
+        .titled(title, (FONT, 20))
+        .map_err(|e| err(e.to_string()))?;
+    for (area, scenario) in root.split_evenly((1, panels)).iter().zip(&scenarios) {
+        let here: Vec<&Cell> = cells
+            .iter()
+            .filter(|c| {
+                c.condition == "nominal" && c.scenario == *scenario && c.not_applicable.is_none()
+            })
+            .collect();
+        let hi = here
+            .iter()
+            .map(|c| c.position_rmse.hi)
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max)
+            * 1.4;
+        let mut chart = ChartBuilder::on(area)
+            .caption(*scenario, (FONT, 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.5f64..4.5, 0.0..hi.max(1e-3))
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_labels(5)
+            .x_label_formatter(&|x| {
+                let i = x.round() as usize;
+                SHORT.get(i).map_or(String::new(), |s| s.1.to_string())
+            })
+            .y_desc("position RMSE (m)")
+            .label_style((FONT, 13))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (gains, dx, colour) in [
+            (Gains::Paper, -0.18, RGBColor(150, 150, 150)),
+            (Gains::Tuned, 0.18, RGBColor(40, 90, 200)),
+        ] {
+            let pts: Vec<(f64, &Cell)> = here
+                .iter()
+                .filter(|c| c.gains == gains)
+                .filter_map(|c| {
+                    let i = SHORT.iter().position(|s| s.0 == c.controller)?;
+                    Some((i as f64 + dx, *c))
+                })
+                .collect();
+            chart
+                .draw_series(pts.iter().map(|(x, c)| {
+                    Rectangle::new(
+                        [(x - 0.15, 0.0), (x + 0.15, c.position_rmse.mean)],
+                        colour.filled(),
+                    )
+                }))
+                .map_err(|e| err(e.to_string()))?
+                .label(gains.name())
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled())
+                });
+            // The 95 % interval: a vertical bar with caps.
+            chart
+                .draw_series(pts.iter().flat_map(|(x, c)| {
+                    let (lo, hi) = (c.position_rmse.lo, c.position_rmse.hi);
+                    [
+                        PathElement::new(vec![(*x, lo), (*x, hi)], BLACK),
+                        PathElement::new(vec![(x - 0.07, lo), (x + 0.07, lo)], BLACK),
+                        PathElement::new(vec![(x - 0.07, hi), (x + 0.07, hi)], BLACK),
+                    ]
+                }))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        if let (Some(f), "setpoint") = (setpoint_floor, *scenario) {
+            chart
+                .draw_series(LineSeries::new(
+                    [(-0.5, f), (4.5, f)],
+                    RGBColor(200, 40, 40).stroke_width(2),
+                ))
+                .map_err(|e| err(e.to_string()))?
+                .label("physical floor")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 12, y)], RGBColor(200, 40, 40))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 13))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}

@@ -1,0 +1,428 @@
+//! The leaderboard (`hsmc leaderboard`): every controller with the paper's
+//! gains and with its tuned gains, on held-out seeds, in the nominal case
+//! and under every row of the fault suite (which holds the pose-only EKF and
+//! the ±30 % plant perturbation); per cell the mean RMSE with a bootstrap
+//! interval, the divergence share with a Wilson interval and a rank with
+//! ties.
+
+pub mod report;
+pub mod stats;
+
+use crate::config::{Config, ConfigError};
+use crate::faults::suite::{standard_suite, SuiteEntry};
+use crate::metrics::MetricsAccumulator;
+use crate::runner::spec_for;
+use crate::sim::{simulate, LogRow};
+use crate::user_reference::ReferenceSource;
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::idx;
+use hsmc_core::reference::Scenario;
+use rayon::prelude::*;
+use serde::Serialize;
+use stats::{bootstrap_mean, ranks, wilson, Estimate, Standing};
+
+/// The tuned gains of all five controllers (`configs/tuned.toml`), built in
+/// so that the leaderboard runs from any folder.
+pub const TUNED_TOML: &str = include_str!("../../../../configs/tuned.toml");
+
+/// Which gains an entry flies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Gains {
+    Paper,
+    Tuned,
+    /// The paper's gains on the published model (`paper` preset), nominal
+    /// only and not ranked: what the paper's remarks were made on.
+    PublishedModel,
+}
+
+impl Gains {
+    pub fn name(self) -> &'static str {
+        match self {
+            Gains::Paper => "paper",
+            Gains::Tuned => "tuned",
+            Gains::PublishedModel => "published model",
+        }
+    }
+}
+
+/// A condition: the nominal case or one row of the fault suite.
+#[derive(Clone, Debug)]
+pub struct Condition {
+    pub name: &'static str,
+    pub severity: &'static str,
+    pub entry: Option<SuiteEntry>,
+}
+
+/// The nominal case, then the pose-only EKF and the ±30 % perturbation,
+/// then the other rows of the fault suite in its order.
+pub fn standard_conditions() -> Vec<Condition> {
+    let mut suite = standard_suite();
+    let mut v = vec![Condition {
+        name: "nominal",
+        severity: "no fault, the paper's plant and full-state measurement",
+        entry: None,
+    }];
+    for first in ["pose_only", "mismatch"] {
+        if let Some(i) = suite.iter().position(|e| e.name == first) {
+            let e = suite.remove(i);
+            v.push(Condition {
+                name: e.name,
+                severity: e.severity,
+                entry: Some(e),
+            });
+        }
+    }
+    v.extend(suite.into_iter().map(|e| Condition {
+        name: e.name,
+        severity: e.severity,
+        entry: Some(e),
+    }));
+    v
+}
+
+/// One run's figures.
+#[derive(Clone, Debug, Default)]
+pub struct RunScore {
+    pub diverged: bool,
+    /// RMSE x, y, z (m), psi (rad).
+    pub rmse: [f64; 4],
+    /// Largest overshoot over x, y, z of the steps (%), step scenarios.
+    pub overshoot: Option<f64>,
+    /// Peak-to-peak of x and y over the run's second half divided by the
+    /// reference's: below 1, the vehicle flies a smaller circle.
+    pub amplitude: [f64; 2],
+    /// Σ |ΔFz| / T (N/s) of the applied thrust: how much it moves
+    /// (chattering).
+    pub fz_variation: f64,
+    /// Largest applied thrust (N).
+    pub fz_max: f64,
+    /// Share of steps with the thrust at a limit.
+    pub limit_share: f64,
+}
+
+impl RunScore {
+    /// RMSE of the position error's norm (m).
+    pub fn position_rmse(&self) -> f64 {
+        (self.rmse[0].powi(2) + self.rmse[1].powi(2) + self.rmse[2].powi(2)).sqrt()
+    }
+}
+
+/// Peak-to-peak of x, y (flown and reference) over the second half.
+struct Extent {
+    half: f64,
+    lo: [f64; 4],
+    hi: [f64; 4],
+}
+
+impl Extent {
+    fn push(&mut self, r: &LogRow) {
+        if r.t < self.half {
+            return;
+        }
+        let v = [
+            r.x[idx::X],
+            r.x[idx::Y],
+            r.reference.pos[0],
+            r.reference.pos[1],
+        ];
+        for i in 0..4 {
+            self.lo[i] = self.lo[i].min(v[i]);
+            self.hi[i] = self.hi[i].max(v[i]);
+        }
+    }
+
+    fn ratio(&self, i: usize) -> f64 {
+        let reference = self.hi[i + 2] - self.lo[i + 2];
+        if reference > 1e-9 {
+            (self.hi[i] - self.lo[i]) / reference
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// Flies one run of `cfg` (resolved) and scores it.
+pub fn score_run(
+    cfg: &Config,
+    src: &ReferenceSource,
+    kind: ControllerKind,
+    seed: u64,
+    plant: Option<hsmc_core::params::VehicleParams>,
+) -> RunScore {
+    let spec = spec_for(cfg, src, kind).seed(seed).plant(plant);
+    let ts = cfg.simulation.ts;
+    let mut metrics = MetricsAccumulator::new(ts);
+    let mut extent = Extent {
+        half: spec.duration / 2.0,
+        lo: [f64::INFINITY; 4],
+        hi: [f64::NEG_INFINITY; 4],
+    };
+    let (mut last_fz, mut variation, mut fz_max): (Option<f64>, f64, f64) =
+        (None, 0.0, f64::NEG_INFINITY);
+    let res = simulate(&spec, &mut |r| {
+        metrics.push(r);
+        extent.push(r);
+        if let Some(prev) = last_fz {
+            variation += (r.u[0] - prev).abs();
+        }
+        last_fz = Some(r.u[0]);
+        fz_max = fz_max.max(r.u[0]);
+    });
+    let m = metrics.finish();
+    let mut s = RunScore {
+        diverged: res.is_err() || m.is_none(),
+        fz_variation: variation / spec.duration,
+        fz_max,
+        amplitude: [extent.ratio(0), extent.ratio(1)],
+        ..Default::default()
+    };
+    if let Some(m) = m {
+        s.rmse = [0, 1, 2, 3].map(|a| m.axis(a).rmse);
+        s.overshoot = [&m.x, &m.y, &m.z]
+            .iter()
+            .filter_map(|a| a.overshoot)
+            .reduce(f64::max);
+        s.limit_share = m.thrust_clamped_fraction;
+        s.diverged |= !s.rmse.iter().all(|v| v.is_finite());
+    }
+    s
+}
+
+/// One cell: an entry (controller, gains) in a condition on a scenario.
+#[derive(Clone, Debug, Serialize)]
+pub struct Cell {
+    pub scenario: String,
+    pub condition: String,
+    pub controller: String,
+    pub gains: Gains,
+    pub runs: usize,
+    pub diverged: usize,
+    pub divergence: Estimate,
+    /// Position RMSE (norm over x, y, z) of the runs that finished (m).
+    pub position_rmse: Estimate,
+    /// Per-axis RMSE x, y, z (m), psi (rad) of the runs that finished.
+    pub rmse: [Estimate; 4],
+    /// Mean of the largest overshoot of x, y, z (%), step scenarios.
+    pub overshoot: Option<f64>,
+    /// Mean peak-to-peak ratio of x and y over the second half.
+    pub amplitude: [f64; 2],
+    pub fz_variation: f64,
+    pub fz_max: f64,
+    pub limit_share: f64,
+    /// Among the ten entries of this scenario and condition (ties share).
+    pub rank: usize,
+    /// Why the condition could not run with this entry (else None).
+    pub not_applicable: Option<String>,
+}
+
+/// What `hsmc leaderboard` asks for.
+pub struct LeaderboardRequest<'a> {
+    /// Preset with the paper's gains.
+    pub paper: &'a Config,
+    /// The same with the tuned gains.
+    pub tuned: &'a Config,
+    /// The published model (`paper` preset), flown in the nominal case.
+    pub published: Option<&'a Config>,
+    pub scenarios: &'a [Scenario],
+    pub conditions: &'a [Condition],
+    pub runs: usize,
+    /// Seeds `base_seed..base_seed + runs` (held out: the tuning used 0..9).
+    pub base_seed: u64,
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v.filter(|x| x.is_finite()) {
+        s += x;
+        n += 1;
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+/// The cell of `scores` (one per seed).
+fn cell(
+    scenario: Scenario,
+    condition: &Condition,
+    kind: ControllerKind,
+    gains: Gains,
+    scores: &[RunScore],
+    seed: u64,
+) -> Cell {
+    let ok: Vec<&RunScore> = scores.iter().filter(|s| !s.diverged).collect();
+    let boot = |f: &dyn Fn(&RunScore) -> f64, salt: u64| {
+        let v: Vec<f64> = ok.iter().map(|s| f(s)).collect();
+        bootstrap_mean(&v, seed.wrapping_mul(31).wrapping_add(salt))
+    };
+    let diverged = scores.len() - ok.len();
+    Cell {
+        scenario: scenario.name().into(),
+        condition: condition.name.into(),
+        controller: kind.name().into(),
+        gains,
+        runs: scores.len(),
+        diverged,
+        divergence: wilson(diverged, scores.len()),
+        position_rmse: boot(&|s| s.position_rmse(), 0),
+        rmse: [0, 1, 2, 3].map(|a| boot(&|s| s.rmse[a], 1 + a as u64)),
+        overshoot: ok
+            .iter()
+            .any(|s| s.overshoot.is_some())
+            .then(|| mean(ok.iter().filter_map(|s| s.overshoot))),
+        amplitude: [0, 1].map(|i| mean(ok.iter().map(|s| s.amplitude[i]))),
+        fz_variation: mean(ok.iter().map(|s| s.fz_variation)),
+        fz_max: scores.iter().map(|s| s.fz_max).fold(f64::NAN, f64::max),
+        limit_share: mean(ok.iter().map(|s| s.limit_share)),
+        rank: 0,
+        not_applicable: None,
+    }
+}
+
+/// Ranks the cells of one scenario and condition; a cell that could not
+/// run, and the published model, get rank 0 and are left out.
+fn rank_group(group: &mut [Cell]) {
+    let ran: Vec<usize> = (0..group.len())
+        .filter(|&i| group[i].not_applicable.is_none() && group[i].gains != Gains::PublishedModel)
+        .collect();
+    let standings: Vec<Standing> = ran
+        .iter()
+        .map(|&i| Standing {
+            divergence: group[i].divergence,
+            rmse: group[i].position_rmse,
+        })
+        .collect();
+    for (&i, r) in ran.iter().zip(ranks(&standings)) {
+        group[i].rank = r;
+    }
+}
+
+/// Runs every scenario × condition × controller × gains over the seeds, in
+/// parallel (each run on its own seed, so the result does not depend on
+/// the number of threads); `tick` is called after each run.
+pub fn run_leaderboard(
+    req: &LeaderboardRequest,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Cell>, ConfigError> {
+    let mut cells = Vec::new();
+    let mut stream = 0u64;
+    for &scenario in req.scenarios {
+        let src = ReferenceSource::Scenario(scenario);
+        for condition in req.conditions {
+            let first = cells.len();
+            let mut sets = vec![(Gains::Paper, req.paper), (Gains::Tuned, req.tuned)];
+            if let (None, Some(p)) = (&condition.entry, req.published) {
+                sets.push((Gains::PublishedModel, p));
+            }
+            for (gains, base) in sets {
+                let cfg = match &condition.entry {
+                    Some(e) => e.configs(base).0,
+                    None => base.clone(),
+                };
+                for kind in ControllerKind::ALL {
+                    stream += 1;
+                    let resolved = match cfg.resolve(kind, scenario.name()) {
+                        Ok(r) => r,
+                        Err(err) => {
+                            let mut c = cell(scenario, condition, kind, gains, &[], stream);
+                            c.not_applicable = Some(err.to_string());
+                            cells.push(c);
+                            continue;
+                        }
+                    };
+                    let scores: Vec<RunScore> = (0..req.runs)
+                        .into_par_iter()
+                        .map(|i| {
+                            let seed = req.base_seed.wrapping_add(i as u64);
+                            let plant = condition
+                                .entry
+                                .as_ref()
+                                .and_then(|e| e.plant(&resolved, seed, true));
+                            let s = score_run(&resolved, &src, kind, seed, plant);
+                            tick();
+                            s
+                        })
+                        .collect();
+                    cells.push(cell(scenario, condition, kind, gains, &scores, stream));
+                }
+            }
+            rank_group(&mut cells[first..]);
+        }
+    }
+    Ok(cells)
+}
+
+/// Columns of the leaderboard CSV (one row per [`Cell`]; intervals as
+/// `_lo`, `_hi` columns).
+pub const CSV_HEADER: [&str; 31] = [
+    "scenario",
+    "condition",
+    "controller",
+    "gains",
+    "runs",
+    "diverged",
+    "divergence",
+    "divergence_lo",
+    "divergence_hi",
+    "position_rmse",
+    "position_rmse_lo",
+    "position_rmse_hi",
+    "rmse_x",
+    "rmse_x_lo",
+    "rmse_x_hi",
+    "rmse_y",
+    "rmse_y_lo",
+    "rmse_y_hi",
+    "rmse_z",
+    "rmse_z_lo",
+    "rmse_z_hi",
+    "rmse_psi",
+    "rmse_psi_lo",
+    "rmse_psi_hi",
+    "overshoot",
+    "amplitude_x",
+    "amplitude_y",
+    "fz_variation",
+    "fz_max",
+    "limit_share",
+    "rank",
+];
+
+impl Cell {
+    /// The CSV row of [`CSV_HEADER`] (the reason of a cell that could not
+    /// run is in the JSON).
+    pub fn csv_record(&self) -> Vec<String> {
+        let mut v = vec![
+            self.scenario.clone(),
+            self.condition.clone(),
+            self.controller.clone(),
+            self.gains.name().to_string(),
+            self.runs.to_string(),
+            self.diverged.to_string(),
+        ];
+        let mut est = |e: &Estimate| {
+            v.extend([e.mean, e.lo, e.hi].map(|x| x.to_string()));
+        };
+        est(&self.divergence);
+        est(&self.position_rmse);
+        for e in &self.rmse {
+            est(e);
+        }
+        v.push(self.overshoot.map_or(String::new(), |x| x.to_string()));
+        v.extend(
+            [
+                self.amplitude[0],
+                self.amplitude[1],
+                self.fz_variation,
+                self.fz_max,
+                self.limit_share,
+            ]
+            .map(|x| x.to_string()),
+        );
+        v.push(self.rank.to_string());
+        v
+    }
+}

@@ -1,0 +1,301 @@
+//! The leaderboard's markdown tables (no I/O: the CLI writes them).
+
+use super::stats::Standing;
+use super::{Cell, Gains};
+use crate::floor::SetpointFloor;
+use crate::published::{best_published, published_rmse, target_rmse};
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+
+fn label(c: &Cell) -> String {
+    let kind = ControllerKind::from_name(&c.controller)
+        .map(|k| k.label())
+        .unwrap_or("?");
+    format!("{kind} ({})", c.gains.name())
+}
+
+fn pct(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.0} %", 100.0 * v)
+    } else {
+        "-".into()
+    }
+}
+
+fn est(e: &super::stats::Estimate, digits: usize) -> String {
+    if e.mean.is_finite() {
+        format!("{:.d$} [{:.d$}, {:.d$}]", e.mean, e.lo, e.hi, d = digits)
+    } else {
+        "-".into()
+    }
+}
+
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// The cells of one scenario and condition, best rank first.
+pub fn group<'a>(cells: &'a [Cell], scenario: &str, condition: &str) -> Vec<&'a Cell> {
+    let mut g: Vec<&Cell> = cells
+        .iter()
+        .filter(|c| c.scenario == scenario && c.condition == condition)
+        .collect();
+    g.sort_by(|a, b| {
+        (a.rank == 0)
+            .cmp(&(b.rank == 0))
+            .then(a.rank.cmp(&b.rank))
+            .then(a.position_rmse.mean.total_cmp(&b.position_rmse.mean))
+    });
+    g
+}
+
+/// The table of one scenario and condition: every entry with its rank,
+/// position RMSE and per-axis RMSE with 95 % intervals and the rest; on the
+/// set point the physical floor below it.
+pub fn condition_table(
+    cells: &[Cell],
+    scenario: Scenario,
+    condition: &str,
+    floor: Option<&SetpointFloor>,
+) -> String {
+    let mut out = String::from(
+        "| rank | controller (gains) | position RMSE (m) [95 % CI] | RMSE x (m) | RMSE y (m) | RMSE z (m) | RMSE psi (rad) | diverged | max overshoot (%) | Σ|ΔFz|/T (N/s) | max Fz (N) | thrust at a limit |\n|---|---|---|---|---|---|---|---|---|---|---|---|",
+    );
+    for c in group(cells, scenario.name(), condition) {
+        if let Some(why) = &c.not_applicable {
+            out += &format!("\n| - | {} | n/a: {why} | | | | | | | | | |", label(c));
+            continue;
+        }
+        let rank = if c.rank > 0 {
+            c.rank.to_string()
+        } else {
+            "-".into()
+        };
+        out += &format!(
+            "\n| {rank} | {} | {} | {} | {} | {} | {} | {} of {} | {} | {} | {} | {} |",
+            label(c),
+            est(&c.position_rmse, 3),
+            est(&c.rmse[0], 3),
+            est(&c.rmse[1], 3),
+            est(&c.rmse[2], 3),
+            est(&c.rmse[3], 4),
+            c.diverged,
+            c.runs,
+            c.overshoot.map_or("-".into(), |v| num(v, 1)),
+            num(c.fz_variation, 1),
+            num(c.fz_max, 1),
+            pct(c.limit_share),
+        );
+    }
+    if let Some(f) = floor {
+        out += &floor_rows(f);
+    }
+    out
+}
+
+/// The floor rows under a set-point table.
+pub fn floor_rows(f: &SetpointFloor) -> String {
+    format!(
+        "\n| | physical floor (lower bound, thrust shared; per axis each axis alone) | {:.3} | {:.3} | {:.3} | {:.3} | | | | | | |\n| | straight-line minimum-time manoeuvre ({:.2} s, rest to rest; none arrives before {:.2} s) | {:.3} | {:.3} | {:.3} | {:.3} | | | | | | |",
+        f.position,
+        f.axis[0],
+        f.axis[1],
+        f.axis[2],
+        f.manoeuvre_time,
+        f.reach_time,
+        f.manoeuvre_position,
+        f.manoeuvre_axis[0],
+        f.manoeuvre_axis[1],
+        f.manoeuvre_axis[2],
+    )
+}
+
+/// The tuned entries against the published RMSE of the same method: the
+/// issue's target (x, y at least 20 % below, z and psi no worse), per
+/// scenario, with the ratio to the published value and the verdict.
+pub fn target_table(cells: &[Cell], scenarios: &[Scenario], floor: &SetpointFloor) -> String {
+    let mut out = String::from(
+        "| scenario | controller | | RMSE x (m) | RMSE y (m) | RMSE z (m) | RMSE psi (rad) | target met |\n|---|---|---|---|---|---|---|---|",
+    );
+    for &s in scenarios {
+        for kind in ControllerKind::ALL {
+            let Some(c) = cells.iter().find(|c| {
+                c.scenario == s.name()
+                    && c.condition == "nominal"
+                    && c.gains == Gains::Tuned
+                    && c.controller == kind.name()
+            }) else {
+                continue;
+            };
+            let p = published_rmse(s, kind);
+            let t = target_rmse(s, kind);
+            let met = target_met(c, s, kind);
+            out += &format!(
+                "\n| {} | {} | published | {:.4} | {:.4} | {:.4} | {:.4} | |",
+                s.name(),
+                kind.label(),
+                p[0],
+                p[1],
+                p[2],
+                p[3]
+            );
+            let ratio = |a: usize| {
+                format!(
+                    "{:.4} ({:.2}×{})",
+                    c.rmse[a].mean,
+                    c.rmse[a].mean / p[a],
+                    if c.rmse[a].hi <= t[a] { "" } else { " ✗" }
+                )
+            };
+            out += &format!(
+                "\n| | | tuned, mean (× published) | {} | {} | {} | {} | {} |",
+                ratio(0),
+                ratio(1),
+                ratio(2),
+                ratio(3),
+                if met { "yes" } else { "no" }
+            );
+        }
+        let b = best_published(s);
+        out += &format!(
+            "\n| {} | best of the five published | | {:.4} | {:.4} | {:.4} | {:.4} | |",
+            s.name(),
+            b[0],
+            b[1],
+            b[2],
+            b[3]
+        );
+        if s == Scenario::Setpoint {
+            out += &format!(
+                "\n| setpoint | physical floor (per axis) | | {:.3} | {:.3} | {:.3} | - | |",
+                floor.axis[0], floor.axis[1], floor.axis[2]
+            );
+        }
+    }
+    out
+}
+
+/// The target for `c` (tuned, nominal): the upper end of each
+/// axis's 95 % interval within the target, no run diverged and the thrust
+/// within its limit.
+pub fn target_met(c: &Cell, s: Scenario, kind: ControllerKind) -> bool {
+    let t = target_rmse(s, kind);
+    c.diverged == 0 && (0..4).all(|a| c.rmse[a].hi <= t[a]) && c.fz_max <= 50.0 + 1e-9
+}
+
+/// One line per scenario and gains: in how many conditions the best HSMC
+/// is ahead of, tied with or behind the best baseline (ahead: it beats it
+/// with 95 % confidence by the rank rule).
+pub fn hsmc_vs_baselines(cells: &[Cell], scenarios: &[Scenario], conditions: &[&str]) -> String {
+    let mut out = String::from(
+        "| scenario | gains | best HSMC ahead | tied | behind | conditions where behind |\n|---|---|---|---|---|---|",
+    );
+    for &s in scenarios {
+        for gains in [Gains::Paper, Gains::Tuned] {
+            let (mut ahead, mut tied, mut behind) = (0, 0, Vec::new());
+            for &cond in conditions {
+                let g: Vec<&Cell> = group(cells, s.name(), cond)
+                    .into_iter()
+                    .filter(|c| c.gains == gains && c.rank > 0)
+                    .collect();
+                let is_hsmc = |c: &&&Cell| {
+                    ControllerKind::from_name(&c.controller).is_some_and(|k| k.is_hsmc())
+                };
+                let (Some(h), Some(b)) = (
+                    g.iter().find(|c| is_hsmc(c)),
+                    g.iter().find(|c| !is_hsmc(c)),
+                ) else {
+                    continue;
+                };
+                let st = |c: &Cell| Standing {
+                    divergence: c.divergence,
+                    rmse: c.position_rmse,
+                };
+                if st(h).beats(&st(b)) {
+                    ahead += 1;
+                } else if st(b).beats(&st(h)) {
+                    behind.push(cond);
+                } else {
+                    tied += 1;
+                }
+            }
+            out += &format!(
+                "\n| {} | {} | {ahead} | {tied} | {} | {} |",
+                s.name(),
+                gains.name(),
+                behind.len(),
+                behind.join(", ")
+            );
+        }
+    }
+    out
+}
+
+/// Per entry on one scenario's nominal cells: overshoot (step scenarios)
+/// or the x/y amplitude ratio (trajectory), and the thrust's variation (the
+/// paper's remarks on PID overshoot, SO-SMC amplitude and switching).
+pub fn shape_table(cells: &[Cell], scenario: Scenario) -> String {
+    let circle = !scenario.is_stepwise();
+    let mut out = String::from(if circle {
+        "| controller (gains) | x amplitude (flown / reference peak-to-peak, 2nd half) | y amplitude | Σ|ΔFz|/T (N/s) |\n|---|---|---|---|"
+    } else {
+        "| controller (gains) | largest overshoot of x, y, z (% of the step) | Σ|ΔFz|/T (N/s) |\n|---|---|---|"
+    });
+    for c in group(cells, scenario.name(), "nominal") {
+        let shape = if circle {
+            format!("{} | {}", num(c.amplitude[0], 3), num(c.amplitude[1], 3))
+        } else {
+            c.overshoot.map_or("-".into(), |v| num(v, 2))
+        };
+        out += &format!("\n| {} | {shape} | {} |", label(c), num(c.fz_variation, 1));
+    }
+    out
+}
+
+/// Scenario × entry × condition: `rank · position RMSE (divergence %)`.
+pub fn conditions_matrix(cells: &[Cell], scenario: Scenario, conditions: &[&str]) -> String {
+    let mut out = String::from("| controller (gains) |");
+    for c in conditions {
+        out += &format!(" {c} |");
+    }
+    out += "\n|---|";
+    out += &"---|".repeat(conditions.len());
+    let rows: Vec<&Cell> = group(cells, scenario.name(), "nominal");
+    let mut entries: Vec<(String, Gains)> = rows
+        .iter()
+        .filter(|c| c.gains != Gains::PublishedModel)
+        .map(|c| (c.controller.clone(), c.gains))
+        .collect();
+    entries.sort_by_key(|(k, g)| (*g != Gains::Paper, k.clone()));
+    for (k, g) in entries {
+        let first = cells
+            .iter()
+            .find(|c| c.controller == k && c.gains == g)
+            .map(label)
+            .unwrap_or_default();
+        out += &format!("\n| {first} |");
+        for &cond in conditions {
+            match cells.iter().find(|c| {
+                c.scenario == scenario.name()
+                    && c.condition == cond
+                    && c.controller == k
+                    && c.gains == g
+            }) {
+                Some(c) if c.not_applicable.is_none() => {
+                    out += &format!(
+                        " {} · {} ({}) |",
+                        c.rank,
+                        num(c.position_rmse.mean, 3),
+                        pct(c.divergence.mean)
+                    )
+                }
+                _ => out += " n/a |",
+            }
+        }
+    }
+    out
+}

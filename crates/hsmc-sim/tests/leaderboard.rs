@@ -1,0 +1,124 @@
+//! The leaderboard: reproducible with any thread count, ranks consistent
+//! with the intervals, and the shipped tuned configurations meeting the
+//! issue's target against the published RMSE on held-out seeds.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use hsmc_sim::leaderboard::stats::Standing;
+use hsmc_sim::leaderboard::{
+    run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, TUNED_TOML,
+};
+use hsmc_sim::published::target_rmse;
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+
+fn board(threads: usize, conditions: &[&str]) -> Vec<Cell> {
+    let paper = Config::default();
+    let tuned = paper.overlay_toml(TUNED_TOML, "tuned.toml").unwrap();
+    let published = Config::paper();
+    let conds: Vec<_> = standard_conditions()
+        .into_iter()
+        .filter(|c| conditions.contains(&c.name))
+        .collect();
+    let req = LeaderboardRequest {
+        paper: &paper,
+        tuned: &tuned,
+        published: Some(&published),
+        scenarios: &[Scenario::Setpoint],
+        conditions: &conds,
+        runs: 4,
+        base_seed: 100,
+    };
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| run_leaderboard(&req, &|| {}).unwrap())
+}
+
+#[test]
+fn leaderboard_is_reproducible_and_ranks_follow_the_intervals() {
+    let conditions = ["nominal", "rotor_loss_10"];
+    let a = board(1, &conditions);
+    let b = board(2, &conditions);
+    let json = |c: &[Cell]| serde_json::to_string(c).unwrap();
+    assert_eq!(json(&a), json(&b));
+    // 10 ranked entries per condition, 5 more (the published model) unranked
+    // in the nominal case.
+    assert_eq!(a.len(), 15 + 10);
+    for cond in conditions {
+        let g: Vec<&Cell> = a.iter().filter(|c| c.condition == cond).collect();
+        let ranked: Vec<&&Cell> = g.iter().filter(|c| c.rank > 0).collect();
+        assert_eq!(ranked.len(), 10, "{cond}");
+        assert!(ranked.iter().any(|c| c.rank == 1), "{cond}: no rank 1");
+        for x in &ranked {
+            let sx = Standing {
+                divergence: x.divergence,
+                rmse: x.position_rmse,
+            };
+            let beaten_by = ranked
+                .iter()
+                .filter(|y| {
+                    Standing {
+                        divergence: y.divergence,
+                        rmse: y.position_rmse,
+                    }
+                    .beats(&sx)
+                })
+                .count();
+            assert_eq!(x.rank, 1 + beaten_by, "{cond} {}", x.controller);
+            // The interval holds the mean, the divergence count matches.
+            if x.diverged < x.runs {
+                let e = x.position_rmse;
+                assert!(e.lo <= e.mean && e.mean <= e.hi, "{e:?}");
+            }
+            assert!((x.divergence.mean - x.diverged as f64 / x.runs as f64).abs() < 1e-12);
+        }
+    }
+    // A 10 % rotor loss diverges the HSMCs with the paper's gains (the
+    // fault suite's finding): they rank below PID-EKF.
+    let cell = |k: &str, g: Gains| {
+        a.iter()
+            .find(|c| c.condition == "rotor_loss_10" && c.controller == k && c.gains == g)
+            .unwrap()
+    };
+    assert_eq!(cell("ahsmc", Gains::Paper).diverged, 4);
+    assert!(cell("pid", Gains::Paper).rank < cell("ahsmc", Gains::Paper).rank);
+}
+
+/// The shipped tuned HSMC configurations meet the target against
+/// the same method's published RMSE (x, y at most 0.8 ×, z and psi at most
+/// 1.0 ×) on held-out seeds 100..104, every scenario, with no divergence and
+/// the thrust within its limit. (The leaderboard checks 100 seeds with the
+/// interval's upper end; five seeds keep this test fast, and the seed-to-
+/// seed spread of these means is below 1 % of the margins that matter.)
+#[test]
+fn tuned_hsmcs_beat_the_published_rmse_on_held_out_seeds() {
+    let cfg = Config::default()
+        .overlay_toml(TUNED_TOML, "tuned.toml")
+        .unwrap();
+    for s in Scenario::ALL {
+        let src = ReferenceSource::Scenario(s);
+        for kind in ControllerKind::ALL.into_iter().filter(|k| k.is_hsmc()) {
+            let resolved = cfg.resolve(kind, s.name()).unwrap();
+            let mut mean = [0.0; 4];
+            for seed in 100..105 {
+                let r = score_run(&resolved, &src, kind, seed, None);
+                assert!(!r.diverged, "{kind:?} {s:?} seed {seed} diverged");
+                assert!(r.fz_max <= resolved.vehicle.fz_max);
+                for a in 0..4 {
+                    mean[a] += r.rmse[a] / 5.0;
+                }
+            }
+            let t = target_rmse(s, kind);
+            for a in 0..4 {
+                assert!(
+                    mean[a] <= t[a],
+                    "{kind:?} on {s:?}, axis {a}: RMSE {} above the target {}",
+                    mean[a],
+                    t[a]
+                );
+            }
+        }
+    }
+}
