@@ -197,6 +197,14 @@ mod tests {
         let i = d * d * tau - d * a * tau.powi(3) / 3.0 + a * a * tau.powi(5) / 10.0;
         assert!((f.manoeuvre_position - (i / t).sqrt()).abs() < 1e-9);
         assert!((f.manoeuvre_axis[0] - f.manoeuvre_position).abs() < 1e-12);
+        // With gravity, a step straight up: the joint bound is the z bound
+        // with a = Fz_max/m - g, reached at √(2D/a).
+        let v = VehicleParams::default();
+        let f = setpoint_floor(&v, [0.0, 0.0, d], t);
+        let az = v.fz_max / v.mass - v.gravity;
+        assert!((f.position - f.axis[2]).abs() < 1e-9, "{f:?}");
+        assert!((f.reach_time - (2.0 * d / az).sqrt()).abs() < 1e-12);
+        assert!((f.manoeuvre_time - 2.0 * (d / az).sqrt()).abs() < 1e-12);
     }
 
     /// Every controller, with the paper's and the tuned gains, stays above

@@ -122,3 +122,40 @@ fn tuned_hsmcs_beat_the_published_rmse_on_held_out_seeds() {
         }
     }
 }
+
+/// The paper's remarks as the leaderboard measures them, on the published
+/// model (`paper` preset, seed 100): PID-EKF overshoots the set point far
+/// more than the HSMCs, SO-SMC-EKF flies a smaller circle than the
+/// reference on the trajectory while the HSMCs' is not smaller, and
+/// SO-SMC-EKF's thrust switches (Σ|ΔFz|/T) 50 × more than any HSMC's.
+/// docs/leaderboard.md quotes these numbers over 100 seeds.
+#[test]
+fn the_papers_remarks_hold_on_the_published_model() {
+    let cfg = Config::paper();
+    let score = |s: Scenario, k: ControllerKind| {
+        let resolved = cfg.resolve(k, s.name()).unwrap();
+        score_run(&resolved, &ReferenceSource::Scenario(s), k, 100, None)
+    };
+    let pid = score(Scenario::Setpoint, ControllerKind::Pid);
+    assert!(pid.overshoot.unwrap() > 15.0, "{:?}", pid.overshoot);
+    let so = score(Scenario::Trajectory, ControllerKind::Sosmc);
+    assert!(
+        so.amplitude[0] < 0.96 && so.amplitude[1] < 0.96,
+        "{:?}",
+        so.amplitude
+    );
+    // Above the tuning's free 100 N/s (235 N/s over 100 seeds).
+    assert!(so.fz_variation > 150.0, "{}", so.fz_variation);
+    for k in ControllerKind::ALL.into_iter().filter(|k| k.is_hsmc()) {
+        let h = score(Scenario::Setpoint, k);
+        assert!(h.overshoot.unwrap() < 3.0, "{k:?} {:?}", h.overshoot);
+        let t = score(Scenario::Trajectory, k);
+        // Not smaller than the reference. The peak-to-peak of one run moves
+        // by a few per cent between seeds (IHSMC: 1.021 over 100 seeds,
+        // 1.048 on seed 100), hence the upper bound of 1.06.
+        for a in t.amplitude {
+            assert!((0.98..1.06).contains(&a), "{k:?} amplitude {a}");
+        }
+        assert!(so.fz_variation > 50.0 * t.fz_variation, "{k:?}");
+    }
+}

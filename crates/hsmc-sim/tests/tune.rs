@@ -85,21 +85,26 @@ fn shipped_tuned_files_reproduce_their_recorded_objective() {
         let path = dir.join(format!("tuned-{}.toml", kind.name()));
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("--objective target --budget 240 --seeds 0..9 --seed 1"));
-        let after = text.lines().find(|l| l.starts_with("# after:")).unwrap();
-        let field = |name: &str| -> f64 {
-            let rest = &after[after.find(name).unwrap() + name.len()..];
-            let end = rest.find([' ', ')', ',']).unwrap();
-            rest[..end].parse().unwrap()
-        };
-        let loaded = Config::default().overlay_file(&path).unwrap();
-        let e = evaluate(&loaded, kind, &Scenario::ALL, &seeds, Objective::Target).unwrap();
-        assert!(
-            (e.objective - field("objective ")).abs() < 1e-4
-                && (e.cost - field("(cost ")).abs() < 1e-4,
-            "{kind:?}: {} / {} vs the header's {after}",
-            e.objective,
-            e.cost
-        );
+        // "after" is the file's gains, "before" the paper's (whose cost
+        // carries SO-SMC-EKF's chattering penalty).
+        let paper = Config::default();
+        let loaded = paper.overlay_file(&path).unwrap();
+        for (tag, cfg) in [("# after:", &loaded), ("# before:", &paper)] {
+            let line = text.lines().find(|l| l.starts_with(tag)).unwrap();
+            let field = |name: &str| -> f64 {
+                let rest = &line[line.find(name).unwrap() + name.len()..];
+                let end = rest.find([' ', ')', ',']).unwrap();
+                rest[..end].parse().unwrap()
+            };
+            let e = evaluate(cfg, kind, &Scenario::ALL, &seeds, Objective::Target).unwrap();
+            assert!(
+                (e.objective - field("objective ")).abs() < 1e-4
+                    && (e.cost - field("(cost ")).abs() < 1e-4,
+                "{kind:?}: {} / {} vs the header's {line}",
+                e.objective,
+                e.cost
+            );
+        }
     }
 }
 

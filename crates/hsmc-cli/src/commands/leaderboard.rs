@@ -175,10 +175,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             }
             wr.flush()
         })?;
-        write_atomic(json_path, "--out-dir", |w| {
-            serde_json::to_writer_pretty(&mut *w, &cells).map_err(std::io::Error::other)?;
-            writeln!(w)
-        })?;
+        write_json_pretty(json_path, "--out-dir", &cells)?;
         let title = format!(
             "Position RMSE, nominal, seeds {}..{last} (95 % bootstrap intervals)",
             a.seed

@@ -123,6 +123,18 @@ pub(crate) fn write_atomic(
         .with_context(|| format!("cannot write {flag} {}", path.display()))
 }
 
+/// Writes `value` as pretty JSON (with a final newline) atomically.
+pub(crate) fn write_json_pretty(
+    path: &Path,
+    flag: &str,
+    value: &impl serde::Serialize,
+) -> Result<()> {
+    write_atomic(path, flag, |w| {
+        serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })
+}
+
 /// The path a file would have once created: the canonical parent joined
 /// with the file name (so `./a.csv` and `a.csv` compare equal).
 fn identity(p: &Path) -> PathBuf {
