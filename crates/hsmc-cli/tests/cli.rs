@@ -188,6 +188,13 @@ fn compare_prints_a_row_per_controller_and_writes_files() {
             "{out}"
         );
     }
+    // The physical floor under the set-point table (docs/tuning.md).
+    assert!(
+        out.lines().last().unwrap().starts_with(
+            "| physical floor (no controller can go below; docs/tuning.md) | 2.2285 | 2.2285 | 2.5160 |"
+        ) && out.contains("position RMSE >= 4.7522 m"),
+        "{out}"
+    );
     for c in ["ahsmc", "ihsmc", "chsmc", "pid", "sosmc"] {
         assert!(d.join(format!("setpoint_{c}.csv")).exists());
         assert!(d.join(format!("setpoint_{c}.json")).exists());

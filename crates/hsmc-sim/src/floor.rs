@@ -141,6 +141,26 @@ pub fn setpoint_floor(v: &VehicleParams, step: [f64; 3], duration: f64) -> Setpo
     }
 }
 
+/// The floors of the set point as `cfg` flies it (from its initial state,
+/// over its duration, with its vehicle); None for other references.
+pub fn configured_floor(
+    cfg: &crate::Config,
+    reference: &crate::user_reference::ReferenceSource,
+) -> Option<SetpointFloor> {
+    use hsmc_core::idx;
+    use hsmc_core::reference::Scenario;
+    if !matches!(
+        reference,
+        crate::user_reference::ReferenceSource::Scenario(Scenario::Setpoint)
+    ) {
+        return None;
+    }
+    let x0 = &cfg.initial.state;
+    let step = [12.0 - x0[idx::X], 12.0 - x0[idx::Y], 12.0 - x0[idx::Z]];
+    let duration = crate::runner::duration_of(cfg, reference);
+    Some(setpoint_floor(&cfg.vehicle, step, duration))
+}
+
 /// The floors of the paper's set point ([12, 12, 12] m from the origin,
 /// 15 s) for `v`.
 pub fn papers_setpoint_floor(v: &VehicleParams) -> SetpointFloor {

@@ -108,6 +108,14 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         a.seed + a.runs as u64 - 1,
     );
     out!("{}", suite_table(&cells, &controllers));
+    if let Some(f) = hsmc_sim::floor::configured_floor(&cfg, &reference) {
+        out!(
+            "\nPhysical floor of the set point (docs/tuning.md): position RMSE >= {:.4} m (x, y >= {:.4} m, z >= {:.4} m each alone)",
+            f.position,
+            f.axis[0],
+            f.axis[2]
+        );
+    }
     if let Some([csv_path, json_path, png]) = &out_files {
         write_atomic(csv_path, "--out-dir", |w| {
             let mut wr = csv::Writer::from_writer(w);

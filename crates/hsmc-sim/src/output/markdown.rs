@@ -50,18 +50,7 @@ pub fn floor_row(
     cfg: &crate::Config,
     reference: &crate::user_reference::ReferenceSource,
 ) -> Option<String> {
-    use hsmc_core::idx;
-    use hsmc_core::reference::Scenario;
-    if !matches!(
-        reference,
-        crate::user_reference::ReferenceSource::Scenario(Scenario::Setpoint)
-    ) {
-        return None;
-    }
-    let x0 = &cfg.initial.state;
-    let step = [12.0 - x0[idx::X], 12.0 - x0[idx::Y], 12.0 - x0[idx::Z]];
-    let duration = crate::runner::duration_of(cfg, reference);
-    let f = crate::floor::setpoint_floor(&cfg.vehicle, step, duration);
+    let f = crate::floor::configured_floor(cfg, reference)?;
     Some(format!(
         "| physical floor (no controller can go below; docs/tuning.md) | {:.4} | {:.4} | {:.4} | - | - | - | - | - | position RMSE >= {:.4} m |",
         f.axis[0], f.axis[1], f.axis[2], f.position
