@@ -69,6 +69,23 @@ impl Metrics {
     }
 }
 
+/// Σ |ΔFz| of the applied thrust over a run (N), row by row: how much the
+/// thrust moves (chattering). Used by the tuning penalty and the leaderboard.
+#[derive(Clone, Debug, Default)]
+pub struct ThrustVariation {
+    last: Option<f64>,
+    pub total: f64,
+}
+
+impl ThrustVariation {
+    pub fn push(&mut self, fz: f64) {
+        if let Some(prev) = self.last {
+            self.total += (fz - prev).abs();
+        }
+        self.last = Some(fz);
+    }
+}
+
 /// The tracking errors `actual - reference` of x, y, z and psi (wrapped).
 #[inline]
 pub fn tracking_errors(row: &LogRow) -> [f64; 4] {

@@ -58,18 +58,23 @@ fn step_scenarios_converge() {
     }
 }
 
-/// Scenario-1 RMSE of the published curves (reference/scenario1,
-/// computed by `published_rmse_matches_the_reference_files` below), per
-/// method and axis x, y, z, psi.
-const PUBLISHED_S1_RMSE: [(ControllerKind, [f64; 4]); 3] = [
-    (ControllerKind::Ahsmc, [4.2171, 4.2201, 4.6207, 0.1755]),
-    (ControllerKind::Chsmc, [4.2752, 4.2895, 4.0828, 0.1803]),
-    (ControllerKind::Ihsmc, [4.3088, 4.3358, 2.9958, 0.1776]),
-];
+/// Scenario-1 RMSE of the published curves per HSMC and axis x, y, z, psi
+/// (`hsmc_sim::published`, whose test checks them against reference/scenario1).
+fn published_s1() -> impl Iterator<Item = (ControllerKind, [f64; 4])> {
+    ControllerKind::ALL
+        .into_iter()
+        .filter(|k| k.is_hsmc())
+        .map(|k| {
+            (
+                k,
+                hsmc_sim::published::published_rmse(Scenario::Setpoint, k),
+            )
+        })
+}
 
 #[test]
 fn hsmc_rmse_stays_within_125_percent_of_the_published_scenario_1() {
-    for (k, published) in PUBLISHED_S1_RMSE {
+    for (k, published) in published_s1() {
         let m = run_default(Scenario::Setpoint, k).metrics.unwrap();
         for a in 0..4 {
             let ratio = m.axis(a).rmse / published[a];
@@ -77,34 +82,6 @@ fn hsmc_rmse_stays_within_125_percent_of_the_published_scenario_1() {
                 ratio <= 1.25,
                 "{} axis {a}: RMSE ratio {ratio:.3} > 1.25",
                 k.name()
-            );
-        }
-    }
-}
-
-/// The constants above are what the published CSV files give (the
-/// checkout's copy in reference/scenario1).
-#[test]
-fn published_rmse_matches_the_reference_files() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
-    for (k, published) in PUBLISHED_S1_RMSE {
-        for (a, sig) in ["x", "y", "z", "psi"].iter().enumerate() {
-            let text = std::fs::read_to_string(dir.join(format!("setpoint_{sig}uav.csv"))).unwrap();
-            let mut lines = text.lines();
-            let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-            let col = header.iter().position(|h| *h == k.label()).unwrap();
-            let (mut sq, mut n) = (0.0, 0usize);
-            for l in lines {
-                let v: Vec<f64> = l.split(',').map(|s| s.parse().unwrap()).collect();
-                sq += (v[col] - v[1]).powi(2);
-                n += 1;
-            }
-            let rmse = (sq / n as f64).sqrt();
-            assert!(
-                (rmse - published[a]).abs() < 1e-4,
-                "{} {sig}: {rmse} vs {}",
-                k.name(),
-                published[a]
             );
         }
     }
@@ -276,7 +253,7 @@ fn rotor_limits_clamp_and_show_in_the_log() {
 #[test]
 fn paper_preset_reproduces_the_published_scenario_1_rmse() {
     let cfg = Config::paper();
-    for (k, published) in PUBLISHED_S1_RMSE {
+    for (k, published) in published_s1() {
         let m = run(&cfg, &ReferenceSource::Scenario(Scenario::Setpoint), k, 1)
             .unwrap()
             .metrics

@@ -4,7 +4,6 @@
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::leaderboard::stats::Standing;
 use hsmc_sim::leaderboard::{
     run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, TUNED_TOML,
 };
@@ -52,20 +51,8 @@ fn leaderboard_is_reproducible_and_ranks_follow_the_intervals() {
         assert_eq!(ranked.len(), 10, "{cond}");
         assert!(ranked.iter().any(|c| c.rank == 1), "{cond}: no rank 1");
         for x in &ranked {
-            let sx = Standing {
-                divergence: x.divergence,
-                rmse: x.position_rmse,
-            };
-            let beaten_by = ranked
-                .iter()
-                .filter(|y| {
-                    Standing {
-                        divergence: y.divergence,
-                        rmse: y.position_rmse,
-                    }
-                    .beats(&sx)
-                })
-                .count();
+            let sx = x.standing();
+            let beaten_by = ranked.iter().filter(|y| y.standing().beats(&sx)).count();
             assert_eq!(x.rank, 1 + beaten_by, "{cond} {}", x.controller);
             // The interval holds the mean, the divergence count matches.
             if x.diverged < x.runs {

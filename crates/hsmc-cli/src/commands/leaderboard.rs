@@ -3,7 +3,7 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::leaderboard::write_leaderboard_figure;
-use hsmc_sim::floor::papers_setpoint_floor;
+use hsmc_sim::floor::{configured_floor, papers_setpoint_floor, SetpointFloor};
 use hsmc_sim::leaderboard::report::{
     condition_table, conditions_matrix, hsmc_vs_baselines, shape_table, target_table,
 };
@@ -40,9 +40,14 @@ fn pick_conditions(list: &str) -> Result<Vec<Condition>> {
 }
 
 /// The whole leaderboard as markdown.
-fn document(a: &LeaderboardArgs, cells: &[Cell], conditions: &[Condition], tuned: &str) -> String {
+fn document(
+    a: &LeaderboardArgs,
+    cells: &[Cell],
+    conditions: &[Condition],
+    tuned: &str,
+    floor: &SetpointFloor,
+) -> String {
     let scenarios = &a.scenarios.0;
-    let floor = papers_setpoint_floor(&Config::default().vehicle);
     let names: Vec<&str> = conditions.iter().map(|c| c.name).collect();
     let last = a.seed + a.runs as u64 - 1;
     let scen: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
@@ -57,14 +62,14 @@ fn document(a: &LeaderboardArgs, cells: &[Cell], conditions: &[Condition], tuned
     );
     if scenarios.contains(&Scenario::Setpoint) || scenarios.len() > 1 {
         d += "\n## Tuned against published RMSE\n\nTarget per method: RMSE x and y at most 0.8 × the published value, z and psi at most 1.0 ×, the upper end of the 95 % interval counted; no run diverged; Fz within its 50 N limit. Published: scenario 1 from the published curves, 2 and 3 from the paper preset's re-simulation (seeds 100..199). ✗ marks an axis whose interval reaches past the target.\n\n";
-        d += &target_table(cells, scenarios, &floor);
+        d += &target_table(cells, scenarios, floor);
         d += "\n";
     }
     for &s in scenarios {
         for cond in ["nominal", "pose_only", "mismatch"] {
             if let Some(c) = conditions.iter().find(|c| c.name == cond) {
                 d += &format!("\n## {} — {} ({})\n\n", s.name(), c.name, c.severity);
-                let f = (s == Scenario::Setpoint).then_some(&floor);
+                let f = (s == Scenario::Setpoint).then_some(floor);
                 d += &condition_table(cells, s, cond, f);
                 d += "\n";
             }
@@ -161,7 +166,10 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         .install(|| run_leaderboard(&req, &|| bar.inc(1)))
         .map_err(usage)?;
     bar.finish_and_clear();
-    let doc = document(a, &cells, &conditions, &tuned_name);
+    // The set point as the ranked entries fly it (default preset).
+    let floor = configured_floor(&paper, &ReferenceSource::Scenario(Scenario::Setpoint))
+        .unwrap_or_else(|| papers_setpoint_floor(&paper.vehicle));
+    let doc = document(a, &cells, &conditions, &tuned_name, &floor);
     out!("{doc}");
     if let Some([md, csv_path, json_path, png]) = &files {
         write_atomic(md, "--out-dir", |w| w.write_all(doc.as_bytes()))?;
@@ -180,13 +188,8 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             "Position RMSE, nominal, seeds {}..{last} (95 % bootstrap intervals)",
             a.seed
         );
-        write_leaderboard_figure(
-            png,
-            &title,
-            &cells,
-            Some(papers_setpoint_floor(&Config::default().vehicle).position),
-        )
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        write_leaderboard_figure(png, &title, &cells, Some(floor.position))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     Ok(0)
 }

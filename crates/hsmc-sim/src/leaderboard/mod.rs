@@ -10,7 +10,7 @@ pub mod stats;
 
 use crate::config::{Config, ConfigError};
 use crate::faults::suite::{standard_suite, SuiteEntry};
-use crate::metrics::MetricsAccumulator;
+use crate::metrics::{MetricsAccumulator, ThrustVariation};
 use crate::runner::spec_for;
 use crate::sim::{simulate, LogRow};
 use crate::user_reference::ReferenceSource;
@@ -158,21 +158,18 @@ pub fn score_run(
         lo: [f64::INFINITY; 4],
         hi: [f64::NEG_INFINITY; 4],
     };
-    let (mut last_fz, mut variation, mut fz_max): (Option<f64>, f64, f64) =
-        (None, 0.0, f64::NEG_INFINITY);
+    let mut variation = ThrustVariation::default();
+    let mut fz_max = f64::NEG_INFINITY;
     let res = simulate(&spec, &mut |r| {
         metrics.push(r);
         extent.push(r);
-        if let Some(prev) = last_fz {
-            variation += (r.u[0] - prev).abs();
-        }
-        last_fz = Some(r.u[0]);
+        variation.push(r.u[0]);
         fz_max = fz_max.max(r.u[0]);
     });
     let m = metrics.finish();
     let mut s = RunScore {
         diverged: res.is_err() || m.is_none(),
-        fz_variation: variation / spec.duration,
+        fz_variation: variation.total / spec.duration,
         fz_max,
         amplitude: [extent.ratio(0), extent.ratio(1)],
         ..Default::default()
@@ -288,13 +285,7 @@ fn rank_group(group: &mut [Cell]) {
     let ran: Vec<usize> = (0..group.len())
         .filter(|&i| group[i].not_applicable.is_none() && group[i].gains != Gains::PublishedModel)
         .collect();
-    let standings: Vec<Standing> = ran
-        .iter()
-        .map(|&i| Standing {
-            divergence: group[i].divergence,
-            rmse: group[i].position_rmse,
-        })
-        .collect();
+    let standings: Vec<Standing> = ran.iter().map(|&i| group[i].standing()).collect();
     for (&i, r) in ran.iter().zip(ranks(&standings)) {
         group[i].rank = r;
     }
@@ -392,6 +383,14 @@ pub const CSV_HEADER: [&str; 31] = [
 ];
 
 impl Cell {
+    /// What its rank compares: the divergence share, then the position RMSE.
+    pub fn standing(&self) -> Standing {
+        Standing {
+            divergence: self.divergence,
+            rmse: self.position_rmse,
+        }
+    }
+
     /// The CSV row of [`CSV_HEADER`] (the reason of a cell that could not
     /// run is in the JSON).
     pub fn csv_record(&self) -> Vec<String> {

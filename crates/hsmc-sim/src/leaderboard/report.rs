@@ -1,6 +1,5 @@
 //! The leaderboard's markdown tables (no I/O: the CLI writes them).
 
-use super::stats::Standing;
 use super::{Cell, Gains};
 use crate::floor::SetpointFloor;
 use crate::published::{best_published, published_rmse, target_rmse};
@@ -211,13 +210,9 @@ pub fn hsmc_vs_baselines(cells: &[Cell], scenarios: &[Scenario], conditions: &[&
                 ) else {
                     continue;
                 };
-                let st = |c: &Cell| Standing {
-                    divergence: c.divergence,
-                    rmse: c.position_rmse,
-                };
-                if st(h).beats(&st(b)) {
+                if h.standing().beats(&b.standing()) {
                     ahead += 1;
-                } else if st(b).beats(&st(h)) {
+                } else if b.standing().beats(&h.standing()) {
                     behind.push(cond);
                 } else {
                     tied += 1;

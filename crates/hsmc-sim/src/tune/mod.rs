@@ -117,8 +117,7 @@ struct RunCost {
     torque: f64,
     effort: f64,
     clamped: usize,
-    last_fz: Option<f64>,
-    fz_variation: f64,
+    fz_variation: crate::metrics::ThrustVariation,
 }
 
 impl RunCost {
@@ -133,10 +132,7 @@ impl RunCost {
         self.torque += r.u[1] * r.u[1] + r.u[2] * r.u[2] + r.u[3] * r.u[3];
         self.effort += r.u[0] * r.u[0] * ts;
         self.clamped += usize::from(r.thrust_clamped);
-        if let Some(prev) = self.last_fz {
-            self.fz_variation += (r.u[0] - prev).abs();
-        }
-        self.last_fz = Some(r.u[0]);
+        self.fz_variation.push(r.u[0]);
         self.n += 1;
     }
 }
@@ -181,7 +177,7 @@ pub fn evaluate(
                 }
             };
             let share = acc.clamped as f64 / n;
-            let chatter = acc.fz_variation / duration;
+            let chatter = acc.fz_variation.total / duration;
             let mut cost = obj
                 + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0)
                 + CHATTER_PENALTY * (chatter - CHATTER_FREE).max(0.0);
