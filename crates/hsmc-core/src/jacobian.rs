@@ -8,12 +8,13 @@
 use crate::math::sin_cos;
 use crate::model::thrust_direction;
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::{idx, Input, Mat12, State};
 use nalgebra::SMatrix;
 
 /// State Jacobian `A = dF/dX` at `(x, u)` (paper appendix, matrix A, plus the
 /// angle columns of the thrust terms).
-pub fn state_jacobian(x: &State, u: &Input, p: &VehicleParams) -> Mat12 {
+pub fn state_jacobian<T: Real>(x: &State<T>, u: &Input<T>, p: &VehicleParams<T>) -> Mat12<T> {
     state_jacobian_blocks(x, u, p).to_dense()
 }
 
@@ -23,21 +24,21 @@ pub fn state_jacobian(x: &State, u: &Input, p: &VehicleParams) -> Mat12 {
 /// T the thrust rows' angle partials, D the linear drag, G the gyroscopic
 /// coupling. Only T, D, G are stored (15 numbers instead of 144).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct JacobianBlocks {
+pub struct JacobianBlocks<T: Real = f64> {
     /// d(xdd, ydd, zdd)/d(phi, theta, psi).
-    pub t: [[f64; 3]; 3],
+    pub t: [[T; 3]; 3],
     /// d(xdd, ydd, zdd)/d(xd, yd, zd) (diagonal).
-    pub d: [f64; 3],
+    pub d: [T; 3],
     /// d(phidd, thetadd, psidd)/d(phid, thetad, psid) (zero diagonal).
-    pub g: [[f64; 3]; 3],
+    pub g: [[T; 3]; 3],
 }
 
-impl JacobianBlocks {
+impl<T: Real> JacobianBlocks<T> {
     /// The full 12×12 matrix.
-    pub fn to_dense(&self) -> Mat12 {
-        let mut a = Mat12::zeros();
+    pub fn to_dense(&self) -> Mat12<T> {
+        let mut a = Mat12::<T>::zeros();
         for i in 0..6 {
-            a[(i, i + 6)] = 1.0;
+            a[(i, i + 6)] = T::one();
         }
         for r in 0..3 {
             a[(idx::XD + r, idx::XD + r)] = self.d[r];
@@ -54,7 +55,11 @@ impl JacobianBlocks {
 /// drag, gyroscopic terms), for [`state_jacobian`] and the structured
 /// covariance propagation.
 #[inline(always)]
-pub fn state_jacobian_blocks(x: &State, u: &Input, p: &VehicleParams) -> JacobianBlocks {
+pub fn state_jacobian_blocks<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+) -> JacobianBlocks<T> {
     let m = p.mass;
     let [ixx, iyy, izz] = p.inertia;
     let k = u[0] / m;
@@ -75,13 +80,13 @@ pub fn state_jacobian_blocks(x: &State, u: &Input, p: &VehicleParams) -> Jacobia
                 ss * ct * cf * k,
                 (cs * st * cf + ss * sf) * k,
             ],
-            [-ct * sf * k, -st * cf * k, 0.0],
+            [-ct * sf * k, -st * cf * k, T::zero()],
         ],
         d: [-p.drag[0] / m, -p.drag[1] / m, -p.drag[2] / m],
         g: [
-            [0.0, rr * g1, qr * g1],
-            [rr * g2, 0.0, pr * g2],
-            [qr * g3, pr * g3, 0.0],
+            [T::zero(), rr * g1, qr * g1],
+            [rr * g2, T::zero(), pr * g2],
+            [qr * g3, pr * g3, T::zero()],
         ],
     }
 }
@@ -89,11 +94,11 @@ pub fn state_jacobian_blocks(x: &State, u: &Input, p: &VehicleParams) -> Jacobia
 /// The appendix's A as printed: `[[0, I], [0, A1]]`, `A1 = blockdiag(-diag(Kd)/m, A22)`,
 /// i.e. [`state_jacobian`] without the thrust terms' angle columns. Used only
 /// by the as-published filter ([`crate::ekf::EkfVariant::Published`]).
-pub fn appendix_state_jacobian(x: &State, p: &VehicleParams) -> Mat12 {
-    let mut a = state_jacobian(x, &Input::zeros(), p);
+pub fn appendix_state_jacobian<T: Real>(x: &State<T>, p: &VehicleParams<T>) -> Mat12<T> {
+    let mut a = state_jacobian(x, &Input::<T>::zeros(), p);
     for i in idx::XD..=idx::ZD {
         for j in idx::PHI..=idx::PSI {
-            a[(i, j)] = 0.0;
+            a[(i, j)] = T::zero();
         }
     }
     a
@@ -101,12 +106,12 @@ pub fn appendix_state_jacobian(x: &State, p: &VehicleParams) -> Mat12 {
 
 /// Input Jacobian `B = dF/dU` (paper appendix, matrix B: B11 = (b_x, b_y, b_z)
 /// and diag(1/Ixx, 1/Iyy, 1/Izz)).
-pub fn input_jacobian(x: &State, p: &VehicleParams) -> SMatrix<f64, 12, 4> {
-    let mut b = SMatrix::<f64, 12, 4>::zeros();
+pub fn input_jacobian<T: Real>(x: &State<T>, p: &VehicleParams<T>) -> SMatrix<T, 12, 4> {
+    let mut b = SMatrix::<T, 12, 4>::zeros();
     let d = thrust_direction(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
     for i in 0..3 {
         b[(6 + i, 0)] = d[i] / p.mass;
-        b[(9 + i, 1 + i)] = 1.0 / p.inertia[i];
+        b[(9 + i, 1 + i)] = T::one() / p.inertia[i];
     }
     b
 }

@@ -50,16 +50,18 @@ pub mod math;
 pub mod mixer;
 pub mod model;
 pub mod params;
+pub mod real;
 pub mod reference;
 
 pub use nalgebra;
+pub use real::Real;
 
 /// 12-state vector in EKF ordering `[x, y, z, phi, theta, psi, xd, yd, zd, phid, thetad, psid]`.
-pub type State = nalgebra::SVector<f64, 12>;
+pub type State<T = f64> = nalgebra::SVector<T, 12>;
 /// Input vector `[Fz, C1, C2, C3]` (N, N·m, N·m, N·m).
-pub type Input = nalgebra::SVector<f64, 4>;
+pub type Input<T = f64> = nalgebra::SVector<T, 4>;
 /// 12×12 matrix (covariances, state Jacobian).
-pub type Mat12 = nalgebra::SMatrix<f64, 12, 12>;
+pub type Mat12<T = f64> = nalgebra::SMatrix<T, 12, 12>;
 
 /// Indices into [`State`], named as the CSV columns: positions, Euler angles,
 /// their rates (`XD` = ẋ, ..., `PHID` = φ̇, the small-angle body rates). The

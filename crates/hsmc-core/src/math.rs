@@ -1,75 +1,77 @@
-//! Scalar helpers. Trigonometry goes through `libm` so the crate stays
-//! `no_std` and results are bit-identical across platforms.
+//! Scalar helpers over [`Real`]. Trigonometry goes through `libm` so the
+//! crate stays `no_std` and results are bit-identical across platforms;
+//! branches on values go through [`select`].
+
+use crate::real::{clamp, select, Real};
+use nalgebra::SimdBool;
 
 #[inline]
-pub fn sin(x: f64) -> f64 {
-    libm::sin(x)
+pub fn sin<T: Real>(x: T) -> T {
+    x.sin()
 }
 #[inline]
-pub fn cos(x: f64) -> f64 {
-    libm::cos(x)
+pub fn cos<T: Real>(x: T) -> T {
+    x.cos()
 }
 /// `(sin x, cos x)` with one argument reduction.
 #[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    libm::sincos(x)
+pub fn sin_cos<T: Real>(x: T) -> (T, T) {
+    x.sin_cos()
 }
 #[inline]
-pub fn sqrt(x: f64) -> f64 {
-    libm::sqrt(x)
+pub fn sqrt<T: Real>(x: T) -> T {
+    x.sqrt()
 }
 
 /// Boundary-layer saturation of the paper: `sat(s) = clamp(s, -1, 1)`.
 #[inline]
-pub fn sat(s: f64) -> f64 {
-    s.clamp(-1.0, 1.0)
+pub fn sat<T: Real>(s: T) -> T {
+    clamp(s, -T::one(), T::one())
 }
 
 /// Signum with `sign(0) = 0` (as MATLAB's `sign`, used by the SO-SMC baseline).
 #[inline]
-pub fn sign(s: f64) -> f64 {
-    if s > 0.0 {
-        1.0
-    } else if s < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+pub fn sign<T: Real>(s: T) -> T {
+    let zero = T::zero();
+    select(s.simd_gt(zero), T::one, || {
+        select(s.simd_lt(zero), || -T::one(), || zero)
+    })
 }
 
 /// Wraps an angle difference into `[-pi, pi)`.
 #[inline]
-pub fn wrap_angle(a: f64) -> f64 {
-    use core::f64::consts::PI;
-    if (-PI..PI).contains(&a) {
-        return a;
-    }
-    let w = libm::fmod(a + PI, 2.0 * PI);
-    if w < 0.0 {
-        w + PI
-    } else {
-        w - PI
-    }
+pub fn wrap_angle<T: Real>(a: T) -> T {
+    let pi = T::lit(core::f64::consts::PI);
+    let inside = a.simd_ge(-pi) & a.simd_lt(pi);
+    select(
+        inside,
+        || a,
+        || {
+            let w = (a + pi).fmod(T::lit(2.0 * core::f64::consts::PI));
+            select(w.simd_lt(T::zero()), || w + pi, || w - pi)
+        },
+    )
 }
 
 /// Whether every value is finite, without a branch per value: `x * 0` is 0
 /// for a finite x and NaN for NaN or ±inf, and a NaN survives the sum
-/// (four independent sums, so the loop vectorizes).
+/// (four independent sums, so the loop vectorizes). For lanes: all lanes.
 #[inline(always)]
-pub fn all_finite(v: &[f64]) -> bool {
-    let mut acc = [0.0f64; 4];
+pub fn all_finite<T: Real>(v: &[T]) -> bool {
+    let zero = T::zero();
+    let mut acc = [zero; 4];
     let chunks = v.chunks_exact(4);
     let rest = chunks.remainder();
     for c in chunks {
         for i in 0..4 {
-            acc[i] += c[i] * 0.0;
+            acc[i] += c[i] * zero;
         }
     }
     let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
     for &x in rest {
-        s += x * 0.0;
+        s += x * zero;
     }
-    s == 0.0
+    s.simd_eq(zero).all()
 }
 
 #[cfg(test)]

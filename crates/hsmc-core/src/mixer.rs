@@ -3,12 +3,14 @@
 
 use crate::math::sqrt;
 use crate::params::{RotorParams, VehicleParams};
+use crate::real::{clamp, select, Real};
 use crate::Input;
+use nalgebra::SimdBool;
 
 /// Wrench `[Fz, C1, C2, C3] = M [w1², w2², w3², w4²]` of the "+" mixer
 /// (paper-model.md §2).
 #[inline]
-pub fn wrench_from_rotor_squares(r: &RotorParams, w2: &[f64; 4]) -> Input {
+pub fn wrench_from_rotor_squares<T: Real>(r: &RotorParams<T>, w2: &[T; 4]) -> Input<T> {
     let lk = r.arm * r.kt;
     Input::new(
         r.kt * (w2[0] + w2[1] + w2[2] + w2[3]),
@@ -21,33 +23,34 @@ pub fn wrench_from_rotor_squares(r: &RotorParams, w2: &[f64; 4]) -> Input {
 /// Inverse mixer `[w1², .., w4²] = M⁻¹ [Fz, C1, C2, C3]`, solved in closed form.
 /// Entries can be negative when the wrench is not producible.
 #[inline]
-pub fn rotor_squares_from_wrench(r: &RotorParams, u: &Input) -> [f64; 4] {
+pub fn rotor_squares_from_wrench<T: Real>(r: &RotorParams<T>, u: &Input<T>) -> [T; 4] {
     let lk = r.arm * r.kt;
     let sum = u[0] / r.kt; // w1²+w2²+w3²+w4²
     let diff = u[3] / r.kd; // (w2²+w4²) - (w1²+w3²)
-    let even = 0.5 * (sum + diff); // w2² + w4²
-    let odd = 0.5 * (sum - diff); // w1² + w3²
+    let half = T::lit(0.5);
+    let even = half * (sum + diff); // w2² + w4²
+    let odd = half * (sum - diff); // w1² + w3²
     [
-        0.5 * (odd - u[2] / lk),
-        0.5 * (even - u[1] / lk),
-        0.5 * (odd + u[2] / lk),
-        0.5 * (even + u[1] / lk),
+        half * (odd - u[2] / lk),
+        half * (even - u[1] / lk),
+        half * (odd + u[2] / lk),
+        half * (even + u[1] / lk),
     ]
 }
 
 /// What the actuators actually apply for one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ActuatorOutput {
+pub struct ActuatorOutput<T: Real = f64> {
     /// Applied wrench [Fz, C1, C2, C3].
-    pub u: Input,
+    pub u: Input<T>,
     /// Rotor speeds (rad/s) implied by the applied wrench; a negative value
     /// means a negative w² was required (not physically producible).
-    pub w: [f64; 4],
+    pub w: [T; 4],
     /// The Fz command was outside `[fz_min, fz_max]` and was clamped.
-    pub thrust_clamped: bool,
+    pub thrust_clamped: T::SimdBool,
     /// Some implied rotor speed lies outside `[w_min, w_max]` (clamped when
     /// rotor limits are on, only flagged otherwise).
-    pub rotor_saturated: bool,
+    pub rotor_saturated: T::SimdBool,
 }
 
 /// Applies the actuator limits to a command: Fz is clamped to the vehicle's
@@ -62,21 +65,29 @@ pub struct ActuatorOutput {
 /// let out = apply_actuators(&v, &r, &Input::new(80.0, 0.0, 0.0, 0.0));
 /// assert!(out.thrust_clamped && out.u[0] == v.fz_max); // Fz <= 50 N
 /// ```
-pub fn apply_actuators(v: &VehicleParams, r: &RotorParams, cmd: &Input) -> ActuatorOutput {
+pub fn apply_actuators<T: Real>(
+    v: &VehicleParams<T>,
+    r: &RotorParams<T>,
+    cmd: &Input<T>,
+) -> ActuatorOutput<T> {
     let mut u = *cmd;
     let fz = v.clamp_thrust(u[0]);
-    let thrust_clamped = fz != u[0];
+    let thrust_clamped = fz.simd_ne(u[0]);
     u[0] = fz;
     let mut w2 = rotor_squares_from_wrench(r, &u);
     let (lo, hi) = (r.w_min * r.w_min, r.w_max * r.w_max);
-    let rotor_saturated = w2.iter().any(|&s| s < lo || s > hi);
-    if r.limits && rotor_saturated {
-        for s in &mut w2 {
-            *s = s.clamp(lo, hi);
+    let outside = |s: T| s.simd_lt(lo) | s.simd_gt(hi);
+    let rotor_saturated = outside(w2[0]) | outside(w2[1]) | outside(w2[2]) | outside(w2[3]);
+    if r.limits && rotor_saturated.any() {
+        // Inside the limits the clamp changes nothing; the wrench is
+        // recomputed only where a rotor saturated (lane by lane).
+        w2 = w2.map(|s| clamp(s, lo, hi));
+        let clamped = wrench_from_rotor_squares(r, &w2);
+        for i in 0..4 {
+            u[i] = select(rotor_saturated, || clamped[i], || u[i]);
         }
-        u = wrench_from_rotor_squares(r, &w2);
     }
-    let w = w2.map(|s| if s >= 0.0 { sqrt(s) } else { -sqrt(-s) });
+    let w = w2.map(|s| select(s.simd_ge(T::zero()), || sqrt(s), || -sqrt(-s)));
     ActuatorOutput {
         u,
         w,

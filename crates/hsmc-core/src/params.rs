@@ -1,28 +1,35 @@
 //! Physical parameters: the paper's Table of vehicle constants and rotor
 //! constants of a real airframe of similar mass (the paper gives none).
+//!
+//! Generic over the float type ([`Real`], `f64` by default): configuration is
+//! read in `f64` and [`VehicleParams::cast`] rounds it for an `f32` core.
+
+use crate::real::Real;
 
 /// Rigid-body and drag parameters of the paper (Section "system parameters").
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
-pub struct VehicleParams {
+pub struct VehicleParams<T = f64> {
     /// Mass m (kg).
-    pub mass: f64,
+    pub mass: T,
     /// Gravity g (m/s²).
-    pub gravity: f64,
+    pub gravity: T,
     /// Principal inertias [Ixx, Iyy, Izz] (kg·m²).
-    pub inertia: [f64; 3],
+    pub inertia: [T; 3],
     /// Linear translational drag [Kdx, Kdy, Kdz] (N·s/m).
-    pub drag: [f64; 3],
+    pub drag: [T; 3],
     /// Lower bound of the total thrust Fz (N); the paper's only actuator limit.
-    pub fz_min: f64,
+    pub fz_min: T,
     /// Upper bound of the total thrust Fz (N).
-    pub fz_max: f64,
+    pub fz_max: T,
 }
 
+// Only in f64 (what configuration reads), so `VehicleParams::default()`
+// needs no annotation; `VehicleParams::default().cast::<f32>()` for f32.
 impl Default for VehicleParams {
     fn default() -> Self {
-        Self {
+        VehicleParams {
             mass: 1.96,
             gravity: 9.81,
             inertia: [0.00149, 0.00153, 0.00532],
@@ -38,14 +45,28 @@ impl VehicleParams {
     /// (a model mismatch, see docs/deviations.md).
     pub const PUBLISHED_CONTROLLER_INERTIA: [f64; 3] = [0.00219, 0.00432, 0.00578];
 
+    /// The same parameters in another float type.
+    pub fn cast<T: Real>(&self) -> VehicleParams<T> {
+        VehicleParams {
+            mass: T::lit(self.mass),
+            gravity: T::lit(self.gravity),
+            inertia: self.inertia.map(T::lit),
+            drag: self.drag.map(T::lit),
+            fz_min: T::lit(self.fz_min),
+            fz_max: T::lit(self.fz_max),
+        }
+    }
+}
+
+impl<T: Real> VehicleParams<T> {
     /// Hover thrust m g (N).
-    pub fn hover_thrust(&self) -> f64 {
+    pub fn hover_thrust(&self) -> T {
         self.mass * self.gravity
     }
 
     /// Clamps a thrust command to `[fz_min, fz_max]`.
-    pub fn clamp_thrust(&self, fz: f64) -> f64 {
-        fz.clamp(self.fz_min, self.fz_max)
+    pub fn clamp_thrust(&self, fz: T) -> T {
+        crate::real::clamp(fz, self.fz_min, self.fz_max)
     }
 }
 
@@ -56,32 +77,46 @@ impl VehicleParams {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
-pub struct RotorParams {
+pub struct RotorParams<T = f64> {
     /// Thrust coefficient k_t (N/(rad/s)²).
-    pub kt: f64,
+    pub kt: T,
     /// Drag-torque coefficient k_d (N·m/(rad/s)²).
-    pub kd: f64,
+    pub kd: T,
     /// Arm length l, centre to rotor axis (m).
-    pub arm: f64,
+    pub arm: T,
     /// Clamp rotor speeds to `[w_min, w_max]`; off by default (the paper has
     /// only the Fz limit), in which case implied speeds are logged only.
     pub limits: bool,
     /// Minimum rotor speed (rad/s), used when `limits` is on.
-    pub w_min: f64,
+    pub w_min: T,
     /// Maximum rotor speed (rad/s), used when `limits` is on.
-    pub w_max: f64,
+    pub w_max: T,
 }
 
 impl Default for RotorParams {
     fn default() -> Self {
         let kt = 8.54858e-6;
-        Self {
+        RotorParams {
             kt,
             kd: 0.016 * kt,
             arm: 0.246,
             limits: false,
             w_min: 150.0,
             w_max: 1000.0,
+        }
+    }
+}
+
+impl RotorParams {
+    /// The same parameters in another float type.
+    pub fn cast<T: Real>(&self) -> RotorParams<T> {
+        RotorParams {
+            kt: T::lit(self.kt),
+            kd: T::lit(self.kd),
+            arm: T::lit(self.arm),
+            limits: self.limits,
+            w_min: T::lit(self.w_min),
+            w_max: T::lit(self.w_max),
         }
     }
 }

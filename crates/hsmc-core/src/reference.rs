@@ -7,15 +7,27 @@ use core::f64::consts::PI;
 
 /// Reference `[x, y, z, psi]` and its first three time derivatives.
 /// The jerk is used by the attitude loop's reference accelerations.
+/// Generic over the float type; the scenarios sample in `f64` and
+/// [`RefSample::cast`] rounds for an `f32` controller.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RefSample {
-    pub pos: [f64; 4],
-    pub vel: [f64; 4],
-    pub acc: [f64; 4],
-    pub jerk: [f64; 4],
+pub struct RefSample<T = f64> {
+    pub pos: [T; 4],
+    pub vel: [T; 4],
+    pub acc: [T; 4],
+    pub jerk: [T; 4],
 }
 
 impl RefSample {
+    /// The same sample in another float type.
+    pub fn cast<T: crate::Real>(&self) -> RefSample<T> {
+        RefSample {
+            pos: self.pos.map(T::lit),
+            vel: self.vel.map(T::lit),
+            acc: self.acc.map(T::lit),
+            jerk: self.jerk.map(T::lit),
+        }
+    }
+
     /// A constant reference (all derivatives zero).
     pub const fn hold(pos: [f64; 4]) -> Self {
         Self {

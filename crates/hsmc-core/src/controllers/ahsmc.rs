@@ -4,6 +4,7 @@ use super::gains::{check, GainError, Rule, Validate};
 use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
+use crate::real::Real;
 use crate::reference::RefSample;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,22 +39,27 @@ impl Default for AhsmcGains {
 /// `s1 = c1 e1 + e2`, `s2 = c2 e3 + e4`, `s3 = c3 e5 + e6`,
 /// `S1 = s1`, `S2 = λ1 S1 + s2`, `S3 = λ2 S2 + s3`.
 /// Returns `[s1, s2, s3, S2, S3]`.
-pub fn ahsmc_surfaces(g: &AhsmcGains, e: &[f64; 6]) -> [f64; 5] {
-    let s1 = g.c1 * e[0] + e[1];
-    let s2 = g.c2 * e[2] + e[3];
-    let s3 = g.c3 * e[4] + e[5];
-    let big2 = g.lambda1 * s1 + s2;
-    let big3 = g.lambda2 * big2 + s3;
+pub fn ahsmc_surfaces<T: Real>(g: &AhsmcGains, e: &[T; 6]) -> [T; 5] {
+    let s1 = T::lit(g.c1) * e[0] + e[1];
+    let s2 = T::lit(g.c2) * e[2] + e[3];
+    let s3 = T::lit(g.c3) * e[4] + e[5];
+    let big2 = T::lit(g.lambda1) * s1 + s2;
+    let big3 = T::lit(g.lambda2) * big2 + s3;
     [s1, s2, s3, big2, big3]
 }
 
 /// Per-axis "numerators" `-c e_rate + dd_r - f` of the equivalent controls
 /// `u_eq = numerator / b` (paper eq. "ueq").
-fn equivalent_numerators(g: &AhsmcGains, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> [f64; 3] {
+fn equivalent_numerators<T: Real>(
+    g: &AhsmcGains,
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> [T; 3] {
     [
-        -g.c1 * e[1] + r.acc[0] - a.f[0],
-        -g.c2 * e[3] + r.acc[1] - a.f[1],
-        -g.c3 * e[5] + r.acc[2] - a.f[2],
+        -T::lit(g.c1) * e[1] + r.acc[0] - a.f[0],
+        -T::lit(g.c2) * e[3] + r.acc[1] - a.f[1],
+        -T::lit(g.c3) * e[5] + r.acc[2] - a.f[2],
     ]
 }
 
@@ -67,17 +73,19 @@ fn equivalent_numerators(g: &AhsmcGains, e: &[f64; 6], a: &AffineTerms, r: &RefS
 /// Paper eqs. (58)–(63) (`controlahsmc`). It enforces `Ṡ3 = -K S3 - η sat(S3)`.
 /// Returns `(u, surfaces)`: the thrust command Fz (N) and `[s1, s2, s3, S2, S3]`
 /// (m/s for the lower surfaces with e in m and ė in m/s).
-pub fn ahsmc_thrust(
+pub fn ahsmc_thrust<T: Real>(
     g: &AhsmcGains,
-    e: &[f64; 6],
-    a: &AffineTerms,
-    r: &RefSample,
-) -> (f64, [f64; 5]) {
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> (T, [T; 5]) {
     let s = ahsmc_surfaces(g, e);
     let n = equivalent_numerators(g, e, a, r);
-    let l12 = g.lambda1 * g.lambda2;
-    let den = l12 * a.b[0] + g.lambda2 * a.b[1] + a.b[2];
-    let num = l12 * n[0] + g.lambda2 * n[1] + n[2] - g.k * s[4] - g.eta * sat(s[4]);
+    let l12 = T::lit(g.lambda1) * T::lit(g.lambda2);
+    let den = l12 * a.b[0] + T::lit(g.lambda2) * a.b[1] + a.b[2];
+    let num = l12 * n[0] + T::lit(g.lambda2) * n[1] + n[2]
+        - T::lit(g.k) * s[4]
+        - T::lit(g.eta) * sat(s[4]);
     (num / den, s)
 }
 
@@ -86,35 +94,40 @@ pub fn ahsmc_thrust(
 /// `u_sw = -[λ1λ2 b_x (u_eqy + u_eqz) + λ2 b_y (u_eqx + u_eqz) + b_z (u_eqx + u_eqy)
 ///           + K S3 + η sat(S3)] / (λ1λ2 b_x + λ2 b_y + b_z)`.
 /// Undefined where b_x or b_y is zero; kept to test [`ahsmc_thrust`] against.
-pub fn ahsmc_thrust_paper_form(
+pub fn ahsmc_thrust_paper_form<T: Real>(
     g: &AhsmcGains,
-    e: &[f64; 6],
-    a: &AffineTerms,
-    r: &RefSample,
-) -> f64 {
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> T {
     let s = ahsmc_surfaces(g, e);
     let n = equivalent_numerators(g, e, a, r);
     let (ux, uy, uz) = (n[0] / a.b[0], n[1] / a.b[1], n[2] / a.b[2]);
-    let l12 = g.lambda1 * g.lambda2;
-    let den = l12 * a.b[0] + g.lambda2 * a.b[1] + a.b[2];
+    let l12 = T::lit(g.lambda1) * T::lit(g.lambda2);
+    let den = l12 * a.b[0] + T::lit(g.lambda2) * a.b[1] + a.b[2];
     let usw = -(l12 * a.b[0] * (uy + uz)
-        + g.lambda2 * a.b[1] * (ux + uz)
+        + T::lit(g.lambda2) * a.b[1] * (ux + uz)
         + a.b[2] * (ux + uy)
-        + g.k * s[4]
-        + g.eta * sat(s[4]))
+        + T::lit(g.k) * s[4]
+        + T::lit(g.eta) * sat(s[4]))
         / den;
     ux + uy + uz + usw
 }
 
 /// AHSMC position law with the shared PD-SMC attitude loop.
-pub type Ahsmc = Hsmc<AhsmcGains>;
+pub type Ahsmc<T = f64> = Hsmc<AhsmcGains, T>;
 
 impl PositionLaw for AhsmcGains {
-    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
+    fn thrust<T: Real>(
+        &self,
+        e: &[T; 6],
+        a: &AffineTerms<T>,
+        r: &RefSample<T>,
+    ) -> (T, Surfaces<T>) {
         let (u, s) = ahsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
     }
-    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+    fn top_surface<T: Real>(&self, e: &[T; 6]) -> T {
         ahsmc_surfaces(self, e)[4]
     }
 }

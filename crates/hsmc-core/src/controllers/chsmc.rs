@@ -4,6 +4,7 @@ use super::gains::{check, GainError, Rule, Validate};
 use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
+use crate::real::Real;
 use crate::reference::RefSample;
 
 /// Which surface the switching term acts on.
@@ -49,60 +50,70 @@ impl Default for ChsmcGains {
 /// Combining surfaces (paper eqs. "cs", "csdot", "Sc"):
 /// `s = c1 e1 + c2 e3 + c3 e5`, `ṡ = c1 e2 + c2 e4 + c3 e6`, `S_c = α s + ṡ`.
 /// Returns `[s, ṡ, S_c]`.
-pub fn chsmc_surfaces(g: &ChsmcGains, e: &[f64; 6]) -> [f64; 3] {
-    let s = g.c1 * e[0] + g.c2 * e[2] + g.c3 * e[4];
-    let sd = g.c1 * e[1] + g.c2 * e[3] + g.c3 * e[5];
-    [s, sd, g.alpha * s + sd]
+pub fn chsmc_surfaces<T: Real>(g: &ChsmcGains, e: &[T; 6]) -> [T; 3] {
+    let s = T::lit(g.c1) * e[0] + T::lit(g.c2) * e[2] + T::lit(g.c3) * e[4];
+    let sd = T::lit(g.c1) * e[1] + T::lit(g.c2) * e[3] + T::lit(g.c3) * e[5];
+    [s, sd, T::lit(g.alpha) * s + sd]
 }
 
-fn chsmc_denominator(g: &ChsmcGains, a: &AffineTerms) -> f64 {
-    g.c1 * a.b[0] + g.c2 * a.b[1] + g.c3 * a.b[2]
+fn chsmc_denominator<T: Real>(g: &ChsmcGains, a: &AffineTerms<T>) -> T {
+    T::lit(g.c1) * a.b[0] + T::lit(g.c2) * a.b[1] + T::lit(g.c3) * a.b[2]
 }
 
 /// Equivalent control (paper eq. "cueq"), the `u` with `Ṡ_c = 0`:
 /// `u_eq = -[α ṡ + c1 (f_x - xdd_r) + c2 (f_y - ydd_r) + c3 (f_z - zdd_r)]
 ///         / (c1 b_x + c2 b_y + c3 b_z)`.
-pub fn chsmc_equivalent(g: &ChsmcGains, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> f64 {
+pub fn chsmc_equivalent<T: Real>(
+    g: &ChsmcGains,
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> T {
     let sd = chsmc_surfaces(g, e)[1];
-    -(g.alpha * sd
-        + g.c1 * (a.f[0] - r.acc[0])
-        + g.c2 * (a.f[1] - r.acc[1])
-        + g.c3 * (a.f[2] - r.acc[2]))
+    -(T::lit(g.alpha) * sd
+        + T::lit(g.c1) * (a.f[0] - r.acc[0])
+        + T::lit(g.c2) * (a.f[1] - r.acc[1])
+        + T::lit(g.c3) * (a.f[2] - r.acc[2]))
         / chsmc_denominator(g, a)
 }
 
 /// Switching control (paper eq. "cusw"): `u_sw = -(K σ + η sat(σ)) / den`
 /// with σ = S_c (paper) or s (published model), see [`ChsmcSwitching`].
-pub fn chsmc_switching(g: &ChsmcGains, surfaces: &[f64; 3], a: &AffineTerms) -> f64 {
+pub fn chsmc_switching<T: Real>(g: &ChsmcGains, surfaces: &[T; 3], a: &AffineTerms<T>) -> T {
     let sigma = match g.switching {
         ChsmcSwitching::Sc => surfaces[2],
         ChsmcSwitching::S => surfaces[0],
     };
-    -(g.k * sigma + g.eta * sat(sigma)) / chsmc_denominator(g, a)
+    -(T::lit(g.k) * sigma + T::lit(g.eta) * sat(sigma)) / chsmc_denominator(g, a)
 }
 
 /// CHSMC thrust `u = u_eq + u_sw` (paper eqs. (80)–(84), `controlchsmc`);
 /// with the paper's switching it enforces `Ṡ_c = -K S_c - η sat(S_c)`.
 /// Returns the thrust command Fz (N) and `[s, ṡ, S_c]`.
-pub fn chsmc_thrust(
+pub fn chsmc_thrust<T: Real>(
     g: &ChsmcGains,
-    e: &[f64; 6],
-    a: &AffineTerms,
-    r: &RefSample,
-) -> (f64, [f64; 3]) {
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> (T, [T; 3]) {
     let s = chsmc_surfaces(g, e);
     (chsmc_equivalent(g, e, a, r) + chsmc_switching(g, &s, a), s)
 }
 
 /// CHSMC position law with the shared PD-SMC attitude loop.
-pub type Chsmc = Hsmc<ChsmcGains>;
+pub type Chsmc<T = f64> = Hsmc<ChsmcGains, T>;
 
 impl PositionLaw for ChsmcGains {
-    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
+    fn thrust<T: Real>(
+        &self,
+        e: &[T; 6],
+        a: &AffineTerms<T>,
+        r: &RefSample<T>,
+    ) -> (T, Surfaces<T>) {
         let (u, s) = chsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
     }
-    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+    fn top_surface<T: Real>(&self, e: &[T; 6]) -> T {
         chsmc_surfaces(self, e)[2]
     }
 }

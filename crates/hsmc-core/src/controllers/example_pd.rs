@@ -9,6 +9,7 @@
 use super::gains::{check, GainError, Rule, Validate};
 use super::{Hsmc, PositionLaw, Surfaces};
 use crate::model::AffineTerms;
+use crate::real::Real;
 use crate::reference::RefSample;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,16 +44,22 @@ impl Validate for ExamplePdGains {
 }
 
 impl PositionLaw for ExamplePdGains {
-    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
-        let u = (-self.kp * e[4] - self.kd * e[5] + r.acc[2] - a.f[2]) / a.b[2];
+    fn thrust<T: Real>(
+        &self,
+        e: &[T; 6],
+        a: &AffineTerms<T>,
+        r: &RefSample<T>,
+    ) -> (T, Surfaces<T>) {
+        let (kp, kd) = (T::lit(self.kp), T::lit(self.kd));
+        let u = (-kp * e[4] - kd * e[5] + r.acc[2] - a.f[2]) / a.b[2];
         (u, Surfaces::new(&[self.top_surface(e)]))
     }
-    fn top_surface(&self, e: &[f64; 6]) -> f64 {
-        self.kp / self.kd * e[4] + e[5]
+    fn top_surface<T: Real>(&self, e: &[T; 6]) -> T {
+        T::lit(self.kp) / T::lit(self.kd) * e[4] + e[5]
     }
 }
 
-pub type ExamplePd = Hsmc<ExamplePdGains>;
+pub type ExamplePd<T = f64> = Hsmc<ExamplePdGains, T>;
 
 #[cfg(test)]
 #[allow(dead_code)] // the generated table has more than this test uses

@@ -7,13 +7,14 @@ use super::attitude::{pd_smc_attitude, PdReferenceGenerator, PdSmcGains, Positio
 use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Validate};
 use crate::model::{affine_terms, AffineTerms};
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::reference::RefSample;
 use crate::{idx, Input, State};
 
 /// Position/altitude errors of §5, `[e1..e6] = [x - x_r, xd - xd_r, y - y_r,
 /// yd - yd_r, z - z_r, zd - zd_r]` (paper's x1..x6 ordering).
 #[inline]
-pub fn position_errors(x: &State, r: &RefSample) -> [f64; 6] {
+pub fn position_errors<T: Real>(x: &State<T>, r: &RefSample<T>) -> [T; 6] {
     [
         x[idx::X] - r.pos[0],
         x[idx::XD] - r.vel[0],
@@ -28,29 +29,30 @@ pub fn position_errors(x: &State, r: &RefSample) -> [f64; 6] {
 /// errors (implemented by each HSMC's gains, in its own file).
 pub trait PositionLaw: Copy + core::fmt::Debug + Validate {
     /// Thrust command and the law's sliding surfaces (top one last).
-    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces);
+    fn thrust<T: Real>(&self, e: &[T; 6], a: &AffineTerms<T>, r: &RefSample<T>)
+        -> (T, Surfaces<T>);
     /// The top surface of the hierarchy for position errors `e`.
-    fn top_surface(&self, e: &[f64; 6]) -> f64;
+    fn top_surface<T: Real>(&self, e: &[T; 6]) -> T;
 }
 
 /// An HSMC controller: its position law plus the shared attitude [`Cascade`].
 #[derive(Clone, Debug)]
-pub struct Hsmc<L: PositionLaw> {
+pub struct Hsmc<L: PositionLaw, T: Real = f64> {
     pub gains: L,
-    cascade: Cascade,
+    cascade: Cascade<T>,
 }
 
-impl<L: PositionLaw> Hsmc<L> {
-    pub fn new(gains: L, cascade: Cascade) -> Self {
+impl<L: PositionLaw, T: Real> Hsmc<L, T> {
+    pub fn new(gains: L, cascade: Cascade<T>) -> Self {
         Self { gains, cascade }
     }
 }
 
-impl<L: PositionLaw> Controller for Hsmc<L> {
+impl<L: PositionLaw, T: Real> Controller<T> for Hsmc<L, T> {
     fn reset(&mut self) {
         self.cascade.reset();
     }
-    fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
+    fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = self.cascade.vehicle;
         let a = affine_terms(x, &p, &p.inertia);
         let (fz, s) = self.gains.thrust(&position_errors(x, r), &a, r);
@@ -58,15 +60,15 @@ impl<L: PositionLaw> Controller for Hsmc<L> {
     }
 }
 
-impl<L: PositionLaw> TableEntry for Hsmc<L> {
+impl<L: PositionLaw, T: Real> TableEntry<T> for Hsmc<L, T> {
     type Gains = L;
-    fn build(gains: &L, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self {
+    fn build(gains: &L, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self {
         Hsmc::new(
             *gains,
             Cascade::new(*shared.position_pd, *shared.attitude, *vehicle, ts),
         )
     }
-    fn top_surface_at(gains: &L, x: &State, r: &RefSample) -> Option<f64> {
+    fn top_surface_at(gains: &L, x: &State<T>, r: &RefSample<T>) -> Option<T> {
         Some(gains.top_surface(&position_errors(x, r)))
     }
 }
@@ -74,25 +76,30 @@ impl<L: PositionLaw> TableEntry for Hsmc<L> {
 /// The inner loop shared by the three HSMCs: given their thrust, the PD
 /// attitude references and the PD-SMC torques.
 #[derive(Clone, Debug)]
-pub struct Cascade {
-    pub pd: PdReferenceGenerator,
+pub struct Cascade<T: Real = f64> {
+    pub pd: PdReferenceGenerator<T>,
     pub attitude: PdSmcGains,
-    pub vehicle: VehicleParams,
-    last_c3: f64,
+    pub vehicle: VehicleParams<T>,
+    last_c3: T,
 }
 
-impl Cascade {
-    pub fn new(pd: PositionPdGains, attitude: PdSmcGains, vehicle: VehicleParams, ts: f64) -> Self {
+impl<T: Real> Cascade<T> {
+    pub fn new(
+        pd: PositionPdGains,
+        attitude: PdSmcGains,
+        vehicle: VehicleParams<T>,
+        ts: T,
+    ) -> Self {
         Self {
             pd: PdReferenceGenerator::new(pd, ts),
             attitude,
             vehicle,
-            last_c3: 0.0,
+            last_c3: T::zero(),
         }
     }
 
     pub fn reset(&mut self) {
-        self.last_c3 = 0.0;
+        self.last_c3 = T::zero();
         self.pd.reset();
     }
 
@@ -101,12 +108,12 @@ impl Cascade {
     /// already computed.
     pub fn finish(
         &mut self,
-        x: &State,
-        r: &RefSample,
-        fz_cmd: f64,
-        surfaces: Surfaces,
-        terms: &AffineTerms,
-    ) -> ControlOutput {
+        x: &State<T>,
+        r: &RefSample<T>,
+        fz_cmd: T,
+        surfaces: Surfaces<T>,
+        terms: &AffineTerms<T>,
+    ) -> ControlOutput<T> {
         let p = &self.vehicle;
         let fz = p.clamp_thrust(fz_cmd);
         let psi_acc = terms.f[5] + terms.b[5] * self.last_c3;
@@ -114,11 +121,11 @@ impl Cascade {
         let (tq, _) = pd_smc_attitude(&self.attitude, x, &aref, p);
         self.last_c3 = tq[2];
         ControlOutput {
-            u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
+            u: Input::<T>::new(fz_cmd, tq[0], tq[1], tq[2]),
             attitude_ref: aref.angle,
             surfaces,
             top: surfaces.top(),
-            lyapunov: surfaces.top().map(|s| 0.5 * s * s),
+            lyapunov: surfaces.top().map(|s| T::lit(0.5) * s * s),
         }
     }
 }

@@ -4,6 +4,7 @@ use super::gains::{check, GainError, Rule, Validate};
 use super::{Hsmc, PositionLaw, Surfaces};
 use crate::math::sat;
 use crate::model::AffineTerms;
+use crate::real::Real;
 use crate::reference::RefSample;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,12 +38,12 @@ impl Default for IhsmcGains {
 
 /// Incremental surfaces (paper eqs. "is1-is5"): `s1 = c1 e2 + e1`,
 /// `s2 = c2 e3 + s1`, `s3 = c3 e4 + s2`, `s4 = c4 e5 + s3`, `s5 = c5 e6 + s4`.
-pub fn ihsmc_surfaces(g: &IhsmcGains, e: &[f64; 6]) -> [f64; 5] {
-    let s1 = g.c1 * e[1] + e[0];
-    let s2 = g.c2 * e[2] + s1;
-    let s3 = g.c3 * e[3] + s2;
-    let s4 = g.c4 * e[4] + s3;
-    let s5 = g.c5 * e[5] + s4;
+pub fn ihsmc_surfaces<T: Real>(g: &IhsmcGains, e: &[T; 6]) -> [T; 5] {
+    let s1 = T::lit(g.c1) * e[1] + e[0];
+    let s2 = T::lit(g.c2) * e[2] + s1;
+    let s3 = T::lit(g.c3) * e[3] + s2;
+    let s4 = T::lit(g.c4) * e[4] + s3;
+    let s5 = T::lit(g.c5) * e[5] + s4;
     [s1, s2, s3, s4, s5]
 }
 
@@ -50,37 +51,42 @@ pub fn ihsmc_surfaces(g: &IhsmcGains, e: &[f64; 6]) -> [f64; 5] {
 /// that makes `ṡ5 = 0`,
 /// `u_eq = -[c5 (f_z - zdd_r) + c4 e6 + c3 (f_y - ydd_r) + c2 e4 + c1 (f_x - xdd_r) + e2]
 ///         / (c5 b_z + c3 b_y + c1 b_x)`.
-pub fn ihsmc_equivalent(g: &IhsmcGains, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> f64 {
+pub fn ihsmc_equivalent<T: Real>(
+    g: &IhsmcGains,
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> T {
     let den = ihsmc_denominator(g, a);
-    -(g.c5 * (a.f[2] - r.acc[2])
-        + g.c4 * e[5]
-        + g.c3 * (a.f[1] - r.acc[1])
-        + g.c2 * e[3]
-        + g.c1 * (a.f[0] - r.acc[0])
+    -(T::lit(g.c5) * (a.f[2] - r.acc[2])
+        + T::lit(g.c4) * e[5]
+        + T::lit(g.c3) * (a.f[1] - r.acc[1])
+        + T::lit(g.c2) * e[3]
+        + T::lit(g.c1) * (a.f[0] - r.acc[0])
         + e[1])
         / den
 }
 
 /// Switching control (paper eq. "iusw"): `u_sw = -(K s5 + η sat(s5)) / den`.
-pub fn ihsmc_switching(g: &IhsmcGains, s5: f64, a: &AffineTerms) -> f64 {
-    -(g.k * s5 + g.eta * sat(s5)) / ihsmc_denominator(g, a)
+pub fn ihsmc_switching<T: Real>(g: &IhsmcGains, s5: T, a: &AffineTerms<T>) -> T {
+    -(T::lit(g.k) * s5 + T::lit(g.eta) * sat(s5)) / ihsmc_denominator(g, a)
 }
 
 /// `c5 b_z + c3 b_y + c1 b_x`: no division by b_x or b_y alone, so the law
 /// is singularity-free as written.
-fn ihsmc_denominator(g: &IhsmcGains, a: &AffineTerms) -> f64 {
-    g.c5 * a.b[2] + g.c3 * a.b[1] + g.c1 * a.b[0]
+fn ihsmc_denominator<T: Real>(g: &IhsmcGains, a: &AffineTerms<T>) -> T {
+    T::lit(g.c5) * a.b[2] + T::lit(g.c3) * a.b[1] + T::lit(g.c1) * a.b[0]
 }
 
 /// IHSMC thrust `u = u_eq + u_sw` (paper eqs. (72)–(76), `controlihsmc`),
 /// enforcing `ṡ5 = -K s5 - η sat(s5)`. Returns the thrust command Fz (N)
 /// and `[s1..s5]`.
-pub fn ihsmc_thrust(
+pub fn ihsmc_thrust<T: Real>(
     g: &IhsmcGains,
-    e: &[f64; 6],
-    a: &AffineTerms,
-    r: &RefSample,
-) -> (f64, [f64; 5]) {
+    e: &[T; 6],
+    a: &AffineTerms<T>,
+    r: &RefSample<T>,
+) -> (T, [T; 5]) {
     let s = ihsmc_surfaces(g, e);
     (
         ihsmc_equivalent(g, e, a, r) + ihsmc_switching(g, s[4], a),
@@ -89,14 +95,19 @@ pub fn ihsmc_thrust(
 }
 
 /// IHSMC position law with the shared PD-SMC attitude loop.
-pub type Ihsmc = Hsmc<IhsmcGains>;
+pub type Ihsmc<T = f64> = Hsmc<IhsmcGains, T>;
 
 impl PositionLaw for IhsmcGains {
-    fn thrust(&self, e: &[f64; 6], a: &AffineTerms, r: &RefSample) -> (f64, Surfaces) {
+    fn thrust<T: Real>(
+        &self,
+        e: &[T; 6],
+        a: &AffineTerms<T>,
+        r: &RefSample<T>,
+    ) -> (T, Surfaces<T>) {
         let (u, s) = ihsmc_thrust(self, e, a, r);
         (u, Surfaces::new(&s))
     }
-    fn top_surface(&self, e: &[f64; 6]) -> f64 {
+    fn top_surface<T: Real>(&self, e: &[T; 6]) -> T {
         ihsmc_surfaces(self, e)[4]
     }
 }

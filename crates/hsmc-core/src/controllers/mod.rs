@@ -27,6 +27,7 @@ pub mod registry;
 pub mod sosmc;
 
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::reference::RefSample;
 use crate::{Input, State};
 use attitude::{PdSmcGains, PositionPdGains};
@@ -38,50 +39,50 @@ pub use registry::{top_surface, AnyController, ControllerGains, ControllerKind};
 /// Sliding surfaces a controller exposes for logging: up to five values, the
 /// last of which (`values[len - 1]`) is the top surface of a hierarchy.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Surfaces {
-    pub values: [f64; 5],
+pub struct Surfaces<T: Real = f64> {
+    pub values: [T; 5],
     pub len: usize,
 }
 
-impl Surfaces {
-    pub fn new(vals: &[f64]) -> Self {
-        let mut values = [0.0; 5];
+impl<T: Real> Surfaces<T> {
+    pub fn new(vals: &[T]) -> Self {
+        let mut values = [T::zero(); 5];
         let len = vals.len().min(5);
         values[..len].copy_from_slice(&vals[..len]);
         Self { values, len }
     }
     /// The last surface (for a hierarchy: the one the switching term acts on).
-    pub fn top(&self) -> Option<f64> {
+    pub fn top(&self) -> Option<T> {
         (self.len > 0).then(|| self.values[self.len - 1])
     }
-    pub fn as_slice(&self) -> &[f64] {
+    pub fn as_slice(&self) -> &[T] {
         &self.values[..self.len]
     }
 }
 
 /// What a controller commands for one control period.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ControlOutput {
+pub struct ControlOutput<T: Real = f64> {
     /// Command [Fz, C1, C2, C3] before actuator limits.
-    pub u: Input,
+    pub u: Input<T>,
     /// Attitude reference [phi_r, theta_r, psi_r] (rad) it tracks.
-    pub attitude_ref: [f64; 3],
+    pub attitude_ref: [T; 3],
     /// Position-loop sliding surfaces (empty for the PID baseline).
-    pub surfaces: Surfaces,
+    pub surfaces: Surfaces<T>,
     /// Top surface of a hierarchical law (None for the baselines, whose
     /// surfaces form no hierarchy).
-    pub top: Option<f64>,
+    pub top: Option<T>,
     /// Lyapunov value `V = S²/2` of the top surface (HSMC controllers).
-    pub lyapunov: Option<f64>,
+    pub lyapunov: Option<T>,
 }
 
 /// The interface every controller implements. Controllers only ever see the
 /// state estimate.
-pub trait Controller {
+pub trait Controller<T: Real = f64> {
     /// Forget internal state (integrators, previous commands).
     fn reset(&mut self);
     /// One control step from the estimate `x_hat` and reference `r`.
-    fn update(&mut self, x_hat: &State, r: &RefSample) -> ControlOutput;
+    fn update(&mut self, x_hat: &State<T>, r: &RefSample<T>) -> ControlOutput<T>;
 }
 
 /// The gains every controller may share: the position PD that gives the
@@ -93,15 +94,15 @@ pub struct SharedGains<'a> {
 }
 
 /// What the controller table needs of a controller type.
-pub trait TableEntry: Controller + Sized {
+pub trait TableEntry<T: Real = f64>: Controller<T> + Sized {
     /// Its own section of [`ControllerGains`].
     type Gains: Validate;
     /// Builds it for a vehicle whose nominal parameters are `vehicle`, at
     /// control period `ts`.
-    fn build(gains: &Self::Gains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self;
+    fn build(gains: &Self::Gains, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self;
     /// The top sliding surface of its hierarchy at state `x` (estimate or
     /// true state); None for a law without one.
-    fn top_surface_at(gains: &Self::Gains, x: &State, r: &RefSample) -> Option<f64> {
+    fn top_surface_at(gains: &Self::Gains, x: &State<T>, r: &RefSample<T>) -> Option<T> {
         let _ = (gains, x, r);
         None
     }

@@ -6,6 +6,7 @@ use super::position_pd::AttitudeReference;
 use crate::math::{sat, wrap_angle};
 use crate::model::affine_terms;
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::{idx, State};
 
 /// Gains of the attitude sliding-mode law.
@@ -50,18 +51,18 @@ impl Validate for PdSmcGains {
 
 impl PdSmcGains {
     /// The inertias the law is computed with.
-    pub fn law_inertia(&self, p: &VehicleParams) -> [f64; 3] {
+    pub fn law_inertia<T: Real>(&self, p: &VehicleParams<T>) -> [T; 3] {
         if self.use_plant_inertia {
             p.inertia
         } else {
-            self.inertia
+            self.inertia.map(T::lit)
         }
     }
 }
 
 /// Attitude sliding surface `s_a = c_a e + ed` (paper eq. "sa", §4).
 #[inline]
-pub fn attitude_surface(c: f64, e: f64, ed: f64) -> f64 {
+pub fn attitude_surface<T: Real>(c: T, e: T, ed: T) -> T {
     c * e + ed
 }
 
@@ -71,23 +72,23 @@ pub fn attitude_surface(c: f64, e: f64, ed: f64) -> f64 {
 /// (47), (48)). Angles in rad, rates in rad/s, `b` in 1/(kg·m²); returns
 /// the torque in N·m.
 #[inline]
-pub fn attitude_torque(c: f64, k: f64, e: f64, ed: f64, f: f64, b: f64, add_r: f64) -> f64 {
+pub fn attitude_torque<T: Real>(c: T, k: T, e: T, ed: T, f: T, b: T, add_r: T) -> T {
     let s = attitude_surface(c, e, ed);
-    (-c * e - (c + 1.0) * ed - f - k * sat(s) + add_r) / b
+    (-c * e - (c + T::one()) * ed - f - k * sat(s) + add_r) / b
 }
 
 /// Torques [C1, C2, C3] (N·m) and surfaces [s_phi, s_theta, s_psi] (rad/s)
 /// of the PD-SMC (paper eqs. (37)–(48)).
-pub fn pd_smc_attitude(
+pub fn pd_smc_attitude<T: Real>(
     g: &PdSmcGains,
-    x: &State,
-    aref: &AttitudeReference,
-    p: &VehicleParams,
-) -> ([f64; 3], [f64; 3]) {
+    x: &State<T>,
+    aref: &AttitudeReference<T>,
+    p: &VehicleParams<T>,
+) -> ([T; 3], [T; 3]) {
     let inertia = g.law_inertia(p);
     let terms = affine_terms(x, p, &inertia);
-    let mut torques = [0.0; 3];
-    let mut surfaces = [0.0; 3];
+    let mut torques = [T::zero(); 3];
+    let mut surfaces = [T::zero(); 3];
     for i in 0..3 {
         let mut e = x[idx::PHI + i] - aref.angle[i];
         if i == 2 {
@@ -97,10 +98,18 @@ pub fn pd_smc_attitude(
         let add_r = if g.reference_acceleration || i == 2 {
             aref.accel[i]
         } else {
-            0.0
+            T::zero()
         };
-        surfaces[i] = attitude_surface(g.c[i], e, ed);
-        torques[i] = attitude_torque(g.c[i], g.k[i], e, ed, terms.f[3 + i], terms.b[3 + i], add_r);
+        surfaces[i] = attitude_surface(T::lit(g.c[i]), e, ed);
+        torques[i] = attitude_torque(
+            T::lit(g.c[i]),
+            T::lit(g.k[i]),
+            e,
+            ed,
+            terms.f[3 + i],
+            terms.b[3 + i],
+            add_r,
+        );
     }
     (torques, surfaces)
 }

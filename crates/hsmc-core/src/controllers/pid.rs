@@ -7,6 +7,7 @@ use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry};
 use crate::math::wrap_angle;
 use crate::model::affine_terms;
 use crate::params::VehicleParams;
+use crate::real::{clamp, Real};
 use crate::reference::RefSample;
 use crate::{idx, Input, State};
 
@@ -71,54 +72,54 @@ impl Default for PidGains {
 /// Altitude PID (paper eq. (86)): `Fz = kpz ez + kiz ∫ez + kdz ėz + m g`
 /// with `ez = z_r - z` (m); returns Fz (N), `hover` = m g (N).
 #[inline]
-pub fn pid_thrust(g: &PidGains, ez: f64, ez_int: f64, ezd: f64, hover: f64) -> f64 {
-    g.kp_z * ez + g.ki_z * ez_int + g.kd_z * ezd + hover
+pub fn pid_thrust<T: Real>(g: &PidGains, ez: T, ez_int: T, ezd: T, hover: T) -> T {
+    T::lit(g.kp_z) * ez + T::lit(g.ki_z) * ez_int + T::lit(g.kd_z) * ezd + hover
 }
 
 /// Attitude PID (paper eqs. (87)–(89)): `C = kp e + ki ∫e + kd ė`,
 /// `e = a_r - a` (rad); returns the torque (N·m).
 #[inline]
-pub fn pid_torque(kp: f64, ki: f64, kd: f64, e: f64, e_int: f64, ed: f64) -> f64 {
+pub fn pid_torque<T: Real>(kp: T, ki: T, kd: T, e: T, e_int: T, ed: T) -> T {
     kp * e + ki * e_int + kd * ed
 }
 
 /// Filtered derivative `D N s / (s + N)` of a signal, forward-Euler
 /// discretized (state starts at 0, as Simulink's PID block).
 #[inline]
-pub fn filtered_derivative(d: f64, n: f64, e: f64, state: &mut f64, ts: f64) -> f64 {
+pub fn filtered_derivative<T: Real>(d: T, n: T, e: T, state: &mut T, ts: T) -> T {
     let out = d * n * (e - *state);
     *state += ts * n * (e - *state);
     out
 }
 
 #[derive(Clone, Debug)]
-pub struct Pid {
+pub struct Pid<T: Real = f64> {
     pub gains: PidGains,
-    pd: PdReferenceGenerator,
-    vehicle: VehicleParams,
-    ts: f64,
-    integral: [f64; 4],
-    filter: [f64; 4],
-    last_c3: f64,
+    pd: PdReferenceGenerator<T>,
+    vehicle: VehicleParams<T>,
+    ts: T,
+    integral: [T; 4],
+    filter: [T; 4],
+    last_c3: T,
 }
 
-impl Pid {
-    pub fn new(gains: PidGains, pd: PositionPdGains, vehicle: VehicleParams, ts: f64) -> Self {
+impl<T: Real> Pid<T> {
+    pub fn new(gains: PidGains, pd: PositionPdGains, vehicle: VehicleParams<T>, ts: T) -> Self {
         Self {
             gains,
             pd: PdReferenceGenerator::new(pd, ts),
             vehicle,
             ts,
-            integral: [0.0; 4],
-            filter: [0.0; 4],
-            last_c3: 0.0,
+            integral: [T::zero(); 4],
+            filter: [T::zero(); 4],
+            last_c3: T::zero(),
         }
     }
 }
 
-impl TableEntry for Pid {
+impl<T: Real> TableEntry<T> for Pid<T> {
     type Gains = PidGains;
-    fn build(gains: &PidGains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self {
+    fn build(gains: &PidGains, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self {
         Pid::new(*gains, *shared.position_pd, *vehicle, ts)
     }
 }
@@ -153,10 +154,12 @@ impl Validate for PidGains {
 /// the exact rate of the paper's PD, or the published model's filtered
 /// derivative of the error ([`filtered_derivative`], state `filter`).
 #[inline]
-fn error_rate(g: &PidGains, i: usize, e: f64, exact: f64, filter: &mut f64, ts: f64) -> f64 {
+fn error_rate<T: Real>(g: &PidGains, i: usize, e: T, exact: T, filter: &mut T, ts: T) -> T {
     match g.structure {
         PidStructure::Paper => exact,
-        PidStructure::Published => filtered_derivative(1.0, g.derivative_filter[i], e, filter, ts),
+        PidStructure::Published => {
+            filtered_derivative(T::one(), T::lit(g.derivative_filter[i]), e, filter, ts)
+        }
     }
 }
 
@@ -173,14 +176,14 @@ impl PidGains {
     }
 }
 
-impl Controller for Pid {
+impl<T: Real> Controller<T> for Pid<T> {
     fn reset(&mut self) {
-        self.integral = [0.0; 4];
-        self.filter = [0.0; 4];
-        self.last_c3 = 0.0;
+        self.integral = [T::zero(); 4];
+        self.filter = [T::zero(); 4];
+        self.last_c3 = T::zero();
         self.pd.reset();
     }
-    fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
+    fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = &self.vehicle;
         let g = &self.gains;
         let ts = self.ts;
@@ -192,10 +195,11 @@ impl Controller for Pid {
         let psi_acc = terms.f[5] + terms.b[5] * self.last_c3;
         let mut aref = self.pd.update(x, r, p.clamp_thrust(fz_cmd), psi_acc, p);
         let (max_tilt, max_torque) = g.output_limits();
+        let (max_tilt, max_torque) = (T::lit(max_tilt), max_torque.map(T::lit));
         for a in &mut aref.angle[..2] {
-            *a = a.clamp(-max_tilt, max_tilt);
+            *a = clamp(*a, -max_tilt, max_tilt);
         }
-        let mut tq = [0.0; 3];
+        let mut tq = [T::zero(); 3];
         for i in 0..3 {
             let mut e = aref.angle[i] - x[idx::PHI + i];
             if i == 2 {
@@ -205,18 +209,18 @@ impl Controller for Pid {
             let exact = aref.rate[i] - x[idx::PHID + i];
             let ed = error_rate(g, 1 + i, e, exact, &mut self.filter[1 + i], ts);
             tq[i] = pid_torque(
-                g.kp_att[i],
-                g.ki_att[i],
-                g.kd_att[i],
+                T::lit(g.kp_att[i]),
+                T::lit(g.ki_att[i]),
+                T::lit(g.kd_att[i]),
                 e,
                 self.integral[1 + i],
                 ed,
             );
-            tq[i] = tq[i].clamp(-max_torque[i], max_torque[i]);
+            tq[i] = clamp(tq[i], -max_torque[i], max_torque[i]);
         }
         self.last_c3 = tq[2];
         ControlOutput {
-            u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
+            u: Input::<T>::new(fz_cmd, tq[0], tq[1], tq[2]),
             attitude_ref: aref.angle,
             surfaces: Surfaces::default(),
             top: None,

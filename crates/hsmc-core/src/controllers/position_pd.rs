@@ -7,6 +7,7 @@ use super::gains::{check_each, GainError, Rule, Validate};
 use crate::math::{cos, sin};
 use crate::model::{thrust_direction, thrust_direction_rate};
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::reference::RefSample;
 use crate::{idx, State};
 
@@ -72,10 +73,10 @@ impl Default for PositionPdGains {
 
 /// Attitude reference `[phi_r, theta_r, psi_r]` with its first two derivatives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AttitudeReference {
-    pub angle: [f64; 3],
-    pub rate: [f64; 3],
-    pub accel: [f64; 3],
+pub struct AttitudeReference<T: Real = f64> {
+    pub angle: [T; 3],
+    pub rate: [T; 3],
+    pub accel: [T; 3],
 }
 
 /// Roll/pitch references (rad) from the position PD (paper eqs. (49), (50),
@@ -89,45 +90,52 @@ pub struct AttitudeReference {
 /// The derivatives are analytic: the chain rule with the model's
 /// acceleration and jerk at thrust `fz` held, `psi_acc` the current yaw
 /// acceleration estimate; no numerical differentiation.
-pub fn pd_attitude_reference(
+pub fn pd_attitude_reference<T: Real>(
     g: &PositionPdGains,
-    x: &State,
-    r: &RefSample,
-    fz: f64,
-    psi_acc: f64,
-    p: &VehicleParams,
-) -> AttitudeReference {
+    x: &State<T>,
+    r: &RefSample<T>,
+    fz: T,
+    psi_acc: T,
+    p: &VehicleParams<T>,
+) -> AttitudeReference<T> {
     let angles = [x[idx::PHI], x[idx::THETA], x[idx::PSI]];
     let rates = [x[idx::PHID], x[idx::THETAD], x[idx::PSID]];
     let vel = [x[idx::XD], x[idx::YD]];
     let d = thrust_direction(angles[0], angles[1], angles[2]);
     let dd = thrust_direction_rate(angles, rates);
-    let vr = if g.reference_velocity { 1.0 } else { 0.0 };
-    let mut a = [0.0; 2];
-    let mut ad = [0.0; 2];
-    let mut add = [0.0; 2];
+    let vr = if g.reference_velocity {
+        T::one()
+    } else {
+        T::zero()
+    };
+    let mut a = [T::zero(); 2];
+    let mut ad = [T::zero(); 2];
+    let mut add = [T::zero(); 2];
     for i in 0..2 {
         let k_drag = p.drag[i] / p.mass;
         let acc = -k_drag * vel[i] + d[i] * fz / p.mass;
         let jerk = -k_drag * acc + dd[i] * fz / p.mass;
-        a[i] = g.kp[i] * (r.pos[i] - x[i]) + g.kd[i] * (vr * r.vel[i] - vel[i]);
-        ad[i] = g.kp[i] * (r.vel[i] - vel[i]) + g.kd[i] * (vr * r.acc[i] - acc);
-        add[i] = g.kp[i] * (r.acc[i] - acc) + g.kd[i] * (vr * r.jerk[i] - jerk);
+        a[i] = T::lit(g.kp[i]) * (r.pos[i] - x[i]) + T::lit(g.kd[i]) * (vr * r.vel[i] - vel[i]);
+        ad[i] = T::lit(g.kp[i]) * (r.vel[i] - vel[i]) + T::lit(g.kd[i]) * (vr * r.acc[i] - acc);
+        add[i] = T::lit(g.kp[i]) * (r.acc[i] - acc) + T::lit(g.kd[i]) * (vr * r.jerk[i] - jerk);
     }
     let (psi, w, wd) = if g.yaw_frame {
         (angles[2], rates[2], psi_acc)
     } else {
-        (0.0, 0.0, 0.0)
+        (T::zero(), T::zero(), T::zero())
     };
     let (s, c) = (sin(psi), cos(psi));
     let theta_r = c * a[0] + s * a[1];
     let phi_r = s * a[0] - c * a[1];
     let theta_rd = c * ad[0] + s * ad[1] - w * phi_r;
     let phi_rd = s * ad[0] - c * ad[1] + w * theta_r;
-    let theta_rdd =
-        c * add[0] + s * add[1] - 2.0 * w * (s * ad[0] - c * ad[1]) - wd * phi_r - w * w * theta_r;
+    let theta_rdd = c * add[0] + s * add[1]
+        - T::lit(2.0) * w * (s * ad[0] - c * ad[1])
+        - wd * phi_r
+        - w * w * theta_r;
     let phi_rdd =
-        s * add[0] - c * add[1] + 2.0 * w * (c * ad[0] + s * ad[1]) + wd * theta_r - w * w * phi_r;
+        s * add[0] - c * add[1] + T::lit(2.0) * w * (c * ad[0] + s * ad[1]) + wd * theta_r
+            - w * w * phi_r;
     AttitudeReference {
         angle: [phi_r, theta_r, r.pos[3]],
         rate: [phi_rd, theta_rd, r.vel[3]],
@@ -138,16 +146,16 @@ pub fn pd_attitude_reference(
 /// The position PD with the memory its published variants need (previous
 /// position and attitude references for backward differences).
 #[derive(Clone, Debug)]
-pub struct PdReferenceGenerator {
+pub struct PdReferenceGenerator<T: Real = f64> {
     pub gains: PositionPdGains,
-    ts: f64,
-    prev_pos: Option<[f64; 2]>,
-    prev_angle: Option<[f64; 2]>,
-    prev_rate: Option<[f64; 2]>,
+    ts: T,
+    prev_pos: Option<[T; 2]>,
+    prev_angle: Option<[T; 2]>,
+    prev_rate: Option<[T; 2]>,
 }
 
-impl PdReferenceGenerator {
-    pub fn new(gains: PositionPdGains, ts: f64) -> Self {
+impl<T: Real> PdReferenceGenerator<T> {
+    pub fn new(gains: PositionPdGains, ts: T) -> Self {
         Self {
             gains,
             ts,
@@ -167,12 +175,12 @@ impl PdReferenceGenerator {
     /// backward differences are zero on the first step.
     pub fn update(
         &mut self,
-        x: &State,
-        r: &RefSample,
-        fz: f64,
-        psi_acc: f64,
-        p: &VehicleParams,
-    ) -> AttitudeReference {
+        x: &State<T>,
+        r: &RefSample<T>,
+        fz: T,
+        psi_acc: T,
+        p: &VehicleParams<T>,
+    ) -> AttitudeReference<T> {
         let xv = match self.gains.velocity_source {
             VelocitySource::Estimate => *x,
             VelocitySource::PositionDifference => self.published_velocity(x),
@@ -187,10 +195,10 @@ impl PdReferenceGenerator {
     /// The published CHSMC and IHSMC models' PD velocity: `x` with ẋ, ẏ
     /// replaced by backward differences of the estimated position (zero on
     /// the first step).
-    fn published_velocity(&mut self, x: &State) -> State {
+    fn published_velocity(&mut self, x: &State<T>) -> State<T> {
         let mut xv = *x;
         let pos = [x[idx::X], x[idx::Y]];
-        let v = self.prev_pos.map_or([0.0; 2], |q| {
+        let v = self.prev_pos.map_or([T::zero(); 2], |q| {
             [(pos[0] - q[0]) / self.ts, (pos[1] - q[1]) / self.ts]
         });
         xv[idx::XD] = v[0];
@@ -202,12 +210,12 @@ impl PdReferenceGenerator {
     /// The published models' roll and pitch reference rates: backward
     /// differences of phi_r, theta_r, and of those for the accelerations
     /// (zero on the first step), in place of the analytic ones of `a`.
-    fn published_rate_references(&mut self, mut a: AttitudeReference) -> AttitudeReference {
+    fn published_rate_references(&mut self, mut a: AttitudeReference<T>) -> AttitudeReference<T> {
         let ang = [a.angle[0], a.angle[1]];
-        let rate = self.prev_angle.map_or([0.0; 2], |q| {
+        let rate = self.prev_angle.map_or([T::zero(); 2], |q| {
             [(ang[0] - q[0]) / self.ts, (ang[1] - q[1]) / self.ts]
         });
-        let acc = self.prev_rate.map_or([0.0; 2], |q| {
+        let acc = self.prev_rate.map_or([T::zero(); 2], |q| {
             [(rate[0] - q[0]) / self.ts, (rate[1] - q[1]) / self.ts]
         });
         self.prev_angle = Some(ang);

@@ -9,6 +9,7 @@ use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry};
 use crate::math::{cos, sign, sin, wrap_angle};
 use crate::model::affine_terms;
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::reference::RefSample;
 use crate::{idx, Input, State};
 
@@ -66,7 +67,7 @@ impl Default for SosmcGains {
 
 /// Fully actuated surface `s = c e + ė` with `e = ref - actual` (paper "s1", "s4").
 #[inline]
-pub fn sosmc_surface(c: f64, e: f64, ed: f64) -> f64 {
+pub fn sosmc_surface<T: Real>(c: T, e: T, ed: T) -> T {
     c * e + ed
 }
 
@@ -74,50 +75,52 @@ pub fn sosmc_surface(c: f64, e: f64, ed: f64) -> f64 {
 /// `s = c_a ė_p + c_b e_p + c_c ė_a + c_d e_a`, position error `e_p` along
 /// the direction the angle accelerates the vehicle in, angle error `e_a`.
 #[inline]
-pub fn sosmc_coupled_surface(c: &[f64], ep: f64, epd: f64, ea: f64, ead: f64) -> f64 {
+pub fn sosmc_coupled_surface<T: Real>(c: &[T], ep: T, epd: T, ea: T, ead: T) -> T {
     c[0] * epd + c[1] * ep + c[2] * ead + c[3] * ea
 }
 
 /// The published model's lateral acceleration: the backward difference of
 /// the estimated velocity `vel` from `prev` (zero on the first step).
 #[inline]
-pub fn published_acceleration(vel: [f64; 2], prev: Option<[f64; 2]>, ts: f64) -> [f64; 2] {
-    prev.map_or([0.0; 2], |q| [(vel[0] - q[0]) / ts, (vel[1] - q[1]) / ts])
+pub fn published_acceleration<T: Real>(vel: [T; 2], prev: Option<[T; 2]>, ts: T) -> [T; 2] {
+    prev.map_or([T::zero(); 2], |q| {
+        [(vel[0] - q[0]) / ts, (vel[1] - q[1]) / ts]
+    })
 }
 
 /// Reaching term `ε sign(s) + η s` of `ṡ = -ε sign(s) - η s` (paper eqs.
 /// (90)–(93)), in the units of ṡ.
 #[inline]
-pub fn sosmc_reaching(eps: f64, eta: f64, s: f64) -> f64 {
+pub fn sosmc_reaching<T: Real>(eps: T, eta: T, s: T) -> T {
     eps * sign(s) + eta * s
 }
 
 #[derive(Clone, Debug)]
-pub struct Sosmc {
+pub struct Sosmc<T: Real = f64> {
     pub gains: SosmcGains,
-    pd: PdReferenceGenerator,
-    vehicle: VehicleParams,
-    ts: f64,
-    prev_vel: Option<[f64; 2]>,
-    last_c3: f64,
+    pd: PdReferenceGenerator<T>,
+    vehicle: VehicleParams<T>,
+    ts: T,
+    prev_vel: Option<[T; 2]>,
+    last_c3: T,
 }
 
-impl Sosmc {
-    pub fn new(gains: SosmcGains, pd: PositionPdGains, vehicle: VehicleParams, ts: f64) -> Self {
+impl<T: Real> Sosmc<T> {
+    pub fn new(gains: SosmcGains, pd: PositionPdGains, vehicle: VehicleParams<T>, ts: T) -> Self {
         Self {
             gains,
             pd: PdReferenceGenerator::new(pd, ts),
             vehicle,
             ts,
             prev_vel: None,
-            last_c3: 0.0,
+            last_c3: T::zero(),
         }
     }
 }
 
-impl TableEntry for Sosmc {
+impl<T: Real> TableEntry<T> for Sosmc<T> {
     type Gains = SosmcGains;
-    fn build(gains: &SosmcGains, shared: &SharedGains, vehicle: &VehicleParams, ts: f64) -> Self {
+    fn build(gains: &SosmcGains, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self {
         Sosmc::new(*gains, *shared.position_pd, *vehicle, ts)
     }
 }
@@ -154,32 +157,35 @@ impl Validate for SosmcGains {
     }
 }
 
-impl Controller for Sosmc {
+impl<T: Real> Controller<T> for Sosmc<T> {
     fn reset(&mut self) {
-        self.last_c3 = 0.0;
+        self.last_c3 = T::zero();
         self.prev_vel = None;
         self.pd.reset();
     }
-    fn update(&mut self, x: &State, r: &RefSample) -> ControlOutput {
+    fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = &self.vehicle;
         let g = &self.gains;
         let mut t = affine_terms(x, p, &p.inertia);
         for (i, on) in g.gyroscopic_terms.iter().enumerate() {
             if !on {
-                t.f[3 + i] = 0.0;
+                t.f[3 + i] = T::zero();
             }
         }
         // Altitude: Fz = (c_z ėz + zdd_r - f_z + ε1 sign(s1) + η1 s1) / b_z,
         // which gives ṡ1 = -ε1 sign(s1) - η1 s1 (f_z includes -g - d1).
         let ez = r.pos[2] - x[idx::Z];
         let ezd = r.vel[2] - x[idx::ZD];
-        let s1 = sosmc_surface(g.c_z, ez, ezd);
-        let fz_cmd =
-            (g.c_z * ezd + r.acc[2] - t.f[2] + sosmc_reaching(g.eps[0], g.eta[0], s1)) / t.b[2];
+        let s1 = sosmc_surface(T::lit(g.c_z), ez, ezd);
+        let fz_cmd = (T::lit(g.c_z) * ezd + r.acc[2] - t.f[2]
+            + sosmc_reaching(T::lit(g.eps[0]), T::lit(g.eta[0]), s1))
+            / t.b[2];
         // The PD references' derivatives use the thrust without its switching
         // part: the sign() term flips every period, and feeding that flip
         // into phid_r, thetad_r biases the lateral surfaces (docs/deviations.md).
-        let fz = p.clamp_thrust((g.c_z * ezd + r.acc[2] - t.f[2] + g.eta[0] * s1) / t.b[2]);
+        let fz = p.clamp_thrust(
+            (T::lit(g.c_z) * ezd + r.acc[2] - t.f[2] + T::lit(g.eta[0]) * s1) / t.b[2],
+        );
         let psi_acc = t.f[5] + t.b[5] * self.last_c3;
         let aref = self.pd.update(x, r, fz, psi_acc, p);
         // Position errors rotated into the yaw frame like the PD references:
@@ -187,7 +193,7 @@ impl Controller for Sosmc {
         let psi = if self.pd.gains.yaw_frame {
             x[idx::PSI]
         } else {
-            0.0
+            T::zero()
         };
         let (sp, cp) = (sin(psi), cos(psi));
         let vel = [x[idx::XD], x[idx::YD]];
@@ -207,32 +213,34 @@ impl Controller for Sosmc {
             [sp, -cp]
         };
         let dirs = [y_dir, [cp, sp]]; // [phi direction, theta direction]
-        let mut tq = [0.0; 3];
-        let mut s_pair = [0.0; 2];
-        for (k, (dir, cs)) in [(dirs[1], &g.c[0..4]), (dirs[0], &g.c[4..8])]
+        let mut tq = [T::zero(); 3];
+        let mut s_pair = [T::zero(); 2];
+        let c = g.c.map(T::lit);
+        for (k, (dir, cs)) in [(dirs[1], &c[0..4]), (dirs[0], &c[4..8])]
             .into_iter()
             .enumerate()
         {
             // k = 0: x/theta surface driving C2; k = 1: y/phi surface driving C1.
             let axis = if k == 0 { 1 } else { 0 };
-            let proj = |v: [f64; 2]| dir[0] * v[0] + dir[1] * v[1];
+            let proj = |v: [T; 2]| dir[0] * v[0] + dir[1] * v[1];
             let ea = aref.angle[axis] - x[idx::PHI + axis];
             let ead = aref.rate[axis] - x[idx::PHID + axis];
             let s = sosmc_coupled_surface(cs, proj(e), proj(ed), ea, ead);
             // ṡ = c_a ë_p + c_b ė_p + c_c (add_r - f - b C) + c_d ė_a := -ε sign(s) - η s.
             let rest = cs[0] * proj(edd) + cs[1] * proj(ed) + cs[3] * ead;
-            let reach = sosmc_reaching(g.eps[1 + k], g.eta[1 + k], s);
+            let reach = sosmc_reaching(T::lit(g.eps[1 + k]), T::lit(g.eta[1 + k]), s);
             tq[axis] = ((rest + reach) / cs[2] + aref.accel[axis] - t.f[3 + axis]) / t.b[3 + axis];
             s_pair[k] = s;
         }
         let epsi = wrap_angle(aref.angle[2] - x[idx::PSI]);
         let epsid = aref.rate[2] - x[idx::PSID];
-        let s4 = sosmc_surface(g.c_psi, epsi, epsid);
-        tq[2] = (g.c_psi * epsid + aref.accel[2] - t.f[5] + sosmc_reaching(g.eps[3], g.eta[3], s4))
+        let s4 = sosmc_surface(T::lit(g.c_psi), epsi, epsid);
+        tq[2] = (T::lit(g.c_psi) * epsid + aref.accel[2] - t.f[5]
+            + sosmc_reaching(T::lit(g.eps[3]), T::lit(g.eta[3]), s4))
             / t.b[5];
         self.last_c3 = tq[2];
         ControlOutput {
-            u: Input::new(fz_cmd, tq[0], tq[1], tq[2]),
+            u: Input::<T>::new(fz_cmd, tq[0], tq[1], tq[2]),
             attitude_ref: aref.angle,
             surfaces: Surfaces::new(&[s1, s_pair[0], s_pair[1], s4]),
             top: None,

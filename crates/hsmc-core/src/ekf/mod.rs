@@ -18,8 +18,9 @@ mod structured;
 use crate::math::wrap_angle;
 use crate::model::{rk4_step, Disturbance};
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::{idx, Input, Mat12, State};
-use nalgebra::{Cholesky, SVector};
+use nalgebra::SVector;
 
 /// Which components of the state the sensor measures.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -150,9 +151,9 @@ impl core::fmt::Display for EkfError {
 
 /// Result of a measurement update.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct UpdateInfo {
+pub struct UpdateInfo<T: Real = f64> {
     /// Normalized innovation squared, νᵀ S⁻¹ ν (chi-square with `dim` dof).
-    pub nis: f64,
+    pub nis: T,
 }
 
 /// Which of the measured components arrived this step: bit `i` for state
@@ -164,9 +165,9 @@ pub const ALL_CHANNELS: ChannelMask = 0x0fff;
 
 /// Outcome of [`Ekf::update_gated`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GatedUpdate {
+pub struct GatedUpdate<T: Real = f64> {
     /// NIS of the innovation of the channels that arrived (0 if none).
-    pub nis: f64,
+    pub nis: T,
     /// Number of channels fused (the NIS's degrees of freedom).
     pub dof: usize,
     /// False if the innovation gate rejected the update (state unchanged).
@@ -175,40 +176,40 @@ pub struct GatedUpdate {
 
 /// The filter: estimate, covariance and the model it predicts with.
 #[derive(Clone, Debug)]
-pub struct Ekf {
-    pub x: State,
-    pub p: Mat12,
-    q: Mat12,
-    r: [f64; 12],
+pub struct Ekf<T: Real = f64> {
+    pub x: State<T>,
+    pub p: Mat12<T>,
+    q: Mat12<T>,
+    r: [T; 12],
     measurement: MeasurementModel,
     variant: EkfVariant,
     implementation: EkfImplementation,
-    gain_factor: f64,
-    params: VehicleParams,
+    gain_factor: T,
+    params: VehicleParams<T>,
     /// Innovation-gate thresholds by degrees of freedom (index 1..=12), if
     /// the gate is on.
-    gate: Option<[f64; 13]>,
+    gate: Option<[T; 13]>,
     max_rejections: u32,
     rejections: u32,
 }
 
-impl Ekf {
+impl<T: Real> Ekf<T> {
     /// A filter starting at `x0` with covariance `diag(cfg.p0)`.
-    pub fn new(params: VehicleParams, cfg: &EkfConfig, x0: State) -> Self {
-        let mut q = Mat12::from_diagonal(&SVector::from(cfg.q));
+    pub fn new(params: VehicleParams<T>, cfg: &EkfConfig, x0: State<T>) -> Self {
+        let mut q = Mat12::<T>::from_diagonal(&SVector::from(cfg.q.map(T::lit)));
         for i in 0..6 {
-            q[(i, i + 6)] = cfg.q_cross[i];
-            q[(i + 6, i)] = cfg.q_cross[i];
+            q[(i, i + 6)] = T::lit(cfg.q_cross[i]);
+            q[(i + 6, i)] = T::lit(cfg.q_cross[i]);
         }
         Self {
             x: x0,
-            p: Mat12::from_diagonal(&SVector::from(cfg.p0)),
+            p: Mat12::<T>::from_diagonal(&SVector::from(cfg.p0.map(T::lit))),
             q,
-            r: cfg.r,
+            r: cfg.r.map(T::lit),
             measurement: cfg.measurement,
             variant: cfg.variant,
             implementation: cfg.implementation,
-            gain_factor: cfg.published_gain_factor,
+            gain_factor: T::lit(cfg.published_gain_factor),
             params,
             gate: None,
             max_rejections: cfg.gate_max_rejections,
@@ -219,7 +220,7 @@ impl Ekf {
     /// Turns on the innovation gate: an update whose NIS over `dof` fused
     /// channels exceeds `thresholds[dof]` (the chi-square quantile with
     /// `dof` degrees of freedom, computed by the caller) is rejected.
-    pub fn set_gate(&mut self, thresholds: Option<[f64; 13]>) {
+    pub fn set_gate(&mut self, thresholds: Option<[T; 13]>) {
         self.gate = thresholds;
     }
 
@@ -230,13 +231,17 @@ impl Ekf {
     /// the corrected structured filter (sequential fusion skips channels);
     /// other filters fuse all channels.
     #[inline(always)]
-    pub fn update_gated(&mut self, y: &State, mask: ChannelMask) -> Result<GatedUpdate, EkfError> {
+    pub fn update_gated(
+        &mut self,
+        y: &State<T>,
+        mask: ChannelMask,
+    ) -> Result<GatedUpdate<T>, EkfError> {
         let dim = self.measurement.dim();
         let full = ALL_CHANNELS >> (12 - dim);
         let mask = mask & full;
         if mask == 0 {
             return Ok(GatedUpdate {
-                nis: 0.0,
+                nis: T::zero(),
                 dof: 0,
                 accepted: true,
             });
@@ -244,7 +249,7 @@ impl Ekf {
         let finite = if mask == full {
             crate::math::all_finite(&y.as_slice()[..dim])
         } else {
-            (0..dim).all(|i| mask & (1 << i) == 0 || y[i].is_finite())
+            (0..dim).all(|i| mask & (1 << i) == 0 || nalgebra::SimdBool::all(y[i].finite()))
         };
         if !finite {
             return Err(EkfError::NonFiniteMeasurement);
@@ -258,7 +263,7 @@ impl Ekf {
         };
         let threshold = match self.gate {
             Some(th) if self.rejections < self.max_rejections => th[dof],
-            _ => f64::INFINITY,
+            _ => T::lit(f64::INFINITY),
         };
         let (nis, accepted) = if sequential {
             // The sequential update decides before it writes the result back:
@@ -267,12 +272,17 @@ impl Ekf {
                 MeasurementModel::Full => self.update_sequential::<12>(y, mask, threshold)?,
                 MeasurementModel::Pose => self.update_sequential::<6>(y, mask, threshold)?,
             };
-            (info.nis, info.nis <= threshold)
+            // One decision per filter: a SIMD lane type gates all lanes together.
+            (
+                info.nis,
+                nalgebra::SimdBool::all(info.nis.simd_le(threshold)),
+            )
         } else {
-            let saved = (threshold < f64::INFINITY).then_some((self.x, self.p));
+            let gated = nalgebra::SimdBool::any(threshold.simd_lt(T::lit(f64::INFINITY)));
+            let saved = gated.then_some((self.x, self.p));
             let nis = self.update(y)?.nis;
             match saved {
-                Some((x, p)) if nis > threshold => {
+                Some((x, p)) if nalgebra::SimdBool::any(nis.simd_gt(threshold)) => {
                     self.x = x;
                     self.p = p;
                     (nis, false)
@@ -296,7 +306,7 @@ impl Ekf {
     /// by one RK4 step, `P⁻ = Phi P Phiᵀ + Q` with `Phi = I + A(X, U) Ts`.
     // Inlined so that hsmc-sim's AVX2 copy of the loop compiles it for AVX2.
     #[inline(always)]
-    pub fn predict(&mut self, u: &Input, ts: f64) {
+    pub fn predict(&mut self, u: &Input<T>, ts: T) {
         if self.variant == EkfVariant::Published {
             return self.predict_published(u, ts);
         }
@@ -311,7 +321,7 @@ impl Ekf {
     /// components are read).
     // Inlined so that hsmc-sim's AVX2 copy of the loop compiles it for AVX2.
     #[inline(always)]
-    pub fn update(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
+    pub fn update(&mut self, y: &State<T>) -> Result<UpdateInfo<T>, EkfError> {
         if !crate::math::all_finite(&y.as_slice()[..self.measurement.dim()]) {
             return Err(EkfError::NonFiniteMeasurement);
         }
@@ -320,10 +330,10 @@ impl Ekf {
         }
         match (self.implementation, self.measurement) {
             (EkfImplementation::Structured, MeasurementModel::Full) => {
-                self.update_sequential::<12>(y, ALL_CHANNELS, f64::INFINITY)
+                self.update_sequential::<12>(y, ALL_CHANNELS, T::lit(f64::INFINITY))
             }
             (EkfImplementation::Structured, MeasurementModel::Pose) => {
-                self.update_sequential::<6>(y, ALL_CHANNELS, f64::INFINITY)
+                self.update_sequential::<6>(y, ALL_CHANNELS, T::lit(f64::INFINITY))
             }
             (EkfImplementation::Dense, MeasurementModel::Full) => self.update_prefix::<12>(y),
             (EkfImplementation::Dense, MeasurementModel::Pose) => self.update_prefix::<6>(y),
@@ -333,13 +343,12 @@ impl Ekf {
     /// Normalized estimation error squared `eᵀ P⁻¹ e` with `e = x_true - x̂`
     /// (chi-square with 12 dof for a consistent filter); `None` if P is not
     /// positive definite.
-    pub fn nees(&self, x_true: &State) -> Option<f64> {
+    pub fn nees(&self, x_true: &State<T>) -> Option<T> {
         let mut e = x_true - self.x;
         for i in idx::PHI..=idx::PSI {
             e[i] = wrap_angle(e[i]);
         }
-        let chol = Cholesky::new(self.p)?;
-        Some(e.dot(&chol.solve(&e)))
+        Some(e.dot(&T::cholesky_solve(&self.p, &e)?))
     }
 }
 

@@ -5,11 +5,12 @@
 
 use super::{Ekf, EkfError, UpdateInfo};
 use crate::jacobian::{appendix_state_jacobian, input_jacobian};
+use crate::real::Real;
 use crate::{Input, Mat12, State};
 
-impl Ekf {
+impl<T: Real> Ekf<T> {
     /// The published model's prediction (see [`EkfVariant::Published`]).
-    pub(super) fn predict_published(&mut self, u: &Input, ts: f64) {
+    pub(super) fn predict_published(&mut self, u: &Input<T>, ts: T) {
         let a = appendix_state_jacobian(&self.x, &self.params);
         let b = input_jacobian(&self.x, &self.params);
         self.x += (a * self.x + b * u) * ts;
@@ -17,18 +18,16 @@ impl Ekf {
     }
 
     /// The published model's update with C = I (see [`EkfVariant::Published`]).
-    pub(super) fn update_published(&mut self, y: &State) -> Result<UpdateInfo, EkfError> {
+    pub(super) fn update_published(&mut self, y: &State<T>) -> Result<UpdateInfo<T>, EkfError> {
         let mut s = self.p;
         for i in 0..12 {
             s[(i, i)] += self.r[i];
         }
-        let s_inv = s
-            .try_inverse()
-            .ok_or(EkfError::InnovationNotPositiveDefinite)?;
+        let s_inv = T::try_inverse(&s).ok_or(EkfError::InnovationNotPositiveDefinite)?;
         let k = self.p * s_inv;
         let nu = y - self.x;
         let nis = nu.dot(&(s_inv * nu));
-        self.p = (Mat12::identity() - k * self.gain_factor) * self.p;
+        self.p = (Mat12::<T>::identity() - k * self.gain_factor) * self.p;
         self.x += k * nu;
         Ok(UpdateInfo { nis })
     }

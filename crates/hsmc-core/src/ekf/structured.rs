@@ -4,12 +4,14 @@
 use super::{ChannelMask, Ekf, EkfError, UpdateInfo};
 use crate::jacobian::{state_jacobian_blocks, JacobianBlocks};
 use crate::math::wrap_angle;
+use crate::real::Real;
 use crate::{idx, Input, Mat12, State};
+use nalgebra::SimdBool;
 
-impl Ekf {
+impl<T: Real> Ekf<T> {
     /// `P ← Φ P Φᵀ + Q` on A's block pattern ([`propagate_blocks`]).
     #[inline(always)]
-    pub(super) fn propagate_structured(&mut self, u: &Input, ts: f64) {
+    pub(super) fn propagate_structured(&mut self, u: &Input<T>, ts: T) {
         let a = state_jacobian_blocks(&self.x, u, &self.params);
         propagate_blocks(&mut self.p, &a, ts, &self.q);
     }
@@ -28,16 +30,16 @@ impl Ekf {
     #[inline(always)]
     pub(super) fn update_sequential<const M: usize>(
         &mut self,
-        y: &State,
+        y: &State<T>,
         mask: ChannelMask,
-        gate: f64,
-    ) -> Result<UpdateInfo, EkfError> {
-        let mut nis = 0.0;
-        let mut x = [0.0f64; 12];
+        gate: T,
+    ) -> Result<UpdateInfo<T>, EkfError> {
+        let mut nis = T::zero();
+        let mut x = [T::zero(); 12];
         x.copy_from_slice(self.x.as_slice());
         // P as fixed-size columns (symmetric, so also rows): bounds-free,
         // fully unrollable inner loops.
-        let mut p = [[0.0f64; 12]; 12];
+        let mut p = [[T::zero(); 12]; 12];
         for (c, col) in p.iter_mut().enumerate() {
             col.copy_from_slice(&self.p.as_slice()[12 * c..12 * c + 12]);
         }
@@ -51,10 +53,10 @@ impl Ekf {
             }
             let a = p[i];
             let s = a[i] + self.r[i];
-            if s.is_nan() || s <= 0.0 || s.is_infinite() {
+            if !(s.simd_gt(T::zero()) & s.finite()).all() {
                 return Err(EkfError::InnovationNotPositiveDefinite);
             }
-            let inv = 1.0 / s;
+            let inv = T::one() / s;
             let k = a.map(|v| v * inv);
             // P ← P - a kᵀ (= P - a aᵀ / s), column by column.
             for c in 0..12 {
@@ -69,19 +71,19 @@ impl Ekf {
             }
             nis += nu * nu * inv;
         }
-        if nis > gate {
+        if nis.simd_gt(gate).any() {
             // Rejected by the innovation gate: the filter keeps its state.
             return Ok(UpdateInfo { nis });
         }
         let dst = self.p.as_mut_slice();
         for c in 0..12 {
             for r in c..12 {
-                let v = 0.5 * (p[c][r] + p[r][c]);
+                let v = T::lit(0.5) * (p[c][r] + p[r][c]);
                 dst[12 * c + r] = v;
                 dst[12 * r + c] = v;
             }
         }
-        self.x = State::from(x);
+        self.x = State::<T>::from(x);
         Ok(UpdateInfo { nis })
     }
 }
@@ -91,15 +93,15 @@ impl Ekf {
 /// column block by column block, 2 × 12 × (6 + 8 + 3 + 6) = 552
 /// multiply-adds instead of 2 × 12³ = 3456, with every index fixed.
 #[inline(always)]
-fn propagate_blocks(p: &mut Mat12, a: &JacobianBlocks, ts: f64, q: &Mat12) {
+fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: &Mat12<T>) {
     // P is symmetric: src[12 j + k] is both P[j][k] and P[k][j].
     let src = p.as_slice();
-    let row = |j: usize| -> [f64; 12] {
-        let mut r = [0.0; 12];
+    let row = |j: usize| -> [T; 12] {
+        let mut r = [T::zero(); 12];
         r.copy_from_slice(&src[12 * j..12 * j + 12]);
         r
     };
-    let mut m = [[0.0f64; 12]; 12];
+    let mut m = [[T::zero(); 12]; 12];
     for k in 0..3 {
         let (pos, ang, vel, rate) = (row(k), row(3 + k), row(6 + k), row(9 + k));
         for c in 0..12 {
@@ -125,7 +127,7 @@ fn propagate_blocks(p: &mut Mat12, a: &JacobianBlocks, ts: f64, q: &Mat12) {
     // N = M Φᵀ, row by row of M.
     let dst = p.as_mut_slice();
     let qs = q.as_slice();
-    let mut n = [[0.0f64; 12]; 12];
+    let mut n = [[T::zero(); 12]; 12];
     for r in 0..12 {
         let mr = m[r];
         let nr = &mut n[r];
@@ -141,7 +143,7 @@ fn propagate_blocks(p: &mut Mat12, a: &JacobianBlocks, ts: f64, q: &Mat12) {
     for c in 0..12 {
         for r in c..12 {
             // Symmetrize while writing: average the two computed halves.
-            let v = 0.5 * (n[c][r] + n[r][c]) + qs[12 * c + r];
+            let v = T::lit(0.5) * (n[c][r] + n[r][c]) + qs[12 * c + r];
             dst[12 * c + r] = v;
             dst[12 * r + c] = v;
         }

@@ -17,6 +17,7 @@
 use super::Disturbance;
 use crate::math::{cos, sin};
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::{idx, Input, State};
 
 /// `Ẋ = F(X, U)` of eq. "fullmodeluav" written as printed (units: m, rad,
@@ -30,7 +31,12 @@ use crate::{idx, Input, State};
 /// let rates = newton_euler(&State::zeros(), &Input::new(p.mass * p.gravity, 0.0, 0.0, 0.0), &p, &Disturbance::default());
 /// assert!(rates.iter().all(|v| v.abs() < 1e-12));
 /// ```
-pub fn newton_euler(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance) -> State {
+pub fn newton_euler<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+) -> State<T> {
     let (phi, theta, psi) = (x[idx::PHI], x[idx::THETA], x[idx::PSI]);
     let (xd, yd, zd) = (x[idx::XD], x[idx::YD], x[idx::ZD]);
     let (phid, thetad, psid) = (x[idx::PHID], x[idx::THETAD], x[idx::PSID]);
@@ -48,7 +54,7 @@ pub fn newton_euler(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance)
     let thetadd = (psid * phid * (izz - ixx) + c2 + ty) / iyy;
     let psidd = (phid * thetad * (ixx - iyy) + c3 + tz) / izz;
 
-    State::from([
+    State::<T>::from([
         xd, yd, zd, phid, thetad, psid, xdd, ydd, zdd, phidd, thetadd, psidd,
     ])
 }

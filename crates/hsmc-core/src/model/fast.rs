@@ -6,13 +6,15 @@
 use super::Disturbance;
 use crate::math::sin_cos;
 use crate::params::VehicleParams;
+use crate::real::{select, Real};
 use crate::{idx, Input, State};
+use nalgebra::SimdBool;
 
 /// `(sin, cos)` of the three Euler angles of a state.
-pub type AngleTrig = [(f64, f64); 3];
+pub type AngleTrig<T> = [(T, T); 3];
 
 #[inline]
-pub(super) fn angle_trig(x: &State) -> AngleTrig {
+pub(super) fn angle_trig<T: Real>(x: &State<T>) -> AngleTrig<T> {
     [
         sin_cos(x[idx::PHI]),
         sin_cos(x[idx::THETA]),
@@ -26,11 +28,15 @@ pub(super) const SERIES_LIMIT: f64 = 0.004;
 /// sin δ, cos δ by their Taylor series for |δ| ≤ [`SERIES_LIMIT`] (the
 /// omitted terms δ⁷/5040 and δ⁸/40320 are below 1e-20).
 #[inline(always)]
-pub(super) fn small_sin_cos(delta: f64) -> (f64, f64) {
+pub(super) fn small_sin_cos<T: Real>(delta: T) -> (T, T) {
     let d2 = delta * delta;
     // Horner form; reciprocals spelled out so the compiler multiplies.
-    let sd = delta * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0)));
-    let cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0)));
+    let sd = delta
+        * (T::one() - d2 * (T::one() / T::lit(6.0)) * (T::one() - d2 * (T::one() / T::lit(20.0))));
+    let cd = T::one()
+        - d2 * T::lit(0.5)
+            * (T::one()
+                - d2 * (T::one() / T::lit(12.0)) * (T::one() - d2 * (T::one() / T::lit(30.0))));
     (sd, cd)
 }
 
@@ -38,18 +44,30 @@ pub(super) fn small_sin_cos(delta: f64) -> (f64, f64) {
 /// with [`small_sin_cos`], so a stage or sub-step needs no new
 /// trigonometric calls. Larger δ falls back to `sin_cos(a + δ)`.
 #[inline(always)]
-pub(super) fn rotate_trig((s, c): (f64, f64), delta: f64, angle: f64) -> (f64, f64) {
-    if delta.abs() > SERIES_LIMIT {
+pub(super) fn rotate_trig<T: Real>((s, c): (T, T), delta: T, angle: T) -> (T, T) {
+    let far = delta.abs().simd_gt(T::lit(SERIES_LIMIT));
+    if far.all() {
         return sin_cos(angle);
     }
     let (sd, cd) = small_sin_cos(delta);
-    (s * cd + c * sd, c * cd - s * sd)
+    let near = (s * cd + c * sd, c * cd - s * sd);
+    if far.none() {
+        return near;
+    }
+    // Lanes disagree: each takes its own branch.
+    let (fs, fc) = sin_cos(angle);
+    (select(far, || fs, || near.0), select(far, || fc, || near.1))
 }
 
 /// Trigonometry of the stage state `xs = x + scale k` from that of `x`
 /// (the angle increments are `scale` times the angle rates in `k`).
 #[inline(always)]
-pub(super) fn stage_trig(t0: &AngleTrig, k: &State, scale: f64, xs: &State) -> AngleTrig {
+pub(super) fn stage_trig<T: Real>(
+    t0: &AngleTrig<T>,
+    k: &State<T>,
+    scale: T,
+    xs: &State<T>,
+) -> AngleTrig<T> {
     let mut t = *t0;
     for i in 0..3 {
         t[i] = rotate_trig(t0[i], scale * k[idx::PHI + i], xs[idx::PHI + i]);
@@ -60,25 +78,25 @@ pub(super) fn stage_trig(t0: &AngleTrig, k: &State, scale: f64, xs: &State) -> A
 /// The plant's constants in the form the right-hand side uses, computed once
 /// per control period so that no evaluation divides.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Coefficients {
-    pub(super) inv_m: f64,
-    pub(super) drag_over_m: [f64; 3],
-    pub(super) gravity: f64,
-    pub(super) inv_i: [f64; 3],
+pub(super) struct Coefficients<T: Real = f64> {
+    pub(super) inv_m: T,
+    pub(super) drag_over_m: [T; 3],
+    pub(super) gravity: T,
+    pub(super) inv_i: [T; 3],
     /// (Iyy - Izz)/Ixx, (Izz - Ixx)/Iyy, (Ixx - Iyy)/Izz.
-    pub(super) gyro: [f64; 3],
+    pub(super) gyro: [T; 3],
 }
 
-impl Coefficients {
+impl<T: Real> Coefficients<T> {
     #[inline]
-    pub(super) fn new(p: &VehicleParams) -> Self {
+    pub(super) fn new(p: &VehicleParams<T>) -> Self {
         let [ixx, iyy, izz] = p.inertia;
-        let inv_m = 1.0 / p.mass;
+        let inv_m = T::one() / p.mass;
         Self {
             inv_m,
             drag_over_m: p.drag.map(|d| d * inv_m),
             gravity: p.gravity,
-            inv_i: [1.0 / ixx, 1.0 / iyy, 1.0 / izz],
+            inv_i: [T::one() / ixx, T::one() / iyy, T::one() / izz],
             gyro: [(iyy - izz) / ixx, (izz - ixx) / iyy, (ixx - iyy) / izz],
         }
     }
@@ -86,13 +104,13 @@ impl Coefficients {
 
 /// [`dynamics`] with the angles' sines and cosines and the constants given.
 #[inline(always)]
-pub(super) fn dynamics_trig(
-    x: &State,
-    u: &Input,
-    c: &Coefficients,
-    dist: &Disturbance,
-    t: &AngleTrig,
-) -> State {
+pub(super) fn dynamics_trig<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    c: &Coefficients<T>,
+    dist: &Disturbance<T>,
+    t: &AngleTrig<T>,
+) -> State<T> {
     let [(sf, cf), (st, ct), (ss, cs)] = *t;
     let dir = [ss * sf + cs * st * cf, ss * st * cf - cs * sf, ct * cf];
     let rates = [x[idx::PHID], x[idx::THETAD], x[idx::PSID]];
@@ -101,7 +119,7 @@ pub(super) fn dynamics_trig(
         rates[2] * rates[0],
         rates[0] * rates[1],
     ];
-    let mut xdot = State::zeros();
+    let mut xdot = State::<T>::zeros();
     for i in 0..6 {
         xdot[i] = x[i + 6];
     }
@@ -115,13 +133,13 @@ pub(super) fn dynamics_trig(
 }
 
 #[inline(always)]
-pub(super) fn rk4_step_coeffs(
-    x: &State,
-    u: &Input,
-    p: &Coefficients,
-    dist: &Disturbance,
-    h: f64,
-) -> State {
+pub(super) fn rk4_step_coeffs<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &Coefficients<T>,
+    dist: &Disturbance<T>,
+    h: T,
+) -> State<T> {
     rk4_step_trig(x, u, p, dist, h, &angle_trig(x)).0
 }
 
@@ -129,22 +147,22 @@ pub(super) fn rk4_step_coeffs(
 /// the new state and its angles' trigonometry (carried by [`rotate_trig`],
 /// so consecutive sub-steps call no trigonometric function).
 #[inline(always)]
-pub(super) fn rk4_step_trig(
-    x: &State,
-    u: &Input,
-    p: &Coefficients,
-    dist: &Disturbance,
-    h: f64,
-    t0: &AngleTrig,
-) -> (State, AngleTrig) {
+pub(super) fn rk4_step_trig<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &Coefficients<T>,
+    dist: &Disturbance<T>,
+    h: T,
+    t0: &AngleTrig<T>,
+) -> (State<T>, AngleTrig<T>) {
     let k1 = dynamics_trig(x, u, p, dist, t0);
-    let x2 = x + k1 * (0.5 * h);
-    let k2 = dynamics_trig(&x2, u, p, dist, &stage_trig(t0, &k1, 0.5 * h, &x2));
-    let x3 = x + k2 * (0.5 * h);
-    let k3 = dynamics_trig(&x3, u, p, dist, &stage_trig(t0, &k2, 0.5 * h, &x3));
+    let x2 = x + k1 * (T::lit(0.5) * h);
+    let k2 = dynamics_trig(&x2, u, p, dist, &stage_trig(t0, &k1, T::lit(0.5) * h, &x2));
+    let x3 = x + k2 * (T::lit(0.5) * h);
+    let k3 = dynamics_trig(&x3, u, p, dist, &stage_trig(t0, &k2, T::lit(0.5) * h, &x3));
     let x4 = x + k3 * h;
     let k4 = dynamics_trig(&x4, u, p, dist, &stage_trig(t0, &k3, h, &x4));
-    let incr = (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+    let incr = (k1 + k2 * T::lit(2.0) + k3 * T::lit(2.0) + k4) * (h / T::lit(6.0));
     let next = x + incr;
-    (next, stage_trig(t0, &incr, 1.0, &next))
+    (next, stage_trig(t0, &incr, T::one(), &next))
 }

@@ -9,6 +9,7 @@ mod fast;
 
 use crate::math::sin_cos;
 use crate::params::VehicleParams;
+use crate::real::Real;
 use crate::{idx, Input, State};
 #[cfg(test)]
 use fast::rotate_trig;
@@ -18,16 +19,16 @@ use fast::{angle_trig, dynamics_trig, rk4_step_coeffs, rk4_step_trig, Coefficien
 /// External disturbance held over one control period: world-frame force (N)
 /// and body torques (N·m) added to the plant's right-hand side.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Disturbance {
-    pub force: [f64; 3],
-    pub torque: [f64; 3],
+pub struct Disturbance<T: Real = f64> {
+    pub force: [T; 3],
+    pub torque: [T; 3],
 }
 
 /// Thrust direction terms of the translational dynamics, without the 1/m
 /// factor: `[s_psi s_phi + c_psi s_theta c_phi, s_psi s_theta c_phi - c_psi s_phi,
 /// c_theta c_phi]` (paper eq. "dyna", rows xdd, ydd, zdd).
 #[inline]
-pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
+pub fn thrust_direction<T: Real>(phi: T, theta: T, psi: T) -> [T; 3] {
     let (sf, cf) = sin_cos(phi);
     let (st, ct) = sin_cos(theta);
     let (ss, cs) = sin_cos(psi);
@@ -36,7 +37,7 @@ pub fn thrust_direction(phi: f64, theta: f64, psi: f64) -> [f64; 3] {
 
 /// Time derivative of [`thrust_direction`] for angle rates `[phid, thetad, psid]`.
 #[inline]
-pub fn thrust_direction_rate(angles: [f64; 3], rates: [f64; 3]) -> [f64; 3] {
+pub fn thrust_direction_rate<T: Real>(angles: [T; 3], rates: [T; 3]) -> [T; 3] {
     let (sf, cf) = sin_cos(angles[0]);
     let (st, ct) = sin_cos(angles[1]);
     let (ss, cs) = sin_cos(angles[2]);
@@ -51,18 +52,22 @@ pub fn thrust_direction_rate(angles: [f64; 3], rates: [f64; 3]) -> [f64; 3] {
 /// The affine decomposition `xdd_i = f_i + b_i u` used by every sliding-mode
 /// law (paper eq. "redyna" with the appendix's 1/m and 1/I factors kept).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct AffineTerms {
+pub struct AffineTerms<T: Real = f64> {
     /// Drift terms [f_x, f_y, f_z, f_phi, f_theta, f_psi] (m/s², rad/s²).
-    pub f: [f64; 6],
+    pub f: [T; 6],
     /// Input gains [b_x, b_y, b_z] (1/kg) for Fz and [b_phi, b_theta, b_psi]
     /// (1/(kg·m²)) for C1, C2, C3.
-    pub b: [f64; 6],
+    pub b: [T; 6],
 }
 
 /// Computes f_i and b_i of `xdd_i = f_i + b_i u` at state `x`, using the
 /// inertias `inertia` (the controller may use other inertias than the plant).
 #[inline]
-pub fn affine_terms(x: &State, p: &VehicleParams, inertia: &[f64; 3]) -> AffineTerms {
+pub fn affine_terms<T: Real>(
+    x: &State<T>,
+    p: &VehicleParams<T>,
+    inertia: &[T; 3],
+) -> AffineTerms<T> {
     let [ixx, iyy, izz] = *inertia;
     let d = thrust_direction(x[idx::PHI], x[idx::THETA], x[idx::PSI]);
     let (pr, qr, rr) = (x[idx::PHID], x[idx::THETAD], x[idx::PSID]);
@@ -80,9 +85,9 @@ pub fn affine_terms(x: &State, p: &VehicleParams, inertia: &[f64; 3]) -> AffineT
             d[0] / m,
             d[1] / m,
             d[2] / m,
-            1.0 / ixx,
-            1.0 / iyy,
-            1.0 / izz,
+            T::one() / ixx,
+            T::one() / iyy,
+            T::one() / izz,
         ],
     }
 }
@@ -91,7 +96,12 @@ pub fn affine_terms(x: &State, p: &VehicleParams, inertia: &[f64; 3]) -> AffineT
 /// (paper-model.md §2), with small-angle body rates Omega = [phid, thetad, psid]
 /// and an optional disturbance.
 #[inline]
-pub fn dynamics(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance) -> State {
+pub fn dynamics<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+) -> State<T> {
     dynamics_trig(x, u, &Coefficients::new(p), dist, &angle_trig(x))
 }
 
@@ -99,13 +109,25 @@ pub fn dynamics(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance) -> 
 /// and disturbance held (zero-order hold). The stages' trigonometry is
 /// carried from the step's start by `rotate_trig` (fast.rs).
 #[inline(always)]
-pub fn rk4_step(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance, h: f64) -> State {
+pub fn rk4_step<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+    h: T,
+) -> State<T> {
     rk4_step_coeffs(x, u, &Coefficients::new(p), dist, h)
 }
 
 /// One explicit Euler step (the published model's ode1), kept for comparison.
 #[inline]
-pub fn euler_step(x: &State, u: &Input, p: &VehicleParams, dist: &Disturbance, h: f64) -> State {
+pub fn euler_step<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+    h: T,
+) -> State<T> {
     x + dynamics(x, u, p, dist) * h
 }
 
@@ -123,31 +145,31 @@ pub enum Integrator {
 
 /// Integrates over one control period `ts` with `substeps` RK4 sub-steps.
 #[inline]
-pub fn integrate(
-    x: &State,
-    u: &Input,
-    p: &VehicleParams,
-    dist: &Disturbance,
-    ts: f64,
+pub fn integrate<T: Real>(
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+    ts: T,
     substeps: u32,
-) -> State {
+) -> State<T> {
     integrate_with(Integrator::Rk4, x, u, p, dist, ts, substeps)
 }
 
 /// Integrates over one control period with `substeps` steps of `method`.
 /// (Inlined so that hsmc-sim's AVX2 copy of the loop compiles it for AVX2.)
 #[inline(always)]
-pub fn integrate_with(
+pub fn integrate_with<T: Real>(
     method: Integrator,
-    x: &State,
-    u: &Input,
-    p: &VehicleParams,
-    dist: &Disturbance,
-    ts: f64,
+    x: &State<T>,
+    u: &Input<T>,
+    p: &VehicleParams<T>,
+    dist: &Disturbance<T>,
+    ts: T,
     substeps: u32,
-) -> State {
+) -> State<T> {
     let n = substeps.max(1);
-    let h = ts / f64::from(n);
+    let h = ts / T::lit(f64::from(n));
     let c = Coefficients::new(p);
     let mut s = *x;
     match method {
