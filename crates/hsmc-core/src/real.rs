@@ -12,7 +12,14 @@ use nalgebra::{SimdBool, SimdRealField, SimdValue};
 
 /// A float the core computes in.
 pub trait Real:
-    SimdRealField + Copy + Default + core::fmt::Debug + PartialEq + Send + Sync + 'static
+    SimdRealField<SimdBool: core::fmt::Debug + PartialEq>
+    + Copy
+    + Default
+    + core::fmt::Debug
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
 {
     /// A constant or configured value, rounded to this type.
     fn lit(x: f64) -> Self;

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod config;
 pub mod faults;
+pub mod flight;
 pub mod floor;
 pub mod leaderboard;
 pub mod metrics;

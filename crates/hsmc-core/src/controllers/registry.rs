@@ -14,7 +14,7 @@ macro_rules! controller_table {
             label: $label:literal,
             colour: $colour:expr,
             gains: $field:ident: $gains:ty,
-            controller: $ctrl:ty $(,)?
+            controller: $($ctrl:ident)::+ $(,)?
         }
     ),+ $(,)?) => {
         /// Every controller, by table entry.
@@ -107,29 +107,29 @@ macro_rules! controller_table {
 
         /// Any controller of the table, dispatched without allocation.
         #[derive(Clone, Debug)]
-        pub enum AnyController {
-            $($variant($ctrl)),+
+        pub enum AnyController<T: $crate::Real = f64> {
+            $($variant($($ctrl)::+<T>)),+
         }
 
-        impl AnyController {
+        impl<T: $crate::Real> AnyController<T> {
             /// Builds the controller `kind` with `gains` for a vehicle whose
             /// nominal parameters are `p`, running at period `ts`.
             pub fn new(
                 kind: ControllerKind,
                 gains: &ControllerGains,
-                p: &$crate::params::VehicleParams,
-                ts: f64,
+                p: &$crate::params::VehicleParams<T>,
+                ts: T,
             ) -> Self {
                 use $crate::controllers::TableEntry;
                 match kind {
                     $(ControllerKind::$variant => AnyController::$variant(
-                        <$ctrl>::build(&gains.$field, &gains.shared(), p, ts),
+                        <$($ctrl)::+<T>>::build(&gains.$field, &gains.shared(), p, ts),
                     )),+
                 }
             }
         }
 
-        impl AnyController {
+        impl<T: $crate::Real> AnyController<T> {
             /// Which table entry this is.
             pub fn kind(&self) -> ControllerKind {
                 match self {
@@ -138,7 +138,7 @@ macro_rules! controller_table {
             }
         }
 
-        impl $crate::controllers::Controller for AnyController {
+        impl<T: $crate::Real> $crate::controllers::Controller<T> for AnyController<T> {
             fn reset(&mut self) {
                 match self {
                     $(AnyController::$variant(c) => c.reset()),+
@@ -147,9 +147,9 @@ macro_rules! controller_table {
             #[inline]
             fn update(
                 &mut self,
-                x_hat: &$crate::State,
-                r: &$crate::reference::RefSample,
-            ) -> $crate::controllers::ControlOutput {
+                x_hat: &$crate::State<T>,
+                r: &$crate::reference::RefSample<T>,
+            ) -> $crate::controllers::ControlOutput<T> {
                 match self {
                     $(AnyController::$variant(c) => c.update(x_hat, r)),+
                 }
@@ -166,7 +166,7 @@ macro_rules! controller_table {
         ) -> Option<f64> {
             use $crate::controllers::TableEntry;
             match kind {
-                $(ControllerKind::$variant => <$ctrl>::top_surface_at(&g.$field, x, r)),+
+                $(ControllerKind::$variant => <$($ctrl)::+<f64>>::top_surface_at(&g.$field, x, r)),+
             }
         }
     };

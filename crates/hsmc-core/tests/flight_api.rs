@@ -1,0 +1,130 @@
+//! The flight-loop API takes any input without panicking: arbitrary finite
+//! and non-finite measurements, references and periods. A non-finite
+//! measurement channel is skipped and counted, never fused; the estimate,
+//! its covariance and the command stay finite.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::flight::{FlightConfig, FlightController, Measurement, UpdateStatus};
+use hsmc_core::nalgebra::SimdValue;
+use hsmc_core::reference::RefSample;
+use hsmc_core::{Real, State};
+use proptest::prelude::*;
+
+/// Finite values of every magnitude, and the three non-finite ones.
+fn any_value() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -20.0..20.0f64,
+        1 => proptest::num::f64::NORMAL | proptest::num::f64::ZERO | proptest::num::f64::SUBNORMAL,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+    ]
+}
+
+type Step = (Vec<f64>, u16, Vec<f64>, f64);
+
+fn steps() -> impl Strategy<Value = Vec<Step>> {
+    proptest::collection::vec(
+        (
+            proptest::collection::vec(any_value(), 12),
+            any::<u16>(),
+            proptest::collection::vec(any_value(), 12),
+            prop_oneof![3 => Just(0.01), 1 => any_value()],
+        ),
+        1..40,
+    )
+}
+
+fn check<T: Real + SimdValue<SimdBool = bool>>(
+    kind: usize,
+    steps: &[Step],
+) -> Result<(), TestCaseError> {
+    let cfg = FlightConfig {
+        controller: ControllerKind::ALL[kind],
+        ..FlightConfig::default()
+    };
+    let mut fc = FlightController::<T>::new(&cfg).unwrap();
+    let finite = |v: &[T]| v.iter().all(|x| x.to_f64().is_finite());
+    let mut skipped = 0;
+    for (y, mask, r, dt) in steps {
+        let values = State::<T>::from_fn(|i, _| T::lit(y[i]));
+        let m = Measurement {
+            values,
+            channels: *mask,
+        };
+        let mut reference = RefSample::<T>::default();
+        for i in 0..4 {
+            reference.pos[i] = T::lit(r[i]);
+            reference.vel[i] = T::lit(r[4 + i]);
+            reference.acc[i] = T::lit(r[8 + i]);
+        }
+        let cmd = fc.step(&m, &reference, T::lit(*dt));
+        // Counted in the float type: a huge f64 can round to f32 infinity.
+        let bad = (0..12)
+            .filter(|&i| mask & (1 << i) != 0 && !values[i].to_f64().is_finite())
+            .count();
+        skipped += bad as u64;
+        prop_assert_eq!(fc.counters().skipped_channels, skipped);
+        prop_assert!(bad == 0 || cmd.measurement_rejected);
+        if bad == 12 {
+            prop_assert_ne!(fc.update_status(), UpdateStatus::Updated);
+        }
+        prop_assert!(finite(fc.estimate().as_slice()), "{:?}", fc.estimate());
+        prop_assert!(finite(fc.ekf().p.as_slice()));
+        prop_assert!(finite(&[cmd.fz]) && finite(&cmd.torque) && finite(&cmd.rotor_speed));
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn any_input_is_taken_in_f64(kind in 0usize..5, s in steps()) {
+        check::<f64>(kind, &s)?;
+    }
+
+    #[test]
+    fn any_input_is_taken_in_f32(kind in 0usize..5, s in steps()) {
+        check::<f32>(kind, &s)?;
+    }
+}
+
+/// A NaN channel is skipped and the rest fused: the estimate moves exactly
+/// as if that channel had not arrived.
+#[test]
+fn a_nan_channel_is_the_same_as_a_missing_one() {
+    let mut a = FlightController::<f64>::new(&FlightConfig::default()).unwrap();
+    let mut b = a.clone();
+    let mut y = State::from_element(0.5);
+    let r = RefSample::hold([1.0, 1.0, 1.0, 0.0]);
+    let without_z = Measurement {
+        values: y,
+        channels: 0x0fff & !(1 << 2),
+    };
+    a.step(&without_z, &r, 0.01);
+    y[2] = f64::NAN;
+    let cmd = b.step(&Measurement::full(y), &r, 0.01);
+    assert!(cmd.measurement_rejected);
+    assert_eq!(b.counters().skipped_channels, 1);
+    assert_eq!(a.estimate(), b.estimate());
+    assert_eq!(a.ekf().p, b.ekf().p);
+}
+
+#[test]
+fn a_bad_configuration_is_refused_by_name() {
+    let mut cfg = FlightConfig {
+        ts: 0.0,
+        ..FlightConfig::default()
+    };
+    let e = FlightController::<f32>::new(&cfg).unwrap_err().to_string();
+    assert!(e.starts_with("ts:"), "{e}");
+    cfg.ts = 0.01;
+    cfg.ekf.r[3] = f64::NAN;
+    let e = FlightController::<f32>::new(&cfg).unwrap_err().to_string();
+    assert!(e.starts_with("ekf.r:"), "{e}");
+    cfg.ekf.r[3] = 1e-6;
+    cfg.gains.ahsmc.c1 = -1.0;
+    let e = FlightController::<f32>::new(&cfg).unwrap_err().to_string();
+    assert!(e.starts_with("controllers.ahsmc.c1:"), "{e}");
+}
