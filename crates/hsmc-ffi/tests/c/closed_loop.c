@@ -1,0 +1,103 @@
+/* A closed loop in C: the flight controller (f64 and f32) flies the
+ * simulator's plant to a set point and along the paper's circle, and the
+ * API refuses bad input with a code and a message. Exit code 0 on success. */
+#include "hsmc.h"
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+static int failures = 0;
+#define CHECK(cond, ...)                                  \
+    do {                                                  \
+        if (!(cond)) {                                    \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__); \
+            fprintf(stderr, __VA_ARGS__);                 \
+            fprintf(stderr, "\n");                        \
+            failures++;                                   \
+        }                                                 \
+    } while (0)
+
+/* Flies `controller` for `seconds` towards `scenario`'s reference; returns
+ * the final position error (m), or -1 on an API error. */
+static double fly(const char *controller, enum HsmcPrecision precision,
+                  const char *scenario, double seconds) {
+    HsmcFlightController *fc = NULL;
+    HsmcPlant *plant = NULL;
+    char msg[256];
+    if (hsmc_fc_new(controller, NULL, precision, &fc) != HSMC_OK ||
+        hsmc_plant_new(NULL, 1, &plant) != HSMC_OK) {
+        hsmc_last_error(msg, sizeof msg);
+        fprintf(stderr, "setup: %s\n", msg);
+        return -1;
+    }
+    double ts = 0.0, y[12], x[12], err = 0.0;
+    hsmc_plant_period(plant, &ts);
+    int steps = (int)lround(seconds / ts);
+    HsmcReference r;
+    HsmcCommand cmd;
+    for (int k = 0; k <= steps; k++) {
+        hsmc_scenario_reference(scenario, k * ts, &r);
+        hsmc_plant_measure(plant, y);
+        if (hsmc_fc_step(fc, y, 0x0FFF, &r, ts, &cmd) != HSMC_OK) return -1;
+        if (k < steps) hsmc_plant_step(plant, &cmd);
+    }
+    hsmc_plant_state(plant, x);
+    for (int i = 0; i < 3; i++) err += (x[i] - r.pos[i]) * (x[i] - r.pos[i]);
+    HsmcCounters c;
+    hsmc_fc_counters(fc, &c);
+    CHECK(c.steps == (uint64_t)steps + 1, "%s: %llu steps", controller, (unsigned long long)c.steps);
+    CHECK(c.skipped_channels == 0 && c.invalid_commands == 0, "%s: clean inputs counted", controller);
+    hsmc_fc_free(fc);
+    hsmc_plant_free(plant);
+    return sqrt(err);
+}
+
+static void bad_input(void) {
+    HsmcFlightController *fc = NULL;
+    char msg[256];
+    CHECK(hsmc_fc_new("lqr", NULL, HsmcPrecision_F64, &fc) == HSMC_INVALID_ARGUMENT, "unknown controller");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "controller: unknown 'lqr'") != NULL, "message: %s", msg);
+    CHECK(hsmc_fc_new("pid", "[ekf]\nr = 3\n", HsmcPrecision_F64, &fc) == HSMC_INVALID_CONFIG, "bad TOML");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "line 2") != NULL, "message names the line: %s", msg);
+    CHECK(hsmc_fc_new("pid", NULL, HsmcPrecision_F64, NULL) == HSMC_INVALID_ARGUMENT, "null out");
+    CHECK(hsmc_fc_step(NULL, NULL, 0, NULL, 0.01, NULL) == HSMC_INVALID_ARGUMENT, "null fc");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "fc: null pointer") != NULL, "message: %s", msg);
+
+    /* A NaN measurement is skipped and counted, the command stays finite. */
+    CHECK(hsmc_fc_new("chsmc", NULL, HsmcPrecision_F32, &fc) == HSMC_OK, "chsmc f32");
+    double y[12] = {0};
+    y[2] = NAN;
+    HsmcReference r = {{1, 1, 1, 0}, {0}, {0}, {0}};
+    HsmcCommand cmd;
+    CHECK(hsmc_fc_step(fc, y, 0x0FFF, &r, 0.01, &cmd) == HSMC_OK, "step");
+    HsmcCounters c;
+    hsmc_fc_counters(fc, &c);
+    CHECK(c.skipped_channels == 1 && cmd.measurement_rejected, "NaN skipped");
+    CHECK(isfinite(cmd.fz) && isfinite(cmd.rotor_speed[0]), "finite command");
+    hsmc_fc_free(fc);
+    hsmc_fc_free(NULL);
+}
+
+int main(void) {
+    /* Square scenario: the first set point (3, 3, 3) m held for 10 s. */
+    const char *controllers[] = {"ahsmc", "ihsmc", "chsmc", "pid", "sosmc"};
+    for (int i = 0; i < 5; i++) {
+        double e64 = fly(controllers[i], HsmcPrecision_F64, "square", 9.99);
+        double e32 = fly(controllers[i], HsmcPrecision_F32, "square", 9.99);
+        printf("%s: final position error %.4f m (f64), %.4f m (f32)\n", controllers[i], e64, e32);
+        CHECK(e64 >= 0 && e64 < 0.05, "%s f64 reaches (3, 3, 3): %g m", controllers[i], e64);
+        CHECK(e32 >= 0 && fabs(e32 - e64) < 1e-4, "%s f32 as f64: %g vs %g", controllers[i], e32, e64);
+    }
+    /* Scenario 2, the circle, for 20 s: with the paper's gains the HSMCs
+     * fly a larger circle (published RMSE 0.57 m in x), so the error stays
+     * below 0.5 m but does not vanish. */
+    double e = fly("ihsmc", HsmcPrecision_F64, "trajectory", 20.0);
+    printf("ihsmc on the circle after 20 s: %.4f m\n", e);
+    CHECK(e >= 0 && e < 0.5, "ihsmc tracks the circle: %g m", e);
+    bad_input();
+    if (failures) fprintf(stderr, "%d failures\n", failures);
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,67 @@
+//! Compiles tests/c/closed_loop.c with the system C compiler (found by the
+//! `cc` crate), links it to this crate's shared library and runs it: a
+//! closed loop from C against the simulator's plant, and bad input.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+#[test]
+fn header_is_current() {
+    let generated = std::fs::read_to_string(concat!(env!("OUT_DIR"), "/hsmc.h")).unwrap();
+    let checked_in =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/include/hsmc.h"))
+            .unwrap_or_default();
+    assert!(
+        generated == checked_in,
+        "include/hsmc.h is stale: cp {}/hsmc.h crates/hsmc-ffi/include/",
+        env!("OUT_DIR")
+    );
+}
+
+#[test]
+fn c_program_flies_the_plant() {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // target/<profile>/deps/<this test> → target/<profile>/libhsmc_ffi.so
+    let exe = std::env::current_exe().unwrap();
+    let lib_dir = exe.parent().and_then(|d| d.parent()).unwrap().to_path_buf();
+    assert!(
+        lib_dir.join("libhsmc_ffi.so").exists(),
+        "libhsmc_ffi.so in {}",
+        lib_dir.display()
+    );
+    let out = std::env::temp_dir().join(format!("hsmc-c-closed-loop-{}", std::process::id()));
+    let compiler = cc::Build::new()
+        .target(env!("HSMC_TARGET"))
+        .host(env!("HSMC_TARGET"))
+        .opt_level(2)
+        .cargo_metadata(false)
+        .get_compiler();
+    let mut cmd = compiler.to_command();
+    cmd.arg("-std=c99")
+        .arg("-Wall")
+        .arg("-Werror")
+        .arg(manifest.join("tests/c/closed_loop.c"))
+        .arg("-I")
+        .arg(concat!(env!("OUT_DIR")))
+        .arg("-L")
+        .arg(&lib_dir)
+        .arg(format!("-Wl,-rpath,{}", lib_dir.display()))
+        .arg("-lhsmc_ffi")
+        .arg("-lm")
+        .arg("-o")
+        .arg(&out);
+    let o = cmd.output().expect("the C compiler runs");
+    assert!(
+        o.status.success(),
+        "C compile: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let run = Command::new(&out).output().unwrap();
+    let _ = std::fs::remove_file(&out);
+    eprintln!("{}", String::from_utf8_lossy(&run.stdout));
+    assert!(
+        run.status.success(),
+        "C test: {}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
