@@ -78,6 +78,8 @@ pub struct HsmcCounters {
     pub invalid_commands: u64,
 }
 
+// Boxed already (the handle): the size difference does not matter.
+#[allow(clippy::large_enum_variant)]
 enum Inner {
     F64(FlightController<f64>),
     F32(FlightController<f32>),
