@@ -79,6 +79,31 @@ pub fn csv_line(row: &LogRow, line: &mut String) {
     let _ = write!(line, ",{}", row.ekf_status.code());
 }
 
+/// The values of [`csv_line`] as numbers, one per [`csv_header`] column
+/// (NaN for an empty cell): what `hsmc.run` returns to Python.
+pub fn csv_values(row: &LogRow, out: &mut Vec<f64>) {
+    out.clear();
+    out.push(row.t);
+    out.extend(row.x.iter().chain(row.x_hat.iter()));
+    out.extend(row.reference.pos);
+    out.extend(&row.attitude_ref[..2]);
+    out.extend(row.u_cmd.iter().chain(row.u.iter()));
+    out.extend(row.w);
+    out.push(f64::from(u8::from(row.thrust_clamped)));
+    out.push(f64::from(u8::from(row.rotor_saturated)));
+    out.push(row.s_top.unwrap_or(f64::NAN));
+    out.push(row.lyapunov.unwrap_or(f64::NAN));
+    for i in 0..5 {
+        out.push(if i < row.n_surfaces {
+            row.surfaces[i]
+        } else {
+            f64::NAN
+        });
+    }
+    out.push(row.nis);
+    out.push(f64::from(row.ekf_status.code()));
+}
+
 /// Writes the whole log as CSV (atomically: [`write_atomic`]).
 pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
     write_atomic(path, |f| {
@@ -95,6 +120,41 @@ pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use hsmc_core::controllers::ControllerKind;
+
+    /// The numbers are the text's, to the last digit (Rust prints the
+    /// shortest string that reads back to the same f64).
+    #[test]
+    fn values_are_the_lines_numbers() {
+        let cfg = crate::config::presets::Preset::Default.config();
+        let r = hsmc_core::reference::Scenario::Square;
+        for kind in [ControllerKind::Pid, ControllerKind::Chsmc] {
+            let spec = crate::sim::RunSpec::new(&cfg, kind, &r, 0.5).seed(3);
+            let (rows, _) = crate::sim::simulate_logged(&spec);
+            let (mut line, mut values) = (String::new(), Vec::new());
+            for row in &rows {
+                csv_line(row, &mut line);
+                csv_values(row, &mut values);
+                let parsed: Vec<f64> = line
+                    .split(',')
+                    .map(|c| {
+                        if c.is_empty() {
+                            f64::NAN
+                        } else {
+                            c.parse().unwrap()
+                        }
+                    })
+                    .collect();
+                assert_eq!(parsed.len(), csv_header().len());
+                for (a, b) in parsed.iter().zip(&values) {
+                    assert!(
+                        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                        "{a} {b}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn header_has_the_columns_other_tools_rely_on() {

@@ -8,7 +8,7 @@ pub mod json;
 pub mod markdown;
 pub mod noise;
 
-pub use self::csv::{csv_header, csv_line, write_csv};
+pub use self::csv::{csv_header, csv_line, csv_values, write_csv};
 pub use atomic::{check_writable, write_atomic};
 pub use json::{write_json, RunReport};
 pub use noise::{read_noise_csv, write_noise_csv, ReadError};

@@ -1,0 +1,158 @@
+"""Tests of the Python bindings against the CLI (HSMC_BIN: the hsmc binary).
+
+Run: HSMC_BIN=target/release/hsmc python -m unittest discover crates/hsmc-py/tests
+"""
+
+import csv
+import math
+import os
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+
+import hsmc
+
+BIN = os.environ.get("HSMC_BIN", "target/release/hsmc")
+
+
+def cli(*args, cwd):
+    p = subprocess.run([BIN, *args], cwd=cwd, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise AssertionError(f"hsmc {' '.join(args)}: {p.stderr}")
+    return p.stdout
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def cell(s):
+    return math.nan if s == "" else float(s)
+
+
+def same(a, b):
+    return a == b or (math.isnan(a) and math.isnan(b))
+
+
+class RunMatchesTheCli(unittest.TestCase):
+    def test_every_column_equals_the_csv_to_the_last_digit(self):
+        with tempfile.TemporaryDirectory() as d:
+            for scenario, controller in [("square", "chsmc"), ("setpoint", "pid"), ("2", "sosmc")]:
+                cli("run", "--scenario", scenario, "--controller", controller,
+                    "--seed", "5", "--out", "run.csv", "--metrics", "m.json", cwd=d)
+                header, rows = read_csv(os.path.join(d, "run.csv"))
+                r = hsmc.run(scenario, controller, seed=5)
+                self.assertEqual(header, hsmc.columns())
+                for j, name in enumerate(header):
+                    col = r[name]
+                    self.assertEqual(col.dtype, np.float64)
+                    self.assertEqual(len(col), len(rows), name)
+                    for i in range(len(rows)):
+                        want = cell(rows[i][j])
+                        self.assertTrue(same(float(col[i]), want),
+                                        f"{scenario} {controller} {name}[{i}]: {col[i]!r} vs {want!r}")
+                import json
+                with open(os.path.join(d, "m.json")) as f:
+                    report = json.load(f)
+                self.assertEqual(r["metrics"], report["metrics"])
+                self.assertIsNone(r["diverged"])
+
+    def test_compare_runs_every_controller_as_run_does(self):
+        c = hsmc.compare("setpoint", seed=2)
+        self.assertEqual(sorted(c), sorted(hsmc.CONTROLLERS))
+        one = hsmc.run("setpoint", "ihsmc", seed=2)
+        np.testing.assert_array_equal(c["ihsmc"]["x"], one["x"])
+
+
+class MontecarloMatchesTheCli(unittest.TestCase):
+    def test_batch_equals_hsmc_montecarlo(self):
+        with tempfile.TemporaryDirectory() as d:
+            cli("montecarlo", "--scenario", "trajectory", "--controller", "ahsmc", "--runs", "8",
+                "--seed", "40", "--perturb", "mass=0.1", "--out", "mc.csv", cwd=d)
+            header, rows = read_csv(os.path.join(d, "mc.csv"))
+        mc = hsmc.montecarlo("trajectory", "ahsmc", runs=8, seed=40, perturb="mass=0.1", jobs=2)
+        rows.sort(key=lambda r: int(r[header.index("index")]))
+        for name, col in mc.items():
+            j = header.index(name)
+            for i, row in enumerate(rows):
+                if name == "diverged":
+                    self.assertEqual(bool(col[i]), row[j] == "true", name)
+                else:
+                    self.assertTrue(same(float(col[i]), cell(row[j])), f"{name}[{i}]: {col[i]} vs {row[j]}")
+
+    def test_one_thread_and_all_cores_agree(self):
+        a = hsmc.montecarlo("square", "pid", runs=4, seed=3, jobs=1)
+        b = hsmc.montecarlo("square", "pid", runs=4, seed=3)
+        np.testing.assert_array_equal(a["rmse_x"], b["rmse_x"])
+
+
+class BadInput(unittest.TestCase):
+    def test_errors_are_value_errors_with_one_line_messages(self):
+        cases = [
+            (lambda: hsmc.run("circle", "pid"), "scenario: unknown 'circle'"),
+            (lambda: hsmc.run("square", "lqr"), "controller: unknown 'lqr'"),
+            (lambda: hsmc.run("square", "pid", preset="fast"), "preset: unknown 'fast'"),
+            (lambda: hsmc.montecarlo("square", "pid", runs=0), "runs: must be"),
+            (lambda: hsmc.montecarlo("square", "pid", runs=2, jobs=0), "jobs: must be"),
+            (lambda: hsmc.FlightController("pid", precision="f16"), "precision: unknown 'f16'"),
+            (lambda: hsmc.FlightController("pid").step(np.zeros(3), [0, 0, 1, 0], 0.01), "y: needs 12 values"),
+        ]
+        for f, want in cases:
+            with self.assertRaises(ValueError) as e:
+                f()
+            msg = str(e.exception)
+            self.assertIn(want, msg)
+            self.assertNotIn("\n", msg)
+
+    def test_a_bad_config_file_names_the_field(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "bad.toml")
+            with open(p, "w") as f:
+                f.write("[vehicle]\nmass = -1.0\n")
+            with self.assertRaises(ValueError) as e:
+                hsmc.run("square", "pid", config=p)
+            self.assertIn("vehicle.mass", str(e.exception))
+
+
+class FlightControllerInAPythonLoop(unittest.TestCase):
+    """A plant written in Python (vertical axis only, with the simulator's
+    mass and drag): the flight controller lifts it to 1 m."""
+
+    def fly(self, precision):
+        fc = hsmc.FlightController("pid", precision=precision)
+        m, g, kd, ts = 1.96, 9.81, 0.0006354, 0.01
+        z = zd = 0.0
+        for _ in range(800):
+            y = np.zeros(12)
+            y[2], y[8] = z, zd
+            cmd = fc.step(y, [0.0, 0.0, 1.0, 0.0], ts)
+            zdd = (cmd["fz"] - kd * zd) / m - g
+            z, zd = z + zd * ts + 0.5 * zdd * ts * ts, zd + zdd * ts
+        return z, fc
+
+    def test_lifts_to_one_metre_in_f64_and_f32(self):
+        for precision in ["f64", "f32"]:
+            z, fc = self.fly(precision)
+            self.assertAlmostEqual(z, 1.0, delta=0.05, msg=precision)
+            self.assertEqual(fc.counters["steps"], 800)
+            self.assertEqual(fc.update_status, "updated")
+
+    def test_a_nan_measurement_is_skipped_and_counted(self):
+        fc = hsmc.FlightController("ahsmc")
+        y = np.zeros(12)
+        y[0] = np.nan
+        cmd = fc.step(y, [0.0, 0.0, 1.0, 0.0], 0.01)
+        self.assertTrue(cmd["measurement_rejected"])
+        self.assertEqual(fc.counters["skipped_channels"], 1)
+        self.assertTrue(np.all(np.isfinite(fc.estimate)))
+        self.assertTrue(np.isfinite(cmd["fz"]))
+        fc.reset()
+        self.assertEqual(fc.counters["steps"], 0)
+
+
+if __name__ == "__main__":
+    unittest.main()
