@@ -154,5 +154,21 @@ class FlightControllerInAPythonLoop(unittest.TestCase):
         self.assertEqual(fc.counters["steps"], 0)
 
 
+class Stubs(unittest.TestCase):
+    def test_the_stubs_name_every_public_function_and_class(self):
+        import ast
+
+        stub = os.path.join(os.path.dirname(__file__), "..", "hsmc.pyi")
+        tree = ast.parse(open(stub).read())
+        named = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        named |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
+        public = {n for n in dir(hsmc) if not n.startswith("_")} - {"hsmc"}
+        self.assertEqual(public - named, set(), "in the module, missing from hsmc.pyi")
+        methods = {n.name for c in tree.body if isinstance(c, ast.ClassDef) for n in c.body
+                   if isinstance(n, ast.FunctionDef)}
+        fc = {n for n in dir(hsmc.FlightController) if not n.startswith("_")}
+        self.assertEqual(fc - methods, set(), "FlightController members missing from hsmc.pyi")
+
+
 if __name__ == "__main__":
     unittest.main()
