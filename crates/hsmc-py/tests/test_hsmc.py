@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import tempfile
+import time
 import unittest
 
 import numpy as np
@@ -83,6 +84,30 @@ class MontecarloMatchesTheCli(unittest.TestCase):
                     self.assertEqual(bool(col[i]), row[j] == "true", name)
                 else:
                     self.assertTrue(same(float(col[i]), cell(row[j])), f"{name}[{i}]: {col[i]} vs {row[j]}")
+
+    def test_the_gil_is_released_while_the_batch_runs(self):
+        import threading
+
+        ticks = [0]
+        done = threading.Event()
+
+        def count():
+            while not done.is_set():
+                ticks[0] += 1
+
+        t = threading.Thread(target=count)
+        t.start()
+        try:
+            t0 = time.perf_counter()
+            hsmc.montecarlo("square", "pid", runs=8, seed=1, jobs=1)
+            elapsed = time.perf_counter() - t0
+        finally:
+            done.set()
+            t.join()
+        # With the GIL held the counter would stand still for the whole
+        # batch (~0.15 s); released, Python counts on (millions per second).
+        self.assertGreater(elapsed, 0.05)
+        self.assertGreater(ticks[0], 10_000, f"{ticks[0]} ticks in {elapsed:.2f} s")
 
     def test_one_thread_and_all_cores_agree(self):
         a = hsmc.montecarlo("square", "pid", runs=4, seed=3, jobs=1)
