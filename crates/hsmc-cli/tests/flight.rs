@@ -12,13 +12,26 @@ use std::process::Command;
 const SCENARIOS: [&str; 3] = ["setpoint", "trajectory", "square"];
 const CONTROLLERS: [&str; 5] = ["ahsmc", "ihsmc", "chsmc", "pid", "sosmc"];
 
-/// `cargo test` builds the package's examples next to its test binaries.
+/// `cargo test` builds the package's examples into target/<profile>/examples
+/// as `firmware_loop-<hash>` (`cargo build` also as `firmware_loop`): the
+/// newest executable of those names.
 fn example() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    let target = exe.parent().and_then(Path::parent).unwrap();
-    let p = target.join("examples").join("firmware_loop");
-    assert!(p.exists(), "{} not built", p.display());
-    p
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .unwrap()
+        .join("examples");
+    std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            (name == "firmware_loop" || name.starts_with("firmware_loop-")) && !name.contains('.')
+        })
+        .max_by_key(|e| e.metadata().and_then(|m| m.modified()).ok())
+        .map(|e| e.path())
+        .unwrap_or_else(|| panic!("no firmware_loop example built in {}", dir.display()))
 }
 
 fn firmware_loop(d: &Path, s: &str, c: &str, out: &str, f32: bool) -> Vec<u8> {

@@ -21,14 +21,14 @@ fn header_is_current() {
 #[test]
 fn c_program_flies_the_plant() {
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    // target/<profile>/deps/<this test> → target/<profile>/libhsmc_ffi.so
+    // `cargo test` leaves the library next to this test in target/<profile>/deps
+    // (`cargo build` also copies it up to target/<profile>).
     let exe = std::env::current_exe().unwrap();
-    let lib_dir = exe.parent().and_then(|d| d.parent()).unwrap().to_path_buf();
-    assert!(
-        lib_dir.join("libhsmc_ffi.so").exists(),
-        "libhsmc_ffi.so in {}",
-        lib_dir.display()
-    );
+    let deps = exe.parent().unwrap().to_path_buf();
+    let lib_dir = [deps.clone(), deps.parent().unwrap().to_path_buf()]
+        .into_iter()
+        .find(|d| d.join("libhsmc_ffi.so").exists())
+        .unwrap_or_else(|| panic!("libhsmc_ffi.so not in {} or its parent", deps.display()));
     let out = std::env::temp_dir().join(format!("hsmc-c-closed-loop-{}", std::process::id()));
     let compiler = cc::Build::new()
         .target(env!("HSMC_TARGET"))
