@@ -6,6 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --release
+# The CLI the Python tests compare against (already built by the tests).
+cargo build --release -p hsmc-cli
 python3 -m venv target/pyenv
 export CARGO_TARGET_DIR="$PWD/target/py"
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy ./crates/hsmc-py
