@@ -11,15 +11,16 @@
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::flight::{Command, Counters, FlightController, Measurement};
-use hsmc_core::model::integrate_with;
 use hsmc_core::reference::{RefSample, Reference, Scenario};
-use hsmc_core::{idx, Input, State};
+use hsmc_core::State;
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::config::Config;
-use hsmc_sim::noise::NoiseSources;
 use std::cell::RefCell;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+
+mod plant;
+pub use plant::*;
 
 /// Success.
 pub const HSMC_OK: i32 = 0;
@@ -88,13 +89,6 @@ enum Inner {
 /// A flight controller (opaque).
 pub struct HsmcFlightController {
     inner: Inner,
-}
-
-/// The simulator's plant with its seeded noise (opaque).
-pub struct HsmcPlant {
-    cfg: Config,
-    x: State,
-    noise: NoiseSources<'static>,
 }
 
 thread_local! {
@@ -398,110 +392,4 @@ pub unsafe extern "C" fn hsmc_scenario_reference(
         };
         Ok(())
     })
-}
-
-/// The simulator's plant (the default preset with `config_toml` merged over
-/// it, NULL for none) at its initial state, with the measurement noise and
-/// disturbances of `seed`, into `*out`.
-///
-/// # Safety
-/// `config_toml` NULL or NUL-terminated; `out` writable.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_new(
-    config_toml: *const c_char,
-    seed: u64,
-    out: *mut *mut HsmcPlant,
-) -> i32 {
-    guard(|| {
-        let out = get(out, "out")?;
-        let cfg = config(config_toml)?;
-        let noise = NoiseSources::new(&cfg.noise, seed);
-        let x = State::from(cfg.initial.state);
-        *out = Box::into_raw(Box::new(HsmcPlant { cfg, x, noise }));
-        Ok(())
-    })
-}
-
-/// A noisy measurement of the plant's state (12 doubles) into `y`.
-///
-/// # Safety
-/// `plant` from [`hsmc_plant_new`]; `y` points to 12 writable doubles.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_measure(plant: *mut HsmcPlant, y: *mut f64) -> i32 {
-    guard(|| {
-        let p = get(plant, "plant")?;
-        let y = array_mut::<12>(y, "y")?;
-        *y = p.noise.measure(&p.x, 12).into();
-        Ok(())
-    })
-}
-
-/// Integrates one control period (the configuration's `ts`, RK4 sub-steps)
-/// with the thrust and torques of `cmd` held.
-///
-/// # Safety
-/// `plant` from [`hsmc_plant_new`]; `cmd` valid.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const HsmcCommand) -> i32 {
-    guard(|| {
-        let p = get(plant, "plant")?;
-        let c = get_ref(cmd, "cmd")?;
-        let u = Input::new(c.fz, c.torque[0], c.torque[1], c.torque[2]);
-        if !u.iter().all(|v| v.is_finite()) {
-            return Err(invalid("cmd: thrust and torques must be finite"));
-        }
-        let sim = &p.cfg.simulation;
-        let d = p.noise.disturbance();
-        p.x = integrate_with(
-            sim.integrator,
-            &p.x,
-            &u,
-            &p.cfg.vehicle,
-            &d,
-            sim.ts,
-            sim.substeps,
-        );
-        if sim.ground_clamp && p.x[idx::Z] < 0.0 {
-            p.x[idx::Z] = 0.0;
-        }
-        Ok(())
-    })
-}
-
-/// The plant's true state (12 doubles) into `x`.
-///
-/// # Safety
-/// `plant` from [`hsmc_plant_new`]; `x` points to 12 writable doubles.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_state(plant: *const HsmcPlant, x: *mut f64) -> i32 {
-    guard(|| {
-        let p = get_ref(plant, "plant")?;
-        *array_mut::<12>(x, "x")? = p.x.into();
-        Ok(())
-    })
-}
-
-/// The plant's control period `ts` (s) into `*ts`.
-///
-/// # Safety
-/// `plant` from [`hsmc_plant_new`]; `ts` writable.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_period(plant: *const HsmcPlant, ts: *mut f64) -> i32 {
-    guard(|| {
-        let p = get_ref(plant, "plant")?;
-        *get(ts, "ts")? = p.cfg.simulation.ts;
-        Ok(())
-    })
-}
-
-/// Frees a plant (NULL is ignored).
-///
-/// # Safety
-/// `plant` from [`hsmc_plant_new`], not used afterwards.
-#[no_mangle]
-pub unsafe extern "C" fn hsmc_plant_free(plant: *mut HsmcPlant) {
-    if !plant.is_null() {
-        // SAFETY: made by Box::into_raw in hsmc_plant_new.
-        drop(unsafe { Box::from_raw(plant) });
-    }
 }

@@ -88,26 +88,28 @@ class MontecarloMatchesTheCli(unittest.TestCase):
     def test_the_gil_is_released_while_the_batch_runs(self):
         import threading
 
-        ticks = [0]
+        stamps = []
         done = threading.Event()
 
         def count():
             while not done.is_set():
-                ticks[0] += 1
+                stamps.append(time.perf_counter())
+                time.sleep(0.001)
 
         t = threading.Thread(target=count)
         t.start()
         try:
             t0 = time.perf_counter()
             hsmc.montecarlo("square", "pid", runs=8, seed=1, jobs=1)
-            elapsed = time.perf_counter() - t0
+            t1 = time.perf_counter()
         finally:
             done.set()
             t.join()
-        # With the GIL held the counter would stand still for the whole
-        # batch (~0.15 s); released, Python counts on (millions per second).
-        self.assertGreater(elapsed, 0.05)
-        self.assertGreater(ticks[0], 10_000, f"{ticks[0]} ticks in {elapsed:.2f} s")
+        # Released, the other thread keeps running through the batch; held,
+        # it stands still from t0 to t1 (~0.15 s).
+        middle = [s for s in stamps if t0 + 0.25 * (t1 - t0) < s < t0 + 0.75 * (t1 - t0)]
+        self.assertGreater(t1 - t0, 0.05)
+        self.assertGreater(len(middle), 5, f"{len(middle)} ticks in the middle of {t1 - t0:.2f} s")
 
     def test_one_thread_and_all_cores_agree(self):
         a = hsmc.montecarlo("square", "pid", runs=4, seed=3, jobs=1)
