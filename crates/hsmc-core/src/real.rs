@@ -12,11 +12,10 @@ use nalgebra::{SimdBool, SimdRealField, SimdValue};
 
 /// A float the core computes in.
 pub trait Real:
-    SimdRealField<SimdBool: core::fmt::Debug + PartialEq>
+    SimdRealField<SimdBool: core::fmt::Debug>
     + Copy
     + Default
     + core::fmt::Debug
-    + PartialEq
     + Send
     + Sync
     + 'static
@@ -137,6 +136,80 @@ macro_rules! impl_real {
 
 impl_real!(f64, sin, cos, sincos, sqrt, fmod);
 impl_real!(f32, sinf, cosf, sincosf, sqrtf, fmodf);
+
+/// Four f64 runs in lockstep (simba's `WideF64x4`, SSE2 or AVX lanes):
+/// arithmetic lane-wise IEEE without fused multiply-add, every libm call
+/// and every min/max/abs per lane with the scalar function, so each lane
+/// computes what the scalar f64 core computes.
+#[cfg(feature = "simd")]
+mod lanes {
+    use super::Real;
+    use simba::simd::{WideBoolF64x4, WideF64x4};
+
+    #[inline(always)]
+    fn map(x: WideF64x4, f: impl Fn(f64) -> f64) -> WideF64x4 {
+        WideF64x4::from(<[f64; 4]>::from(x).map(f))
+    }
+
+    #[inline(always)]
+    fn zip(x: WideF64x4, y: WideF64x4, f: impl Fn(f64, f64) -> f64) -> WideF64x4 {
+        let (a, b) = (<[f64; 4]>::from(x), <[f64; 4]>::from(y));
+        WideF64x4::from([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    }
+
+    impl Real for WideF64x4 {
+        #[inline(always)]
+        fn lit(x: f64) -> Self {
+            WideF64x4::from([x; 4])
+        }
+        #[inline(always)]
+        fn to_f64(self) -> f64 {
+            <[f64; 4]>::from(self)[0]
+        }
+        fn sin(self) -> Self {
+            map(self, libm::sin)
+        }
+        fn cos(self) -> Self {
+            map(self, libm::cos)
+        }
+        fn sin_cos(self) -> (Self, Self) {
+            let r = <[f64; 4]>::from(self).map(libm::sincos);
+            (
+                WideF64x4::from(r.map(|p| p.0)),
+                WideF64x4::from(r.map(|p| p.1)),
+            )
+        }
+        fn sqrt(self) -> Self {
+            map(self, libm::sqrt)
+        }
+        fn fmod(self, m: Self) -> Self {
+            zip(self, m, libm::fmod)
+        }
+        fn abs(self) -> Self {
+            map(self, f64::abs)
+        }
+        fn max(self, other: Self) -> Self {
+            zip(self, other, f64::max)
+        }
+        fn min(self, other: Self) -> Self {
+            zip(self, other, f64::min)
+        }
+        fn finite(self) -> WideBoolF64x4 {
+            WideBoolF64x4::from(<[f64; 4]>::from(self).map(f64::is_finite))
+        }
+        fn cholesky_solve<const M: usize, const N: usize>(
+            _: &nalgebra::SMatrix<Self, M, M>,
+            _: &nalgebra::SMatrix<Self, M, N>,
+        ) -> Option<nalgebra::SMatrix<Self, M, N>> {
+            None
+        }
+        fn try_inverse<const M: usize>(
+            _: &nalgebra::SMatrix<Self, M, M>,
+        ) -> Option<nalgebra::SMatrix<Self, M, M>> {
+            None
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
