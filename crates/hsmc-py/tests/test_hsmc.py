@@ -186,7 +186,8 @@ class Stubs(unittest.TestCase):
         import ast
 
         stub = os.path.join(os.path.dirname(__file__), "..", "hsmc.pyi")
-        tree = ast.parse(open(stub).read())
+        with open(stub) as f:
+            tree = ast.parse(f.read())
         named = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
         named |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
         public = {n for n in dir(hsmc) if not n.startswith("_")} - {"hsmc"}
