@@ -14,10 +14,9 @@
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::flight::{FlightController, Measurement, UpdateStatus};
-use hsmc_core::model::integrate_with;
 use hsmc_core::nalgebra::SimdValue;
 use hsmc_core::reference::{Reference, Scenario};
-use hsmc_core::{idx, Input, Real, State};
+use hsmc_core::{Input, Real, State};
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::noise::NoiseSources;
 use hsmc_sim::output::{csv_header, csv_line};
@@ -148,18 +147,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
         if k == steps {
             break;
         }
-        x = integrate_with(
-            sim.integrator,
-            &x,
-            &u,
-            &cfg.vehicle,
-            &noise.disturbance(),
-            ts,
-            sim.substeps,
-        );
-        if sim.ground_clamp && x[idx::Z] < 0.0 {
-            x[idx::Z] = 0.0;
-        }
+        x = sim.advance(&x, &u, &cfg.vehicle, &noise.disturbance());
         if !x.iter().all(|v| v.is_finite()) {
             return Err(format!("the plant diverged at t = {t} s"));
         }

@@ -2,8 +2,7 @@
 //! tests of the flight controller.
 
 use super::{array_mut, config, get, get_ref, guard, invalid, HsmcCommand};
-use hsmc_core::model::integrate_with;
-use hsmc_core::{idx, Input, State};
+use hsmc_core::{Input, State};
 use hsmc_sim::config::Config;
 use hsmc_sim::noise::NoiseSources;
 use std::ffi::c_char;
@@ -65,20 +64,8 @@ pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const Hsmc
         if !u.iter().all(|v| v.is_finite()) {
             return Err(invalid("cmd: thrust and torques must be finite"));
         }
-        let sim = &p.cfg.simulation;
         let d = p.noise.disturbance();
-        p.x = integrate_with(
-            sim.integrator,
-            &p.x,
-            &u,
-            &p.cfg.vehicle,
-            &d,
-            sim.ts,
-            sim.substeps,
-        );
-        if sim.ground_clamp && p.x[idx::Z] < 0.0 {
-            p.x[idx::Z] = 0.0;
-        }
+        p.x = p.cfg.simulation.advance(&p.x, &u, &p.cfg.vehicle, &d);
         Ok(())
     })
 }

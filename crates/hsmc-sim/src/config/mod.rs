@@ -95,6 +95,35 @@ pub struct SimulationConfig {
     pub durations: Durations,
 }
 
+impl SimulationConfig {
+    /// The plant over one control period with `u` and `dist` held: the
+    /// configured integrator and sub-steps, then the ground if it is on.
+    /// The simulator's plant stage, the C interface's plant and the
+    /// firmware-loop example all step through here.
+    #[inline(always)]
+    pub fn advance(
+        &self,
+        x: &hsmc_core::State,
+        u: &hsmc_core::Input,
+        params: &hsmc_core::params::VehicleParams,
+        dist: &hsmc_core::model::Disturbance,
+    ) -> hsmc_core::State {
+        let mut next = hsmc_core::model::integrate_with(
+            self.integrator,
+            x,
+            u,
+            params,
+            dist,
+            self.ts,
+            self.substeps,
+        );
+        if self.ground_clamp && next[hsmc_core::idx::Z] < 0.0 {
+            next[hsmc_core::idx::Z] = 0.0;
+        }
+        next
+    }
+}
+
 impl Default for SimulationConfig {
     fn default() -> Self {
         Self {

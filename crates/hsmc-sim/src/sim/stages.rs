@@ -10,7 +10,7 @@ use crate::noise::NoiseSources;
 use hsmc_core::ekf::{ChannelMask, Ekf, ALL_CHANNELS};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::{apply_actuators, ActuatorOutput};
-use hsmc_core::model::{integrate_with, Disturbance};
+use hsmc_core::model::Disturbance;
 use hsmc_core::params::{RotorParams, VehicleParams};
 use hsmc_core::reference::RefSample;
 use hsmc_core::{idx, Input, State};
@@ -265,19 +265,7 @@ impl Plant<'_> {
                 dist.force[i] += self.params.drag[i] * w[i];
             }
         }
-        let dist = &dist;
-        self.x = integrate_with(
-            sim.integrator,
-            &self.x,
-            u,
-            &self.params,
-            dist,
-            sim.ts,
-            sim.substeps,
-        );
-        if sim.ground_clamp && self.x[idx::Z] < 0.0 {
-            self.x[idx::Z] = 0.0;
-        }
+        self.x = sim.advance(&self.x, u, &self.params, &dist);
         match runaway(&self.x, self.limits) {
             Some(kind) => Err(Divergence::at(t, kind)),
             None => Ok(()),
