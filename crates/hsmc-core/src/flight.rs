@@ -197,21 +197,19 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         let vehicle = cfg.vehicle.cast::<T>();
         let initial_estimate = State::from(cfg.initial_estimate.map(T::lit));
         let gate = cfg.gate.map(|g| g.map(T::lit));
-        let mut ekf = Ekf::new(vehicle, &cfg.ekf, initial_estimate);
-        ekf.set_gate(gate);
-        let zero = Input::<T>::zeros();
+        let rotors = cfg.rotors.cast::<T>();
         Ok(Self {
-            ekf,
+            ekf: initial_filter(&vehicle, &cfg.ekf, &initial_estimate, gate),
             controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
             vehicle,
-            rotors: cfg.rotors.cast::<T>(),
+            rotors,
             initial_estimate,
             ekf_config: cfg.ekf,
             gate,
             last_applied: None,
             last_reference: RefSample::default(),
             output: ControlOutput::default(),
-            actuators: apply_actuators(&vehicle, &cfg.rotors.cast::<T>(), &zero),
+            actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
             nis: T::zero(),
             status: UpdateStatus::Updated,
             counters: Counters::default(),
@@ -219,14 +217,19 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     }
 
     /// Back to the state `new` built: estimate, covariance, controller
-    /// memories, counters.
+    /// memories, last outputs, counters.
     pub fn reset(&mut self) {
-        self.ekf = Ekf::new(self.vehicle, &self.ekf_config, self.initial_estimate);
-        self.ekf.set_gate(self.gate);
+        self.ekf = initial_filter(
+            &self.vehicle,
+            &self.ekf_config,
+            &self.initial_estimate,
+            self.gate,
+        );
         self.controller.reset();
         self.last_applied = None;
         self.last_reference = RefSample::default();
         self.output = ControlOutput::default();
+        self.actuators = apply_actuators(&self.vehicle, &self.rotors, &Input::zeros());
         self.nis = T::zero();
         self.status = UpdateStatus::Updated;
         self.counters = Counters::default();
@@ -362,6 +365,18 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         }
         mask
     }
+}
+
+/// The filter at the initial estimate, with the gate if one is set.
+fn initial_filter<T: Real>(
+    vehicle: &VehicleParams<T>,
+    cfg: &EkfConfig,
+    x0: &State<T>,
+    gate: Option<[T; 13]>,
+) -> Ekf<T> {
+    let mut ekf = Ekf::new(*vehicle, cfg, *x0);
+    ekf.set_gate(gate);
+    ekf
 }
 
 fn reference_finite<T: Real>(r: &RefSample<T>) -> bool {

@@ -128,3 +128,30 @@ fn a_bad_configuration_is_refused_by_name() {
     let e = FlightController::<f32>::new(&cfg).unwrap_err().to_string();
     assert!(e.starts_with("controllers.ahsmc.c1:"), "{e}");
 }
+
+/// `reset` gives back what `new` built: estimate, covariance, outputs,
+/// counters, and the same next command.
+#[test]
+fn reset_is_new() {
+    let cfg = FlightConfig {
+        controller: ControllerKind::Pid,
+        ..FlightConfig::default()
+    };
+    let fresh = FlightController::<f64>::new(&cfg).unwrap();
+    let mut used = fresh.clone();
+    let r = RefSample::hold([1.0, -1.0, 2.0, 0.3]);
+    for k in 0..50 {
+        let y = State::from_element(0.01 * k as f64);
+        used.step(&Measurement::full(y), &r, 0.01);
+    }
+    used.reset();
+    assert_eq!(used.estimate(), fresh.estimate());
+    assert_eq!(used.ekf().p, fresh.ekf().p);
+    assert_eq!(used.counters(), fresh.counters());
+    assert_eq!(used.actuators().u, fresh.actuators().u);
+    assert_eq!(used.actuators().w, fresh.actuators().w);
+    assert_eq!(used.output().u, fresh.output().u);
+    let mut again = fresh.clone();
+    let y = Measurement::full(State::from_element(0.2));
+    assert_eq!(used.step(&y, &r, 0.01), again.step(&y, &r, 0.01));
+}
