@@ -17,6 +17,11 @@ use std::path::PathBuf;
 pub(crate) struct Cli {
     #[command(subcommand)]
     pub(crate) command: Command,
+    /// Run batches (montecarlo, and where they batch runs) one run at a
+    /// time instead of several side by side in SIMD lanes; the results are
+    /// the same bit for bit.
+    #[arg(long, global = true)]
+    pub(crate) no_simd: bool,
 }
 
 #[derive(Subcommand)]

@@ -41,6 +41,7 @@ fn main() -> ExitCode {
             return ExitCode::from(EXIT_USAGE);
         }
     };
+    hsmc_sim::sim::lanes::set_enabled(!cli.no_simd);
     let res = match &cli.command {
         Command::Run(a) => commands::cmd_run(a),
         Command::Compare(a) => commands::cmd_compare(a),

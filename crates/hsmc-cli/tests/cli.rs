@@ -377,3 +377,39 @@ fn leaderboard_writes_its_tables_with_the_floor_and_figure() {
         serde_json::from_slice(&std::fs::read(d.join("leaderboard.json")).unwrap()).unwrap();
     assert_eq!(json.as_array().unwrap().len(), 25);
 }
+
+/// The lanes change nothing: a batch of seven (one group of four, one of
+/// three with a padding lane) gives the same CSV bytes as `--no-simd`, with
+/// perturbed plants, under both presets.
+#[test]
+fn montecarlo_in_lanes_equals_no_simd_byte_for_byte() {
+    let d = tmp("lanes");
+    for preset in ["default", "paper"] {
+        let mut files = Vec::new();
+        for flag in [None, Some("--no-simd")] {
+            let out = d.join(format!("{preset}-{}.csv", flag.is_some()));
+            let o = out.to_str().unwrap().to_string();
+            let mut args = vec![
+                "montecarlo",
+                "--scenario",
+                "square",
+                "--controller",
+                "chsmc",
+                "--preset",
+                preset,
+                "--runs",
+                "7",
+                "--perturb",
+                "mass=0.2,inertia=0.2",
+                "--out",
+                &o,
+            ];
+            args.extend(flag);
+            let r = hsmc(&args);
+            assert!(r.status.success(), "{preset} {flag:?}: {}", stderr(&r));
+            files.push(std::fs::read(&out).unwrap());
+        }
+        assert!(files[0].len() > 1000, "{preset}: a CSV of seven rows");
+        assert_eq!(files[0], files[1], "{preset}: lanes and --no-simd differ");
+    }
+}

@@ -65,6 +65,7 @@ pub struct ActuatorOutput<T: Real = f64> {
 /// let out = apply_actuators(&v, &r, &Input::new(80.0, 0.0, 0.0, 0.0));
 /// assert!(out.thrust_clamped && out.u[0] == v.fz_max); // Fz <= 50 N
 /// ```
+#[inline(always)]
 pub fn apply_actuators<T: Real>(
     v: &VehicleParams<T>,
     r: &RotorParams<T>,
@@ -87,7 +88,13 @@ pub fn apply_actuators<T: Real>(
             u[i] = select(rotor_saturated, || clamped[i], || u[i]);
         }
     }
-    let w = w2.map(|s| select(s.simd_ge(T::zero()), || sqrt(s), || -sqrt(-s)));
+    // sqrt(s) or -sqrt(-s): one square root per lane, of a non-negative
+    // argument (a lane type evaluates both branches of a select).
+    let w = w2.map(|s| {
+        let pos = s.simd_ge(T::zero());
+        let root = sqrt(select(pos, || s, || -s));
+        select(pos, || root, || -root)
+    });
     ActuatorOutput {
         u,
         w,

@@ -120,3 +120,20 @@ impl RotorParams {
         }
     }
 }
+
+#[cfg(feature = "simd")]
+impl<L: crate::real::Lanes> VehicleParams<L> {
+    /// Lane `l` of every parameter is `of(l)`'s (a Monte Carlo batch whose
+    /// runs fly perturbed plants).
+    pub fn from_lanes(of: impl Fn(usize) -> VehicleParams) -> Self {
+        let f = |g: &dyn Fn(&VehicleParams) -> f64| L::from_lanes(|l| g(&of(l)));
+        VehicleParams {
+            mass: f(&|p| p.mass),
+            gravity: f(&|p| p.gravity),
+            inertia: [0, 1, 2].map(|i| f(&|p| p.inertia[i])),
+            drag: [0, 1, 2].map(|i| f(&|p| p.drag[i])),
+            fz_min: f(&|p| p.fz_min),
+            fz_max: f(&|p| p.fz_max),
+        }
+    }
+}

@@ -64,6 +64,16 @@ pub fn select<M: SimdBool, R: SimdValue<SimdBool = M>>(
     m.if_else(a, b)
 }
 
+/// `if m { a } else { b }` per lane and element of two matrices.
+#[inline(always)]
+pub fn select_matrix<T: Real, const R: usize, const C: usize>(
+    m: T::SimdBool,
+    a: &nalgebra::SMatrix<T, R, C>,
+    b: &nalgebra::SMatrix<T, R, C>,
+) -> nalgebra::SMatrix<T, R, C> {
+    a.zip_map(b, |a, b| a.select(m, b))
+}
+
 /// Clamps into `[lo, hi]`, a NaN staying NaN (as `f64::clamp`).
 #[inline(always)]
 pub fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
@@ -137,78 +147,293 @@ macro_rules! impl_real {
 impl_real!(f64, sin, cos, sincos, sqrt, fmod);
 impl_real!(f32, sinf, cosf, sincosf, sqrtf, fmodf);
 
-/// Four f64 runs in lockstep (simba's `WideF64x4`, SSE2 or AVX lanes):
-/// arithmetic lane-wise IEEE without fused multiply-add, every libm call
-/// and every min/max/abs per lane with the scalar function, so each lane
-/// computes what the scalar f64 core computes.
+/// Several f64 runs in lockstep, one per lane: arithmetic lane-wise IEEE
+/// without fused multiply-add, every libm call and every min/max/abs per
+/// lane with the scalar function (or, for sine and cosine near zero, libm's
+/// own kernel polynomial in lane arithmetic), so each lane computes what the
+/// scalar f64 core computes. The types are simba's `AutoF64x4` and
+/// `AutoF64x8`: plain array loops, which the compiler turns into the widest
+/// vectors of the function they are inlined into (AVX2 or AVX-512 in the
+/// simulator's lane loops, chosen at run time).
+#[cfg(feature = "simd")]
+pub use lanes::{lane_of, pack, Lanes};
+/// Four f64 lanes (AVX2).
+#[cfg(feature = "simd")]
+pub type F64x4 = simba::simd::AutoF64x4;
+/// Eight f64 lanes (AVX-512).
+#[cfg(feature = "simd")]
+pub type F64x8 = simba::simd::AutoF64x8;
+
 #[cfg(feature = "simd")]
 mod lanes {
     use super::Real;
-    use simba::simd::{WideBoolF64x4, WideF64x4};
+    use simba::simd::{AutoBoolx4, AutoBoolx8, AutoF64x4, AutoF64x8};
 
+    /// How libm's `sin`/`cos`/`sincos` treat an argument: below a tiny
+    /// bound the result is `x` (sine) or 1 (cosine); up to pi/4 the kernel
+    /// polynomial alone; beyond (and NaN, infinity) an argument reduction.
+    #[derive(Clone, Copy)]
+    enum Range {
+        Tiny,
+        Kernel,
+        Reduce,
+    }
+
+    /// libm's tests on the high word of |x|: `ix <= 0x3fe921fb` (|x| ~< pi/4)
+    /// and `ix < tiny`.
     #[inline(always)]
-    fn map(x: WideF64x4, f: impl Fn(f64) -> f64) -> WideF64x4 {
-        WideF64x4::from(<[f64; 4]>::from(x).map(f))
+    fn kernel_range(x: f64, tiny: u32) -> Range {
+        let ix = (x.to_bits() >> 32) as u32 & 0x7fff_ffff;
+        if ix > 0x3fe9_21fb {
+            Range::Reduce
+        } else if ix < tiny {
+            Range::Tiny
+        } else {
+            Range::Kernel
+        }
+    }
+    /// `sin`'s tiny bound (2^-26); `cos` and `sincos` use 2^-27 sqrt 2.
+    const SIN_TINY: u32 = 0x3e50_0000;
+    const COS_TINY: u32 = 0x3e46_a09e;
+
+    // libm's (FreeBSD's) `__sin` S1..S6 and `__cos` C1..C6 coefficients,
+    // by their bits as its source gives them.
+    const S: [f64; 6] = [
+        f64::from_bits(0xBFC5_5555_5555_5549),
+        f64::from_bits(0x3F81_1111_1110_F8A6),
+        f64::from_bits(0xBF2A_01A0_19C1_61D5),
+        f64::from_bits(0x3EC7_1DE3_57B1_FE7D),
+        f64::from_bits(0xBE5A_E5E6_8A2B_9CEB),
+        f64::from_bits(0x3DE5_D93A_5ACF_D57C),
+    ];
+    const C: [f64; 6] = [
+        f64::from_bits(0x3FA5_5555_5555_554C),
+        f64::from_bits(0xBF56_C16C_16C1_5177),
+        f64::from_bits(0x3EFA_01A0_19CB_1590),
+        f64::from_bits(0xBE92_7E4F_809C_52AD),
+        f64::from_bits(0x3E21_EE9E_BDB4_B1C4),
+        f64::from_bits(0xBDA8_FAE9_BE88_38D4),
+    ];
+
+    /// The lane-wise helpers of [`Real`] for a lane type.
+    trait Kernels: Sized {
+        fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self;
+        fn k_sin(self) -> Self;
+        fn k_cos(self) -> Self;
     }
 
+    /// Square roots of every lane: IEEE square root is correctly rounded,
+    /// so the vector instruction gives libm's (`sqrtsd`'s) result in each
+    /// lane; libm's is an asm block the compiler cannot vectorize.
     #[inline(always)]
-    fn zip(x: WideF64x4, y: WideF64x4, f: impl Fn(f64, f64) -> f64) -> WideF64x4 {
-        let (a, b) = (<[f64; 4]>::from(x), <[f64; 4]>::from(y));
-        WideF64x4::from([f(a[0], b[0]), f(a[1], b[1]), f(a[2], b[2]), f(a[3], b[3])])
+    fn sqrt_lanes<const N: usize>(mut a: [f64; N]) -> [f64; N] {
+        for v in a.iter_mut() {
+            *v = v.sqrt();
+        }
+        a
     }
 
-    impl Real for WideF64x4 {
-        #[inline(always)]
-        fn lit(x: f64) -> Self {
-            WideF64x4::from([x; 4])
-        }
-        #[inline(always)]
-        fn to_f64(self) -> f64 {
-            <[f64; 4]>::from(self)[0]
-        }
-        fn sin(self) -> Self {
-            map(self, libm::sin)
-        }
-        fn cos(self) -> Self {
-            map(self, libm::cos)
-        }
-        fn sin_cos(self) -> (Self, Self) {
-            let r = <[f64; 4]>::from(self).map(libm::sincos);
-            (
-                WideF64x4::from(r.map(|p| p.0)),
-                WideF64x4::from(r.map(|p| p.1)),
-            )
-        }
-        fn sqrt(self) -> Self {
-            map(self, libm::sqrt)
-        }
-        fn fmod(self, m: Self) -> Self {
-            zip(self, m, libm::fmod)
-        }
-        fn abs(self) -> Self {
-            map(self, f64::abs)
-        }
-        fn max(self, other: Self) -> Self {
-            zip(self, other, f64::max)
-        }
-        fn min(self, other: Self) -> Self {
-            zip(self, other, f64::min)
-        }
-        fn finite(self) -> WideBoolF64x4 {
-            WideBoolF64x4::from(<[f64; 4]>::from(self).map(f64::is_finite))
-        }
-        fn cholesky_solve<const M: usize, const N: usize>(
-            _: &nalgebra::SMatrix<Self, M, M>,
-            _: &nalgebra::SMatrix<Self, M, N>,
-        ) -> Option<nalgebra::SMatrix<Self, M, N>> {
-            None
-        }
-        fn try_inverse<const M: usize>(
-            _: &nalgebra::SMatrix<Self, M, M>,
-        ) -> Option<nalgebra::SMatrix<Self, M, M>> {
-            None
-        }
+    /// A lane type: `WIDTH` f64 runs side by side.
+    pub trait Lanes: Real {
+        const WIDTH: usize;
+        /// Lane `l` is `f(l)`.
+        fn from_lanes(f: impl FnMut(usize) -> f64) -> Self;
+        fn lane(self, l: usize) -> f64;
+        fn set_lane(&mut self, l: usize, v: f64);
+        /// Lane `l` of a mask.
+        fn mask_lane(m: Self::SimdBool, l: usize) -> bool;
     }
+
+    /// Lane `l` of a matrix of lanes.
+    #[inline(always)]
+    pub fn lane_of<T: Lanes, const R: usize, const C: usize>(
+        m: &nalgebra::SMatrix<T, R, C>,
+        l: usize,
+    ) -> nalgebra::SMatrix<f64, R, C> {
+        m.map(|v| v.lane(l))
+    }
+
+    /// The matrix of lanes whose lane `l` is `f(l)`.
+    #[inline(always)]
+    pub fn pack<T: Lanes, const R: usize, const C: usize>(
+        f: impl Fn(usize) -> nalgebra::SMatrix<f64, R, C>,
+    ) -> nalgebra::SMatrix<T, R, C> {
+        let mut out = nalgebra::SMatrix::<T, R, C>::from_element(T::default());
+        for l in 0..<T as Lanes>::WIDTH {
+            for (o, v) in out.iter_mut().zip(f(l).iter()) {
+                o.set_lane(l, *v);
+            }
+        }
+        out
+    }
+
+    /// Runs a scalar matrix function on each lane's matrix: `None` if it
+    /// fails in any lane (the filters then fail as a scalar one would).
+    fn per_lane<T: Lanes, const M: usize, const N: usize>(
+        s: &nalgebra::SMatrix<T, M, M>,
+        f: impl Fn(usize, nalgebra::SMatrix<f64, M, M>) -> Option<nalgebra::SMatrix<f64, M, N>>,
+    ) -> Option<nalgebra::SMatrix<T, M, N>> {
+        let mut out = nalgebra::SMatrix::<T, M, N>::from_element(T::default());
+        for l in 0..<T as Lanes>::WIDTH {
+            let r = f(l, s.map(|v| v.lane(l)))?;
+            for (o, v) in out.iter_mut().zip(r.iter()) {
+                o.set_lane(l, *v);
+            }
+        }
+        Some(out)
+    }
+
+    macro_rules! lane_real {
+        ($t:ident, $b:ident, $n:literal) => {
+            impl Kernels for $t {
+                #[inline(always)]
+                fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
+                    let mut r = self.0;
+                    for (r, o) in r.iter_mut().zip(o.0) {
+                        *r = f(*r, o);
+                    }
+                    Self(r)
+                }
+                /// libm's `k_sin(x, 0, 0)`: the same operations in the same
+                /// order, so each lane rounds as the scalar kernel does.
+                #[inline(always)]
+                fn k_sin(self) -> Self {
+                    let c = |i: usize| Self([S[i]; $n]);
+                    let x = self;
+                    let z = x * x;
+                    let w = z * z;
+                    let r = c(1) + z * (c(2) + z * c(3)) + z * w * (c(4) + z * c(5));
+                    let v = z * x;
+                    x + v * (c(0) + z * r)
+                }
+                /// libm's `k_cos(x, 0)`, likewise.
+                #[inline(always)]
+                fn k_cos(self) -> Self {
+                    let c = |i: usize| Self([C[i]; $n]);
+                    let k = |v: f64| Self([v; $n]);
+                    let x = self;
+                    let z = x * x;
+                    let w = z * z;
+                    let r =
+                        z * (c(0) + z * (c(1) + z * c(2))) + w * w * (c(3) + z * (c(4) + z * c(5)));
+                    let hz = k(0.5) * z;
+                    let w = k(1.0) - hz;
+                    // `z * r - x * y` with y = 0.
+                    w + (((k(1.0) - w) - hz) + (z * r - x * k(0.0)))
+                }
+            }
+
+            impl Real for $t {
+                #[inline(always)]
+                fn lit(x: f64) -> Self {
+                    Self([x; $n])
+                }
+                #[inline(always)]
+                fn to_f64(self) -> f64 {
+                    self.0[0]
+                }
+                #[inline(always)]
+                fn sin(self) -> Self {
+                    let mut r = self.k_sin().0;
+                    for (r, x) in r.iter_mut().zip(self.0) {
+                        match kernel_range(x, SIN_TINY) {
+                            Range::Tiny => *r = x,
+                            Range::Kernel => {}
+                            Range::Reduce => *r = libm::sin(x),
+                        }
+                    }
+                    Self(r)
+                }
+                #[inline(always)]
+                fn cos(self) -> Self {
+                    let mut r = self.k_cos().0;
+                    for (r, x) in r.iter_mut().zip(self.0) {
+                        match kernel_range(x, COS_TINY) {
+                            Range::Tiny => *r = 1.0,
+                            Range::Kernel => {}
+                            Range::Reduce => *r = libm::cos(x),
+                        }
+                    }
+                    Self(r)
+                }
+                #[inline(always)]
+                fn sin_cos(self) -> (Self, Self) {
+                    let (mut s, mut c) = (self.k_sin().0, self.k_cos().0);
+                    for l in 0..$n {
+                        let x = self.0[l];
+                        match kernel_range(x, COS_TINY) {
+                            Range::Tiny => (s[l], c[l]) = (x, 1.0),
+                            Range::Kernel => {}
+                            Range::Reduce => (s[l], c[l]) = libm::sincos(x),
+                        }
+                    }
+                    (Self(s), Self(c))
+                }
+                #[inline(always)]
+                fn sqrt(self) -> Self {
+                    Self(sqrt_lanes(self.0))
+                }
+                #[inline(always)]
+                fn fmod(self, m: Self) -> Self {
+                    self.zip(m, libm::fmod)
+                }
+                #[inline(always)]
+                fn abs(self) -> Self {
+                    Self(self.0.map(f64::abs))
+                }
+                #[inline(always)]
+                fn max(self, other: Self) -> Self {
+                    self.zip(other, f64::max)
+                }
+                #[inline(always)]
+                fn min(self, other: Self) -> Self {
+                    self.zip(other, f64::min)
+                }
+                #[inline(always)]
+                fn finite(self) -> $b {
+                    $b::from(self.0.map(f64::is_finite))
+                }
+                fn cholesky_solve<const M: usize, const N: usize>(
+                    s: &nalgebra::SMatrix<Self, M, M>,
+                    b: &nalgebra::SMatrix<Self, M, N>,
+                ) -> Option<nalgebra::SMatrix<Self, M, N>> {
+                    per_lane(s, |l, si| f64::cholesky_solve(&si, &b.map(|v| v.0[l])))
+                }
+                fn try_inverse<const M: usize>(
+                    s: &nalgebra::SMatrix<Self, M, M>,
+                ) -> Option<nalgebra::SMatrix<Self, M, M>> {
+                    per_lane(s, |_, si| f64::try_inverse(&si))
+                }
+            }
+
+            impl Lanes for $t {
+                const WIDTH: usize = $n;
+                #[inline(always)]
+                fn from_lanes(mut f: impl FnMut(usize) -> f64) -> Self {
+                    let mut a = [0.0; $n];
+                    for (l, v) in a.iter_mut().enumerate() {
+                        *v = f(l);
+                    }
+                    Self(a)
+                }
+                #[inline(always)]
+                fn lane(self, l: usize) -> f64 {
+                    self.0[l]
+                }
+                #[inline(always)]
+                fn set_lane(&mut self, l: usize, v: f64) {
+                    self.0[l] = v;
+                }
+                #[inline(always)]
+                fn mask_lane(m: $b, l: usize) -> bool {
+                    m.0[l]
+                }
+            }
+        };
+    }
+
+    lane_real!(AutoF64x4, AutoBoolx4, 4);
+    lane_real!(AutoF64x8, AutoBoolx8, 8);
 }
 
 #[cfg(test)]

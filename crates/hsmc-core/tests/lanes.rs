@@ -8,9 +8,10 @@ use hsmc_core::ekf::{Ekf, EkfConfig, MeasurementModel};
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::{integrate, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
+use hsmc_core::real::F64x4;
+use hsmc_core::real::Lanes;
 use hsmc_core::reference::{Reference, Scenario};
 use hsmc_core::{Input, Real, State};
-use simba::simd::WideF64x4;
 
 const STEPS: usize = 600;
 
@@ -59,15 +60,13 @@ fn start(lane: usize) -> State {
 fn every_lane_equals_its_scalar_run_bit_for_bit() {
     for kind in ControllerKind::ALL {
         for pose in [false, true] {
-            let x0 = State::<WideF64x4>::from_fn(|i, _| {
-                WideF64x4::from([0, 1, 2, 3].map(|l| start(l)[i]))
-            });
+            let x0 = State::<F64x4>::from_fn(|i, _| F64x4::from([0, 1, 2, 3].map(|l| start(l)[i])));
             let lanes = fly(kind, pose, x0);
             for lane in 0..4 {
                 let scalar = fly::<f64>(kind, pose, start(lane));
                 for (k, (v, s)) in lanes.iter().zip(&scalar).enumerate() {
                     for i in 0..12 {
-                        let got = <[f64; 4]>::from(v[i])[lane];
+                        let got = v[i].lane(lane);
                         assert_eq!(
                             got.to_bits(),
                             s[i].to_bits(),
@@ -78,6 +77,53 @@ fn every_lane_equals_its_scalar_run_bit_for_bit() {
                     }
                 }
             }
+        }
+    }
+}
+
+/// The lanes' sine and cosine (libm's kernel polynomial in lane arithmetic
+/// near zero, libm per lane elsewhere) give libm's bits in every lane:
+/// tiny, kernel-range, reduced, boundary and non-finite arguments.
+#[test]
+fn lane_trigonometry_is_libm_bit_for_bit() {
+    let pio4 = f64::from_bits(0x3fe9_21fb_5444_2d18);
+    let mut xs = vec![
+        0.0,
+        -0.0,
+        1e-300,
+        1e-9,
+        1.4e-8,
+        1.5e-8,
+        pio4,
+        f64::from_bits(0x3fe9_21fb_ffff_ffff),
+        f64::from_bits(0x3fe9_21fc_0000_0000),
+        1.0,
+        3.0,
+        -7.5,
+        1e6,
+        1e300,
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let mut s = 0x9e37_79b9_7f4a_7c15u64;
+    for _ in 0..4000 {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        xs.push((s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0);
+    }
+    let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+    for c in xs.chunks(4) {
+        let v = F64x4::from_lanes(|l| c[l % c.len()]);
+        let (sn, cs) = v.sin_cos();
+        for l in 0..4 {
+            let x = c[l % c.len()];
+            assert!(same(v.sin().lane(l), libm::sin(x)), "sin {x:e}");
+            assert!(same(v.cos().lane(l), libm::cos(x)), "cos {x:e}");
+            let (a, b) = libm::sincos(x);
+            assert!(same(sn.lane(l), a) && same(cs.lane(l), b), "sincos {x:e}");
+            assert!(same(v.sqrt().lane(l), libm::sqrt(x)), "sqrt {x:e}");
         }
     }
 }

@@ -122,6 +122,26 @@ pub fn montecarlo_runs_per_second(kind: ControllerKind, runs: usize) -> f64 {
     runs as f64 / t.elapsed().as_secs_f64()
 }
 
+/// Monte Carlo throughput in lanes and one run at a time, alternately
+/// three times each (medians), and the lane width used.
+pub fn montecarlo_pair(kind: ControllerKind) -> (f64, f64, usize) {
+    let runs = 4 * rayon::current_num_threads().max(1) * 8;
+    let was = crate::sim::lanes::enabled();
+    crate::sim::lanes::set_enabled(true);
+    let width = crate::sim::lanes::width();
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for _ in 0..3 {
+        crate::sim::lanes::set_enabled(true);
+        a.push(montecarlo_runs_per_second(kind, runs));
+        crate::sim::lanes::set_enabled(false);
+        b.push(montecarlo_runs_per_second(kind, runs));
+    }
+    crate::sim::lanes::set_enabled(was);
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    (a[1], b[1], width)
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchReport {
     pub threads: usize,
@@ -133,8 +153,12 @@ pub struct BenchReport {
     /// The same with the baseline (SSE2) copy of the loop, timed alternately
     /// with it (equal to it on CPUs without AVX2).
     pub ms_per_scenario_baseline: std::collections::BTreeMap<String, f64>,
-    /// Scenario 3, AHSMC, all cores.
+    /// Scenario 3, AHSMC, all cores, runs side by side in SIMD lanes
+    /// (`montecarlo_lanes` of them; 1: this CPU has none, the scalar loop).
     pub runs_per_second_montecarlo: f64,
+    /// The same batch one run at a time (`--no-simd`), timed alternately.
+    pub runs_per_second_montecarlo_scalar: f64,
+    pub montecarlo_lanes: usize,
 }
 
 /// Everything `hsmc bench` prints (about ten seconds).
@@ -160,15 +184,15 @@ pub fn run_all() -> BenchReport {
         scen.insert(s.name().to_string(), a);
         scen_base.insert(s.name().to_string(), b);
     }
+    let (lanes, scalar, width) = montecarlo_pair(ControllerKind::Ahsmc);
     BenchReport {
         threads: rayon::current_num_threads(),
         ns_per_control_step: steps,
         ns_per_plant_period: plant_period_ns(),
         ms_per_scenario: scen,
         ms_per_scenario_baseline: scen_base,
-        runs_per_second_montecarlo: montecarlo_runs_per_second(
-            ControllerKind::Ahsmc,
-            4 * rayon::current_num_threads().max(1) * 8,
-        ),
+        runs_per_second_montecarlo: lanes,
+        runs_per_second_montecarlo_scalar: scalar,
+        montecarlo_lanes: width,
     }
 }

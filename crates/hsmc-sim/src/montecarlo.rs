@@ -7,7 +7,8 @@
 use crate::config::Config;
 use crate::noise::stream;
 use crate::runner::spec_for;
-use crate::sim::{simulate, LogRow};
+use crate::sim::lanes::{simulate_batch, width as lane_width};
+use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::params::VehicleParams;
@@ -207,6 +208,15 @@ pub fn run_one(
     run_member(cfg, reference, kind, index, seed, plant)
 }
 
+/// One run of a batch: its index, seed and plant (None: the nominal
+/// vehicle).
+#[derive(Clone, Copy, Debug)]
+pub struct Member {
+    pub index: usize,
+    pub seed: u64,
+    pub plant: Option<VehicleParams>,
+}
+
 /// Runs one member with the plant `plant` (None: the nominal vehicle).
 pub fn run_member(
     cfg: &Config,
@@ -216,21 +226,52 @@ pub fn run_member(
     seed: u64,
     plant: Option<VehicleParams>,
 ) -> RunSummary {
-    let spec = spec_for(cfg, reference, kind).seed(seed).plant(plant);
-    let mut acc = Running::default();
-    let res = simulate(&spec, &mut |r| acc.push(r));
+    let m = Member { index, seed, plant };
+    run_members(cfg, reference, kind, &[m]).remove(0)
+}
+
+/// Runs `members` of one configuration, side by side in SIMD lanes where
+/// the CPU has them ([`crate::sim::lanes`]); each summary is the one
+/// [`run_member`] would give alone.
+pub fn run_members(
+    cfg: &Config,
+    reference: &ReferenceSource,
+    kind: ControllerKind,
+    members: &[Member],
+) -> Vec<RunSummary> {
+    let specs: Vec<_> = members
+        .iter()
+        .map(|m| spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant))
+        .collect();
+    let mut acc: Vec<Running> = members.iter().map(|_| Running::default()).collect();
+    let res = simulate_batch(&specs, &mut |i, r| acc[i].push(r));
+    members
+        .iter()
+        .zip(acc.iter().zip(res))
+        .map(|(m, (acc, res))| summary(cfg, reference, kind, m, acc, res))
+        .collect()
+}
+
+fn summary(
+    cfg: &Config,
+    reference: &ReferenceSource,
+    kind: ControllerKind,
+    m: &Member,
+    acc: &Running,
+    res: Result<(), crate::sim::Divergence>,
+) -> RunSummary {
     let n = acc.n.max(1) as f64;
     let rm = acc.sq.map(|s| (s / n).sqrt());
-    let p = plant.unwrap_or(cfg.vehicle);
+    let p = m.plant.unwrap_or(cfg.vehicle);
     RunSummary {
         scenario: reference.name().to_string(),
         controller: kind.name().to_string(),
         preset: String::new(),
-        base_seed: seed.wrapping_sub(index as u64),
+        base_seed: m.seed.wrapping_sub(m.index as u64),
         batch_runs: 0,
         perturb: String::new(),
-        index,
-        seed,
+        index: m.index,
+        seed: m.seed,
         rmse_x: rm[0],
         rmse_y: rm[1],
         rmse_z: rm[2],
@@ -292,15 +333,24 @@ pub fn run_indices(
     perturb: &Perturbation,
     sink: &(dyn Fn(RunSummary) + Sync),
 ) {
-    indices.par_iter().for_each(|&i| {
-        sink(run_one(
-            cfg,
-            reference,
-            kind,
-            i,
-            base_seed.wrapping_add(i as u64),
-            perturb,
-        ))
+    // Groups of the lane width, in parallel over the cores.
+    let w = lane_width();
+    indices.par_chunks(w).for_each(|group| {
+        let members: Vec<Member> = group
+            .iter()
+            .map(|&i| {
+                let seed = base_seed.wrapping_add(i as u64);
+                let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
+                Member {
+                    index: i,
+                    seed,
+                    plant,
+                }
+            })
+            .collect();
+        for r in run_members(cfg, reference, kind, &members) {
+            sink(r);
+        }
     });
 }
 

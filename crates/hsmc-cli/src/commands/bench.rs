@@ -26,9 +26,12 @@ pub(crate) fn cmd_bench(a: &BenchArgs) -> Result<u8> {
         out!("| scenario {k} (AHSMC, logged) | {v:.2} ms (baseline SSE2 loop {base:.2} ms) |");
     }
     out!(
-        "| Monte Carlo scenario 3, {} threads | {:.0} runs/s |",
+        "| Monte Carlo scenario 3, {} threads, {} lanes | {:.0} runs/s (one run at a time {:.0} runs/s, x{:.2}) |",
         r.threads,
-        r.runs_per_second_montecarlo
+        r.montecarlo_lanes,
+        r.runs_per_second_montecarlo,
+        r.runs_per_second_montecarlo_scalar,
+        r.runs_per_second_montecarlo / r.runs_per_second_montecarlo_scalar
     );
     Ok(0)
 }

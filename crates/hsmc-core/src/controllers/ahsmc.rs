@@ -118,6 +118,7 @@ pub fn ahsmc_thrust_paper_form<T: Real>(
 pub type Ahsmc<T = f64> = Hsmc<AhsmcGains, T>;
 
 impl PositionLaw for AhsmcGains {
+    #[inline(always)]
     fn thrust<T: Real>(
         &self,
         e: &[T; 6],

@@ -104,6 +104,7 @@ pub fn chsmc_thrust<T: Real>(
 pub type Chsmc<T = f64> = Hsmc<ChsmcGains, T>;
 
 impl PositionLaw for ChsmcGains {
+    #[inline(always)]
     fn thrust<T: Real>(
         &self,
         e: &[T; 6],

@@ -52,6 +52,7 @@ impl<L: PositionLaw, T: Real> Controller<T> for Hsmc<L, T> {
     fn reset(&mut self) {
         self.cascade.reset();
     }
+    #[inline(always)]
     fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = self.cascade.vehicle;
         let a = affine_terms(x, &p, &p.inertia);
@@ -106,6 +107,7 @@ impl<T: Real> Cascade<T> {
     /// Completes a control step from the position law's thrust command.
     /// `terms` are the plant-inertia affine terms at `x` the position law
     /// already computed.
+    #[inline(always)]
     pub fn finish(
         &mut self,
         x: &State<T>,

@@ -98,6 +98,7 @@ pub fn ihsmc_thrust<T: Real>(
 pub type Ihsmc<T = f64> = Hsmc<IhsmcGains, T>;
 
 impl PositionLaw for IhsmcGains {
+    #[inline(always)]
     fn thrust<T: Real>(
         &self,
         e: &[T; 6],

@@ -79,6 +79,7 @@ pub fn attitude_torque<T: Real>(c: T, k: T, e: T, ed: T, f: T, b: T, add_r: T) -
 
 /// Torques [C1, C2, C3] (N·m) and surfaces [s_phi, s_theta, s_psi] (rad/s)
 /// of the PD-SMC (paper eqs. (37)–(48)).
+#[inline(always)]
 pub fn pd_smc_attitude<T: Real>(
     g: &PdSmcGains,
     x: &State<T>,

@@ -183,6 +183,7 @@ impl<T: Real> Controller<T> for Pid<T> {
         self.last_c3 = T::zero();
         self.pd.reset();
     }
+    #[inline(always)]
     fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = &self.vehicle;
         let g = &self.gains;

@@ -90,6 +90,7 @@ pub struct AttitudeReference<T: Real = f64> {
 /// The derivatives are analytic: the chain rule with the model's
 /// acceleration and jerk at thrust `fz` held, `psi_acc` the current yaw
 /// acceleration estimate; no numerical differentiation.
+#[inline(always)]
 pub fn pd_attitude_reference<T: Real>(
     g: &PositionPdGains,
     x: &State<T>,
@@ -173,6 +174,7 @@ impl<T: Real> PdReferenceGenerator<T> {
 
     /// Attitude reference for this step (see [`pd_attitude_reference`]);
     /// backward differences are zero on the first step.
+    #[inline(always)]
     pub fn update(
         &mut self,
         x: &State<T>,

@@ -144,7 +144,7 @@ macro_rules! controller_table {
                     $(AnyController::$variant(c) => c.reset()),+
                 }
             }
-            #[inline]
+            #[inline(always)]
             fn update(
                 &mut self,
                 x_hat: &$crate::State<T>,

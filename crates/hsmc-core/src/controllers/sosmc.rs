@@ -163,6 +163,7 @@ impl<T: Real> Controller<T> for Sosmc<T> {
         self.prev_vel = None;
         self.pd.reset();
     }
+    #[inline(always)]
     fn update(&mut self, x: &State<T>, r: &RefSample<T>) -> ControlOutput<T> {
         let p = &self.vehicle;
         let g = &self.gains;

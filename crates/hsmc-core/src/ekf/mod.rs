@@ -170,8 +170,9 @@ pub struct GatedUpdate<T: Real = f64> {
     pub nis: T,
     /// Number of channels fused (the NIS's degrees of freedom).
     pub dof: usize,
-    /// False if the innovation gate rejected the update (state unchanged).
-    pub accepted: bool,
+    /// False if the innovation gate rejected the update (state unchanged);
+    /// per lane for a SIMD lane type.
+    pub accepted: T::SimdBool,
 }
 
 /// The filter: estimate, covariance and the model it predicts with.
@@ -190,7 +191,52 @@ pub struct Ekf<T: Real = f64> {
     /// the gate is on.
     gate: Option<[T; 13]>,
     max_rejections: u32,
-    rejections: u32,
+    /// Consecutive rejections, per lane (a small integer, exact in `T`).
+    rejections: T,
+}
+
+#[cfg(feature = "simd")]
+impl<L: crate::real::Lanes> Ekf<L> {
+    /// Lane `l` as a scalar filter (the configuration is the same in every
+    /// lane): for the steps a lane must take alone.
+    pub fn lane(&self, l: usize) -> Ekf {
+        use crate::real::lane_of;
+        let lane = |v: L| v.lane(l);
+        let p = &self.params;
+        Ekf {
+            x: lane_of(&self.x, l),
+            p: lane_of(&self.p, l),
+            q: lane_of(&self.q, l),
+            r: self.r.map(lane),
+            measurement: self.measurement,
+            variant: self.variant,
+            implementation: self.implementation,
+            gain_factor: self.gain_factor.lane(l),
+            params: VehicleParams {
+                mass: p.mass.lane(l),
+                gravity: p.gravity.lane(l),
+                inertia: p.inertia.map(lane),
+                drag: p.drag.map(lane),
+                fz_min: p.fz_min.lane(l),
+                fz_max: p.fz_max.lane(l),
+            },
+            gate: self.gate.map(|g| g.map(lane)),
+            max_rejections: self.max_rejections,
+            rejections: self.rejections.lane(l),
+        }
+    }
+
+    /// Writes back what [`Ekf::lane`]'s filter changed: estimate,
+    /// covariance and rejection count.
+    pub fn set_lane(&mut self, l: usize, f: &Ekf) {
+        for (d, s) in self.x.iter_mut().zip(f.x.iter()) {
+            d.set_lane(l, *s);
+        }
+        for (d, s) in self.p.iter_mut().zip(f.p.iter()) {
+            d.set_lane(l, *s);
+        }
+        self.rejections.set_lane(l, f.rejections);
+    }
 }
 
 impl<T: Real> Ekf<T> {
@@ -213,7 +259,7 @@ impl<T: Real> Ekf<T> {
             params,
             gate: None,
             max_rejections: cfg.gate_max_rejections,
-            rejections: 0,
+            rejections: T::zero(),
         }
     }
 
@@ -243,7 +289,7 @@ impl<T: Real> Ekf<T> {
             return Ok(GatedUpdate {
                 nis: T::zero(),
                 dof: 0,
-                accepted: true,
+                accepted: T::zero().simd_le(T::zero()),
             });
         }
         let finite = if mask == full {
@@ -261,10 +307,15 @@ impl<T: Real> Ekf<T> {
         } else {
             dim
         };
+        let inf = T::lit(f64::INFINITY);
         let threshold = match self.gate {
-            Some(th) if self.rejections < self.max_rejections => th[dof],
-            _ => T::lit(f64::INFINITY),
+            Some(th) => {
+                let open = self.rejections.simd_lt(T::lit(self.max_rejections as f64));
+                crate::real::select(open, || th[dof], || inf)
+            }
+            None => inf,
         };
+        // Every decision per lane: a SIMD lane type gates each run alone.
         let (nis, accepted) = if sequential {
             // The sequential update decides before it writes the result back:
             // no copy of the filter state.
@@ -272,29 +323,21 @@ impl<T: Real> Ekf<T> {
                 MeasurementModel::Full => self.update_sequential::<12>(y, mask, threshold)?,
                 MeasurementModel::Pose => self.update_sequential::<6>(y, mask, threshold)?,
             };
-            // One decision per filter: a SIMD lane type gates all lanes together.
-            (
-                info.nis,
-                nalgebra::SimdBool::all(info.nis.simd_le(threshold)),
-            )
+            (info.nis, info.nis.simd_le(threshold))
         } else {
-            let gated = nalgebra::SimdBool::any(threshold.simd_lt(T::lit(f64::INFINITY)));
+            let gated = nalgebra::SimdBool::any(threshold.simd_lt(inf));
             let saved = gated.then_some((self.x, self.p));
             let nis = self.update(y)?.nis;
-            match saved {
-                Some((x, p)) if nalgebra::SimdBool::any(nis.simd_gt(threshold)) => {
-                    self.x = x;
-                    self.p = p;
-                    (nis, false)
+            let rejected = nis.simd_gt(threshold);
+            if let Some((x, p)) = saved {
+                if nalgebra::SimdBool::any(rejected) {
+                    self.x = crate::real::select_matrix(rejected, &x, &self.x);
+                    self.p = crate::real::select_matrix(rejected, &p, &self.p);
                 }
-                _ => (nis, true),
             }
+            (nis, !rejected)
         };
-        if accepted {
-            self.rejections = 0;
-        } else {
-            self.rejections += 1;
-        }
+        self.rejections = crate::real::select(accepted, T::zero, || self.rejections + T::one());
         Ok(GatedUpdate { nis, dof, accepted })
     }
 

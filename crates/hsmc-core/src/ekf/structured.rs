@@ -71,19 +71,29 @@ impl<T: Real> Ekf<T> {
             }
             nis += nu * nu * inv;
         }
-        if nis.simd_gt(gate).any() {
-            // Rejected by the innovation gate: the filter keeps its state.
+        // Rejected by the innovation gate: the filter keeps its state (per
+        // lane: a lane type writes back only the accepted lanes).
+        let rejected = nis.simd_gt(gate);
+        if rejected.all() {
             return Ok(UpdateInfo { nis });
         }
+        let partial = rejected.any();
         let dst = self.p.as_mut_slice();
         for c in 0..12 {
             for r in c..12 {
-                let v = T::lit(0.5) * (p[c][r] + p[r][c]);
+                let mut v = T::lit(0.5) * (p[c][r] + p[r][c]);
+                if partial {
+                    v = v.select(!rejected, dst[12 * c + r]);
+                }
                 dst[12 * c + r] = v;
                 dst[12 * r + c] = v;
             }
         }
-        self.x = State::<T>::from(x);
+        let mut x = State::<T>::from(x);
+        if partial {
+            x = crate::real::select_matrix(rejected, &self.x, &x);
+        }
+        self.x = x;
         Ok(UpdateInfo { nis })
     }
 }

@@ -13,7 +13,7 @@ use nalgebra::SimdBool;
 /// `(sin, cos)` of the three Euler angles of a state.
 pub type AngleTrig<T> = [(T, T); 3];
 
-#[inline]
+#[inline(always)]
 pub(super) fn angle_trig<T: Real>(x: &State<T>) -> AngleTrig<T> {
     [
         sin_cos(x[idx::PHI]),

@@ -27,7 +27,7 @@ pub struct Disturbance<T: Real = f64> {
 /// Thrust direction terms of the translational dynamics, without the 1/m
 /// factor: `[s_psi s_phi + c_psi s_theta c_phi, s_psi s_theta c_phi - c_psi s_phi,
 /// c_theta c_phi]` (paper eq. "dyna", rows xdd, ydd, zdd).
-#[inline]
+#[inline(always)]
 pub fn thrust_direction<T: Real>(phi: T, theta: T, psi: T) -> [T; 3] {
     let (sf, cf) = sin_cos(phi);
     let (st, ct) = sin_cos(theta);
@@ -36,7 +36,7 @@ pub fn thrust_direction<T: Real>(phi: T, theta: T, psi: T) -> [T; 3] {
 }
 
 /// Time derivative of [`thrust_direction`] for angle rates `[phid, thetad, psid]`.
-#[inline]
+#[inline(always)]
 pub fn thrust_direction_rate<T: Real>(angles: [T; 3], rates: [T; 3]) -> [T; 3] {
     let (sf, cf) = sin_cos(angles[0]);
     let (st, ct) = sin_cos(angles[1]);
@@ -62,7 +62,7 @@ pub struct AffineTerms<T: Real = f64> {
 
 /// Computes f_i and b_i of `xdd_i = f_i + b_i u` at state `x`, using the
 /// inertias `inertia` (the controller may use other inertias than the plant).
-#[inline]
+#[inline(always)]
 pub fn affine_terms<T: Real>(
     x: &State<T>,
     p: &VehicleParams<T>,

@@ -101,24 +101,25 @@ impl SimulationConfig {
     /// The simulator's plant stage, the C interface's plant and the
     /// firmware-loop example all step through here.
     #[inline(always)]
-    pub fn advance(
+    pub fn advance<T: hsmc_core::Real>(
         &self,
-        x: &hsmc_core::State,
-        u: &hsmc_core::Input,
-        params: &hsmc_core::params::VehicleParams,
-        dist: &hsmc_core::model::Disturbance,
-    ) -> hsmc_core::State {
+        x: &hsmc_core::State<T>,
+        u: &hsmc_core::Input<T>,
+        params: &hsmc_core::params::VehicleParams<T>,
+        dist: &hsmc_core::model::Disturbance<T>,
+    ) -> hsmc_core::State<T> {
         let mut next = hsmc_core::model::integrate_with(
             self.integrator,
             x,
             u,
             params,
             dist,
-            self.ts,
+            T::lit(self.ts),
             self.substeps,
         );
-        if self.ground_clamp && next[hsmc_core::idx::Z] < 0.0 {
-            next[hsmc_core::idx::Z] = 0.0;
+        if self.ground_clamp {
+            let z = next[hsmc_core::idx::Z];
+            next[hsmc_core::idx::Z] = hsmc_core::real::select(z.simd_lt(T::zero()), T::zero, || z);
         }
         next
     }

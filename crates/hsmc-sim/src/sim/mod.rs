@@ -8,6 +8,7 @@
 //! The filter order and the estimate delay live in `Estimator` only.
 
 mod divergence;
+pub mod lanes;
 mod stages;
 
 pub use divergence::{Divergence, DivergenceKind};

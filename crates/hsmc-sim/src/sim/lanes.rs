@@ -1,0 +1,483 @@
+//! Several runs of one configuration in lockstep, one per SIMD lane: the
+//! plant, the EKF and the controller compute in a lane type (four f64 runs
+//! in AVX2); noise, faults, wind, the divergence checks and the log rows
+//! stay per lane in f64, through the same stage code as [`super::simulate`].
+//!
+//! Each lane's rows are bit-identical to the scalar run of its spec (tested
+//! for every controller, both presets and both measurement models). The
+//! lanes of a group share the configuration, the controller and the
+//! reference; seeds, plants and recorded noise may differ.
+//!
+//! A group stops at the first divergence of any lane, or at a filter error
+//! it cannot assign to one lane: the lanes that diverged report their
+//! divergence, and every other lane is finished by the scalar loop from its
+//! start, its rows already handed over skipped (they are the same rows), so
+//! a divergence is reported exactly as the scalar run reports it.
+
+use super::divergence::{runaway, Divergence, DivergenceKind};
+use super::stages::{gate_thresholds, Sensor};
+use super::{reference_seen, simulate, EkfStatus, LogRow, RunSpec};
+use crate::config::FilterInput;
+use crate::faults::{ActuatorFaults, SensorFaults, Wind};
+use crate::noise::NoiseSources;
+use hsmc_core::controllers::{AnyController, Controller};
+use hsmc_core::ekf::{ChannelMask, Ekf, GatedUpdate};
+use hsmc_core::math::all_finite;
+use hsmc_core::mixer::apply_actuators;
+use hsmc_core::model::Disturbance;
+use hsmc_core::params::VehicleParams;
+use hsmc_core::real::{lane_of, pack, F64x4, Lanes};
+use hsmc_core::reference::{RefSample, Reference};
+use hsmc_core::{idx, Input, State};
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static ENABLED: AtomicBool = AtomicBool::new(true);
+
+/// Turns the lanes off (`--no-simd`) or back on, for the whole process.
+pub fn set_enabled(on: bool) {
+    ENABLED.store(on, Ordering::Relaxed);
+}
+
+/// Whether batches may use lanes (the default).
+pub fn enabled() -> bool {
+    ENABLED.load(Ordering::Relaxed)
+}
+
+/// How many runs a batch puts side by side on this CPU: 4 with AVX2 (and
+/// lanes enabled), else 1 (the scalar loop).
+pub fn width() -> usize {
+    if !ENABLED.load(Ordering::Relaxed) {
+        return 1;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        return F64x4::WIDTH;
+    }
+    1
+}
+
+/// Runs `specs` (which share their configuration, controller, reference
+/// and duration) and hands each one's rows to `sink` with the spec's index,
+/// as [`simulate`] would; returns each run's result. Groups of [`width`]
+/// specs run in lanes; a last group with fewer specs is padded with copies
+/// of its last (their rows dropped). Groups of at most half the width,
+/// specs the lanes cannot take (NEES asked for) and CPUs without AVX2 run
+/// the scalar loop.
+pub fn simulate_batch<R: Reference>(
+    specs: &[RunSpec<'_, R>],
+    sink: &mut dyn FnMut(usize, &LogRow),
+) -> Vec<Result<(), Divergence>> {
+    let w = width();
+    let scalar = w == 1 || specs.iter().any(|s| s.nees);
+    let mut out = Vec::with_capacity(specs.len());
+    for (g, group) in specs.chunks(w.max(1)).enumerate() {
+        let first = g * w.max(1);
+        // A group of fewer than half the width is cheaper run by run.
+        if scalar || group.len() <= w / 2 {
+            for (i, s) in group.iter().enumerate() {
+                out.push(simulate(s, &mut |r| sink(first + i, r)));
+            }
+        } else {
+            let n = group.len();
+            let pad: Vec<&RunSpec<'_, R>> =
+                (0..F64x4::WIDTH).map(|l| &group[l.min(n - 1)]).collect();
+            // A padding lane repeats the group's last spec; its rows are dropped.
+            let mut lane_sink = |l: usize, r: &LogRow| {
+                if l < n {
+                    sink(first + l, r)
+                }
+            };
+            let mut res = group_avx2(&pad, &mut lane_sink);
+            res.truncate(n);
+            out.extend(res);
+        }
+    }
+    out
+}
+
+/// One group of four specs in AVX2 lanes.
+fn group_avx2<R: Reference>(
+    specs: &[&RunSpec<'_, R>],
+    sink: &mut dyn FnMut(usize, &LogRow),
+) -> Vec<Result<(), Divergence>> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: `width` returned 4 only after detecting AVX2.
+        unsafe { lanes_avx2(specs, sink) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        lanes_body::<R, F64x4>(specs, sink)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx,avx2")]
+fn lanes_avx2<R: Reference>(
+    specs: &[&RunSpec<'_, R>],
+    sink: &mut dyn FnMut(usize, &LogRow),
+) -> Vec<Result<(), Divergence>> {
+    lanes_body::<R, F64x4>(specs, sink)
+}
+
+/// Why a group stopped early.
+enum Stop {
+    /// These lanes diverged (index, divergence).
+    Diverged(Vec<(usize, Divergence)>),
+    /// A filter error of the whole group (which lane is not known).
+    Filter,
+}
+
+/// The per-lane checks of one stage: `Err` if any active lane failed.
+fn check(active: &[bool], mut f: impl FnMut(usize) -> Result<(), Divergence>) -> Result<(), Stop> {
+    let failed: Vec<(usize, Divergence)> = (0..active.len())
+        .filter(|&l| active[l])
+        .filter_map(|l| f(l).err().map(|d| (l, d)))
+        .collect();
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Stop::Diverged(failed))
+    }
+}
+
+/// The first non-finite estimate component of lane `l`, as the scalar
+/// estimator names it.
+fn estimate_finite(x: &State, stage: &'static str, t: f64) -> Result<(), Divergence> {
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Divergence::at(
+            t,
+            DivergenceKind::NonFiniteEstimate {
+                state: idx::NAMES[i],
+                value: x[i],
+                stage,
+            },
+        )),
+    }
+}
+
+/// The scalar loop's estimator (filter order, delay) over lanes.
+struct LaneEstimator<L: Lanes> {
+    ekf: Ekf<L>,
+    order: FilterInput,
+    delay: usize,
+    pending: VecDeque<State<L>>,
+    initial: State<L>,
+    last_input: Option<Input<L>>,
+    nis: L,
+    status: Vec<EkfStatus>,
+}
+
+impl<L: Lanes> LaneEstimator<L> {
+    #[inline(always)]
+    fn filter(
+        &mut self,
+        u: &Input<L>,
+        y: &State<L>,
+        masks: &[ChannelMask],
+        active: &[bool],
+        ts: f64,
+        t: f64,
+    ) -> Result<(), Stop> {
+        self.ekf.predict(u, L::lit(ts));
+        check(active, |l| {
+            estimate_finite(&lane_of(&self.ekf.x, l), "prediction", t)
+        })?;
+        self.update(y, masks, active, t)
+    }
+
+    #[inline(always)]
+    fn update(
+        &mut self,
+        y: &State<L>,
+        masks: &[ChannelMask],
+        active: &[bool],
+        t: f64,
+    ) -> Result<(), Stop> {
+        let status = |g: &GatedUpdate<L>, l: usize| {
+            if g.dof == 0 {
+                EkfStatus::Predicted
+            } else if L::mask_lane(g.accepted, l) {
+                EkfStatus::Updated
+            } else {
+                EkfStatus::Rejected
+            }
+        };
+        if masks.iter().all(|&m| m == masks[0]) {
+            let g = self
+                .ekf
+                .update_gated(y, masks[0])
+                .map_err(|_| Stop::Filter)?;
+            self.nis = g.nis;
+            for l in 0..L::WIDTH {
+                self.status[l] = status(&g, l);
+            }
+        } else {
+            // Channels differ between lanes (dropouts): each lane alone.
+            let mut nis = [0.0; 16];
+            for l in 0..L::WIDTH {
+                let mut f = self.ekf.lane(l);
+                let g = f
+                    .update_gated(&lane_of(y, l), masks[l])
+                    .map_err(|_| Stop::Filter)?;
+                self.ekf.set_lane(l, &f);
+                nis[l] = g.nis;
+                self.status[l] = if g.dof == 0 {
+                    EkfStatus::Predicted
+                } else if g.accepted {
+                    EkfStatus::Updated
+                } else {
+                    EkfStatus::Rejected
+                };
+            }
+            self.nis = L::from_lanes(|l| nis[l]);
+        }
+        check(active, |l| {
+            estimate_finite(&lane_of(&self.ekf.x, l), "update", t)
+        })?;
+        self.pending.push_back(self.ekf.x);
+        Ok(())
+    }
+}
+
+/// Per-lane scalar state of the stages that stay scalar.
+struct LaneIo<'a> {
+    noise: NoiseSources<'a>,
+    sensor: Sensor,
+    actuator_faults: ActuatorFaults,
+    wind: Wind,
+    plant: VehicleParams,
+}
+
+#[inline(always)]
+fn lanes_body<R: Reference, L: Lanes>(
+    specs: &[&RunSpec<'_, R>],
+    sink: &mut dyn FnMut(usize, &LogRow),
+) -> Vec<Result<(), Divergence>> {
+    let lanes = L::WIDTH;
+    let mut delivered = vec![0usize; lanes];
+    let stop = {
+        let mut deliver = |l: usize, row: &LogRow| {
+            delivered[l] += 1;
+            sink(l, row);
+        };
+        run_lanes::<R, L>(specs, &mut deliver)
+    };
+    let mut out: Vec<Result<(), Divergence>> = vec![Ok(()); lanes];
+    let diverged = match stop {
+        Ok(()) => return out,
+        Err(Stop::Diverged(d)) => d,
+        Err(Stop::Filter) => Vec::new(),
+    };
+    for (l, d) in diverged.iter() {
+        out[*l] = Err(d.clone());
+    }
+    // The others again by the scalar loop, skipping the rows they gave.
+    for l in 0..lanes {
+        if diverged.iter().any(|(d, _)| *d == l) {
+            continue;
+        }
+        let mut seen = 0usize;
+        let skip = delivered[l];
+        out[l] = simulate(specs[l], &mut |r| {
+            if seen >= skip {
+                sink(l, r);
+            }
+            seen += 1;
+        });
+    }
+    out
+}
+
+#[inline(always)]
+fn run_lanes<R: Reference, L: Lanes>(
+    specs: &[&RunSpec<'_, R>],
+    deliver: &mut dyn FnMut(usize, &LogRow),
+) -> Result<(), Stop> {
+    let first = specs[0];
+    let cfg = first.config;
+    let sim = &cfg.simulation;
+    let ts = sim.ts;
+    let lanes = L::WIDTH;
+    let steps = (first.duration / ts).round().min(crate::config::MAX_STEPS) as usize;
+    let vehicle = cfg.vehicle;
+    let dim = cfg.ekf.measurement.dim();
+    let mut io: Vec<LaneIo> = specs
+        .iter()
+        .map(|s| LaneIo {
+            noise: NoiseSources::with_replay(&cfg.noise, s.seed, s.noise_replay),
+            sensor: Sensor {
+                dim,
+                faults: SensorFaults::new(&cfg.faults, &cfg.noise.measurement_std, dim, ts, s.seed),
+            },
+            actuator_faults: ActuatorFaults::new(&cfg.faults, ts),
+            wind: Wind::new(&cfg.faults, ts, s.seed),
+            plant: s.plant.unwrap_or(vehicle),
+        })
+        .collect();
+    let x0_hat: Vec<State> = io
+        .iter_mut()
+        .map(|io| {
+            let mut x = State::from(cfg.initial.estimate);
+            if cfg.initial.sample_estimate_error {
+                x += io.noise.initial_error(&cfg.ekf.p0);
+            }
+            x
+        })
+        .collect();
+    let x0_hat_l: State<L> = pack(|l| x0_hat[l]);
+    let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, x0_hat_l);
+    ekf.set_gate(gate_thresholds(cfg.ekf.gate_probability).map(|th| th.map(L::lit)));
+    let delay = sim.estimate_delay as usize;
+    let mut est = LaneEstimator {
+        ekf,
+        order: sim.filter_input,
+        delay,
+        pending: VecDeque::with_capacity(delay + 1),
+        initial: x0_hat_l,
+        last_input: None,
+        nis: L::zero(),
+        status: vec![EkfStatus::Updated; lanes],
+    };
+    let mut controller = AnyController::<L>::new(
+        first.controller,
+        &cfg.controllers,
+        &vehicle.cast::<L>(),
+        L::lit(ts),
+    );
+    let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
+    let rotors = cfg.rotors.cast::<L>();
+    let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
+    let active = vec![true; lanes];
+    let mut prev_ref: Option<RefSample> = None;
+    let mut y = vec![State::zeros(); lanes];
+    let mut masks = vec![0 as ChannelMask; lanes];
+    let mut produced = vec![Input::zeros(); lanes];
+    for k in 0..=steps {
+        let t = k as f64 * ts;
+        let r = reference_seen(
+            sim.reference_derivatives,
+            first.reference.sample(t),
+            prev_ref.as_ref(),
+            ts,
+        );
+        prev_ref = Some(r);
+        check(&active, |l| {
+            let LaneIo { sensor, noise, .. } = &mut io[l];
+            let (yl, m) = sensor.measure(noise, &lane_of(&x, l), t)?;
+            y[l] = yl;
+            masks[l] = m;
+            Ok(())
+        })?;
+        let y_l: State<L> = pack(|l| y[l]);
+        // Posteriors that must stay queued (as the scalar estimator).
+        let keep = match est.order {
+            FilterInput::Previous => {
+                match est.last_input {
+                    Some(u) => est.filter(&u, &y_l, &masks, &active, ts, t)?,
+                    None => est.update(&y_l, &masks, &active, t)?,
+                }
+                est.delay
+            }
+            FilterInput::Current => est.delay.saturating_sub(1),
+        };
+        let x_ctrl = if est.pending.len() > keep {
+            est.pending.pop_front().unwrap_or(est.ekf.x)
+        } else {
+            est.initial
+        };
+        let out = controller.update(&x_ctrl, &r.cast::<L>());
+        check(&active, |l| {
+            let u = lane_of(&out.u, l);
+            if all_finite(u.as_slice()) {
+                return Ok(());
+            }
+            let kind = DivergenceKind::NonFiniteCommand {
+                controller: first.controller.name(),
+                command: [u[0], u[1], u[2], u[3]],
+            };
+            Err(Divergence::at(t, kind))
+        })?;
+        let act = apply_actuators(&plant_params, &rotors, &out.u);
+        for (l, p) in produced.iter_mut().enumerate() {
+            *p = if io[l].actuator_faults.is_empty() {
+                lane_of(&act.u, l)
+            } else {
+                let w = act.w.map(|v| v.lane(l));
+                io[l].actuator_faults.apply(t, &w, &cfg.rotors)
+            };
+        }
+        match est.order {
+            FilterInput::Previous => est.last_input = Some(act.u),
+            FilterInput::Current => est.filter(&act.u, &y_l, &masks, &active, ts, t)?,
+        }
+        for l in 0..lanes {
+            let lane = |v: L| v.lane(l);
+            deliver(
+                l,
+                &LogRow {
+                    t,
+                    x: lane_of(&x, l),
+                    x_hat: lane_of(&est.ekf.x, l),
+                    y: y[l],
+                    reference: r,
+                    attitude_ref: out.attitude_ref.map(lane),
+                    u_cmd: lane_of(&out.u, l),
+                    u: produced[l],
+                    w: act.w.map(lane),
+                    thrust_clamped: L::mask_lane(act.thrust_clamped, l),
+                    rotor_saturated: L::mask_lane(act.rotor_saturated, l),
+                    surfaces: out.surfaces.values.map(lane),
+                    n_surfaces: out.surfaces.len,
+                    s_top: out.top.map(lane),
+                    lyapunov: out.lyapunov.map(lane),
+                    nis: est.nis.lane(l),
+                    nees: None,
+                    ekf_status: est.status[l],
+                },
+            );
+        }
+        let bound = cfg.divergence.max_tracking_error;
+        check(&active, |l| {
+            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+                let error = (x[a].lane(l) - r.pos[a]).abs();
+                if error > bound {
+                    let kind = DivergenceKind::Lost { axis, error, bound };
+                    return Err(Divergence::at(t, kind));
+                }
+            }
+            Ok(())
+        })?;
+        if k == steps {
+            break;
+        }
+        let dist: Vec<Disturbance> = io
+            .iter_mut()
+            .map(|io| {
+                let mut d = io.noise.disturbance();
+                if !io.wind.is_empty() {
+                    let w = io.wind.velocity(t);
+                    for i in 0..3 {
+                        d.force[i] += io.plant.drag[i] * w[i];
+                    }
+                }
+                d
+            })
+            .collect();
+        let dist_l = Disturbance {
+            force: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].force[i])),
+            torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
+        };
+        let u_l: Input<L> = pack(|l| produced[l]);
+        x = sim.advance(&x, &u_l, &plant_params, &dist_l);
+        check(&active, |l| {
+            match runaway(&lane_of(&x, l), &cfg.divergence) {
+                Some(kind) => Err(Divergence::at(t + ts, kind)),
+                None => Ok(()),
+            }
+        })?;
+    }
+    Ok(())
+}

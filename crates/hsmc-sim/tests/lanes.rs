@@ -1,0 +1,162 @@
+//! Runs side by side in SIMD lanes give each run's scalar rows bit for bit:
+//! every controller, both presets, both measurement models, perturbed
+//! plants, a batch that is not a multiple of the lane width (padding), the
+//! innovation gate deciding differently per lane, actuator faults and wind,
+//! and lanes that diverge at different times.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::ekf::MeasurementModel;
+use hsmc_core::reference::Scenario;
+use hsmc_sim::faults::{FaultConfig, FaultKind};
+use hsmc_sim::montecarlo::Perturbation;
+use hsmc_sim::output::csv_values;
+use hsmc_sim::runner::spec_for;
+use hsmc_sim::sim::lanes::{simulate_batch, width};
+use hsmc_sim::sim::{simulate, Divergence, LogRow};
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+
+type Rows = Vec<Vec<u64>>;
+
+fn bits(r: &LogRow) -> Vec<u64> {
+    let mut v = Vec::new();
+    csv_values(r, &mut v);
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Runs `seeds` (plants perturbed by `perturb`) in a batch and one by one;
+/// asserts every run's rows and result are the same; returns how many
+/// diverged.
+fn same_as_scalar(
+    cfg: &Config,
+    kind: ControllerKind,
+    scenario: Scenario,
+    seeds: &[u64],
+    perturb: &Perturbation,
+    what: &str,
+) -> usize {
+    let src = ReferenceSource::Scenario(scenario);
+    let cfg = cfg.resolve(kind, scenario.name()).unwrap();
+    let specs: Vec<_> = seeds
+        .iter()
+        .map(|&s| {
+            let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, s));
+            spec_for(&cfg, &src, kind).seed(s).plant(plant)
+        })
+        .collect();
+    let mut batch: Vec<Rows> = vec![Vec::new(); seeds.len()];
+    let res: Vec<Result<(), Divergence>> =
+        simulate_batch(&specs, &mut |i, r| batch[i].push(bits(r)));
+    let mut diverged = 0;
+    for (i, spec) in specs.iter().enumerate() {
+        let mut rows: Rows = Vec::new();
+        let r = simulate(spec, &mut |row| rows.push(bits(row)));
+        assert_eq!(
+            res[i],
+            r,
+            "{what} {} seed {}: result",
+            kind.name(),
+            seeds[i]
+        );
+        assert_eq!(
+            batch[i].len(),
+            rows.len(),
+            "{what} {} seed {}: rows",
+            kind.name(),
+            seeds[i]
+        );
+        for (k, (a, b)) in batch[i].iter().zip(&rows).enumerate() {
+            assert_eq!(a, b, "{what} {} seed {} step {k}", kind.name(), seeds[i]);
+        }
+        diverged += r.is_err() as usize;
+    }
+    diverged
+}
+
+fn short(mut cfg: Config, seconds: f64) -> Config {
+    cfg.simulation.durations.square = seconds;
+    cfg.simulation.durations.setpoint = seconds;
+    cfg
+}
+
+#[test]
+fn the_lanes_are_used_on_this_cpu() {
+    // The equality tests below only test lanes where the CPU has them.
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        assert_eq!(width(), 4);
+        return;
+    }
+    assert_eq!(width(), 1);
+}
+
+#[test]
+fn every_lane_equals_its_scalar_run() {
+    // Seven runs: a group of four and a group of three with a padding lane.
+    let seeds = [3, 4, 5, 6, 7, 8, 9];
+    let perturb = Perturbation::parse("mass=0.2,inertia=0.3,drag=0.5").unwrap();
+    for (preset, base) in [("default", Config::default()), ("paper", Config::paper())] {
+        for meas in [MeasurementModel::Full, MeasurementModel::Pose] {
+            if preset == "paper" && meas == MeasurementModel::Pose {
+                continue; // the published filter measures the full state only
+            }
+            let mut cfg = short(base.clone(), 8.0);
+            cfg.ekf.measurement = meas;
+            for kind in ControllerKind::ALL {
+                let what = format!("{preset} {meas:?}");
+                same_as_scalar(&cfg, kind, Scenario::Square, &seeds, &perturb, &what);
+            }
+        }
+    }
+}
+
+#[test]
+fn per_lane_gate_faults_and_wind_equal_the_scalar_runs() {
+    let mut cfg = short(Config::default(), 10.0);
+    let mut outliers = FaultConfig::new(FaultKind::Outliers, 1.0, 8.0);
+    outliers.fraction = Some(0.05);
+    outliers.sigma = Some(30.0);
+    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 4.0, 6.0);
+    loss.rotor = Some(2);
+    loss.loss = Some(0.2);
+    let mut wind = FaultConfig::new(FaultKind::Turbulence, 0.0, 10.0);
+    wind.wind_speed_20ft = Some(5.0);
+    cfg.faults = vec![outliers, loss, wind];
+    let seeds = [11, 12, 13, 14, 15, 16];
+    for kind in ControllerKind::ALL {
+        same_as_scalar(
+            &cfg,
+            kind,
+            Scenario::Square,
+            &seeds,
+            &Perturbation::default(),
+            "faults",
+        );
+    }
+}
+
+#[test]
+fn lanes_that_diverge_report_as_their_scalar_runs() {
+    // Plants up to 90 % off and a 5 m/s velocity bound: some runs stop
+    // (at different steps, 0.1-0.7 s), the others finish.
+    let mut cfg = short(Config::default(), 8.0);
+    cfg.divergence.max_velocity = 5.0;
+    let perturb = Perturbation::parse("mass=0.9,inertia=0.9").unwrap();
+    let seeds: Vec<u64> = (20..28).collect();
+    let mut diverged = 0;
+    for kind in ControllerKind::ALL {
+        diverged += same_as_scalar(
+            &cfg,
+            kind,
+            Scenario::Setpoint,
+            &seeds,
+            &perturb,
+            "diverging",
+        );
+    }
+    assert!(
+        diverged > 0 && diverged < 5 * seeds.len(),
+        "the case must mix diverged and finished runs ({diverged} of {})",
+        5 * seeds.len()
+    );
+}
