@@ -121,7 +121,10 @@ fn per_lane_gate_faults_and_wind_equal_the_scalar_runs() {
     loss.loss = Some(0.2);
     let mut wind = FaultConfig::new(FaultKind::Turbulence, 0.0, 10.0);
     wind.wind_speed_20ft = Some(5.0);
-    cfg.faults = vec![outliers, loss, wind];
+    // A constant wind from 2 s: its start must fall on the same step.
+    let mut gust = FaultConfig::new(FaultKind::Wind, 2.0, 5.0);
+    gust.velocity = Some([3.0, 0.0, 0.0]);
+    cfg.faults = vec![outliers, loss, wind, gust];
     let seeds = [11, 12, 13, 14, 15, 16];
     for kind in ControllerKind::ALL {
         same_as_scalar(

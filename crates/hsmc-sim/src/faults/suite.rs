@@ -4,7 +4,7 @@
 
 use super::{FaultConfig, FaultKind};
 use crate::config::{Config, ConfigError};
-use crate::montecarlo::{run_member, Perturbation, RunSummary};
+use crate::montecarlo::{run_members, Member, Perturbation, RunSummary};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
@@ -376,28 +376,29 @@ pub fn run_suite(
                     continue;
                 }
             };
-            let pairs: Vec<(RunSummary, RunSummary)> = (0..runs)
-                .into_par_iter()
-                .map(|i| {
-                    let seed = base_seed.wrapping_add(i as u64);
-                    let run = run_member(
-                        &f_cfg,
-                        reference,
-                        kind,
-                        i,
-                        seed,
-                        e.plant(&f_cfg, seed, true),
-                    );
-                    let free = run_member(
-                        &n_cfg,
-                        reference,
-                        kind,
-                        i,
-                        seed,
-                        e.plant(&n_cfg, seed, false),
-                    );
-                    tick();
-                    (run, free)
+            // Groups of the lane width (runs side by side in SIMD lanes),
+            // in parallel over the cores; the order of the seeds is kept.
+            let seeds: Vec<usize> = (0..runs).collect();
+            let pairs: Vec<(RunSummary, RunSummary)> = seeds
+                .par_chunks(crate::sim::lanes::width())
+                .flat_map_iter(|group| {
+                    let members = |cfg: &Config, faulty: bool| -> Vec<Member> {
+                        group
+                            .iter()
+                            .map(|&i| {
+                                let seed = base_seed.wrapping_add(i as u64);
+                                Member {
+                                    index: i,
+                                    seed,
+                                    plant: e.plant(cfg, seed, faulty),
+                                }
+                            })
+                            .collect()
+                    };
+                    let run = run_members(&f_cfg, reference, kind, &members(&f_cfg, true));
+                    let free = run_members(&n_cfg, reference, kind, &members(&n_cfg, false));
+                    group.iter().for_each(|_| tick());
+                    run.into_iter().zip(free).collect::<Vec<_>>()
                 })
                 .collect();
             let outcomes: Vec<Outcome> = pairs.iter().map(|(r, b)| classify(r, b)).collect();

@@ -12,7 +12,8 @@ use crate::config::{Config, ConfigError};
 use crate::faults::suite::{standard_suite, SuiteEntry};
 use crate::metrics::{MetricsAccumulator, ThrustVariation};
 use crate::runner::spec_for;
-use crate::sim::{simulate, LogRow};
+use crate::sim::lanes::simulate_batch;
+use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
@@ -150,40 +151,74 @@ pub fn score_run(
     seed: u64,
     plant: Option<hsmc_core::params::VehicleParams>,
 ) -> RunScore {
-    let spec = spec_for(cfg, src, kind).seed(seed).plant(plant);
+    score_runs(cfg, src, kind, &[(seed, plant)]).remove(0)
+}
+
+/// What a run's score is accumulated from, row by row.
+struct ScoreAcc {
+    metrics: MetricsAccumulator,
+    extent: Extent,
+    variation: ThrustVariation,
+    fz_max: f64,
+}
+
+/// Flies runs `(seed, plant)` of `cfg` (resolved), side by side in SIMD
+/// lanes where the CPU has them, and scores each as [`score_run`] would.
+pub fn score_runs(
+    cfg: &Config,
+    src: &ReferenceSource,
+    kind: ControllerKind,
+    runs: &[(u64, Option<hsmc_core::params::VehicleParams>)],
+) -> Vec<RunScore> {
+    let specs: Vec<_> = runs
+        .iter()
+        .map(|&(seed, plant)| spec_for(cfg, src, kind).seed(seed).plant(plant))
+        .collect();
     let ts = cfg.simulation.ts;
-    let mut metrics = MetricsAccumulator::new(ts);
-    let mut extent = Extent {
-        half: spec.duration / 2.0,
-        lo: [f64::INFINITY; 4],
-        hi: [f64::NEG_INFINITY; 4],
-    };
-    let mut variation = ThrustVariation::default();
-    let mut fz_max = f64::NEG_INFINITY;
-    let res = simulate(&spec, &mut |r| {
-        metrics.push(r);
-        extent.push(r);
-        variation.push(r.u[0]);
-        fz_max = fz_max.max(r.u[0]);
+    let duration = specs.first().map_or(0.0, |s| s.duration);
+    let mut acc: Vec<ScoreAcc> = runs
+        .iter()
+        .map(|_| ScoreAcc {
+            metrics: MetricsAccumulator::new(ts),
+            extent: Extent {
+                half: duration / 2.0,
+                lo: [f64::INFINITY; 4],
+                hi: [f64::NEG_INFINITY; 4],
+            },
+            variation: ThrustVariation::default(),
+            fz_max: f64::NEG_INFINITY,
+        })
+        .collect();
+    let res = simulate_batch(&specs, &mut |i, r| {
+        let a = &mut acc[i];
+        a.metrics.push(r);
+        a.extent.push(r);
+        a.variation.push(r.u[0]);
+        a.fz_max = a.fz_max.max(r.u[0]);
     });
-    let m = metrics.finish();
-    let mut s = RunScore {
-        diverged: res.is_err() || m.is_none(),
-        fz_variation: variation.total / spec.duration,
-        fz_max,
-        amplitude: [extent.ratio(0), extent.ratio(1)],
-        ..Default::default()
-    };
-    if let Some(m) = m {
-        s.rmse = [0, 1, 2, 3].map(|a| m.axis(a).rmse);
-        s.overshoot = [&m.x, &m.y, &m.z]
-            .iter()
-            .filter_map(|a| a.overshoot)
-            .reduce(f64::max);
-        s.limit_share = m.thrust_clamped_fraction;
-        s.diverged |= !s.rmse.iter().all(|v| v.is_finite());
-    }
-    s
+    acc.into_iter()
+        .zip(res)
+        .map(|(a, res)| {
+            let m = a.metrics.finish();
+            let mut s = RunScore {
+                diverged: res.is_err() || m.is_none(),
+                fz_variation: a.variation.total / duration,
+                fz_max: a.fz_max,
+                amplitude: [a.extent.ratio(0), a.extent.ratio(1)],
+                ..Default::default()
+            };
+            if let Some(m) = m {
+                s.rmse = [0, 1, 2, 3].map(|a| m.axis(a).rmse);
+                s.overshoot = [&m.x, &m.y, &m.z]
+                    .iter()
+                    .filter_map(|a| a.overshoot)
+                    .reduce(f64::max);
+                s.limit_share = m.thrust_clamped_fraction;
+                s.diverged |= !s.rmse.iter().all(|v| v.is_finite());
+            }
+            s
+        })
+        .collect()
 }
 
 /// One cell: an entry (controller, gains) in a condition on a scenario.
@@ -324,16 +359,25 @@ pub fn run_leaderboard(
                             continue;
                         }
                     };
-                    let scores: Vec<RunScore> = (0..req.runs)
-                        .into_par_iter()
-                        .map(|i| {
-                            let seed = req.base_seed.wrapping_add(i as u64);
-                            let plant = condition
-                                .entry
-                                .as_ref()
-                                .and_then(|e| e.plant(&resolved, seed, true));
-                            let s = score_run(&resolved, &src, kind, seed, plant);
-                            tick();
+                    // Groups of the lane width, in parallel; seed order kept.
+                    let seeds: Vec<u64> = (0..req.runs)
+                        .map(|i| req.base_seed.wrapping_add(i as u64))
+                        .collect();
+                    let scores: Vec<RunScore> = seeds
+                        .par_chunks(crate::sim::lanes::width())
+                        .flat_map_iter(|group| {
+                            let runs: Vec<_> = group
+                                .iter()
+                                .map(|&seed| {
+                                    let plant = condition
+                                        .entry
+                                        .as_ref()
+                                        .and_then(|e| e.plant(&resolved, seed, true));
+                                    (seed, plant)
+                                })
+                                .collect();
+                            let s = score_runs(&resolved, &src, kind, &runs);
+                            group.iter().for_each(|_| tick());
                             s
                         })
                         .collect();

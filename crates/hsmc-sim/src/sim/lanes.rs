@@ -458,7 +458,8 @@ fn run_lanes<R: Reference, L: Lanes>(
             .map(|io| {
                 let mut d = io.noise.disturbance();
                 if !io.wind.is_empty() {
-                    let w = io.wind.velocity(t);
+                    // The scalar plant's time argument, rounded the same way.
+                    let w = io.wind.velocity((t + ts) - ts);
                     for i in 0..3 {
                         d.force[i] += io.plant.drag[i] * w[i];
                     }

@@ -10,7 +10,8 @@
 
 use crate::config::{Config, ConfigError};
 use crate::runner::spec_for;
-use crate::sim::{simulate, LogRow};
+use crate::sim::lanes::simulate_batch;
+use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
@@ -137,6 +138,54 @@ impl RunCost {
     }
 }
 
+/// The cost and figures of one run from its accumulated costs.
+fn run_evaluation(
+    acc: &RunCost,
+    res: &Result<(), crate::sim::Divergence>,
+    s: Scenario,
+    kind: ControllerKind,
+    duration: f64,
+    objective: Objective,
+) -> Evaluation {
+    let n = acc.n.max(1) as f64;
+    let rmse = acc.sq.map(|v| (v / n).sqrt());
+    let obj = match objective {
+        Objective::Target => target_objective(&rmse, s, kind),
+        Objective::Rmse => rmse.iter().sum(),
+        Objective::Itae => acc.itae.iter().sum::<f64>() / (duration * duration),
+        Objective::EffortWeighted => {
+            rmse.iter().sum::<f64>()
+                + 0.1 * (acc.thrust_dev / n).sqrt()
+                + 10.0 * (acc.torque / n).sqrt()
+        }
+    };
+    let share = acc.clamped as f64 / n;
+    let chatter = acc.fz_variation.total / duration;
+    let mut cost = obj
+        + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0)
+        + CHATTER_PENALTY * (chatter - CHATTER_FREE).max(0.0);
+    let diverged = match res {
+        Ok(()) => false,
+        Err(d) => {
+            cost = DIVERGED_COST * (2.0 - d.t / duration);
+            true
+        }
+    };
+    if !cost.is_finite() {
+        cost = 2.0 * DIVERGED_COST;
+    }
+    Evaluation {
+        cost,
+        objective: obj,
+        rmse,
+        effort: acc.effort / duration,
+        limit_share: share,
+        fz_variation: chatter,
+        diverged: usize::from(diverged),
+        runs: 1,
+    }
+}
+
 /// Flies `cfg` (the preset with the candidate's patch) for `kind` on every
 /// scenario and seed, in parallel.
 pub fn evaluate(
@@ -149,58 +198,30 @@ pub fn evaluate(
     let mut jobs = Vec::new();
     for &s in scenarios {
         let resolved = cfg.resolve(kind, s.name())?;
-        for &seed in seeds {
-            jobs.push((s, resolved.clone(), seed));
+        // The seeds of a scenario in groups of the lane width (side by
+        // side in SIMD lanes where the CPU has them).
+        for group in seeds.chunks(crate::sim::lanes::width()) {
+            jobs.push((s, resolved.clone(), group));
         }
     }
     // One Evaluation per run (runs = 1), averaged below in a fixed order.
     let results: Vec<Evaluation> = jobs
         .par_iter()
-        .map(|(s, resolved, seed)| {
+        .flat_map_iter(|(s, resolved, group)| {
             let src = ReferenceSource::Scenario(*s);
-            let spec = spec_for(resolved, &src, kind).seed(*seed);
+            let specs: Vec<_> = group
+                .iter()
+                .map(|&seed| spec_for(resolved, &src, kind).seed(seed))
+                .collect();
             let hover = resolved.vehicle.hover_thrust();
             let ts = resolved.simulation.ts;
-            let mut acc = RunCost::default();
-            let res = simulate(&spec, &mut |r| acc.push(r, hover, ts));
-            let n = acc.n.max(1) as f64;
-            let rmse = acc.sq.map(|v| (v / n).sqrt());
-            let duration = spec.duration;
-            let obj = match objective {
-                Objective::Target => target_objective(&rmse, *s, kind),
-                Objective::Rmse => rmse.iter().sum(),
-                Objective::Itae => acc.itae.iter().sum::<f64>() / (duration * duration),
-                Objective::EffortWeighted => {
-                    rmse.iter().sum::<f64>()
-                        + 0.1 * (acc.thrust_dev / n).sqrt()
-                        + 10.0 * (acc.torque / n).sqrt()
-                }
-            };
-            let share = acc.clamped as f64 / n;
-            let chatter = acc.fz_variation.total / duration;
-            let mut cost = obj
-                + LIMIT_PENALTY * (share - LIMIT_SHARE_FREE).max(0.0)
-                + CHATTER_PENALTY * (chatter - CHATTER_FREE).max(0.0);
-            let diverged = match &res {
-                Ok(()) => false,
-                Err(d) => {
-                    cost = DIVERGED_COST * (2.0 - d.t / duration);
-                    true
-                }
-            };
-            if !cost.is_finite() {
-                cost = 2.0 * DIVERGED_COST;
-            }
-            Evaluation {
-                cost,
-                objective: obj,
-                rmse,
-                effort: acc.effort / duration,
-                limit_share: share,
-                fz_variation: chatter,
-                diverged: usize::from(diverged),
-                runs: 1,
-            }
+            let mut acc: Vec<RunCost> = group.iter().map(|_| RunCost::default()).collect();
+            let res = simulate_batch(&specs, &mut |i, r| acc[i].push(r, hover, ts));
+            let duration = specs[0].duration;
+            acc.into_iter()
+                .zip(res)
+                .map(|(acc, res)| run_evaluation(&acc, &res, *s, kind, duration, objective))
+                .collect::<Vec<_>>()
         })
         .collect();
     let runs = results.len();
