@@ -11,6 +11,7 @@ pub mod metrics;
 pub mod montecarlo;
 pub mod noise;
 pub mod output;
+pub mod perturb;
 pub mod published;
 pub mod runner;
 pub mod sim;

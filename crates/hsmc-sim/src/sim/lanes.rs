@@ -15,20 +15,20 @@
 //! a divergence is reported exactly as the scalar run reports it.
 
 use super::divergence::{runaway, Divergence, DivergenceKind};
-use super::stages::{gate_thresholds, Sensor};
+use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{reference_seen, simulate, EkfStatus, LogRow, RunSpec};
 use crate::config::FilterInput;
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, Controller};
-use hsmc_core::ekf::{ChannelMask, Ekf, GatedUpdate};
+use hsmc_core::ekf::{ChannelMask, Ekf};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::Disturbance;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::real::{lane_of, pack, F64x4, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
-use hsmc_core::{idx, Input, State};
+use hsmc_core::{Input, State};
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -129,32 +129,16 @@ enum Stop {
     Filter,
 }
 
-/// The per-lane checks of one stage: `Err` if any active lane failed.
-fn check(active: &[bool], mut f: impl FnMut(usize) -> Result<(), Divergence>) -> Result<(), Stop> {
-    let failed: Vec<(usize, Divergence)> = (0..active.len())
-        .filter(|&l| active[l])
+/// The per-lane checks of one stage over `lanes` lanes (all running: a
+/// group stops at its first divergence): `Err` if any lane failed.
+fn check(lanes: usize, mut f: impl FnMut(usize) -> Result<(), Divergence>) -> Result<(), Stop> {
+    let failed: Vec<(usize, Divergence)> = (0..lanes)
         .filter_map(|l| f(l).err().map(|d| (l, d)))
         .collect();
     if failed.is_empty() {
         Ok(())
     } else {
         Err(Stop::Diverged(failed))
-    }
-}
-
-/// The first non-finite estimate component of lane `l`, as the scalar
-/// estimator names it.
-fn estimate_finite(x: &State, stage: &'static str, t: f64) -> Result<(), Divergence> {
-    match x.iter().position(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(Divergence::at(
-            t,
-            DivergenceKind::NonFiniteEstimate {
-                state: idx::NAMES[i],
-                value: x[i],
-                stage,
-            },
-        )),
     }
 }
 
@@ -177,34 +161,18 @@ impl<L: Lanes> LaneEstimator<L> {
         u: &Input<L>,
         y: &State<L>,
         masks: &[ChannelMask],
-        active: &[bool],
         ts: f64,
         t: f64,
     ) -> Result<(), Stop> {
         self.ekf.predict(u, L::lit(ts));
-        check(active, |l| {
+        check(L::WIDTH, |l| {
             estimate_finite(&lane_of(&self.ekf.x, l), "prediction", t)
         })?;
-        self.update(y, masks, active, t)
+        self.update(y, masks, t)
     }
 
     #[inline(always)]
-    fn update(
-        &mut self,
-        y: &State<L>,
-        masks: &[ChannelMask],
-        active: &[bool],
-        t: f64,
-    ) -> Result<(), Stop> {
-        let status = |g: &GatedUpdate<L>, l: usize| {
-            if g.dof == 0 {
-                EkfStatus::Predicted
-            } else if L::mask_lane(g.accepted, l) {
-                EkfStatus::Updated
-            } else {
-                EkfStatus::Rejected
-            }
-        };
+    fn update(&mut self, y: &State<L>, masks: &[ChannelMask], t: f64) -> Result<(), Stop> {
         if masks.iter().all(|&m| m == masks[0]) {
             let g = self
                 .ekf
@@ -212,7 +180,7 @@ impl<L: Lanes> LaneEstimator<L> {
                 .map_err(|_| Stop::Filter)?;
             self.nis = g.nis;
             for l in 0..L::WIDTH {
-                self.status[l] = status(&g, l);
+                self.status[l] = EkfStatus::of(g.dof, L::mask_lane(g.accepted, l));
             }
         } else {
             // Channels differ between lanes (dropouts): each lane alone.
@@ -224,17 +192,11 @@ impl<L: Lanes> LaneEstimator<L> {
                     .map_err(|_| Stop::Filter)?;
                 self.ekf.set_lane(l, &f);
                 nis[l] = g.nis;
-                self.status[l] = if g.dof == 0 {
-                    EkfStatus::Predicted
-                } else if g.accepted {
-                    EkfStatus::Updated
-                } else {
-                    EkfStatus::Rejected
-                };
+                self.status[l] = EkfStatus::of(g.dof, g.accepted);
             }
             self.nis = L::from_lanes(|l| nis[l]);
         }
-        check(active, |l| {
+        check(L::WIDTH, |l| {
             estimate_finite(&lane_of(&self.ekf.x, l), "update", t)
         })?;
         self.pending.push_back(self.ekf.x);
@@ -350,7 +312,6 @@ fn run_lanes<R: Reference, L: Lanes>(
     let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
     let rotors = cfg.rotors.cast::<L>();
     let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
-    let active = vec![true; lanes];
     let mut prev_ref: Option<RefSample> = None;
     let mut y = vec![State::zeros(); lanes];
     let mut masks = vec![0 as ChannelMask; lanes];
@@ -364,7 +325,7 @@ fn run_lanes<R: Reference, L: Lanes>(
             ts,
         );
         prev_ref = Some(r);
-        check(&active, |l| {
+        check(lanes, |l| {
             let LaneIo { sensor, noise, .. } = &mut io[l];
             let (yl, m) = sensor.measure(noise, &lane_of(&x, l), t)?;
             y[l] = yl;
@@ -376,8 +337,8 @@ fn run_lanes<R: Reference, L: Lanes>(
         let keep = match est.order {
             FilterInput::Previous => {
                 match est.last_input {
-                    Some(u) => est.filter(&u, &y_l, &masks, &active, ts, t)?,
-                    None => est.update(&y_l, &masks, &active, t)?,
+                    Some(u) => est.filter(&u, &y_l, &masks, ts, t)?,
+                    None => est.update(&y_l, &masks, t)?,
                 }
                 est.delay
             }
@@ -389,7 +350,7 @@ fn run_lanes<R: Reference, L: Lanes>(
             est.initial
         };
         let out = controller.update(&x_ctrl, &r.cast::<L>());
-        check(&active, |l| {
+        check(lanes, |l| {
             let u = lane_of(&out.u, l);
             if all_finite(u.as_slice()) {
                 return Ok(());
@@ -411,7 +372,7 @@ fn run_lanes<R: Reference, L: Lanes>(
         }
         match est.order {
             FilterInput::Previous => est.last_input = Some(act.u),
-            FilterInput::Current => est.filter(&act.u, &y_l, &masks, &active, ts, t)?,
+            FilterInput::Current => est.filter(&act.u, &y_l, &masks, ts, t)?,
         }
         for l in 0..lanes {
             let lane = |v: L| v.lane(l);
@@ -439,17 +400,7 @@ fn run_lanes<R: Reference, L: Lanes>(
                 },
             );
         }
-        let bound = cfg.divergence.max_tracking_error;
-        check(&active, |l| {
-            for (a, axis) in ["x", "y", "z"].iter().enumerate() {
-                let error = (x[a].lane(l) - r.pos[a]).abs();
-                if error > bound {
-                    let kind = DivergenceKind::Lost { axis, error, bound };
-                    return Err(Divergence::at(t, kind));
-                }
-            }
-            Ok(())
-        })?;
+        check(lanes, |l| tracking(&lane_of(&x, l), &r, &cfg.divergence, t))?;
         if k == steps {
             break;
         }
@@ -473,11 +424,9 @@ fn run_lanes<R: Reference, L: Lanes>(
         };
         let u_l: Input<L> = pack(|l| produced[l]);
         x = sim.advance(&x, &u_l, &plant_params, &dist_l);
-        check(&active, |l| {
-            match runaway(&lane_of(&x, l), &cfg.divergence) {
-                Some(kind) => Err(Divergence::at(t + ts, kind)),
-                None => Ok(()),
-            }
+        check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
+            Some(kind) => Err(Divergence::at(t + ts, kind)),
+            None => Ok(()),
         })?;
     }
     Ok(())

@@ -74,6 +74,18 @@ pub enum EkfStatus {
 }
 
 impl EkfStatus {
+    /// What an update over `dof` channels did: none arrived, or the gate
+    /// accepted or rejected it.
+    pub fn of(dof: usize, accepted: bool) -> Self {
+        if dof == 0 {
+            EkfStatus::Predicted
+        } else if accepted {
+            EkfStatus::Updated
+        } else {
+            EkfStatus::Rejected
+        }
+    }
+
     /// The CSV code: 1 updated, 0 predicted only, -1 rejected by the gate.
     pub fn code(self) -> i8 {
         match self {

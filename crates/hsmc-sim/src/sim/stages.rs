@@ -75,6 +75,45 @@ pub(super) struct Estimator {
     pub(super) status: EkfStatus,
 }
 
+/// Names the first component of the estimate `x` that is not finite,
+/// found after `stage` (prediction or update).
+#[inline(always)]
+pub(super) fn estimate_finite(x: &State, stage: &'static str, t: f64) -> Result<(), Divergence> {
+    if all_finite(x.as_slice()) {
+        return Ok(());
+    }
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(Divergence::at(
+            t,
+            DivergenceKind::NonFiniteEstimate {
+                state: idx::NAMES[i],
+                value: x[i],
+                stage,
+            },
+        )),
+    }
+}
+
+/// Stops a run whose vehicle at `x` is far from its reference.
+#[inline(always)]
+pub(super) fn tracking(
+    x: &State,
+    r: &RefSample,
+    limits: &DivergenceConfig,
+    t: f64,
+) -> Result<(), Divergence> {
+    let bound = limits.max_tracking_error;
+    for (a, axis) in ["x", "y", "z"].iter().enumerate() {
+        let error = (x[a] - r.pos[a]).abs();
+        if error > bound {
+            let kind = DivergenceKind::Lost { axis, error, bound };
+            return Err(Divergence::at(t, kind));
+        }
+    }
+    Ok(())
+}
+
 /// Chi-square quantiles of probability `p` for 1..=12 degrees of freedom
 /// (index = dof), the innovation gate's thresholds; None if `p` is 0.
 pub fn gate_thresholds(p: f64) -> Option<[f64; 13]> {
@@ -137,13 +176,7 @@ impl Estimator {
             .update_gated(y, mask)
             .map_err(|e| Divergence::at(t, DivergenceKind::Ekf(e)))?;
         self.nis = g.nis;
-        self.status = if g.dof == 0 {
-            EkfStatus::Predicted
-        } else if g.accepted {
-            EkfStatus::Updated
-        } else {
-            EkfStatus::Rejected
-        };
+        self.status = EkfStatus::of(g.dof, g.accepted);
         self.check_finite("update", t)?;
         self.pending.push_back(self.ekf.x);
         Ok(())
@@ -152,20 +185,7 @@ impl Estimator {
     /// Names the first estimate component that is not finite.
     #[inline(always)]
     pub(super) fn check_finite(&self, stage: &'static str, t: f64) -> Result<(), Divergence> {
-        if all_finite(self.ekf.x.as_slice()) {
-            return Ok(());
-        }
-        match self.ekf.x.iter().position(|v| !v.is_finite()) {
-            None => Ok(()),
-            Some(i) => Err(Divergence::at(
-                t,
-                DivergenceKind::NonFiniteEstimate {
-                    state: idx::NAMES[i],
-                    value: self.ekf.x[i],
-                    stage,
-                },
-            )),
-        }
+        estimate_finite(&self.ekf.x, stage, t)
     }
 
     /// The estimate the controller uses this step (order `Previous`: after
@@ -275,14 +295,6 @@ impl Plant<'_> {
     /// Stops a run whose vehicle is far from its reference.
     #[inline(always)]
     pub(super) fn check_tracking(&self, r: &RefSample, t: f64) -> Result<(), Divergence> {
-        let bound = self.limits.max_tracking_error;
-        for (a, axis) in ["x", "y", "z"].iter().enumerate() {
-            let error = (self.x[a] - r.pos[a]).abs();
-            if error > bound {
-                let kind = DivergenceKind::Lost { axis, error, bound };
-                return Err(Divergence::at(t, kind));
-            }
-        }
-        Ok(())
+        tracking(&self.x, r, self.limits, t)
     }
 }
