@@ -43,6 +43,10 @@ pub fn sign<T: Real>(s: T) -> T {
 pub fn wrap_angle<T: Real>(a: T) -> T {
     let pi = T::lit(core::f64::consts::PI);
     let inside = a.simd_ge(-pi) & a.simd_lt(pi);
+    // The usual case, without fmod in every lane of a lane type.
+    if inside.all() {
+        return a;
+    }
     select(
         inside,
         || a,

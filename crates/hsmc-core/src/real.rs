@@ -169,28 +169,23 @@ mod lanes {
     use super::Real;
     use simba::simd::{AutoBoolx4, AutoBoolx8, AutoF64x4, AutoF64x8};
 
-    /// How libm's `sin`/`cos`/`sincos` treat an argument: below a tiny
-    /// bound the result is `x` (sine) or 1 (cosine); up to pi/4 the kernel
-    /// polynomial alone; beyond (and NaN, infinity) an argument reduction.
-    #[derive(Clone, Copy)]
-    enum Range {
-        Tiny,
-        Kernel,
-        Reduce,
-    }
+    /// libm's `sin`/`cos`/`sincos` test the high word of |x|: up to
+    /// `KERNEL_MAX` (|x| ~< pi/4) the kernel polynomial alone, below a tiny
+    /// bound the result is `x` (sine) or 1 (cosine), beyond (and NaN,
+    /// infinity) an argument reduction.
+    const KERNEL_MAX: u32 = 0x3fe9_21fb;
 
-    /// libm's tests on the high word of |x|: `ix <= 0x3fe921fb` (|x| ~< pi/4)
-    /// and `ix < tiny`.
+    /// Each lane's high word of |x|, and whether any lane needs libm's
+    /// argument reduction; written branch-free so it vectorizes.
     #[inline(always)]
-    fn kernel_range(x: f64, tiny: u32) -> Range {
-        let ix = (x.to_bits() >> 32) as u32 & 0x7fff_ffff;
-        if ix > 0x3fe9_21fb {
-            Range::Reduce
-        } else if ix < tiny {
-            Range::Tiny
-        } else {
-            Range::Kernel
+    fn high_words<const N: usize>(x: [f64; N]) -> ([u32; N], bool) {
+        let mut ix = [0u32; N];
+        let mut reduce = false;
+        for l in 0..N {
+            ix[l] = (x[l].to_bits() >> 32) as u32 & 0x7fff_ffff;
+            reduce |= ix[l] > KERNEL_MAX;
         }
+        (ix, reduce)
     }
     /// `sin`'s tiny bound (2^-26); `cos` and `sincos` use 2^-27 sqrt 2.
     const SIN_TINY: u32 = 0x3e50_0000;
@@ -334,37 +329,53 @@ mod lanes {
                 }
                 #[inline(always)]
                 fn sin(self) -> Self {
-                    let mut r = self.k_sin().0;
-                    for (r, x) in r.iter_mut().zip(self.0) {
-                        match kernel_range(x, SIN_TINY) {
-                            Range::Tiny => *r = x,
-                            Range::Kernel => {}
-                            Range::Reduce => *r = libm::sin(x),
+                    let (ix, reduce) = high_words(self.0);
+                    let k = self.k_sin().0;
+                    let mut r = [0.0; $n];
+                    for l in 0..$n {
+                        r[l] = if ix[l] < SIN_TINY { self.0[l] } else { k[l] };
+                    }
+                    if reduce {
+                        for l in 0..$n {
+                            if ix[l] > KERNEL_MAX {
+                                r[l] = libm::sin(self.0[l]);
+                            }
                         }
                     }
                     Self(r)
                 }
                 #[inline(always)]
                 fn cos(self) -> Self {
-                    let mut r = self.k_cos().0;
-                    for (r, x) in r.iter_mut().zip(self.0) {
-                        match kernel_range(x, COS_TINY) {
-                            Range::Tiny => *r = 1.0,
-                            Range::Kernel => {}
-                            Range::Reduce => *r = libm::cos(x),
+                    let (ix, reduce) = high_words(self.0);
+                    let k = self.k_cos().0;
+                    let mut r = [0.0; $n];
+                    for l in 0..$n {
+                        r[l] = if ix[l] < COS_TINY { 1.0 } else { k[l] };
+                    }
+                    if reduce {
+                        for l in 0..$n {
+                            if ix[l] > KERNEL_MAX {
+                                r[l] = libm::cos(self.0[l]);
+                            }
                         }
                     }
                     Self(r)
                 }
                 #[inline(always)]
                 fn sin_cos(self) -> (Self, Self) {
-                    let (mut s, mut c) = (self.k_sin().0, self.k_cos().0);
+                    let (ix, reduce) = high_words(self.0);
+                    let (ks, kc) = (self.k_sin().0, self.k_cos().0);
+                    let (mut s, mut c) = ([0.0; $n], [0.0; $n]);
                     for l in 0..$n {
-                        let x = self.0[l];
-                        match kernel_range(x, COS_TINY) {
-                            Range::Tiny => (s[l], c[l]) = (x, 1.0),
-                            Range::Kernel => {}
-                            Range::Reduce => (s[l], c[l]) = libm::sincos(x),
+                        let tiny = ix[l] < COS_TINY;
+                        s[l] = if tiny { self.0[l] } else { ks[l] };
+                        c[l] = if tiny { 1.0 } else { kc[l] };
+                    }
+                    if reduce {
+                        for l in 0..$n {
+                            if ix[l] > KERNEL_MAX {
+                                (s[l], c[l]) = libm::sincos(self.0[l]);
+                            }
                         }
                     }
                     (Self(s), Self(c))

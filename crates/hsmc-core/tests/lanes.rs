@@ -8,8 +8,8 @@ use hsmc_core::ekf::{Ekf, EkfConfig, MeasurementModel};
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::{integrate, Disturbance};
 use hsmc_core::params::{RotorParams, VehicleParams};
-use hsmc_core::real::F64x4;
 use hsmc_core::real::Lanes;
+use hsmc_core::real::{F64x4, F64x8};
 use hsmc_core::reference::{Reference, Scenario};
 use hsmc_core::{Input, Real, State};
 
@@ -113,17 +113,31 @@ fn lane_trigonometry_is_libm_bit_for_bit() {
         s ^= s << 17;
         xs.push((s >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0);
     }
+    trig_matches_libm::<F64x4>(&xs);
+    trig_matches_libm::<F64x8>(&xs);
+}
+
+/// Each lane of `L`'s sin, cos, sincos and sqrt against libm, `xs` taken
+/// `L::WIDTH` at a time.
+fn trig_matches_libm<L: Lanes>(xs: &[f64]) {
     let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
-    for c in xs.chunks(4) {
-        let v = F64x4::from_lanes(|l| c[l % c.len()]);
+    for c in xs.chunks(L::WIDTH) {
+        let v = L::from_lanes(|l| c[l % c.len()]);
         let (sn, cs) = v.sin_cos();
-        for l in 0..4 {
+        for l in 0..L::WIDTH {
             let x = c[l % c.len()];
-            assert!(same(v.sin().lane(l), libm::sin(x)), "sin {x:e}");
-            assert!(same(v.cos().lane(l), libm::cos(x)), "cos {x:e}");
+            let w = L::WIDTH;
+            assert!(same(v.sin().lane(l), libm::sin(x)), "sin {x:e} ({w} lanes)");
+            assert!(same(v.cos().lane(l), libm::cos(x)), "cos {x:e} ({w} lanes)");
             let (a, b) = libm::sincos(x);
-            assert!(same(sn.lane(l), a) && same(cs.lane(l), b), "sincos {x:e}");
-            assert!(same(v.sqrt().lane(l), libm::sqrt(x)), "sqrt {x:e}");
+            assert!(
+                same(sn.lane(l), a) && same(cs.lane(l), b),
+                "sincos {x:e} ({w} lanes)"
+            );
+            assert!(
+                same(v.sqrt().lane(l), libm::sqrt(x)),
+                "sqrt {x:e} ({w} lanes)"
+            );
         }
     }
 }

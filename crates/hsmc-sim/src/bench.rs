@@ -123,14 +123,15 @@ pub fn montecarlo_runs_per_second(kind: ControllerKind, runs: usize) -> f64 {
 }
 
 /// Monte Carlo throughput in lanes and one run at a time, alternately
-/// three times each (medians), and the lane width used.
+/// five times each (medians: the machine's speed may drift), and the lane
+/// width used.
 pub fn montecarlo_pair(kind: ControllerKind) -> (f64, f64, usize) {
     let runs = 4 * rayon::current_num_threads().max(1) * 8;
     let was = crate::sim::lanes::enabled();
     crate::sim::lanes::set_enabled(true);
     let width = crate::sim::lanes::width();
     let (mut a, mut b) = (Vec::new(), Vec::new());
-    for _ in 0..3 {
+    for _ in 0..5 {
         crate::sim::lanes::set_enabled(true);
         a.push(montecarlo_runs_per_second(kind, runs));
         crate::sim::lanes::set_enabled(false);
@@ -139,7 +140,7 @@ pub fn montecarlo_pair(kind: ControllerKind) -> (f64, f64, usize) {
     crate::sim::lanes::set_enabled(was);
     a.sort_by(f64::total_cmp);
     b.sort_by(f64::total_cmp);
-    (a[1], b[1], width)
+    (a[a.len() / 2], b[b.len() / 2], width)
 }
 
 #[derive(Clone, Debug, Serialize)]

@@ -11,12 +11,14 @@ use hsmc_sim::faults::{FaultConfig, FaultKind};
 use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::output::csv_values;
 use hsmc_sim::runner::spec_for;
-use hsmc_sim::sim::lanes::{simulate_batch, width};
+use hsmc_sim::sim::lanes::{simulate_batch_width, width, widths};
 use hsmc_sim::sim::{simulate, Divergence, LogRow};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
 type Rows = Vec<Vec<u64>>;
+/// A batch at one lane width: the width, each spec's rows and results.
+type Batch = (usize, Vec<Rows>, Vec<Result<(), Divergence>>);
 
 fn bits(r: &LogRow) -> Vec<u64> {
     let mut v = Vec::new();
@@ -24,9 +26,9 @@ fn bits(r: &LogRow) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
 }
 
-/// Runs `seeds` (plants perturbed by `perturb`) in a batch and one by one;
-/// asserts every run's rows and result are the same; returns how many
-/// diverged.
+/// Runs `seeds` (plants perturbed by `perturb`) in a batch at every lane
+/// width this CPU has and one by one; asserts every run's rows and result
+/// are the same; returns how many diverged.
 fn same_as_scalar(
     cfg: &Config,
     kind: ControllerKind,
@@ -44,33 +46,41 @@ fn same_as_scalar(
             spec_for(&cfg, &src, kind).seed(s).plant(plant)
         })
         .collect();
-    let mut batch: Vec<Rows> = vec![Vec::new(); seeds.len()];
-    let res: Vec<Result<(), Divergence>> =
-        simulate_batch(&specs, &mut |i, r| batch[i].push(bits(r)));
+    let batches: Vec<Batch> = widths()
+        .into_iter()
+        .map(|w| {
+            let mut batch: Vec<Rows> = vec![Vec::new(); seeds.len()];
+            let res = simulate_batch_width(&specs, w, &mut |i, r| batch[i].push(bits(r)));
+            (w, batch, res)
+        })
+        .collect();
     let mut diverged = 0;
     for (i, spec) in specs.iter().enumerate() {
         let mut rows: Rows = Vec::new();
         let r = simulate(spec, &mut |row| rows.push(bits(row)));
-        assert_eq!(
-            res[i],
-            r,
-            "{what} {} seed {}: result",
-            kind.name(),
-            seeds[i]
-        );
-        assert_eq!(
-            batch[i].len(),
-            rows.len(),
-            "{what} {} seed {}: rows",
-            kind.name(),
-            seeds[i]
-        );
-        for (k, (a, b)) in batch[i].iter().zip(&rows).enumerate() {
-            assert_eq!(a, b, "{what} {} seed {} step {k}", kind.name(), seeds[i]);
+        for (w, batch, res) in &batches {
+            let what = format!("{what} (width {w})");
+            lane_equals(&what, kind, seeds[i], (&batch[i], &res[i]), (&rows, &r));
         }
         diverged += r.is_err() as usize;
     }
     diverged
+}
+
+/// One lane's rows and result against its scalar run's.
+fn lane_equals(
+    what: &str,
+    kind: ControllerKind,
+    seed: u64,
+    (batch, res): (&Rows, &Result<(), Divergence>),
+    (rows, r): (&Rows, &Result<(), Divergence>),
+) {
+    let name = kind.name();
+    assert_eq!(res, r, "{what} {name} seed {seed}: result");
+    assert_eq!(batch.len(), rows.len(), "{what} {name} seed {seed}: rows");
+    for (k, (a, b)) in batch.iter().zip(rows).enumerate() {
+        assert_eq!(a, b, "{what} {name} seed {seed} step {k}");
+    }
 }
 
 fn short(mut cfg: Config, seconds: f64) -> Config {
@@ -83,7 +93,14 @@ fn short(mut cfg: Config, seconds: f64) -> Config {
 fn the_lanes_are_used_on_this_cpu() {
     // The equality tests below only test lanes where the CPU has them.
     #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx512f") {
+        assert_eq!(widths(), [4, 8]);
+        assert_eq!(width(), 8);
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
+        assert_eq!(widths(), [4]);
         assert_eq!(width(), 4);
         return;
     }
@@ -92,8 +109,10 @@ fn the_lanes_are_used_on_this_cpu() {
 
 #[test]
 fn every_lane_equals_its_scalar_run() {
-    // Seven runs: a group of four and a group of three with a padding lane.
-    let seeds = [3, 4, 5, 6, 7, 8, 9];
+    // Eleven runs: groups of four, four and three with a padding lane
+    // (width 4); of eight and of three, in four lanes with a padding lane
+    // (width 8).
+    let seeds = [3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13];
     let perturb = Perturbation::parse("mass=0.2,inertia=0.3,drag=0.5").unwrap();
     for (preset, base) in [("default", Config::default()), ("paper", Config::paper())] {
         for meas in [MeasurementModel::Full, MeasurementModel::Pose] {

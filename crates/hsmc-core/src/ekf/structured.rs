@@ -8,6 +8,24 @@ use crate::real::Real;
 use crate::{idx, Input, Mat12, State};
 use nalgebra::SimdBool;
 
+/// `$body` for `$i` = 0, 1, ..., 11, written out. A loop over the twelve
+/// components of a lane type is vectorized by LLVM across components, with
+/// gathers (each component's lanes are a stride apart), which made eight
+/// AVX-512 lanes twice as slow as four AVX2 lanes; written out, each lane
+/// operation becomes one vector instruction. Scalar results are unchanged
+/// (the same operations in the same order).
+macro_rules! unroll12 {
+    ($i:ident => $body:block) => {{
+        unroll12!(@ $i $body; 0 1 2 3 4 5 6 7 8 9 10 11);
+    }};
+    (@ $i:ident $body:block; $($n:literal)*) => {{
+        $({
+            let $i: usize = $n;
+            $body
+        })*
+    }};
+}
+
 impl<T: Real> Ekf<T> {
     /// `P ← Φ P Φᵀ + Q` on A's block pattern ([`propagate_blocks`]).
     #[inline(always)]
@@ -37,12 +55,24 @@ impl<T: Real> Ekf<T> {
         let mut nis = T::zero();
         let mut x = [T::zero(); 12];
         x.copy_from_slice(self.x.as_slice());
-        // P as fixed-size columns (symmetric, so also rows): bounds-free,
-        // fully unrollable inner loops.
-        let mut p = [[T::zero(); 12]; 12];
-        for (c, col) in p.iter_mut().enumerate() {
-            col.copy_from_slice(&self.p.as_slice()[12 * c..12 * c + 12]);
-        }
+        // P is symmetric: src[12 c + r] is both P[r][c] and P[c][r].
+        let src = self.p.as_slice();
+        let column = |c: usize| -> [T; 12] {
+            let mut v = [T::zero(); 12];
+            v.copy_from_slice(&src[12 * c..12 * c + 12]);
+            v
+        };
+        // The rank-1 updates in their order: column c of P gets
+        // `P[c][r] -= k_u[c] a_u[r]` for u = 0, 1, ...; `a_u` is column i_u
+        // after the updates before u. Column by column (each held in
+        // registers while all its updates are applied) rather than update
+        // by update over the whole matrix: the same operations on every
+        // entry in the same order, so the same bits, with P loaded and
+        // stored once instead of once per update.
+        let mut a_of = [[T::zero(); 12]; 12];
+        let mut k_of = [[T::zero(); 12]; 12];
+        let mut comp = [0usize; 12];
+        let mut n = 0;
         for i in 0..M {
             if mask & (1 << i) == 0 {
                 continue;
@@ -51,25 +81,25 @@ impl<T: Real> Ekf<T> {
             if (idx::PHI..=idx::PSI).contains(&i) {
                 nu = wrap_angle(nu);
             }
-            let a = p[i];
+            let mut a = column(i);
+            for u in 0..n {
+                let (kc, au) = (k_of[u][i], &a_of[u]);
+                unroll12!(r => {
+                    a[r] -= kc * au[r];
+                });
+            }
             let s = a[i] + self.r[i];
             if !(s.simd_gt(T::zero()) & s.finite()).all() {
                 return Err(EkfError::InnovationNotPositiveDefinite);
             }
             let inv = T::one() / s;
             let k = a.map(|v| v * inv);
-            // P ← P - a kᵀ (= P - a aᵀ / s), column by column.
-            for c in 0..12 {
-                let kc = k[c];
-                let col = &mut p[c];
-                for r in 0..12 {
-                    col[r] -= kc * a[r];
-                }
-            }
-            for j in 0..12 {
+            unroll12!(j => {
                 x[j] += k[j] * nu;
-            }
+            });
             nis += nu * nu * inv;
+            (a_of[n], k_of[n], comp[n]) = (a, k, i);
+            n += 1;
         }
         // Rejected by the innovation gate: the filter keeps its state (per
         // lane: a lane type writes back only the accepted lanes).
@@ -78,6 +108,22 @@ impl<T: Real> Ekf<T> {
             return Ok(UpdateInfo { nis });
         }
         let partial = rejected.any();
+        // Every column after all the updates; a measured component's column
+        // is `a_u` (the updates before u applied) continued from u.
+        let mut p = [[T::zero(); 12]; 12];
+        for (c, col) in p.iter_mut().enumerate() {
+            let (mut v, from) = match comp[..n].iter().position(|&i| i == c) {
+                Some(u) => (a_of[u], u),
+                None => (column(c), 0),
+            };
+            for u in from..n {
+                let (kc, au) = (k_of[u][c], &a_of[u]);
+                unroll12!(r => {
+                    v[r] -= kc * au[r];
+                });
+            }
+            *col = v;
+        }
         let dst = self.p.as_mut_slice();
         for c in 0..12 {
             for r in c..12 {
@@ -114,10 +160,10 @@ fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: 
     let mut m = [[T::zero(); 12]; 12];
     for k in 0..3 {
         let (pos, ang, vel, rate) = (row(k), row(3 + k), row(6 + k), row(9 + k));
-        for c in 0..12 {
+        unroll12!(c => {
             m[k][c] = pos[c] + ts * vel[c];
             m[3 + k][c] = ang[c] + ts * rate[c];
-        }
+        });
     }
     for k in 0..3 {
         let vel = row(6 + k);
@@ -125,14 +171,14 @@ fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: 
         let (r0, r1, r2) = (row(9), row(10), row(11));
         let t = a.t[k];
         let g = a.g[k];
-        for c in 0..12 {
+        unroll12!(c => {
             m[6 + k][c] =
                 vel[c] + ts * (t[0] * a0[c] + t[1] * a1[c] + t[2] * a2[c] + a.d[k] * vel[c]);
-        }
+        });
         let rate = row(9 + k);
-        for c in 0..12 {
+        unroll12!(c => {
             m[9 + k][c] = rate[c] + ts * (g[0] * r0[c] + g[1] * r1[c] + g[2] * r2[c]);
-        }
+        });
     }
     // N = M Φᵀ, row by row of M.
     let dst = p.as_mut_slice();

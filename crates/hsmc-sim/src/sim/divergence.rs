@@ -62,7 +62,22 @@ pub(super) fn runaway(x: &State, d: &DivergenceConfig) -> Option<DivergenceKind>
             value: x[i],
         });
     }
-    let checks: [(usize, f64, &'static str); 12] = [
+    state_limits(d)
+        .iter()
+        .find(|(i, lim, _)| x[*i].abs() > *lim)
+        .map(|&(i, bound, limit)| DivergenceKind::LimitExceeded {
+            state: idx::NAMES[i],
+            value: x[i].abs(),
+            limit,
+            bound,
+        })
+}
+
+/// Each state's bound in [`runaway`] (component, bound, setting), in the
+/// order they are tested.
+#[inline(always)]
+pub(super) fn state_limits(d: &DivergenceConfig) -> [(usize, f64, &'static str); 12] {
+    [
         (idx::X, d.max_position, "divergence.max_position"),
         (idx::Y, d.max_position, "divergence.max_position"),
         (idx::Z, d.max_position, "divergence.max_position"),
@@ -75,14 +90,5 @@ pub(super) fn runaway(x: &State, d: &DivergenceConfig) -> Option<DivergenceKind>
         (idx::THETAD, d.max_rate, "divergence.max_rate"),
         (idx::PSID, d.max_rate, "divergence.max_rate"),
         (idx::PSI, f64::INFINITY, ""),
-    ];
-    checks
-        .iter()
-        .find(|(i, lim, _)| x[*i].abs() > *lim)
-        .map(|&(i, bound, limit)| DivergenceKind::LimitExceeded {
-            state: idx::NAMES[i],
-            value: x[i].abs(),
-            limit,
-            bound,
-        })
+    ]
 }

@@ -1,124 +1,45 @@
-//! Several runs of one configuration in lockstep, one per SIMD lane: the
-//! plant, the EKF and the controller compute in a lane type (four f64 runs
-//! in AVX2); noise, faults, wind, the divergence checks and the log rows
-//! stay per lane in f64, through the same stage code as [`super::simulate`].
-//!
-//! Each lane's rows are bit-identical to the scalar run of its spec (tested
-//! for every controller, both presets and both measurement models). The
-//! lanes of a group share the configuration, the controller and the
-//! reference; seeds, plants and recorded noise may differ.
-//!
-//! A group stops at the first divergence of any lane, or at a filter error
-//! it cannot assign to one lane: the lanes that diverged report their
-//! divergence, and every other lane is finished by the scalar loop from its
-//! start, its rows already handed over skipped (they are the same rows), so
-//! a divergence is reported exactly as the scalar run reports it.
+//! The loop of [`super::simulate_batch_width`] over one group of lanes.
 
-use super::divergence::{runaway, Divergence, DivergenceKind};
-use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
-use super::{reference_seen, simulate, EkfStatus, LogRow, RunSpec};
-use crate::config::FilterInput;
+use crate::config::{DivergenceConfig, FilterInput};
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
+use crate::sim::divergence::{runaway, state_limits, Divergence, DivergenceKind};
+use crate::sim::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
+use crate::sim::{reference_seen, simulate, EkfStatus, LogRow, RunSpec};
 use hsmc_core::controllers::{AnyController, Controller};
 use hsmc_core::ekf::{ChannelMask, Ekf};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::Disturbance;
+use hsmc_core::nalgebra::SimdBool;
 use hsmc_core::params::VehicleParams;
-use hsmc_core::real::{lane_of, pack, F64x4, Lanes};
+use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{Input, State};
 use std::collections::VecDeque;
-use std::sync::atomic::{AtomicBool, Ordering};
 
-static ENABLED: AtomicBool = AtomicBool::new(true);
+/// The widest lane type the loop runs in.
+const MAX_LANES: usize = 8;
 
-/// Turns the lanes off (`--no-simd`) or back on, for the whole process.
-pub fn set_enabled(on: bool) {
-    ENABLED.store(on, Ordering::Relaxed);
+/// Whether any lane might have lost its reference: the scalar
+/// [`tracking`] test in lane arithmetic (the same comparisons), so the
+/// per-lane checks run only when one lane fails.
+#[inline(always)]
+fn lost_any<L: Lanes>(x: &State<L>, r: &RefSample, d: &DivergenceConfig) -> bool {
+    let bound = L::lit(d.max_tracking_error);
+    (0..3).any(|a| (x[a] - L::lit(r.pos[a])).abs().simd_gt(bound).any())
 }
 
-/// Whether batches may use lanes (the default).
-pub fn enabled() -> bool {
-    ENABLED.load(Ordering::Relaxed)
-}
-
-/// How many runs a batch puts side by side on this CPU: 4 with AVX2 (and
-/// lanes enabled), else 1 (the scalar loop).
-pub fn width() -> usize {
-    if !ENABLED.load(Ordering::Relaxed) {
-        return 1;
+/// Whether any lane might have run away: [`runaway`]'s tests (a state not
+/// finite, or above its limit) in lane arithmetic.
+#[inline(always)]
+fn runaway_any<L: Lanes>(x: &State<L>, d: &DivergenceConfig) -> bool {
+    if !all_finite(x.as_slice()) {
+        return true;
     }
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        return F64x4::WIDTH;
-    }
-    1
-}
-
-/// Runs `specs` (which share their configuration, controller, reference
-/// and duration) and hands each one's rows to `sink` with the spec's index,
-/// as [`simulate`] would; returns each run's result. Groups of [`width`]
-/// specs run in lanes; a last group with fewer specs is padded with copies
-/// of its last (their rows dropped). Groups of at most half the width,
-/// specs the lanes cannot take (NEES asked for) and CPUs without AVX2 run
-/// the scalar loop.
-pub fn simulate_batch<R: Reference>(
-    specs: &[RunSpec<'_, R>],
-    sink: &mut dyn FnMut(usize, &LogRow),
-) -> Vec<Result<(), Divergence>> {
-    let w = width();
-    let scalar = w == 1 || specs.iter().any(|s| s.nees);
-    let mut out = Vec::with_capacity(specs.len());
-    for (g, group) in specs.chunks(w.max(1)).enumerate() {
-        let first = g * w.max(1);
-        // A group of fewer than half the width is cheaper run by run.
-        if scalar || group.len() <= w / 2 {
-            for (i, s) in group.iter().enumerate() {
-                out.push(simulate(s, &mut |r| sink(first + i, r)));
-            }
-        } else {
-            let n = group.len();
-            let pad: Vec<&RunSpec<'_, R>> =
-                (0..F64x4::WIDTH).map(|l| &group[l.min(n - 1)]).collect();
-            // A padding lane repeats the group's last spec; its rows are dropped.
-            let mut lane_sink = |l: usize, r: &LogRow| {
-                if l < n {
-                    sink(first + l, r)
-                }
-            };
-            let mut res = group_avx2(&pad, &mut lane_sink);
-            res.truncate(n);
-            out.extend(res);
-        }
-    }
-    out
-}
-
-/// One group of four specs in AVX2 lanes.
-fn group_avx2<R: Reference>(
-    specs: &[&RunSpec<'_, R>],
-    sink: &mut dyn FnMut(usize, &LogRow),
-) -> Vec<Result<(), Divergence>> {
-    #[cfg(target_arch = "x86_64")]
-    {
-        // SAFETY: `width` returned 4 only after detecting AVX2.
-        unsafe { lanes_avx2(specs, sink) }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        lanes_body::<R, F64x4>(specs, sink)
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx,avx2")]
-fn lanes_avx2<R: Reference>(
-    specs: &[&RunSpec<'_, R>],
-    sink: &mut dyn FnMut(usize, &LogRow),
-) -> Vec<Result<(), Divergence>> {
-    lanes_body::<R, F64x4>(specs, sink)
+    state_limits(d)
+        .iter()
+        .any(|&(i, lim, _)| x[i].abs().simd_gt(L::lit(lim)).any())
 }
 
 /// Why a group stopped early.
@@ -165,9 +86,11 @@ impl<L: Lanes> LaneEstimator<L> {
         t: f64,
     ) -> Result<(), Stop> {
         self.ekf.predict(u, L::lit(ts));
-        check(L::WIDTH, |l| {
-            estimate_finite(&lane_of(&self.ekf.x, l), "prediction", t)
-        })?;
+        if !all_finite(self.ekf.x.as_slice()) {
+            check(L::WIDTH, |l| {
+                estimate_finite(&lane_of(&self.ekf.x, l), "prediction", t)
+            })?;
+        }
         self.update(y, masks, t)
     }
 
@@ -184,7 +107,7 @@ impl<L: Lanes> LaneEstimator<L> {
             }
         } else {
             // Channels differ between lanes (dropouts): each lane alone.
-            let mut nis = [0.0; 16];
+            let mut nis = [0.0; MAX_LANES];
             for l in 0..L::WIDTH {
                 let mut f = self.ekf.lane(l);
                 let g = f
@@ -196,9 +119,11 @@ impl<L: Lanes> LaneEstimator<L> {
             }
             self.nis = L::from_lanes(|l| nis[l]);
         }
-        check(L::WIDTH, |l| {
-            estimate_finite(&lane_of(&self.ekf.x, l), "update", t)
-        })?;
+        if !all_finite(self.ekf.x.as_slice()) {
+            check(L::WIDTH, |l| {
+                estimate_finite(&lane_of(&self.ekf.x, l), "update", t)
+            })?;
+        }
         self.pending.push_back(self.ekf.x);
         Ok(())
     }
@@ -214,7 +139,7 @@ struct LaneIo<'a> {
 }
 
 #[inline(always)]
-fn lanes_body<R: Reference, L: Lanes>(
+pub(super) fn lanes_body<R: Reference, L: Lanes>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
@@ -350,17 +275,19 @@ fn run_lanes<R: Reference, L: Lanes>(
             est.initial
         };
         let out = controller.update(&x_ctrl, &r.cast::<L>());
-        check(lanes, |l| {
-            let u = lane_of(&out.u, l);
-            if all_finite(u.as_slice()) {
-                return Ok(());
-            }
-            let kind = DivergenceKind::NonFiniteCommand {
-                controller: first.controller.name(),
-                command: [u[0], u[1], u[2], u[3]],
-            };
-            Err(Divergence::at(t, kind))
-        })?;
+        if !all_finite(out.u.as_slice()) {
+            check(lanes, |l| {
+                let u = lane_of(&out.u, l);
+                if all_finite(u.as_slice()) {
+                    return Ok(());
+                }
+                let kind = DivergenceKind::NonFiniteCommand {
+                    controller: first.controller.name(),
+                    command: [u[0], u[1], u[2], u[3]],
+                };
+                Err(Divergence::at(t, kind))
+            })?;
+        }
         let act = apply_actuators(&plant_params, &rotors, &out.u);
         for (l, p) in produced.iter_mut().enumerate() {
             *p = if io[l].actuator_faults.is_empty() {
@@ -400,13 +327,15 @@ fn run_lanes<R: Reference, L: Lanes>(
                 },
             );
         }
-        check(lanes, |l| tracking(&lane_of(&x, l), &r, &cfg.divergence, t))?;
+        if lost_any(&x, &r, &cfg.divergence) {
+            check(lanes, |l| tracking(&lane_of(&x, l), &r, &cfg.divergence, t))?;
+        }
         if k == steps {
             break;
         }
-        let dist: Vec<Disturbance> = io
-            .iter_mut()
-            .map(|io| {
+        let mut dist = [Disturbance::default(); MAX_LANES];
+        for (d, io) in dist.iter_mut().zip(io.iter_mut()) {
+            *d = {
                 let mut d = io.noise.disturbance();
                 if !io.wind.is_empty() {
                     // The scalar plant's time argument, rounded the same way.
@@ -416,18 +345,20 @@ fn run_lanes<R: Reference, L: Lanes>(
                     }
                 }
                 d
-            })
-            .collect();
+            };
+        }
         let dist_l = Disturbance {
             force: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].force[i])),
             torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
         };
         let u_l: Input<L> = pack(|l| produced[l]);
         x = sim.advance(&x, &u_l, &plant_params, &dist_l);
-        check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
-            Some(kind) => Err(Divergence::at(t + ts, kind)),
-            None => Ok(()),
-        })?;
+        if runaway_any(&x, &cfg.divergence) {
+            check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
+                Some(kind) => Err(Divergence::at(t + ts, kind)),
+                None => Ok(()),
+            })?;
+        }
     }
     Ok(())
 }
