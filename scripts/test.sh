@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --release
-# The core in 4-lane SIMD: each lane bit-identical to the scalar run.
+# The core in SIMD lanes (4 and 8): each lane bit-identical to the scalar run.
 cargo test --release -p hsmc-core --features simd --test lanes
 # The CLI the Python tests compare against (already built by the tests).
 cargo build --release -p hsmc-cli
