@@ -152,28 +152,48 @@ impl<'a, R: Reference> RunSpec<'a, R> {
     }
 }
 
-/// Applies [`ReferenceDerivatives`] to the sampled reference; `prev` is the
-/// previous step's result (None on the first step).
-fn reference_seen(
+/// The reference as the controller sees it, step by step:
+/// [`ReferenceDerivatives`] applied to each sample (the backward
+/// difference needs the previous step's result, kept here).
+struct ReferenceSeen<'r, R> {
+    reference: &'r R,
     mode: ReferenceDerivatives,
-    r: RefSample,
-    prev: Option<&RefSample>,
     ts: f64,
-) -> RefSample {
-    match mode {
-        ReferenceDerivatives::Analytic => r,
-        ReferenceDerivatives::Zero => RefSample::hold(r.pos),
-        ReferenceDerivatives::BackwardDifference => {
-            let mut out = RefSample::hold(r.pos);
-            if let Some(p) = prev {
-                for i in 0..4 {
-                    out.vel[i] = (r.pos[i] - p.pos[i]) / ts;
-                    out.acc[i] = (out.vel[i] - p.vel[i]) / ts;
-                    out.jerk[i] = (out.acc[i] - p.acc[i]) / ts;
-                }
-            }
-            out
+    prev: Option<RefSample>,
+}
+
+impl<'r, R: Reference> ReferenceSeen<'r, R> {
+    fn new(reference: &'r R, mode: ReferenceDerivatives, ts: f64) -> Self {
+        Self {
+            reference,
+            mode,
+            ts,
+            prev: None,
         }
+    }
+
+    /// The sample at `t`, the next step after the previous call's.
+    #[inline(always)]
+    fn at(&mut self, t: f64) -> RefSample {
+        let r = self.reference.sample(t);
+        let seen = match self.mode {
+            ReferenceDerivatives::Analytic => r,
+            ReferenceDerivatives::Zero => RefSample::hold(r.pos),
+            ReferenceDerivatives::BackwardDifference => {
+                let ts = self.ts;
+                let mut out = RefSample::hold(r.pos);
+                if let Some(p) = &self.prev {
+                    for i in 0..4 {
+                        out.vel[i] = (r.pos[i] - p.pos[i]) / ts;
+                        out.acc[i] = (out.vel[i] - p.vel[i]) / ts;
+                        out.jerk[i] = (out.acc[i] - p.acc[i]) / ts;
+                    }
+                }
+                out
+            }
+        };
+        self.prev = Some(seen);
+        seen
     }
 }
 
@@ -258,16 +278,10 @@ fn simulate_body<R: Reference>(
         limits: &cfg.divergence,
         wind: Wind::new(&cfg.faults, ts, spec.seed),
     };
-    let mut prev_ref: Option<RefSample> = None;
+    let mut references = ReferenceSeen::new(spec.reference, sim.reference_derivatives, ts);
     for k in 0..=steps {
         let t = k as f64 * ts;
-        let r = reference_seen(
-            sim.reference_derivatives,
-            spec.reference.sample(t),
-            prev_ref.as_ref(),
-            ts,
-        );
-        prev_ref = Some(r);
+        let r = references.at(t);
         let (y, mask) = sensor.measure(&mut noise, &plant.x, t)?;
         let x_ctrl = estimator.before_control(&y, mask, ts, t)?;
         let out = controller.update(&x_ctrl, &r);

@@ -5,7 +5,7 @@ use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
 use crate::sim::divergence::{runaway, state_limits, Divergence, DivergenceKind};
 use crate::sim::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
-use crate::sim::{reference_seen, simulate, EkfStatus, LogRow, RunSpec};
+use crate::sim::{simulate, EkfStatus, LogRow, ReferenceSeen, RunSpec};
 use hsmc_core::controllers::{AnyController, Controller};
 use hsmc_core::ekf::{ChannelMask, Ekf};
 use hsmc_core::math::all_finite;
@@ -237,19 +237,13 @@ fn run_lanes<R: Reference, L: Lanes>(
     let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
     let rotors = cfg.rotors.cast::<L>();
     let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
-    let mut prev_ref: Option<RefSample> = None;
+    let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
     let mut y = vec![State::zeros(); lanes];
     let mut masks = vec![0 as ChannelMask; lanes];
     let mut produced = vec![Input::zeros(); lanes];
     for k in 0..=steps {
         let t = k as f64 * ts;
-        let r = reference_seen(
-            sim.reference_derivatives,
-            first.reference.sample(t),
-            prev_ref.as_ref(),
-            ts,
-        );
-        prev_ref = Some(r);
+        let r = references.at(t);
         check(lanes, |l| {
             let LaneIo { sensor, noise, .. } = &mut io[l];
             let (yl, m) = sensor.measure(noise, &lane_of(&x, l), t)?;
