@@ -3,7 +3,6 @@
 //! branches on values go through [`select`].
 
 use crate::real::{clamp, select, Real};
-use nalgebra::SimdBool;
 
 #[inline]
 pub fn sin<T: Real>(x: T) -> T {
@@ -44,7 +43,7 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
     let pi = T::lit(core::f64::consts::PI);
     let inside = a.simd_ge(-pi) & a.simd_lt(pi);
     // The usual case, without fmod in every lane of a lane type.
-    if inside.all() {
+    if T::all_lanes(inside) {
         return a;
     }
     select(
@@ -75,7 +74,7 @@ pub fn all_finite<T: Real>(v: &[T]) -> bool {
     for &x in rest {
         s += x * zero;
     }
-    s.simd_eq(zero).all()
+    T::all_lanes(s.simd_eq(zero))
 }
 
 #[cfg(test)]

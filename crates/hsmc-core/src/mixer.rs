@@ -5,7 +5,6 @@ use crate::math::sqrt;
 use crate::params::{RotorParams, VehicleParams};
 use crate::real::{clamp, select, Real};
 use crate::Input;
-use nalgebra::SimdBool;
 
 /// Wrench `[Fz, C1, C2, C3] = M [w1², w2², w3², w4²]` of the "+" mixer
 /// (paper-model.md §2).
@@ -79,7 +78,7 @@ pub fn apply_actuators<T: Real>(
     let (lo, hi) = (r.w_min * r.w_min, r.w_max * r.w_max);
     let outside = |s: T| s.simd_lt(lo) | s.simd_gt(hi);
     let rotor_saturated = outside(w2[0]) | outside(w2[1]) | outside(w2[2]) | outside(w2[3]);
-    if r.limits && rotor_saturated.any() {
+    if r.limits && T::any_lane(rotor_saturated) {
         // Inside the limits the clamp changes nothing; the wrench is
         // recomputed only where a rotor saturated (lane by lane).
         w2 = w2.map(|s| clamp(s, lo, hi));

@@ -38,6 +38,12 @@ pub trait Real:
     fn min(self, other: Self) -> Self;
     /// Lanes that are neither NaN nor infinite.
     fn finite(self) -> Self::SimdBool;
+    /// Every lane of `m` is set. simba's `SimdBool::all` on its array masks
+    /// short-circuits lane by lane (a branch per lane); this reduces the
+    /// whole mask at once.
+    fn all_lanes(m: Self::SimdBool) -> bool;
+    /// Some lane of `m` is set (as [`Real::all_lanes`]).
+    fn any_lane(m: Self::SimdBool) -> bool;
     /// `S⁻¹ B` for a symmetric positive definite `S` (Cholesky), `None` if
     /// `S` is not; with [`Real::try_inverse`] only for the dense and the
     /// as-published filters (the simulator's reference paths), which a SIMD
@@ -126,6 +132,14 @@ macro_rules! impl_real {
             #[inline(always)]
             fn finite(self) -> bool {
                 self.is_finite()
+            }
+            #[inline(always)]
+            fn all_lanes(m: bool) -> bool {
+                m
+            }
+            #[inline(always)]
+            fn any_lane(m: bool) -> bool {
+                m
             }
             #[inline]
             fn cholesky_solve<const M: usize, const N: usize>(
@@ -402,7 +416,16 @@ mod lanes {
                 }
                 #[inline(always)]
                 fn finite(self) -> $b {
-                    $b::from(self.0.map(f64::is_finite))
+                    // |x| < inf: one compare per lane (NaN compares false).
+                    $b::from(self.0.map(|v| v.abs() < f64::INFINITY))
+                }
+                #[inline(always)]
+                fn all_lanes(m: $b) -> bool {
+                    m.0.iter().fold(true, |a, &b| a & b)
+                }
+                #[inline(always)]
+                fn any_lane(m: $b) -> bool {
+                    m.0.iter().fold(false, |a, &b| a | b)
                 }
                 fn cholesky_solve<const M: usize, const N: usize>(
                     s: &nalgebra::SMatrix<Self, M, M>,

@@ -141,3 +141,21 @@ fn trig_matches_libm<L: Lanes>(xs: &[f64]) {
         }
     }
 }
+
+/// `all_lanes` and `any_lane` reduce every mask of four and of eight lanes
+/// as the per-lane definition does.
+#[test]
+fn mask_reductions_agree_with_every_lane() {
+    fn check<L: Lanes>() {
+        for bits in 0u32..1 << L::WIDTH {
+            let set = |l: usize| bits & (1 << l) != 0;
+            let v = L::from_lanes(|l| if set(l) { 1.0 } else { -1.0 });
+            let m = v.simd_gt(L::zero());
+            let lanes: Vec<bool> = (0..L::WIDTH).map(set).collect();
+            assert_eq!(L::all_lanes(m), lanes.iter().all(|&b| b), "{bits:b}");
+            assert_eq!(L::any_lane(m), lanes.iter().any(|&b| b), "{bits:b}");
+        }
+    }
+    check::<F64x4>();
+    check::<F64x8>();
+}

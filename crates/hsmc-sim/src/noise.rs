@@ -25,13 +25,47 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     rng.sample::<f64, _>(StandardNormal)
 }
 
+/// Standard normals drawn ahead from one stream, in the stream's order: a
+/// tight loop of draws costs about half of what the same draws cost one at
+/// a time between the stages of a step (measured in BENCHMARKS.md, session
+/// 9), and the values are the same.
+struct Ahead {
+    rng: ChaCha8Rng,
+    buf: [f64; AHEAD],
+    next: usize,
+}
+
+const AHEAD: usize = 96;
+
+impl Ahead {
+    fn new(rng: ChaCha8Rng) -> Self {
+        Self {
+            rng,
+            buf: [0.0; AHEAD],
+            next: AHEAD,
+        }
+    }
+
+    #[inline]
+    fn normal(&mut self) -> f64 {
+        if self.next == AHEAD {
+            for v in self.buf.iter_mut() {
+                *v = normal(&mut self.rng);
+            }
+            self.next = 0;
+        }
+        self.next += 1;
+        self.buf[self.next - 1]
+    }
+}
+
 /// Measurement noise, process disturbance and initial-error generators.
 pub struct NoiseSources<'a> {
     cfg: NoiseConfig,
     /// Recorded measurement noise replayed instead of the seeded draws.
     replay: Option<&'a [f64]>,
     step: usize,
-    measurement: ChaCha8Rng,
+    measurement: Ahead,
     disturbance: ChaCha8Rng,
     initial: ChaCha8Rng,
 }
@@ -50,7 +84,7 @@ impl<'a> NoiseSources<'a> {
             cfg: cfg.clone(),
             replay,
             step: 0,
-            measurement: stream(seed, MEASUREMENT_STREAM),
+            measurement: Ahead::new(stream(seed, MEASUREMENT_STREAM)),
             disturbance: stream(seed, DISTURBANCE_STREAM),
             initial: stream(seed, INITIAL_STREAM),
         }
@@ -69,7 +103,7 @@ impl<'a> NoiseSources<'a> {
             return y;
         }
         if self.cfg.common_mode {
-            let n = normal(&mut self.measurement);
+            let n = self.measurement.normal();
             for i in 0..dim {
                 y[i] += self.cfg.measurement_std[i] * n;
             }
@@ -78,7 +112,7 @@ impl<'a> NoiseSources<'a> {
         for i in 0..dim {
             let sd = self.cfg.measurement_std[i];
             if sd > 0.0 {
-                y[i] += sd * normal(&mut self.measurement);
+                y[i] += sd * self.measurement.normal();
             }
         }
         y
@@ -238,6 +272,25 @@ mod tests {
             corr += d.force[0] * yb[3];
         }
         assert!((corr / N as f64).abs() < 0.05, "corr {}", corr / N as f64);
+    }
+
+    /// The draws ahead are the stream's draws one at a time, in order,
+    /// across refills (11 components drawn per step, so refills fall in
+    /// the middle of a step; 1000 steps).
+    #[test]
+    fn measurement_noise_drawn_ahead_is_the_stream_in_order() {
+        let c = cfg();
+        let mut src = NoiseSources::new(&c, 9);
+        let mut direct = stream(9, MEASUREMENT_STREAM);
+        for _ in 0..1000 {
+            let y = src.measure(&State::zeros(), 12);
+            for i in 0..12 {
+                let sd = c.measurement_std[i];
+                if sd > 0.0 {
+                    assert_eq!(y[i].to_bits(), (sd * normal(&mut direct)).to_bits());
+                }
+            }
+        }
     }
 
     #[test]

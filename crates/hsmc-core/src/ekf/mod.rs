@@ -295,7 +295,7 @@ impl<T: Real> Ekf<T> {
         let finite = if mask == full {
             crate::math::all_finite(&y.as_slice()[..dim])
         } else {
-            (0..dim).all(|i| mask & (1 << i) == 0 || nalgebra::SimdBool::all(y[i].finite()))
+            (0..dim).all(|i| mask & (1 << i) == 0 || T::all_lanes(y[i].finite()))
         };
         if !finite {
             return Err(EkfError::NonFiniteMeasurement);
@@ -325,12 +325,12 @@ impl<T: Real> Ekf<T> {
             };
             (info.nis, info.nis.simd_le(threshold))
         } else {
-            let gated = nalgebra::SimdBool::any(threshold.simd_lt(inf));
+            let gated = T::any_lane(threshold.simd_lt(inf));
             let saved = gated.then_some((self.x, self.p));
             let nis = self.update(y)?.nis;
             let rejected = nis.simd_gt(threshold);
             if let Some((x, p)) = saved {
-                if nalgebra::SimdBool::any(rejected) {
+                if T::any_lane(rejected) {
                     self.x = crate::real::select_matrix(rejected, &x, &self.x);
                     self.p = crate::real::select_matrix(rejected, &p, &self.p);
                 }

@@ -6,7 +6,6 @@ use crate::jacobian::{state_jacobian_blocks, JacobianBlocks};
 use crate::math::wrap_angle;
 use crate::real::Real;
 use crate::{idx, Input, Mat12, State};
-use nalgebra::SimdBool;
 
 /// `$body` for `$i` = 0, 1, ..., 11, written out. A loop over the twelve
 /// components of a lane type is vectorized by LLVM across components, with
@@ -24,6 +23,18 @@ macro_rules! unroll12 {
             $body
         })*
     }};
+}
+
+/// The first twelve values of `s`, element by element: a slice copy becomes
+/// a `memcpy` call for a lane type (768 bytes for eight lanes), around which
+/// every live vector register is spilled.
+#[inline(always)]
+fn load12<T: Real>(s: &[T]) -> [T; 12] {
+    let mut v = [T::zero(); 12];
+    unroll12!(r => {
+        v[r] = s[r];
+    });
+    v
 }
 
 impl<T: Real> Ekf<T> {
@@ -55,23 +66,20 @@ impl<T: Real> Ekf<T> {
         let mut nis = T::zero();
         let mut x = [T::zero(); 12];
         x.copy_from_slice(self.x.as_slice());
-        // P is symmetric: src[12 c + r] is both P[r][c] and P[c][r].
-        let src = self.p.as_slice();
-        let column = |c: usize| -> [T; 12] {
-            let mut v = [T::zero(); 12];
-            v.copy_from_slice(&src[12 * c..12 * c + 12]);
-            v
-        };
+        // P is symmetric: P[12 c + r] is both P[r][c] and P[c][r].
+        let column = |p: &[T], c: usize| -> [T; 12] { load12(&p[12 * c..12 * c + 12]) };
         // The rank-1 updates in their order: column c of P gets
-        // `P[c][r] -= k_u[c] a_u[r]` for u = 0, 1, ...; `a_u` is column i_u
-        // after the updates before u. Column by column (each held in
-        // registers while all its updates are applied) rather than update
-        // by update over the whole matrix: the same operations on every
-        // entry in the same order, so the same bits, with P loaded and
-        // stored once instead of once per update.
-        let mut a_of = [[T::zero(); 12]; 12];
-        let mut k_of = [[T::zero(); 12]; 12];
-        let mut comp = [0usize; 12];
+        // `P[c][r] -= k_u[c] a_u[r]` for u = 0, 1, ... with `k_u = a_u / s_u`;
+        // `a_u` is column i_u after the updates before u. Column by column
+        // (each held in registers while all its updates are applied) rather
+        // than update by update over the whole matrix: the same operations
+        // on every entry in the same order, so the same bits, with P loaded
+        // and stored once instead of once per update. Only `a_u` and
+        // `1 / s_u` are kept (`k_u[c]` is recomputed, the same product): the
+        // fewer lane matrices on the stack, the fewer to zero and copy.
+        let mut a_of = [[T::zero(); 12]; M];
+        let mut inv_of = [T::zero(); M];
+        let mut comp = [0usize; M];
         let mut n = 0;
         for i in 0..M {
             if mask & (1 << i) == 0 {
@@ -81,55 +89,63 @@ impl<T: Real> Ekf<T> {
             if (idx::PHI..=idx::PSI).contains(&i) {
                 nu = wrap_angle(nu);
             }
-            let mut a = column(i);
-            for u in 0..n {
-                let (kc, au) = (k_of[u][i], &a_of[u]);
+            // `a` in registers, stored once.
+            let mut a = column(self.p.as_slice(), i);
+            for (au, &inv) in a_of[..n].iter().zip(&inv_of[..n]) {
+                let kc = au[i] * inv;
                 unroll12!(r => {
                     a[r] -= kc * au[r];
                 });
             }
             let s = a[i] + self.r[i];
-            if !(s.simd_gt(T::zero()) & s.finite()).all() {
+            // 0 < s < inf: positive and finite (NaN fails), in compares a
+            // lane type does all at once.
+            if !T::all_lanes(s.simd_gt(T::zero()) & s.simd_lt(T::lit(f64::INFINITY))) {
                 return Err(EkfError::InnovationNotPositiveDefinite);
             }
             let inv = T::one() / s;
-            let k = a.map(|v| v * inv);
             unroll12!(j => {
-                x[j] += k[j] * nu;
+                x[j] += (a[j] * inv) * nu;
             });
             nis += nu * nu * inv;
-            (a_of[n], k_of[n], comp[n]) = (a, k, i);
+            unroll12!(r => {
+                a_of[n][r] = a[r];
+            });
+            (inv_of[n], comp[n]) = (inv, i);
             n += 1;
         }
         // Rejected by the innovation gate: the filter keeps its state (per
         // lane: a lane type writes back only the accepted lanes).
         let rejected = nis.simd_gt(gate);
-        if rejected.all() {
+        if T::all_lanes(rejected) {
             return Ok(UpdateInfo { nis });
         }
-        let partial = rejected.any();
-        // Every column after all the updates; a measured component's column
-        // is `a_u` (the updates before u applied) continued from u.
-        let mut p = [[T::zero(); 12]; 12];
-        for (c, col) in p.iter_mut().enumerate() {
+        let partial = T::any_lane(rejected);
+        let before = partial.then(|| self.p);
+        // Every column after all the updates, written over its own (each
+        // column reads only itself); a measured component's column is `a_u`
+        // (the updates before u applied) continued from u.
+        let dst = self.p.as_mut_slice();
+        for c in 0..12 {
             let (mut v, from) = match comp[..n].iter().position(|&i| i == c) {
-                Some(u) => (a_of[u], u),
-                None => (column(c), 0),
+                Some(u) => (load12(&a_of[u]), u),
+                None => (column(dst, c), 0),
             };
-            for u in from..n {
-                let (kc, au) = (k_of[u][c], &a_of[u]);
+            for (au, &inv) in a_of[from..n].iter().zip(&inv_of[from..n]) {
+                let kc = au[c] * inv;
                 unroll12!(r => {
                     v[r] -= kc * au[r];
                 });
             }
-            *col = v;
+            unroll12!(r => {
+                dst[12 * c + r] = v[r];
+            });
         }
-        let dst = self.p.as_mut_slice();
         for c in 0..12 {
             for r in c..12 {
-                let mut v = T::lit(0.5) * (p[c][r] + p[r][c]);
-                if partial {
-                    v = v.select(!rejected, dst[12 * c + r]);
+                let mut v = T::lit(0.5) * (dst[12 * c + r] + dst[12 * r + c]);
+                if let Some(old) = &before {
+                    v = v.select(!rejected, old[(r, c)]);
                 }
                 dst[12 * c + r] = v;
                 dst[12 * r + c] = v;
@@ -152,11 +168,7 @@ impl<T: Real> Ekf<T> {
 fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: &Mat12<T>) {
     // P is symmetric: src[12 j + k] is both P[j][k] and P[k][j].
     let src = p.as_slice();
-    let row = |j: usize| -> [T; 12] {
-        let mut r = [T::zero(); 12];
-        r.copy_from_slice(&src[12 * j..12 * j + 12]);
-        r
-    };
+    let row = |j: usize| -> [T; 12] { load12(&src[12 * j..12 * j + 12]) };
     let mut m = [[T::zero(); 12]; 12];
     for k in 0..3 {
         let (pos, ang, vel, rate) = (row(k), row(3 + k), row(6 + k), row(9 + k));
@@ -180,13 +192,14 @@ fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: 
             m[9 + k][c] = rate[c] + ts * (g[0] * r0[c] + g[1] * r1[c] + g[2] * r2[c]);
         });
     }
-    // N = M Φᵀ, row by row of M.
+    // N = M Φᵀ, row by row of M, written over P (no longer read): row r of
+    // N where P's column r was. The symmetrization below reads N[c][r] and
+    // N[r][c] and writes both, pair by pair, in place.
     let dst = p.as_mut_slice();
     let qs = q.as_slice();
-    let mut n = [[T::zero(); 12]; 12];
     for r in 0..12 {
         let mr = m[r];
-        let nr = &mut n[r];
+        let nr = &mut dst[12 * r..12 * r + 12];
         for k in 0..3 {
             nr[k] = mr[k] + ts * mr[6 + k];
             nr[3 + k] = mr[3 + k] + ts * mr[9 + k];
@@ -199,7 +212,7 @@ fn propagate_blocks<T: Real>(p: &mut Mat12<T>, a: &JacobianBlocks<T>, ts: T, q: 
     for c in 0..12 {
         for r in c..12 {
             // Symmetrize while writing: average the two computed halves.
-            let v = T::lit(0.5) * (n[c][r] + n[r][c]) + qs[12 * c + r];
+            let v = T::lit(0.5) * (dst[12 * c + r] + dst[12 * r + c]) + qs[12 * c + r];
             dst[12 * c + r] = v;
             dst[12 * r + c] = v;
         }

@@ -8,7 +8,6 @@ use crate::math::sin_cos;
 use crate::params::VehicleParams;
 use crate::real::{select, Real};
 use crate::{idx, Input, State};
-use nalgebra::SimdBool;
 
 /// `(sin, cos)` of the three Euler angles of a state.
 pub type AngleTrig<T> = [(T, T); 3];
@@ -46,12 +45,12 @@ pub(super) fn small_sin_cos<T: Real>(delta: T) -> (T, T) {
 #[inline(always)]
 pub(super) fn rotate_trig<T: Real>((s, c): (T, T), delta: T, angle: T) -> (T, T) {
     let far = delta.abs().simd_gt(T::lit(SERIES_LIMIT));
-    if far.all() {
+    if T::all_lanes(far) {
         return sin_cos(angle);
     }
     let (sd, cd) = small_sin_cos(delta);
     let near = (s * cd + c * sd, c * cd - s * sd);
-    if far.none() {
+    if !T::any_lane(far) {
         return near;
     }
     // Lanes disagree: each takes its own branch.
@@ -140,21 +139,39 @@ pub(super) fn rk4_step_coeffs<T: Real>(
     dist: &Disturbance<T>,
     h: T,
 ) -> State<T> {
-    rk4_step_trig(x, u, p, dist, h, &angle_trig(x)).0
+    x + rk4_increment(x, u, p, dist, h, &angle_trig(x))
 }
 
-/// One RK4 step from `x` whose angles' trigonometry `t0` is known; returns
-/// the new state and its angles' trigonometry (carried by [`rotate_trig`],
-/// so consecutive sub-steps call no trigonometric function).
+/// One RK4 step from `x` whose angles' trigonometry `t0` is known, in
+/// place: `x` becomes the new state and `t0` its angles' trigonometry
+/// (carried by [`rotate_trig`], so consecutive sub-steps call no
+/// trigonometric function). In place, so that a lane type's state (768
+/// bytes for eight lanes) is not copied back each sub-step.
 #[inline(always)]
 pub(super) fn rk4_step_trig<T: Real>(
+    x: &mut State<T>,
+    u: &Input<T>,
+    p: &Coefficients<T>,
+    dist: &Disturbance<T>,
+    h: T,
+    t0: &mut AngleTrig<T>,
+) {
+    let incr = rk4_increment(x, u, p, dist, h, t0);
+    *x += incr;
+    *t0 = stage_trig(t0, &incr, T::one(), x);
+}
+
+/// The RK4 increment `h (k1 + 2 k2 + 2 k3 + k4) / 6` from `x` whose angles'
+/// trigonometry is `t0`.
+#[inline(always)]
+fn rk4_increment<T: Real>(
     x: &State<T>,
     u: &Input<T>,
     p: &Coefficients<T>,
     dist: &Disturbance<T>,
     h: T,
     t0: &AngleTrig<T>,
-) -> (State<T>, AngleTrig<T>) {
+) -> State<T> {
     let k1 = dynamics_trig(x, u, p, dist, t0);
     let x2 = x + k1 * (T::lit(0.5) * h);
     let k2 = dynamics_trig(&x2, u, p, dist, &stage_trig(t0, &k1, T::lit(0.5) * h, &x2));
@@ -162,7 +179,5 @@ pub(super) fn rk4_step_trig<T: Real>(
     let k3 = dynamics_trig(&x3, u, p, dist, &stage_trig(t0, &k2, T::lit(0.5) * h, &x3));
     let x4 = x + k3 * h;
     let k4 = dynamics_trig(&x4, u, p, dist, &stage_trig(t0, &k3, h, &x4));
-    let incr = (k1 + k2 * T::lit(2.0) + k3 * T::lit(2.0) + k4) * (h / T::lit(6.0));
-    let next = x + incr;
-    (next, stage_trig(t0, &incr, T::one(), &next))
+    (k1 + k2 * T::lit(2.0) + k3 * T::lit(2.0) + k4) * (h / T::lit(6.0))
 }

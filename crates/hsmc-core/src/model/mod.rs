@@ -177,7 +177,7 @@ pub fn integrate_with<T: Real>(
             // Exact trigonometry once per period, carried through the sub-steps.
             let mut t = angle_trig(x);
             for _ in 0..n {
-                (s, t) = rk4_step_trig(&s, u, &c, dist, h, &t);
+                rk4_step_trig(&mut s, u, &c, dist, h, &mut t);
             }
         }
         Integrator::Euler => {

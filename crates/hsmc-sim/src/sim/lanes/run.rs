@@ -11,7 +11,6 @@ use hsmc_core::ekf::{ChannelMask, Ekf};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::Disturbance;
-use hsmc_core::nalgebra::SimdBool;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
@@ -27,7 +26,8 @@ const MAX_LANES: usize = 8;
 #[inline(always)]
 fn lost_any<L: Lanes>(x: &State<L>, r: &RefSample, d: &DivergenceConfig) -> bool {
     let bound = L::lit(d.max_tracking_error);
-    (0..3).any(|a| (x[a] - L::lit(r.pos[a])).abs().simd_gt(bound).any())
+    let far = |a: usize| (x[a] - L::lit(r.pos[a])).abs().simd_gt(bound);
+    L::any_lane(far(0) | far(1) | far(2))
 }
 
 /// Whether any lane might have run away: [`runaway`]'s tests (a state not
@@ -39,7 +39,7 @@ fn runaway_any<L: Lanes>(x: &State<L>, d: &DivergenceConfig) -> bool {
     }
     state_limits(d)
         .iter()
-        .any(|&(i, lim, _)| x[i].abs().simd_gt(L::lit(lim)).any())
+        .any(|&(i, lim, _)| L::any_lane(x[i].abs().simd_gt(L::lit(lim))))
 }
 
 /// Why a group stopped early.
