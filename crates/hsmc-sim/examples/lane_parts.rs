@@ -36,6 +36,18 @@ fn state(l: usize) -> State {
     x
 }
 
+/// Seconds for `REPS` runs of `$body`, written in place: a closure would be
+/// a function of its own, compiled without the caller's AVX features.
+macro_rules! timed {
+    ($i:ident => $body:block) => {{
+        let t = Instant::now();
+        for $i in 0..REPS {
+            $body
+        }
+        t.elapsed().as_secs_f64()
+    }};
+}
+
 /// Seconds for `REPS` calls of each stage, from state `x0`.
 #[inline(always)]
 fn stages<T: Real>(x0: State<T>) -> [f64; 4] {
@@ -44,16 +56,9 @@ fn stages<T: Real>(x0: State<T>) -> [f64; 4] {
     let u = Input::<T>::new(T::lit(p.hover_thrust()), T::zero(), T::zero(), T::zero());
     let d = Disturbance::<T>::default();
     let ts = T::lit(0.01);
-    let timed = |f: &mut dyn FnMut(usize)| {
-        let t = Instant::now();
-        for i in 0..REPS {
-            f(i);
-        }
-        t.elapsed().as_secs_f64()
-    };
     let mut x = x0;
     // Restarted every 200 periods so that the angles stay small.
-    let plant = timed(&mut |i| {
+    let plant = timed!(i => {
         if i % 200 == 0 {
             x = x0;
         }
@@ -61,14 +66,14 @@ fn stages<T: Real>(x0: State<T>) -> [f64; 4] {
     });
     let cfg = EkfConfig::default();
     let mut e = Ekf::new(pt, &cfg, x0);
-    let predict = timed(&mut |i| {
+    let predict = timed!(i => {
         if i % 200 == 0 {
             e = Ekf::new(pt, &cfg, x0);
         }
         e.predict(&u, ts);
         black_box(&mut e);
     });
-    let update = timed(&mut |_| {
+    let update = timed!(_i => {
         let ok = black_box(e.update(&x0)).is_ok();
         assert!(ok, "the update failed");
     });
@@ -81,7 +86,7 @@ fn stages<T: Real>(x0: State<T>) -> [f64; 4] {
         jerk: [0.0; 4],
     }
     .cast::<T>();
-    let law = timed(&mut |_| {
+    let law = timed!(_i => {
         black_box(c.update(black_box(&x0), &r));
     });
     [plant, predict, update, law]

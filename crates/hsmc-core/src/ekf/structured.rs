@@ -121,7 +121,8 @@ impl<T: Real> Ekf<T> {
             return Ok(UpdateInfo { nis });
         }
         let partial = T::any_lane(rejected);
-        let before = partial.then(|| self.p);
+        // Copied only when needed (`then_some` would copy P every time).
+        let before = if partial { Some(self.p) } else { None };
         // Every column after all the updates, written over its own (each
         // column reads only itself); a measured component's column is `a_u`
         // (the updates before u applied) continued from u.
