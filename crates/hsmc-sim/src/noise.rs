@@ -25,10 +25,9 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
     rng.sample::<f64, _>(StandardNormal)
 }
 
-/// Standard normals drawn ahead from one stream, in the stream's order: a
-/// tight loop of draws costs about half of what the same draws cost one at
-/// a time between the stages of a step (measured in BENCHMARKS.md, session
-/// 9), and the values are the same.
+/// Standard normals drawn ahead from one stream, in the stream's order: the
+/// same values, drawn in a tight loop instead of one at a time between the
+/// stages of a step (Monte Carlo 12 % faster, BENCHMARKS.md session 9).
 struct Ahead {
     rng: ChaCha8Rng,
     buf: [f64; AHEAD],
