@@ -40,7 +40,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 
-#[cfg(any(test, feature = "clap"))]
+#[cfg(any(test, feature = "clap", feature = "std"))]
 extern crate std;
 
 pub mod controllers;

@@ -111,7 +111,11 @@ macro_rules! impl_real {
             }
             #[inline(always)]
             fn sqrt(self) -> Self {
-                libm::$sqrt(self)
+                // Not libm's on x86_64: its asm block has the SSE encoding
+                // (`sqrtsd`), which inside the AVX2 loop took a fifth of a
+                // scalar step (the mixer's four roots), and which a lane
+                // type cannot vectorize.
+                $sqrt(self)
             }
             #[inline(always)]
             fn fmod(self, m: Self) -> Self {
@@ -158,8 +162,36 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f64, sin, cos, sincos, sqrt, fmod);
-impl_real!(f32, sinf, cosf, sincosf, sqrtf, fmodf);
+impl_real!(f64, sin, cos, sincos, sqrt_f64, fmod);
+impl_real!(f32, sinf, cosf, sincosf, sqrt_f32, fmodf);
+
+/// IEEE square root of an f64, correctly rounded, so libm's bits. With the
+/// `std` feature, the compiler's instruction (`vsqrtsd`/`vsqrtpd` in AVX
+/// code, vectorized across lanes); without it, libm.
+#[inline(always)]
+fn sqrt_f64(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        <f64>::sqrt(x)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrt(x)
+    }
+}
+
+/// [`sqrt_f64`] for f32.
+#[inline(always)]
+fn sqrt_f32(x: f32) -> f32 {
+    #[cfg(feature = "std")]
+    {
+        <f32>::sqrt(x)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::sqrtf(x)
+    }
+}
 
 /// Several f64 runs in lockstep, one per lane: arithmetic lane-wise IEEE
 /// without fused multiply-add, every libm call and every min/max/abs per
@@ -231,13 +263,14 @@ mod lanes {
         fn k_cos(self) -> Self;
     }
 
-    /// Square roots of every lane: IEEE square root is correctly rounded,
-    /// so the vector instruction gives libm's (`sqrtsd`'s) result in each
-    /// lane; libm's is an asm block the compiler cannot vectorize.
+    /// Square roots of every lane by [`super::sqrt_f64`]: with the `std`
+    /// feature one vector instruction (IEEE square root is correctly
+    /// rounded, so each lane has libm's result); libm's asm block cannot be
+    /// vectorized.
     #[inline(always)]
     fn sqrt_lanes<const N: usize>(mut a: [f64; N]) -> [f64; N] {
         for v in a.iter_mut() {
-            *v = v.sqrt();
+            *v = super::sqrt_f64(*v);
         }
         a
     }
@@ -247,7 +280,11 @@ mod lanes {
         const WIDTH: usize;
         /// Lane `l` is `f(l)`.
         fn from_lanes(f: impl FnMut(usize) -> f64) -> Self;
-        fn lane(self, l: usize) -> f64;
+        /// Lane `l`, read where the value is stored: taken by value, a
+        /// vector is stored to a temporary and one lane loaded back at a
+        /// variable offset, which stalls store forwarding (a fifth of the
+        /// eight-lane loop went into reading the states out for the log).
+        fn lane(&self, l: usize) -> f64;
         fn set_lane(&mut self, l: usize, v: f64);
         /// Lane `l` of a mask.
         fn mask_lane(m: Self::SimdBool, l: usize) -> bool;
@@ -259,7 +296,11 @@ mod lanes {
         m: &nalgebra::SMatrix<T, R, C>,
         l: usize,
     ) -> nalgebra::SMatrix<f64, R, C> {
-        m.map(|v| v.lane(l))
+        let mut out = nalgebra::SMatrix::<f64, R, C>::zeros();
+        for (o, v) in out.iter_mut().zip(m.iter()) {
+            *o = v.lane(l);
+        }
+        out
     }
 
     /// The matrix of lanes whose lane `l` is `f(l)`.
@@ -284,7 +325,7 @@ mod lanes {
     ) -> Option<nalgebra::SMatrix<T, M, N>> {
         let mut out = nalgebra::SMatrix::<T, M, N>::from_element(T::default());
         for l in 0..<T as Lanes>::WIDTH {
-            let r = f(l, s.map(|v| v.lane(l)))?;
+            let r = f(l, lane_of(s, l))?;
             for (o, v) in out.iter_mut().zip(r.iter()) {
                 o.set_lane(l, *v);
             }
@@ -431,7 +472,7 @@ mod lanes {
                     s: &nalgebra::SMatrix<Self, M, M>,
                     b: &nalgebra::SMatrix<Self, M, N>,
                 ) -> Option<nalgebra::SMatrix<Self, M, N>> {
-                    per_lane(s, |l, si| f64::cholesky_solve(&si, &b.map(|v| v.0[l])))
+                    per_lane(s, |l, si| f64::cholesky_solve(&si, &lane_of(b, l)))
                 }
                 fn try_inverse<const M: usize>(
                     s: &nalgebra::SMatrix<Self, M, M>,
@@ -451,7 +492,7 @@ mod lanes {
                     Self(a)
                 }
                 #[inline(always)]
-                fn lane(self, l: usize) -> f64 {
+                fn lane(&self, l: usize) -> f64 {
                     self.0[l]
                 }
                 #[inline(always)]

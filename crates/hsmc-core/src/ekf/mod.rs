@@ -201,13 +201,13 @@ impl<L: crate::real::Lanes> Ekf<L> {
     /// lane): for the steps a lane must take alone.
     pub fn lane(&self, l: usize) -> Ekf {
         use crate::real::lane_of;
-        let lane = |v: L| v.lane(l);
+        let lane = |v: &L| v.lane(l);
         let p = &self.params;
         Ekf {
             x: lane_of(&self.x, l),
             p: lane_of(&self.p, l),
             q: lane_of(&self.q, l),
-            r: self.r.map(lane),
+            r: self.r.each_ref().map(lane),
             measurement: self.measurement,
             variant: self.variant,
             implementation: self.implementation,
@@ -215,12 +215,12 @@ impl<L: crate::real::Lanes> Ekf<L> {
             params: VehicleParams {
                 mass: p.mass.lane(l),
                 gravity: p.gravity.lane(l),
-                inertia: p.inertia.map(lane),
-                drag: p.drag.map(lane),
+                inertia: p.inertia.each_ref().map(lane),
+                drag: p.drag.each_ref().map(lane),
                 fz_min: p.fz_min.lane(l),
                 fz_max: p.fz_max.lane(l),
             },
-            gate: self.gate.map(|g| g.map(lane)),
+            gate: self.gate.as_ref().map(|g| g.each_ref().map(lane)),
             max_rejections: self.max_rejections,
             rejections: self.rejections.lane(l),
         }

@@ -287,7 +287,7 @@ fn run_lanes<R: Reference, L: Lanes>(
             *p = if io[l].actuator_faults.is_empty() {
                 lane_of(&act.u, l)
             } else {
-                let w = act.w.map(|v| v.lane(l));
+                let w = act.w.each_ref().map(|v| v.lane(l));
                 io[l].actuator_faults.apply(t, &w, &cfg.rotors)
             };
         }
@@ -296,7 +296,7 @@ fn run_lanes<R: Reference, L: Lanes>(
             FilterInput::Current => est.filter(&act.u, &y_l, &masks, ts, t)?,
         }
         for l in 0..lanes {
-            let lane = |v: L| v.lane(l);
+            let lane = |v: &L| v.lane(l);
             deliver(
                 l,
                 &LogRow {
@@ -305,16 +305,16 @@ fn run_lanes<R: Reference, L: Lanes>(
                     x_hat: lane_of(&est.ekf.x, l),
                     y: y[l],
                     reference: r,
-                    attitude_ref: out.attitude_ref.map(lane),
+                    attitude_ref: out.attitude_ref.each_ref().map(lane),
                     u_cmd: lane_of(&out.u, l),
                     u: produced[l],
-                    w: act.w.map(lane),
+                    w: act.w.each_ref().map(lane),
                     thrust_clamped: L::mask_lane(act.thrust_clamped, l),
                     rotor_saturated: L::mask_lane(act.rotor_saturated, l),
-                    surfaces: out.surfaces.values.map(lane),
+                    surfaces: out.surfaces.values.each_ref().map(lane),
                     n_surfaces: out.surfaces.len,
-                    s_top: out.top.map(lane),
-                    lyapunov: out.lyapunov.map(lane),
+                    s_top: out.top.as_ref().map(lane),
+                    lyapunov: out.lyapunov.as_ref().map(lane),
                     nis: est.nis.lane(l),
                     nees: None,
                     ekf_status: est.status[l],
