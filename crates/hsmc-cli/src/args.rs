@@ -233,7 +233,8 @@ pub(crate) struct ReproduceArgs {
     #[arg(long, value_enum)]
     pub(crate) scenario: Scenario,
     /// Folder of published curves named `<scenario>_<signal>uav.csv`
-    /// [default: the checkout's reference/scenario1, else ../shared/reference/scenario1].
+    /// [default: ../shared/reference/scenario1 beside the working directory, else beside
+    /// the checkout hsmc was built in].
     #[arg(long)]
     pub(crate) reference_dir: Option<PathBuf>,
     /// Write each run's CSV and the deviations as JSON here.
@@ -260,7 +261,7 @@ pub(crate) struct PlotArgs {
     /// png or svg.
     #[arg(long, default_value = "png", value_parser = parse_format)]
     pub(crate) format: Format,
-    /// Overlay the published curves of this folder, dashed.
+    /// Overlay the published curves of this folder, dashed (default as for `reproduce`).
     #[arg(long)]
     pub(crate) reference_dir: Option<PathBuf>,
 }

@@ -141,9 +141,9 @@ fn reproduce_fails_a_run_that_stopped_early() {
     );
 }
 
-/// The checkout's copy of the published scenario-1 curves.
+/// The published scenario-1 curves, in the shared folder beside the checkout.
 fn published_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1")
+    hsmc_sim::shared::published_curves_dir()
 }
 
 fn rms_vs_published(rows: &[hsmc_sim::LogRow], key: &str, label: &str) -> f64 {

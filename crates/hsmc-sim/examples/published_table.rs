@@ -1,11 +1,11 @@
 //! Prints the table of `hsmc_sim::published` recomputed (scenario 1 from the
-//! checkout's reference/scenario1, 2 and 3 from the paper preset).
+//! shared folder's reference/scenario1, 2 and 3 from the paper preset).
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::published::{from_curves, resimulate, RESIMULATION_SEEDS};
 
 fn main() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
+    let dir = hsmc_sim::shared::published_curves_dir();
     let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();
     let order = [
         ControllerKind::Ahsmc,

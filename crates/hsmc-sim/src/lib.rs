@@ -14,6 +14,7 @@ pub mod output;
 pub mod perturb;
 pub mod published;
 pub mod runner;
+pub mod shared;
 pub mod sim;
 pub mod tune;
 pub mod user_reference;

@@ -1,10 +1,11 @@
 //! The paper's published tracking RMSE per method, scenario and axis: the
 //! targets the tuned configurations are judged against.
 //!
-//! Scenario 1 from the published curves (reference/scenario1, the RMSE of
-//! each method's curve against the published reference); scenarios 2 and 3,
-//! whose curves the paper does not publish as data, from the `paper`
-//! preset's re-simulation of the published model (which matches the
+//! Scenario 1 from the published curves (`../shared/reference/scenario1`,
+//! the RMSE of each method's curve against the published reference);
+//! scenarios 2 and 3, whose curves the shared folder does not hold (the
+//! authors' repository has their figures: docs/reproduce.md), from the
+//! `paper` preset's re-simulation of the published model (which matches the
 //! scenario-1 curves within 0.2 % on x, y, z), averaged over the held-out
 //! seeds 100..=199. [`resimulate`] and [`from_curves`] recompute them; a test
 //! checks the table against both.
@@ -160,8 +161,7 @@ mod tests {
     /// 100..=199 for scenarios 2 and 3 (to the table's 4 decimals).
     #[test]
     fn table_matches_its_sources() {
-        let dir =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
+        let dir = crate::shared::published_curves_dir();
         let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();
         for s in Scenario::ALL {
             for k in ControllerKind::ALL {

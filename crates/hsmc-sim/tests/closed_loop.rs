@@ -59,7 +59,7 @@ fn step_scenarios_converge() {
 }
 
 /// Scenario-1 RMSE of the published curves per HSMC and axis x, y, z, psi
-/// (`hsmc_sim::published`, whose test checks them against reference/scenario1).
+/// (`hsmc_sim::published`, whose test checks them against the published curves).
 fn published_s1() -> impl Iterator<Item = (ControllerKind, [f64; 4])> {
     ControllerKind::ALL
         .into_iter()

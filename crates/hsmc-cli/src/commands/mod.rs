@@ -35,6 +35,7 @@ use hsmc_sim::montecarlo::{self as mc, RunSummary};
 use hsmc_sim::output::markdown::{table_row, TABLE_HEAD};
 use hsmc_sim::output::{write_csv, write_json};
 use hsmc_sim::runner::{run, RunResult};
+use hsmc_sim::shared;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use std::path::{Path, PathBuf};
@@ -50,17 +51,20 @@ pub(crate) fn reference_dir(flag: Option<&Path>) -> Result<Option<PathBuf>> {
         }
         return Ok(Some(d.to_path_buf()));
     }
-    // The checkout's copy (from its root, or wherever this binary was built
-    // from), then the shared folder next to the checkout.
-    let built_from = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../reference/scenario1");
+    // The shared folder beside the working directory (a checkout's root),
+    // then the one beside the checkout this binary was built in.
     Ok([
-        PathBuf::from("reference/scenario1"),
-        built_from,
-        PathBuf::from("../shared/reference/scenario1"),
+        Path::new("../shared").join(shared::PUBLISHED_CURVES),
+        shared::shared_dir().join(shared::PUBLISHED_CURVES),
     ]
     .into_iter()
     .find(|p| p.is_dir()))
 }
+
+/// Said when no folder of published curves is found.
+pub(crate) const NO_PUBLISHED_CURVES: &str = "no published curves (no --reference-dir, no \
+    ../shared/reference/scenario1): they are the authors' MATLAB figures, converted by \
+    scripts/fig_to_csv.py (docs/reproduce.md)";
 
 pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config> {
     let base = preset.config();

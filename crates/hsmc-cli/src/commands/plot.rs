@@ -8,10 +8,10 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     let runs = run_all(&cfg, a.scenario, &[a.seed])?;
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
-    let dir = match &a.reference_dir {
-        Some(d) => reference_dir(Some(d))?,
-        None => None,
-    };
+    let dir = reference_dir(a.reference_dir.as_deref())?;
+    if dir.is_none() {
+        out!("{NO_PUBLISHED_CURVES}; figures without them");
+    }
     let n = write_figures(
         &a.out_dir,
         a.scenario,

@@ -5,6 +5,9 @@ use crate::args::*;
 
 pub(crate) fn cmd_report(a: &ReportArgs) -> Result<u8> {
     let dir = reference_dir(a.reference_dir.as_deref())?;
+    if dir.is_none() {
+        out!("{NO_PUBLISHED_CURVES}; report without them");
+    }
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
     let path = hsmc_report::report::write_report(&a.out_dir, dir.as_deref(), a.seed)

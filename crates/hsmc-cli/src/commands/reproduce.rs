@@ -26,7 +26,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
         }
     }
     let Some(dir) = dir else {
-        out!("no published curves: no --reference-dir and no default folder found; runs done, nothing compared");
+        out!("{NO_PUBLISHED_CURVES}; runs done, nothing compared");
         return Ok(code);
     };
     let devs = reproduce::compare(&dir, a.scenario.name(), &runs).map_err(usage)?;

@@ -141,8 +141,6 @@ pub fn mc_file(d: &Path, name: &str, controller: &str, runs: &str) -> String {
 }
 
 pub fn published(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../reference/scenario1")
-        .join(name);
+    let p = hsmc_sim::shared::published_curves_dir().join(name);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
