@@ -111,6 +111,39 @@ fn a_nan_channel_is_the_same_as_a_missing_one() {
     assert_eq!(a.ekf().p, b.ekf().p);
 }
 
+/// A non-finite reference is replaced by the last finite one: the
+/// controller then flies exactly as if that reference had been sent again
+/// (not towards zero), for every controller, and the step is counted.
+#[test]
+fn a_non_finite_reference_holds_the_last_finite_one() {
+    for kind in ControllerKind::ALL {
+        let cfg = FlightConfig {
+            controller: kind,
+            ..FlightConfig::default()
+        };
+        let mut a = FlightController::<f64>::new(&cfg).unwrap();
+        let mut b = a.clone();
+        let y = Measurement::full(State::from_element(0.01));
+        let r = RefSample {
+            vel: [0.2, -0.1, 0.3, 0.0],
+            ..RefSample::hold([3.0, -2.0, 5.0, 0.4])
+        };
+        a.step(&y, &r, 0.01);
+        b.step(&y, &r, 0.01);
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut broken = r;
+            broken.pos[1] = bad;
+            broken.acc[3] = bad;
+            let want = a.step(&y, &r, 0.01);
+            let got = b.step(&y, &broken, 0.01);
+            assert_eq!(got, want, "{kind:?}, reference with {bad}");
+            assert_eq!(b.output(), a.output(), "{kind:?}");
+        }
+        assert_eq!(b.counters().invalid_reference, 3);
+        assert_eq!(a.counters().invalid_reference, 0);
+    }
+}
+
 #[test]
 fn a_bad_configuration_is_refused_by_name() {
     let mut cfg = FlightConfig {

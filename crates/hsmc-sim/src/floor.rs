@@ -227,6 +227,27 @@ mod tests {
         assert!((f.manoeuvre_time - 2.0 * (d / az).sqrt()).abs() < 1e-12);
     }
 
+    /// A step straight down: gravity helps (a flipped vehicle could add its
+    /// thrust to it), so the z bound uses a = Fz_max/m + g and the target is
+    /// reachable at √(2D/a); braking upwards is limited to Fz_max/m - g, so
+    /// the rest-to-rest manoeuvre takes 2√(D/(Fz_max/m - g)) either way.
+    #[test]
+    fn a_downward_step_is_helped_by_gravity() {
+        let v = VehicleParams::default();
+        let (d, t) = (6.0, 15.0);
+        let f = setpoint_floor(&v, [0.0, 0.0, -d], t);
+        let down = v.fz_max / v.mass + v.gravity;
+        let up = v.fz_max / v.mass - v.gravity;
+        let t0 = (2.0 * d / down).sqrt();
+        let closed = (8.0 / 15.0 * d * d * t0 / t).sqrt();
+        assert!((f.axis[2] - closed).abs() < 1e-12, "{f:?}");
+        assert!((f.position - closed).abs() < 1e-9, "{f:?}");
+        assert!((f.reach_time - t0).abs() < 1e-12);
+        assert!((f.manoeuvre_time - 2.0 * (d / up).sqrt()).abs() < 1e-12);
+        let rise = setpoint_floor(&v, [0.0, 0.0, d], t);
+        assert!(rise.axis[2] > f.axis[2] && rise.manoeuvre_time == f.manoeuvre_time);
+    }
+
     /// Every controller, with the paper's and the tuned gains, stays above
     /// the floor on the set point (a floor a controller beat would be wrong).
     #[test]

@@ -291,3 +291,62 @@ fn motor_lag_is_a_first_order_lag_of_the_rotor_speeds() {
     }
     assert!(lagged_somewhere, "the lag never showed");
 }
+
+/// The simulator's gate tests each update against the chi-square quantile
+/// of that update's own degrees of freedom (tables at 0.6: 8 dof 8.3505,
+/// 9 dof 9.4136, 10 dof 10.4732, 11 dof 11.5298, 12 dof 12.5838, 13 dof
+/// 13.6356). With x, y, z at 20 Hz the fused channels alternate between 12
+/// and 9: a step is rejected iff its NIS exceeds its threshold, except the
+/// one after three rejections in a row (the gate reopens). Steps whose NIS
+/// lies between a neighbouring dof's threshold and its own are counted, so
+/// that a threshold one dof off would be seen.
+#[test]
+fn the_gate_tests_each_update_against_its_own_degrees_of_freedom() {
+    let mut cfg = Config::default();
+    cfg.ekf.gate_probability = 0.6;
+    // Q near zero (the plant has no process noise here): the NIS is then
+    // chi-square with its dof. The default Q = 1e-5 overstates the process
+    // noise and keeps every NIS near 1, far below the thresholds.
+    cfg.ekf.q = [1e-10; 12];
+    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
+    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
+    f.rate_hz = Some(20.0);
+    cfg.faults.push(f);
+    let r = fly(&cfg, Scenario::Square, ControllerKind::Ahsmc, 2);
+    let (mut in_a_row, mut reopened, mut telling) = (0, 0, 0);
+    let mut rejected = [0usize; 2];
+    for (k, row) in r.rows.iter().enumerate() {
+        let full = k % 5 == 0;
+        let (below, th, above) = if full {
+            (11.5298, 12.5838, 13.6356)
+        } else {
+            (8.3505, 9.4136, 10.4732)
+        };
+        telling += usize::from(row.nis > below && row.nis <= above);
+        match row.ekf_status {
+            EkfStatus::Rejected => {
+                assert!(
+                    row.nis > th - 1e-4,
+                    "step {k}: rejected with NIS {} <= {th}",
+                    row.nis
+                );
+                rejected[usize::from(full)] += 1;
+                in_a_row += 1;
+            }
+            EkfStatus::Updated => {
+                if row.nis > th + 1e-4 {
+                    assert!(in_a_row >= 3, "step {k}: NIS {} > {th} accepted", row.nis);
+                    reopened += 1;
+                }
+                in_a_row = 0;
+            }
+            EkfStatus::Predicted => panic!("step {k}: no channel fused"),
+        }
+    }
+    println!(
+        "rejected {rejected:?} (9, 12 dof), reopened {reopened}, near a threshold {telling} of {}",
+        r.rows.len()
+    );
+    assert!(rejected[0] > 100 && rejected[1] > 20, "{rejected:?}");
+    assert!(telling > 50, "only {telling} steps near a threshold");
+}

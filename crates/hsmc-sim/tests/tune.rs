@@ -125,3 +125,44 @@ fn target_objective_matches_its_definition() {
     let want = base + at[2] * 0.01 / m[2] / 4.0 + TARGET_PENALTY * 0.01;
     assert!((target_objective(&past, s, k) - want).abs() < 1e-9);
 }
+
+/// The ITAE and RMSE objectives by hand from the logged runs of the same
+/// seeds: `Σ_axes Σ_k t_k |e_k| Ts / T²` and `Σ_axes √(mean e²)`, averaged
+/// over the runs.
+#[test]
+fn itae_and_rmse_objectives_match_their_definitions_on_logged_runs() {
+    use hsmc_sim::metrics::tracking_errors;
+    use hsmc_sim::runner::{duration_of, run};
+    use hsmc_sim::user_reference::ReferenceSource;
+    let cfg = Config::default();
+    let (kind, scenario, seeds) = (ControllerKind::Pid, Scenario::Square, [3u64, 4]);
+    let src = ReferenceSource::Scenario(scenario);
+    let (ts, big_t) = (cfg.simulation.ts, duration_of(&cfg, &src));
+    let (mut itae, mut rmse) = (0.0, 0.0);
+    for seed in seeds {
+        let rows = run(&cfg, &src, kind, seed).unwrap().rows;
+        let mut sq = [0.0; 4];
+        for r in &rows {
+            for (a, e) in tracking_errors(r).into_iter().enumerate() {
+                itae += r.t * e.abs() * ts / (big_t * big_t) / seeds.len() as f64;
+                sq[a] += e * e;
+            }
+        }
+        rmse += sq
+            .iter()
+            .map(|s| (s / rows.len() as f64).sqrt())
+            .sum::<f64>()
+            / seeds.len() as f64;
+    }
+    for (objective, want) in [(Objective::Itae, itae), (Objective::Rmse, rmse)] {
+        let e = evaluate(&cfg, kind, &[scenario], &seeds, objective).unwrap();
+        assert!(
+            (e.objective - want).abs() < 1e-12 * want,
+            "{objective:?}: {} vs {want} by hand",
+            e.objective
+        );
+    }
+    // ∫ t |e| dt / T² <= mean |e| <= RMSE on every axis; the square's
+    // steps every 10 s keep it well above zero.
+    assert!(itae > 1e-3 && itae < rmse, "{itae} vs {rmse}");
+}

@@ -61,6 +61,16 @@ static void bad_input(void) {
     CHECK(hsmc_fc_new("pid", "[ekf]\nr = 3\n", HsmcPrecision_F64, &fc) == HSMC_INVALID_CONFIG, "bad TOML");
     hsmc_last_error(msg, sizeof msg);
     CHECK(strstr(msg, "line 2") != NULL, "message names the line: %s", msg);
+    /* Valid TOML the flight loop cannot fly, and a value out of range:
+       configuration errors too, naming the setting. */
+    CHECK(hsmc_fc_new("pid", "[simulation]\nestimate_delay = 1\n", HsmcPrecision_F64, &fc) == HSMC_INVALID_CONFIG,
+          "estimate delay");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "simulation.estimate_delay") != NULL, "message names the setting: %s", msg);
+    CHECK(hsmc_fc_new("ahsmc", "[ekf]\ngate_probability = 1.5\n", HsmcPrecision_F32, &fc) == HSMC_INVALID_CONFIG,
+          "gate probability");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "gate_probability") != NULL, "message names the setting: %s", msg);
     CHECK(hsmc_fc_new("pid", NULL, HsmcPrecision_F64, NULL) == HSMC_INVALID_ARGUMENT, "null out");
     CHECK(hsmc_fc_step(NULL, NULL, 0, NULL, 0.01, NULL) == HSMC_INVALID_ARGUMENT, "null fc");
     hsmc_last_error(msg, sizeof msg);

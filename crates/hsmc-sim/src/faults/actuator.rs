@@ -61,3 +61,59 @@ impl ActuatorFaults {
         wrench_from_rotor_squares(rotors, &w2)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rotor r (1-4) at 60 % loss: its w² scaled by 0.4 in the "+" mixer
+    /// `Fz = k_t Σ w²`, `C1 = l k_t (w4² - w2²)`, `C2 = l k_t (w3² - w1²)`,
+    /// `C3 = k_d (-w1² + w2² - w3² + w4²)`, written out per rotor.
+    #[test]
+    fn rotor_loss_weakens_the_named_rotor_only() {
+        let rotors = RotorParams::default();
+        let (kt, kd, l) = (rotors.kt, rotors.kd, rotors.arm);
+        let w_cmd = [400.0, 410.0, 420.0, 430.0];
+        let mut seen = Vec::new();
+        for r in 1..=4 {
+            let mut f = FaultConfig::new(FaultKind::RotorLoss, 1.0, 0.0);
+            f.rotor = Some(r);
+            f.loss = Some(0.6);
+            let mut a = ActuatorFaults::new(&[f], 0.01);
+            let before = a.apply(0.5, &w_cmd, &rotors);
+            let got = a.apply(1.5, &w_cmd, &rotors);
+            let sq: Vec<f64> = (0..4)
+                .map(|i| w_cmd[i] * w_cmd[i] * if i + 1 == r { 0.4 } else { 1.0 })
+                .collect();
+            let want = [
+                kt * (sq[0] + sq[1] + sq[2] + sq[3]),
+                l * kt * (sq[3] - sq[1]),
+                l * kt * (sq[2] - sq[0]),
+                kd * (-sq[0] + sq[1] - sq[2] + sq[3]),
+            ];
+            for i in 0..4 {
+                assert!(
+                    (got[i] - want[i]).abs() <= 1e-12 * want[0],
+                    "rotor {r}, wrench[{i}]: {} vs {}",
+                    got[i],
+                    want[i]
+                );
+            }
+            // Before the start: the commanded wrench, unweakened.
+            let full = kt * w_cmd.iter().map(|w| w * w).sum::<f64>();
+            assert!((before[0] - full).abs() <= 1e-12 * full);
+            seen.push(got);
+        }
+        for a in 0..4 {
+            for b in a + 1..4 {
+                assert_ne!(
+                    seen[a],
+                    seen[b],
+                    "rotors {} and {} give the same wrench",
+                    a + 1,
+                    b + 1
+                );
+            }
+        }
+    }
+}

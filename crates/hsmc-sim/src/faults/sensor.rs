@@ -84,3 +84,128 @@ impl SensorFaults {
         arrived
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TS: f64 = 0.01;
+    const STD: [f64; 12] = [
+        1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3, 7e-3, 8e-3, 9e-3, 1e-2, 1.1e-2, 1.2e-2,
+    ];
+
+    fn measurement() -> State {
+        State::from_fn(|i, _| 0.1 * i as f64 - 0.3)
+    }
+
+    fn on(kind: FaultKind, start: f64, duration: f64, channels: &[&str]) -> FaultConfig {
+        let mut f = FaultConfig::new(kind, start, duration);
+        f.channels = Some(channels.iter().map(|c| c.to_string()).collect());
+        f
+    }
+
+    /// The measurement after the faults at `t`, and the channels that arrived.
+    fn apply(faults: &[FaultConfig], t: f64) -> (State, ChannelMask) {
+        let mut s = SensorFaults::new(faults, &STD, 12, TS, 1);
+        let mut y = measurement();
+        let arrived = s.apply(t, &mut y);
+        (y, arrived)
+    }
+
+    /// A bias adds `b` to its channels while active (`y + b`), nothing before
+    /// or after; a drift adds `v (t - start)`.
+    #[test]
+    fn bias_adds_its_value_and_drift_grows_from_the_start() {
+        let y0 = measurement();
+        let mut bias = on(FaultKind::Bias, 1.0, 2.0, &["x", "psi"]);
+        bias.value = Some(0.3);
+        let mut drift = on(FaultKind::Drift, 1.0, 0.0, &["zd"]);
+        drift.value = Some(-0.2);
+        for (t, b, v) in [
+            (0.5, 0.0, 0.0),
+            (1.5, 0.3, -0.1),
+            (2.75, 0.3, -0.35),
+            (3.5, 0.0, -0.5),
+        ] {
+            let (y, arrived) = apply(&[bias.clone(), drift.clone()], t);
+            assert_eq!(arrived, 0xFFF);
+            for i in 0..12 {
+                let want = y0[i]
+                    + match i {
+                        0 | 5 => b,
+                        8 => v,
+                        _ => 0.0,
+                    };
+                assert!(
+                    (y[i] - want).abs() < 1e-12,
+                    "t = {t}, channel {i}: {} vs {want}",
+                    y[i]
+                );
+            }
+        }
+    }
+
+    /// At 20 Hz of a 100 Hz loop, from t = 0.3 s on: x, y, z arrive at
+    /// steps 30, 35, 40, ... only; before the start every step; the other
+    /// channels every step.
+    #[test]
+    fn a_lower_rate_delivers_every_fifth_sample_from_its_start() {
+        let mut f = on(FaultKind::Rate, 0.3, 0.0, &["x", "y", "z"]);
+        f.rate_hz = Some(20.0);
+        let mut s = SensorFaults::new(&[f], &STD, 12, TS, 1);
+        let mut fused = Vec::new();
+        for k in 0..60 {
+            let mut y = measurement();
+            let arrived = s.apply(k as f64 * TS, &mut y);
+            assert_eq!(
+                arrived & 0xFF8,
+                0xFF8,
+                "step {k}: the other channels arrive"
+            );
+            match arrived & 0b111 {
+                0b111 => fused.push(k),
+                0 => {}
+                m => panic!("step {k}: partial mask {m:b}"),
+            }
+            assert_eq!(y, measurement(), "a rate fault does not change values");
+        }
+        let want: Vec<usize> = (0..30).chain((30..60).step_by(5)).collect();
+        assert_eq!(fused, want);
+    }
+
+    /// Dropout removes its channels from the mask while active.
+    #[test]
+    fn dropout_removes_its_channels_while_active() {
+        let f = on(FaultKind::Dropout, 1.0, 0.5, &["y", "thetad"]);
+        assert_eq!(apply(&[f.clone()], 0.99).1, 0xFFF);
+        assert_eq!(apply(&[f.clone()], 1.2).1, 0xFFF & !(1 << 1 | 1 << 10));
+        assert_eq!(apply(&[f], 1.5).1, 0xFFF);
+    }
+
+    /// With `fraction` 1 every step carries an outlier: each chosen channel
+    /// moves by exactly `sigma` of its own standard deviation, either sign,
+    /// and both signs occur.
+    #[test]
+    fn outliers_are_sigma_standard_deviations_of_their_channel() {
+        let mut f = on(FaultKind::Outliers, 0.0, 0.0, &["x", "phi", "psid"]);
+        f.fraction = Some(1.0);
+        f.sigma = Some(3.0);
+        let mut s = SensorFaults::new(&[f], &STD, 12, TS, 5);
+        let y0 = measurement();
+        let mut signs = [0usize; 2];
+        for k in 0..40 {
+            let mut y = measurement();
+            s.apply(k as f64 * TS, &mut y);
+            for i in 0..12 {
+                let d = y[i] - y0[i];
+                if [0, 3, 11].contains(&i) {
+                    assert!((d.abs() - 3.0 * STD[i]).abs() < 1e-12, "channel {i}: {d}");
+                    signs[usize::from(d > 0.0)] += 1;
+                } else {
+                    assert_eq!(d, 0.0, "channel {i}");
+                }
+            }
+        }
+        assert!(signs[0] > 20 && signs[1] > 20, "{signs:?}");
+    }
+}

@@ -188,27 +188,89 @@ mod tests {
         assert_eq!(one_minus_cosine_gust(6.0, 4.5, 4.0), 0.0);
     }
 
+    /// MIL-F-8785C §3.7.2.3 at h = 100 ft, W20 = 15 m/s, worked by hand:
+    /// 0.177 + 0.000823·100 = 0.2593; σ_w = 1.5 m/s, σ_u = σ_v = 1.5 ·
+    /// 0.2593^-0.4 = 2.57377 m/s; L_w = 100 ft = 30.48 m, L_u = L_v =
+    /// 100 / 0.2593^1.2 ft = 153.976 m. The lateral axis has the
+    /// longitudinal intensity and scale (not half of them, not L_w).
     #[test]
     fn low_altitude_intensities_follow_mil_f_8785c() {
-        // h = 100 ft: 0.177 + 0.0823 = 0.2593; σ_u/σ_w = 0.2593^-0.4 = 1.7165.
         let (s, l) = dryden_low_altitude(15.0, 100.0 * FT);
         assert!((s[2] - 1.5).abs() < 1e-12);
-        assert!((s[0] / s[2] - 0.2593f64.powf(-0.4)).abs() < 1e-12);
-        assert!((l[2] - 100.0 * FT).abs() < 1e-12);
-        assert!((l[0] - 100.0 / 0.2593f64.powf(1.2) * FT).abs() < 1e-9);
+        for axis in [0, 1] {
+            assert!(
+                (s[axis] - 2.573_773_069).abs() < 1e-8,
+                "σ[{axis}] = {}",
+                s[axis]
+            );
+            assert!(
+                (l[axis] - 153.975_613_279).abs() < 1e-8,
+                "L[{axis}] = {}",
+                l[axis]
+            );
+        }
+        assert!((l[2] - 30.48).abs() < 1e-12);
+        // h = 10 m (32.8 ft), the suite's altitude: L_u = L_v = 67.366 m, L_w = 10 m.
+        let (s, l) = dryden_low_altitude(15.0, 10.0);
+        assert!(
+            (l[0] - 67.365_951_224).abs() < 1e-8 && l[1] == l[0] && (l[2] - 10.0).abs() < 1e-12
+        );
+        assert!((s[0] - 2.832_944_553).abs() < 1e-8 && s[1] == s[0]);
+        // Below 10 ft and above 1000 ft the low-altitude form is held at its ends.
+        assert_eq!(
+            dryden_low_altitude(15.0, 1.0),
+            dryden_low_altitude(15.0, 2.0)
+        );
+        assert_eq!(
+            dryden_low_altitude(15.0, 900.0),
+            dryden_low_altitude(15.0, 400.0)
+        );
+        assert_ne!(
+            dryden_low_altitude(15.0, 200.0),
+            dryden_low_altitude(15.0, 400.0)
+        );
+    }
+
+    /// Relative standard error of a Welch band estimate: `m` adjacent bins
+    /// of `k` Hann-windowed segments of `n` samples that overlap by half.
+    /// Periodogram ordinates of a locally flat spectrum correlate as
+    /// `ρ = |Σ w_a w_b e^(-2πi j t/n)|² / (Σ w²)²` (j bins apart, within a
+    /// segment or between neighbours); the band sum's variance is the sum of
+    /// all those correlations (the degrees of freedom are 2 (m k)² / Σρ).
+    fn welch_band_relative_se(win: &[f64], m: usize, k: usize) -> f64 {
+        let n = win.len();
+        let wss: f64 = win.iter().map(|w| w * w).sum();
+        let rho = |j: usize, shift: usize| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for t in 0..n - shift {
+                let ph = -2.0 * std::f64::consts::PI * (j * t) as f64 / n as f64;
+                let w = win[t] * win[t + shift];
+                re += w * ph.cos();
+                im += w * ph.sin();
+            }
+            (re * re + im * im) / (wss * wss)
+        };
+        let band = |shift: usize| -> f64 {
+            (0..m)
+                .map(|a| (0..m).map(|b| rho(a.abs_diff(b), shift)).sum::<f64>())
+                .sum()
+        };
+        let var = k as f64 * band(0) + 2.0 * (k - 1) as f64 * band(n / 2);
+        var.sqrt() / (m * k) as f64
     }
 
     /// Welch estimate of the one-sided PSD (per rad/s) against the analytic
-    /// Dryden spectrum, per axis, in bands from 0.02 to 2 Hz, and the
-    /// variance against σ². Tolerances: 40 segments × 3-33 bins per band give
-    /// a relative standard error of 3-9 %; 20 % is over 2 standard errors
-    /// at the narrowest band (plus the held-noise discretisation, < 1 % below
-    /// 2 Hz at dt = 0.01).
-    #[test]
-    fn simulated_dryden_spectrum_matches_the_analytic_psd() {
+    /// Dryden spectrum, per axis, in bands from 0.03 to 2 Hz, and the
+    /// variance against σ². The tolerances come from the estimates' own
+    /// sampling error: 4 standard errors (the band's from its degrees of
+    /// freedom, [`welch_band_relative_se`]; the variance's `√(2 T / T_rec)`
+    /// with the filter time constant T) plus 2 % for the held-noise
+    /// discretisation and the window's leakage (the mean ratio over 20
+    /// seeds is within 1 % of 1 in every band).
+    fn dryden_spectrum_matches(seed: u64) {
         let (dt, v, w20, h) = (0.01, 5.0, 15.0, 10.0);
         let (sigma, scale) = dryden_low_altitude(w20, h);
-        let mut d = DrydenTurbulence::new(w20, h, v, dt, 7);
+        let mut d = DrydenTurbulence::new(w20, h, v, dt, seed);
         d.warm_up();
         let seg = 16384usize;
         let nseg = 40;
@@ -217,13 +279,15 @@ mod tests {
             .map(|k| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * k as f64 / seg as f64).cos())
             .collect();
         let wss: f64 = win.iter().map(|w| w * w).sum();
+        // Segments overlapping by half: 2 nseg - 1 of them.
+        let starts: Vec<usize> = (0..2 * nseg - 1).map(|s| s * seg / 2).collect();
+        let record = x.len() as f64 * dt;
         for axis in 0..3 {
             let var = x.iter().map(|s| s[axis] * s[axis]).sum::<f64>() / x.len() as f64;
-            // The u axis has T = 13 s: an 6500 s record holds ~250 time
-            // constants, so the variance estimate's error is about 9 %.
+            let tol = 4.0 * (2.0 * scale[axis] / v / record).sqrt() + 0.02;
             assert!(
-                (var / (sigma[axis] * sigma[axis]) - 1.0).abs() < 0.25,
-                "axis {axis}: variance {var} vs σ² {}",
+                (var / (sigma[axis] * sigma[axis]) - 1.0).abs() < tol,
+                "seed {seed}, axis {axis}: variance {var} vs σ² {} (tolerance {tol:.3})",
                 sigma[axis] * sigma[axis]
             );
             for (f_lo, f_hi) in [(0.03, 0.05), (0.1, 0.12), (0.5, 0.55), (1.8, 2.0)] {
@@ -233,15 +297,23 @@ mod tests {
                 );
                 let mut est = 0.0;
                 let mut ana = 0.0;
-                for s in 0..nseg {
-                    let chunk = &x[s * seg..(s + 1) * seg];
+                for &s0 in &starts {
+                    let chunk = &x[s0..s0 + seg];
                     for k in k_lo..=k_hi {
                         let om = 2.0 * std::f64::consts::PI * k as f64 / (seg as f64 * dt);
+                        // e^(-i ω n dt) by rotation, renormalised every 1024 steps.
+                        let (c, s) = ((om * dt).cos(), -(om * dt).sin());
+                        let (mut pr, mut pi) = (1.0, 0.0);
                         let (mut re, mut im) = (0.0, 0.0);
-                        for (n, c) in chunk.iter().enumerate() {
-                            let ph = om * n as f64 * dt;
-                            re += win[n] * c[axis] * ph.cos();
-                            im -= win[n] * c[axis] * ph.sin();
+                        for (n, v) in chunk.iter().enumerate() {
+                            let wv = win[n] * v[axis];
+                            re += wv * pr;
+                            im += wv * pi;
+                            (pr, pi) = (pr * c - pi * s, pr * s + pi * c);
+                            if n % 1024 == 1023 {
+                                let ph = -om * (n + 1) as f64 * dt;
+                                (pr, pi) = (ph.cos(), ph.sin());
+                            }
                         }
                         // Two-sided S(f) = dt |X|² / Σw²; one-sided per rad/s = S / π.
                         est += dt * (re * re + im * im) / wss / std::f64::consts::PI;
@@ -249,11 +321,31 @@ mod tests {
                     }
                 }
                 let ratio = est / ana;
+                let se = welch_band_relative_se(&win, k_hi - k_lo + 1, starts.len());
+                let tol = 4.0 * se + 0.02;
                 assert!(
-                    (ratio - 1.0).abs() < 0.2,
-                    "axis {axis}, {f_lo}-{f_hi} Hz: simulated/analytic PSD = {ratio:.3}"
+                    (ratio - 1.0).abs() < tol,
+                    "seed {seed}, axis {axis}, {f_lo}-{f_hi} Hz: simulated/analytic PSD = {ratio:.3} (tolerance {tol:.3})"
                 );
+                if std::env::var_os("HSMC_PRINT_DRYDEN").is_some() {
+                    println!("seed {seed} axis {axis} band {f_lo}-{f_hi}: ratio {ratio:.4} se {se:.4} z {:.2}", (ratio - 1.0) / se);
+                }
             }
+        }
+    }
+
+    #[test]
+    fn simulated_dryden_spectrum_matches_the_analytic_psd() {
+        dryden_spectrum_matches(7);
+    }
+
+    /// The same for seeds 1..=20 (about 20 s):
+    /// `cargo test --release -p hsmc-sim dryden -- --ignored`.
+    #[test]
+    #[ignore]
+    fn simulated_dryden_spectrum_matches_for_twenty_seeds() {
+        for seed in 1..=20 {
+            dryden_spectrum_matches(seed);
         }
     }
 }

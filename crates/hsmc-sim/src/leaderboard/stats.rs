@@ -132,6 +132,36 @@ mod tests {
         assert_eq!(e, bootstrap_mean(&v, 1));
     }
 
+    /// The interval's ends are the 51st and 1951st smallest of the 2000
+    /// resampled means (0-based order statistics 50 and 1950: 2.5 % of them
+    /// lie below the lower end, 2.5 % above the upper one), resampled here
+    /// by hand from the same stream.
+    #[test]
+    fn bootstrap_ends_are_the_50th_and_1950th_order_statistics() {
+        let v: Vec<f64> = (0..37).map(|i| ((i * 7919) % 101) as f64 / 10.0).collect();
+        let seed = 11;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut means: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
+            .map(|_| {
+                (0..v.len())
+                    .map(|_| v[rng.random_range(0..v.len())])
+                    .sum::<f64>()
+                    / v.len() as f64
+            })
+            .collect();
+        means.sort_by(f64::total_cmp);
+        let e = bootstrap_mean(&v, seed);
+        assert_eq!(e.lo, means[50]);
+        assert_eq!(e.hi, means[1950]);
+        assert_ne!(
+            means[49], means[50],
+            "the order statistics must differ to tell them apart"
+        );
+        assert_ne!(means[1950], means[1951]);
+        assert_eq!(e.mean, v.iter().sum::<f64>() / v.len() as f64);
+        assert!(bootstrap_mean(&[], 1).mean.is_nan());
+    }
+
     #[test]
     fn wilson_interval_matches_the_closed_form() {
         // 0 of 100: [0, z²/(n + z²)] = [0, 0.0370].

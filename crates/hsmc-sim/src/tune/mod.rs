@@ -23,6 +23,8 @@ pub use space::{patch, search_space, Gain};
 
 /// Half-width of the search box in decades.
 pub const DECADES: f64 = 1.0;
+/// Cost per squared decade a candidate lies outside the search box.
+pub const OUTSIDE_PENALTY: f64 = 100.0;
 /// Cost of a diverged run: this plus the same times the share of the run it
 /// did not fly.
 pub const DIVERGED_COST: f64 = 100.0;
@@ -275,6 +277,13 @@ pub struct TuneResult {
     pub history: Vec<f64>,
 }
 
+/// The minimised cost of the normalised point `u` whose clamped gains
+/// scored `cost`: a point outside the box costs [`OUTSIDE_PENALTY`] per
+/// squared decade it lay outside.
+fn penalised(cost: f64, outside: f64) -> f64 {
+    cost + OUTSIDE_PENALTY * outside
+}
+
 /// Gains of the normalised point `u` (clamped to the box) and the
 /// squared distance it lay outside.
 fn gains_of(space: &[Gain], u: &[f64]) -> (Vec<f64>, f64) {
@@ -319,7 +328,7 @@ pub fn tune(
     let dim = space.len();
     let objective = |u: &cmaes::DVector<f64>| -> f64 {
         let (gains, outside) = gains_of(&space, u.as_slice());
-        let cost = match score(&gains) {
+        let scored = match score(&gains) {
             Ok(e) => e.cost,
             Err(err) => {
                 // A candidate the validation refuses (cannot happen inside
@@ -330,7 +339,8 @@ pub fn tune(
                     .get_or_insert(err);
                 4.0 * DIVERGED_COST
             }
-        } + 100.0 * outside;
+        };
+        let cost = penalised(scored, outside);
         let mut h = history.lock().unwrap_or_else(|p| p.into_inner());
         h.push(cost);
         tick(h.len(), cost);
@@ -363,4 +373,40 @@ pub fn tune(
         after,
         history: history.into_inner().unwrap_or_else(|p| p.into_inner()),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gain(initial: f64) -> Gain {
+        Gain {
+            section: "s",
+            field: "k",
+            elements: &[],
+            initial,
+        }
+    }
+
+    /// Inside the box a point maps to `g0 · 10^u` at no cost; outside, it
+    /// is clamped to the box and costs more the farther out it lies, by
+    /// [`OUTSIDE_PENALTY`] per squared decade.
+    #[test]
+    fn a_point_outside_the_box_is_clamped_and_costs_more_with_distance() {
+        let space = [gain(2.0), gain(0.5)];
+        let (g, out) = gains_of(&space, &[0.5, -1.0]);
+        assert_eq!(out, 0.0);
+        assert!((g[0] - 2.0 * 10f64.sqrt()).abs() < 1e-12 && (g[1] - 0.05).abs() < 1e-15);
+        let mut last = penalised(1.0, out);
+        assert_eq!(last, 1.0);
+        for d in [0.1, 0.5, 1.0, 3.0] {
+            let (g, out) = gains_of(&space, &[1.0 + d, -1.0 - d]);
+            assert_eq!(g, vec![20.0, 0.05], "clamped onto the box");
+            assert!((out - 2.0 * d * d).abs() < 1e-12, "{out}");
+            let cost = penalised(1.0, out);
+            assert!((cost - (1.0 + OUTSIDE_PENALTY * 2.0 * d * d)).abs() < 1e-9);
+            assert!(cost > last, "{d} decades out: {cost} not above {last}");
+            last = cost;
+        }
+    }
 }

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Mutation testing (cargo-mutants) of hsmc-core, hsmc-sim and hsmc-ffi on the
+# fast `mutants` profile (no LTO, 16 codegen units, incremental: a mutant
+# rebuilds in seconds). Hours for everything, so not in CI; for maintainers.
+#
+#   scripts/mutants.sh GROUP [-- CARGO-MUTANTS FLAGS]
+#
+# GROUP is one module with the tests that check it (each mutant runs only
+# those, so a score is a lower bound), or `all` (every mutant of the three
+# crates against all their tests):
+#   faults       hsmc-sim src/faults/      lib, tests/faults.rs, tests/golden.rs
+#   leaderboard  hsmc-sim src/leaderboard/ lib, tests/leaderboard.rs
+#   tune         hsmc-sim src/tune/        lib, tests/tune.rs
+#   floor        hsmc-sim src/floor.rs     lib
+#   metrics      hsmc-sim src/metrics.rs   lib, tests/golden.rs
+#   flight       hsmc-core src/flight.rs   lib, tests/flight_api.rs
+#   ffi          hsmc-ffi                  all its tests (the C program too)
+# Results in mutants.out/GROUP/ (caught.txt, missed.txt, unviable.txt,
+# timeout.txt). After a fix, `scripts/mutants.sh GROUP -- --iterate`
+# retries only the mutants that were missed. Installs cargo-mutants from
+# the crate registry if it is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+group=${1:-}
+[ $# -gt 0 ] && shift
+[ "${1:-}" = "--" ] && shift
+command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
+# The copy cargo-mutants builds in is elsewhere: name the shared folder.
+HSMC_SHARED_DIR="$(cd .. && pwd)/shared"
+export HSMC_SHARED_DIR
+common=(--profile mutants --copy-vcs true --output "mutants.out/$group")
+tests() { for t in "$@"; do printf -- '--cargo-test-arg=%s\n' "$t"; done; }
+case "$group" in
+  faults)      args=(-p hsmc-sim -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden)) ;;
+  leaderboard) args=(-p hsmc-sim -f 'crates/hsmc-sim/src/leaderboard/*.rs' $(tests --lib --test=leaderboard)) ;;
+  tune)        args=(-p hsmc-sim -f 'crates/hsmc-sim/src/tune/*.rs' $(tests --lib --test=tune)) ;;
+  floor)       args=(-p hsmc-sim -f crates/hsmc-sim/src/floor.rs $(tests --lib)) ;;
+  metrics)     args=(-p hsmc-sim -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden)) ;;
+  flight)      args=(-p hsmc-core -f crates/hsmc-core/src/flight.rs $(tests --lib --test=flight_api)) ;;
+  ffi)         args=(-p hsmc-ffi) ;;
+  all)         args=(-p hsmc-core -p hsmc-sim -p hsmc-ffi) ;;
+  *) echo "usage: scripts/mutants.sh faults|leaderboard|tune|floor|metrics|flight|ffi|all [-- FLAGS]" >&2; exit 2 ;;
+esac
+exec cargo mutants "${common[@]}" "${args[@]}" "$@"
