@@ -265,8 +265,9 @@ mod tests {
     /// sampling error: 4 standard errors (the band's from its degrees of
     /// freedom, [`welch_band_relative_se`]; the variance's `√(2 T / T_rec)`
     /// with the filter time constant T) plus 2 % for the held-noise
-    /// discretisation and the window's leakage (the mean ratio over 20
-    /// seeds is within 1 % of 1 in every band).
+    /// discretisation and the window's leakage. Over seeds 1..=20 the mean
+    /// ratio per band is 0.977-1.032 and the standard deviation of
+    /// (ratio - 1) / se is 0.92-1.25: the standard errors are the right size.
     fn dryden_spectrum_matches(seed: u64) {
         let (dt, v, w20, h) = (0.01, 5.0, 15.0, 10.0);
         let (sigma, scale) = dryden_low_altitude(w20, h);
