@@ -15,8 +15,8 @@
 #   metrics      hsmc-sim src/metrics.rs   lib, tests/golden.rs
 #   flight       hsmc-core src/flight.rs   lib, tests/flight_api.rs
 #   ffi          hsmc-ffi                  all its tests (the C program too)
-# Results in mutants.out/GROUP/ (caught.txt, missed.txt, unviable.txt,
-# timeout.txt). After a fix, `scripts/mutants.sh GROUP -- --iterate`
+# Results in mutants.out/GROUP/mutants.out/ (caught.txt, missed.txt,
+# unviable.txt, timeout.txt, outcomes.json). After a fix, `scripts/mutants.sh GROUP -- --iterate`
 # retries only the mutants that were missed. Installs cargo-mutants from
 # the crate registry if it is missing.
 set -euo pipefail
@@ -30,15 +30,19 @@ HSMC_SHARED_DIR="$(cd .. && pwd)/shared"
 export HSMC_SHARED_DIR
 common=(--profile mutants --copy-vcs true --output "mutants.out/$group")
 tests() { for t in "$@"; do printf -- '--cargo-test-arg=%s\n' "$t"; done; }
+# The published table's test re-simulates 1000 runs (30 s at this profile)
+# and checks none of these modules.
+skip_slow=$(tests -- --skip published::)
 case "$group" in
-  faults)      args=(-p hsmc-sim -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden)) ;;
-  leaderboard) args=(-p hsmc-sim -f 'crates/hsmc-sim/src/leaderboard/*.rs' $(tests --lib --test=leaderboard)) ;;
-  tune)        args=(-p hsmc-sim -f 'crates/hsmc-sim/src/tune/*.rs' $(tests --lib --test=tune)) ;;
-  floor)       args=(-p hsmc-sim -f crates/hsmc-sim/src/floor.rs $(tests --lib)) ;;
-  metrics)     args=(-p hsmc-sim -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden)) ;;
+  faults)      args=(-p hsmc-sim -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden) $skip_slow) ;;
+  leaderboard) args=(-p hsmc-sim -f 'crates/hsmc-sim/src/leaderboard/*.rs' $(tests --lib --test=leaderboard) $skip_slow) ;;
+  tune)        args=(-p hsmc-sim -f 'crates/hsmc-sim/src/tune/*.rs' $(tests --lib --test=tune) $skip_slow) ;;
+  floor)       args=(-p hsmc-sim -f crates/hsmc-sim/src/floor.rs $(tests --lib) $skip_slow) ;;
+  metrics)     args=(-p hsmc-sim -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden) $skip_slow) ;;
   flight)      args=(-p hsmc-core -f crates/hsmc-core/src/flight.rs $(tests --lib --test=flight_api)) ;;
   ffi)         args=(-p hsmc-ffi) ;;
   all)         args=(-p hsmc-core -p hsmc-sim -p hsmc-ffi) ;;
   *) echo "usage: scripts/mutants.sh faults|leaderboard|tune|floor|metrics|flight|ffi|all [-- FLAGS]" >&2; exit 2 ;;
 esac
+mkdir -p "mutants.out/$group"
 exec cargo mutants "${common[@]}" "${args[@]}" "$@"

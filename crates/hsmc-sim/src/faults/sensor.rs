@@ -177,8 +177,11 @@ mod tests {
     #[test]
     fn dropout_removes_its_channels_while_active() {
         let f = on(FaultKind::Dropout, 1.0, 0.5, &["y", "thetad"]);
-        assert_eq!(apply(&[f.clone()], 0.99).1, 0xFFF);
-        assert_eq!(apply(&[f.clone()], 1.2).1, 0xFFF & !(1 << 1 | 1 << 10));
+        assert_eq!(apply(std::slice::from_ref(&f), 0.99).1, 0xFFF);
+        assert_eq!(
+            apply(std::slice::from_ref(&f), 1.2).1,
+            0xFFF & !(1 << 1 | 1 << 10)
+        );
         assert_eq!(apply(&[f], 1.5).1, 0xFFF);
     }
 
