@@ -145,12 +145,13 @@ mod tests {
         }
     }
 
-    /// At 20 Hz of a 100 Hz loop, from t = 0.3 s on: x, y, z arrive at
-    /// steps 30, 35, 40, ... only; before the start every step; the other
+    /// At 20 Hz of a 100 Hz loop, from t = 0.32 s on: x, y, z arrive at
+    /// steps 32, 37, 42, ... only (counted from the start, which is not a
+    /// multiple of the period); before the start every step; the other
     /// channels every step.
     #[test]
     fn a_lower_rate_delivers_every_fifth_sample_from_its_start() {
-        let mut f = on(FaultKind::Rate, 0.3, 0.0, &["x", "y", "z"]);
+        let mut f = on(FaultKind::Rate, 0.32, 0.0, &["x", "y", "z"]);
         f.rate_hz = Some(20.0);
         let mut s = SensorFaults::new(&[f], &STD, 12, TS, 1);
         let mut fused = Vec::new();
@@ -169,7 +170,7 @@ mod tests {
             }
             assert_eq!(y, measurement(), "a rate fault does not change values");
         }
-        let want: Vec<usize> = (0..30).chain((30..60).step_by(5)).collect();
+        let want: Vec<usize> = (0..32).chain((32..60).step_by(5)).collect();
         assert_eq!(fused, want);
     }
 
