@@ -10,7 +10,7 @@
 //! It bounds what eight lanes can gain over the scalar loop: the scalar
 //! EKF's 12×12 covariance work is already four-wide (AVX2), so eight lanes
 //! in AVX-512 can speed it up at most by the ratio of the two lane rates
-//! printed here (BENCHMARKS.md, session 10).
+//! printed here (BENCHMARKS.md; the measurements in CHANGELOG.md).
 
 #[cfg(target_arch = "x86_64")]
 mod probe {

@@ -27,7 +27,7 @@ fn normal(rng: &mut ChaCha8Rng) -> f64 {
 
 /// Standard normals drawn ahead from one stream, in the stream's order: the
 /// same values, drawn in a tight loop instead of one at a time between the
-/// stages of a step (Monte Carlo 12 % faster, BENCHMARKS.md session 9).
+/// stages of a step (Monte Carlo 12 % faster, measured in CHANGELOG.md).
 struct Ahead {
     rng: ChaCha8Rng,
     buf: [f64; AHEAD],
