@@ -153,15 +153,20 @@ fn the_gate_keeps_outliers_out_of_the_estimate() {
     }
 }
 
+/// x, y, z measured at 20 Hz (of the 100 Hz loop) for the whole run.
+fn position_at_20_hz() -> FaultConfig {
+    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
+    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
+    f.rate_hz = Some(20.0);
+    f
+}
+
 /// A measurement at 20 Hz on x, y, z: the EKF fuses those channels one
 /// step in five and the others every step, and tracking still works.
 #[test]
 fn a_slow_position_sensor_is_fused_at_its_rate() {
     let mut cfg = Config::default();
-    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
-    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
-    f.rate_hz = Some(20.0);
-    cfg.faults.push(f);
+    cfg.faults.push(position_at_20_hz());
     let slow = fly(&cfg, Scenario::Square, ControllerKind::Ahsmc, 1);
     let fast = fly(
         &Config::default(),
@@ -308,10 +313,7 @@ fn the_gate_tests_each_update_against_its_own_degrees_of_freedom() {
     // chi-square with its dof. The default Q = 1e-5 overstates the process
     // noise and keeps every NIS near 1, far below the thresholds.
     cfg.ekf.q = [1e-10; 12];
-    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
-    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
-    f.rate_hz = Some(20.0);
-    cfg.faults.push(f);
+    cfg.faults.push(position_at_20_hz());
     let r = fly(&cfg, Scenario::Square, ControllerKind::Ahsmc, 2);
     let (mut in_a_row, mut reopened, mut telling) = (0, 0, 0);
     let mut rejected = [0usize; 2];
