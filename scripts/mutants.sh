@@ -29,10 +29,12 @@ command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
 HSMC_SHARED_DIR="$(cd .. && pwd)/shared"
 export HSMC_SHARED_DIR
 common=(--profile mutants --copy-vcs true --output "mutants.out/$group")
-tests() { for t in "$@"; do printf -- '--cargo-test-arg=%s\n' "$t"; done; }
+# The test targets go to every cargo call (-C), so that a mutant's build
+# compiles only the test binaries that run.
+tests() { for t in "$@"; do printf -- '--cargo-arg=%s\n' "$t"; done; }
 # The published table's test re-simulates 1000 runs (30 s at this profile)
 # and checks none of these modules.
-skip_slow=$(tests -- --skip published::)
+skip_slow=$(for t in -- --skip published::; do printf -- '--cargo-test-arg=%s\n' "$t"; done)
 case "$group" in
   faults)      args=(-p hsmc-sim -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden) $skip_slow) ;;
   leaderboard) args=(-p hsmc-sim -f 'crates/hsmc-sim/src/leaderboard/*.rs' $(tests --lib --test=leaderboard) $skip_slow) ;;
