@@ -422,3 +422,25 @@ fn check_parameters(cfg: &FlightConfig) -> Result<(), FlightError> {
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A covariance that is not positive definite makes the update fail:
+    /// the failure is counted and the step reports the measurement rejected.
+    #[test]
+    fn a_filter_error_is_counted_and_rejects_the_update() {
+        let mut fc = FlightController::<f64>::new(&FlightConfig::default()).unwrap();
+        fc.ekf.p = -crate::Mat12::identity();
+        let cmd = fc.step(
+            &Measurement::full(State::zeros()),
+            &RefSample::default(),
+            0.01,
+        );
+        assert_eq!(fc.counters().filter_errors, 1);
+        assert_eq!(fc.update_status(), UpdateStatus::Rejected);
+        assert!(cmd.measurement_rejected);
+        assert_eq!(fc.counters().gate_rejections, 0);
+    }
+}

@@ -130,16 +130,31 @@ fn a_non_finite_reference_holds_the_last_finite_one() {
         };
         a.step(&y, &r, 0.01);
         b.step(&y, &r, 0.01);
+        // Each of the four fields alone, then two at once.
+        let mut broken_samples = Vec::new();
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for field in 0..4 {
+                let mut broken = r;
+                [
+                    &mut broken.pos,
+                    &mut broken.vel,
+                    &mut broken.acc,
+                    &mut broken.jerk,
+                ][field][1] = bad;
+                broken_samples.push(broken);
+            }
             let mut broken = r;
             broken.pos[1] = bad;
             broken.acc[3] = bad;
+            broken_samples.push(broken);
+        }
+        for broken in &broken_samples {
             let want = a.step(&y, &r, 0.01);
-            let got = b.step(&y, &broken, 0.01);
-            assert_eq!(got, want, "{kind:?}, reference with {bad}");
+            let got = b.step(&y, broken, 0.01);
+            assert_eq!(got, want, "{kind:?}, reference {broken:?}");
             assert_eq!(b.output(), a.output(), "{kind:?}");
         }
-        assert_eq!(b.counters().invalid_reference, 3);
+        assert_eq!(b.counters().invalid_reference, 15);
         assert_eq!(a.counters().invalid_reference, 0);
     }
 }
@@ -187,4 +202,55 @@ fn reset_is_new() {
     let mut again = fresh.clone();
     let y = Measurement::full(State::from_element(0.2));
     assert_eq!(used.step(&y, &r, 0.01), again.step(&y, &r, 0.01));
+}
+
+/// A period that is not finite or not in (0, 1] s skips the prediction and
+/// is counted; a step without any channel is prediction only, a full one
+/// is fused.
+#[test]
+fn bad_periods_skip_the_prediction_and_the_status_says_what_was_fused() {
+    let mut fc = FlightController::<f64>::new(&FlightConfig::default()).unwrap();
+    let none = Measurement {
+        values: State::zeros(),
+        channels: 0,
+    };
+    let r = RefSample::hold([1.0, -1.0, 2.0, 0.3]);
+    fc.step(&none, &r, 0.01);
+    assert_eq!(fc.update_status(), UpdateStatus::Predicted);
+    let p = fc.ekf().p;
+    for dt in [f64::NAN, 0.0, -0.01, 2.0, f64::INFINITY] {
+        fc.step(&none, &r, dt);
+        assert_eq!(fc.ekf().p, p, "dt = {dt} predicted");
+        assert_eq!(fc.update_status(), UpdateStatus::Predicted);
+    }
+    assert_eq!(fc.counters().invalid_dt, 5);
+    fc.step(&none, &r, 0.01);
+    assert!(fc.ekf().p[(0, 0)] > p[(0, 0)], "a valid period predicts");
+    let cmd = fc.step(&Measurement::full(State::zeros()), &r, 0.01);
+    assert_eq!(fc.update_status(), UpdateStatus::Updated);
+    assert!(!cmd.measurement_rejected);
+    assert_eq!(fc.counters().invalid_dt, 5);
+    assert_eq!(fc.counters().steps, 8);
+}
+
+/// `saturated` is set when either limit acts: a height error of some
+/// hundred metres asks for a thrust inside [fz_min, fz_max] (50 N) whose
+/// rotor speeds pass w_max (1000 rad/s); holding the hover asks for neither.
+#[test]
+fn saturated_means_either_limit() {
+    let y = Measurement::full(State::zeros());
+    let first_step = |z: f64| {
+        let mut fc = FlightController::<f64>::new(&FlightConfig::default()).unwrap();
+        let cmd = fc.step(&y, &RefSample::hold([0.0, 0.0, z, 0.0]), 0.01);
+        (cmd, *fc.actuators())
+    };
+    let (cmd, act) = first_step(0.0);
+    assert!(!act.rotor_saturated && !act.thrust_clamped && !cmd.saturated);
+    let rotors_only = (1..100)
+        .map(|k| first_step(10.0 * k as f64))
+        .find(|(_, act)| act.rotor_saturated && !act.thrust_clamped)
+        .expect("a height whose thrust saturates only the rotors");
+    assert!(rotors_only.0.saturated);
+    let (cmd, act) = first_step(5000.0);
+    assert!(act.thrust_clamped && cmd.saturated, "{act:?}");
 }
