@@ -365,6 +365,16 @@ mod tests {
         }
     }
 
+    /// Σ |ΔFz| over consecutive rows: 1 → 3 → 2 → 2.5 moves 2 + 1 + 0.5.
+    #[test]
+    fn thrust_variation_sums_the_absolute_changes() {
+        let mut v = ThrustVariation::default();
+        for fz in [1.0, 3.0, 2.0, 2.5] {
+            v.push(fz);
+        }
+        assert_eq!(v.total, 3.5);
+    }
+
     /// A hand-made step response: 0 → 1 at t = 0, peak 1.2, inside the
     /// 2 % band from t = 0.4 on.
     #[test]

@@ -305,3 +305,99 @@ pub(crate) fn is_sensor(kind: FaultKind) -> bool {
 pub(crate) fn is_actuator(kind: FaultKind) -> bool {
     matches!(kind, FaultKind::RotorLoss | FaultKind::MotorLag)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KINDS: [FaultKind; 10] = [
+        FaultKind::Wind,
+        FaultKind::Gust,
+        FaultKind::Turbulence,
+        FaultKind::Dropout,
+        FaultKind::Outliers,
+        FaultKind::Bias,
+        FaultKind::Drift,
+        FaultKind::Rate,
+        FaultKind::RotorLoss,
+        FaultKind::MotorLag,
+    ];
+
+    /// The name in tables is the one the TOML takes.
+    #[test]
+    fn each_kind_is_named_as_in_toml() {
+        for kind in KINDS {
+            let parsed: FaultConfig =
+                toml::from_str(&format!("kind = \"{}\"", kind.name())).unwrap();
+            assert_eq!(parsed.kind, kind);
+        }
+    }
+
+    #[test]
+    fn channel_mask_sets_the_named_states_bits() {
+        let mut f = FaultConfig::new(FaultKind::Dropout, 0.0, 0.0);
+        assert_eq!(f.channel_mask(12), 0x0fff);
+        assert_eq!(f.channel_mask(6), 0b11_1111);
+        f.channels = Some(vec!["y".into(), "psi".into(), "zd".into()]);
+        assert_eq!(f.channel_mask(12), (1 << 1) | (1 << 5) | (1 << 8));
+    }
+
+    /// Each check names the field and says what is wrong.
+    #[test]
+    fn validation_names_the_field_and_the_reason() {
+        let with = |kind, edit: &dyn Fn(&mut FaultConfig)| {
+            let mut f = FaultConfig::new(kind, 0.0, 0.0);
+            edit(&mut f);
+            f.validate(2, 0.01, 12).err().map(|e| e.to_string())
+        };
+        let cases: [(Option<String>, &str); 8] = [
+            (
+                with(FaultKind::Dropout, &|f| f.channels = Some(vec!["q".into()])),
+                "faults[2].channels: 'q' is not a state",
+            ),
+            (
+                with(FaultKind::Dropout, &|f| f.channels = Some(vec![])),
+                "faults[2].channels: must name at least one channel",
+            ),
+            (
+                with(FaultKind::Rate, &|f| f.rate_hz = Some(30.0)),
+                "faults[2].rate_hz: must divide the control rate 100 Hz (got 30)",
+            ),
+            (
+                with(FaultKind::Rate, &|f| f.rate_hz = Some(200.0)),
+                "faults[2].rate_hz: must be in (0, 100] Hz",
+            ),
+            (
+                with(FaultKind::Bias, &|f| f.value = Some(1.0)),
+                "faults[2].channels: is required for kind bias",
+            ),
+            (
+                with(FaultKind::MotorLag, &|f| {
+                    f.tau = Some(0.1);
+                    f.loss = Some(0.5)
+                }),
+                "faults[2].loss: does not apply to kind motor_lag",
+            ),
+            (
+                with(FaultKind::RotorLoss, &|f| {
+                    f.rotor = Some(5);
+                    f.loss = Some(0.5)
+                }),
+                "faults[2].rotor: must be 1, 2, 3 or 4 (got 5)",
+            ),
+            (
+                with(FaultKind::Gust, &|f| f.velocity = Some([1.0, 0.0, 0.0])),
+                "faults[2].duration: a gust needs a duration > 0",
+            ),
+        ];
+        for (got, want) in cases {
+            let got = got.unwrap_or_else(|| panic!("accepted; expected {want}"));
+            assert!(got.contains(want), "{got} does not say {want}");
+        }
+        let ok = |kind, edit: &dyn Fn(&mut FaultConfig)| with(kind, edit).is_none();
+        assert!(ok(FaultKind::Rate, &|f| f.rate_hz = Some(20.0)));
+        assert!(ok(FaultKind::Rate, &|f| f.rate_hz = Some(100.0)));
+        assert!(ok(FaultKind::Dropout, &|f| f.channels =
+            Some(vec!["psid".into()])));
+    }
+}

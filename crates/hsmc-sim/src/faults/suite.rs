@@ -480,6 +480,27 @@ mod tests {
         }
     }
 
+    /// The median of the finite values: the middle one, or the mean of the
+    /// two middle ones.
+    #[test]
+    fn median_of_odd_even_and_non_finite_samples() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median(vec![f64::NAN, 5.0, f64::INFINITY, 1.0]), Some(3.0));
+        assert_eq!(median(vec![f64::NAN]), None);
+        assert_eq!(median(vec![]), None);
+    }
+
+    /// Both norms over x, y and z (3-4-12 → 13), psi left out.
+    #[test]
+    fn position_errors_are_norms_over_three_axes() {
+        let mut r = summary(3.0, 3.0, false);
+        (r.rmse_y, r.rmse_z, r.rmse_psi) = (4.0, 12.0, 100.0);
+        (r.final_y, r.final_z, r.final_psi) = (-4.0, -12.0, 100.0);
+        assert_eq!(position_rmse(&r), 13.0);
+        assert_eq!(final_error(&r), 13.0);
+    }
+
     #[test]
     fn classification_follows_the_stated_bounds() {
         let base = summary(1.0, 0.01, false);
@@ -501,6 +522,15 @@ mod tests {
             classify(&summary(3.09, 0.99, false), &base),
             Outcome::Degraded
         );
+        // The bounds scale with the fault-free RMSE (here 2 m: degraded up
+        // to 6.1 m).
+        let base2 = summary(2.0, 0.01, false);
+        assert_eq!(classify(&summary(2.4, 0.01, false), &base2), Outcome::Held);
+        assert_eq!(
+            classify(&summary(6.0, 0.5, false), &base2),
+            Outcome::Degraded
+        );
+        assert_eq!(classify(&summary(6.2, 0.5, false), &base2), Outcome::Lost);
         // Stopped runs, and non-finite metrics.
         assert_eq!(classify(&summary(0.5, 0.0, true), &base), Outcome::Diverged);
         assert_eq!(
