@@ -1,7 +1,8 @@
 //! Golden-results regression: the metrics and sampled trajectories of all
 //! 15 scenario × controller runs under both presets, of one run per row of
 //! the standard fault suite (every fault kind, the gate on and off, a
-//! perturbed plant, matched torques), and of a batch of perturbed runs with
+//! perturbed plant, matched torques), the suite's cells over four seeds,
+//! and of a batch of perturbed runs with
 //! gated outliers at every SIMD lane width this CPU has, against the
 //! recorded values in `tests/golden/runs.json`.
 //!
@@ -12,9 +13,11 @@
 //! HSMC_BLESS=1 cargo test --release -p hsmc-sim --test golden
 //! ```
 
+mod common;
+
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::faults::suite::standard_suite;
+use hsmc_sim::faults::suite::{run_suite, standard_suite};
 use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::runner::{run, run_spec, spec_for, RunResult};
 use hsmc_sim::sim::lanes::{simulate_batch_width, widths};
@@ -23,7 +26,6 @@ use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use serde_json::{json, Value};
 
-const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/runs.json");
 /// Every this many control steps a row of the trajectory is kept.
 const SAMPLE_EVERY: usize = 100;
 /// The same for the fault-suite runs (60 s each).
@@ -31,12 +33,6 @@ const FAULT_SAMPLE_EVERY: usize = 500;
 /// Seeds of the lane batch: one group of four and a padded one of three
 /// in AVX2 lanes, one padded group of eight in AVX-512.
 const LANE_SEEDS: std::ops::Range<u64> = 20..27;
-/// The runs are bit-identical today (checked with checksums of the CSVs);
-/// the tolerance only absorbs the last bits of a decimal round trip and is
-/// far below any behavioural change (the smallest seen in mutation tests
-/// moved a metric by 1e-6).
-const REL_TOL: f64 = 1e-11;
-const ABS_TOL: f64 = 1e-13;
 
 fn sampled(rows: &[LogRow], every: usize) -> Vec<Value> {
     rows.iter()
@@ -91,6 +87,24 @@ fn snapshot() -> Value {
         runs.insert(
             format!("fault/{}/{}", e.name, kind.name()),
             entry(&run_spec(&spec), FAULT_SAMPLE_EVERY),
+        );
+    }
+    // The suite's cells (outcome fractions, medians) of every row over four
+    // seeds, for one controller.
+    let cells = run_suite(
+        &Config::default(),
+        &src,
+        &[ControllerKind::Ahsmc],
+        &standard_suite(),
+        4,
+        1,
+        &|| {},
+    )
+    .unwrap();
+    for c in &cells {
+        runs.insert(
+            format!("suite/{}/{}", c.fault, c.controller),
+            serde_json::to_value(c).unwrap(),
         );
     }
     runs.extend(lane_batch(1));
@@ -149,62 +163,15 @@ fn lane_batch(width: usize) -> Vec<(String, Value)> {
         .collect()
 }
 
-/// Every difference between `got` and `want` beyond the tolerance, by path.
-fn diff(path: &str, got: &Value, want: &Value, out: &mut Vec<String>) {
-    match (got, want) {
-        (Value::Number(a), Value::Number(b)) => {
-            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
-            if (a - b).abs() > ABS_TOL + REL_TOL * b.abs() {
-                out.push(format!("{path}: {a:e} != golden {b:e}"));
-            }
-        }
-        (Value::Array(a), Value::Array(b)) if a.len() == b.len() => {
-            for (i, (x, y)) in a.iter().zip(b).enumerate() {
-                diff(&format!("{path}[{i}]"), x, y, out);
-            }
-        }
-        (Value::Object(a), Value::Object(b))
-            if a.keys().collect::<Vec<_>>() == b.keys().collect::<Vec<_>>() =>
-        {
-            for (k, x) in a {
-                diff(&format!("{path}.{k}"), x, &b[k], out);
-            }
-        }
-        _ if got == want => {}
-        _ => out.push(format!("{path}: {got} != golden {want}")),
-    }
-}
-
 #[test]
 fn all_runs_match_the_golden_results() {
     let got = snapshot();
-    if std::env::var_os("HSMC_BLESS").is_some() {
-        // One run per line, so a diff names the runs that changed.
-        let lines: Vec<String> = got
-            .as_object()
-            .unwrap()
-            .iter()
-            .map(|(k, v)| format!("{}: {v}", Value::from(k.as_str())))
-            .collect();
-        std::fs::write(FILE, format!("{{\n{}\n}}\n", lines.join(",\n"))).unwrap();
-        eprintln!("wrote {FILE}");
+    let want = common::check_json("runs.json", got.as_object().unwrap());
+    if common::blessing() {
         return;
     }
-    let want: Value = serde_json::from_str(
-        &std::fs::read_to_string(FILE).expect("golden file missing: run with HSMC_BLESS=1"),
-    )
-    .unwrap();
-    let mut out = Vec::new();
-    diff("", &got, &want, &mut out);
-    assert!(
-        out.is_empty(),
-        "{} values differ from the golden results (first 20):\n{}\n\
-         If the change is intended: HSMC_BLESS=1 cargo test --release -p hsmc-sim --test golden",
-        out.len(),
-        out.iter().take(20).cloned().collect::<Vec<_>>().join("\n")
-    );
     // The gated-outlier runs do reject (the gate is exercised, not idle).
-    let obj = want.as_object().unwrap();
+    let obj = &want;
     let gated = &obj["fault/outliers_gated/ahsmc"]["metrics"]["ekf_rejected_updates"];
     assert!(gated.as_u64().unwrap() > 100, "{gated}");
     for (k, v) in obj.iter().filter(|(k, _)| k.starts_with("lanes/")) {
@@ -218,7 +185,7 @@ fn all_runs_match_the_golden_results() {
     for w in widths() {
         let mut out = Vec::new();
         for (k, v) in lane_batch(w) {
-            diff(&format!("{k} (in {w} lanes)"), &v, &obj[&k], &mut out);
+            common::diff(&format!("{k} (in {w} lanes)"), &v, &obj[&k], &mut out);
         }
         assert!(out.is_empty(), "{}", out.join("\n"));
     }

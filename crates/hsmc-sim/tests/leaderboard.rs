@@ -1,9 +1,16 @@
 //! The leaderboard: reproducible with any thread count, ranks consistent
-//! with the intervals, and the shipped tuned configurations meeting the
-//! issue's target against the published RMSE on held-out seeds.
+//! with the intervals, its cells and tables equal to the golden ones, and
+//! the shipped tuned configurations meeting the target against the
+//! published RMSE on held-out seeds.
+
+mod common;
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
+use hsmc_sim::floor::papers_setpoint_floor;
+use hsmc_sim::leaderboard::report::{
+    condition_table, conditions_matrix, hsmc_vs_baselines, shape_table, target_table,
+};
 use hsmc_sim::leaderboard::{
     run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, TUNED_TOML,
 };
@@ -71,6 +78,43 @@ fn leaderboard_is_reproducible_and_ranks_follow_the_intervals() {
     };
     assert_eq!(cell("ahsmc", Gains::Paper).diverged, 4);
     assert!(cell("pid", Gains::Paper).rank < cell("ahsmc", Gains::Paper).rank);
+    golden_cells_and_tables(&a, &conditions);
+}
+
+/// Every field of every cell, and every table the CLI prints from them,
+/// against the recorded ones (`HSMC_BLESS=1` rewrites them).
+fn golden_cells_and_tables(cells: &[Cell], conditions: &[&str]) {
+    let got: serde_json::Map<_, _> = cells
+        .iter()
+        .map(|c| {
+            let key = format!(
+                "{}/{}/{}/{}",
+                c.scenario,
+                c.condition,
+                c.controller,
+                c.gains.name()
+            );
+            (key, serde_json::to_value(c).unwrap())
+        })
+        .collect();
+    common::check_json("leaderboard.json", &got);
+    let floor = papers_setpoint_floor(&Config::default().vehicle);
+    let s = Scenario::Setpoint;
+    let mut text = String::new();
+    for cond in conditions {
+        text += &condition_table(cells, s, cond, (*cond == "nominal").then_some(&floor));
+        text += "\n\n";
+    }
+    for t in [
+        target_table(cells, &[s], &floor),
+        hsmc_vs_baselines(cells, &[s], conditions),
+        shape_table(cells, s),
+        conditions_matrix(cells, s, conditions),
+    ] {
+        text += &t;
+        text += "\n\n";
+    }
+    common::check_text("leaderboard.md", &text);
 }
 
 /// The shipped tuned HSMC configurations meet the target against
