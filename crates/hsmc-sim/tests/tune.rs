@@ -126,11 +126,12 @@ fn target_objective_matches_its_definition() {
     assert!((target_objective(&past, s, k) - want).abs() < 1e-9);
 }
 
-/// The ITAE and RMSE objectives by hand from the logged runs of the same
-/// seeds: `Σ_axes Σ_k t_k |e_k| Ts / T²` and `Σ_axes √(mean e²)`, averaged
-/// over the runs.
+/// The ITAE, RMSE and effort-weighted objectives by hand from the logged
+/// runs of the same seeds: `Σ_axes Σ_k t_k |e_k| Ts / T²`, `Σ_axes √(mean
+/// e²)` and that plus `0.1 √(mean ((Fz - m g) / m g)²) + 10 √(mean |C|²)`,
+/// averaged over the runs.
 #[test]
-fn itae_and_rmse_objectives_match_their_definitions_on_logged_runs() {
+fn objectives_match_their_definitions_on_logged_runs() {
     use hsmc_sim::metrics::tracking_errors;
     use hsmc_sim::runner::{duration_of, run};
     use hsmc_sim::user_reference::ReferenceSource;
@@ -138,31 +139,104 @@ fn itae_and_rmse_objectives_match_their_definitions_on_logged_runs() {
     let (kind, scenario, seeds) = (ControllerKind::Pid, Scenario::Square, [3u64, 4]);
     let src = ReferenceSource::Scenario(scenario);
     let (ts, big_t) = (cfg.simulation.ts, duration_of(&cfg, &src));
-    let (mut itae, mut rmse) = (0.0, 0.0);
+    let hover = cfg.vehicle.hover_thrust();
+    let (mut itae, mut rmse, mut effort) = (0.0, 0.0, 0.0);
+    // The figures reported beside the objective: ∫ Fz² dt / T, the share
+    // of steps at a thrust limit, Σ |ΔFz| / T.
+    let (mut fz_sq, mut share, mut variation) = (0.0, 0.0, 0.0);
     for seed in seeds {
         let rows = run(&cfg, &src, kind, seed).unwrap().rows;
-        let mut sq = [0.0; 4];
+        let n = rows.len() as f64;
+        let (mut sq, mut thrust, mut torque) = ([0.0; 4], 0.0, 0.0);
         for r in &rows {
             for (a, e) in tracking_errors(r).into_iter().enumerate() {
                 itae += r.t * e.abs() * ts / (big_t * big_t) / seeds.len() as f64;
                 sq[a] += e * e;
             }
+            thrust += ((r.u[0] - hover) / hover).powi(2);
+            fz_sq += r.u[0] * r.u[0] * ts / big_t / seeds.len() as f64;
+            share += f64::from(u8::from(r.thrust_clamped)) / n / seeds.len() as f64;
+            torque += r.u[1].powi(2) + r.u[2].powi(2) + r.u[3].powi(2);
         }
-        rmse += sq
-            .iter()
-            .map(|s| (s / rows.len() as f64).sqrt())
+        variation += rows
+            .windows(2)
+            .map(|w| (w[1].u[0] - w[0].u[0]).abs())
             .sum::<f64>()
+            / big_t
+            / seeds.len() as f64;
+        let run_rmse = sq.iter().map(|s| (s / n).sqrt()).sum::<f64>();
+        rmse += run_rmse / seeds.len() as f64;
+        effort += (run_rmse + 0.1 * (thrust / n).sqrt() + 10.0 * (torque / n).sqrt())
             / seeds.len() as f64;
     }
-    for (objective, want) in [(Objective::Itae, itae), (Objective::Rmse, rmse)] {
+    assert!(
+        effort > rmse * 1.01,
+        "the effort terms count: {effort} vs {rmse}"
+    );
+    for (objective, want) in [
+        (Objective::Itae, itae),
+        (Objective::Rmse, rmse),
+        (Objective::EffortWeighted, effort),
+    ] {
         let e = evaluate(&cfg, kind, &[scenario], &seeds, objective).unwrap();
         assert!(
             (e.objective - want).abs() < 1e-12 * want,
             "{objective:?}: {} vs {want} by hand",
             e.objective
         );
+        for (name, got, want) in [
+            ("effort", e.effort, fz_sq),
+            ("limit share", e.limit_share, share),
+            ("thrust variation", e.fz_variation, variation),
+        ] {
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs(),
+                "{name}: {got} vs {want} by hand"
+            );
+        }
     }
+    assert!(share > 0.0 && variation > 0.0, "{share} {variation}");
     // ∫ t |e| dt / T² <= mean |e| <= RMSE on every axis; the square's
     // steps every 10 s keep it well above zero.
     assert!(itae > 1e-3 && itae < rmse, "{itae} vs {rmse}");
+}
+
+/// Each objective's name is the one the command line and the TOML take.
+#[test]
+fn objective_names_are_their_serialised_names() {
+    for o in [
+        Objective::Target,
+        Objective::Rmse,
+        Objective::Itae,
+        Objective::EffortWeighted,
+    ] {
+        assert_eq!(serde_json::to_value(o).unwrap(), o.name(), "{o:?}");
+    }
+}
+
+/// A run that diverges costs `DIVERGED_COST (2 - t / T)` (more the earlier
+/// it stops), is counted, and is left out of the objective.
+#[test]
+fn a_diverged_run_costs_more_the_earlier_it_stops() {
+    use hsmc_sim::faults::{FaultConfig, FaultKind};
+    use hsmc_sim::runner::{duration_of, run};
+    use hsmc_sim::tune::DIVERGED_COST;
+    use hsmc_sim::user_reference::ReferenceSource;
+    let mut cfg = Config::default();
+    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 5.0, 0.0);
+    (loss.rotor, loss.loss) = (Some(1), Some(0.1));
+    cfg.faults = vec![loss];
+    let (kind, scenario, seed) = (ControllerKind::Ahsmc, Scenario::Setpoint, 100);
+    let src = ReferenceSource::Scenario(scenario);
+    let stop = run(&cfg, &src, kind, seed)
+        .unwrap()
+        .divergence
+        .expect("a 10 % rotor loss diverges AHSMC-EKF")
+        .t;
+    let e = evaluate(&cfg, kind, &[scenario], &[seed], Objective::Rmse).unwrap();
+    assert_eq!((e.runs, e.diverged), (1, 1));
+    assert!(e.objective.is_nan());
+    let want = DIVERGED_COST * (2.0 - stop / duration_of(&cfg, &src));
+    assert!((e.cost - want).abs() < 1e-12 * want, "{} vs {want}", e.cost);
+    assert!(e.cost > DIVERGED_COST);
 }
