@@ -144,6 +144,7 @@ fn objectives_match_their_definitions_on_logged_runs() {
     // The figures reported beside the objective: ∫ Fz² dt / T, the share
     // of steps at a thrust limit, Σ |ΔFz| / T.
     let (mut fz_sq, mut share, mut variation) = (0.0, 0.0, 0.0);
+    let mut axes = [0.0; 4];
     for seed in seeds {
         let rows = run(&cfg, &src, kind, seed).unwrap().rows;
         let n = rows.len() as f64;
@@ -164,6 +165,9 @@ fn objectives_match_their_definitions_on_logged_runs() {
             .sum::<f64>()
             / big_t
             / seeds.len() as f64;
+        for a in 0..4 {
+            axes[a] += (sq[a] / n).sqrt() / seeds.len() as f64;
+        }
         let run_rmse = sq.iter().map(|s| (s / n).sqrt()).sum::<f64>();
         rmse += run_rmse / seeds.len() as f64;
         effort += (run_rmse + 0.1 * (thrust / n).sqrt() + 10.0 * (torque / n).sqrt())
@@ -188,6 +192,10 @@ fn objectives_match_their_definitions_on_logged_runs() {
             ("effort", e.effort, fz_sq),
             ("limit share", e.limit_share, share),
             ("thrust variation", e.fz_variation, variation),
+            ("RMSE x", e.rmse[0], axes[0]),
+            ("RMSE y", e.rmse[1], axes[1]),
+            ("RMSE z", e.rmse[2], axes[2]),
+            ("RMSE psi", e.rmse[3], axes[3]),
         ] {
             assert!(
                 (got - want).abs() <= 1e-12 * want.abs(),
