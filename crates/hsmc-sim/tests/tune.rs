@@ -248,3 +248,68 @@ fn a_diverged_run_costs_more_the_earlier_it_stops() {
     assert!((e.cost - want).abs() < 1e-12 * want, "{} vs {want}", e.cost);
     assert!(e.cost > DIVERGED_COST);
 }
+
+/// Labels name the configuration field and the array elements a gain sets.
+#[test]
+fn gain_labels_name_the_field_and_elements() {
+    let space = search_space(&Config::default(), ControllerKind::Chsmc);
+    let labels: Vec<String> = space.iter().map(|g| g.label()).collect();
+    assert_eq!(
+        labels,
+        [
+            "chsmc.c1",
+            "chsmc.c2",
+            "chsmc.c3",
+            "chsmc.alpha",
+            "chsmc.k",
+            "chsmc.eta",
+            "position_pd.kp[0,1]",
+            "position_pd.kd[0,1]",
+            "attitude.c[0,1]",
+            "attitude.c[2]",
+            "attitude.k[0,1]",
+            "attitude.k[2]"
+        ]
+    );
+}
+
+/// An array gain sets each of its elements, keeping their ratios to the
+/// first: doubling the gain doubles every element it names, and only those.
+#[test]
+fn an_array_gain_scales_its_elements() {
+    let base = Config::default();
+    let kind = ControllerKind::Chsmc;
+    let space = search_space(&base, kind);
+    let j = space
+        .iter()
+        .position(|g| g.elements.len() > 1)
+        .expect("a group gain");
+    let mut values: Vec<f64> = space.iter().map(|g| g.initial).collect();
+    values[j] *= 2.0;
+    let text = toml::to_string(&patch(&base, kind, &space, &values)).unwrap();
+    let patched = base.overlay_toml(&text, "p").unwrap();
+    let field = |c: &Config| {
+        let t = toml::Table::try_from(c.resolve(kind, "square").unwrap().controllers).unwrap();
+        t[space[j].section][space[j].field]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_float().unwrap())
+            .collect::<Vec<f64>>()
+    };
+    let (before, after) = (field(&base), field(&patched));
+    for i in 0..before.len() {
+        let factor = if space[j].elements.contains(&i) {
+            2.0
+        } else {
+            1.0
+        };
+        assert!(
+            (after[i] - factor * before[i]).abs() <= 1e-12 * before[i].abs(),
+            "{}[{i}]: {} -> {}",
+            space[j].label(),
+            before[i],
+            after[i]
+        );
+    }
+}

@@ -284,6 +284,19 @@ fn penalised(cost: f64, outside: f64) -> f64 {
     cost + OUTSIDE_PENALTY * outside
 }
 
+/// The search's result (gains, evaluation), or its start if the result
+/// costs more: a tuning is never reported worse than where it started.
+fn no_worse(
+    start: (Vec<f64>, Evaluation),
+    found: (Vec<f64>, Evaluation),
+) -> (Vec<f64>, Evaluation) {
+    if found.1.cost > start.1.cost {
+        start
+    } else {
+        found
+    }
+}
+
 /// Gains of the normalised point `u` (clamped to the box) and the
 /// squared distance it lay outside.
 fn gains_of(space: &[Gain], u: &[f64]) -> (Vec<f64>, f64) {
@@ -359,13 +372,9 @@ pub fn tune(
         .overall_best
         .map(|b| b.point.iter().copied().collect())
         .unwrap_or_else(|| vec![0.0; dim]);
-    let (mut best, _) = gains_of(&space, &best_u);
-    let mut after = score(&best)?;
-    // Never report a tuning worse than where it started.
-    if after.cost > before.cost {
-        best = initial;
-        after = before.clone();
-    }
+    let (found, _) = gains_of(&space, &best_u);
+    let found_score = score(&found)?;
+    let (best, after) = no_worse((initial, before.clone()), (found, found_score));
     Ok(TuneResult {
         space,
         best,
@@ -391,6 +400,22 @@ mod tests {
     /// Inside the box a point maps to `g0 · 10^u` at no cost; outside, it
     /// is clamped to the box and costs more the farther out it lies, by
     /// [`OUTSIDE_PENALTY`] per squared decade.
+    #[test]
+    fn a_result_that_costs_more_than_the_start_is_replaced_by_the_start() {
+        let at = |cost: f64| Evaluation {
+            cost,
+            ..Default::default()
+        };
+        let start = (vec![1.0], at(2.0));
+        assert_eq!(no_worse(start.clone(), (vec![3.0], at(2.5))), start);
+        assert_eq!(
+            no_worse(start.clone(), (vec![3.0], at(1.5))),
+            (vec![3.0], at(1.5))
+        );
+        // A tie keeps what the search found.
+        assert_eq!(no_worse(start, (vec![3.0], at(2.0))).0, vec![3.0]);
+    }
+
     #[test]
     fn a_point_outside_the_box_is_clamped_and_costs_more_with_distance() {
         let space = [gain(2.0), gain(0.5)];
