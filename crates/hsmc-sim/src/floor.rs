@@ -248,6 +248,36 @@ mod tests {
         assert!(rise.axis[2] > f.axis[2] && rise.manoeuvre_time == f.manoeuvre_time);
     }
 
+    /// No step, no floor: every figure is zero (not NaN from a 0/0 share).
+    #[test]
+    fn a_zero_step_has_a_zero_floor() {
+        let f = setpoint_floor(&VehicleParams::default(), [0.0; 3], 15.0);
+        assert_eq!(f.axis, [0.0; 3]);
+        assert_eq!((f.position, f.manoeuvre_position), (0.0, 0.0));
+        assert_eq!(f.manoeuvre_axis, [0.0; 3]);
+    }
+
+    /// The configured set point is flown from the initial state: the step is
+    /// [12, 12, 12] m minus it.
+    #[test]
+    fn the_configured_floor_steps_from_the_initial_state() {
+        use crate::user_reference::ReferenceSource;
+        use hsmc_core::reference::Scenario;
+        let mut cfg = crate::Config::default();
+        cfg.initial.state[0] = 2.0;
+        cfg.initial.state[1] = -1.0;
+        cfg.initial.state[2] = 0.5;
+        let src = ReferenceSource::Scenario(Scenario::Setpoint);
+        let want = setpoint_floor(
+            &cfg.vehicle,
+            [10.0, 13.0, 11.5],
+            crate::runner::duration_of(&cfg, &src),
+        );
+        assert_eq!(configured_floor(&cfg, &src), Some(want));
+        let square = ReferenceSource::Scenario(Scenario::Square);
+        assert_eq!(configured_floor(&cfg, &square), None);
+    }
+
     /// Every controller, with the paper's and the tuned gains, stays above
     /// the floor on the set point (a floor a controller beat would be wrong).
     #[test]
