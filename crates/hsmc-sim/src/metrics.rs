@@ -343,26 +343,7 @@ mod tests {
     fn row(t: f64, x: f64, r: f64) -> LogRow {
         let mut s = State::zeros();
         s[idx::X] = x;
-        LogRow {
-            t,
-            x: s,
-            x_hat: s,
-            y: s,
-            reference: RefSample::hold([r, 0.0, 0.0, 0.0]),
-            attitude_ref: [0.0; 3],
-            u_cmd: Input::zeros(),
-            u: Input::zeros(),
-            w: [0.0; 4],
-            thrust_clamped: false,
-            rotor_saturated: false,
-            surfaces: [0.0; 5],
-            n_surfaces: 0,
-            s_top: None,
-            lyapunov: None,
-            nis: 0.0,
-            nees: None,
-            ekf_status: Default::default(),
-        }
+        LogRow::test_row(t, s, RefSample::hold([r, 0.0, 0.0, 0.0]))
     }
 
     /// Σ |ΔFz| over consecutive rows: 1 → 3 → 2 → 2.5 moves 2 + 1 + 0.5.

@@ -469,3 +469,33 @@ impl Cell {
         v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsmc_core::reference::RefSample;
+    use hsmc_core::State;
+
+    /// Peak-to-peak over the second half only: an excursion before it does
+    /// not count; the ratio is the flown extent over the reference's.
+    #[test]
+    fn extent_is_the_second_half_peak_to_peak_ratio() {
+        let mut e = Extent {
+            half: 5.0,
+            lo: [f64::INFINITY; 4],
+            hi: [f64::NEG_INFINITY; 4],
+        };
+        let at = |t: f64, x: f64, y: f64, rx: f64, ry: f64| {
+            let mut s = State::zeros();
+            s[idx::X] = x;
+            s[idx::Y] = y;
+            LogRow::test_row(t, s, RefSample::hold([rx, ry, 0.0, 0.0]))
+        };
+        e.push(&at(1.0, 100.0, -100.0, 50.0, 50.0));
+        e.push(&at(5.0, 1.0, 0.5, 2.0, 1.0));
+        e.push(&at(6.0, -1.0, -0.5, -2.0, -1.0));
+        e.push(&at(7.0, 0.0, 0.0, 0.0, 0.0));
+        assert_eq!(e.ratio(0), 0.5);
+        assert_eq!(e.ratio(1), 0.5);
+    }
+}

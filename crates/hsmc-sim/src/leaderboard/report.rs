@@ -294,3 +294,62 @@ pub fn conditions_matrix(cells: &[Cell], scenario: Scenario, conditions: &[&str]
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::stats::Estimate;
+    use super::*;
+
+    fn cell(condition: &str, controller: &str, rank: usize, rmse: (f64, f64)) -> Cell {
+        let zero = Estimate {
+            mean: 0.0,
+            lo: 0.0,
+            hi: 0.0,
+        };
+        let position_rmse = Estimate {
+            mean: (rmse.0 + rmse.1) / 2.0,
+            lo: rmse.0,
+            hi: rmse.1,
+        };
+        Cell {
+            scenario: "setpoint".into(),
+            condition: condition.into(),
+            controller: controller.into(),
+            gains: Gains::Paper,
+            runs: 10,
+            diverged: 0,
+            divergence: zero,
+            position_rmse,
+            rmse: [position_rmse; 4],
+            overshoot: None,
+            amplitude: [1.0; 2],
+            fz_variation: 0.0,
+            fz_max: 20.0,
+            limit_share: 0.0,
+            rank,
+            not_applicable: None,
+        }
+    }
+
+    /// Ahead where the best HSMC's interval lies below the best baseline's,
+    /// tied where they overlap, behind where it lies above.
+    #[test]
+    fn hsmc_against_the_baselines_counts_ahead_tied_and_behind() {
+        let cells = [
+            cell("a", "ahsmc", 1, (1.0, 2.0)),
+            cell("a", "pid", 2, (3.0, 4.0)),
+            cell("b", "pid", 1, (2.0, 4.0)),
+            cell("b", "ihsmc", 1, (1.0, 3.0)),
+            cell("c", "sosmc", 1, (1.0, 2.0)),
+            cell("c", "chsmc", 2, (5.0, 6.0)),
+            cell("d", "chsmc", 1, (1.0, 2.0)),
+            cell("d", "ahsmc", 1, (1.5, 2.5)),
+        ];
+        let table = hsmc_vs_baselines(&cells, &[Scenario::Setpoint], &["a", "b", "c", "d"]);
+        let row = table.lines().nth(2).unwrap();
+        // d has no baseline: not counted.
+        assert_eq!(row, "| setpoint | paper | 1 | 1 | 1 | c |");
+        let tuned = table.lines().nth(3).unwrap();
+        assert_eq!(tuned, "| setpoint | tuned | 0 | 0 | 0 |  |");
+    }
+}

@@ -61,6 +61,34 @@ pub struct LogRow {
     pub ekf_status: EkfStatus,
 }
 
+#[cfg(test)]
+impl LogRow {
+    /// A row at `t` with true state, estimate and measurement `x`, the
+    /// reference `reference` and no input (for unit tests of what reads rows).
+    pub(crate) fn test_row(t: f64, x: State, reference: RefSample) -> Self {
+        LogRow {
+            t,
+            x,
+            x_hat: x,
+            y: x,
+            reference,
+            attitude_ref: [0.0; 3],
+            u_cmd: Input::zeros(),
+            u: Input::zeros(),
+            w: [0.0; 4],
+            thrust_clamped: false,
+            rotor_saturated: false,
+            surfaces: [0.0; 5],
+            n_surfaces: 0,
+            s_top: None,
+            lyapunov: None,
+            nis: 0.0,
+            nees: None,
+            ekf_status: Default::default(),
+        }
+    }
+}
+
 /// What the EKF did with a step's measurement.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum EkfStatus {
