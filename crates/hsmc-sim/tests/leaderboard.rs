@@ -12,7 +12,8 @@ use hsmc_sim::leaderboard::report::{
     condition_table, conditions_matrix, hsmc_vs_baselines, shape_table, target_table,
 };
 use hsmc_sim::leaderboard::{
-    run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, TUNED_TOML,
+    run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, CSV_HEADER,
+    TUNED_TOML,
 };
 use hsmc_sim::published::target_rmse;
 use hsmc_sim::user_reference::ReferenceSource;
@@ -114,6 +115,13 @@ fn golden_cells_and_tables(cells: &[Cell], conditions: &[&str]) {
         text += &t;
         text += "\n\n";
     }
+    // The CSV rows the CLI writes.
+    text += &CSV_HEADER.join(",");
+    for c in cells {
+        text += "\n";
+        text += &c.csv_record().join(",");
+    }
+    text += "\n";
     common::check_text("leaderboard.md", &text);
 }
 

@@ -351,5 +351,27 @@ mod tests {
         assert_eq!(row, "| setpoint | paper | 1 | 1 | 1 | c |");
         let tuned = table.lines().nth(3).unwrap();
         assert_eq!(tuned, "| setpoint | tuned | 0 | 0 | 0 |  |");
+        // An HSMC that could not run (rank 0) is not the best HSMC.
+        let mut na = cell("e", "ahsmc", 0, (f64::NAN, f64::NAN));
+        na.not_applicable = Some("pose-only".into());
+        let with_na = [cell("e", "pid", 1, (1.0, 2.0)), na];
+        let table = hsmc_vs_baselines(&with_na, &[Scenario::Setpoint], &["e"]);
+        assert_eq!(
+            table.lines().nth(2).unwrap(),
+            "| setpoint | paper | 0 | 0 | 0 |  |"
+        );
+    }
+
+    /// A cell that could not run reads n/a, the others rank · RMSE (divergence).
+    #[test]
+    fn conditions_matrix_marks_cells_that_could_not_run() {
+        let mut na = cell("pose_only", "ahsmc", 0, (f64::NAN, f64::NAN));
+        na.not_applicable = Some("pose-only".into());
+        let cells = [cell("nominal", "ahsmc", 1, (1.0, 2.0)), na];
+        let m = conditions_matrix(&cells, Scenario::Setpoint, &["nominal", "pose_only"]);
+        assert_eq!(
+            m.lines().nth(2).unwrap(),
+            "| AHSMC-EKF (paper) | 1 · 1.500 (0 %) | n/a |"
+        );
     }
 }

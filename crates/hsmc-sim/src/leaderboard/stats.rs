@@ -197,5 +197,11 @@ mod tests {
         // 0 and 1 overlap; 2 overlaps 1 but not 0; 3 is beaten by 0, 1, 2;
         // 4 has the lowest RMSE but diverges in 40 %.
         assert_eq!(ranks(&s), vec![1, 1, 2, 4, 5]);
+        // Intervals that touch overlap: neither beats the other.
+        let (a, b) = (
+            standing((0, 100), (1.0, 2.0)),
+            standing((0, 100), (2.0, 3.0)),
+        );
+        assert!(!a.beats(&b) && !b.beats(&a));
     }
 }
