@@ -223,7 +223,9 @@ fn objective_names_are_their_serialised_names() {
 }
 
 /// A run that diverges costs `DIVERGED_COST (2 - t / T)` (more the earlier
-/// it stops), is counted, and is left out of the objective.
+/// it stops), is counted, and is left out of the objective. A rotor loss
+/// from t = 20 s diverges AHSMC-EKF on the square (60 s) and never acts on
+/// the set point (15 s).
 #[test]
 fn a_diverged_run_costs_more_the_earlier_it_stops() {
     use hsmc_sim::faults::{FaultConfig, FaultKind};
@@ -231,22 +233,41 @@ fn a_diverged_run_costs_more_the_earlier_it_stops() {
     use hsmc_sim::tune::DIVERGED_COST;
     use hsmc_sim::user_reference::ReferenceSource;
     let mut cfg = Config::default();
-    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 5.0, 0.0);
+    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 20.0, 0.0);
     (loss.rotor, loss.loss) = (Some(1), Some(0.1));
     cfg.faults = vec![loss];
-    let (kind, scenario, seed) = (ControllerKind::Ahsmc, Scenario::Setpoint, 100);
-    let src = ReferenceSource::Scenario(scenario);
+    let (kind, seed) = (ControllerKind::Ahsmc, 100);
+    let src = ReferenceSource::Scenario(Scenario::Square);
     let stop = run(&cfg, &src, kind, seed)
         .unwrap()
         .divergence
         .expect("a 10 % rotor loss diverges AHSMC-EKF")
         .t;
-    let e = evaluate(&cfg, kind, &[scenario], &[seed], Objective::Rmse).unwrap();
-    assert_eq!((e.runs, e.diverged), (1, 1));
-    assert!(e.objective.is_nan());
+    let square = evaluate(&cfg, kind, &[Scenario::Square], &[seed], Objective::Rmse).unwrap();
+    assert_eq!((square.runs, square.diverged), (1, 1));
+    assert!(square.objective.is_nan());
     let want = DIVERGED_COST * (2.0 - stop / duration_of(&cfg, &src));
-    assert!((e.cost - want).abs() < 1e-12 * want, "{} vs {want}", e.cost);
-    assert!(e.cost > DIVERGED_COST);
+    assert!(
+        (square.cost - want).abs() < 1e-12 * want,
+        "{} vs {want}",
+        square.cost
+    );
+    assert!(square.cost > DIVERGED_COST);
+    // With the set point beside it: one of two diverged, the objective is
+    // the set point's alone, the cost the mean of both.
+    let setpoint = evaluate(&cfg, kind, &[Scenario::Setpoint], &[seed], Objective::Rmse).unwrap();
+    assert_eq!(setpoint.diverged, 0);
+    let both = evaluate(
+        &cfg,
+        kind,
+        &[Scenario::Setpoint, Scenario::Square],
+        &[seed],
+        Objective::Rmse,
+    )
+    .unwrap();
+    assert_eq!((both.runs, both.diverged), (2, 1));
+    assert_eq!(both.objective, setpoint.objective);
+    assert!((both.cost - (setpoint.cost + square.cost) / 2.0).abs() < 1e-12 * both.cost);
 }
 
 /// Labels name the configuration field and the array elements a gain sets.

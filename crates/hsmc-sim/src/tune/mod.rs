@@ -400,6 +400,27 @@ mod tests {
     /// Inside the box a point maps to `g0 · 10^u` at no cost; outside, it
     /// is clamped to the box and costs more the farther out it lies, by
     /// [`OUTSIDE_PENALTY`] per squared decade.
+    /// A run that finished with a non-finite objective costs twice a
+    /// diverged run's base cost.
+    #[test]
+    fn a_non_finite_objective_costs_twice_the_divergence_cost() {
+        let acc = RunCost {
+            n: 10,
+            sq: [f64::NAN; 4],
+            ..Default::default()
+        };
+        let e = run_evaluation(
+            &acc,
+            &Ok(()),
+            Scenario::Square,
+            ControllerKind::Ahsmc,
+            60.0,
+            Objective::Rmse,
+        );
+        assert_eq!(e.cost, 2.0 * DIVERGED_COST);
+        assert_eq!(e.diverged, 0);
+    }
+
     #[test]
     fn a_result_that_costs_more_than_the_start_is_replaced_by_the_start() {
         let at = |cost: f64| Evaluation {
