@@ -292,6 +292,11 @@ fn gain_labels_name_the_field_and_elements() {
             "attitude.k[2]"
         ]
     );
+    // The box: one decade either side of the paper's value.
+    for g in &space {
+        assert!((g.lower() - g.initial / 10.0).abs() <= 1e-12 * g.initial);
+        assert!((g.upper() - g.initial * 10.0).abs() <= 1e-12 * g.initial);
+    }
 }
 
 /// An array gain sets each of its elements, keeping their ratios to the
