@@ -485,6 +485,7 @@ mod tests {
     #[test]
     fn median_of_odd_even_and_non_finite_samples() {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(vec![5.0, 1.0, 4.0, 2.0, 3.0]), Some(3.0));
         assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), Some(2.5));
         assert_eq!(median(vec![f64::NAN, 5.0, f64::INFINITY, 1.0]), Some(3.0));
         assert_eq!(median(vec![f64::NAN]), None);
