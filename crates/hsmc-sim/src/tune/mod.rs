@@ -397,9 +397,6 @@ mod tests {
         }
     }
 
-    /// Inside the box a point maps to `g0 · 10^u` at no cost; outside, it
-    /// is clamped to the box and costs more the farther out it lies, by
-    /// [`OUTSIDE_PENALTY`] per squared decade.
     /// A run that finished with a non-finite objective costs twice a
     /// diverged run's base cost.
     #[test]
@@ -437,6 +434,9 @@ mod tests {
         assert_eq!(no_worse(start, (vec![3.0], at(2.0))).0, vec![3.0]);
     }
 
+    /// Inside the box a point maps to `g0 · 10^u` at no cost; outside, it
+    /// is clamped to the box and costs more the farther out it lies, by
+    /// [`OUTSIDE_PENALTY`] per squared decade.
     #[test]
     fn a_point_outside_the_box_is_clamped_and_costs_more_with_distance() {
         let space = [gain(2.0), gain(0.5)];
