@@ -13,14 +13,13 @@
 //! the controller in single precision against the same f64 plant.
 
 use hsmc_core::controllers::ControllerKind;
-use hsmc_core::flight::{FlightController, Measurement, UpdateStatus};
+use hsmc_core::flight::{FlightController, Measurement};
 use hsmc_core::nalgebra::SimdValue;
 use hsmc_core::reference::{Reference, Scenario};
 use hsmc_core::{Input, Real, State};
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::noise::NoiseSources;
 use hsmc_sim::output::{csv_header, csv_line};
-use hsmc_sim::sim::EkfStatus;
 use hsmc_sim::LogRow;
 use std::io::Write;
 
@@ -97,7 +96,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
         .map_err(|e| e.to_string())?;
     let sim = &cfg.simulation;
     let ts = sim.ts;
-    let mut fc_cfg = cfg.flight_config(a.controller)?;
+    let mut fc_cfg = cfg.flight_config(a.controller).map_err(|e| e.to_string())?;
     // The same seeded streams as the simulator: measurement noise, the
     // disturbances and the initial estimate error.
     let mut noise = NoiseSources::new(&cfg.noise, a.seed);
@@ -138,11 +137,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
             lyapunov: out.lyapunov.map(T::to_f64),
             nis: fc.nis().to_f64(),
             nees: None,
-            ekf_status: match fc.update_status() {
-                UpdateStatus::Updated => EkfStatus::Updated,
-                UpdateStatus::Predicted => EkfStatus::Predicted,
-                UpdateStatus::Rejected => EkfStatus::Rejected,
-            },
+            ekf_status: fc.update_status(),
         });
         if k == steps {
             break;

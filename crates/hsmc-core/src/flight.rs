@@ -28,6 +28,8 @@ use crate::controllers::{
     AnyController, ControlOutput, Controller, ControllerGains, ControllerKind, GainError,
 };
 use crate::ekf::{ChannelMask, Ekf, EkfConfig, ALL_CHANNELS};
+pub use crate::estimator::UpdateStatus;
+use crate::estimator::{Estimator, FilterInput, FilterStep};
 use crate::math::all_finite;
 use crate::mixer::{apply_actuators, ActuatorOutput};
 use crate::params::{RotorParams, VehicleParams};
@@ -113,19 +115,6 @@ impl<T: Real> Measurement<T> {
     }
 }
 
-/// What the EKF did with this period's measurement.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum UpdateStatus {
-    /// Fused (every channel that arrived and was finite).
-    #[default]
-    Updated,
-    /// No usable channel: prediction only.
-    Predicted,
-    /// Rejected (innovation gate, a filter error, or an update undone
-    /// because it left the estimate non-finite): prediction only.
-    Rejected,
-}
-
 /// The output of one [`FlightController::step`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command<T: Real = f64> {
@@ -168,14 +157,15 @@ pub struct Counters {
 /// The estimator, the controller and the actuator stage of one vehicle.
 #[derive(Clone, Debug)]
 pub struct FlightController<T: Real = f64> {
-    ekf: Ekf<T>,
+    /// The simulator's estimator stage in the correct filter order with no
+    /// delay: it predicts with the last applied input.
+    estimator: Estimator<T, 1>,
     controller: AnyController<T>,
     vehicle: VehicleParams<T>,
     rotors: RotorParams<T>,
     initial_estimate: State<T>,
     ekf_config: EkfConfig,
     gate: Option<[T; 13]>,
-    last_applied: Option<Input<T>>,
     last_reference: RefSample<T>,
     output: ControlOutput<T>,
     actuators: ActuatorOutput<T>,
@@ -199,14 +189,13 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         let gate = cfg.gate.map(|g| g.map(T::lit));
         let rotors = cfg.rotors.cast::<T>();
         Ok(Self {
-            ekf: initial_filter(&vehicle, &cfg.ekf, &initial_estimate, gate),
+            estimator: initial_estimator(&vehicle, &cfg.ekf, &initial_estimate, gate),
             controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
             vehicle,
             rotors,
             initial_estimate,
             ekf_config: cfg.ekf,
             gate,
-            last_applied: None,
             last_reference: RefSample::default(),
             output: ControlOutput::default(),
             actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
@@ -219,14 +208,13 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     /// Back to the state `new` built: estimate, covariance, controller
     /// memories, last outputs, counters.
     pub fn reset(&mut self) {
-        self.ekf = initial_filter(
+        self.estimator = initial_estimator(
             &self.vehicle,
             &self.ekf_config,
             &self.initial_estimate,
             self.gate,
         );
         self.controller.reset();
-        self.last_applied = None;
         self.last_reference = RefSample::default();
         self.output = ControlOutput::default();
         self.actuators = apply_actuators(&self.vehicle, &self.rotors, &Input::zeros());
@@ -247,57 +235,37 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
             self.counters.invalid_reference += 1;
             self.last_reference
         };
-        let (x0, p0) = (self.ekf.x, self.ekf.p);
-        if let Some(u) = self.last_applied {
-            if dt.finite() && dt.simd_gt(T::zero()) && dt.simd_le(T::one()) {
-                self.ekf.predict(&u, dt);
-            } else {
-                self.counters.invalid_dt += 1;
-            }
-        }
-        if !self.estimate_finite() {
-            self.restore(x0, p0);
-        }
-        let skipped_before = self.counters.skipped_channels;
-        let mask = self.usable_channels(y);
-        let (xp, pp) = (self.ekf.x, self.ekf.p);
-        let mut rejected = self.counters.skipped_channels != skipped_before;
-        self.status = match self.ekf.update_gated(&y.values, mask) {
-            Ok(g) => {
-                self.nis = g.nis;
-                if g.dof == 0 {
-                    UpdateStatus::Predicted
-                } else if g.accepted {
-                    UpdateStatus::Updated
-                } else {
-                    self.counters.gate_rejections += 1;
-                    UpdateStatus::Rejected
-                }
-            }
-            Err(_) => {
-                self.counters.filter_errors += 1;
-                UpdateStatus::Rejected
-            }
+        let mut step = GuardedFilter {
+            dt,
+            y,
+            counters: &mut self.counters,
+            nis: self.nis,
+            status: self.status,
+            rejected: false,
         };
-        if !self.estimate_finite() {
-            self.restore(xp, pp);
-            self.status = UpdateStatus::Rejected;
-        }
-        rejected |= self.status == UpdateStatus::Rejected;
-        let out = self.controller.update(&self.ekf.x, &r);
+        let Ok(x) = self.estimator.before_control(&mut step);
+        let rejected = step.rejected;
+        (self.nis, self.status) = (step.nis, step.status);
+        let out = self.controller.update(&x, &r);
         let mut act = apply_actuators(&self.vehicle, &self.rotors, &out.u);
         // A finite but absurd estimate (e.g. an ungated measurement of
         // 1e200 m) can overflow the command or the rotor speeds.
         if !(all_finite(act.u.as_slice()) && all_finite(&act.w)) {
             self.counters.invalid_commands += 1;
             let hover = Input::new(self.vehicle.hover_thrust(), T::zero(), T::zero(), T::zero());
-            act = apply_actuators(
-                &self.vehicle,
-                &self.rotors,
-                &self.last_applied.unwrap_or(hover),
-            );
+            let last = self.estimator.last_input().copied();
+            act = apply_actuators(&self.vehicle, &self.rotors, &last.unwrap_or(hover));
         }
-        self.last_applied = Some(act.u);
+        let mut step = GuardedFilter {
+            dt,
+            y,
+            counters: &mut self.counters,
+            nis: self.nis,
+            status: self.status,
+            rejected,
+        };
+        // The correct order keeps the input here (no filtering).
+        let Ok(()) = self.estimator.after_control(&act.u, &mut step);
         self.output = out;
         self.actuators = act;
         Command {
@@ -311,11 +279,11 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
 
     /// The a posteriori estimate of the last step (the one the controller used).
     pub fn estimate(&self) -> &State<T> {
-        &self.ekf.x
+        &self.estimator.ekf.x
     }
     /// The filter itself (estimate, covariance).
     pub fn ekf(&self) -> &Ekf<T> {
-        &self.ekf
+        &self.estimator.ekf
     }
     /// The controller's full output of the last step (command before the
     /// limits, attitude reference, surfaces, Lyapunov value).
@@ -339,44 +307,107 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     pub fn kind(&self) -> ControllerKind {
         self.controller.kind()
     }
+}
 
-    fn estimate_finite(&self) -> bool {
-        all_finite(self.ekf.x.as_slice()) && all_finite(self.ekf.p.as_slice())
-    }
+/// The flight loop's filtering of one period: predict over `dt` (skipped
+/// for a bad `dt`), fuse the usable channels of `y`, and undo a prediction
+/// or update that leaves the estimate or covariance non-finite; everything
+/// refused is counted.
+struct GuardedFilter<'a, T: Real> {
+    dt: T,
+    y: &'a Measurement<T>,
+    counters: &'a mut Counters,
+    nis: T,
+    status: UpdateStatus,
+    /// Some of `y` was not fused.
+    rejected: bool,
+}
 
-    fn restore(&mut self, x: State<T>, p: crate::Mat12<T>) {
-        self.ekf.x = x;
-        self.ekf.p = p;
-        self.counters.estimate_restored += 1;
-    }
+impl<T: Real + SimdValue<SimdBool = bool>> FilterStep<T> for GuardedFilter<'_, T> {
+    type Error = core::convert::Infallible;
 
-    /// The channels that arrived and are finite; the others are counted.
-    fn usable_channels(&mut self, y: &Measurement<T>) -> ChannelMask {
-        let dim = self.ekf.measurement_model().dim();
-        let mut mask = y.channels & (ALL_CHANNELS >> (12 - dim));
-        if all_finite(&y.values.as_slice()[..dim]) {
-            return mask;
-        }
-        for i in 0..dim {
-            if mask & (1 << i) != 0 && !y.values[i].finite() {
-                mask &= !(1 << i);
-                self.counters.skipped_channels += 1;
+    #[inline(always)]
+    fn filter(&mut self, ekf: &mut Ekf<T>, u: Option<&Input<T>>) -> Result<(), Self::Error> {
+        let (dt, y) = (self.dt, self.y);
+        let counters = &mut *self.counters;
+        let (x0, p0) = (ekf.x, ekf.p);
+        if let Some(u) = u {
+            if dt.finite() && dt.simd_gt(T::zero()) && dt.simd_le(T::one()) {
+                ekf.predict(u, dt);
+            } else {
+                counters.invalid_dt += 1;
             }
         }
-        mask
+        if !estimate_finite(ekf) {
+            restore(ekf, x0, p0, counters);
+        }
+        let skipped_before = counters.skipped_channels;
+        let mask = usable_channels(ekf, y, counters);
+        let (xp, pp) = (ekf.x, ekf.p);
+        self.rejected = counters.skipped_channels != skipped_before;
+        self.status = match ekf.update_gated(&y.values, mask) {
+            Ok(g) => {
+                self.nis = g.nis;
+                let s = UpdateStatus::of(g.dof, g.accepted);
+                if s == UpdateStatus::Rejected {
+                    counters.gate_rejections += 1;
+                }
+                s
+            }
+            Err(_) => {
+                counters.filter_errors += 1;
+                UpdateStatus::Rejected
+            }
+        };
+        if !estimate_finite(ekf) {
+            restore(ekf, xp, pp, counters);
+            self.status = UpdateStatus::Rejected;
+        }
+        self.rejected |= self.status == UpdateStatus::Rejected;
+        Ok(())
     }
 }
 
-/// The filter at the initial estimate, with the gate if one is set.
-fn initial_filter<T: Real>(
+fn estimate_finite<T: Real>(ekf: &Ekf<T>) -> bool {
+    all_finite(ekf.x.as_slice()) && all_finite(ekf.p.as_slice())
+}
+
+fn restore<T: Real>(ekf: &mut Ekf<T>, x: State<T>, p: crate::Mat12<T>, counters: &mut Counters) {
+    ekf.x = x;
+    ekf.p = p;
+    counters.estimate_restored += 1;
+}
+
+/// The channels of `y` that arrived and are finite; the others are counted.
+fn usable_channels<T: Real + SimdValue<SimdBool = bool>>(
+    ekf: &Ekf<T>,
+    y: &Measurement<T>,
+    counters: &mut Counters,
+) -> ChannelMask {
+    let dim = ekf.measurement_model().dim();
+    let mut mask = y.channels & (ALL_CHANNELS >> (12 - dim));
+    if all_finite(&y.values.as_slice()[..dim]) {
+        return mask;
+    }
+    for i in 0..dim {
+        if mask & (1 << i) != 0 && !y.values[i].finite() {
+            mask &= !(1 << i);
+            counters.skipped_channels += 1;
+        }
+    }
+    mask
+}
+
+/// The estimator at the initial estimate, with the gate if one is set.
+fn initial_estimator<T: Real>(
     vehicle: &VehicleParams<T>,
     cfg: &EkfConfig,
     x0: &State<T>,
     gate: Option<[T; 13]>,
-) -> Ekf<T> {
+) -> Estimator<T, 1> {
     let mut ekf = Ekf::new(*vehicle, cfg, *x0);
     ekf.set_gate(gate);
-    ekf
+    Estimator::new(ekf, FilterInput::Previous, 0)
 }
 
 fn reference_finite<T: Real>(r: &RefSample<T>) -> bool {
@@ -432,7 +463,7 @@ mod tests {
     #[test]
     fn a_filter_error_is_counted_and_rejects_the_update() {
         let mut fc = FlightController::<f64>::new(&FlightConfig::default()).unwrap();
-        fc.ekf.p = -crate::Mat12::identity();
+        fc.estimator.ekf.p = -crate::Mat12::identity();
         let cmd = fc.step(
             &Measurement::full(State::zeros()),
             &RefSample::default(),

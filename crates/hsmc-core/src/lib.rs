@@ -45,6 +45,7 @@ extern crate std;
 
 pub mod controllers;
 pub mod ekf;
+pub mod estimator;
 pub mod flight;
 pub mod jacobian;
 pub mod math;

@@ -246,7 +246,7 @@ pub unsafe extern "C" fn hsmc_fc_new(
             .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
         let fc = cfg
             .flight_config(kind)
-            .map_err(|e| Error(HSMC_INVALID_CONFIG, e))?;
+            .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
         let bad = |e: hsmc_core::flight::FlightError| Error(HSMC_INVALID_CONFIG, e.to_string());
         let inner = match precision {
             HsmcPrecision::F64 => Inner::F64(FlightController::new(&fc).map_err(bad)?),

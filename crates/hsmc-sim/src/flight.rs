@@ -6,6 +6,14 @@ use crate::sim::gate_thresholds;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::flight::FlightConfig;
 
+/// A setting the flight loop does not cover (field, what it needs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: {needs}")]
+pub struct FlightConfigError {
+    pub field: &'static str,
+    pub needs: &'static str,
+}
+
 impl Config {
     /// What a [`hsmc_core::flight::FlightController`] needs to fly `kind`
     /// as the simulator does with this (resolved) configuration, with the
@@ -13,18 +21,26 @@ impl Config {
     /// loop runs the corrected order only: filter with the input applied
     /// over the last period, no estimate delay, the reference's analytic
     /// derivatives (the `default` preset; the paper preset differs).
-    pub fn flight_config(&self, kind: ControllerKind) -> Result<FlightConfig, String> {
+    pub fn flight_config(&self, kind: ControllerKind) -> Result<FlightConfig, FlightConfigError> {
         let sim = &self.simulation;
+        let refuse = |field, needs| Err(FlightConfigError { field, needs });
         if sim.filter_input != FilterInput::Previous {
-            return Err("simulation.filter_input: the flight loop filters with the previous input only (\"previous\")".into());
+            return refuse(
+                "simulation.filter_input",
+                "the flight loop filters with the previous input only (\"previous\")",
+            );
         }
         if sim.estimate_delay != 0 {
-            return Err(
-                "simulation.estimate_delay: the flight loop has no estimate delay (0)".into(),
+            return refuse(
+                "simulation.estimate_delay",
+                "the flight loop has no estimate delay (0)",
             );
         }
         if sim.reference_derivatives != ReferenceDerivatives::Analytic {
-            return Err("simulation.reference_derivatives: the flight loop takes the reference as given (\"analytic\")".into());
+            return refuse(
+                "simulation.reference_derivatives",
+                "the flight loop takes the reference as given (\"analytic\")",
+            );
         }
         Ok(FlightConfig {
             controller: kind,
@@ -56,6 +72,10 @@ mod tests {
             .config()
             .flight_config(ControllerKind::Pid)
             .unwrap_err();
-        assert!(e.starts_with("simulation."), "{e}");
+        assert_eq!(e.field, "simulation.filter_input");
+        assert!(
+            e.to_string().starts_with("simulation.filter_input: "),
+            "{e}"
+        );
     }
 }

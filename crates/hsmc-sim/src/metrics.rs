@@ -2,7 +2,7 @@
 //! an axis is `e = actual - reference` with the TRUE state (psi wrapped to
 //! [-pi, pi)); sums run over every logged control step.
 
-use crate::sim::{EkfStatus, LogRow};
+use crate::sim::{LogRow, UpdateStatus};
 use hsmc_core::idx;
 use hsmc_core::math::wrap_angle;
 use serde::Serialize;
@@ -283,8 +283,8 @@ impl MetricsAccumulator {
         }
         self.clamped += usize::from(r.thrust_clamped);
         self.saturated += usize::from(r.rotor_saturated);
-        self.rejected += usize::from(r.ekf_status == EkfStatus::Rejected);
-        self.predicted += usize::from(r.ekf_status == EkfStatus::Predicted);
+        self.rejected += usize::from(r.ekf_status == UpdateStatus::Rejected);
+        self.predicted += usize::from(r.ekf_status == UpdateStatus::Predicted);
         if let Some(s) = r.s_top {
             self.max_s = Some(self.max_s.map_or(s.abs(), |m: f64| m.max(s.abs())));
         }

@@ -6,7 +6,7 @@ use hsmc_core::ekf::MeasurementModel;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::faults::{FaultConfig, FaultKind};
 use hsmc_sim::runner::{run, RunResult};
-use hsmc_sim::sim::EkfStatus;
+use hsmc_sim::sim::UpdateStatus;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
@@ -62,7 +62,7 @@ fn ekf_recovers_from_a_one_second_dropout_within_two_seconds() {
         let predicted: Vec<f64> = r
             .rows
             .iter()
-            .filter(|row| row.ekf_status == EkfStatus::Predicted)
+            .filter(|row| row.ekf_status == UpdateStatus::Predicted)
             .map(|row| row.t)
             .collect();
         assert_eq!(
@@ -131,7 +131,7 @@ fn the_gate_keeps_outliers_out_of_the_estimate() {
             let rejected = gated_run
                 .rows
                 .iter()
-                .filter(|r| r.ekf_status == EkfStatus::Rejected)
+                .filter(|r| r.ekf_status == UpdateStatus::Rejected)
                 .count();
             let ungated = position_estimation_rmse(&fly(&outliers(0.0), scenario, kind, seed));
             println!(
@@ -326,7 +326,7 @@ fn the_gate_tests_each_update_against_its_own_degrees_of_freedom() {
         };
         telling += usize::from(row.nis > below && row.nis <= above);
         match row.ekf_status {
-            EkfStatus::Rejected => {
+            UpdateStatus::Rejected => {
                 assert!(
                     row.nis > th - 1e-4,
                     "step {k}: rejected with NIS {} <= {th}",
@@ -335,14 +335,14 @@ fn the_gate_tests_each_update_against_its_own_degrees_of_freedom() {
                 rejected[usize::from(full)] += 1;
                 in_a_row += 1;
             }
-            EkfStatus::Updated => {
+            UpdateStatus::Updated => {
                 if row.nis > th + 1e-4 {
                     assert!(in_a_row >= 3, "step {k}: NIS {} > {th} accepted", row.nis);
                     reopened += 1;
                 }
                 in_a_row = 0;
             }
-            EkfStatus::Predicted => panic!("step {k}: no channel fused"),
+            UpdateStatus::Predicted => panic!("step {k}: no channel fused"),
         }
     }
     println!(

@@ -147,7 +147,7 @@ fn lane_batch(width: usize) -> Vec<(String, Value)> {
         .map(|(seed, (rows, res))| {
             let rejected = rows
                 .iter()
-                .filter(|r| r.ekf_status == hsmc_sim::sim::EkfStatus::Rejected)
+                .filter(|r| r.ekf_status == hsmc_sim::sim::UpdateStatus::Rejected)
                 .count();
             (
                 format!("lanes/trajectory/ahsmc/{seed}"),

@@ -297,3 +297,24 @@ macro_rules! lane_real {
 
 lane_real!(AutoF64x4, AutoBoolx4, 4);
 lane_real!(AutoF64x8, AutoBoolx8, 8);
+
+/// One lane: the scalar run of the loops written over [`Lanes`].
+impl Lanes for f64 {
+    const WIDTH: usize = 1;
+    #[inline(always)]
+    fn from_lanes(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+    #[inline(always)]
+    fn lane(&self, _: usize) -> f64 {
+        *self
+    }
+    #[inline(always)]
+    fn set_lane(&mut self, _: usize, v: f64) {
+        *self = v;
+    }
+    #[inline(always)]
+    fn mask_lane(m: bool, _: usize) -> bool {
+        m
+    }
+}

@@ -44,22 +44,7 @@ pub struct Config {
     pub per_scenario: BTreeMap<String, toml::Table>,
 }
 
-/// Which control input the EKF's prediction receives.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum FilterInput {
-    /// The control that drove the plant over the last period: predict with
-    /// u_{k-1}, then update with y_k (a correct EKF).
-    #[default]
-    Previous,
-    /// The published model: the filter runs after the controller in the
-    /// same step and predicts with u_k, the control computed from the
-    /// previous estimate, before updating with y_k; so the prediction uses
-    /// the control one period ahead of the state it predicts, and the first
-    /// step already predicts from the initial estimate. Needs
-    /// `estimate_delay >= 1`.
-    Current,
-}
+pub use hsmc_core::estimator::FilterInput;
 
 /// How the reference's derivatives reach the controllers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]

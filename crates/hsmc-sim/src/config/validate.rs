@@ -4,6 +4,7 @@ use super::{invalid, Config, ConfigError, FilterInput};
 use crate::faults::FaultKind;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::{EkfImplementation, EkfVariant, MeasurementModel};
+use hsmc_core::estimator::MAX_ESTIMATE_DELAY;
 
 /// Most control steps in one run (1e7: 27.8 h at the paper's Ts = 0.01 s).
 /// Memory does not grow with the steps where outputs stream (`hsmc run
@@ -211,10 +212,13 @@ impl Config {
         } else {
             each("ekf.p0", &e.p0, positive)?;
         }
-        if s.estimate_delay > 100 {
+        if s.estimate_delay as usize > MAX_ESTIMATE_DELAY {
             return Err(invalid(
                 "simulation.estimate_delay",
-                format!("must be at most 100 (got {})", s.estimate_delay),
+                format!(
+                    "must be at most {MAX_ESTIMATE_DELAY} (got {})",
+                    s.estimate_delay
+                ),
             ));
         }
         if s.filter_input == FilterInput::Current && s.estimate_delay == 0 {

@@ -1,29 +1,30 @@
 //! The simulation loop as stages, called in this order each control period
-//! by [`simulate`]:
+//! (`run.rs`, once for every lane width):
 //!
-//! reference → `Sensor` → `Estimator` → controller → `Actuators` →
-//! `Estimator` (published order) → log → `Plant` (the stage types are in
-//! `stages.rs`, the divergence in `divergence.rs`; docs/architecture.md).
+//! reference → sensor → estimator → controller → actuators and their
+//! faults → estimator (published order) → log → plant with wind (the
+//! sensor and the checks are in `stages.rs`, the divergence in
+//! `divergence.rs`; docs/architecture.md).
 //!
-//! The filter order and the estimate delay live in `Estimator` only.
+//! The filter order and the estimate delay live in the core's
+//! [`hsmc_core::estimator::Estimator`] only.
 
 mod divergence;
 pub mod lanes;
+mod run;
 mod stages;
 
 pub use divergence::{Divergence, DivergenceKind};
 pub use stages::gate_thresholds;
 
+pub use hsmc_core::estimator::UpdateStatus;
+
 use crate::config::{Config, ReferenceDerivatives};
-use crate::faults::{ActuatorFaults, SensorFaults, Wind};
-use crate::noise::NoiseSources;
-use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
-use hsmc_core::ekf::Ekf;
-use hsmc_core::math::all_finite;
+use hsmc_core::controllers::ControllerKind;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{Input, State};
-use stages::{Actuators, Estimator, Plant, Sensor};
+use run::Stop;
 
 /// Everything recorded for one control step (time `t`, before integrating).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,7 +59,7 @@ pub struct LogRow {
     /// NEES of the a posteriori estimate (computed when asked for).
     pub nees: Option<f64>,
     /// What the EKF did with this step's measurement.
-    pub ekf_status: EkfStatus,
+    pub ekf_status: UpdateStatus,
 }
 
 #[cfg(test)]
@@ -85,41 +86,6 @@ impl LogRow {
             nis: 0.0,
             nees: None,
             ekf_status: Default::default(),
-        }
-    }
-}
-
-/// What the EKF did with a step's measurement.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum EkfStatus {
-    /// Fused (all channels that arrived).
-    #[default]
-    Updated,
-    /// No channel arrived (dropout, lower rate): prediction only.
-    Predicted,
-    /// The innovation gate rejected the update: prediction only.
-    Rejected,
-}
-
-impl EkfStatus {
-    /// What an update over `dof` channels did: none arrived, or the gate
-    /// accepted or rejected it.
-    pub fn of(dof: usize, accepted: bool) -> Self {
-        if dof == 0 {
-            EkfStatus::Predicted
-        } else if accepted {
-            EkfStatus::Updated
-        } else {
-            EkfStatus::Rejected
-        }
-    }
-
-    /// The CSV code: 1 updated, 0 predicted only, -1 rejected by the gate.
-    pub fn code(self) -> i8 {
-        match self {
-            EkfStatus::Updated => 1,
-            EkfStatus::Predicted => 0,
-            EkfStatus::Rejected => -1,
         }
     }
 }
@@ -263,93 +229,17 @@ pub fn simulate_baseline<R: Reference>(
     simulate_body(spec, sink)
 }
 
+/// The one-lane run of the loop.
 #[inline(always)]
 fn simulate_body<R: Reference>(
     spec: &RunSpec<'_, R>,
     sink: &mut dyn FnMut(&LogRow),
 ) -> Result<(), Divergence> {
-    let cfg = spec.config;
-    let sim = &cfg.simulation;
-    let ts = sim.ts;
-    // Capped for safety; the configuration's validation rejects longer runs.
-    let steps = (spec.duration / ts).round().min(crate::config::MAX_STEPS) as usize;
-    let vehicle = cfg.vehicle;
-    let plant_params = spec.plant.unwrap_or(vehicle);
-    // One generator per run; each of its sources (measurement, disturbance,
-    // initial error) draws from its own stream of the seed.
-    let mut noise = NoiseSources::with_replay(&cfg.noise, spec.seed, spec.noise_replay);
-    let mut x0_hat = State::from(cfg.initial.estimate);
-    if cfg.initial.sample_estimate_error {
-        x0_hat += noise.initial_error(&cfg.ekf.p0);
+    match run::run::<R, f64>(&[spec], &mut |_, row| sink(row)) {
+        Ok(()) => Ok(()),
+        Err(Stop::Diverged(mut d)) => Err(d.swap_remove(0).1),
+        Err(Stop::Filter(t, e)) => Err(Divergence::at(t, DivergenceKind::Ekf(e))),
     }
-    let dim = cfg.ekf.measurement.dim();
-    let mut sensor = Sensor {
-        dim,
-        faults: SensorFaults::new(&cfg.faults, &cfg.noise.measurement_std, dim, ts, spec.seed),
-    };
-    let mut estimator = Estimator::new(
-        Ekf::new(vehicle, &cfg.ekf, x0_hat),
-        sim,
-        cfg.ekf.gate_probability,
-        x0_hat,
-    );
-    let mut controller = AnyController::new(spec.controller, &cfg.controllers, &vehicle, ts);
-    let mut actuators = Actuators {
-        vehicle: plant_params,
-        rotors: &cfg.rotors,
-        faults: ActuatorFaults::new(&cfg.faults, ts),
-    };
-    let mut plant = Plant {
-        x: State::from(cfg.initial.state),
-        params: plant_params,
-        sim,
-        limits: &cfg.divergence,
-        wind: Wind::new(&cfg.faults, ts, spec.seed),
-    };
-    let mut references = ReferenceSeen::new(spec.reference, sim.reference_derivatives, ts);
-    for k in 0..=steps {
-        let t = k as f64 * ts;
-        let r = references.at(t);
-        let (y, mask) = sensor.measure(&mut noise, &plant.x, t)?;
-        let x_ctrl = estimator.before_control(&y, mask, ts, t)?;
-        let out = controller.update(&x_ctrl, &r);
-        if !all_finite(out.u.as_slice()) {
-            let kind = DivergenceKind::NonFiniteCommand {
-                controller: spec.controller.name(),
-                command: [out.u[0], out.u[1], out.u[2], out.u[3]],
-            };
-            return Err(Divergence::at(t, kind));
-        }
-        let (act, produced) = actuators.apply(&out.u, t);
-        estimator.after_control(&act.u, &y, mask, ts, t)?;
-        let ekf = &estimator.ekf;
-        sink(&LogRow {
-            t,
-            x: plant.x,
-            x_hat: ekf.x,
-            y,
-            reference: r,
-            attitude_ref: out.attitude_ref,
-            u_cmd: out.u,
-            u: produced,
-            w: act.w,
-            thrust_clamped: act.thrust_clamped,
-            rotor_saturated: act.rotor_saturated,
-            surfaces: out.surfaces.values,
-            n_surfaces: out.surfaces.len,
-            s_top: out.top,
-            lyapunov: out.lyapunov,
-            nis: estimator.nis,
-            nees: if spec.nees { ekf.nees(&plant.x) } else { None },
-            ekf_status: estimator.status,
-        });
-        plant.check_tracking(&r, t)?;
-        if k == steps {
-            break;
-        }
-        plant.step(&produced, &noise.disturbance(), t + ts)?;
-    }
-    Ok(())
 }
 
 /// Runs and keeps every row in memory.

@@ -1,7 +1,8 @@
 //! Several runs of one configuration in lockstep, one per SIMD lane: the
 //! plant, the EKF and the controller compute in a lane type (four f64 runs
 //! in AVX2); noise, faults, wind, the divergence checks and the log rows
-//! stay per lane in f64, through the same stage code as [`super::simulate`].
+//! stay per lane in f64. It is the loop [`super::simulate`] runs, at a
+//! wider lane type.
 //!
 //! Each lane's rows are bit-identical to the scalar run of its spec (tested
 //! for every controller, both presets and both measurement models). The
@@ -14,9 +15,8 @@
 //! start, its rows already handed over skipped (they are the same rows), so
 //! a divergence is reported exactly as the scalar run reports it.
 
-mod run;
-
 use super::divergence::Divergence;
+use super::run::{run, Stop};
 use super::{simulate, LogRow, RunSpec};
 use hsmc_core::real::{F64x4, F64x8, Lanes};
 use hsmc_core::reference::Reference;
@@ -135,7 +135,7 @@ fn run_group<R: Reference>(
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        run::lanes_body::<R, F64x4>(specs, sink)
+        lanes_body::<R, F64x4>(specs, sink)
     }
 }
 
@@ -147,7 +147,7 @@ fn lanes_avx2<R: Reference>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
-    run::lanes_body::<R, F64x4>(specs, sink)
+    lanes_body::<R, F64x4>(specs, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -156,5 +156,47 @@ fn lanes_avx512<R: Reference>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
-    run::lanes_body::<R, F64x8>(specs, sink)
+    lanes_body::<R, F64x8>(specs, sink)
+}
+
+/// One group in lanes of `L`; a group that stops early is finished run
+/// by run (see the module's documentation).
+#[inline(always)]
+fn lanes_body<R: Reference, L: Lanes>(
+    specs: &[&RunSpec<'_, R>],
+    sink: &mut dyn FnMut(usize, &LogRow),
+) -> Vec<Result<(), Divergence>> {
+    let lanes = L::WIDTH;
+    let mut delivered = vec![0usize; lanes];
+    let stop = {
+        let mut deliver = |l: usize, row: &LogRow| {
+            delivered[l] += 1;
+            sink(l, row);
+        };
+        run::<R, L>(specs, &mut deliver)
+    };
+    let mut out: Vec<Result<(), Divergence>> = vec![Ok(()); lanes];
+    let diverged = match stop {
+        Ok(()) => return out,
+        Err(Stop::Diverged(d)) => d,
+        Err(Stop::Filter(..)) => Vec::new(),
+    };
+    for (l, d) in diverged.iter() {
+        out[*l] = Err(d.clone());
+    }
+    // The others again by the scalar loop, skipping the rows they gave.
+    for l in 0..lanes {
+        if diverged.iter().any(|(d, _)| *d == l) {
+            continue;
+        }
+        let mut seen = 0usize;
+        let skip = delivered[l];
+        out[l] = simulate(specs[l], &mut |r| {
+            if seen >= skip {
+                sink(l, r);
+            }
+            seen += 1;
+        });
+    }
+    out
 }

@@ -1,13 +1,18 @@
-//! The loop of [`super::simulate_batch_width`] over one group of lanes.
+//! The step sequence, written once over a lane type `L`: `f64` is the
+//! scalar run ([`super::simulate`]), a SIMD type runs several specs in
+//! lockstep ([`super::lanes`]). The plant, the EKF and the controller
+//! compute in `L`; noise, faults, wind, the divergence checks and the log
+//! rows stay per lane in f64.
 
-use crate::config::{DivergenceConfig, FilterInput};
+use super::divergence::{runaway, state_limits, Divergence, DivergenceKind};
+use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
+use super::{LogRow, ReferenceSeen, RunSpec};
+use crate::config::DivergenceConfig;
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
-use crate::sim::divergence::{runaway, state_limits, Divergence, DivergenceKind};
-use crate::sim::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
-use crate::sim::{simulate, EkfStatus, LogRow, ReferenceSeen, RunSpec};
 use hsmc_core::controllers::{AnyController, Controller};
-use hsmc_core::ekf::{ChannelMask, Ekf};
+use hsmc_core::ekf::{ChannelMask, Ekf, EkfError};
+use hsmc_core::estimator::{Estimator, FilterStep, UpdateStatus, MAX_ESTIMATE_DELAY};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::Disturbance;
@@ -15,10 +20,9 @@ use hsmc_core::params::VehicleParams;
 use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{Input, State};
-use std::collections::VecDeque;
 
 /// The widest lane type the loop runs in.
-const MAX_LANES: usize = 8;
+pub(super) const MAX_LANES: usize = 8;
 
 /// Whether any lane might have lost its reference: the scalar
 /// [`tracking`] test in lane arithmetic (the same comparisons), so the
@@ -42,16 +46,18 @@ fn runaway_any<L: Lanes>(x: &State<L>, d: &DivergenceConfig) -> bool {
         .any(|&(i, lim, _)| L::any_lane(x[i].abs().simd_gt(L::lit(lim))))
 }
 
-/// Why a group stopped early.
-enum Stop {
+/// Why a run of the loop stopped early.
+pub(super) enum Stop {
     /// These lanes diverged (index, divergence).
     Diverged(Vec<(usize, Divergence)>),
-    /// A filter error of the whole group (which lane is not known).
-    Filter,
+    /// A filter error at time `t` of all lanes' update together (which
+    /// lane is not known unless there is one).
+    Filter(f64, EkfError),
 }
 
 /// The per-lane checks of one stage over `lanes` lanes (all running: a
 /// group stops at its first divergence): `Err` if any lane failed.
+#[inline(always)]
 fn check(lanes: usize, mut f: impl FnMut(usize) -> Result<(), Divergence>) -> Result<(), Stop> {
     let failed: Vec<(usize, Divergence)> = (0..lanes)
         .filter_map(|l| f(l).err().map(|d| (l, d)))
@@ -63,73 +69,70 @@ fn check(lanes: usize, mut f: impl FnMut(usize) -> Result<(), Divergence>) -> Re
     }
 }
 
-/// The scalar loop's estimator (filter order, delay) over lanes.
-struct LaneEstimator<L: Lanes> {
-    ekf: Ekf<L>,
-    order: FilterInput,
-    delay: usize,
-    pending: VecDeque<State<L>>,
-    initial: State<L>,
-    last_input: Option<Input<L>>,
+/// What the filter reports per lane besides its estimate.
+struct FilterReport<L> {
     nis: L,
-    status: Vec<EkfStatus>,
+    status: [UpdateStatus; MAX_LANES],
 }
 
-impl<L: Lanes> LaneEstimator<L> {
-    #[inline(always)]
-    fn filter(
-        &mut self,
-        u: &Input<L>,
-        y: &State<L>,
-        masks: &[ChannelMask],
-        ts: f64,
-        t: f64,
-    ) -> Result<(), Stop> {
-        self.ekf.predict(u, L::lit(ts));
-        if !all_finite(self.ekf.x.as_slice()) {
-            check(L::WIDTH, |l| {
-                estimate_finite(&lane_of(&self.ekf.x, l), "prediction", t)
-            })?;
-        }
-        self.update(y, masks, t)
-    }
+/// The simulator's filtering of one period over every lane: predict (with
+/// `u`, if any) and fuse each lane's channels, stopping at a non-finite
+/// estimate.
+struct SimFilter<'a, L: Lanes> {
+    y: &'a State<L>,
+    masks: &'a [ChannelMask],
+    ts: f64,
+    t: f64,
+    report: &'a mut FilterReport<L>,
+}
+
+impl<L: Lanes> FilterStep<L> for SimFilter<'_, L> {
+    type Error = Stop;
 
     #[inline(always)]
-    fn update(&mut self, y: &State<L>, masks: &[ChannelMask], t: f64) -> Result<(), Stop> {
+    fn filter(&mut self, ekf: &mut Ekf<L>, u: Option<&Input<L>>) -> Result<(), Stop> {
+        let (y, masks, t) = (self.y, self.masks, self.t);
+        if let Some(u) = u {
+            ekf.predict(u, L::lit(self.ts));
+            if !all_finite(ekf.x.as_slice()) {
+                check(L::WIDTH, |l| {
+                    estimate_finite(&lane_of(&ekf.x, l), "prediction", t)
+                })?;
+            }
+        }
+        let report = &mut *self.report;
         if masks.iter().all(|&m| m == masks[0]) {
-            let g = self
-                .ekf
+            let g = ekf
                 .update_gated(y, masks[0])
-                .map_err(|_| Stop::Filter)?;
-            self.nis = g.nis;
+                .map_err(|e| Stop::Filter(t, e))?;
+            report.nis = g.nis;
             for l in 0..L::WIDTH {
-                self.status[l] = EkfStatus::of(g.dof, L::mask_lane(g.accepted, l));
+                report.status[l] = UpdateStatus::of(g.dof, L::mask_lane(g.accepted, l));
             }
         } else {
             // Channels differ between lanes (dropouts): each lane alone.
             let mut nis = [0.0; MAX_LANES];
             for l in 0..L::WIDTH {
-                let mut f = self.ekf.lane(l);
+                let mut f = ekf.lane(l);
                 let g = f
                     .update_gated(&lane_of(y, l), masks[l])
-                    .map_err(|_| Stop::Filter)?;
-                self.ekf.set_lane(l, &f);
+                    .map_err(|e| Stop::Filter(t, e))?;
+                ekf.set_lane(l, &f);
                 nis[l] = g.nis;
-                self.status[l] = EkfStatus::of(g.dof, g.accepted);
+                report.status[l] = UpdateStatus::of(g.dof, g.accepted);
             }
-            self.nis = L::from_lanes(|l| nis[l]);
+            report.nis = L::from_lanes(|l| nis[l]);
         }
-        if !all_finite(self.ekf.x.as_slice()) {
+        if !all_finite(ekf.x.as_slice()) {
             check(L::WIDTH, |l| {
-                estimate_finite(&lane_of(&self.ekf.x, l), "update", t)
+                estimate_finite(&lane_of(&ekf.x, l), "update", t)
             })?;
         }
-        self.pending.push_back(self.ekf.x);
         Ok(())
     }
 }
 
-/// Per-lane scalar state of the stages that stay scalar.
+/// Per-lane state of the stages that stay scalar.
 struct LaneIo<'a> {
     noise: NoiseSources<'a>,
     sensor: Sensor,
@@ -138,48 +141,30 @@ struct LaneIo<'a> {
     plant: VehicleParams,
 }
 
-#[inline(always)]
-pub(super) fn lanes_body<R: Reference, L: Lanes>(
-    specs: &[&RunSpec<'_, R>],
-    sink: &mut dyn FnMut(usize, &LogRow),
-) -> Vec<Result<(), Divergence>> {
-    let lanes = L::WIDTH;
-    let mut delivered = vec![0usize; lanes];
-    let stop = {
-        let mut deliver = |l: usize, row: &LogRow| {
-            delivered[l] += 1;
-            sink(l, row);
-        };
-        run_lanes::<R, L>(specs, &mut deliver)
-    };
-    let mut out: Vec<Result<(), Divergence>> = vec![Ok(()); lanes];
-    let diverged = match stop {
-        Ok(()) => return out,
-        Err(Stop::Diverged(d)) => d,
-        Err(Stop::Filter) => Vec::new(),
-    };
-    for (l, d) in diverged.iter() {
-        out[*l] = Err(d.clone());
-    }
-    // The others again by the scalar loop, skipping the rows they gave.
-    for l in 0..lanes {
-        if diverged.iter().any(|(d, _)| *d == l) {
-            continue;
-        }
-        let mut seen = 0usize;
-        let skip = delivered[l];
-        out[l] = simulate(specs[l], &mut |r| {
-            if seen >= skip {
-                sink(l, r);
+impl LaneIo<'_> {
+    /// The disturbance over the period starting at `t` (the measured
+    /// noise draw, plus the wind through the plant's drag).
+    #[inline(always)]
+    fn disturbance(&mut self, t: f64, ts: f64) -> Disturbance {
+        let mut d = self.noise.disturbance();
+        if !self.wind.is_empty() {
+            // Drag on the air-relative velocity: -K (v - w) = -K v + K w,
+            // sampled at the period's start computed as its end minus ts
+            // (the rounding every stored result was made with).
+            let w = self.wind.velocity((t + ts) - ts);
+            for i in 0..3 {
+                d.force[i] += self.plant.drag[i] * w[i];
             }
-            seen += 1;
-        });
+        }
+        d
     }
-    out
 }
 
+/// Runs the loop over `specs` (one per lane; they share the
+/// configuration, the controller, the reference and the duration) and
+/// hands each lane's rows to `deliver`.
 #[inline(always)]
-fn run_lanes<R: Reference, L: Lanes>(
+pub(super) fn run<R: Reference, L: Lanes>(
     specs: &[&RunSpec<'_, R>],
     deliver: &mut dyn FnMut(usize, &LogRow),
 ) -> Result<(), Stop> {
@@ -188,9 +173,12 @@ fn run_lanes<R: Reference, L: Lanes>(
     let sim = &cfg.simulation;
     let ts = sim.ts;
     let lanes = L::WIDTH;
+    // Capped for safety; the configuration's validation rejects longer runs.
     let steps = (first.duration / ts).round().min(crate::config::MAX_STEPS) as usize;
     let vehicle = cfg.vehicle;
     let dim = cfg.ekf.measurement.dim();
+    // One generator per run; each of its sources (measurement, disturbance,
+    // initial error) draws from its own stream of the seed.
     let mut io: Vec<LaneIo> = specs
         .iter()
         .map(|s| LaneIo {
@@ -204,29 +192,23 @@ fn run_lanes<R: Reference, L: Lanes>(
             plant: s.plant.unwrap_or(vehicle),
         })
         .collect();
-    let x0_hat: Vec<State> = io
-        .iter_mut()
-        .map(|io| {
-            let mut x = State::from(cfg.initial.estimate);
-            if cfg.initial.sample_estimate_error {
-                x += io.noise.initial_error(&cfg.ekf.p0);
-            }
-            x
-        })
-        .collect();
-    let x0_hat_l: State<L> = pack(|l| x0_hat[l]);
-    let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, x0_hat_l);
+    let mut x0_hat = [State::zeros(); MAX_LANES];
+    for (x, io) in x0_hat.iter_mut().zip(io.iter_mut()) {
+        *x = State::from(cfg.initial.estimate);
+        if cfg.initial.sample_estimate_error {
+            *x += io.noise.initial_error(&cfg.ekf.p0);
+        }
+    }
+    let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, pack(|l| x0_hat[l]));
     ekf.set_gate(gate_thresholds(cfg.ekf.gate_probability).map(|th| th.map(L::lit)));
-    let delay = sim.estimate_delay as usize;
-    let mut est = LaneEstimator {
+    let mut est = Estimator::<L, { MAX_ESTIMATE_DELAY + 1 }>::new(
         ekf,
-        order: sim.filter_input,
-        delay,
-        pending: VecDeque::with_capacity(delay + 1),
-        initial: x0_hat_l,
-        last_input: None,
+        sim.filter_input,
+        sim.estimate_delay as usize,
+    );
+    let mut report = FilterReport {
         nis: L::zero(),
-        status: vec![EkfStatus::Updated; lanes],
+        status: [UpdateStatus::Updated; MAX_LANES],
     };
     let mut controller = AnyController::<L>::new(
         first.controller,
@@ -238,9 +220,10 @@ fn run_lanes<R: Reference, L: Lanes>(
     let rotors = cfg.rotors.cast::<L>();
     let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
     let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
-    let mut y = vec![State::zeros(); lanes];
-    let mut masks = vec![0 as ChannelMask; lanes];
-    let mut produced = vec![Input::zeros(); lanes];
+    let mut y = [State::zeros(); MAX_LANES];
+    let mut masks = [0 as ChannelMask; MAX_LANES];
+    let masks = &mut masks[..lanes];
+    let mut produced = [Input::zeros(); MAX_LANES];
     for k in 0..=steps {
         let t = k as f64 * ts;
         let r = references.at(t);
@@ -252,22 +235,14 @@ fn run_lanes<R: Reference, L: Lanes>(
             Ok(())
         })?;
         let y_l: State<L> = pack(|l| y[l]);
-        // Posteriors that must stay queued (as the scalar estimator).
-        let keep = match est.order {
-            FilterInput::Previous => {
-                match est.last_input {
-                    Some(u) => est.filter(&u, &y_l, &masks, ts, t)?,
-                    None => est.update(&y_l, &masks, t)?,
-                }
-                est.delay
-            }
-            FilterInput::Current => est.delay.saturating_sub(1),
+        let mut step = SimFilter {
+            y: &y_l,
+            masks,
+            ts,
+            t,
+            report: &mut report,
         };
-        let x_ctrl = if est.pending.len() > keep {
-            est.pending.pop_front().unwrap_or(est.ekf.x)
-        } else {
-            est.initial
-        };
+        let x_ctrl = est.before_control(&mut step)?;
         let out = controller.update(&x_ctrl, &r.cast::<L>());
         if !all_finite(out.u.as_slice()) {
             check(lanes, |l| {
@@ -283,7 +258,7 @@ fn run_lanes<R: Reference, L: Lanes>(
             })?;
         }
         let act = apply_actuators(&plant_params, &rotors, &out.u);
-        for (l, p) in produced.iter_mut().enumerate() {
+        for (l, p) in produced[..lanes].iter_mut().enumerate() {
             *p = if io[l].actuator_faults.is_empty() {
                 lane_of(&act.u, l)
             } else {
@@ -291,17 +266,15 @@ fn run_lanes<R: Reference, L: Lanes>(
                 io[l].actuator_faults.apply(t, &w, &cfg.rotors)
             };
         }
-        match est.order {
-            FilterInput::Previous => est.last_input = Some(act.u),
-            FilterInput::Current => est.filter(&act.u, &y_l, &masks, ts, t)?,
-        }
+        est.after_control(&act.u, &mut step)?;
         for l in 0..lanes {
             let lane = |v: &L| v.lane(l);
+            let x_l = lane_of(&x, l);
             deliver(
                 l,
                 &LogRow {
                     t,
-                    x: lane_of(&x, l),
+                    x: x_l,
                     x_hat: lane_of(&est.ekf.x, l),
                     y: y[l],
                     reference: r,
@@ -315,9 +288,13 @@ fn run_lanes<R: Reference, L: Lanes>(
                     n_surfaces: out.surfaces.len,
                     s_top: out.top.as_ref().map(lane),
                     lyapunov: out.lyapunov.as_ref().map(lane),
-                    nis: est.nis.lane(l),
-                    nees: None,
-                    ekf_status: est.status[l],
+                    nis: report.nis.lane(l),
+                    nees: if first.nees {
+                        est.ekf.lane(l).nees(&x_l)
+                    } else {
+                        None
+                    },
+                    ekf_status: report.status[l],
                 },
             );
         }
@@ -329,17 +306,7 @@ fn run_lanes<R: Reference, L: Lanes>(
         }
         let mut dist = [Disturbance::default(); MAX_LANES];
         for (d, io) in dist.iter_mut().zip(io.iter_mut()) {
-            *d = {
-                let mut d = io.noise.disturbance();
-                if !io.wind.is_empty() {
-                    // The scalar plant's time argument, rounded the same way.
-                    let w = io.wind.velocity((t + ts) - ts);
-                    for i in 0..3 {
-                        d.force[i] += io.plant.drag[i] * w[i];
-                    }
-                }
-                d
-            };
+            *d = io.disturbance(t, ts);
         }
         let dist_l = Disturbance {
             force: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].force[i])),
