@@ -88,7 +88,17 @@ fn range_of<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
-type Res<T> = Result<T, String>;
+/// A drawing call's failure, before the figure's file is known.
+#[derive(Debug)]
+struct DrawFailed(String);
+
+impl DrawFailed {
+    fn in_file(self, file: String) -> PlotError {
+        PlotError { file, msg: self.0 }
+    }
+}
+
+type Res<T> = Result<T, DrawFailed>;
 
 /// Line width for a series: 1 px for chattering signals, because plotters
 /// joins thick polylines with unclipped miters that spike far outside the
@@ -109,7 +119,7 @@ fn draw_signal<DB: DrawingBackend>(
     runs: &[Series<'_>],
     published: Option<&PublishedCurves>,
 ) -> Res<()> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| DrawFailed(x.to_string());
     root.fill(&WHITE).map_err(e)?;
     let (plot_area, legend_area) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
     let t_end = runs
@@ -270,7 +280,7 @@ pub fn plot_signal(
             published,
         ),
     };
-    res.map_err(|msg| PlotError { file, msg })
+    res.map_err(|d| d.in_file(file))
 }
 
 fn draw_3d<DB: DrawingBackend>(
@@ -278,7 +288,7 @@ fn draw_3d<DB: DrawingBackend>(
     title: &str,
     runs: &[Series<'_>],
 ) -> Res<()> {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| DrawFailed(x.to_string());
     root.fill(&WHITE).map_err(e)?;
     let (plot_area, legend_area) = root.split_horizontally(SIZE.0 - LEGEND_WIDTH);
     let get = |i: usize| {
@@ -353,7 +363,7 @@ pub fn plot_trajectory_3d(
         ),
         Format::Svg => draw_3d(SVGBackend::new(path, SIZE).into_drawing_area(), title, runs),
     };
-    res.map_err(|msg| PlotError { file, msg })
+    res.map_err(|d| d.in_file(file))
 }
 
 /// One written figure: its file name (in the output folder) and title.

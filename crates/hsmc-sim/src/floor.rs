@@ -286,7 +286,7 @@ mod tests {
         use crate::user_reference::ReferenceSource;
         use hsmc_core::controllers::ControllerKind;
         use hsmc_core::reference::Scenario;
-        let tuned = include_str!("../../../configs/tuned.toml");
+        let tuned = crate::leaderboard::TUNED_TOML;
         for cfg in [
             crate::Config::default(),
             crate::Config::default()

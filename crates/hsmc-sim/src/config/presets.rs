@@ -154,7 +154,10 @@ mod tests {
     /// every setting its patch changes.
     #[test]
     fn every_correction_is_documented_with_its_settings() {
-        let doc = include_str!("../../../../docs/deviations.md");
+        // Read at run time: a file outside the crate is not compiled in.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/deviations.md");
+        let doc = std::fs::read_to_string(path).expect("docs/deviations.md beside the crates");
+        let doc = doc.as_str();
         let section = &doc[..doc.find("## 2.").expect("docs/deviations.md has a §2")];
         for c in corrections() {
             let row_id: String = c.id.chars().take_while(|ch| ch.is_ascii_digit()).collect();

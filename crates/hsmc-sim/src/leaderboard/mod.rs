@@ -22,9 +22,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 use stats::{bootstrap_mean, ranks, wilson, Estimate, Standing};
 
-/// The tuned gains of all five controllers (`configs/tuned.toml`), built in
-/// so that the leaderboard runs from any folder.
-pub const TUNED_TOML: &str = include_str!("../../../../configs/tuned.toml");
+/// The tuned gains of all five controllers, built in so that the
+/// leaderboard runs from any folder. The file is this crate's
+/// `configs/tuned.toml` (so that the crate packages alone); the
+/// repository's `configs/tuned.toml` is a link to it.
+pub const TUNED_TOML: &str = include_str!("../../configs/tuned.toml");
 
 /// Which gains an entry flies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
