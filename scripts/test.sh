@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 cargo test --workspace --release
 # The core in SIMD lanes (4 and 8): each lane bit-identical to the scalar run.
 cargo test --release -p hsmc-core --features simd --test lanes
+# A sixth controller behind a feature flies through every command.
+scripts/example_controller.sh
 # The CLI the Python tests compare against (already built by the tests).
 cargo build --release -p hsmc-cli
 python3 -m venv target/pyenv

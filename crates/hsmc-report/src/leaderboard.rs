@@ -3,17 +3,14 @@
 //! bootstrap interval as an error bar.
 
 use crate::plot::{register_font, PlotError, FONT};
+use hsmc_core::controllers::ControllerKind;
 use hsmc_sim::leaderboard::{Cell, Gains};
 use plotters::prelude::*;
 use std::path::Path;
 
-const SHORT: [(&str, &str); 5] = [
-    ("ahsmc", "AHSMC"),
-    ("ihsmc", "IHSMC"),
-    ("chsmc", "CHSMC"),
-    ("pid", "PID"),
-    ("sosmc", "SO-SMC"),
-];
+/// The x axis: one slot per controller of the table, in table order.
+const SLOTS: usize = ControllerKind::ALL.len();
+const X_MAX: f64 = SLOTS as f64 - 0.5;
 
 /// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
 /// a red line on its panel.
@@ -58,15 +55,17 @@ pub fn write_leaderboard_figure(
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(-0.5f64..4.5, 0.0..hi.max(1e-3))
+            .build_cartesian_2d(-0.5f64..X_MAX, 0.0..hi.max(1e-3))
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(5)
+            .x_labels(SLOTS)
             .x_label_formatter(&|x| {
                 let i = x.round() as usize;
-                SHORT.get(i).map_or(String::new(), |s| s.1.to_string())
+                ControllerKind::ALL
+                    .get(i)
+                    .map_or(String::new(), |k| k.short_label().to_string())
             })
             .y_desc("position RMSE (m)")
             .label_style((FONT, 13))
@@ -80,7 +79,9 @@ pub fn write_leaderboard_figure(
                 .iter()
                 .filter(|c| c.gains == gains)
                 .filter_map(|c| {
-                    let i = SHORT.iter().position(|s| s.0 == c.controller)?;
+                    let i = ControllerKind::NAMES
+                        .iter()
+                        .position(|n| *n == c.controller)?;
                     Some((i as f64 + dx, *c))
                 })
                 .collect();
@@ -111,7 +112,7 @@ pub fn write_leaderboard_figure(
         if let (Some(f), "setpoint") = (setpoint_floor, *scenario) {
             chart
                 .draw_series(LineSeries::new(
-                    [(-0.5, f), (4.5, f)],
+                    [(-0.5, f), (X_MAX, f)],
                     RGBColor(200, 40, 40).stroke_width(2),
                 ))
                 .map_err(|e| err(e.to_string()))?

@@ -21,22 +21,23 @@ use rayon::prelude::*;
 /// seeds).
 pub const RESIMULATION_SEEDS: std::ops::RangeInclusive<u64> = 100..=199;
 
-/// Published RMSE [x, y, z (m), psi (rad)] of `kind` on `scenario`.
-pub fn published_rmse(scenario: Scenario, kind: ControllerKind) -> [f64; 4] {
-    use ControllerKind::*;
-    let s = match scenario {
+/// The five methods the paper published, by controller name: the
+/// columns of [`PUBLISHED`].
+const PUBLISHED_METHODS: [&str; 5] = ["ahsmc", "ihsmc", "chsmc", "pid", "sosmc"];
+
+fn scenario_row(scenario: Scenario) -> usize {
+    match scenario {
         Scenario::Setpoint => 0,
         Scenario::Trajectory => 1,
         Scenario::Square => 2,
-    };
-    let k = match kind {
-        Ahsmc => 0,
-        Ihsmc => 1,
-        Chsmc => 2,
-        Pid => 3,
-        Sosmc => 4,
-    };
-    PUBLISHED[s][k]
+    }
+}
+
+/// Published RMSE [x, y, z (m), psi (rad)] of `kind` on `scenario`; `None`
+/// for a controller the paper did not publish.
+pub fn published_rmse(scenario: Scenario, kind: ControllerKind) -> Option<[f64; 4]> {
+    let k = PUBLISHED_METHODS.iter().position(|&m| m == kind.name())?;
+    Some(PUBLISHED[scenario_row(scenario)][k])
 }
 
 /// Rows: scenario 1, 2, 3; columns: AHSMC, IHSMC, CHSMC, PID, SO-SMC.
@@ -64,18 +65,18 @@ const PUBLISHED: [[[f64; 4]; 5]; 3] = [
     ],
 ];
 
-/// The target for a tuned configuration: at least 20 % below the
-/// published RMSE on x and y, no worse on z and psi.
-pub fn target_rmse(scenario: Scenario, kind: ControllerKind) -> [f64; 4] {
-    let p = published_rmse(scenario, kind);
-    [0.8 * p[0], 0.8 * p[1], p[2], p[3]]
+/// The target for a tuned configuration: at least 20 % below the
+/// published RMSE on x and y, no worse on z and psi; `None` without
+/// published values.
+pub fn target_rmse(scenario: Scenario, kind: ControllerKind) -> Option<[f64; 4]> {
+    let p = published_rmse(scenario, kind)?;
+    Some([0.8 * p[0], 0.8 * p[1], p[2], p[3]])
 }
 
 /// The best of the five published methods per axis on `scenario`.
 pub fn best_published(scenario: Scenario) -> [f64; 4] {
     let mut best = [f64::INFINITY; 4];
-    for k in ControllerKind::ALL {
-        let p = published_rmse(scenario, k);
+    for p in PUBLISHED[scenario_row(scenario)] {
         for a in 0..4 {
             best[a] = best[a].min(p[a]);
         }
@@ -89,9 +90,9 @@ pub fn best_published(scenario: Scenario) -> [f64; 4] {
 pub fn median_published(scenario: Scenario) -> [f64; 4] {
     let mut m = [0.0; 4];
     for (a, v) in m.iter_mut().enumerate() {
-        let mut col: Vec<f64> = ControllerKind::ALL
+        let mut col: Vec<f64> = PUBLISHED[scenario_row(scenario)]
             .iter()
-            .map(|&k| published_rmse(scenario, k)[a])
+            .map(|p| p[a])
             .collect();
         col.sort_by(f64::total_cmp);
         *v = col[col.len() / 2];
@@ -99,20 +100,40 @@ pub fn median_published(scenario: Scenario) -> [f64; 4] {
     m
 }
 
+/// Why the published curves could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum CurvesError {
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: no column {label}")]
+    NoColumn {
+        path: std::path::PathBuf,
+        label: &'static str,
+    },
+}
+
 /// RMSE [x, y, z, psi] of each method's published scenario-1 curves in
 /// `dir` (`setpoint_<signal>uav.csv`, columns `t, Reference, <method>...`).
-pub fn from_curves(dir: &std::path::Path, kind: ControllerKind) -> Result<[f64; 4], String> {
+pub fn from_curves(dir: &std::path::Path, kind: ControllerKind) -> Result<[f64; 4], CurvesError> {
     let mut out = [0.0; 4];
     for (a, sig) in ["x", "y", "z", "psi"].iter().enumerate() {
         let path = dir.join(format!("setpoint_{sig}uav.csv"));
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(source) => return Err(CurvesError::Read { path, source }),
+        };
         let mut lines = text.lines();
         let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
         let col = header
             .iter()
             .position(|h| *h == kind.label())
-            .ok_or_else(|| format!("{}: no column {}", path.display(), kind.label()))?;
+            .ok_or_else(|| CurvesError::NoColumn {
+                path: path.clone(),
+                label: kind.label(),
+            })?;
         let (mut sq, mut n) = (0.0, 0usize);
         for l in lines {
             let v: Vec<f64> = l.split(',').filter_map(|s| s.parse().ok()).collect();
@@ -163,14 +184,16 @@ mod tests {
     fn table_matches_its_sources() {
         let dir = crate::shared::published_curves_dir();
         let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();
+        let methods =
+            PUBLISHED_METHODS.map(|m| ControllerKind::from_name(m).expect("in the table"));
         for s in Scenario::ALL {
-            for k in ControllerKind::ALL {
+            for k in methods {
                 let got = if s == Scenario::Setpoint {
                     from_curves(&dir, k).unwrap()
                 } else {
                     resimulate(s, k, &seeds).unwrap()
                 };
-                let table = published_rmse(s, k);
+                let table = published_rmse(s, k).expect("a published method");
                 let tol = |v: f64| {
                     if s == Scenario::Setpoint {
                         0.5e-4 + 1e-12
@@ -190,8 +213,8 @@ mod tests {
         }
         // The target is 0.8 × on x, y and 1 × on z, psi.
         let (p, t) = (
-            published_rmse(Scenario::Square, ControllerKind::Ahsmc),
-            target_rmse(Scenario::Square, ControllerKind::Ahsmc),
+            published_rmse(Scenario::Square, ControllerKind::Ahsmc).unwrap(),
+            target_rmse(Scenario::Square, ControllerKind::Ahsmc).unwrap(),
         );
         assert_eq!(t, [0.8 * p[0], 0.8 * p[1], p[2], p[3]]);
         assert_eq!(best_published(Scenario::Trajectory)[2], 0.0018);

@@ -64,12 +64,7 @@ fn published_s1() -> impl Iterator<Item = (ControllerKind, [f64; 4])> {
     ControllerKind::ALL
         .into_iter()
         .filter(|k| k.is_hsmc())
-        .map(|k| {
-            (
-                k,
-                hsmc_sim::published::published_rmse(Scenario::Setpoint, k),
-            )
-        })
+        .filter_map(|k| hsmc_sim::published::published_rmse(Scenario::Setpoint, k).map(|p| (k, p)))
 }
 
 #[test]

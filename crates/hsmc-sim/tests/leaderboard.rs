@@ -139,6 +139,9 @@ fn tuned_hsmcs_beat_the_published_rmse_on_held_out_seeds() {
     for s in Scenario::ALL {
         let src = ReferenceSource::Scenario(s);
         for kind in ControllerKind::ALL.into_iter().filter(|k| k.is_hsmc()) {
+            let Some(t) = target_rmse(s, kind) else {
+                continue; // not one of the paper's methods
+            };
             let resolved = cfg.resolve(kind, s.name()).unwrap();
             let mut mean = [0.0; 4];
             for seed in 100..105 {
@@ -149,7 +152,6 @@ fn tuned_hsmcs_beat_the_published_rmse_on_held_out_seeds() {
                     mean[a] += r.rmse[a] / 5.0;
                 }
             }
-            let t = target_rmse(s, kind);
             for a in 0..4 {
                 assert!(
                     mean[a] <= t[a],

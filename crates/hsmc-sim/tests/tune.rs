@@ -115,7 +115,7 @@ fn target_objective_matches_its_definition() {
     use hsmc_sim::published::{median_published, target_rmse};
     use hsmc_sim::tune::{target_objective, TARGET_MARGIN, TARGET_PENALTY};
     let (s, k) = (Scenario::Square, ControllerKind::Ihsmc);
-    let t = target_rmse(s, k);
+    let t = target_rmse(s, k).unwrap();
     let m = median_published(s);
     let at = t.map(|v| v * TARGET_MARGIN);
     let base: f64 = (0..4).map(|a| at[a] / m[a] / 4.0).sum();

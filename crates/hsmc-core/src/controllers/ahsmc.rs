@@ -148,6 +148,21 @@ impl Validate for AhsmcGains {
     }
 }
 
+impl super::gains::Tunable for AhsmcGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::scalar("c1"),
+            TunableGain::scalar("c2"),
+            TunableGain::scalar("c3"),
+            TunableGain::scalar("lambda1"),
+            TunableGain::scalar("lambda2"),
+            TunableGain::scalar("k"),
+            TunableGain::scalar("eta"),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::position_errors;

@@ -143,6 +143,20 @@ impl Validate for ChsmcGains {
     }
 }
 
+impl super::gains::Tunable for ChsmcGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::scalar("c1"),
+            TunableGain::scalar("c2"),
+            TunableGain::scalar("c3"),
+            TunableGain::scalar("alpha"),
+            TunableGain::scalar("k"),
+            TunableGain::scalar("eta"),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::position_errors;

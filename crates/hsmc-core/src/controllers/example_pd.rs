@@ -1,6 +1,8 @@
 //! A small extra controller, added the way docs/architecture.md says: this
-//! file (gains, law, checks) plus one entry in a controller table. The test
-//! builds a table with the five controllers and this one, and flies it.
+//! file (gains, law, checks) plus one entry in a controller table. With the
+//! `example-controller` feature it is the table's sixth entry, `example`,
+//! in every command and binding; the test here builds a table with the five
+//! controllers and this one, and flies it.
 //!
 //! The law: a PD on altitude through the thrust, `z̈ = -kp e5 - kd e6 + z̈_r`
 //! (so its surface `s = (kp/kd) e5 + e6` has `ṡ = -(kp/kd) s`), with the
@@ -61,10 +63,18 @@ impl PositionLaw for ExamplePdGains {
 
 pub type ExamplePd<T = f64> = Hsmc<ExamplePdGains, T>;
 
+impl super::gains::Tunable for ExamplePdGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[TunableGain::scalar("kp"), TunableGain::scalar("kd")]
+    };
+}
+
 #[cfg(test)]
 #[allow(dead_code)] // the generated table has more than this test uses
 mod tests {
-    use super::super::{ahsmc, chsmc, ihsmc, pid, registry::controller_table, sosmc};
+    use super::super::registry::{controller_table, paper_controllers};
+    use super::super::{ahsmc, chsmc, ihsmc, pid, sosmc};
     use crate::controllers::Controller as _;
     use crate::model::{integrate, Disturbance};
     use crate::params::VehicleParams;
@@ -72,13 +82,8 @@ mod tests {
     use crate::{idx, State};
 
     // The production table plus one entry.
-    controller_table! {
-        Ahsmc { name: "ahsmc", label: "AHSMC-EKF", colour: [44, 160, 44], gains: ahsmc: ahsmc::AhsmcGains, controller: ahsmc::Ahsmc },
-        Ihsmc { name: "ihsmc", label: "IHSMC-EKF", colour: [148, 103, 189], gains: ihsmc: ihsmc::IhsmcGains, controller: ihsmc::Ihsmc },
-        Chsmc { name: "chsmc", label: "CHSMC-EKF", colour: [214, 39, 40], gains: chsmc: chsmc::ChsmcGains, controller: chsmc::Chsmc },
-        Pid { name: "pid", label: "PID-EKF", colour: [31, 119, 180], gains: pid: pid::PidGains, controller: pid::Pid },
-        Sosmc { name: "sosmc", label: "SO-SMC-EKF", colour: [255, 127, 14], gains: sosmc: sosmc::SosmcGains, controller: sosmc::Sosmc },
-        ExamplePd { name: "example_pd", label: "PD-example", colour: [0, 0, 0], gains: example_pd: super::ExamplePdGains, controller: super::ExamplePd },
+    paper_controllers! {
+        ExamplePd { name: "example_pd", label: "PD-example", short: "PD", colour: [0, 0, 0], gains: example_pd: super::ExamplePdGains, controller: super::ExamplePd },
     }
 
     #[test]

@@ -107,3 +107,31 @@ pub fn check_each(
     }
     Ok(())
 }
+
+/// One gain a tuner may move in its controller's gains section: a scalar
+/// field, or elements of an array field that move together, keeping their
+/// ratios to the first (e.g. the paper's equal x and y gains).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TunableGain {
+    pub field: &'static str,
+    /// The array elements it sets (empty: a scalar field).
+    pub elements: &'static [usize],
+}
+
+impl TunableGain {
+    pub const fn scalar(field: &'static str) -> Self {
+        Self {
+            field,
+            elements: &[],
+        }
+    }
+    pub const fn elements(field: &'static str, elements: &'static [usize]) -> Self {
+        Self { field, elements }
+    }
+}
+
+/// The gains of a section that `hsmc tune` searches (structural switches
+/// such as sign conventions are left out).
+pub trait Tunable {
+    const TUNABLE: &'static [TunableGain];
+}

@@ -132,6 +132,21 @@ impl Validate for IhsmcGains {
     }
 }
 
+impl super::gains::Tunable for IhsmcGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::scalar("c1"),
+            TunableGain::scalar("c2"),
+            TunableGain::scalar("c3"),
+            TunableGain::scalar("c4"),
+            TunableGain::scalar("c5"),
+            TunableGain::scalar("k"),
+            TunableGain::scalar("eta"),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::position_errors;

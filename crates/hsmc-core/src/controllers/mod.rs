@@ -15,8 +15,8 @@
 pub mod ahsmc;
 pub mod attitude;
 pub mod chsmc;
-#[cfg(test)]
-mod example_pd;
+#[cfg(any(test, feature = "example-controller"))]
+pub mod example_pd;
 pub mod gains;
 pub mod hsmc;
 pub mod ihsmc;
@@ -32,7 +32,7 @@ use crate::reference::RefSample;
 use crate::{Input, State};
 use attitude::{PdSmcGains, PositionPdGains};
 
-pub use gains::{GainError, Rule, Validate};
+pub use gains::{GainError, Rule, Tunable, TunableGain, Validate};
 pub use hsmc::{position_errors, Cascade, Hsmc, PositionLaw};
 pub use registry::{top_surface, AnyController, ControllerGains, ControllerKind};
 

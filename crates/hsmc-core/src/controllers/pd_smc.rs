@@ -115,6 +115,18 @@ pub fn pd_smc_attitude<T: Real>(
     (torques, surfaces)
 }
 
+impl super::gains::Tunable for PdSmcGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::elements("c", &[0, 1]),
+            TunableGain::elements("c", &[2]),
+            TunableGain::elements("k", &[0, 1]),
+            TunableGain::elements("k", &[2]),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -230,6 +230,20 @@ impl<T: Real> Controller<T> for Pid<T> {
     }
 }
 
+impl super::gains::Tunable for PidGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::scalar("kp_z"),
+            TunableGain::scalar("kd_z"),
+            TunableGain::elements("kp_att", &[0, 1]),
+            TunableGain::elements("kp_att", &[2]),
+            TunableGain::elements("kd_att", &[0, 1]),
+            TunableGain::elements("kd_att", &[2]),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

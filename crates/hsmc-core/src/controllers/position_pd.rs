@@ -235,6 +235,16 @@ impl Validate for PositionPdGains {
     }
 }
 
+impl super::gains::Tunable for PositionPdGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::elements("kp", &[0, 1]),
+            TunableGain::elements("kd", &[0, 1]),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

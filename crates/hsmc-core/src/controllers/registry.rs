@@ -1,5 +1,6 @@
 //! The controller table: each controller listed once, with its command-line
-//! name, the paper's label, its plot colour, its gains section and type,
+//! name, the paper's label, a short label for crowded figure axes, its plot
+//! colour, its gains section and type,
 //! and its controller type. [`ControllerKind`], [`ControllerGains`],
 //! [`AnyController`] and [`top_surface`] are generated from it; nothing
 //! else lists the controllers.
@@ -12,6 +13,7 @@ macro_rules! controller_table {
         $variant:ident {
             name: $name:literal,
             label: $label:literal,
+            short: $short:literal,
             colour: $colour:expr,
             gains: $field:ident: $gains:ty,
             controller: $($ctrl:ident)::+ $(,)?
@@ -48,6 +50,30 @@ macro_rules! controller_table {
             pub const fn label(self) -> &'static str {
                 match self {
                     $(ControllerKind::$variant => $label),+
+                }
+            }
+
+            /// The label without the filter's suffix, for figure axes.
+            pub const fn short_label(self) -> &'static str {
+                match self {
+                    $(ControllerKind::$variant => $short),+
+                }
+            }
+
+            /// Its section of [`ControllerGains`] (and of the TOML's
+            /// `[controllers]`).
+            pub const fn gains_section(self) -> &'static str {
+                match self {
+                    $(ControllerKind::$variant => stringify!($field)),+
+                }
+            }
+
+            /// The gains of its section that `hsmc tune` searches (its gains
+            /// type's [`Tunable`](crate::controllers::Tunable) list).
+            pub fn tunable(self) -> &'static [$crate::controllers::TunableGain] {
+                use $crate::controllers::Tunable;
+                match self {
+                    $(ControllerKind::$variant => <$gains>::TUNABLE),+
                 }
             }
 
@@ -172,16 +198,15 @@ macro_rules! controller_table {
     };
 }
 
-#[cfg(test)]
-pub(crate) use controller_table;
-
-use super::{ahsmc, chsmc, ihsmc, pid, sosmc};
-
-// The table. Order is the order of every listing (tables, figures, CSVs).
-controller_table! {
+/// The paper's five controllers as table entries, followed by `$extra`
+/// entries: the table below, and a test's table with one more.
+macro_rules! paper_controllers {
+    ($($extra:tt)*) => {
+        controller_table! {
     Ahsmc {
         name: "ahsmc",
         label: "AHSMC-EKF",
+        short: "AHSMC",
         colour: [44, 160, 44],
         gains: ahsmc: ahsmc::AhsmcGains,
         controller: ahsmc::Ahsmc,
@@ -189,6 +214,7 @@ controller_table! {
     Ihsmc {
         name: "ihsmc",
         label: "IHSMC-EKF",
+        short: "IHSMC",
         colour: [148, 103, 189],
         gains: ihsmc: ihsmc::IhsmcGains,
         controller: ihsmc::Ihsmc,
@@ -196,6 +222,7 @@ controller_table! {
     Chsmc {
         name: "chsmc",
         label: "CHSMC-EKF",
+        short: "CHSMC",
         colour: [214, 39, 40],
         gains: chsmc: chsmc::ChsmcGains,
         controller: chsmc::Chsmc,
@@ -203,6 +230,7 @@ controller_table! {
     Pid {
         name: "pid",
         label: "PID-EKF",
+        short: "PID",
         colour: [31, 119, 180],
         gains: pid: pid::PidGains,
         controller: pid::Pid,
@@ -210,8 +238,34 @@ controller_table! {
     Sosmc {
         name: "sosmc",
         label: "SO-SMC-EKF",
+        short: "SO-SMC",
         colour: [255, 127, 14],
         gains: sosmc: sosmc::SosmcGains,
         controller: sosmc::Sosmc,
+    },
+            $($extra)*
+        }
+    };
+}
+#[cfg(test)]
+pub(crate) use {controller_table, paper_controllers};
+
+use super::{ahsmc, chsmc, ihsmc, pid, sosmc};
+
+// The table. Order is the order of every listing (tables, figures, CSVs).
+#[cfg(not(feature = "example-controller"))]
+paper_controllers! {}
+
+// With the `example-controller` feature: a sixth controller, to show that
+// one file and one entry make a controller of every command and binding.
+#[cfg(feature = "example-controller")]
+paper_controllers! {
+    Example {
+        name: "example",
+        label: "Example-PD",
+        short: "Example",
+        colour: [127, 127, 127],
+        gains: example: super::example_pd::ExamplePdGains,
+        controller: super::example_pd::ExamplePd,
     },
 }

@@ -250,6 +250,22 @@ impl<T: Real> Controller<T> for Sosmc<T> {
     }
 }
 
+impl super::gains::Tunable for SosmcGains {
+    const TUNABLE: &'static [super::gains::TunableGain] = {
+        use super::gains::TunableGain;
+        &[
+            TunableGain::elements("c", &[0, 4]),
+            TunableGain::elements("c", &[1, 5]),
+            TunableGain::elements("c", &[2, 6]),
+            TunableGain::elements("c", &[3, 7]),
+            TunableGain::scalar("c_z"),
+            TunableGain::scalar("c_psi"),
+            TunableGain::elements("eta", &[0, 1, 2, 3]),
+            TunableGain::elements("eps", &[0, 1, 2, 3]),
+        ]
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

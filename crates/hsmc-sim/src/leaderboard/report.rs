@@ -130,8 +130,9 @@ pub fn target_table(cells: &[Cell], scenarios: &[Scenario], floor: &SetpointFloo
             }) else {
                 continue;
             };
-            let p = published_rmse(s, kind);
-            let t = target_rmse(s, kind);
+            let (Some(p), Some(t)) = (published_rmse(s, kind), target_rmse(s, kind)) else {
+                continue; // not one of the paper's methods
+            };
             let met = target_met(c, s, kind);
             out += &format!(
                 "\n| {} | {} | published | {:.4} | {:.4} | {:.4} | {:.4} | |",
@@ -182,7 +183,9 @@ pub fn target_table(cells: &[Cell], scenarios: &[Scenario], floor: &SetpointFloo
 /// axis's 95 % interval within the target, no run diverged and the thrust
 /// within its limit.
 pub fn target_met(c: &Cell, s: Scenario, kind: ControllerKind) -> bool {
-    let t = target_rmse(s, kind);
+    let Some(t) = target_rmse(s, kind) else {
+        return false; // no published target
+    };
     c.diverged == 0 && (0..4).all(|a| c.rmse[a].hi <= t[a]) && c.fz_max <= 50.0 + 1e-9
 }
 

@@ -48,10 +48,11 @@ pub const TARGET_MARGIN: f64 = 0.95;
 /// Penalty of the target objective per unit of relative excess.
 pub const TARGET_PENALTY: f64 = 10.0;
 
-/// The target objective of one run with per-axis `rmse`.
+/// The target objective of one run with per-axis `rmse` (NaN for a
+/// controller without published targets, which [`tune`] refuses first).
 pub fn target_objective(rmse: &[f64; 4], scenario: Scenario, kind: ControllerKind) -> f64 {
     let scale = crate::published::median_published(scenario);
-    let target = crate::published::target_rmse(scenario, kind);
+    let target = crate::published::target_rmse(scenario, kind).unwrap_or([f64::NAN; 4]);
     (0..4)
         .map(|a| {
             rmse[a] / scale[a] / 4.0
@@ -320,6 +321,20 @@ pub fn tune(
     req: &TuneRequest,
     tick: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<TuneResult, ConfigError> {
+    if req.objective == Objective::Target
+        && req
+            .scenarios
+            .iter()
+            .any(|&s| crate::published::target_rmse(s, req.kind).is_none())
+    {
+        return Err(crate::config::invalid(
+            "objective",
+            format!(
+                "target needs the paper's published RMSE, which {} does not have (use rmse, itae or effort-weighted)",
+                req.kind.name()
+            ),
+        ));
+    }
     let space = search_space(req.base, req.kind);
     let candidate = |gains: &[f64]| -> Result<Config, ConfigError> {
         req.base

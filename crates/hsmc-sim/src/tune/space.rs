@@ -3,7 +3,8 @@
 
 use super::DECADES;
 use crate::config::Config;
-use hsmc_core::controllers::ControllerKind;
+use hsmc_core::controllers::attitude::{PdSmcGains, PositionPdGains};
+use hsmc_core::controllers::{ControllerKind, Tunable, TunableGain};
 use serde::Serialize;
 
 /// One tunable gain: its TOML path under `controllers`, the elements of an
@@ -38,115 +39,34 @@ impl Gain {
     }
 }
 
-fn scalar(section: &'static str, field: &'static str, v: f64) -> Gain {
-    Gain {
-        section,
-        field,
-        elements: &[],
-        initial: v,
-    }
-}
-
-fn elements(
-    section: &'static str,
-    field: &'static str,
-    elements: &'static [usize],
-    v: f64,
-) -> Gain {
-    Gain {
-        section,
-        field,
-        elements,
-        initial: v,
-    }
-}
-
 /// The gains `hsmc tune` searches for `kind`, starting from `cfg`'s
-/// values. Groups of array elements move together with their ratios kept
-/// (x and y, SO-SMC's four switching gains); structural switches (PID
-/// structure, sign conventions) are not tuned.
+/// values: its gains type's [`Tunable`] list, the shared position PD's and,
+/// for the hierarchical laws, the attitude law's. Groups of array elements
+/// move together with their ratios kept (x and y, SO-SMC's four switching
+/// gains); structural switches (PID structure, sign conventions) are not
+/// tuned.
 pub fn search_space(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
-    let g = &cfg.controllers;
-    let pd = &g.position_pd;
-    let att = &g.attitude;
-    let position = || {
-        vec![
-            elements("position_pd", "kp", &[0, 1], pd.kp[0]),
-            elements("position_pd", "kd", &[0, 1], pd.kd[0]),
-        ]
+    let current = toml::Table::try_from(cfg.controllers).unwrap_or_default();
+    let current = &current;
+    let section = |name: &'static str, list: &'static [TunableGain]| {
+        list.iter().map(move |t| {
+            let value = current.get(name).and_then(|s| s.get(t.field));
+            let first = match t.elements.first() {
+                None => value,
+                Some(&i) => value.and_then(|v| v.get(i)),
+            };
+            Gain {
+                section: name,
+                field: t.field,
+                elements: t.elements,
+                initial: first.and_then(toml::Value::as_float).unwrap_or(0.0),
+            }
+        })
     };
-    let attitude = || {
-        vec![
-            elements("attitude", "c", &[0, 1], att.c[0]),
-            elements("attitude", "c", &[2], att.c[2]),
-            elements("attitude", "k", &[0, 1], att.k[0]),
-            elements("attitude", "k", &[2], att.k[2]),
-        ]
-    };
-    let mut v = match kind {
-        ControllerKind::Ahsmc => {
-            let a = &g.ahsmc;
-            vec![
-                scalar("ahsmc", "c1", a.c1),
-                scalar("ahsmc", "c2", a.c2),
-                scalar("ahsmc", "c3", a.c3),
-                scalar("ahsmc", "lambda1", a.lambda1),
-                scalar("ahsmc", "lambda2", a.lambda2),
-                scalar("ahsmc", "k", a.k),
-                scalar("ahsmc", "eta", a.eta),
-            ]
-        }
-        ControllerKind::Ihsmc => {
-            let a = &g.ihsmc;
-            vec![
-                scalar("ihsmc", "c1", a.c1),
-                scalar("ihsmc", "c2", a.c2),
-                scalar("ihsmc", "c3", a.c3),
-                scalar("ihsmc", "c4", a.c4),
-                scalar("ihsmc", "c5", a.c5),
-                scalar("ihsmc", "k", a.k),
-                scalar("ihsmc", "eta", a.eta),
-            ]
-        }
-        ControllerKind::Chsmc => {
-            let a = &g.chsmc;
-            vec![
-                scalar("chsmc", "c1", a.c1),
-                scalar("chsmc", "c2", a.c2),
-                scalar("chsmc", "c3", a.c3),
-                scalar("chsmc", "alpha", a.alpha),
-                scalar("chsmc", "k", a.k),
-                scalar("chsmc", "eta", a.eta),
-            ]
-        }
-        ControllerKind::Pid => {
-            let a = &g.pid;
-            vec![
-                scalar("pid", "kp_z", a.kp_z),
-                scalar("pid", "kd_z", a.kd_z),
-                elements("pid", "kp_att", &[0, 1], a.kp_att[0]),
-                elements("pid", "kp_att", &[2], a.kp_att[2]),
-                elements("pid", "kd_att", &[0, 1], a.kd_att[0]),
-                elements("pid", "kd_att", &[2], a.kd_att[2]),
-            ]
-        }
-        ControllerKind::Sosmc => {
-            let a = &g.sosmc;
-            vec![
-                elements("sosmc", "c", &[0, 4], a.c[0]),
-                elements("sosmc", "c", &[1, 5], a.c[1]),
-                elements("sosmc", "c", &[2, 6], a.c[2]),
-                elements("sosmc", "c", &[3, 7], a.c[3]),
-                scalar("sosmc", "c_z", a.c_z),
-                scalar("sosmc", "c_psi", a.c_psi),
-                elements("sosmc", "eta", &[0, 1, 2, 3], a.eta[0]),
-                elements("sosmc", "eps", &[0, 1, 2, 3], a.eps[0]),
-            ]
-        }
-    };
-    v.extend(position());
+    let mut v: Vec<Gain> = section(kind.gains_section(), kind.tunable()).collect();
+    v.extend(section("position_pd", PositionPdGains::TUNABLE));
     if kind.is_hsmc() {
-        v.extend(attitude());
+        v.extend(section("attitude", PdSmcGains::TUNABLE));
     }
     v.retain(|g| g.initial > 0.0);
     v
