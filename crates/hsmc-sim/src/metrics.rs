@@ -86,6 +86,38 @@ impl ThrustVariation {
     }
 }
 
+/// Running sums of a run's tracking errors: the one place the per-axis RMSE
+/// and the final errors are accumulated (the full metrics, Monte Carlo and
+/// tuning fold them).
+#[derive(Clone, Debug, Default)]
+pub struct TrackingSums {
+    pub n: usize,
+    /// Σ e² per axis (x, y, z, psi).
+    pub sq: [f64; 4],
+    /// The last row's errors (signed).
+    pub last: [f64; 4],
+}
+
+impl TrackingSums {
+    /// Adds a row; returns its errors.
+    #[inline]
+    pub fn push(&mut self, row: &LogRow) -> [f64; 4] {
+        let errors = tracking_errors(row);
+        for (a, e) in errors.into_iter().enumerate() {
+            self.sq[a] += e * e;
+            self.last[a] = e;
+        }
+        self.n += 1;
+        errors
+    }
+
+    /// sqrt(mean e²) per axis (0 before any row).
+    pub fn rmse(&self) -> [f64; 4] {
+        let n = self.n.max(1) as f64;
+        self.sq.map(|s| (s / n).sqrt())
+    }
+}
+
 /// The tracking errors `actual - reference` of x, y, z and psi (wrapped).
 #[inline]
 pub fn tracking_errors(row: &LogRow) -> [f64; 4] {
@@ -109,7 +141,6 @@ fn axis_error(row: &LogRow, a: usize) -> f64 {
 #[derive(Clone, Debug)]
 struct AxisAccumulator {
     a: usize,
-    sq: f64,
     abs: f64,
     max: f64,
     last_error: f64,
@@ -165,7 +196,6 @@ impl AxisAccumulator {
     fn new(a: usize) -> Self {
         Self {
             a,
-            sq: 0.0,
             abs: 0.0,
             max: 0.0,
             last_error: 0.0,
@@ -187,10 +217,9 @@ impl AxisAccumulator {
         }
     }
 
-    fn push(&mut self, row: &LogRow) {
+    /// Adds a row whose error on this axis is `e`.
+    fn push(&mut self, row: &LogRow, e: f64) {
         let a = self.a;
-        let e = axis_error(row, a);
-        self.sq += e * e;
         self.abs += e.abs();
         self.max = self.max.max(e.abs());
         self.last_error = e;
@@ -215,7 +244,7 @@ impl AxisAccumulator {
         }
     }
 
-    fn finish(mut self, n: f64, ts: f64) -> AxisMetrics {
+    fn finish(mut self, rmse: f64, ts: f64) -> AxisMetrics {
         self.close_segment();
         let (overshoot, settling_time) = if self.stepwise && self.any_step {
             (Some(self.overshoot), self.settling)
@@ -223,7 +252,7 @@ impl AxisAccumulator {
             (None, None)
         };
         AxisMetrics {
-            rmse: (self.sq / n).sqrt(),
+            rmse,
             iae: self.abs * ts,
             max_abs_error: self.max,
             final_error: self.last_error,
@@ -240,6 +269,7 @@ impl AxisAccumulator {
 pub struct MetricsAccumulator {
     ts: f64,
     n: usize,
+    tracking: TrackingSums,
     axes: [AxisAccumulator; 4],
     effort: [f64; 4],
     est: [f64; 12],
@@ -255,6 +285,7 @@ impl MetricsAccumulator {
         Self {
             ts,
             n: 0,
+            tracking: TrackingSums::default(),
             axes: [0, 1, 2, 3].map(AxisAccumulator::new),
             effort: [0.0; 4],
             est: [0.0; 12],
@@ -268,8 +299,9 @@ impl MetricsAccumulator {
 
     pub fn push(&mut self, r: &LogRow) {
         let ts = self.ts;
-        for ax in &mut self.axes {
-            ax.push(r);
+        let errors = self.tracking.push(r);
+        for (ax, e) in self.axes.iter_mut().zip(errors) {
+            ax.push(r, e);
         }
         for i in 0..4 {
             self.effort[i] += r.u[i] * r.u[i] * ts;
@@ -298,7 +330,14 @@ impl MetricsAccumulator {
         }
         let n = self.n as f64;
         let ts = self.ts;
-        let [x, y, z, psi] = self.axes.map(|a| a.finish(n, ts));
+        let rmse = self.tracking.rmse();
+        let [ax, ay, az, apsi] = self.axes;
+        let [x, y, z, psi] = [
+            ax.finish(rmse[0], ts),
+            ay.finish(rmse[1], ts),
+            az.finish(rmse[2], ts),
+            apsi.finish(rmse[3], ts),
+        ];
         Some(Metrics {
             x,
             y,

@@ -4,15 +4,15 @@
 //! Run `i` of a batch with base seed `b` uses seed `b + i`, so any run can be
 //! repeated alone with `hsmc run --seed <b + i>` (with the same `--perturb`).
 
+use crate::batch::{fold_group, stream, Batch, RunFold};
 use crate::config::Config;
+use crate::metrics::TrackingSums;
 pub use crate::perturb::{PerturbError, Perturbation};
 use crate::runner::spec_for;
-use crate::sim::lanes::{simulate_batch, width as lane_width};
 use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::params::VehicleParams;
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// What identifies a batch: rows of different batches must not be merged.
@@ -79,24 +79,17 @@ impl RunSummary {
 /// Streaming accumulator of the tracking errors.
 #[derive(Default)]
 struct Running {
-    n: usize,
-    sq: [f64; 4],
-    last: [f64; 4],
+    tracking: TrackingSums,
     /// max |S| of the top surface (None: the controller reports none).
     max_s: Option<f64>,
 }
 
 impl Running {
     fn push(&mut self, r: &LogRow) {
-        let errors = crate::metrics::tracking_errors(r);
-        for (a, e) in errors.into_iter().enumerate() {
-            self.sq[a] += e * e;
-            self.last[a] = e;
-        }
+        self.tracking.push(r);
         if let Some(s) = r.s_top {
             self.max_s = Some(self.max_s.map_or(s.abs(), |m| m.max(s.abs())));
         }
-        self.n += 1;
     }
 }
 
@@ -110,7 +103,8 @@ pub fn run_one(
     perturb: &Perturbation,
 ) -> RunSummary {
     let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
-    run_member(cfg, reference, kind, index, seed, plant)
+    let m = Member { index, seed, plant };
+    run_members(cfg, reference, kind, &[m]).remove(0)
 }
 
 /// One run of a batch: its index, seed and plant (None: the nominal
@@ -120,19 +114,6 @@ pub struct Member {
     pub index: usize,
     pub seed: u64,
     pub plant: Option<VehicleParams>,
-}
-
-/// Runs one member with the plant `plant` (None: the nominal vehicle).
-pub fn run_member(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    index: usize,
-    seed: u64,
-    plant: Option<VehicleParams>,
-) -> RunSummary {
-    let m = Member { index, seed, plant };
-    run_members(cfg, reference, kind, &[m]).remove(0)
 }
 
 /// Runs `members` of one configuration, side by side in SIMD lanes where
@@ -148,13 +129,54 @@ pub fn run_members(
         .iter()
         .map(|m| spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant))
         .collect();
-    let mut acc: Vec<Running> = members.iter().map(|_| Running::default()).collect();
-    let res = simulate_batch(&specs, &mut |i, r| acc[i].push(r));
-    members
+    let folds = members
         .iter()
-        .zip(acc.iter().zip(res))
-        .map(|(m, (acc, res))| summary(cfg, reference, kind, m, acc, res))
-        .collect()
+        .map(|m| SummaryFold::new(cfg, reference, kind, *m))
+        .collect();
+    fold_group(&specs, folds)
+}
+
+/// A run's summary, folded row by row.
+pub(crate) struct SummaryFold<'a> {
+    cfg: &'a Config,
+    reference: &'a ReferenceSource,
+    kind: ControllerKind,
+    member: Member,
+    acc: Running,
+}
+
+impl<'a> SummaryFold<'a> {
+    pub(crate) fn new(
+        cfg: &'a Config,
+        reference: &'a ReferenceSource,
+        kind: ControllerKind,
+        member: Member,
+    ) -> Self {
+        Self {
+            cfg,
+            reference,
+            kind,
+            member,
+            acc: Running::default(),
+        }
+    }
+}
+
+impl RunFold for SummaryFold<'_> {
+    type Out = RunSummary;
+    fn push(&mut self, row: &LogRow) {
+        self.acc.push(row);
+    }
+    fn finish(self, res: Result<(), crate::sim::Divergence>) -> RunSummary {
+        summary(
+            self.cfg,
+            self.reference,
+            self.kind,
+            &self.member,
+            &self.acc,
+            res,
+        )
+    }
 }
 
 fn summary(
@@ -165,8 +187,8 @@ fn summary(
     acc: &Running,
     res: Result<(), crate::sim::Divergence>,
 ) -> RunSummary {
-    let n = acc.n.max(1) as f64;
-    let rm = acc.sq.map(|s| (s / n).sqrt());
+    let rm = acc.tracking.rmse();
+    let last = acc.tracking.last;
     let p = m.plant.unwrap_or(cfg.vehicle);
     RunSummary {
         scenario: reference.name().to_string(),
@@ -181,10 +203,10 @@ fn summary(
         rmse_y: rm[1],
         rmse_z: rm[2],
         rmse_psi: rm[3],
-        final_x: acc.last[0],
-        final_y: acc.last[1],
-        final_z: acc.last[2],
-        final_psi: acc.last[3],
+        final_x: last[0],
+        final_y: last[1],
+        final_z: last[2],
+        final_psi: last[3],
         max_abs_s: acc.max_s,
         diverged: res.is_err(),
         diverged_at: res.as_ref().err().map(|d| d.t),
@@ -238,25 +260,21 @@ pub fn run_indices(
     perturb: &Perturbation,
     sink: &(dyn Fn(RunSummary) + Sync),
 ) {
-    // Groups of the lane width, in parallel over the cores.
-    let w = lane_width();
-    indices.par_chunks(w).for_each(|group| {
-        let members: Vec<Member> = group
-            .iter()
-            .map(|&i| {
-                let seed = base_seed.wrapping_add(i as u64);
-                let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
-                Member {
-                    index: i,
-                    seed,
-                    plant,
-                }
-            })
-            .collect();
-        for r in run_members(cfg, reference, kind, &members) {
-            sink(r);
-        }
-    });
+    let member = |j: usize| {
+        let index = indices[j];
+        let seed = base_seed.wrapping_add(index as u64);
+        let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
+        Member { index, seed, plant }
+    };
+    let batch = Batch {
+        runs: indices.len(),
+        spec: |j: usize| {
+            let m = member(j);
+            spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant)
+        },
+        fold: |j: usize| SummaryFold::new(cfg, reference, kind, member(j)),
+    };
+    stream(batch, &|_, r| sink(r));
 }
 
 /// Distribution of one metric over a batch (non-finite values skipped).

@@ -10,12 +10,13 @@
 //! seeds 100..=199. [`resimulate`] and [`from_curves`] recompute them; a test
 //! checks the table against both.
 
+use crate::batch::{self, Batch};
 use crate::config::{Config, ConfigError};
-use crate::montecarlo::run_member;
+use crate::montecarlo::{Member, SummaryFold};
+use crate::runner::spec_for;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use rayon::prelude::*;
 
 /// Seeds of the re-simulated scenarios 2 and 3 (the leaderboard's held-out
 /// seeds).
@@ -156,13 +157,19 @@ pub fn resimulate(
 ) -> Result<[f64; 4], ConfigError> {
     let cfg = Config::paper().resolve(kind, scenario.name())?;
     let src = ReferenceSource::Scenario(scenario);
-    let runs: Vec<[f64; 4]> = seeds
-        .par_iter()
-        .enumerate()
-        .map(|(i, &seed)| {
-            let r = run_member(&cfg, &src, kind, i, seed, None);
-            [r.rmse_x, r.rmse_y, r.rmse_z, r.rmse_psi]
-        })
+    let member = |i: usize| Member {
+        index: i,
+        seed: seeds[i],
+        plant: None,
+    };
+    let batch = Batch {
+        runs: seeds.len(),
+        spec: |i: usize| spec_for(&cfg, &src, kind).seed(seeds[i]),
+        fold: |i: usize| SummaryFold::new(&cfg, &src, kind, member(i)),
+    };
+    let runs: Vec<[f64; 4]> = batch::run(batch, &|| {})
+        .into_iter()
+        .map(|r| [r.rmse_x, r.rmse_y, r.rmse_z, r.rmse_psi])
         .collect();
     let mut mean = [0.0; 4];
     for r in &runs {

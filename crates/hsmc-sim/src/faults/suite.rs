@@ -3,12 +3,13 @@
 //! fault-free run of the same seed on the same airframe.
 
 use super::{FaultConfig, FaultKind};
+use crate::batch::{run_all, Batch};
 use crate::config::{Config, ConfigError};
-use crate::montecarlo::{run_members, Member, Perturbation, RunSummary};
+use crate::montecarlo::{Member, Perturbation, RunSummary, SummaryFold};
+use crate::runner::spec_for;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
-use rayon::prelude::*;
 use serde::Serialize;
 
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
@@ -333,6 +334,39 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
+/// The suite's runs of `kind` under `cfg` with seeds `base_seed..+runs`,
+/// with the entry's plant (perturbed where the fault is, and `faulty`).
+#[allow(clippy::too_many_arguments)]
+fn member_batch<'a>(
+    cfg: &'a Config,
+    e: &'a SuiteEntry,
+    reference: &'a ReferenceSource,
+    kind: ControllerKind,
+    base_seed: u64,
+    runs: usize,
+    faulty: bool,
+) -> Batch<
+    impl Fn(usize) -> crate::sim::RunSpec<'a, ReferenceSource> + Sync,
+    impl Fn(usize) -> SummaryFold<'a> + Sync,
+> {
+    let member = move |i: usize| {
+        let seed = base_seed.wrapping_add(i as u64);
+        Member {
+            index: i,
+            seed,
+            plant: e.plant(cfg, seed, faulty),
+        }
+    };
+    Batch {
+        runs,
+        spec: move |i: usize| {
+            let m = member(i);
+            spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant)
+        },
+        fold: move |i: usize| SummaryFold::new(cfg, reference, kind, member(i)),
+    }
+}
+
 /// Runs `entries` for `controllers` with seeds `base_seed..base_seed + runs`
 /// in parallel; `tick` is called after each run.
 pub fn run_suite(
@@ -376,31 +410,20 @@ pub fn run_suite(
                     continue;
                 }
             };
-            // Groups of the lane width (runs side by side in SIMD lanes),
-            // in parallel over the cores; the order of the seeds is kept.
-            let seeds: Vec<usize> = (0..runs).collect();
-            let pairs: Vec<(RunSummary, RunSummary)> = seeds
-                .par_chunks(crate::sim::lanes::width())
-                .flat_map_iter(|group| {
-                    let members = |cfg: &Config, faulty: bool| -> Vec<Member> {
-                        group
-                            .iter()
-                            .map(|&i| {
-                                let seed = base_seed.wrapping_add(i as u64);
-                                Member {
-                                    index: i,
-                                    seed,
-                                    plant: e.plant(cfg, seed, faulty),
-                                }
-                            })
-                            .collect()
-                    };
-                    let run = run_members(&f_cfg, reference, kind, &members(&f_cfg, true));
-                    let free = run_members(&n_cfg, reference, kind, &members(&n_cfg, false));
-                    group.iter().for_each(|_| tick());
-                    run.into_iter().zip(free).collect::<Vec<_>>()
-                })
-                .collect();
+            // The faulty and the fault-free runs of every seed, one batch
+            // each; a seed's pair is one step of the progress.
+            let calls = std::sync::atomic::AtomicUsize::new(0);
+            let per_pair = || {
+                if calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed) % 2 == 1 {
+                    tick();
+                }
+            };
+            let batch =
+                |cfg, faulty| member_batch(cfg, e, reference, kind, base_seed, runs, faulty);
+            let mut both = run_all(&[batch(&f_cfg, true), batch(&n_cfg, false)], &per_pair);
+            let free = both.pop().unwrap_or_default();
+            let run = both.pop().unwrap_or_default();
+            let pairs: Vec<(RunSummary, RunSummary)> = run.into_iter().zip(free).collect();
             let outcomes: Vec<Outcome> = pairs.iter().map(|(r, b)| classify(r, b)).collect();
             let frac =
                 |o: Outcome| outcomes.iter().filter(|&&x| x == o).count() as f64 / runs as f64;

@@ -8,17 +8,16 @@
 pub mod report;
 pub mod stats;
 
+use crate::batch::{self, fold_group, Batch, RunFold};
 use crate::config::{Config, ConfigError};
 use crate::faults::suite::{standard_suite, SuiteEntry};
 use crate::metrics::{MetricsAccumulator, ThrustVariation};
 use crate::runner::spec_for;
-use crate::sim::lanes::simulate_batch;
 use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
 use hsmc_core::reference::Scenario;
-use rayon::prelude::*;
 use serde::Serialize;
 use stats::{bootstrap_mean, ranks, wilson, Estimate, Standing};
 
@@ -157,11 +156,58 @@ pub fn score_run(
 }
 
 /// What a run's score is accumulated from, row by row.
-struct ScoreAcc {
+struct ScoreFold {
     metrics: MetricsAccumulator,
     extent: Extent,
     variation: ThrustVariation,
     fz_max: f64,
+    duration: f64,
+}
+
+impl ScoreFold {
+    fn new(ts: f64, duration: f64) -> Self {
+        ScoreFold {
+            metrics: MetricsAccumulator::new(ts),
+            extent: Extent {
+                half: duration / 2.0,
+                lo: [f64::INFINITY; 4],
+                hi: [f64::NEG_INFINITY; 4],
+            },
+            variation: ThrustVariation::default(),
+            fz_max: f64::NEG_INFINITY,
+            duration,
+        }
+    }
+}
+
+impl RunFold for ScoreFold {
+    type Out = RunScore;
+    fn push(&mut self, r: &LogRow) {
+        self.metrics.push(r);
+        self.extent.push(r);
+        self.variation.push(r.u[0]);
+        self.fz_max = self.fz_max.max(r.u[0]);
+    }
+    fn finish(self, res: Result<(), crate::sim::Divergence>) -> RunScore {
+        let m = self.metrics.finish();
+        let mut s = RunScore {
+            diverged: res.is_err() || m.is_none(),
+            fz_variation: self.variation.total / self.duration,
+            fz_max: self.fz_max,
+            amplitude: [self.extent.ratio(0), self.extent.ratio(1)],
+            ..Default::default()
+        };
+        if let Some(m) = m {
+            s.rmse = [0, 1, 2, 3].map(|a| m.axis(a).rmse);
+            s.overshoot = [&m.x, &m.y, &m.z]
+                .iter()
+                .filter_map(|a| a.overshoot)
+                .reduce(f64::max);
+            s.limit_share = m.thrust_clamped_fraction;
+            s.diverged |= !s.rmse.iter().all(|v| v.is_finite());
+        }
+        s
+    }
 }
 
 /// Flies runs `(seed, plant)` of `cfg` (resolved), side by side in SIMD
@@ -176,51 +222,12 @@ pub fn score_runs(
         .iter()
         .map(|&(seed, plant)| spec_for(cfg, src, kind).seed(seed).plant(plant))
         .collect();
-    let ts = cfg.simulation.ts;
     let duration = specs.first().map_or(0.0, |s| s.duration);
-    let mut acc: Vec<ScoreAcc> = runs
+    let folds = runs
         .iter()
-        .map(|_| ScoreAcc {
-            metrics: MetricsAccumulator::new(ts),
-            extent: Extent {
-                half: duration / 2.0,
-                lo: [f64::INFINITY; 4],
-                hi: [f64::NEG_INFINITY; 4],
-            },
-            variation: ThrustVariation::default(),
-            fz_max: f64::NEG_INFINITY,
-        })
+        .map(|_| ScoreFold::new(cfg.simulation.ts, duration))
         .collect();
-    let res = simulate_batch(&specs, &mut |i, r| {
-        let a = &mut acc[i];
-        a.metrics.push(r);
-        a.extent.push(r);
-        a.variation.push(r.u[0]);
-        a.fz_max = a.fz_max.max(r.u[0]);
-    });
-    acc.into_iter()
-        .zip(res)
-        .map(|(a, res)| {
-            let m = a.metrics.finish();
-            let mut s = RunScore {
-                diverged: res.is_err() || m.is_none(),
-                fz_variation: a.variation.total / duration,
-                fz_max: a.fz_max,
-                amplitude: [a.extent.ratio(0), a.extent.ratio(1)],
-                ..Default::default()
-            };
-            if let Some(m) = m {
-                s.rmse = [0, 1, 2, 3].map(|a| m.axis(a).rmse);
-                s.overshoot = [&m.x, &m.y, &m.z]
-                    .iter()
-                    .filter_map(|a| a.overshoot)
-                    .reduce(f64::max);
-                s.limit_share = m.thrust_clamped_fraction;
-                s.diverged |= !s.rmse.iter().all(|v| v.is_finite());
-            }
-            s
-        })
-        .collect()
+    fold_group(&specs, folds)
 }
 
 /// One cell: an entry (controller, gains) in a condition on a scenario.
@@ -361,28 +368,22 @@ pub fn run_leaderboard(
                             continue;
                         }
                     };
-                    // Groups of the lane width, in parallel; seed order kept.
-                    let seeds: Vec<u64> = (0..req.runs)
-                        .map(|i| req.base_seed.wrapping_add(i as u64))
-                        .collect();
-                    let scores: Vec<RunScore> = seeds
-                        .par_chunks(crate::sim::lanes::width())
-                        .flat_map_iter(|group| {
-                            let runs: Vec<_> = group
-                                .iter()
-                                .map(|&seed| {
-                                    let plant = condition
-                                        .entry
-                                        .as_ref()
-                                        .and_then(|e| e.plant(&resolved, seed, true));
-                                    (seed, plant)
-                                })
-                                .collect();
-                            let s = score_runs(&resolved, &src, kind, &runs);
-                            group.iter().for_each(|_| tick());
-                            s
-                        })
-                        .collect();
+                    let duration = crate::runner::duration_of(&resolved, &src);
+                    let scores: Vec<RunScore> = batch::run(
+                        Batch {
+                            runs: req.runs,
+                            spec: |i: usize| {
+                                let seed = req.base_seed.wrapping_add(i as u64);
+                                let plant = condition
+                                    .entry
+                                    .as_ref()
+                                    .and_then(|e| e.plant(&resolved, seed, true));
+                                spec_for(&resolved, &src, kind).seed(seed).plant(plant)
+                            },
+                            fold: |_| ScoreFold::new(resolved.simulation.ts, duration),
+                        },
+                        tick,
+                    );
                     cells.push(cell(scenario, condition, kind, gains, &scores, stream));
                 }
             }

@@ -8,14 +8,13 @@
 //! gains are positive) and the bounds are the same for all. A candidate
 //! outside the box is clamped onto it and penalised by its squared distance.
 
+use crate::batch::{run_all, Batch, RunFold};
 use crate::config::{Config, ConfigError};
 use crate::runner::spec_for;
-use crate::sim::lanes::simulate_batch;
 use crate::sim::LogRow;
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use rayon::prelude::*;
 use serde::Serialize;
 
 mod space;
@@ -114,8 +113,7 @@ pub struct Evaluation {
 /// Per-run accumulator of what the objectives need.
 #[derive(Default)]
 struct RunCost {
-    n: usize,
-    sq: [f64; 4],
+    tracking: crate::metrics::TrackingSums,
     itae: [f64; 4],
     thrust_dev: f64,
     torque: f64,
@@ -126,9 +124,8 @@ struct RunCost {
 
 impl RunCost {
     fn push(&mut self, r: &LogRow, hover: f64, ts: f64) {
-        let errors = crate::metrics::tracking_errors(r);
+        let errors = self.tracking.push(r);
         for (a, e) in errors.into_iter().enumerate() {
-            self.sq[a] += e * e;
             self.itae[a] += r.t * e.abs() * ts;
         }
         let d = (r.u[0] - hover) / hover;
@@ -137,7 +134,35 @@ impl RunCost {
         self.effort += r.u[0] * r.u[0] * ts;
         self.clamped += usize::from(r.thrust_clamped);
         self.fz_variation.push(r.u[0]);
-        self.n += 1;
+    }
+}
+
+/// One run's cost, folded row by row.
+struct CostFold {
+    acc: RunCost,
+    hover: f64,
+    ts: f64,
+    scenario: Scenario,
+    kind: ControllerKind,
+    duration: f64,
+    objective: Objective,
+}
+
+impl RunFold for CostFold {
+    type Out = Evaluation;
+    fn push(&mut self, r: &LogRow) {
+        self.acc.push(r, self.hover, self.ts);
+    }
+    fn finish(self, res: Result<(), crate::sim::Divergence>) -> Evaluation {
+        let CostFold {
+            acc,
+            scenario,
+            kind,
+            duration,
+            objective,
+            ..
+        } = self;
+        run_evaluation(&acc, &res, scenario, kind, duration, objective)
     }
 }
 
@@ -150,8 +175,8 @@ fn run_evaluation(
     duration: f64,
     objective: Objective,
 ) -> Evaluation {
-    let n = acc.n.max(1) as f64;
-    let rmse = acc.sq.map(|v| (v / n).sqrt());
+    let n = acc.tracking.n.max(1) as f64;
+    let rmse = acc.tracking.rmse();
     let obj = match objective {
         Objective::Target => target_objective(&rmse, s, kind),
         Objective::Rmse => rmse.iter().sum(),
@@ -198,35 +223,39 @@ pub fn evaluate(
     seeds: &[u64],
     objective: Objective,
 ) -> Result<Evaluation, ConfigError> {
-    let mut jobs = Vec::new();
-    for &s in scenarios {
-        let resolved = cfg.resolve(kind, s.name())?;
-        // The seeds of a scenario in groups of the lane width (side by
-        // side in SIMD lanes where the CPU has them).
-        for group in seeds.chunks(crate::sim::lanes::width()) {
-            jobs.push((s, resolved.clone(), group));
-        }
-    }
-    // One Evaluation per run (runs = 1), averaged below in a fixed order.
-    let results: Vec<Evaluation> = jobs
-        .par_iter()
-        .flat_map_iter(|(s, resolved, group)| {
-            let src = ReferenceSource::Scenario(*s);
-            let specs: Vec<_> = group
-                .iter()
-                .map(|&seed| spec_for(resolved, &src, kind).seed(seed))
-                .collect();
-            let hover = resolved.vehicle.hover_thrust();
-            let ts = resolved.simulation.ts;
-            let mut acc: Vec<RunCost> = group.iter().map(|_| RunCost::default()).collect();
-            let res = simulate_batch(&specs, &mut |i, r| acc[i].push(r, hover, ts));
-            let duration = specs[0].duration;
-            acc.into_iter()
-                .zip(res)
-                .map(|(acc, res)| run_evaluation(&acc, &res, *s, kind, duration, objective))
-                .collect::<Vec<_>>()
+    let resolved: Vec<(Scenario, Config, ReferenceSource)> = scenarios
+        .iter()
+        .map(|&s| {
+            Ok((
+                s,
+                cfg.resolve(kind, s.name())?,
+                ReferenceSource::Scenario(s),
+            ))
+        })
+        .collect::<Result<_, ConfigError>>()?;
+    // One batch per scenario (its seeds side by side in SIMD lanes where
+    // the CPU has them); one Evaluation per run (runs = 1), averaged below
+    // in a fixed order.
+    let batches: Vec<_> = resolved
+        .iter()
+        .map(|(s, resolved, src)| {
+            let duration = crate::runner::duration_of(resolved, src);
+            Batch {
+                runs: seeds.len(),
+                spec: move |i: usize| spec_for(resolved, src, kind).seed(seeds[i]),
+                fold: move |_| CostFold {
+                    acc: RunCost::default(),
+                    hover: resolved.vehicle.hover_thrust(),
+                    ts: resolved.simulation.ts,
+                    scenario: *s,
+                    kind,
+                    duration,
+                    objective,
+                },
+            }
         })
         .collect();
+    let results: Vec<Evaluation> = run_all(&batches, &|| {}).into_iter().flatten().collect();
     let runs = results.len();
     let m = runs.max(1) as f64;
     let finished: Vec<_> = results.iter().filter(|r| r.diverged == 0).collect();
@@ -417,8 +446,11 @@ mod tests {
     #[test]
     fn a_non_finite_objective_costs_twice_the_divergence_cost() {
         let acc = RunCost {
-            n: 10,
-            sq: [f64::NAN; 4],
+            tracking: crate::metrics::TrackingSums {
+                n: 10,
+                sq: [f64::NAN; 4],
+                last: [0.0; 4],
+            },
             ..Default::default()
         };
         let e = run_evaluation(
