@@ -118,7 +118,7 @@ pub struct Member {
 
 /// Runs `members` of one configuration, side by side in SIMD lanes where
 /// the CPU has them ([`crate::sim::lanes`]); each summary is the one
-/// [`run_member`] would give alone.
+/// [`run_one`] would give alone.
 pub fn run_members(
     cfg: &Config,
     reference: &ReferenceSource,
