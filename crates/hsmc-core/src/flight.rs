@@ -244,28 +244,20 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
             rejected: false,
         };
         let Ok(x) = self.estimator.before_control(&mut step);
-        let rejected = step.rejected;
-        (self.nis, self.status) = (step.nis, step.status);
         let out = self.controller.update(&x, &r);
         let mut act = apply_actuators(&self.vehicle, &self.rotors, &out.u);
         // A finite but absurd estimate (e.g. an ungated measurement of
         // 1e200 m) can overflow the command or the rotor speeds.
         if !(all_finite(act.u.as_slice()) && all_finite(&act.w)) {
-            self.counters.invalid_commands += 1;
+            step.counters.invalid_commands += 1;
             let hover = Input::new(self.vehicle.hover_thrust(), T::zero(), T::zero(), T::zero());
             let last = self.estimator.last_input().copied();
             act = apply_actuators(&self.vehicle, &self.rotors, &last.unwrap_or(hover));
         }
-        let mut step = GuardedFilter {
-            dt,
-            y,
-            counters: &mut self.counters,
-            nis: self.nis,
-            status: self.status,
-            rejected,
-        };
         // The correct order keeps the input here (no filtering).
         let Ok(()) = self.estimator.after_control(&act.u, &mut step);
+        let rejected = step.rejected;
+        (self.nis, self.status) = (step.nis, step.status);
         self.output = out;
         self.actuators = act;
         Command {

@@ -22,9 +22,8 @@ pub trait RunFold {
 /// `folds[i]`; the outputs in the order of `specs`.
 pub fn fold_group<R: Reference, F: RunFold>(
     specs: &[RunSpec<'_, R>],
-    folds: Vec<F>,
+    mut folds: Vec<F>,
 ) -> Vec<F::Out> {
-    let mut folds = folds;
     let results = simulate_batch(specs, &mut |i, row| folds[i].push(row));
     folds
         .into_iter()

@@ -143,7 +143,6 @@ struct AxisAccumulator {
     a: usize,
     abs: f64,
     max: f64,
-    last_error: f64,
     /// Every row so far has zero reference rate and acceleration.
     stepwise: bool,
     prev_ref: Option<f64>,
@@ -198,7 +197,6 @@ impl AxisAccumulator {
             a,
             abs: 0.0,
             max: 0.0,
-            last_error: 0.0,
             stepwise: true,
             prev_ref: None,
             segment: None,
@@ -222,7 +220,6 @@ impl AxisAccumulator {
         let a = self.a;
         self.abs += e.abs();
         self.max = self.max.max(e.abs());
-        self.last_error = e;
         self.stepwise &= row.reference.vel[a] == 0.0 && row.reference.acc[a] == 0.0;
         let q = row.reference.pos[a];
         let from = self.prev_ref.unwrap_or(row.x[AXIS_STATE[a]]);
@@ -244,7 +241,9 @@ impl AxisAccumulator {
         }
     }
 
-    fn finish(mut self, rmse: f64, ts: f64) -> AxisMetrics {
+    /// The axis's metrics, given its RMSE and final error (from the run's
+    /// [`TrackingSums`]).
+    fn finish(mut self, rmse: f64, final_error: f64, ts: f64) -> AxisMetrics {
         self.close_segment();
         let (overshoot, settling_time) = if self.stepwise && self.any_step {
             (Some(self.overshoot), self.settling)
@@ -255,7 +254,7 @@ impl AxisAccumulator {
             rmse,
             iae: self.abs * ts,
             max_abs_error: self.max,
-            final_error: self.last_error,
+            final_error,
             overshoot,
             settling_time,
         }
@@ -268,7 +267,6 @@ impl AxisAccumulator {
 #[derive(Clone, Debug)]
 pub struct MetricsAccumulator {
     ts: f64,
-    n: usize,
     tracking: TrackingSums,
     axes: [AxisAccumulator; 4],
     effort: [f64; 4],
@@ -284,7 +282,6 @@ impl MetricsAccumulator {
     pub fn new(ts: f64) -> Self {
         Self {
             ts,
-            n: 0,
             tracking: TrackingSums::default(),
             axes: [0, 1, 2, 3].map(AxisAccumulator::new),
             effort: [0.0; 4],
@@ -320,23 +317,23 @@ impl MetricsAccumulator {
         if let Some(s) = r.s_top {
             self.max_s = Some(self.max_s.map_or(s.abs(), |m: f64| m.max(s.abs())));
         }
-        self.n += 1;
     }
 
     /// The metrics; `None` if no row was pushed.
     pub fn finish(self) -> Option<Metrics> {
-        if self.n == 0 {
+        let steps = self.tracking.n;
+        if steps == 0 {
             return None;
         }
-        let n = self.n as f64;
+        let n = steps as f64;
         let ts = self.ts;
-        let rmse = self.tracking.rmse();
+        let (rmse, last) = (self.tracking.rmse(), self.tracking.last);
         let [ax, ay, az, apsi] = self.axes;
         let [x, y, z, psi] = [
-            ax.finish(rmse[0], ts),
-            ay.finish(rmse[1], ts),
-            az.finish(rmse[2], ts),
-            apsi.finish(rmse[3], ts),
+            ax.finish(rmse[0], last[0], ts),
+            ay.finish(rmse[1], last[1], ts),
+            az.finish(rmse[2], last[2], ts),
+            apsi.finish(rmse[3], last[3], ts),
         ];
         Some(Metrics {
             x,
@@ -357,7 +354,7 @@ impl MetricsAccumulator {
             thrust_clamped_fraction: self.clamped as f64 / n,
             rotor_saturated_fraction: self.saturated as f64 / n,
             max_abs_s_top: self.max_s,
-            steps: self.n,
+            steps,
             ekf_rejected_updates: self.rejected,
             ekf_prediction_only: self.predicted,
         })

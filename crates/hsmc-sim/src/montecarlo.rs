@@ -76,23 +76,6 @@ impl RunSummary {
     }
 }
 
-/// Streaming accumulator of the tracking errors.
-#[derive(Default)]
-struct Running {
-    tracking: TrackingSums,
-    /// max |S| of the top surface (None: the controller reports none).
-    max_s: Option<f64>,
-}
-
-impl Running {
-    fn push(&mut self, r: &LogRow) {
-        self.tracking.push(r);
-        if let Some(s) = r.s_top {
-            self.max_s = Some(self.max_s.map_or(s.abs(), |m| m.max(s.abs())));
-        }
-    }
-}
-
 /// Runs one member of a batch.
 pub fn run_one(
     cfg: &Config,
@@ -136,13 +119,38 @@ pub fn run_members(
     fold_group(&specs, folds)
 }
 
+/// The batch of `runs` runs of `kind` whose run `i` is `member(i)`, each
+/// folded into its summary: Monte Carlo, the fault suite and the
+/// re-simulation of the published model.
+pub(crate) fn summary_batch<'a>(
+    cfg: &'a Config,
+    reference: &'a ReferenceSource,
+    kind: ControllerKind,
+    runs: usize,
+    member: impl Fn(usize) -> Member + Sync + Copy + 'a,
+) -> Batch<
+    impl Fn(usize) -> crate::sim::RunSpec<'a, ReferenceSource> + Sync,
+    impl Fn(usize) -> SummaryFold<'a> + Sync,
+> {
+    Batch {
+        runs,
+        spec: move |i: usize| {
+            let m = member(i);
+            spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant)
+        },
+        fold: move |i: usize| SummaryFold::new(cfg, reference, kind, member(i)),
+    }
+}
+
 /// A run's summary, folded row by row.
 pub(crate) struct SummaryFold<'a> {
     cfg: &'a Config,
     reference: &'a ReferenceSource,
     kind: ControllerKind,
     member: Member,
-    acc: Running,
+    tracking: TrackingSums,
+    /// max |S| of the top surface (None: the controller reports none).
+    max_s: Option<f64>,
 }
 
 impl<'a> SummaryFold<'a> {
@@ -157,66 +165,51 @@ impl<'a> SummaryFold<'a> {
             reference,
             kind,
             member,
-            acc: Running::default(),
+            tracking: TrackingSums::default(),
+            max_s: None,
         }
     }
 }
 
 impl RunFold for SummaryFold<'_> {
     type Out = RunSummary;
-    fn push(&mut self, row: &LogRow) {
-        self.acc.push(row);
+    fn push(&mut self, r: &LogRow) {
+        self.tracking.push(r);
+        if let Some(s) = r.s_top {
+            self.max_s = Some(self.max_s.map_or(s.abs(), |m| m.max(s.abs())));
+        }
     }
     fn finish(self, res: Result<(), crate::sim::Divergence>) -> RunSummary {
-        summary(
-            self.cfg,
-            self.reference,
-            self.kind,
-            &self.member,
-            &self.acc,
-            res,
-        )
-    }
-}
-
-fn summary(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    m: &Member,
-    acc: &Running,
-    res: Result<(), crate::sim::Divergence>,
-) -> RunSummary {
-    let rm = acc.tracking.rmse();
-    let last = acc.tracking.last;
-    let p = m.plant.unwrap_or(cfg.vehicle);
-    RunSummary {
-        scenario: reference.name().to_string(),
-        controller: kind.name().to_string(),
-        preset: String::new(),
-        base_seed: m.seed.wrapping_sub(m.index as u64),
-        batch_runs: 0,
-        perturb: String::new(),
-        index: m.index,
-        seed: m.seed,
-        rmse_x: rm[0],
-        rmse_y: rm[1],
-        rmse_z: rm[2],
-        rmse_psi: rm[3],
-        final_x: last[0],
-        final_y: last[1],
-        final_z: last[2],
-        final_psi: last[3],
-        max_abs_s: acc.max_s,
-        diverged: res.is_err(),
-        diverged_at: res.as_ref().err().map(|d| d.t),
-        mass: p.mass,
-        ixx: p.inertia[0],
-        iyy: p.inertia[1],
-        izz: p.inertia[2],
-        drag_x: p.drag[0],
-        drag_y: p.drag[1],
-        drag_z: p.drag[2],
+        let (m, rm, last) = (&self.member, self.tracking.rmse(), self.tracking.last);
+        let p = m.plant.unwrap_or(self.cfg.vehicle);
+        RunSummary {
+            scenario: self.reference.name().to_string(),
+            controller: self.kind.name().to_string(),
+            preset: String::new(),
+            base_seed: m.seed.wrapping_sub(m.index as u64),
+            batch_runs: 0,
+            perturb: String::new(),
+            index: m.index,
+            seed: m.seed,
+            rmse_x: rm[0],
+            rmse_y: rm[1],
+            rmse_z: rm[2],
+            rmse_psi: rm[3],
+            final_x: last[0],
+            final_y: last[1],
+            final_z: last[2],
+            final_psi: last[3],
+            max_abs_s: self.max_s,
+            diverged: res.is_err(),
+            diverged_at: res.as_ref().err().map(|d| d.t),
+            mass: p.mass,
+            ixx: p.inertia[0],
+            iyy: p.inertia[1],
+            izz: p.inertia[2],
+            drag_x: p.drag[0],
+            drag_y: p.drag[1],
+            drag_z: p.drag[2],
+        }
     }
 }
 
@@ -266,14 +259,7 @@ pub fn run_indices(
         let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
         Member { index, seed, plant }
     };
-    let batch = Batch {
-        runs: indices.len(),
-        spec: |j: usize| {
-            let m = member(j);
-            spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant)
-        },
-        fold: |j: usize| SummaryFold::new(cfg, reference, kind, member(j)),
-    };
+    let batch = summary_batch(cfg, reference, kind, indices.len(), member);
     stream(batch, &|_, r| sink(r));
 }
 

@@ -10,10 +10,9 @@
 //! seeds 100..=199. [`resimulate`] and [`from_curves`] recompute them; a test
 //! checks the table against both.
 
-use crate::batch::{self, Batch};
+use crate::batch;
 use crate::config::{Config, ConfigError};
-use crate::montecarlo::{Member, SummaryFold};
-use crate::runner::spec_for;
+use crate::montecarlo::{summary_batch, Member};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
@@ -162,11 +161,7 @@ pub fn resimulate(
         seed: seeds[i],
         plant: None,
     };
-    let batch = Batch {
-        runs: seeds.len(),
-        spec: |i: usize| spec_for(&cfg, &src, kind).seed(seeds[i]),
-        fold: |i: usize| SummaryFold::new(&cfg, &src, kind, member(i)),
-    };
+    let batch = summary_batch(&cfg, &src, kind, seeds.len(), member);
     let runs: Vec<[f64; 4]> = batch::run(batch, &|| {})
         .into_iter()
         .map(|r| [r.rmse_x, r.rmse_y, r.rmse_z, r.rmse_psi])

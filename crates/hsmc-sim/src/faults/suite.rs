@@ -3,10 +3,9 @@
 //! fault-free run of the same seed on the same airframe.
 
 use super::{FaultConfig, FaultKind};
-use crate::batch::{run_all, Batch};
+use crate::batch::run_all;
 use crate::config::{Config, ConfigError};
-use crate::montecarlo::{Member, Perturbation, RunSummary, SummaryFold};
-use crate::runner::spec_for;
+use crate::montecarlo::{summary_batch, Member, Perturbation, RunSummary};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
@@ -334,36 +333,21 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     })
 }
 
-/// The suite's runs of `kind` under `cfg` with seeds `base_seed..+runs`,
-/// with the entry's plant (perturbed where the fault is, and `faulty`).
-#[allow(clippy::too_many_arguments)]
-fn member_batch<'a>(
-    cfg: &'a Config,
+/// The suite's run `i` under `cfg`: seed `base_seed + i`, the entry's plant
+/// (perturbed where the fault is, and `faulty`).
+fn member<'a>(
     e: &'a SuiteEntry,
-    reference: &'a ReferenceSource,
-    kind: ControllerKind,
+    cfg: &'a Config,
     base_seed: u64,
-    runs: usize,
     faulty: bool,
-) -> Batch<
-    impl Fn(usize) -> crate::sim::RunSpec<'a, ReferenceSource> + Sync,
-    impl Fn(usize) -> SummaryFold<'a> + Sync,
-> {
-    let member = move |i: usize| {
+) -> impl Fn(usize) -> Member + Sync + Copy + 'a {
+    move |i| {
         let seed = base_seed.wrapping_add(i as u64);
         Member {
             index: i,
             seed,
             plant: e.plant(cfg, seed, faulty),
         }
-    };
-    Batch {
-        runs,
-        spec: move |i: usize| {
-            let m = member(i);
-            spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant)
-        },
-        fold: move |i: usize| SummaryFold::new(cfg, reference, kind, member(i)),
     }
 }
 
@@ -418,9 +402,23 @@ pub fn run_suite(
                     tick();
                 }
             };
-            let batch =
-                |cfg, faulty| member_batch(cfg, e, reference, kind, base_seed, runs, faulty);
-            let mut both = run_all(&[batch(&f_cfg, true), batch(&n_cfg, false)], &per_pair);
+            let batches = [
+                summary_batch(
+                    &f_cfg,
+                    reference,
+                    kind,
+                    runs,
+                    member(e, &f_cfg, base_seed, true),
+                ),
+                summary_batch(
+                    &n_cfg,
+                    reference,
+                    kind,
+                    runs,
+                    member(e, &n_cfg, base_seed, false),
+                ),
+            ];
+            let mut both = run_all(&batches, &per_pair);
             let free = both.pop().unwrap_or_default();
             let run = both.pop().unwrap_or_default();
             let pairs: Vec<(RunSummary, RunSummary)> = run.into_iter().zip(free).collect();
