@@ -2,7 +2,7 @@
 # Regenerates configs/tuned-<controller>.toml (and .png) with the defaults of
 # `hsmc tune` (objective target, budget 240, training seeds 0..9, search
 # seed 1) and configs/tuned.toml, all five in one file (a link to
-# crates/hsmc-sim/configs/tuned.toml, which the leaderboard builds in).
+# crates/hsmc-studies/configs/tuned.toml, which the leaderboard builds in).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p hsmc-cli

@@ -6,7 +6,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 fail=0
 breach() { echo "invariant: $1" >&2; fail=1; }
-library="crates/hsmc-core/src crates/hsmc-sim/src crates/hsmc-report/src crates/hsmc-ffi/src crates/hsmc-py/src"
+library="crates/hsmc-core/src crates/hsmc-sim/src crates/hsmc-studies/src crates/hsmc-report/src crates/hsmc-ffi/src crates/hsmc-py/src"
 
 # 1. No include_str!/include_bytes! reaching outside its crate (cargo
 #    package ships one crate's folder only).
@@ -55,6 +55,16 @@ done
 if grep -rnE 'ControllerKind::(Ahsmc|Ihsmc|Chsmc|Pid|Sosmc) *=>' $library --include=*.rs \
     | grep -v 'crates/hsmc-core/src/controllers/registry.rs'; then
     breach "a match over the controllers outside the table (above)"
+fi
+
+# 7. No two modules of a crate import each other, directly or round a
+#    longer cycle (scripts/module_cycles.py lists the imports).
+python3 scripts/module_cycles.py > /dev/null || { python3 scripts/module_cycles.py | grep cycle: >&2; breach "modules that import each other (above)"; }
+
+# 8. The C interface steps a plant without the studies' machinery: no
+#    rayon, CMA-ES, progress bars or plotting in its dependency tree.
+if cargo tree -p hsmc-ffi -e normal --prefix none 2>/dev/null | grep -E '^(rayon|cmaes|indicatif|plotters|hsmc-studies) '; then
+    breach "hsmc-ffi depends on the studies' machinery (above)"
 fi
 
 if [ "$fail" -eq 0 ]; then echo "invariants: all hold"; fi

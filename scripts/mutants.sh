@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Mutation testing (cargo-mutants) of hsmc-core, hsmc-sim and hsmc-ffi on the
+# Mutation testing (cargo-mutants) of hsmc-core, hsmc-sim, hsmc-studies and hsmc-ffi on the
 # fast `mutants` profile (no LTO, 16 codegen units, incremental: a mutant
 # rebuilds in seconds). Hours for everything, so not in CI; for maintainers.
 #
@@ -7,12 +7,14 @@
 #
 # GROUP is one module with the tests that check it (each mutant runs only
 # those, so a score is a lower bound), or `all` (every mutant of the three
-# crates against all their tests):
-#   faults       hsmc-sim src/faults/      lib, tests/faults.rs, tests/golden.rs
-#   leaderboard  hsmc-sim src/leaderboard/ lib, tests/leaderboard.rs
-#   tune         hsmc-sim src/tune/        lib, tests/tune.rs
-#   floor        hsmc-sim src/floor.rs     lib
-#   metrics      hsmc-sim src/metrics.rs   lib, tests/golden.rs
+# crates against all their tests). A group of hsmc-sim also runs the
+# golden test of hsmc-studies (--test-package):
+#   faults       hsmc-sim src/faults/          lib, tests/faults.rs, hsmc-studies tests/golden.rs
+#   suite        hsmc-studies src/suite.rs     lib, tests/golden.rs
+#   leaderboard  hsmc-studies src/leaderboard/ lib, tests/leaderboard.rs
+#   tune         hsmc-studies src/tune/        lib, tests/tune.rs
+#   floor        hsmc-studies src/floor.rs     lib
+#   metrics      hsmc-sim src/metrics.rs       lib, hsmc-studies tests/golden.rs
 #   flight       hsmc-core src/flight.rs   lib, tests/flight_api.rs
 #   ffi          hsmc-ffi                  all its tests (the C program too)
 # Results in mutants.out/GROUP/mutants.out/ (caught.txt, missed.txt,
@@ -36,15 +38,16 @@ tests() { for t in "$@"; do printf -- '--cargo-arg=%s\n' "$t"; done; }
 # and checks none of these modules.
 skip_slow=$(for t in -- --skip published::; do printf -- '--cargo-test-arg=%s\n' "$t"; done)
 case "$group" in
-  faults)      args=(-p hsmc-sim -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden) $skip_slow) ;;
-  leaderboard) args=(-p hsmc-sim -f 'crates/hsmc-sim/src/leaderboard/*.rs' $(tests --lib --test=leaderboard) $skip_slow) ;;
-  tune)        args=(-p hsmc-sim -f 'crates/hsmc-sim/src/tune/*.rs' $(tests --lib --test=tune) $skip_slow) ;;
-  floor)       args=(-p hsmc-sim -f crates/hsmc-sim/src/floor.rs $(tests --lib) $skip_slow) ;;
-  metrics)     args=(-p hsmc-sim -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden) $skip_slow) ;;
+  faults)      args=(-p hsmc-sim --test-package hsmc-sim --test-package hsmc-studies -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden) $skip_slow) ;;
+  suite)       args=(-p hsmc-studies -f crates/hsmc-studies/src/suite.rs $(tests --lib --test=golden) $skip_slow) ;;
+  leaderboard) args=(-p hsmc-studies -f 'crates/hsmc-studies/src/leaderboard/*.rs' $(tests --lib --test=leaderboard) $skip_slow) ;;
+  tune)        args=(-p hsmc-studies -f 'crates/hsmc-studies/src/tune/*.rs' $(tests --lib --test=tune) $skip_slow) ;;
+  floor)       args=(-p hsmc-studies -f crates/hsmc-studies/src/floor.rs $(tests --lib) $skip_slow) ;;
+  metrics)     args=(-p hsmc-sim --test-package hsmc-sim --test-package hsmc-studies -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden) $skip_slow) ;;
   flight)      args=(-p hsmc-core -f crates/hsmc-core/src/flight.rs $(tests --lib --test=flight_api)) ;;
   ffi)         args=(-p hsmc-ffi) ;;
-  all)         args=(-p hsmc-core -p hsmc-sim -p hsmc-ffi) ;;
-  *) echo "usage: scripts/mutants.sh faults|leaderboard|tune|floor|metrics|flight|ffi|all [-- FLAGS]" >&2; exit 2 ;;
+  all)         args=(-p hsmc-core -p hsmc-sim -p hsmc-studies -p hsmc-ffi) ;;
+  *) echo "usage: scripts/mutants.sh faults|suite|leaderboard|tune|floor|metrics|flight|ffi|all [-- FLAGS]" >&2; exit 2 ;;
 esac
 mkdir -p "mutants.out/$group"
 exec cargo mutants "${common[@]}" "${args[@]}" "$@"

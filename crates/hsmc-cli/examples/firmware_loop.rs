@@ -95,6 +95,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
         .resolve(a.controller, a.scenario.name())
         .map_err(|e| e.to_string())?;
     let sim = &cfg.simulation;
+    let plant = sim.plant();
     let ts = sim.ts;
     let mut fc_cfg = cfg.flight_config(a.controller).map_err(|e| e.to_string())?;
     // The same seeded streams as the simulator: measurement noise, the
@@ -142,7 +143,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
         if k == steps {
             break;
         }
-        x = sim.advance(&x, &u, &cfg.vehicle, &noise.disturbance());
+        x = plant.advance(&x, &u, &cfg.vehicle, &noise.disturbance());
         if !x.iter().all(|v| v.is_finite()) {
             return Err(format!("the plant diverged at t = {t} s"));
         }

@@ -84,8 +84,8 @@ pub(crate) struct TuneArgs {
     /// Comma-separated scenarios each candidate flies.
     #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
     pub(crate) scenarios: ScenarioList,
-    #[arg(long, value_enum, default_value_t = hsmc_sim::tune::Objective::Target)]
-    pub(crate) objective: hsmc_sim::tune::Objective,
+    #[arg(long, value_enum, default_value_t = hsmc_studies::tune::Objective::Target)]
+    pub(crate) objective: hsmc_studies::tune::Objective,
     /// Candidate evaluations (each flies every scenario and seed).
     #[arg(long, default_value_t = 240)]
     pub(crate) budget: usize,

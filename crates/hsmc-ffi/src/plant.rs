@@ -65,7 +65,11 @@ pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const Hsmc
             return Err(invalid("cmd: thrust and torques must be finite"));
         }
         let d = p.noise.disturbance();
-        p.x = p.cfg.simulation.advance(&p.x, &u, &p.cfg.vehicle, &d);
+        p.x = p
+            .cfg
+            .simulation
+            .plant()
+            .advance(&p.x, &u, &p.cfg.vehicle, &d);
         Ok(())
     })
 }

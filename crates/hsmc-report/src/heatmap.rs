@@ -3,7 +3,7 @@
 //! labelled with the percentages of seeds held, degraded, lost, diverged.
 
 use crate::plot::{register_font, PlotError, FONT};
-use hsmc_sim::faults::suite::SuiteCell;
+use hsmc_studies::suite::SuiteCell;
 use plotters::prelude::*;
 use std::path::Path;
 

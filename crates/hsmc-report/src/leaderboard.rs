@@ -4,7 +4,7 @@
 
 use crate::plot::{register_font, PlotError, FONT};
 use hsmc_core::controllers::ControllerKind;
-use hsmc_sim::leaderboard::{Cell, Gains};
+use hsmc_studies::leaderboard::{Cell, Gains};
 use plotters::prelude::*;
 use std::path::Path;
 

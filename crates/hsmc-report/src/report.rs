@@ -289,7 +289,7 @@ pub fn write_report(
                 metrics_table(&first)
             );
             let reference = hsmc_sim::user_reference::ReferenceSource::Scenario(s);
-            if let Some(f) = hsmc_sim::floor::configured_floor(&cfg, &reference) {
+            if let Some(f) = hsmc_studies::floor::configured_floor(&cfg, &reference) {
                 let _ = writeln!(
                     html,
                     "<p>Physical floor of the set point (no controller can go below it; docs/tuning.md): RMSE x, y ≥ {:.4} m, z ≥ {:.4} m, position RMSE ≥ {:.4} m.</p>",

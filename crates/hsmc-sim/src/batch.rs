@@ -7,7 +7,21 @@
 use crate::sim::lanes::{simulate_batch, width as lane_width};
 use crate::sim::{Divergence, LogRow, RunSpec};
 use hsmc_core::reference::Reference;
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
+
+/// The groups' iterator: over the cores with the `parallel` feature (rayon),
+/// else on this thread (a build that steps one plant, like the C interface,
+/// leaves rayon out).
+macro_rules! over_groups {
+    ($groups:expr) => {{
+        #[cfg(feature = "parallel")]
+        let it = $groups.par_iter();
+        #[cfg(not(feature = "parallel"))]
+        let it = $groups.iter();
+        it
+    }};
+}
 
 /// What a study keeps of one run, folded row by row.
 pub trait RunFold {
@@ -83,17 +97,16 @@ where
     F::Out: Send,
 {
     let groups = groups(batches);
-    let flat: Vec<(usize, F::Out)> = groups
-        .par_iter()
-        .flat_map_iter(|&(b, start, end)| {
+    let outs: Vec<Vec<F::Out>> = over_groups!(groups)
+        .map(|&(b, start, end)| {
             let out = run_group(&batches[b], start, end);
             (start..end).for_each(|_| tick());
-            out.into_iter().map(move |o| (b, o))
+            out
         })
         .collect();
     let mut per: Vec<Vec<F::Out>> = batches.iter().map(|b| Vec::with_capacity(b.runs)).collect();
-    for (b, o) in flat {
-        per[b].push(o);
+    for (&(b, _, _), out) in groups.iter().zip(outs) {
+        per[b].extend(out);
     }
     per
 }
@@ -123,7 +136,8 @@ where
     F: RunFold,
 {
     let batches = std::slice::from_ref(&batch);
-    groups(batches).par_iter().for_each(|&(_, start, end)| {
+    let groups = groups(batches);
+    over_groups!(groups).for_each(|&(_, start, end)| {
         for (i, o) in (start..end).zip(run_group(&batch, start, end)) {
             sink(i, o);
         }

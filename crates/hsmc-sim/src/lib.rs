@@ -2,22 +2,19 @@
 //! The math lives in `hsmc-core`; this crate runs it.
 
 pub mod batch;
-pub mod bench;
 pub mod config;
+pub mod error;
 pub mod faults;
+pub mod files;
 pub mod flight;
-pub mod floor;
-pub mod leaderboard;
 pub mod metrics;
 pub mod montecarlo;
 pub mod noise;
 pub mod output;
 pub mod perturb;
-pub mod published;
 pub mod runner;
 pub mod shared;
 pub mod sim;
-pub mod tune;
 pub mod user_reference;
 
 pub use config::Config;

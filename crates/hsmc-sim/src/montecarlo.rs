@@ -122,7 +122,7 @@ pub fn run_members(
 /// The batch of `runs` runs of `kind` whose run `i` is `member(i)`, each
 /// folded into its summary: Monte Carlo, the fault suite and the
 /// re-simulation of the published model.
-pub(crate) fn summary_batch<'a>(
+pub fn summary_batch<'a>(
     cfg: &'a Config,
     reference: &'a ReferenceSource,
     kind: ControllerKind,
@@ -143,7 +143,7 @@ pub(crate) fn summary_batch<'a>(
 }
 
 /// A run's summary, folded row by row.
-pub(crate) struct SummaryFold<'a> {
+pub struct SummaryFold<'a> {
     cfg: &'a Config,
     reference: &'a ReferenceSource,
     kind: ControllerKind,
@@ -154,7 +154,7 @@ pub(crate) struct SummaryFold<'a> {
 }
 
 impl<'a> SummaryFold<'a> {
-    pub(crate) fn new(
+    pub fn new(
         cfg: &'a Config,
         reference: &'a ReferenceSource,
         kind: ControllerKind,
@@ -369,7 +369,7 @@ pub fn read_csv_rows(
         line,
         msg,
     };
-    let bytes = crate::output::read_capped(path).map_err(|e| err(None, e.to_string()))?;
+    let bytes = crate::files::read_capped(path).map_err(|e| err(None, e.to_string()))?;
     let mut rdr = csv::Reader::from_reader(bytes.as_slice());
     let mut rows: Vec<RunSummary> = Vec::new();
     for (n, r) in rdr.deserialize::<RunSummary>().enumerate() {

@@ -2,12 +2,47 @@
 //! own ChaCha stream, so enabling a disturbance does not change the
 //! measurement noise of the same seed.
 
-use crate::config::NoiseConfig;
 use hsmc_core::model::Disturbance;
 use hsmc_core::State;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+
+/// Measurement noise and process disturbances, all drawn from the run's seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NoiseConfig {
+    /// Standard deviation of the additive white noise on each measured
+    /// component, in state order (pose measurement uses the first six).
+    pub measurement_std: [f64; 12],
+    /// Standard deviation of a white world-frame force (N), drawn once per
+    /// control period and held.
+    pub force_std: [f64; 3],
+    /// Standard deviation of a white body torque (N·m), held per period.
+    pub torque_std: [f64; 3],
+    /// Constant force added to the plant (N).
+    pub force_bias: [f64; 3],
+    /// Constant torque added to the plant (N·m).
+    pub torque_bias: [f64; 3],
+    /// Add ONE standard-normal sample per step, scaled by each component's
+    /// std, to every component (the published model's single noise block)
+    /// instead of independent samples.
+    pub common_mode: bool,
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        Self {
+            measurement_std: [1e-3; 12],
+            force_std: [0.0; 3],
+            torque_std: [0.0; 3],
+            force_bias: [0.0; 3],
+            torque_bias: [0.0; 3],
+            common_mode: false,
+        }
+    }
+}
 
 const MEASUREMENT_STREAM: u64 = 1;
 const DISTURBANCE_STREAM: u64 = 2;

@@ -3,7 +3,6 @@
 
 use crate::config::{Config, ConfigError};
 use crate::metrics::{self, Metrics};
-use crate::output::RunReport;
 use crate::sim::{simulate, simulate_logged, Divergence, LogRow, RunSpec};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
@@ -17,20 +16,6 @@ pub struct RunResult {
     pub rows: Vec<LogRow>,
     pub divergence: Option<Divergence>,
     pub metrics: Option<Metrics>,
-}
-
-impl RunResult {
-    pub fn report(&self) -> RunReport {
-        RunReport {
-            scenario: self.reference.clone(),
-            controller: self.controller.name().to_string(),
-            label: self.controller.label().to_string(),
-            seed: self.seed,
-            duration: self.duration,
-            diverged: self.divergence.as_ref().map(|d| d.to_string()),
-            metrics: self.metrics.clone(),
-        }
-    }
 }
 
 /// Simulated duration for a reference under a configuration.

@@ -56,7 +56,7 @@ impl Waypoints {
             file: file.clone(),
             msg,
         };
-        let bytes = crate::output::read_capped(path).map_err(|e| err(e.to_string()))?;
+        let bytes = crate::files::read_capped(path).map_err(|e| err(e.to_string()))?;
         let mut rdr = csv::ReaderBuilder::new()
             .trim(csv::Trim::All)
             .from_reader(bytes.as_slice());

@@ -4,7 +4,7 @@ use super::*;
 use crate::args::*;
 
 pub(crate) fn cmd_bench(a: &BenchArgs) -> Result<u8> {
-    let r = hsmc_sim::bench::run_all();
+    let r = hsmc_studies::bench::run_all();
     if a.json {
         out!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(0);

@@ -39,7 +39,7 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         out!("{}", table_row(&r));
         code = code.max(report_divergence(&r));
     }
-    if let Some(row) = hsmc_sim::output::markdown::floor_row(&cfg, &reference) {
+    if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("{row}");
     }
     Ok(code)

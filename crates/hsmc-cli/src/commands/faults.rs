@@ -3,64 +3,7 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::heatmap::write_fault_heatmap;
-use hsmc_sim::faults::suite::{
-    run_suite, standard_suite, SuiteCell, HELD_FACTOR, HELD_FINAL_SLACK, HELD_SLACK, LOST_FACTOR,
-    LOST_FINAL, LOST_SLACK,
-};
-
-/// `H100 D0 L0 X0`: the percentages of seeds held, degraded, lost, diverged.
-fn cell_text(c: &SuiteCell) -> String {
-    if let Some(why) = &c.not_applicable {
-        return format!("n/a ({why})");
-    }
-    let p = |v: f64| (100.0 * v).round() as i64;
-    let mut s = format!(
-        "H{} D{} L{} X{}",
-        p(c.held),
-        p(c.degraded),
-        p(c.lost),
-        p(c.diverged)
-    );
-    if let Some(t) = c.median_divergence_time {
-        s += &format!(" (div. {t:.1} s)");
-    }
-    s
-}
-
-/// The markdown table of one scenario: faults × controllers.
-pub(crate) fn suite_table(cells: &[SuiteCell], controllers: &[ControllerKind]) -> String {
-    let mut out = String::from("| fault | severity |");
-    for k in controllers {
-        out += &format!(" {} |", k.label());
-    }
-    out += "\n|---|---|";
-    out += &"---|".repeat(controllers.len());
-    let mut faults: Vec<&str> = Vec::new();
-    for c in cells {
-        if !faults.contains(&c.fault.as_str()) {
-            faults.push(&c.fault);
-        }
-    }
-    for f in faults {
-        let row: Vec<&SuiteCell> = cells.iter().filter(|c| c.fault == f).collect();
-        out += &format!("\n| {f} | {} |", row[0].severity);
-        for k in controllers {
-            match row.iter().find(|c| c.controller == k.name()) {
-                Some(c) => out += &format!(" {} |", cell_text(c)),
-                None => out += " |",
-            }
-        }
-    }
-    out += "\n| fault-free position RMSE (median, m) | |";
-    for k in controllers {
-        let v = cells
-            .iter()
-            .find(|c| c.controller == k.name() && c.fault == "dropout")
-            .map_or(f64::NAN, |c| c.median_rmse_fault_free);
-        out += &format!(" {v:.3} |");
-    }
-    out
-}
+use hsmc_studies::suite::{legend, markdown_table, run_suite, standard_suite};
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, a.jobs)?;
@@ -100,15 +43,16 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         .map_err(usage)?;
     bar.finish_and_clear();
     out!(
-        "Fault suite on {} ({} s, preset {}, seeds {}..{}), % of seeds: H held (position RMSE <= {HELD_FACTOR} x fault-free + {HELD_SLACK} m and final error <= {HELD_FACTOR} x fault-free + {HELD_FINAL_SLACK} m), D degraded (RMSE <= {LOST_FACTOR} x + {LOST_SLACK} m, final error <= {LOST_FINAL} m), L lost (worse), X diverged or lost track\n",
+        "Fault suite on {} ({} s, preset {}, seeds {}..{}), % of seeds: {}\n",
         a.scenario.name(),
         cfg.simulation.durations.of(a.scenario),
         a.preset,
         a.seed,
         a.seed + a.runs as u64 - 1,
+        legend(),
     );
-    out!("{}", suite_table(&cells, &controllers));
-    if let Some(f) = hsmc_sim::floor::configured_floor(&cfg, &reference) {
+    out!("{}", markdown_table(&cells, &controllers));
+    if let Some(f) = hsmc_studies::floor::configured_floor(&cfg, &reference) {
         out!(
             "\nPhysical floor of the set point (docs/tuning.md): position RMSE >= {:.4} m (x, y >= {:.4} m, z >= {:.4} m each alone)",
             f.position,

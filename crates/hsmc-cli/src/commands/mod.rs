@@ -184,7 +184,7 @@ pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Pat
         write_csv(p, &r.rows).with_context(|| format!("cannot write --out {}", p.display()))?;
     }
     if let Some(p) = json {
-        write_json(p, &r.report())
+        write_json(p, &hsmc_sim::output::RunReport::of(r))
             .with_context(|| format!("cannot write --metrics {}", p.display()))?;
     }
     Ok(())

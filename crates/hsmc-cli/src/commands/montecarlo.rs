@@ -160,7 +160,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
         }
     );
     print_distributions(&all);
-    if let Some(row) = hsmc_sim::output::markdown::floor_row(&cfg, &reference) {
+    if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("\nPhysical floor of this set point (nominal vehicle), same columns as `hsmc compare`:\n{row}");
     }
     Ok(0)

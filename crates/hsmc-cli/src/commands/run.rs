@@ -73,7 +73,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     };
     write_outputs(&r, None, a.metrics.as_deref())?;
     out!("{TABLE_HEAD}\n{}", table_row(&r));
-    if let Some(row) = hsmc_sim::output::markdown::floor_row(&cfg, &reference) {
+    if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("{row}");
     }
     Ok(report_divergence(&r))

@@ -3,7 +3,7 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::convergence::write_convergence;
-use hsmc_sim::tune::{self, TuneRequest, DECADES};
+use hsmc_studies::tune::{self, TuneRequest, DECADES};
 
 pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     check_runs_jobs(1, a.jobs)?;
@@ -57,7 +57,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         a.seed,
         a.preset
     );
-    let summary = |label: &str, e: &hsmc_sim::tune::Evaluation| {
+    let summary = |label: &str, e: &hsmc_studies::tune::Evaluation| {
         format!(
             "{label}: objective {:.4} (cost {:.4}), RMSE x {:.4} y {:.4} z {:.4} psi {:.4}, effort {:.1} N², thrust at a limit {:.2} % of steps, thrust variation {:.1} N/s, {} of {} runs diverged",
             e.objective,

@@ -143,6 +143,47 @@ pub enum Integrator {
     Euler,
 }
 
+/// The plant over one control period as a simulator steps it: the
+/// integrator with its sub-steps, then the ground if it is on. The
+/// simulator's plant stage, the C interface's plant and the firmware-loop
+/// example all step through [`PlantStep::advance`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantStep {
+    pub integrator: Integrator,
+    /// Control period (s).
+    pub ts: f64,
+    pub substeps: u32,
+    /// Hold the vehicle at z >= 0 (the ground).
+    pub ground_clamp: bool,
+}
+
+impl PlantStep {
+    /// The state one control period after `x` with `u` and `dist` held.
+    #[inline(always)]
+    pub fn advance<T: Real>(
+        &self,
+        x: &State<T>,
+        u: &Input<T>,
+        params: &VehicleParams<T>,
+        dist: &Disturbance<T>,
+    ) -> State<T> {
+        let mut next = integrate_with(
+            self.integrator,
+            x,
+            u,
+            params,
+            dist,
+            T::lit(self.ts),
+            self.substeps,
+        );
+        if self.ground_clamp {
+            let z = next[idx::Z];
+            next[idx::Z] = crate::real::select(z.simd_lt(T::zero()), T::zero, || z);
+        }
+        next
+    }
+}
+
 /// Integrates over one control period `ts` with `substeps` RK4 sub-steps.
 #[inline]
 pub fn integrate<T: Real>(

@@ -96,11 +96,7 @@ impl Config {
 
     /// Merges an already parsed patch over this configuration; the result
     /// is validated, with every controller/scenario patch.
-    pub(crate) fn overlay_table(
-        &self,
-        patch: &toml::Table,
-        file: &str,
-    ) -> Result<Self, ConfigError> {
+    pub fn overlay_table(&self, patch: &toml::Table, file: &str) -> Result<Self, ConfigError> {
         let mut base = to_table(self)?;
         merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
@@ -129,7 +125,7 @@ impl Config {
             file: name.clone(),
             source,
         };
-        let bytes = crate::output::read_capped(path).map_err(io)?;
+        let bytes = crate::files::read_capped(path).map_err(io)?;
         let text =
             String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
         self.overlay_toml(&text, &name)

@@ -13,7 +13,9 @@ pub use validate::{check_steps, MAX_STEPS};
 
 pub use presets::{corrections, Correction, Preset};
 
+pub use crate::error::{invalid, ConfigError};
 use crate::faults::FaultConfig;
+pub use crate::noise::NoiseConfig;
 use hsmc_core::controllers::ControllerGains;
 use hsmc_core::ekf::EkfConfig;
 use hsmc_core::model::Integrator;
@@ -81,32 +83,15 @@ pub struct SimulationConfig {
 }
 
 impl SimulationConfig {
-    /// The plant over one control period with `u` and `dist` held: the
-    /// configured integrator and sub-steps, then the ground if it is on.
-    /// The simulator's plant stage, the C interface's plant and the
-    /// firmware-loop example all step through here.
-    #[inline(always)]
-    pub fn advance<T: hsmc_core::Real>(
-        &self,
-        x: &hsmc_core::State<T>,
-        u: &hsmc_core::Input<T>,
-        params: &hsmc_core::params::VehicleParams<T>,
-        dist: &hsmc_core::model::Disturbance<T>,
-    ) -> hsmc_core::State<T> {
-        let mut next = hsmc_core::model::integrate_with(
-            self.integrator,
-            x,
-            u,
-            params,
-            dist,
-            T::lit(self.ts),
-            self.substeps,
-        );
-        if self.ground_clamp {
-            let z = next[hsmc_core::idx::Z];
-            next[hsmc_core::idx::Z] = hsmc_core::real::select(z.simd_lt(T::zero()), T::zero, || z);
+    /// The plant's step over one control period (integrator, sub-steps,
+    /// ground), which lives with the plant in the core.
+    pub fn plant(&self) -> hsmc_core::model::PlantStep {
+        hsmc_core::model::PlantStep {
+            integrator: self.integrator,
+            ts: self.ts,
+            substeps: self.substeps,
+            ground_clamp: self.ground_clamp,
         }
-        next
     }
 }
 
@@ -149,41 +134,6 @@ impl Durations {
             Scenario::Setpoint => self.setpoint,
             Scenario::Trajectory => self.trajectory,
             Scenario::Square => self.square,
-        }
-    }
-}
-
-/// Measurement noise and process disturbances, all drawn from the run's seed.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NoiseConfig {
-    /// Standard deviation of the additive white noise on each measured
-    /// component, in state order (pose measurement uses the first six).
-    pub measurement_std: [f64; 12],
-    /// Standard deviation of a white world-frame force (N), drawn once per
-    /// control period and held.
-    pub force_std: [f64; 3],
-    /// Standard deviation of a white body torque (N·m), held per period.
-    pub torque_std: [f64; 3],
-    /// Constant force added to the plant (N).
-    pub force_bias: [f64; 3],
-    /// Constant torque added to the plant (N·m).
-    pub torque_bias: [f64; 3],
-    /// Add ONE standard-normal sample per step, scaled by each component's
-    /// std, to every component (the published model's single noise block)
-    /// instead of independent samples.
-    pub common_mode: bool,
-}
-
-impl Default for NoiseConfig {
-    fn default() -> Self {
-        Self {
-            measurement_std: [1e-3; 12],
-            force_std: [0.0; 3],
-            torque_std: [0.0; 3],
-            force_bias: [0.0; 3],
-            torque_bias: [0.0; 3],
-            common_mode: false,
         }
     }
 }
@@ -265,27 +215,6 @@ impl Default for CustomReferenceConfig {
             interpolation: Interpolation::Hold,
             duration: 0.0,
         }
-    }
-}
-
-/// A configuration problem, naming the field.
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    #[error("{file}: {msg}")]
-    Parse { file: String, msg: String },
-    #[error("cannot read config {file}: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
-    #[error("config field {field}: {msg}")]
-    Invalid { field: String, msg: String },
-}
-
-pub(crate) fn invalid(field: &str, msg: String) -> ConfigError {
-    ConfigError::Invalid {
-        field: field.to_string(),
-        msg,
     }
 }
 

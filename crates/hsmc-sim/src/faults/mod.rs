@@ -8,14 +8,13 @@
 
 mod actuator;
 mod sensor;
-pub mod suite;
 pub mod wind;
 
 pub use actuator::ActuatorFaults;
 pub use sensor::SensorFaults;
 pub use wind::{DrydenTurbulence, Wind};
 
-use crate::config::{invalid, ConfigError};
+use crate::error::{invalid, ConfigError};
 use hsmc_core::idx;
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,7 @@
 //! The metrics JSON of a run.
 
 use crate::metrics::Metrics;
+use crate::runner::RunResult;
 use serde::Serialize;
 use std::path::Path;
 
@@ -15,6 +16,21 @@ pub struct RunReport {
     /// Divergence message, or null when the run finished.
     pub diverged: Option<String>,
     pub metrics: Option<Metrics>,
+}
+
+impl RunReport {
+    /// The report of a finished (or stopped) run.
+    pub fn of(r: &RunResult) -> Self {
+        RunReport {
+            scenario: r.reference.clone(),
+            controller: r.controller.name().to_string(),
+            label: r.controller.label().to_string(),
+            seed: r.seed,
+            duration: r.duration,
+            diverged: r.divergence.as_ref().map(|d| d.to_string()),
+            metrics: r.metrics.clone(),
+        }
+    }
 }
 
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {

@@ -42,17 +42,3 @@ pub fn table_row(r: &RunResult) -> String {
         }
     }
 }
-
-/// The physical floor of the set point under the comparison table's columns
-/// (`crate::floor`): per-axis lower bounds of the RMSE and, in the last
-/// column, the bound on the position RMSE. None for other references.
-pub fn floor_row(
-    cfg: &crate::Config,
-    reference: &crate::user_reference::ReferenceSource,
-) -> Option<String> {
-    let f = crate::floor::configured_floor(cfg, reference)?;
-    Some(format!(
-        "| physical floor (no controller can go below; docs/tuning.md) | {:.4} | {:.4} | {:.4} | - | - | - | - | - | position RMSE >= {:.4} m |",
-        f.axis[0], f.axis[1], f.axis[2], f.position
-    ))
-}

@@ -1,6 +1,7 @@
 //! File formats: the per-step CSV log ([`csv`]), the metrics JSON
 //! ([`json`]), measurement-noise sequences ([`noise`]) and the markdown
-//! comparison table ([`markdown`]).
+//! comparison table ([`markdown`]). Input files are read by
+//! [`crate::files`].
 
 pub mod atomic;
 pub mod csv;
@@ -12,25 +13,3 @@ pub use self::csv::{csv_header, csv_line, csv_values, write_csv};
 pub use atomic::{check_writable, write_atomic};
 pub use json::{write_json, RunReport};
 pub use noise::{read_noise_csv, write_noise_csv, ReadError};
-
-/// Largest input file read (configurations, CSV inputs): 256 MiB.
-pub const MAX_INPUT_BYTES: u64 = 256 << 20;
-
-/// Reads a whole input file, refusing more than [`MAX_INPUT_BYTES`] (a
-/// device such as /dev/zero would otherwise be read forever).
-pub fn read_capped(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let f = std::fs::File::open(path)?;
-    if f.metadata()?.is_dir() {
-        return Err(std::io::Error::other("is a directory"));
-    }
-    let mut buf = Vec::new();
-    f.take(MAX_INPUT_BYTES + 1).read_to_end(&mut buf)?;
-    if buf.len() as u64 > MAX_INPUT_BYTES {
-        return Err(std::io::Error::other(format!(
-            "larger than the input cap of {} MiB",
-            MAX_INPUT_BYTES >> 20
-        )));
-    }
-    Ok(buf)
-}

@@ -31,7 +31,7 @@ pub enum ReadError {
 /// Reads a `t,n` noise CSV whose sample k is at `t = k ts` (to the 4
 /// decimals [`write_noise_csv`] writes); the error names the line.
 pub fn read_noise_csv(path: &Path, ts: f64) -> Result<Vec<f64>, ReadError> {
-    let bytes = super::read_capped(path).map_err(|e| ReadError::Io(e.to_string()))?;
+    let bytes = crate::files::read_capped(path).map_err(|e| ReadError::Io(e.to_string()))?;
     let mut rdr = csv::Reader::from_reader(bytes.as_slice());
     let headers = rdr.headers()?.clone();
     if headers.len() != 2 || &headers[0] != "t" || &headers[1] != "n" {

@@ -62,11 +62,11 @@ pub struct LogRow {
     pub ekf_status: UpdateStatus,
 }
 
-#[cfg(test)]
 impl LogRow {
     /// A row at `t` with true state, estimate and measurement `x`, the
-    /// reference `reference` and no input (for unit tests of what reads rows).
-    pub(crate) fn test_row(t: f64, x: State, reference: RefSample) -> Self {
+    /// reference `reference` and no input: for the tests of what reads rows
+    /// (metrics and the studies' folds).
+    pub fn test_row(t: f64, x: State, reference: RefSample) -> Self {
         LogRow {
             t,
             x,

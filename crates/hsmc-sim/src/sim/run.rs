@@ -171,6 +171,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
     let first = specs[0];
     let cfg = first.config;
     let sim = &cfg.simulation;
+    let plant = sim.plant();
     let ts = sim.ts;
     let lanes = L::WIDTH;
     // Capped for safety; the configuration's validation rejects longer runs.
@@ -313,7 +314,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
             torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
         };
         let u_l: Input<L> = pack(|l| produced[l]);
-        x = sim.advance(&x, &u_l, &plant_params, &dist_l);
+        x = plant.advance(&x, &u_l, &plant_params, &dist_l);
         if runaway_any(&x, &cfg.divergence) {
             check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
                 Some(kind) => Err(Divergence::at(t + ts, kind)),

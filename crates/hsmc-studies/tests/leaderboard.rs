@@ -7,17 +7,17 @@ mod common;
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::floor::papers_setpoint_floor;
-use hsmc_sim::leaderboard::report::{
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+use hsmc_studies::floor::papers_setpoint_floor;
+use hsmc_studies::leaderboard::report::{
     condition_table, conditions_matrix, hsmc_vs_baselines, shape_table, target_table,
 };
-use hsmc_sim::leaderboard::{
+use hsmc_studies::leaderboard::{
     run_leaderboard, score_run, standard_conditions, Cell, Gains, LeaderboardRequest, CSV_HEADER,
     TUNED_TOML,
 };
-use hsmc_sim::published::target_rmse;
-use hsmc_sim::user_reference::ReferenceSource;
-use hsmc_sim::Config;
+use hsmc_studies::published::target_rmse;
 
 fn board(threads: usize, conditions: &[&str]) -> Vec<Cell> {
     let paper = Config::default();

@@ -144,20 +144,20 @@ pub fn setpoint_floor(v: &VehicleParams, step: [f64; 3], duration: f64) -> Setpo
 /// The floors of the set point as `cfg` flies it (from its initial state,
 /// over its duration, with its vehicle); None for other references.
 pub fn configured_floor(
-    cfg: &crate::Config,
-    reference: &crate::user_reference::ReferenceSource,
+    cfg: &hsmc_sim::Config,
+    reference: &hsmc_sim::user_reference::ReferenceSource,
 ) -> Option<SetpointFloor> {
     use hsmc_core::idx;
     use hsmc_core::reference::Scenario;
     if !matches!(
         reference,
-        crate::user_reference::ReferenceSource::Scenario(Scenario::Setpoint)
+        hsmc_sim::user_reference::ReferenceSource::Scenario(Scenario::Setpoint)
     ) {
         return None;
     }
     let x0 = &cfg.initial.state;
     let step = [12.0 - x0[idx::X], 12.0 - x0[idx::Y], 12.0 - x0[idx::Z]];
-    let duration = crate::runner::duration_of(cfg, reference);
+    let duration = hsmc_sim::runner::duration_of(cfg, reference);
     Some(setpoint_floor(&cfg.vehicle, step, duration))
 }
 
@@ -165,6 +165,21 @@ pub fn configured_floor(
 /// 15 s) for `v`.
 pub fn papers_setpoint_floor(v: &VehicleParams) -> SetpointFloor {
     setpoint_floor(v, [12.0, 12.0, 12.0], 15.0)
+}
+
+/// The physical floor of the set point as a row under the comparison
+/// table's columns (`hsmc_sim::output::markdown`): per-axis lower bounds of
+/// the RMSE and, in the last column, the bound on the position RMSE. None
+/// for other references.
+pub fn floor_row(
+    cfg: &hsmc_sim::Config,
+    reference: &hsmc_sim::user_reference::ReferenceSource,
+) -> Option<String> {
+    let f = configured_floor(cfg, reference)?;
+    Some(format!(
+        "| physical floor (no controller can go below; docs/tuning.md) | {:.4} | {:.4} | {:.4} | - | - | - | - | - | position RMSE >= {:.4} m |",
+        f.axis[0], f.axis[1], f.axis[2], f.position
+    ))
 }
 
 #[cfg(test)]
@@ -261,9 +276,9 @@ mod tests {
     /// [12, 12, 12] m minus it.
     #[test]
     fn the_configured_floor_steps_from_the_initial_state() {
-        use crate::user_reference::ReferenceSource;
         use hsmc_core::reference::Scenario;
-        let mut cfg = crate::Config::default();
+        use hsmc_sim::user_reference::ReferenceSource;
+        let mut cfg = hsmc_sim::Config::default();
         cfg.initial.state[0] = 2.0;
         cfg.initial.state[1] = -1.0;
         cfg.initial.state[2] = 0.5;
@@ -271,7 +286,7 @@ mod tests {
         let want = setpoint_floor(
             &cfg.vehicle,
             [10.0, 13.0, 11.5],
-            crate::runner::duration_of(&cfg, &src),
+            hsmc_sim::runner::duration_of(&cfg, &src),
         );
         assert_eq!(configured_floor(&cfg, &src), Some(want));
         let square = ReferenceSource::Scenario(Scenario::Square);
@@ -282,14 +297,14 @@ mod tests {
     /// the floor on the set point (a floor a controller beat would be wrong).
     #[test]
     fn no_run_beats_the_floor() {
-        use crate::runner::run;
-        use crate::user_reference::ReferenceSource;
         use hsmc_core::controllers::ControllerKind;
         use hsmc_core::reference::Scenario;
-        let tuned = crate::leaderboard::TUNED_TOML;
+        use hsmc_sim::runner::run;
+        use hsmc_sim::user_reference::ReferenceSource;
+        let tuned = crate::tuned::TUNED_TOML;
         for cfg in [
-            crate::Config::default(),
-            crate::Config::default()
+            hsmc_sim::Config::default(),
+            hsmc_sim::Config::default()
                 .overlay_toml(tuned, "tuned.toml")
                 .unwrap(),
         ] {

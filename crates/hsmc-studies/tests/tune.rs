@@ -3,8 +3,8 @@
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::tune::{evaluate, patch, search_space, tune, Objective, TuneRequest};
 use hsmc_sim::Config;
+use hsmc_studies::tune::{evaluate, patch, search_space, tune, Objective, TuneRequest};
 
 fn request(base: &Config, seed: u64) -> TuneRequest<'_> {
     TuneRequest {
@@ -112,8 +112,8 @@ fn shipped_tuned_files_reproduce_their_recorded_objective() {
 /// only the scaled RMSE counts; 1 % past it adds the penalty.
 #[test]
 fn target_objective_matches_its_definition() {
-    use hsmc_sim::published::{median_published, target_rmse};
-    use hsmc_sim::tune::{target_objective, TARGET_MARGIN, TARGET_PENALTY};
+    use hsmc_studies::published::{median_published, target_rmse};
+    use hsmc_studies::tune::{target_objective, TARGET_MARGIN, TARGET_PENALTY};
     let (s, k) = (Scenario::Square, ControllerKind::Ihsmc);
     let t = target_rmse(s, k).unwrap();
     let m = median_published(s);
@@ -230,8 +230,8 @@ fn objective_names_are_their_serialised_names() {
 fn a_diverged_run_costs_more_the_earlier_it_stops() {
     use hsmc_sim::faults::{FaultConfig, FaultKind};
     use hsmc_sim::runner::{duration_of, run};
-    use hsmc_sim::tune::DIVERGED_COST;
     use hsmc_sim::user_reference::ReferenceSource;
+    use hsmc_studies::tune::DIVERGED_COST;
     let mut cfg = Config::default();
     let mut loss = FaultConfig::new(FaultKind::RotorLoss, 20.0, 0.0);
     (loss.rotor, loss.loss) = (Some(1), Some(0.1));

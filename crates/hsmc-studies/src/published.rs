@@ -10,12 +10,12 @@
 //! seeds 100..=199. [`resimulate`] and [`from_curves`] recompute them; a test
 //! checks the table against both.
 
-use crate::batch;
-use crate::config::{Config, ConfigError};
-use crate::montecarlo::{summary_batch, Member};
-use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
+use hsmc_sim::batch;
+use hsmc_sim::config::{Config, ConfigError};
+use hsmc_sim::montecarlo::{summary_batch, Member};
+use hsmc_sim::user_reference::ReferenceSource;
 
 /// Seeds of the re-simulated scenarios 2 and 3 (the leaderboard's held-out
 /// seeds).
@@ -184,7 +184,7 @@ mod tests {
     /// 100..=199 for scenarios 2 and 3 (to the table's 4 decimals).
     #[test]
     fn table_matches_its_sources() {
-        let dir = crate::shared::published_curves_dir();
+        let dir = hsmc_sim::shared::published_curves_dir();
         let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();
         let methods =
             PUBLISHED_METHODS.map(|m| ControllerKind::from_name(m).expect("in the table"));

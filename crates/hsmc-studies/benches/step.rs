@@ -1,4 +1,4 @@
-//! criterion benchmarks: `cargo bench -p hsmc-sim`. Results and the machine
+//! criterion benchmarks: `cargo bench -p hsmc-studies`. Results and the machine
 //! are in BENCHMARKS.md.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
@@ -6,10 +6,10 @@ use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{Ekf, EkfImplementation, MeasurementModel};
 use hsmc_core::model::{integrate, Disturbance};
 use hsmc_core::reference::Scenario;
-use hsmc_sim::bench::sample_rows;
 use hsmc_sim::sim::{simulate, simulate_logged, RunSpec};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
+use hsmc_studies::bench::sample_rows;
 use std::hint::black_box;
 
 fn ekf_step(c: &mut Criterion) {

@@ -17,13 +17,13 @@ mod common;
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::faults::suite::{run_suite, standard_suite};
 use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::runner::{run, run_spec, spec_for, RunResult};
 use hsmc_sim::sim::lanes::{simulate_batch_width, widths};
 use hsmc_sim::sim::LogRow;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
+use hsmc_studies::suite::{run_suite, standard_suite};
 use serde_json::{json, Value};
 
 /// Every this many control steps a row of the trajectory is kept.

@@ -2,9 +2,9 @@
 //! tuned, their boxes, and the TOML patch that sets them.
 
 use super::DECADES;
-use crate::config::Config;
 use hsmc_core::controllers::attitude::{PdSmcGains, PositionPdGains};
 use hsmc_core::controllers::{ControllerKind, Tunable, TunableGain};
+use hsmc_sim::config::Config;
 use serde::Serialize;
 
 /// One tunable gain: its TOML path under `controllers`, the elements of an

@@ -8,24 +8,20 @@
 pub mod report;
 pub mod stats;
 
-use crate::batch::{self, fold_group, Batch, RunFold};
-use crate::config::{Config, ConfigError};
-use crate::faults::suite::{standard_suite, SuiteEntry};
-use crate::metrics::{MetricsAccumulator, ThrustVariation};
-use crate::runner::spec_for;
-use crate::sim::LogRow;
-use crate::user_reference::ReferenceSource;
+use crate::suite::{standard_suite, SuiteEntry};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
 use hsmc_core::reference::Scenario;
+use hsmc_sim::batch::{self, fold_group, Batch, RunFold};
+use hsmc_sim::config::{Config, ConfigError};
+use hsmc_sim::metrics::{MetricsAccumulator, ThrustVariation};
+use hsmc_sim::runner::spec_for;
+use hsmc_sim::sim::LogRow;
+use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 use stats::{bootstrap_mean, ranks, wilson, Estimate, Standing};
 
-/// The tuned gains of all five controllers, built in so that the
-/// leaderboard runs from any folder. The file is this crate's
-/// `configs/tuned.toml` (so that the crate packages alone); the
-/// repository's `configs/tuned.toml` is a link to it.
-pub const TUNED_TOML: &str = include_str!("../../configs/tuned.toml");
+pub use crate::tuned::TUNED_TOML;
 
 /// Which gains an entry flies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -188,7 +184,7 @@ impl RunFold for ScoreFold {
         self.variation.push(r.u[0]);
         self.fz_max = self.fz_max.max(r.u[0]);
     }
-    fn finish(self, res: Result<(), crate::sim::Divergence>) -> RunScore {
+    fn finish(self, res: Result<(), hsmc_sim::sim::Divergence>) -> RunScore {
         let m = self.metrics.finish();
         let mut s = RunScore {
             diverged: res.is_err() || m.is_none(),
@@ -368,7 +364,7 @@ pub fn run_leaderboard(
                             continue;
                         }
                     };
-                    let duration = crate::runner::duration_of(&resolved, &src);
+                    let duration = hsmc_sim::runner::duration_of(&resolved, &src);
                     let scores: Vec<RunScore> = batch::run(
                         Batch {
                             runs: req.runs,

@@ -1,14 +1,14 @@
 //! Quick speed measurements for `hsmc bench` (the criterion benches in
 //! `benches/` measure the same things more carefully).
 
-use crate::config::Config;
-use crate::montecarlo::{run_batch, Perturbation};
-use crate::sim::{simulate, simulate_baseline, simulate_logged, LogRow, RunSpec};
-use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{Ekf, MeasurementModel};
 use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::reference::Scenario;
+use hsmc_sim::config::Config;
+use hsmc_sim::montecarlo::{run_batch, Perturbation};
+use hsmc_sim::sim::{simulate, simulate_baseline, simulate_logged, LogRow, RunSpec};
+use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 use std::hint::black_box;
 use std::time::Instant;
@@ -127,17 +127,17 @@ pub fn montecarlo_runs_per_second(kind: ControllerKind, runs: usize) -> f64 {
 /// width used.
 pub fn montecarlo_pair(kind: ControllerKind) -> (f64, f64, usize) {
     let runs = 4 * rayon::current_num_threads().max(1) * 8;
-    let was = crate::sim::lanes::enabled();
-    crate::sim::lanes::set_enabled(true);
-    let width = crate::sim::lanes::width();
+    let was = hsmc_sim::sim::lanes::enabled();
+    hsmc_sim::sim::lanes::set_enabled(true);
+    let width = hsmc_sim::sim::lanes::width();
     let (mut a, mut b) = (Vec::new(), Vec::new());
     for _ in 0..5 {
-        crate::sim::lanes::set_enabled(true);
+        hsmc_sim::sim::lanes::set_enabled(true);
         a.push(montecarlo_runs_per_second(kind, runs));
-        crate::sim::lanes::set_enabled(false);
+        hsmc_sim::sim::lanes::set_enabled(false);
         b.push(montecarlo_runs_per_second(kind, runs));
     }
-    crate::sim::lanes::set_enabled(was);
+    hsmc_sim::sim::lanes::set_enabled(was);
     a.sort_by(f64::total_cmp);
     b.sort_by(f64::total_cmp);
     (a[a.len() / 2], b[b.len() / 2], width)

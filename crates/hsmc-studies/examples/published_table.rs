@@ -1,8 +1,8 @@
-//! Prints the table of `hsmc_sim::published` recomputed (scenario 1 from the
+//! Prints the table of `hsmc_studies::published` recomputed (scenario 1 from the
 //! shared folder's reference/scenario1, 2 and 3 from the paper preset).
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::published::{from_curves, resimulate, RESIMULATION_SEEDS};
+use hsmc_studies::published::{from_curves, resimulate, RESIMULATION_SEEDS};
 
 fn main() {
     let dir = hsmc_sim::shared::published_curves_dir();

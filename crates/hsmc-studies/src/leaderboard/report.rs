@@ -1,6 +1,8 @@
-//! The leaderboard's markdown tables (no I/O: the CLI writes them).
+//! The leaderboard's markdown tables and the whole document (no I/O: the
+//! CLI writes them).
 
-use super::{Cell, Gains};
+use super::stats::BOOTSTRAP_RESAMPLES;
+use super::{Cell, Condition, Gains};
 use crate::floor::SetpointFloor;
 use crate::published::{best_published, published_rmse, target_rmse};
 use hsmc_core::controllers::ControllerKind;
@@ -296,6 +298,69 @@ pub fn conditions_matrix(cells: &[Cell], scenario: Scenario, conditions: &[&str]
         }
     }
     out
+}
+
+/// The whole leaderboard as markdown.
+/// `runs` seeds from `seed` on; `tuned` names where the tuned gains came
+/// from.
+pub fn document(
+    cells: &[Cell],
+    conditions: &[Condition],
+    scenarios: &[Scenario],
+    (runs, seed): (usize, u64),
+    tuned: &str,
+    floor: &SetpointFloor,
+) -> String {
+    let names: Vec<&str> = conditions.iter().map(|c| c.name).collect();
+    let last = seed + runs as u64 - 1;
+    let scen: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
+    let mut d = format!(
+        "# Leaderboard\n\n`hsmc leaderboard --runs {} --seed {} --scenarios {} --conditions {}` (tuned gains: {tuned}).\n\nEvery controller with the paper's gains (default preset) and with its tuned gains, seeds {}..{} (the tuning trained on 0..9). Per cell: the mean over the runs that finished with a 95 % percentile-bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), the runs that diverged or lost track, and a rank among the ten entries of the scenario and condition: 1 + the number of entries that beat it, where A beats B if A's divergence share is lower with disjoint 95 % Wilson intervals or, the divergence intervals overlapping, A's position-RMSE interval lies wholly below B's (overlapping intervals tie).\n",
+        runs,
+        seed,
+        scen.join(","),
+        names.join(","),
+        seed,
+        last
+    );
+    if scenarios.contains(&Scenario::Setpoint) || scenarios.len() > 1 {
+        d += "\n## Tuned against published RMSE\n\nTarget per method: RMSE x and y at most 0.8 × the published value, z and psi at most 1.0 ×, the upper end of the 95 % interval counted; no run diverged; Fz within its 50 N limit. Published: scenario 1 from the published curves, 2 and 3 from the paper preset's re-simulation (seeds 100..199). ✗ marks an axis whose interval reaches past the target.\n\n";
+        d += &target_table(cells, scenarios, floor);
+        d += "\n";
+    }
+    for &s in scenarios {
+        for cond in ["nominal", "pose_only", "mismatch"] {
+            if let Some(c) = conditions.iter().find(|c| c.name == cond) {
+                d += &format!("\n## {} — {} ({})\n\n", s.name(), c.name, c.severity);
+                let f = (s == Scenario::Setpoint).then_some(floor);
+                d += &condition_table(cells, s, cond, f);
+                d += "\n";
+            }
+        }
+    }
+    d += "\n## Best HSMC against the best baseline, per condition\n\n";
+    d += &hsmc_vs_baselines(cells, scenarios, &names);
+    d += "\n";
+    if names.contains(&"nominal") {
+        for &s in scenarios {
+            d += &format!("\n## Shape of the response, {} (nominal)\n\n", s.name());
+            d += &shape_table(cells, s);
+            d += "\n";
+        }
+    }
+    for &s in scenarios {
+        d += &format!(
+            "\n## Every condition, {}: rank · mean position RMSE (m) (share diverged)\n\n",
+            s.name()
+        );
+        d += &conditions_matrix(cells, s, &names);
+        d += "\n";
+    }
+    d += "\n## Conditions\n\n| condition | severity |\n|---|---|";
+    for c in conditions {
+        d += &format!("\n| {} | {} |", c.name, c.severity);
+    }
+    d + "\n"
 }
 
 #[cfg(test)]

@@ -8,13 +8,13 @@
 //! gains are positive) and the bounds are the same for all. A candidate
 //! outside the box is clamped onto it and penalised by its squared distance.
 
-use crate::batch::{run_all, Batch, RunFold};
-use crate::config::{Config, ConfigError};
-use crate::runner::spec_for;
-use crate::sim::LogRow;
-use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
+use hsmc_sim::batch::{run_all, Batch, RunFold};
+use hsmc_sim::config::{Config, ConfigError};
+use hsmc_sim::runner::spec_for;
+use hsmc_sim::sim::LogRow;
+use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 
 mod space;
@@ -113,13 +113,13 @@ pub struct Evaluation {
 /// Per-run accumulator of what the objectives need.
 #[derive(Default)]
 struct RunCost {
-    tracking: crate::metrics::TrackingSums,
+    tracking: hsmc_sim::metrics::TrackingSums,
     itae: [f64; 4],
     thrust_dev: f64,
     torque: f64,
     effort: f64,
     clamped: usize,
-    fz_variation: crate::metrics::ThrustVariation,
+    fz_variation: hsmc_sim::metrics::ThrustVariation,
 }
 
 impl RunCost {
@@ -153,7 +153,7 @@ impl RunFold for CostFold {
     fn push(&mut self, r: &LogRow) {
         self.acc.push(r, self.hover, self.ts);
     }
-    fn finish(self, res: Result<(), crate::sim::Divergence>) -> Evaluation {
+    fn finish(self, res: Result<(), hsmc_sim::sim::Divergence>) -> Evaluation {
         let CostFold {
             acc,
             scenario,
@@ -169,7 +169,7 @@ impl RunFold for CostFold {
 /// The cost and figures of one run from its accumulated costs.
 fn run_evaluation(
     acc: &RunCost,
-    res: &Result<(), crate::sim::Divergence>,
+    res: &Result<(), hsmc_sim::sim::Divergence>,
     s: Scenario,
     kind: ControllerKind,
     duration: f64,
@@ -239,7 +239,7 @@ pub fn evaluate(
     let batches: Vec<_> = resolved
         .iter()
         .map(|(s, resolved, src)| {
-            let duration = crate::runner::duration_of(resolved, src);
+            let duration = hsmc_sim::runner::duration_of(resolved, src);
             Batch {
                 runs: seeds.len(),
                 spec: move |i: usize| spec_for(resolved, src, kind).seed(seeds[i]),
@@ -356,7 +356,7 @@ pub fn tune(
             .iter()
             .any(|&s| crate::published::target_rmse(s, req.kind).is_none())
     {
-        return Err(crate::config::invalid(
+        return Err(hsmc_sim::config::invalid(
             "objective",
             format!(
                 "target needs the paper's published RMSE, which {} does not have (use rmse, itae or effort-weighted)",
@@ -407,7 +407,7 @@ pub fn tune(
         .seed(req.seed)
         .max_function_evals(req.budget)
         .build(objective)
-        .map_err(|e| crate::config::invalid("tune", format!("cannot start CMA-ES: {e:?}")))?;
+        .map_err(|e| hsmc_sim::config::invalid("tune", format!("cannot start CMA-ES: {e:?}")))?;
     let results = state.run();
     if let Some(err) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(err);
@@ -446,7 +446,7 @@ mod tests {
     #[test]
     fn a_non_finite_objective_costs_twice_the_divergence_cost() {
         let acc = RunCost {
-            tracking: crate::metrics::TrackingSums {
+            tracking: hsmc_sim::metrics::TrackingSums {
                 n: 10,
                 sq: [f64::NAN; 4],
                 last: [0.0; 4],
