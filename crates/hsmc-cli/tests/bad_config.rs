@@ -119,17 +119,20 @@ fn fault_entries_are_checked() {
     cfg_case(
         "fault_kind",
         "[[faults]]\nkind = \"meteor\"\n",
-        &["line 2", "meteor", "rotor_loss"],
+        &["line 1", "meteor", "rotor_loss"],
     );
     cfg_case(
         "fault_missing",
         "[[faults]]\nkind = \"wind\"\n",
-        &["faults[0].velocity", "required"],
+        &["line 1", "a wind fault: missing field `velocity`"],
     );
     cfg_case(
         "fault_extra",
         "[[faults]]\nkind = \"wind\"\nvelocity = [1, 0, 0]\ntau = 0.1\n",
-        &["faults[0].tau", "does not apply"],
+        &[
+            "line 1",
+            "a wind fault: unknown field `tau`, expected `velocity`",
+        ],
     );
     cfg_case(
         "fault_channel",

@@ -36,7 +36,7 @@ impl PublishedCurves {
             file: file.clone(),
             msg,
         };
-        let bytes = hsmc_sim::output::read_capped(&path).map_err(|e| err(e.to_string()))?;
+        let bytes = hsmc_sim::files::read_capped(&path).map_err(|e| err(e.to_string()))?;
         let mut rdr = csv::Reader::from_reader(bytes.as_slice());
         let headers: Vec<String> = rdr
             .headers()

@@ -4,7 +4,7 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::faults::{FaultConfig, FaultKind};
+use hsmc_sim::faults::{Fault, FaultConfig};
 use hsmc_sim::runner::{run, RunResult};
 use hsmc_sim::sim::UpdateStatus;
 use hsmc_sim::user_reference::ReferenceSource;
@@ -56,8 +56,11 @@ fn ekf_recovers_from_a_one_second_dropout_within_two_seconds() {
     ] {
         let mut cfg = Config::default();
         cfg.ekf.measurement = meas;
-        cfg.faults
-            .push(FaultConfig::new(FaultKind::Dropout, 20.0, 1.0));
+        cfg.faults.push(FaultConfig::new(
+            Fault::Dropout { channels: None },
+            20.0,
+            1.0,
+        ));
         let r = fly(&cfg, Scenario::Square, kind, 3);
         let predicted: Vec<f64> = r
             .rows
@@ -104,10 +107,12 @@ fn ekf_recovers_from_a_one_second_dropout_within_two_seconds() {
 fn outliers(gate: f64) -> Config {
     let mut cfg = Config::default();
     cfg.ekf.gate_probability = gate;
-    let mut f = FaultConfig::new(FaultKind::Outliers, 0.0, 0.0);
-    f.fraction = Some(0.05);
-    f.sigma = Some(100.0);
-    cfg.faults.push(f);
+    let f = Fault::Outliers {
+        fraction: 0.05,
+        sigma: 100.0,
+        channels: None,
+    };
+    cfg.faults.push(FaultConfig::new(f, 0.0, 0.0));
     cfg
 }
 
@@ -155,10 +160,11 @@ fn the_gate_keeps_outliers_out_of_the_estimate() {
 
 /// x, y, z measured at 20 Hz (of the 100 Hz loop) for the whole run.
 fn position_at_20_hz() -> FaultConfig {
-    let mut f = FaultConfig::new(FaultKind::Rate, 0.0, 0.0);
-    f.channels = Some(vec!["x".into(), "y".into(), "z".into()]);
-    f.rate_hz = Some(20.0);
-    f
+    let f = Fault::Rate {
+        rate_hz: 20.0,
+        channels: Some(vec!["x".into(), "y".into(), "z".into()]),
+    };
+    FaultConfig::new(f, 0.0, 0.0)
 }
 
 /// A measurement at 20 Hz on x, y, z: the EKF fuses those channels one
@@ -187,9 +193,10 @@ fn a_slow_position_sensor_is_fused_at_its_rate() {
 #[test]
 fn wind_is_the_drag_force_on_the_air_relative_velocity() {
     let mut cfg = Config::default();
-    let mut f = FaultConfig::new(FaultKind::Wind, 0.0, 0.0);
-    f.velocity = Some([10.0, 0.0, 0.0]);
-    cfg.faults.push(f);
+    let f = Fault::Wind {
+        velocity: [10.0, 0.0, 0.0],
+    };
+    cfg.faults.push(FaultConfig::new(f, 0.0, 0.0));
     let mut with_force = Config::default();
     with_force.noise.force_bias = [cfg.vehicle.drag[0] * 10.0, 0.0, 0.0];
     let a = fly(&cfg, Scenario::Setpoint, ControllerKind::Pid, 1);
@@ -202,10 +209,11 @@ fn wind_is_the_drag_force_on_the_air_relative_velocity() {
 #[test]
 fn rotor_loss_changes_the_applied_wrench_only_after_its_start() {
     let mut cfg = Config::default();
-    let mut f = FaultConfig::new(FaultKind::RotorLoss, 2.0, 0.0);
-    f.rotor = Some(2);
-    f.loss = Some(0.01);
-    cfg.faults.push(f);
+    let f = Fault::RotorLoss {
+        rotor: 2,
+        loss: 0.01,
+    };
+    cfg.faults.push(FaultConfig::new(f, 2.0, 0.0));
     let r = run(
         &cfg,
         &ReferenceSource::Scenario(Scenario::Setpoint),
@@ -245,10 +253,11 @@ fn gate_thresholds_are_chi_square_quantiles() {
 fn streamed_metrics_equal_the_logged_ones() {
     use hsmc_sim::runner::{run_spec, run_streamed, spec_for};
     let mut stopping = Config::default();
-    let mut f = FaultConfig::new(FaultKind::RotorLoss, 3.0, 0.0);
-    f.rotor = Some(1);
-    f.loss = Some(0.5);
-    stopping.faults.push(f);
+    let f = Fault::RotorLoss {
+        rotor: 1,
+        loss: 0.5,
+    };
+    stopping.faults.push(FaultConfig::new(f, 3.0, 0.0));
     for cfg in [Config::default(), Config::paper(), stopping] {
         for scenario in [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square] {
             for kind in ControllerKind::ALL {
@@ -271,9 +280,8 @@ fn streamed_metrics_equal_the_logged_ones() {
 #[test]
 fn motor_lag_is_a_first_order_lag_of_the_rotor_speeds() {
     let mut cfg = Config::default();
-    let mut f = FaultConfig::new(FaultKind::MotorLag, 0.0, 0.0);
-    f.tau = Some(0.05);
-    cfg.faults.push(f);
+    let f = Fault::MotorLag { tau: 0.05 };
+    cfg.faults.push(FaultConfig::new(f, 0.0, 0.0));
     let r = fly(&cfg, Scenario::Square, ControllerKind::Pid, 1);
     let alpha = 1.0 - (-0.01f64 / 0.05).exp();
     let kt = cfg.rotors.kt;

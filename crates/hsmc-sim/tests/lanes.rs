@@ -7,7 +7,7 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::faults::{FaultConfig, FaultKind};
+use hsmc_sim::faults::{Fault, FaultConfig};
 use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::output::csv_values;
 use hsmc_sim::runner::spec_for;
@@ -132,17 +132,31 @@ fn every_lane_equals_its_scalar_run() {
 #[test]
 fn per_lane_gate_faults_and_wind_equal_the_scalar_runs() {
     let mut cfg = short(Config::default(), 10.0);
-    let mut outliers = FaultConfig::new(FaultKind::Outliers, 1.0, 8.0);
-    outliers.fraction = Some(0.05);
-    outliers.sigma = Some(30.0);
-    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 4.0, 6.0);
-    loss.rotor = Some(2);
-    loss.loss = Some(0.2);
-    let mut wind = FaultConfig::new(FaultKind::Turbulence, 0.0, 10.0);
-    wind.wind_speed_20ft = Some(5.0);
+    let outliers = Fault::Outliers {
+        fraction: 0.05,
+        sigma: 30.0,
+        channels: None,
+    };
+    let outliers = FaultConfig::new(outliers, 1.0, 8.0);
+    let loss = FaultConfig::new(
+        Fault::RotorLoss {
+            rotor: 2,
+            loss: 0.2,
+        },
+        4.0,
+        6.0,
+    );
+    let wind = Fault::Turbulence {
+        wind_speed_20ft: 5.0,
+        altitude: None,
+        airspeed: None,
+    };
+    let wind = FaultConfig::new(wind, 0.0, 10.0);
     // A constant wind from 2 s: its start must fall on the same step.
-    let mut gust = FaultConfig::new(FaultKind::Wind, 2.0, 5.0);
-    gust.velocity = Some([3.0, 0.0, 0.0]);
+    let gust = Fault::Wind {
+        velocity: [3.0, 0.0, 0.0],
+    };
+    let gust = FaultConfig::new(gust, 2.0, 5.0);
     cfg.faults = vec![outliers, loss, wind, gust];
     let seeds = [11, 12, 13, 14, 15, 16];
     for kind in ControllerKind::ALL {

@@ -6,7 +6,7 @@ use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::MeasurementModel;
 use hsmc_sim::batch::run_all;
 use hsmc_sim::config::{Config, ConfigError};
-use hsmc_sim::faults::{FaultConfig, FaultKind};
+use hsmc_sim::faults::{Fault, FaultConfig};
 use hsmc_sim::montecarlo::{summary_batch, Member, Perturbation, RunSummary};
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
@@ -112,88 +112,112 @@ impl SuiteEntry {
     }
 }
 
-fn fault(
-    kind: FaultKind,
-    start: f64,
-    duration: f64,
-    set: impl FnOnce(&mut FaultConfig),
-) -> FaultConfig {
-    let mut f = FaultConfig::new(kind, start, duration);
-    set(&mut f);
-    f
-}
-
 /// The standard suite (docs/robustness.md lists it with its severities).
 pub fn standard_suite() -> Vec<SuiteEntry> {
+    let fault = FaultConfig::new;
     let pos = || Some(vec!["x".to_string(), "y".to_string(), "z".to_string()]);
     let mut v = vec![
         SuiteEntry::new(
             "wind",
             "5 m/s along x from t = 2 s",
-            vec![fault(FaultKind::Wind, 2.0, 0.0, |f| {
-                f.velocity = Some([5.0, 0.0, 0.0])
-            })],
+            vec![fault(
+                Fault::Wind {
+                    velocity: [5.0, 0.0, 0.0],
+                },
+                2.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "gust",
             "1-cosine gust, peak (8, 4, 0) m/s, 3-7 s",
-            vec![fault(FaultKind::Gust, 3.0, 4.0, |f| {
-                f.velocity = Some([8.0, 4.0, 0.0])
-            })],
+            vec![fault(
+                Fault::Gust {
+                    velocity: [8.0, 4.0, 0.0],
+                },
+                3.0,
+                4.0,
+            )],
         ),
         SuiteEntry::new(
             "turbulence",
             "Dryden, moderate (W20 = 15.4 m/s), h = 10 m, V = 5 m/s",
-            vec![fault(FaultKind::Turbulence, 0.0, 0.0, |f| {
-                f.wind_speed_20ft = Some(15.4);
-                f.altitude = Some(10.0);
-                f.airspeed = Some(5.0);
-            })],
+            vec![fault(
+                Fault::Turbulence {
+                    wind_speed_20ft: 15.4,
+                    altitude: Some(10.0),
+                    airspeed: Some(5.0),
+                },
+                0.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "dropout",
             "no measurement for 1 s from t = 5 s",
-            vec![fault(FaultKind::Dropout, 5.0, 1.0, |_| {})],
+            vec![fault(Fault::Dropout { channels: None }, 5.0, 1.0)],
         ),
         SuiteEntry::new(
             "outliers",
             "5 % of samples, 100 σ on every channel, gate off",
-            vec![fault(FaultKind::Outliers, 0.0, 0.0, |f| {
-                f.fraction = Some(0.05);
-                f.sigma = Some(100.0);
-            })],
+            vec![fault(
+                Fault::Outliers {
+                    fraction: 0.05,
+                    sigma: 100.0,
+                    channels: None,
+                },
+                0.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "outliers_gated",
             "as outliers, chi-square gate p = 0.9999 (the default)",
-            vec![fault(FaultKind::Outliers, 0.0, 0.0, |f| {
-                f.fraction = Some(0.05);
-                f.sigma = Some(100.0);
-            })],
+            vec![fault(
+                Fault::Outliers {
+                    fraction: 0.05,
+                    sigma: 100.0,
+                    channels: None,
+                },
+                0.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "bias",
             "z measured 0.2 m high from t = 2 s",
-            vec![fault(FaultKind::Bias, 2.0, 0.0, |f| {
-                f.channels = Some(vec!["z".into()]);
-                f.value = Some(0.2);
-            })],
+            vec![fault(
+                Fault::Bias {
+                    value: 0.2,
+                    channels: vec!["z".into()],
+                },
+                2.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "drift",
             "x drifts 0.02 m/s from t = 2 s",
-            vec![fault(FaultKind::Drift, 2.0, 0.0, |f| {
-                f.channels = Some(vec!["x".into()]);
-                f.value = Some(0.02);
-            })],
+            vec![fault(
+                Fault::Drift {
+                    value: 0.02,
+                    channels: vec!["x".into()],
+                },
+                2.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "slow_position",
             "x, y, z at 20 Hz (control at 100 Hz)",
-            vec![fault(FaultKind::Rate, 0.0, 0.0, |f| {
-                f.channels = pos();
-                f.rate_hz = Some(20.0);
-            })],
+            vec![fault(
+                Fault::Rate {
+                    rate_hz: 20.0,
+                    channels: pos(),
+                },
+                0.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "pose_only",
@@ -213,23 +237,31 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         SuiteEntry::new(
             "rotor_loss_1",
             "rotor 1 loses 1 % of its thrust from t = 5 s (12 mN·m of pitch torque)",
-            vec![fault(FaultKind::RotorLoss, 5.0, 0.0, |f| {
-                f.rotor = Some(1);
-                f.loss = Some(0.01);
-            })],
+            vec![fault(
+                Fault::RotorLoss {
+                    rotor: 1,
+                    loss: 0.01,
+                },
+                5.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "rotor_loss_10",
             "rotor 1 loses 10 % of its thrust from t = 5 s",
-            vec![fault(FaultKind::RotorLoss, 5.0, 0.0, |f| {
-                f.rotor = Some(1);
-                f.loss = Some(0.1);
-            })],
+            vec![fault(
+                Fault::RotorLoss {
+                    rotor: 1,
+                    loss: 0.1,
+                },
+                5.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "motor_lag",
             "rotor speeds lag with tau = 50 ms",
-            vec![fault(FaultKind::MotorLag, 0.0, 0.0, |f| f.tau = Some(0.05))],
+            vec![fault(Fault::MotorLag { tau: 0.05 }, 0.0, 0.0)],
         ),
         SuiteEntry::new(
             "mismatch",

@@ -228,13 +228,19 @@ fn objective_names_are_their_serialised_names() {
 /// the set point (15 s).
 #[test]
 fn a_diverged_run_costs_more_the_earlier_it_stops() {
-    use hsmc_sim::faults::{FaultConfig, FaultKind};
+    use hsmc_sim::faults::{Fault, FaultConfig};
     use hsmc_sim::runner::{duration_of, run};
     use hsmc_sim::user_reference::ReferenceSource;
     use hsmc_studies::tune::DIVERGED_COST;
     let mut cfg = Config::default();
-    let mut loss = FaultConfig::new(FaultKind::RotorLoss, 20.0, 0.0);
-    (loss.rotor, loss.loss) = (Some(1), Some(0.1));
+    let loss = FaultConfig::new(
+        Fault::RotorLoss {
+            rotor: 1,
+            loss: 0.1,
+        },
+        20.0,
+        0.0,
+    );
     cfg.faults = vec![loss];
     let (kind, seed) = (ControllerKind::Ahsmc, 100);
     let src = ReferenceSource::Scenario(Scenario::Square);

@@ -1,7 +1,7 @@
 //! Range checks of every field; the first problem names the field.
 
 use super::{invalid, Config, ConfigError, FilterInput};
-use crate::faults::FaultKind;
+use crate::faults::Fault;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::{EkfImplementation, EkfVariant, MeasurementModel};
 use hsmc_core::estimator::MAX_ESTIMATE_DELAY;
@@ -244,8 +244,10 @@ impl Config {
         let dim = e.measurement.dim();
         for (i, f) in self.faults.iter().enumerate() {
             f.validate(i, s.ts, dim)?;
-            let partial = matches!(f.kind, FaultKind::Rate)
-                || (f.kind == FaultKind::Dropout && f.channels.is_some());
+            let partial = matches!(
+                f.fault,
+                Fault::Rate { .. } | Fault::Dropout { channels: Some(_) }
+            );
             if partial
                 && (e.variant != EkfVariant::Corrected
                     || e.implementation != EkfImplementation::Structured)

@@ -2,7 +2,7 @@
 //! loss of effectiveness and a first-order lag of the rotor speeds. The
 //! controller and the EKF keep assuming the commanded wrench.
 
-use super::{is_actuator, FaultConfig, FaultKind};
+use super::{is_actuator, Fault, FaultConfig};
 use hsmc_core::mixer::wrench_from_rotor_squares;
 use hsmc_core::params::RotorParams;
 use hsmc_core::Input;
@@ -20,7 +20,7 @@ impl ActuatorFaults {
         Self {
             faults: faults
                 .iter()
-                .filter(|f| is_actuator(f.kind))
+                .filter(|f| is_actuator(f.kind()))
                 .cloned()
                 .collect(),
             w: None,
@@ -36,10 +36,10 @@ impl ActuatorFaults {
     /// (signed: a negative speed stands for a negative w²).
     pub fn apply(&mut self, t: f64, w_cmd: &[f64; 4], rotors: &RotorParams) -> Input {
         let mut w = *w_cmd;
-        for f in self.faults.iter().filter(|f| f.kind == FaultKind::MotorLag) {
-            if f.active(t) {
+        for f in &self.faults {
+            if let (Fault::MotorLag { tau }, true) = (&f.fault, f.active(t)) {
                 // Exact discretisation of w' = (w_cmd - w) / tau for a held command.
-                let alpha = 1.0 - (-self.ts / f.tau.unwrap_or(1e-6)).exp();
+                let alpha = 1.0 - (-self.ts / tau).exp();
                 let prev = self.w.unwrap_or(*w_cmd);
                 for i in 0..4 {
                     w[i] = prev[i] + alpha * (w_cmd[i] - prev[i]);
@@ -48,14 +48,10 @@ impl ActuatorFaults {
         }
         self.w = Some(w);
         let mut w2 = w.map(|v| v * v.abs());
-        for f in self
-            .faults
-            .iter()
-            .filter(|f| f.kind == FaultKind::RotorLoss)
-        {
-            if f.active(t) {
+        for f in &self.faults {
+            if let (Fault::RotorLoss { rotor, loss }, true) = (&f.fault, f.active(t)) {
                 // A weaker rotor loses thrust and drag torque alike.
-                w2[f.rotor.unwrap_or(1) - 1] *= 1.0 - f.loss.unwrap_or(0.0);
+                w2[rotor - 1] *= 1.0 - loss;
             }
         }
         wrench_from_rotor_squares(rotors, &w2)
@@ -76,9 +72,14 @@ mod tests {
         let w_cmd = [400.0, 410.0, 420.0, 430.0];
         let mut seen = Vec::new();
         for r in 1..=4 {
-            let mut f = FaultConfig::new(FaultKind::RotorLoss, 1.0, 0.0);
-            f.rotor = Some(r);
-            f.loss = Some(0.6);
+            let f = FaultConfig::new(
+                Fault::RotorLoss {
+                    rotor: r,
+                    loss: 0.6,
+                },
+                1.0,
+                0.0,
+            );
             let mut a = ActuatorFaults::new(&[f], 0.01);
             let before = a.apply(0.5, &w_cmd, &rotors);
             let got = a.apply(1.5, &w_cmd, &rotors);

@@ -64,55 +64,152 @@ impl FaultKind {
     }
 }
 
-/// One `[[faults]]` entry; which fields apply depends on `kind`.
+/// What a fault does, tagged by `kind` in TOML: each kind carries only the
+/// fields it uses, so a field that does not apply to it, or a missing one,
+/// is a parse error naming the field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Fault {
+    Wind {
+        velocity: [f64; 3],
+    },
+    Gust {
+        velocity: [f64; 3],
+    },
+    Turbulence {
+        /// Wind speed at 20 ft (m/s); light 7.7, moderate 15.4, severe 23.1.
+        wind_speed_20ft: f64,
+        /// Altitude that sets the scale lengths (m), default 10.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        altitude: Option<f64>,
+        /// Speed at which the frozen turbulence field passes (m/s), default 5.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        airspeed: Option<f64>,
+    },
+    Dropout {
+        /// State names (`x`, `y`, `z`, `phi`, ..., `psid`); default all measured.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        channels: Option<Vec<String>>,
+    },
+    Outliers {
+        fraction: f64,
+        sigma: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        channels: Option<Vec<String>>,
+    },
+    Bias {
+        value: f64,
+        channels: Vec<String>,
+    },
+    Drift {
+        value: f64,
+        channels: Vec<String>,
+    },
+    Rate {
+        rate_hz: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        channels: Option<Vec<String>>,
+    },
+    RotorLoss {
+        rotor: usize,
+        loss: f64,
+    },
+    MotorLag {
+        tau: f64,
+    },
+}
+
+impl Fault {
+    pub fn kind(&self) -> FaultKind {
+        match self {
+            Fault::Wind { .. } => FaultKind::Wind,
+            Fault::Gust { .. } => FaultKind::Gust,
+            Fault::Turbulence { .. } => FaultKind::Turbulence,
+            Fault::Dropout { .. } => FaultKind::Dropout,
+            Fault::Outliers { .. } => FaultKind::Outliers,
+            Fault::Bias { .. } => FaultKind::Bias,
+            Fault::Drift { .. } => FaultKind::Drift,
+            Fault::Rate { .. } => FaultKind::Rate,
+            Fault::RotorLoss { .. } => FaultKind::RotorLoss,
+            Fault::MotorLag { .. } => FaultKind::MotorLag,
+        }
+    }
+
+    /// The channels a sensor fault names (None: all measured ones, or not a
+    /// sensor fault).
+    pub fn channels(&self) -> Option<&[String]> {
+        match self {
+            Fault::Dropout { channels }
+            | Fault::Outliers { channels, .. }
+            | Fault::Rate { channels, .. } => channels.as_deref(),
+            Fault::Bias { channels, .. } | Fault::Drift { channels, .. } => Some(channels),
+            _ => None,
+        }
+    }
+}
+
+/// One `[[faults]]` entry: when it acts and what it does. In TOML the
+/// entry is one table, `kind` and the kind's fields beside `start` and
+/// `duration`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FaultConfig {
-    pub kind: FaultKind,
+    #[serde(flatten)]
+    pub fault: Fault,
     /// Start time (s).
-    #[serde(default)]
     pub start: f64,
     /// Duration (s); 0 means until the end of the run.
-    #[serde(default)]
     pub duration: f64,
-    pub velocity: Option<[f64; 3]>,
-    /// Dryden: wind speed at 20 ft (m/s); light 7.7, moderate 15.4, severe 23.1.
-    pub wind_speed_20ft: Option<f64>,
-    /// Dryden: altitude that sets the scale lengths (m), default 10.
-    pub altitude: Option<f64>,
-    /// Dryden: speed at which the frozen turbulence field passes (m/s), default 5.
-    pub airspeed: Option<f64>,
-    /// State names (`x`, `y`, `z`, `phi`, ..., `psid`); default all measured.
-    pub channels: Option<Vec<String>>,
-    pub value: Option<f64>,
-    pub fraction: Option<f64>,
-    pub sigma: Option<f64>,
-    pub rate_hz: Option<f64>,
-    pub rotor: Option<usize>,
-    pub loss: Option<f64>,
-    pub tau: Option<f64>,
+}
+
+/// `start` and `duration` are read here and the rest as a [`Fault`]: serde
+/// cannot flatten into a tagged enum that denies unknown fields.
+impl<'de> Deserialize<'de> for FaultConfig {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let mut table = toml::Table::deserialize(d)?;
+        let mut time = |name: &str| match table.remove(name) {
+            None => Ok(0.0),
+            Some(toml::Value::Float(v)) => Ok(v),
+            Some(toml::Value::Integer(v)) => Ok(v as f64),
+            Some(v) => Err(D::Error::custom(format!(
+                "{name}: expected a number of seconds, found {}",
+                v.type_str()
+            ))),
+        };
+        let start = time("start")?;
+        let duration = time("duration")?;
+        let kind = table
+            .get("kind")
+            .and_then(|k| k.as_str())
+            .map(str::to_owned);
+        let fault = Fault::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let msg = e.message().trim_end().replace('\n', " ");
+            D::Error::custom(match kind {
+                // The kind exists: say which kind the fields are wrong for.
+                Some(k) if !msg.starts_with("unknown variant") => format!("a {k} fault: {msg}"),
+                _ => msg,
+            })
+        })?;
+        Ok(FaultConfig {
+            fault,
+            start,
+            duration,
+        })
+    }
 }
 
 impl FaultConfig {
-    /// A fault of `kind` active from `start` for `duration`, no parameters set.
-    pub fn new(kind: FaultKind, start: f64, duration: f64) -> Self {
+    /// `fault` active from `start` for `duration` (0: to the end).
+    pub fn new(fault: Fault, start: f64, duration: f64) -> Self {
         Self {
-            kind,
+            fault,
             start,
             duration,
-            velocity: None,
-            wind_speed_20ft: None,
-            altitude: None,
-            airspeed: None,
-            channels: None,
-            value: None,
-            fraction: None,
-            sigma: None,
-            rate_hz: None,
-            rotor: None,
-            loss: None,
-            tau: None,
         }
+    }
+
+    pub fn kind(&self) -> FaultKind {
+        self.fault.kind()
     }
 
     /// Active at time `t`.
@@ -121,9 +218,10 @@ impl FaultConfig {
         t >= self.start && (self.duration == 0.0 || t < self.start + self.duration)
     }
 
-    /// The channel mask of `channels` (all `dim` measured ones if unset).
+    /// The channel mask of the fault's channels (all `dim` measured ones if
+    /// it names none).
     pub fn channel_mask(&self, dim: usize) -> u16 {
-        match &self.channels {
+        match self.fault.channels() {
             None => (1u16 << dim) - 1,
             Some(names) => names
                 .iter()
@@ -132,8 +230,8 @@ impl FaultConfig {
         }
     }
 
-    /// Checks the fields of entry `i` for its kind: the ones it needs are
-    /// present and in range, the others absent.
+    /// Checks the ranges of entry `i`'s fields (the kind's fields are
+    /// there by its type).
     pub fn validate(&self, i: usize, ts: f64, dim: usize) -> Result<(), ConfigError> {
         let field = |f: &str| format!("faults[{i}].{f}");
         let num = |f: &str, v: f64, lo: f64, hi: f64, what: &str| {
@@ -151,78 +249,7 @@ impl FaultConfig {
             f64::MAX,
             "a finite number >= 0 (0: to the end)",
         )?;
-        let (needs, optional): (&[&str], &[&str]) = match self.kind {
-            FaultKind::Wind | FaultKind::Gust => (&["velocity"], &[]),
-            FaultKind::Turbulence => (&["wind_speed_20ft"], &["altitude", "airspeed"]),
-            FaultKind::Dropout => (&[], &["channels"]),
-            FaultKind::Outliers => (&["fraction", "sigma"], &["channels"]),
-            FaultKind::Bias | FaultKind::Drift => (&["value", "channels"], &[]),
-            FaultKind::Rate => (&["rate_hz"], &["channels"]),
-            FaultKind::RotorLoss => (&["rotor", "loss"], &[]),
-            FaultKind::MotorLag => (&["tau"], &[]),
-        };
-        let set = [
-            ("velocity", self.velocity.is_some()),
-            ("wind_speed_20ft", self.wind_speed_20ft.is_some()),
-            ("altitude", self.altitude.is_some()),
-            ("airspeed", self.airspeed.is_some()),
-            ("channels", self.channels.is_some()),
-            ("value", self.value.is_some()),
-            ("fraction", self.fraction.is_some()),
-            ("sigma", self.sigma.is_some()),
-            ("rate_hz", self.rate_hz.is_some()),
-            ("rotor", self.rotor.is_some()),
-            ("loss", self.loss.is_some()),
-            ("tau", self.tau.is_some()),
-        ];
-        let kind = self.kind.name();
-        for (name, is_set) in set {
-            if needs.contains(&name) && !is_set {
-                return Err(invalid(
-                    &field(name),
-                    format!("is required for kind {kind}"),
-                ));
-            }
-            if is_set && !needs.contains(&name) && !optional.contains(&name) {
-                return Err(invalid(
-                    &field(name),
-                    format!("does not apply to kind {kind}"),
-                ));
-            }
-        }
-        if self.kind == FaultKind::Gust && self.duration == 0.0 {
-            return Err(invalid(
-                &field("duration"),
-                "a gust needs a duration > 0 (its length)".into(),
-            ));
-        }
-        if let Some(v) = self.velocity {
-            for (j, c) in v.iter().enumerate() {
-                num(
-                    &format!("velocity[{j}]"),
-                    *c,
-                    -200.0,
-                    200.0,
-                    "within ±200 m/s",
-                )?;
-            }
-        }
-        if let Some(w) = self.wind_speed_20ft {
-            num("wind_speed_20ft", w, 0.0, 50.0, "in [0, 50] m/s")?;
-        }
-        if let Some(h) = self.altitude {
-            num(
-                "altitude",
-                h,
-                3.048,
-                304.8,
-                "in [3.048, 304.8] m (10-1000 ft, the low-altitude model)",
-            )?;
-        }
-        if let Some(v) = self.airspeed {
-            num("airspeed", v, 0.1, 200.0, "in [0.1, 200] m/s")?;
-        }
-        if let Some(names) = &self.channels {
+        if let Some(names) = self.fault.channels() {
             if names.is_empty() {
                 return Err(invalid(
                     &field("channels"),
@@ -247,44 +274,90 @@ impl FaultConfig {
                 }
             }
         }
-        if let Some(v) = self.value {
-            num("value", v, -1e6, 1e6, "finite, within ±1e6")?;
-        }
-        if let Some(f) = self.fraction {
-            num("fraction", f, 0.0, 1.0, "in [0, 1]")?;
-        }
-        if let Some(s) = self.sigma {
-            num("sigma", s, 0.0, 1e9, "in [0, 1e9]")?;
-        }
-        if let Some(r) = self.rate_hz {
-            num(
-                "rate_hz",
-                r,
-                1e-6,
-                1.0 / ts,
-                &format!("in (0, {}] Hz (the control rate)", 1.0 / ts),
-            )?;
-            let period = 1.0 / (r * ts);
-            if (period - period.round()).abs() > 1e-6 {
-                return Err(invalid(
-                    &field("rate_hz"),
-                    format!("must divide the control rate {} Hz (got {r})", 1.0 / ts),
-                ));
+        let velocity = |v: &[f64; 3]| {
+            v.iter().enumerate().try_for_each(|(j, c)| {
+                num(
+                    &format!("velocity[{j}]"),
+                    *c,
+                    -200.0,
+                    200.0,
+                    "within ±200 m/s",
+                )
+            })
+        };
+        match &self.fault {
+            Fault::Wind { velocity: v } => velocity(v)?,
+            Fault::Gust { velocity: v } => {
+                if self.duration == 0.0 {
+                    return Err(invalid(
+                        &field("duration"),
+                        "a gust needs a duration > 0 (its length)".into(),
+                    ));
+                }
+                velocity(v)?
             }
-        }
-        if let Some(r) = self.rotor {
-            if !(1..=4).contains(&r) {
-                return Err(invalid(
-                    &field("rotor"),
-                    format!("must be 1, 2, 3 or 4 (got {r})"),
-                ));
+            Fault::Turbulence {
+                wind_speed_20ft,
+                altitude,
+                airspeed,
+            } => {
+                num(
+                    "wind_speed_20ft",
+                    *wind_speed_20ft,
+                    0.0,
+                    50.0,
+                    "in [0, 50] m/s",
+                )?;
+                if let Some(h) = altitude {
+                    num(
+                        "altitude",
+                        *h,
+                        3.048,
+                        304.8,
+                        "in [3.048, 304.8] m (10-1000 ft, the low-altitude model)",
+                    )?;
+                }
+                if let Some(v) = airspeed {
+                    num("airspeed", *v, 0.1, 200.0, "in [0.1, 200] m/s")?;
+                }
             }
-        }
-        if let Some(l) = self.loss {
-            num("loss", l, 0.0, 1.0, "a fraction in [0, 1]")?;
-        }
-        if let Some(t) = self.tau {
-            num("tau", t, 1e-6, 10.0, "in (0, 10] s")?;
+            Fault::Dropout { .. } => {}
+            Fault::Outliers {
+                fraction, sigma, ..
+            } => {
+                num("fraction", *fraction, 0.0, 1.0, "in [0, 1]")?;
+                num("sigma", *sigma, 0.0, 1e9, "in [0, 1e9]")?;
+            }
+            Fault::Bias { value, .. } | Fault::Drift { value, .. } => {
+                num("value", *value, -1e6, 1e6, "finite, within ±1e6")?;
+            }
+            Fault::Rate { rate_hz, .. } => {
+                let r = *rate_hz;
+                num(
+                    "rate_hz",
+                    r,
+                    1e-6,
+                    1.0 / ts,
+                    &format!("in (0, {}] Hz (the control rate)", 1.0 / ts),
+                )?;
+                let period = 1.0 / (r * ts);
+                if (period - period.round()).abs() > 1e-6 {
+                    return Err(invalid(
+                        &field("rate_hz"),
+                        format!("must divide the control rate {} Hz (got {r})", 1.0 / ts),
+                    ));
+                }
+            }
+            Fault::RotorLoss { rotor, loss } => {
+                if !(1..=4).contains(rotor) {
+                    return Err(invalid(
+                        &field("rotor"),
+                        format!("must be 1, 2, 3 or 4 (got {rotor})"),
+                    ));
+                }
+                num("loss", *loss, 0.0, 1.0, "a fraction in [0, 1]")?;
+            }
+            Fault::MotorLag { tau } => num("tau", *tau, 1e-6, 10.0, "in (0, 10] s")?,
         }
         Ok(())
     }
@@ -309,83 +382,139 @@ pub(crate) fn is_actuator(kind: FaultKind) -> bool {
 mod tests {
     use super::*;
 
-    const KINDS: [FaultKind; 10] = [
-        FaultKind::Wind,
-        FaultKind::Gust,
-        FaultKind::Turbulence,
-        FaultKind::Dropout,
-        FaultKind::Outliers,
-        FaultKind::Bias,
-        FaultKind::Drift,
-        FaultKind::Rate,
-        FaultKind::RotorLoss,
-        FaultKind::MotorLag,
+    /// One fault of each kind with its required fields, as TOML.
+    const ONE_OF_EACH: [(&str, FaultKind); 10] = [
+        ("kind = \"wind\"\nvelocity = [1, 0, 0]", FaultKind::Wind),
+        ("kind = \"gust\"\nvelocity = [1, 0, 0]", FaultKind::Gust),
+        (
+            "kind = \"turbulence\"\nwind_speed_20ft = 7.7",
+            FaultKind::Turbulence,
+        ),
+        ("kind = \"dropout\"", FaultKind::Dropout),
+        (
+            "kind = \"outliers\"\nfraction = 0.1\nsigma = 3",
+            FaultKind::Outliers,
+        ),
+        (
+            "kind = \"bias\"\nvalue = 1\nchannels = [\"x\"]",
+            FaultKind::Bias,
+        ),
+        (
+            "kind = \"drift\"\nvalue = 1\nchannels = [\"x\"]",
+            FaultKind::Drift,
+        ),
+        ("kind = \"rate\"\nrate_hz = 20", FaultKind::Rate),
+        (
+            "kind = \"rotor_loss\"\nrotor = 1\nloss = 0.5",
+            FaultKind::RotorLoss,
+        ),
+        ("kind = \"motor_lag\"\ntau = 0.05", FaultKind::MotorLag),
     ];
 
-    /// The name in tables is the one the TOML takes.
+    /// The name in tables is the one the TOML takes, and an entry
+    /// serializes back to itself.
     #[test]
-    fn each_kind_is_named_as_in_toml() {
-        for kind in KINDS {
-            let parsed: FaultConfig =
-                toml::from_str(&format!("kind = \"{}\"", kind.name())).unwrap();
-            assert_eq!(parsed.kind, kind);
+    fn each_kind_is_named_as_in_toml_and_round_trips() {
+        for (text, kind) in ONE_OF_EACH {
+            assert!(text.starts_with(&format!("kind = \"{}\"", kind.name())));
+            let parsed: FaultConfig = toml::from_str(&format!("start = 2\n{text}")).unwrap();
+            assert_eq!(parsed.kind(), kind);
+            assert_eq!((parsed.start, parsed.duration), (2.0, 0.0));
+            let back: FaultConfig = toml::from_str(&toml::to_string(&parsed).unwrap()).unwrap();
+            assert_eq!(back, parsed);
+        }
+    }
+
+    /// A field another kind takes, a missing one, a misspelt kind and a
+    /// time that is not a number are parse errors that name them.
+    #[test]
+    fn parse_errors_name_the_field() {
+        let err = |text: &str| toml::from_str::<FaultConfig>(text).unwrap_err().to_string();
+        let cases = [
+            (
+                "kind = \"motor_lag\"\ntau = 0.1\nloss = 0.5",
+                "unknown field `loss`, expected `tau`",
+            ),
+            ("kind = \"bias\"\nvalue = 1", "missing field `channels`"),
+            ("kind = \"wind\"", "missing field `velocity`"),
+            ("kind = \"windy\"", "unknown variant `windy`"),
+            ("velocity = [1, 0, 0]", "missing field `kind`"),
+            (
+                "kind = \"dropout\"\nstart = \"now\"",
+                "start: expected a number of seconds, found string",
+            ),
+        ];
+        for (text, want) in cases {
+            let got = err(text);
+            assert!(got.contains(want), "{text}: {got} does not say {want}");
         }
     }
 
     #[test]
     fn channel_mask_sets_the_named_states_bits() {
-        let mut f = FaultConfig::new(FaultKind::Dropout, 0.0, 0.0);
+        let f = FaultConfig::new(Fault::Dropout { channels: None }, 0.0, 0.0);
         assert_eq!(f.channel_mask(12), 0x0fff);
         assert_eq!(f.channel_mask(6), 0b11_1111);
-        f.channels = Some(vec!["y".into(), "psi".into(), "zd".into()]);
+        let names = Some(vec!["y".into(), "psi".into(), "zd".into()]);
+        let f = FaultConfig::new(Fault::Dropout { channels: names }, 0.0, 0.0);
         assert_eq!(f.channel_mask(12), (1 << 1) | (1 << 5) | (1 << 8));
     }
 
-    /// Each check names the field and says what is wrong.
+    /// Each range check names the field and says what is wrong.
     #[test]
     fn validation_names_the_field_and_the_reason() {
-        let with = |kind, edit: &dyn Fn(&mut FaultConfig)| {
-            let mut f = FaultConfig::new(kind, 0.0, 0.0);
-            edit(&mut f);
-            f.validate(2, 0.01, 12).err().map(|e| e.to_string())
+        let check = |fault: Fault| {
+            FaultConfig::new(fault, 0.0, 0.0)
+                .validate(2, 0.01, 12)
+                .err()
+                .map(|e| e.to_string())
         };
-        let cases: [(Option<String>, &str); 8] = [
+        let channels = |names: &[&str]| Some(names.iter().map(|n| n.to_string()).collect());
+        let cases: [(Option<String>, &str); 7] = [
             (
-                with(FaultKind::Dropout, &|f| f.channels = Some(vec!["q".into()])),
+                check(Fault::Dropout {
+                    channels: channels(&["q"]),
+                }),
                 "faults[2].channels: 'q' is not a state",
             ),
             (
-                with(FaultKind::Dropout, &|f| f.channels = Some(vec![])),
+                check(Fault::Dropout {
+                    channels: Some(vec![]),
+                }),
                 "faults[2].channels: must name at least one channel",
             ),
             (
-                with(FaultKind::Rate, &|f| f.rate_hz = Some(30.0)),
+                check(Fault::Rate {
+                    rate_hz: 30.0,
+                    channels: None,
+                }),
                 "faults[2].rate_hz: must divide the control rate 100 Hz (got 30)",
             ),
             (
-                with(FaultKind::Rate, &|f| f.rate_hz = Some(200.0)),
+                check(Fault::Rate {
+                    rate_hz: 200.0,
+                    channels: None,
+                }),
                 "faults[2].rate_hz: must be in (0, 100] Hz",
             ),
             (
-                with(FaultKind::Bias, &|f| f.value = Some(1.0)),
-                "faults[2].channels: is required for kind bias",
-            ),
-            (
-                with(FaultKind::MotorLag, &|f| {
-                    f.tau = Some(0.1);
-                    f.loss = Some(0.5)
+                check(Fault::Bias {
+                    value: 1.0,
+                    channels: vec![],
                 }),
-                "faults[2].loss: does not apply to kind motor_lag",
+                "faults[2].channels: must name at least one channel",
             ),
             (
-                with(FaultKind::RotorLoss, &|f| {
-                    f.rotor = Some(5);
-                    f.loss = Some(0.5)
+                check(Fault::RotorLoss {
+                    rotor: 5,
+                    loss: 0.5,
                 }),
                 "faults[2].rotor: must be 1, 2, 3 or 4 (got 5)",
             ),
             (
-                with(FaultKind::Gust, &|f| f.velocity = Some([1.0, 0.0, 0.0])),
+                check(Fault::Gust {
+                    velocity: [1.0, 0.0, 0.0],
+                }),
                 "faults[2].duration: a gust needs a duration > 0",
             ),
         ];
@@ -393,10 +522,22 @@ mod tests {
             let got = got.unwrap_or_else(|| panic!("accepted; expected {want}"));
             assert!(got.contains(want), "{got} does not say {want}");
         }
-        let ok = |kind, edit: &dyn Fn(&mut FaultConfig)| with(kind, edit).is_none();
-        assert!(ok(FaultKind::Rate, &|f| f.rate_hz = Some(20.0)));
-        assert!(ok(FaultKind::Rate, &|f| f.rate_hz = Some(100.0)));
-        assert!(ok(FaultKind::Dropout, &|f| f.channels =
-            Some(vec!["psid".into()])));
+        assert!(check(Fault::Rate {
+            rate_hz: 20.0,
+            channels: None
+        })
+        .is_none());
+        assert!(check(Fault::Rate {
+            rate_hz: 100.0,
+            channels: None
+        })
+        .is_none());
+        assert!(check(Fault::Dropout {
+            channels: channels(&["psid"])
+        })
+        .is_none());
+        assert!(check(Fault::MotorLag { tau: 0.0 })
+            .unwrap()
+            .contains("faults[2].tau: must be in (0, 10] s"));
     }
 }

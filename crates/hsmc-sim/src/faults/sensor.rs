@@ -1,7 +1,7 @@
 //! Sensor faults: bias, drift and outliers change the measurement; dropout
 //! and a lower measurement rate decide which channels reach the EKF.
 
-use super::{is_sensor, FaultConfig, FaultKind};
+use super::{is_sensor, Fault, FaultConfig};
 use crate::noise::stream;
 use hsmc_core::ekf::ChannelMask;
 use hsmc_core::State;
@@ -24,7 +24,7 @@ impl SensorFaults {
         Self {
             faults: faults
                 .iter()
-                .filter(|f| is_sensor(f.kind))
+                .filter(|f| is_sensor(f.kind()))
                 .map(|f| (f.clone(), f.channel_mask(dim)))
                 .collect(),
             std: *std,
@@ -45,34 +45,34 @@ impl SensorFaults {
         for (f, mask) in &self.faults {
             // Outlier draws happen every step, active or not, so a fault's
             // start time does not shift the random sequence.
-            let outlier = f.kind == FaultKind::Outliers
-                && self.rng.random::<f64>() < f.fraction.unwrap_or(0.0);
+            let outlier = match f.fault {
+                Fault::Outliers { fraction, .. } => self.rng.random::<f64>() < fraction,
+                _ => false,
+            };
             if !f.active(t) {
                 continue;
             }
             let on = |i: usize| mask & (1 << i) != 0;
-            match f.kind {
-                FaultKind::Bias | FaultKind::Drift => {
-                    let v = f.value.unwrap_or(0.0);
-                    let e = if f.kind == FaultKind::Bias {
-                        v
+            match f.fault {
+                Fault::Bias { value, .. } | Fault::Drift { value, .. } => {
+                    let e = if matches!(f.fault, Fault::Bias { .. }) {
+                        value
                     } else {
-                        v * (t - f.start)
+                        value * (t - f.start)
                     };
                     for i in (0..self.dim).filter(|&i| on(i)) {
                         y[i] += e;
                     }
                 }
-                FaultKind::Outliers if outlier => {
-                    let size = f.sigma.unwrap_or(0.0);
+                Fault::Outliers { sigma, .. } if outlier => {
                     for i in (0..self.dim).filter(|&i| on(i)) {
                         let sign = if self.rng.random::<bool>() { 1.0 } else { -1.0 };
-                        y[i] += sign * size * self.std[i];
+                        y[i] += sign * sigma * self.std[i];
                     }
                 }
-                FaultKind::Dropout => arrived &= !mask,
-                FaultKind::Rate => {
-                    let period = (1.0 / (f.rate_hz.unwrap_or(1.0) * self.ts)).round() as usize;
+                Fault::Dropout { .. } => arrived &= !mask,
+                Fault::Rate { rate_hz, .. } => {
+                    let period = (1.0 / (rate_hz * self.ts)).round() as usize;
                     let since = ((t - f.start) / self.ts).round() as usize;
                     if !since.is_multiple_of(period.max(1)) {
                         arrived &= !mask;
@@ -98,10 +98,8 @@ mod tests {
         State::from_fn(|i, _| 0.1 * i as f64 - 0.3)
     }
 
-    fn on(kind: FaultKind, start: f64, duration: f64, channels: &[&str]) -> FaultConfig {
-        let mut f = FaultConfig::new(kind, start, duration);
-        f.channels = Some(channels.iter().map(|c| c.to_string()).collect());
-        f
+    fn names(channels: &[&str]) -> Vec<String> {
+        channels.iter().map(|c| c.to_string()).collect()
     }
 
     /// The measurement after the faults at `t`, and the channels that arrived.
@@ -117,10 +115,16 @@ mod tests {
     #[test]
     fn bias_adds_its_value_and_drift_grows_from_the_start() {
         let y0 = measurement();
-        let mut bias = on(FaultKind::Bias, 1.0, 2.0, &["x", "psi"]);
-        bias.value = Some(0.3);
-        let mut drift = on(FaultKind::Drift, 1.0, 0.0, &["zd"]);
-        drift.value = Some(-0.2);
+        let bias = Fault::Bias {
+            value: 0.3,
+            channels: names(&["x", "psi"]),
+        };
+        let bias = FaultConfig::new(bias, 1.0, 2.0);
+        let drift = Fault::Drift {
+            value: -0.2,
+            channels: names(&["zd"]),
+        };
+        let drift = FaultConfig::new(drift, 1.0, 0.0);
         for (t, b, v) in [
             (0.5, 0.0, 0.0),
             (1.5, 0.3, -0.1),
@@ -151,8 +155,11 @@ mod tests {
     /// channels every step.
     #[test]
     fn a_lower_rate_delivers_every_fifth_sample_from_its_start() {
-        let mut f = on(FaultKind::Rate, 0.32, 0.0, &["x", "y", "z"]);
-        f.rate_hz = Some(20.0);
+        let rate = Fault::Rate {
+            rate_hz: 20.0,
+            channels: Some(names(&["x", "y", "z"])),
+        };
+        let f = FaultConfig::new(rate, 0.32, 0.0);
         let mut s = SensorFaults::new(&[f], &STD, 12, TS, 1);
         let mut fused = Vec::new();
         for k in 0..60 {
@@ -177,7 +184,10 @@ mod tests {
     /// Dropout removes its channels from the mask while active.
     #[test]
     fn dropout_removes_its_channels_while_active() {
-        let f = on(FaultKind::Dropout, 1.0, 0.5, &["y", "thetad"]);
+        let dropout = Fault::Dropout {
+            channels: Some(names(&["y", "thetad"])),
+        };
+        let f = FaultConfig::new(dropout, 1.0, 0.5);
         assert_eq!(apply(std::slice::from_ref(&f), 0.99).1, 0xFFF);
         assert_eq!(
             apply(std::slice::from_ref(&f), 1.2).1,
@@ -191,9 +201,12 @@ mod tests {
     /// and both signs occur.
     #[test]
     fn outliers_are_sigma_standard_deviations_of_their_channel() {
-        let mut f = on(FaultKind::Outliers, 0.0, 0.0, &["x", "phi", "psid"]);
-        f.fraction = Some(1.0);
-        f.sigma = Some(3.0);
+        let outliers = Fault::Outliers {
+            fraction: 1.0,
+            sigma: 3.0,
+            channels: Some(names(&["x", "phi", "psid"])),
+        };
+        let f = FaultConfig::new(outliers, 0.0, 0.0);
         let mut s = SensorFaults::new(&[f], &STD, 12, TS, 5);
         let y0 = measurement();
         let mut signs = [0usize; 2];

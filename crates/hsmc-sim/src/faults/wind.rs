@@ -3,7 +3,7 @@
 //! `F = -K (v - w) = -K v + K w` (world frame, K = the plant's drag), so it
 //! enters the plant as the extra force `K w`, held over each control period.
 
-use super::{FaultConfig, FaultKind};
+use super::{Fault, FaultConfig};
 use crate::noise::stream;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -126,23 +126,30 @@ impl Wind {
             .iter()
             .filter(|f| {
                 matches!(
-                    f.kind,
-                    FaultKind::Wind | FaultKind::Gust | FaultKind::Turbulence
+                    f.fault,
+                    Fault::Wind { .. } | Fault::Gust { .. } | Fault::Turbulence { .. }
                 )
             })
             .enumerate()
             .map(|(i, f)| {
-                let turb = (f.kind == FaultKind::Turbulence).then(|| {
-                    let mut d = DrydenTurbulence::new(
-                        f.wind_speed_20ft.unwrap_or(0.0),
-                        f.altitude.unwrap_or(10.0),
-                        f.airspeed.unwrap_or(5.0),
-                        dt,
-                        seed.wrapping_add((i as u64) << 32),
-                    );
-                    d.warm_up();
-                    d
-                });
+                let turb = match f.fault {
+                    Fault::Turbulence {
+                        wind_speed_20ft,
+                        altitude,
+                        airspeed,
+                    } => {
+                        let mut d = DrydenTurbulence::new(
+                            wind_speed_20ft,
+                            altitude.unwrap_or(10.0),
+                            airspeed.unwrap_or(5.0),
+                            dt,
+                            seed.wrapping_add((i as u64) << 32),
+                        );
+                        d.warm_up();
+                        Some(d)
+                    }
+                    _ => None,
+                };
                 (f.clone(), turb)
             })
             .collect();
@@ -157,16 +164,17 @@ impl Wind {
     pub fn velocity(&mut self, t: f64) -> [f64; 3] {
         let mut w = [0.0; 3];
         for (f, turb) in &mut self.faults {
-            let v = match turb {
-                Some(d) => d.sample(),
-                None => f.velocity.unwrap_or([0.0; 3]),
+            let v = match (turb, &f.fault) {
+                (Some(d), _) => d.sample(),
+                (None, Fault::Wind { velocity } | Fault::Gust { velocity }) => *velocity,
+                (None, _) => [0.0; 3],
             };
             if !f.active(t) {
                 continue;
             }
             for i in 0..3 {
-                w[i] += match f.kind {
-                    FaultKind::Gust => one_minus_cosine_gust(v[i], t - f.start, f.duration),
+                w[i] += match f.fault {
+                    Fault::Gust { .. } => one_minus_cosine_gust(v[i], t - f.start, f.duration),
                     _ => v[i],
                 };
             }
