@@ -73,7 +73,7 @@ fn run_dict<'py>(py: Python<'py>, r: &RunResult) -> PyResult<Bound<'py, PyDict>>
     for (name, c) in header.iter().zip(columns) {
         d.set_item(name, PyArray1::from_vec(py, c))?;
     }
-    let json = serde_json::to_string(&hsmc_sim::output::RunReport::of(&r)).map_err(err)?;
+    let json = serde_json::to_string(&hsmc_sim::output::RunReport::of(r)).map_err(err)?;
     let report = py.import("json")?.call_method1("loads", (json,))?;
     d.set_item("metrics", report.get_item("metrics")?)?;
     d.set_item("diverged", report.get_item("diverged")?)?;
