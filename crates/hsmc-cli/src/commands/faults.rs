@@ -3,7 +3,8 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::heatmap::write_fault_heatmap;
-use hsmc_studies::suite::{legend, markdown_table, run_suite, standard_suite};
+use hsmc_studies::suite::{run_suite, standard_suite};
+use hsmc_studies::suite_table::{legend, markdown_table};
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, a.jobs)?;
