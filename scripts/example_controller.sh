@@ -2,13 +2,15 @@
 # The controller table is the only list of controllers: with the
 # `example-controller` feature its sixth entry, `example`
 # (crates/hsmc-core/src/controllers/example_pd.rs), builds the whole
-# workspace and flies through every command. Builds the CLI in the quick
-# `smoke` profile; each check fails the script if `example` is missing.
+# workspace and flies through every command of the CLI, the C interface
+# (its program flies every name the library lists) and the Python module.
+# Builds in the `ci` profile, as scripts/test.sh does; each check fails the
+# script if `example` is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo check --workspace --all-targets --features hsmc-core/example-controller
-cargo build --profile smoke -p hsmc-cli --features example-controller
-hsmc="$PWD/target/smoke/hsmc"
+cargo check --release --workspace --all-targets --features hsmc-core/example-controller
+cargo build --profile ci -p hsmc-cli --features example-controller
+hsmc="$PWD/target/ci/hsmc"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 expect() { # expect FILE PATTERN: FILE holds PATTERN
@@ -27,4 +29,23 @@ expect "$out/tuned.toml" "per_controller.example.controllers.example"
 "$hsmc" leaderboard --runs 2 --scenarios setpoint --out-dir "$out/lb" > /dev/null
 expect "$out/lb/leaderboard.md" "Example-PD"
 test -s "$out/lb/leaderboard.png"
-echo "example controller: run, compare, montecarlo, faults, tune and leaderboard fly it"
+cargo test --profile ci -p hsmc-ffi --features example-controller --test c_closed_loop \
+    -- --nocapture > "$out/c.txt" 2>&1 || { cat "$out/c.txt"; exit 1; }
+expect "$out/c.txt" "^example: final position error"
+python3 -m venv target/pyenv
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy
+CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci --features example-controller" \
+    target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/hsmc-py
+target/pyenv/bin/python - > "$out/py.txt" <<'PY'
+import numpy as np
+import hsmc
+r = hsmc.run("setpoint", "example")
+assert r["diverged"] is None and r["controller"] == "example", r["diverged"]
+assert "example" in hsmc.compare("setpoint", controllers=["pid", "example"])
+mc = hsmc.montecarlo("setpoint", "example", runs=4, jobs=1)
+assert len(mc["seed"]) == 4 and not mc["diverged"].any()
+fc = hsmc.FlightController("example")
+print("python: example flies run, compare, montecarlo; FlightController", fc.update_status)
+PY
+expect "$out/py.txt" "^python: example flies"
+echo "example controller: run, compare, montecarlo, faults, tune, leaderboard, C and Python fly it"

@@ -1,20 +1,23 @@
 #!/usr/bin/env bash
 # The project's tests: Rust (unit, integration, the C program against the
-# C interface), then the Python bindings against the CLI. Needs cargo, a C
-# compiler and python3 (with venv); fetches crates and Python packages
-# (numpy, scipy, maturin) from the package registries on first use.
+# C interface), the Python bindings against the CLI, then the sixth
+# controller through every front end. Needs cargo, a C compiler and python3
+# (with venv); fetches crates and Python packages (numpy, scipy, maturin)
+# from the package registries on first use. Everything builds in the `ci`
+# profile (Cargo.toml: release without LTO), which the example build shares.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace --release
+cargo test --workspace --profile ci
 # The core in SIMD lanes (4 and 8): each lane bit-identical to the scalar run.
-cargo test --release -p hsmc-core --features simd --test lanes
-# A sixth controller behind a feature flies through every command.
-scripts/example_controller.sh
-# The CLI the Python tests compare against (already built by the tests).
-cargo build --release -p hsmc-cli
+cargo test --profile ci -p hsmc-core --features simd --test lanes
+# The Python module against the CLI the Rust tests built (target/ci/hsmc).
 python3 -m venv target/pyenv
-export CARGO_TARGET_DIR="$PWD/target/py"
-target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy ./crates/hsmc-py
-HSMC_BIN="$PWD/target/release/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy
+CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
+    target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
+HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
 # The converter of the published MATLAB figures (scripts/fig_to_csv.py).
 target/pyenv/bin/python -m unittest discover -s scripts/tests -v
+# A sixth controller behind a feature flies through every command (last:
+# it rebuilds target/ci/hsmc with the feature).
+scripts/example_controller.sh

@@ -76,9 +76,19 @@ extern "C" {
 // `buf` is null or points to `len` writable bytes.
 size_t hsmc_last_error(char *buf, size_t len);
 
+// Copies the name of the controller table's entry `index` (from 0, in
+// the table's order) into `buf` as `hsmc_last_error` does and returns its
+// length; 0 past the table's end. A program that flies every controller
+// counts up from 0 until it gets 0.
+//
+// # Safety
+// `buf` is null or points to `len` writable bytes.
+size_t hsmc_controller_name(size_t index, char *buf, size_t len);
+
 // Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-// "pid", "sosmc") from the default preset with the TOML text `config`
-// merged over it (NULL for none), in `precision`, into `*out`.
+// "pid", "sosmc"; `hsmc_controller_name` lists them) from the default
+// preset with the TOML text `config` merged over it (NULL for none), in
+// `precision`, into `*out`.
 //
 // # Safety
 // `controller` and `config` are NULL or NUL-terminated; `out` is writable.

@@ -197,6 +197,23 @@ fn array_mut<'a, const N: usize>(p: *mut f64, what: &str) -> Result<&'a mut [f64
     unsafe { p.cast::<[f64; N]>().as_mut() }.ok_or_else(|| invalid(format!("{what}: null pointer")))
 }
 
+/// Copies `text` into `buf` (at most `len` bytes with the terminating NUL)
+/// and returns its full length.
+///
+/// # Safety
+/// `buf` is null or points to `len` writable bytes.
+unsafe fn copy_out(text: &str, buf: *mut c_char, len: usize) -> usize {
+    if !buf.is_null() && len > 0 {
+        let n = text.len().min(len - 1);
+        // SAFETY: `buf` has `len` bytes; n + 1 <= len.
+        unsafe {
+            std::ptr::copy_nonoverlapping(text.as_ptr(), buf.cast::<u8>(), n);
+            *buf.add(n) = 0;
+        }
+    }
+    text.len()
+}
+
 /// Copies the calling thread's last error message into `buf` (at most
 /// `len` bytes with the terminating NUL) and returns its full length.
 ///
@@ -204,23 +221,30 @@ fn array_mut<'a, const N: usize>(p: *mut f64, what: &str) -> Result<&'a mut [f64
 /// `buf` is null or points to `len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn hsmc_last_error(buf: *mut c_char, len: usize) -> usize {
-    LAST_ERROR.with(|e| {
-        let msg = e.borrow();
-        if !buf.is_null() && len > 0 {
-            let n = msg.len().min(len - 1);
-            // SAFETY: `buf` has `len` bytes; n + 1 <= len.
-            unsafe {
-                std::ptr::copy_nonoverlapping(msg.as_ptr(), buf.cast::<u8>(), n);
-                *buf.add(n) = 0;
-            }
-        }
-        msg.len()
-    })
+    // SAFETY: as this function's contract.
+    LAST_ERROR.with(|e| unsafe { copy_out(&e.borrow(), buf, len) })
+}
+
+/// Copies the name of the controller table's entry `index` (from 0, in
+/// the table's order) into `buf` as `hsmc_last_error` does and returns its
+/// length; 0 past the table's end. A program that flies every controller
+/// counts up from 0 until it gets 0.
+///
+/// # Safety
+/// `buf` is null or points to `len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, len: usize) -> usize {
+    match ControllerKind::NAMES.get(index) {
+        // SAFETY: as this function's contract.
+        Some(name) => unsafe { copy_out(name, buf, len) },
+        None => 0,
+    }
 }
 
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-/// "pid", "sosmc") from the default preset with the TOML text `config`
-/// merged over it (NULL for none), in `precision`, into `*out`.
+/// "pid", "sosmc"; `hsmc_controller_name` lists them) from the default
+/// preset with the TOML text `config` merged over it (NULL for none), in
+/// `precision`, into `*out`.
 ///
 /// # Safety
 /// `controller` and `config` are NULL or NUL-terminated; `out` is writable.

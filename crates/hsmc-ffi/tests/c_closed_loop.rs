@@ -56,7 +56,13 @@ fn c_program_flies_the_plant() {
         "C compile: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let run = Command::new(&out).output().unwrap();
+    // Cargo's LD_LIBRARY_PATH also names target/<profile>, where a build
+    // with other features may have left another libhsmc_ffi.so: the loader
+    // would take it before the rpath.
+    let run = Command::new(&out)
+        .env("LD_LIBRARY_PATH", &lib_dir)
+        .output()
+        .unwrap();
     let _ = std::fs::remove_file(&out);
     eprintln!("{}", String::from_utf8_lossy(&run.stdout));
     assert!(

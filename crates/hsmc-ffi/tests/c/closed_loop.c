@@ -92,15 +92,20 @@ static void bad_input(void) {
 }
 
 int main(void) {
-    /* Square scenario: the first set point (3, 3, 3) m held for 10 s. */
-    const char *controllers[] = {"ahsmc", "ihsmc", "chsmc", "pid", "sosmc"};
-    for (int i = 0; i < 5; i++) {
-        double e64 = fly(controllers[i], HsmcPrecision_F64, "square", 9.99);
-        double e32 = fly(controllers[i], HsmcPrecision_F32, "square", 9.99);
-        printf("%s: final position error %.4f m (f64), %.4f m (f32)\n", controllers[i], e64, e32);
-        CHECK(e64 >= 0 && e64 < 0.05, "%s f64 reaches (3, 3, 3): %g m", controllers[i], e64);
-        CHECK(e32 >= 0 && fabs(e32 - e64) < 1e-4, "%s f32 as f64: %g vs %g", controllers[i], e32, e64);
+    /* Square scenario: the first set point (3, 3, 3) m held for 10 s, by
+     * every controller the library's table lists. */
+    char name[32];
+    size_t n = 0;
+    for (size_t i = 0; hsmc_controller_name(i, name, sizeof name) > 0; i++, n++) {
+        double e64 = fly(name, HsmcPrecision_F64, "square", 9.99);
+        double e32 = fly(name, HsmcPrecision_F32, "square", 9.99);
+        printf("%s: final position error %.4f m (f64), %.4f m (f32)\n", name, e64, e32);
+        CHECK(e64 >= 0 && e64 < 0.05, "%s f64 reaches (3, 3, 3): %g m", name, e64);
+        CHECK(e32 >= 0 && fabs(e32 - e64) < 1e-4, "%s f32 as f64: %g vs %g", name, e32, e64);
     }
+    CHECK(n >= 5, "the table lists %zu controllers", n);
+    CHECK(hsmc_controller_name(0, name, 3) == 5 && strcmp(name, "ah") == 0, "a short buffer: %s", name);
+    CHECK(hsmc_controller_name(n, name, sizeof name) == 0, "past the end");
     /* Scenario 2, the circle, for 20 s: with the paper's gains the HSMCs
      * fly a larger circle (published RMSE 0.57 m in x), so the error stays
      * below 0.5 m but does not vanish. */
