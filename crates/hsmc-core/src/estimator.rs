@@ -126,6 +126,11 @@ impl<T: Real, const Q: usize> Estimator<T, Q> {
         }
     }
 
+    /// The estimate the filter started from.
+    pub fn initial(&self) -> &State<T> {
+        &self.initial
+    }
+
     /// The input applied over the last period (order `Previous`), `None`
     /// before the first.
     pub fn last_input(&self) -> Option<&Input<T>> {

@@ -163,7 +163,6 @@ pub struct FlightController<T: Real = f64> {
     controller: AnyController<T>,
     vehicle: VehicleParams<T>,
     rotors: RotorParams<T>,
-    initial_estimate: State<T>,
     ekf_config: EkfConfig,
     gate: Option<[T; 13]>,
     last_reference: RefSample<T>,
@@ -193,7 +192,6 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
             controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
             vehicle,
             rotors,
-            initial_estimate,
             ekf_config: cfg.ekf,
             gate,
             last_reference: RefSample::default(),
@@ -208,12 +206,8 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     /// Back to the state `new` built: estimate, covariance, controller
     /// memories, last outputs, counters.
     pub fn reset(&mut self) {
-        self.estimator = initial_estimator(
-            &self.vehicle,
-            &self.ekf_config,
-            &self.initial_estimate,
-            self.gate,
-        );
+        let x0 = *self.estimator.initial();
+        self.estimator = initial_estimator(&self.vehicle, &self.ekf_config, &x0, self.gate);
         self.controller.reset();
         self.last_reference = RefSample::default();
         self.output = ControlOutput::default();
