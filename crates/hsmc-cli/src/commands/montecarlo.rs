@@ -2,15 +2,9 @@
 
 use super::*;
 use crate::args::*;
+use hsmc_sim::montecarlo::partial::{PartialBatch, PartialError};
 use hsmc_sim::montecarlo::{self, BatchId};
 use std::sync::Mutex;
-
-/// `OUT.partial`: the rows of a batch in progress.
-fn partial_path(out: &Path) -> PathBuf {
-    let mut s = out.as_os_str().to_owned();
-    s.push(".partial");
-    PathBuf::from(s)
-}
 
 pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     check_runs_jobs(a.runs, a.jobs)?;
@@ -41,59 +35,24 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
         perturb: perturb.spec(),
     };
     // The output is checked (and its partial file opened) before any run.
-    let mut done: Vec<montecarlo::RunSummary> = Vec::new();
-    let partial = match &a.out {
+    let (partial, done) = match &a.out {
         Some(out) => {
             if let Some(c) = &a.common.config {
                 check_distinct(&[("--config", c)], &[("--out", out)])?;
             }
-            let p = partial_path(out);
-            if a.resume && p.exists() {
-                drop_torn_line(&p)?;
-                done = montecarlo::read_csv_rows(&p, true)
-                    .map_err(|e| usage(format!("--resume: {e}")))?;
-                if let Some(r) = done
-                    .iter()
-                    .find(|r| r.batch() != id || !range.contains(&r.index))
-                {
-                    return Err(usage(format!(
-                        "--resume: {} holds run {} of another batch or shard ({:?}); these flags give {:?}, runs {}..{}",
-                        p.display(),
-                        r.index,
-                        r.batch(),
-                        id,
-                        range.start,
-                        range.end
-                    )));
-                }
-            }
-            let f = std::fs::OpenOptions::new()
-                .create(true)
-                .append(true)
-                .open(&p)
-                .with_context(|| {
-                    format!(
-                        "cannot write --out {} (its partial file {})",
-                        out.display(),
-                        p.display()
-                    )
-                })?;
-            if !a.resume {
-                f.set_len(0)
-                    .with_context(|| format!("cannot write --out {}", out.display()))?;
-            }
-            let fresh = f.metadata().map(|m| m.len() == 0).unwrap_or(true);
-            let w = csv::WriterBuilder::new().has_headers(fresh).from_writer(f);
-            Some((p, Mutex::new(w)))
+            let (p, done) =
+                PartialBatch::open(out, a.resume, &id, &range).map_err(partial_error)?;
+            (Some(p), done)
         }
-        None => None,
+        None => (None, Vec::new()),
     };
     let have: std::collections::BTreeSet<usize> = done.iter().map(|r| r.index).collect();
     let todo: Vec<usize> = range.clone().filter(|i| !have.contains(i)).collect();
     let (bar, pool) = progress_and_pool(todo.len() as u64, a.jobs)?;
     let start = std::time::Instant::now();
-    let rows = Mutex::new(Vec::with_capacity(todo.len()));
-    let write_error: Mutex<Option<String>> = Mutex::new(None);
+    // With --out the rows live in the partial file only.
+    let rows = Mutex::new(Vec::new());
+    let new = std::sync::atomic::AtomicUsize::new(0);
     pool.install(|| {
         montecarlo::run_indices(
             &resolved,
@@ -106,16 +65,11 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
                 r.preset = id.preset.clone();
                 r.batch_runs = id.batch_runs;
                 r.perturb = id.perturb.clone();
-                if let Some((_, w)) = &partial {
-                    let mut w = w.lock().unwrap_or_else(|e| e.into_inner());
-                    if let Err(e) = w.serialize(&r).and_then(|_| w.flush().map_err(Into::into)) {
-                        write_error
-                            .lock()
-                            .unwrap_or_else(|e| e.into_inner())
-                            .get_or_insert(e.to_string());
-                    }
+                match &partial {
+                    Some(p) => p.append(&r),
+                    None => rows.lock().unwrap_or_else(|e| e.into_inner()).push(r),
                 }
-                rows.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+                new.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                 bar.inc(1);
             },
         )
@@ -123,26 +77,14 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let mut rows = rows.into_inner().unwrap_or_else(|e| e.into_inner());
-    let new = rows.len();
-    if let Some(e) = write_error.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        return Err(anyhow::anyhow!(
-            "cannot write --out {}: {e}",
-            a.out.as_deref().unwrap_or(Path::new("")).display()
-        ));
-    }
-    let mut all = match &partial {
-        // What was written is what is kept: the final file is the partial
-        // one (resumed rows and new ones), sorted.
-        Some((p, _)) => montecarlo::read_csv_rows(p, true).map_err(|e| anyhow::anyhow!("{e}"))?,
-        None => std::mem::take(&mut rows),
+    let new = new.into_inner();
+    let all = match partial {
+        Some(p) => p.finish().map_err(partial_error)?,
+        None => {
+            rows.sort_by_key(|r| r.index);
+            rows
+        }
     };
-    all.sort_by_key(|r| r.index);
-    if let (Some(out), Some((p, _))) = (&a.out, &partial) {
-        write_atomic(out, "--out", |w| {
-            montecarlo::write_csv(w, &all).map_err(std::io::Error::other)
-        })?;
-        std::fs::remove_file(p).with_context(|| format!("cannot remove {}", p.display()))?;
-    }
     out!(
         "{} on {}: runs {}..{} of {} (shard {i}/{k}), base seed {}, {:.2} s ({:.0} runs/s){}\n",
         a.controller.name(),
@@ -166,19 +108,12 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     Ok(0)
 }
 
-/// A batch killed while writing can leave a torn last line: cut it, so
-/// the run it held is simply run again.
-fn drop_torn_line(p: &Path) -> Result<()> {
-    let bytes = std::fs::read(p).with_context(|| format!("cannot read {}", p.display()))?;
-    if bytes.last().is_some_and(|&b| b != b'\n') {
-        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        std::fs::OpenOptions::new()
-            .write(true)
-            .open(p)
-            .and_then(|f| f.set_len(keep as u64))
-            .with_context(|| format!("cannot repair {}", p.display()))?;
+/// A refused `--resume` is a usage error; a refusing file system is not.
+fn partial_error(e: PartialError) -> anyhow::Error {
+    match e {
+        PartialError::Resume(_) => usage(e.to_string()),
+        PartialError::Io(_) => anyhow::anyhow!("{e}"),
     }
-    Ok(())
 }
 
 pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {

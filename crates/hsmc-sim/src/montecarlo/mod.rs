@@ -4,7 +4,9 @@
 //! Run `i` of a batch with base seed `b` uses seed `b + i`, so any run can be
 //! repeated alone with `hsmc run --seed <b + i>` (with the same `--perturb`).
 
-use crate::batch::{fold_group, stream, Batch, RunFold};
+pub mod partial;
+
+use crate::batch::{stream, Batch, RunFold};
 use crate::config::Config;
 use crate::metrics::TrackingSums;
 pub use crate::perturb::{PerturbError, Perturbation};
@@ -76,20 +78,6 @@ impl RunSummary {
     }
 }
 
-/// Runs one member of a batch.
-pub fn run_one(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    index: usize,
-    seed: u64,
-    perturb: &Perturbation,
-) -> RunSummary {
-    let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
-    let m = Member { index, seed, plant };
-    run_members(cfg, reference, kind, &[m]).remove(0)
-}
-
 /// One run of a batch: its index, seed and plant (None: the nominal
 /// vehicle).
 #[derive(Clone, Copy, Debug)]
@@ -97,26 +85,6 @@ pub struct Member {
     pub index: usize,
     pub seed: u64,
     pub plant: Option<VehicleParams>,
-}
-
-/// Runs `members` of one configuration, side by side in SIMD lanes where
-/// the CPU has them ([`crate::sim::lanes`]); each summary is the one
-/// [`run_one`] would give alone.
-pub fn run_members(
-    cfg: &Config,
-    reference: &ReferenceSource,
-    kind: ControllerKind,
-    members: &[Member],
-) -> Vec<RunSummary> {
-    let specs: Vec<_> = members
-        .iter()
-        .map(|m| spec_for(cfg, reference, kind).seed(m.seed).plant(m.plant))
-        .collect();
-    let folds = members
-        .iter()
-        .map(|m| SummaryFold::new(cfg, reference, kind, *m))
-        .collect();
-    fold_group(&specs, folds)
 }
 
 /// The batch of `runs` runs of `kind` whose run `i` is `member(i)`, each
