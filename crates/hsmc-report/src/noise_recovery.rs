@@ -20,7 +20,7 @@ use crate::published::{PublishedCurves, PublishedError};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
 use hsmc_sim::config::{Config, ConfigError};
-use hsmc_sim::runner::{run_spec, spec_for, RunResult};
+use hsmc_sim::runner::{run_spec, spec_for, Log, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
 use std::path::Path;
 
@@ -110,6 +110,7 @@ pub fn recover(
                 &spec_for(cfg, scenario, *kind)
                     .seed(0)
                     .noise_replay(Some(&samples)),
+                Log::Keep,
             );
             for (k, row) in run.rows.iter().enumerate().take(n) {
                 for (j, &i) in STATE.iter().enumerate() {
@@ -145,7 +146,7 @@ pub fn replayed_runs(
         let spec = spec_for(&c, scenario, k)
             .seed(0)
             .noise_replay(Some(&noise.samples));
-        runs.push((k, vec![run_spec(&spec)]));
+        runs.push((k, vec![run_spec(&spec, Log::Keep)]));
     }
     Ok(Some((noise, runs)))
 }

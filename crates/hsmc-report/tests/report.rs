@@ -166,11 +166,12 @@ fn replayed(kind: ControllerKind, patch: impl Fn(&mut Config)) -> RunResult {
     let noise = recover(&published_dir(), &src, &cfg).unwrap().unwrap();
     let mut c = cfg.resolve(kind, "setpoint").unwrap();
     patch(&mut c);
-    use hsmc_sim::runner::{run_spec, spec_for};
+    use hsmc_sim::runner::{run_spec, spec_for, Log};
     run_spec(
         &spec_for(&c, &src, kind)
             .seed(0)
             .noise_replay(Some(&noise.samples)),
+        Log::Keep,
     )
 }
 

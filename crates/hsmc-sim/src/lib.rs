@@ -18,4 +18,5 @@ pub mod sim;
 pub mod user_reference;
 
 pub use config::Config;
-pub use sim::{simulate, simulate_logged, Divergence, LogRow, RunSpec};
+pub use runner::{run, run_spec, Log, RunResult};
+pub use sim::{Divergence, LogRow, RunSpec};

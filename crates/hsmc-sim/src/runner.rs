@@ -1,9 +1,11 @@
-//! One-call runs used by the CLI and the tests: simulate, keep the log,
-//! compute the metrics.
+//! The two ways to fly one run: [`run`] from a configuration (resolved
+//! and checked here) and [`run_spec`] from a [`RunSpec`], with the log kept
+//! or streamed ([`Log`]); both compute the metrics. Batches go through
+//! [`crate::batch`].
 
 use crate::config::{Config, ConfigError};
 use crate::metrics::{self, Metrics};
-use crate::sim::{simulate, simulate_logged, Divergence, LogRow, RunSpec};
+use crate::sim::{simulate, Divergence, LogRow, RunSpec};
 use crate::user_reference::ReferenceSource;
 use hsmc_core::controllers::ControllerKind;
 
@@ -42,7 +44,10 @@ pub fn run(
 ) -> Result<RunResult, ConfigError> {
     let resolved = cfg.resolve(kind, reference.name())?;
     check_logged(&resolved, reference)?;
-    Ok(run_spec(&spec_for(&resolved, reference, kind).seed(seed)))
+    Ok(run_spec(
+        &spec_for(&resolved, reference, kind).seed(seed),
+        Log::Keep,
+    ))
 }
 
 /// The configuration field that sets a reference's duration.
@@ -86,11 +91,38 @@ pub fn spec_for<'a>(
     RunSpec::new(cfg, kind, reference, duration_of(cfg, reference))
 }
 
-/// The one runner entry point: simulates `spec`, keeps the log and computes
-/// the metrics. `spec.config` must be resolved ([`Config::resolve`]).
-pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>) -> RunResult {
-    let (rows, res) = simulate_logged(spec);
-    let metrics = metrics::compute(&rows, spec.config.simulation.ts);
+/// Where the rows of a run go.
+pub enum Log<'s> {
+    /// Kept in the result's `rows`: a run of at most [`MAX_LOGGED_STEPS`]
+    /// ([`check_logged`]).
+    Keep,
+    /// Handed to the sink as they are simulated, so memory does not depend
+    /// on the run's length (`hsmc run`); the result's `rows` stays empty.
+    Stream(&'s mut dyn FnMut(&LogRow)),
+}
+
+/// Simulates `spec` and computes its metrics, the rows kept or streamed
+/// (`log`). `spec.config` must be resolved ([`Config::resolve`]). Both
+/// logs give the same metrics (tested).
+pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>, log: Log<'_>) -> RunResult {
+    let ts = spec.config.simulation.ts;
+    let (rows, res, metrics) = match log {
+        Log::Keep => {
+            let steps = (spec.duration / ts).round() as usize + 1;
+            let mut rows = Vec::with_capacity(steps);
+            let res = simulate(spec, &mut |r| rows.push(*r));
+            let metrics = metrics::compute(&rows, ts);
+            (rows, res, metrics)
+        }
+        Log::Stream(sink) => {
+            let mut acc = metrics::MetricsAccumulator::new(ts);
+            let res = simulate(spec, &mut |r| {
+                acc.push(r);
+                sink(r);
+            });
+            (Vec::new(), res, acc.finish())
+        }
+    };
     RunResult {
         controller: spec.controller,
         reference: spec.reference.name().to_string(),
@@ -99,28 +131,5 @@ pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>) -> RunResult {
         rows,
         divergence: res.err(),
         metrics,
-    }
-}
-
-/// As [`run_spec`], but keeps no log: each row goes to `sink` as it is
-/// simulated and the metrics are accumulated on the way, so memory does not
-/// depend on the run's length (`hsmc run`). The result's `rows` is empty.
-pub fn run_streamed(
-    spec: &RunSpec<'_, ReferenceSource>,
-    sink: &mut dyn FnMut(&LogRow),
-) -> RunResult {
-    let mut acc = metrics::MetricsAccumulator::new(spec.config.simulation.ts);
-    let res = simulate(spec, &mut |r| {
-        acc.push(r);
-        sink(r);
-    });
-    RunResult {
-        controller: spec.controller,
-        reference: spec.reference.name().to_string(),
-        seed: spec.seed,
-        duration: spec.duration,
-        rows: Vec::new(),
-        divergence: res.err(),
-        metrics: acc.finish(),
     }
 }

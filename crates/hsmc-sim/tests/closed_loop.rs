@@ -219,7 +219,8 @@ fn rotor_limits_clamp_and_show_in_the_log() {
 /// seed, and zero past the sequence's end.
 #[test]
 fn replayed_noise_overrides_the_seed() {
-    use hsmc_sim::sim::{simulate_logged, RunSpec};
+    use hsmc_sim::runner::{run_spec, Log};
+    use hsmc_sim::sim::RunSpec;
     let cfg = Config::paper()
         .resolve(ControllerKind::Pid, "setpoint")
         .unwrap();
@@ -229,7 +230,7 @@ fn replayed_noise_overrides_the_seed() {
         let spec = RunSpec::new(&cfg, ControllerKind::Pid, &src, 0.05)
             .seed(seed)
             .noise_replay(Some(&replay));
-        simulate_logged(&spec).0
+        run_spec(&spec, Log::Keep).rows
     };
     let (a, b) = (rows_for(1), rows_for(2));
     assert_eq!(a, b);
@@ -244,7 +245,7 @@ fn replayed_noise_overrides_the_seed() {
     }
 }
 
-/// The AVX2 copy of the loop that `simulate` picks on CPUs with AVX2 gives
+/// The AVX2 copy of the loop that a run picks on CPUs with AVX2 gives
 /// bit-identical runs to the baseline copy (no fused multiply-add, and
 /// vector width does not change IEEE arithmetic), for every controller,
 /// both presets and both measurement models. (On a CPU without AVX2 both
@@ -252,7 +253,8 @@ fn replayed_noise_overrides_the_seed() {
 #[test]
 fn avx2_and_baseline_loops_are_bit_identical() {
     use hsmc_core::ekf::MeasurementModel;
-    use hsmc_sim::sim::{simulate, simulate_baseline, RunSpec};
+    use hsmc_sim::runner::{run_spec, Log};
+    use hsmc_sim::sim::RunSpec;
     let src = ReferenceSource::Scenario(Scenario::Square);
     for preset in [Config::default(), Config::paper()] {
         for measurement in [MeasurementModel::Full, MeasurementModel::Pose] {
@@ -266,9 +268,9 @@ fn avx2_and_baseline_loops_are_bit_identical() {
                 cfg.ekf.measurement = measurement;
                 let spec = RunSpec::new(&cfg, kind, &src, 12.0).seed(5);
                 let (mut a, mut b) = (Vec::new(), Vec::new());
-                let ra = simulate(&spec, &mut |r| a.push(*r));
-                let rb = simulate_baseline(&spec, &mut |r| b.push(*r));
-                assert_eq!(ra, rb);
+                let ra = run_spec(&spec, Log::Stream(&mut |r| a.push(*r)));
+                let rb = run_spec(&spec.baseline_isa(true), Log::Stream(&mut |r| b.push(*r)));
+                assert_eq!(ra.divergence, rb.divergence);
                 assert_eq!(a.len(), b.len());
                 for (x, y) in a.iter().zip(&b) {
                     assert!(

@@ -7,7 +7,8 @@ use hsmc_core::idx;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::noise::matched_process_noise;
 use hsmc_sim::runner::run;
-use hsmc_sim::sim::{simulate_logged, RunSpec};
+use hsmc_sim::runner::{run_spec, Log};
+use hsmc_sim::sim::RunSpec;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
@@ -94,8 +95,9 @@ fn nees_and_nis_over_fifty_runs_lie_in_the_95_percent_band() {
         let spec = RunSpec::new(&cfg, ControllerKind::Ahsmc, &reference, duration)
             .seed(seed)
             .nees(true);
-        let (rows, res) = simulate_logged(&spec);
-        assert!(res.is_ok(), "seed {seed}: {res:?}");
+        let r = run_spec(&spec, Log::Keep);
+        assert!(r.divergence.is_none(), "seed {seed}: {:?}", r.divergence);
+        let rows = r.rows;
         for (i, r) in rows.iter().enumerate() {
             nees_sum[i] += r.nees.unwrap();
             nis_sum[i] += r.nis;
@@ -146,7 +148,7 @@ fn paper_tuning_is_pessimistic_without_process_noise() {
     let cfg = pose_config();
     let reference = ReferenceSource::Scenario(Scenario::Square);
     let spec = RunSpec::new(&cfg, ControllerKind::Ahsmc, &reference, 10.0).nees(true);
-    let (rows, _) = simulate_logged(&spec);
+    let rows = run_spec(&spec, Log::Keep).rows;
     let mean = rows[100..].iter().map(|r| r.nees.unwrap()).sum::<f64>() / (rows.len() - 100) as f64;
     assert!(mean < 6.0, "mean NEES {mean}");
 }

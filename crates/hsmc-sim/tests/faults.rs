@@ -251,7 +251,7 @@ fn gate_thresholds_are_chi_square_quantiles() {
 /// run that stops early.
 #[test]
 fn streamed_metrics_equal_the_logged_ones() {
-    use hsmc_sim::runner::{run_spec, run_streamed, spec_for};
+    use hsmc_sim::runner::{run_spec, spec_for, Log};
     let mut stopping = Config::default();
     let f = Fault::RotorLoss {
         rotor: 1,
@@ -264,9 +264,9 @@ fn streamed_metrics_equal_the_logged_ones() {
                 let src = ReferenceSource::Scenario(scenario);
                 let resolved = cfg.resolve(kind, scenario.name()).unwrap();
                 let spec = spec_for(&resolved, &src, kind).seed(4);
-                let logged = run_spec(&spec);
+                let logged = run_spec(&spec, Log::Keep);
                 let mut n = 0;
-                let streamed = run_streamed(&spec, &mut |_| n += 1);
+                let streamed = run_spec(&spec, Log::Stream(&mut |_| n += 1));
                 assert_eq!(n, logged.rows.len());
                 assert_eq!(streamed.metrics, logged.metrics, "{kind:?} {scenario:?}");
                 assert_eq!(streamed.divergence, logged.divergence);

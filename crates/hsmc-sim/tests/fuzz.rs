@@ -9,7 +9,7 @@
 
 use hsmc_core::controllers::ControllerKind;
 use hsmc_sim::config::Interpolation;
-use hsmc_sim::runner::{run_spec, spec_for};
+use hsmc_sim::runner::{run_spec, spec_for, Log};
 use hsmc_sim::user_reference::{ReferenceSource, Waypoints};
 use hsmc_sim::Config;
 use proptest::prelude::*;
@@ -159,7 +159,7 @@ fn parse_and_fly(text: &str) {
         };
         let mut spec = spec_for(&resolved, &src, kind);
         spec.duration = spec.duration.min(0.5);
-        let r = run_spec(&spec);
+        let r = run_spec(&spec, Log::Keep);
         if std::env::var("FUZZ_COUNT").is_ok() {
             eprintln!("FLEW");
         }

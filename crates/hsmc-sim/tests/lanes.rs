@@ -10,9 +10,9 @@ use hsmc_core::reference::Scenario;
 use hsmc_sim::faults::{Fault, FaultConfig};
 use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::output::csv_values;
-use hsmc_sim::runner::spec_for;
+use hsmc_sim::runner::{run_spec, spec_for, Log};
 use hsmc_sim::sim::lanes::{simulate_batch_width, width, widths};
-use hsmc_sim::sim::{simulate, Divergence, LogRow};
+use hsmc_sim::sim::{Divergence, LogRow};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
@@ -57,7 +57,9 @@ fn same_as_scalar(
     let mut diverged = 0;
     for (i, spec) in specs.iter().enumerate() {
         let mut rows: Rows = Vec::new();
-        let r = simulate(spec, &mut |row| rows.push(bits(row)));
+        let r = run_spec(spec, Log::Stream(&mut |row| rows.push(bits(row))))
+            .divergence
+            .map_or(Ok(()), Err);
         for (w, batch, res) in &batches {
             let what = format!("{what} (width {w})");
             lane_equals(&what, kind, seeds[i], (&batch[i], &res[i]), (&rows, &r));

@@ -4,9 +4,9 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::montecarlo::{
-    distributions, read_csv, run_batch, run_one, shard_range, write_csv, Perturbation,
+    distributions, read_csv, run_batch, shard_range, write_csv, Perturbation,
 };
-use hsmc_sim::runner::{run, run_spec, spec_for};
+use hsmc_sim::runner::{run, run_spec, spec_for, Log};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 
@@ -39,6 +39,7 @@ fn a_batch_member_is_the_single_run_with_its_seed() {
         &spec_for(&cfg, &src, ControllerKind::Chsmc)
             .seed(102)
             .plant(Some(p.plant(&cfg.vehicle, 102))),
+        Log::Keep,
     );
     let m = single.metrics.unwrap();
     assert_eq!(rows[2].seed, 102);
@@ -101,14 +102,8 @@ fn a_diverging_member_is_reported_not_fatal() {
     let mut cfg = Config::default();
     cfg.noise.torque_bias = [0.5, 0.0, 0.0];
     let src = ReferenceSource::Scenario(Scenario::Setpoint);
-    let r = run_one(
-        &cfg,
-        &src,
-        ControllerKind::Ahsmc,
-        0,
-        1,
-        &Perturbation::default(),
-    );
+    let p = Perturbation::default();
+    let r = run_batch(&cfg, &src, ControllerKind::Ahsmc, 1, 0..1, &p, &|| {}).remove(0);
     assert!(r.diverged && r.diverged_at.is_some_and(|t| t > 0.0 && t < 15.0));
 }
 

@@ -6,7 +6,8 @@ use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{Ekf, EkfImplementation, MeasurementModel};
 use hsmc_core::model::{integrate, Disturbance};
 use hsmc_core::reference::Scenario;
-use hsmc_sim::sim::{simulate, simulate_logged, RunSpec};
+use hsmc_sim::runner::{run_spec, Log};
+use hsmc_sim::sim::RunSpec;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use hsmc_studies::bench::sample_rows;
@@ -115,13 +116,16 @@ fn scenario(c: &mut Criterion) {
     let src = ReferenceSource::Scenario(Scenario::Square);
     let spec = |kind| RunSpec::new(&cfg, kind, &src, 60.0);
     g.bench_function("square/ahsmc/logged", |b| {
-        b.iter(|| black_box(simulate_logged(&spec(ControllerKind::Ahsmc))))
+        b.iter(|| black_box(run_spec(&spec(ControllerKind::Ahsmc), Log::Keep)))
     });
     g.bench_function("square/ahsmc/unlogged", |b| {
         b.iter_batched(
             || 0.0f64,
             |mut acc| {
-                let _ = simulate(&spec(ControllerKind::Ahsmc), &mut |r| acc += r.x[0]);
+                let _ = run_spec(
+                    &spec(ControllerKind::Ahsmc),
+                    Log::Stream(&mut |r| acc += r.x[0]),
+                );
                 black_box(acc)
             },
             BatchSize::SmallInput,

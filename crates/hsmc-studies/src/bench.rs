@@ -7,7 +7,8 @@ use hsmc_core::model::{integrate_with, Disturbance};
 use hsmc_core::reference::Scenario;
 use hsmc_sim::config::Config;
 use hsmc_sim::montecarlo::{run_batch, Perturbation};
-use hsmc_sim::sim::{simulate, simulate_baseline, simulate_logged, LogRow, RunSpec};
+use hsmc_sim::runner::{run_spec, Log};
+use hsmc_sim::sim::{LogRow, RunSpec};
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 use std::hint::black_box;
@@ -20,7 +21,7 @@ pub fn sample_rows(kind: ControllerKind, measurement: MeasurementModel) -> Vec<L
     cfg.ekf.measurement = measurement;
     let src = ReferenceSource::Scenario(Scenario::Square);
     let spec = RunSpec::new(&cfg, kind, &src, 20.0);
-    simulate_logged(&spec).0
+    run_spec(&spec, Log::Keep).rows
 }
 
 /// Median over `batches` of the mean time per call of `f` over `per_batch` calls.
@@ -75,9 +76,9 @@ pub fn plant_period_ns() -> f64 {
     })
 }
 
-/// (ms with `simulate`, which picks the AVX2 copy where the CPU has AVX2,
-/// ms with `simulate_baseline`) for one scenario with the default
-/// configuration, logging to memory,
+/// (ms of a run that picks the AVX2 copy of the loop where the CPU has
+/// AVX2, ms of one on the baseline copy) for one scenario with the default
+/// configuration, rows kept in memory and the metrics accumulated,
 /// timed alternately so that both see the same machine phase.
 pub fn scenario_pair_ms(s: Scenario, kind: ControllerKind) -> (f64, f64) {
     let cfg = Config::default();
@@ -87,12 +88,9 @@ pub fn scenario_pair_ms(s: Scenario, kind: ControllerKind) -> (f64, f64) {
     let time = |baseline: bool| {
         let t = Instant::now();
         let mut rows = Vec::with_capacity(steps);
-        let res = if baseline {
-            simulate_baseline(&spec, &mut |r| rows.push(*r))
-        } else {
-            simulate(&spec, &mut |r| rows.push(*r))
-        };
-        black_box((res.is_ok(), rows));
+        let spec = spec.baseline_isa(baseline);
+        let r = run_spec(&spec, Log::Stream(&mut |r| rows.push(*r)));
+        black_box((r.metrics, rows));
         t.elapsed().as_secs_f64() * 1e3
     };
     let (mut a, mut b) = (Vec::new(), Vec::new());

@@ -18,7 +18,7 @@ mod common;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::montecarlo::Perturbation;
-use hsmc_sim::runner::{run, run_spec, spec_for, RunResult};
+use hsmc_sim::runner::{run, run_spec, spec_for, Log, RunResult};
 use hsmc_sim::sim::lanes::{simulate_batch_width, widths};
 use hsmc_sim::sim::LogRow;
 use hsmc_sim::user_reference::ReferenceSource;
@@ -86,7 +86,7 @@ fn snapshot() -> Value {
             .plant(e.plant(&resolved, seed, true));
         runs.insert(
             format!("fault/{}/{}", e.name, kind.name()),
-            entry(&run_spec(&spec), FAULT_SAMPLE_EVERY),
+            entry(&run_spec(&spec, Log::Keep), FAULT_SAMPLE_EVERY),
         );
     }
     // The suite's cells (outcome fractions, medians) of every row over four

@@ -5,7 +5,7 @@ use crate::args::*;
 use hsmc_sim::config::check_steps;
 use hsmc_sim::output::read_noise_csv;
 use hsmc_sim::output::{csv_header, csv_line};
-use hsmc_sim::runner::{duration_field, run_streamed, spec_for};
+use hsmc_sim::runner::{duration_field, run_spec, spec_for, Log};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
@@ -50,21 +50,24 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     // The log streams to --out (through a temporary file renamed when the
     // run ends): memory does not grow with the duration.
     let r = match &a.out {
-        None => run_streamed(&spec, &mut |_| {}),
+        None => run_spec(&spec, Log::Stream(&mut |_| {})),
         Some(path) => {
             let mut result = None;
             write_atomic(path, "--out", |w| {
                 writeln!(w, "{}", csv_header().join(","))?;
                 let mut line = String::with_capacity(1024);
                 let mut failed: Option<std::io::Error> = None;
-                let r = run_streamed(&spec, &mut |row| {
-                    if failed.is_none() {
-                        csv_line(row, &mut line);
-                        if let Err(e) = writeln!(w, "{line}") {
-                            failed = Some(e);
+                let r = run_spec(
+                    &spec,
+                    Log::Stream(&mut |row| {
+                        if failed.is_none() {
+                            csv_line(row, &mut line);
+                            if let Err(e) = writeln!(w, "{line}") {
+                                failed = Some(e);
+                            }
                         }
-                    }
-                });
+                    }),
+                );
                 result = Some(r);
                 failed.map_or(Ok(()), Err)
             })?;

@@ -127,10 +127,12 @@ mod tests {
     #[test]
     fn values_are_the_lines_numbers() {
         let cfg = crate::config::presets::Preset::Default.config();
-        let r = hsmc_core::reference::Scenario::Square;
+        let r = crate::user_reference::ReferenceSource::Scenario(
+            hsmc_core::reference::Scenario::Square,
+        );
         for kind in [ControllerKind::Pid, ControllerKind::Chsmc] {
             let spec = crate::sim::RunSpec::new(&cfg, kind, &r, 0.5).seed(3);
-            let (rows, _) = crate::sim::simulate_logged(&spec);
+            let rows = crate::runner::run_spec(&spec, crate::runner::Log::Keep).rows;
             let (mut line, mut values) = (String::new(), Vec::new());
             for row in &rows {
                 csv_line(row, &mut line);

@@ -105,7 +105,19 @@ pub struct RunSpec<'a, R: Reference> {
     /// Recorded measurement noise to replay instead of the seeded draws
     /// (see [`NoiseSources::with_replay`]).
     pub noise_replay: Option<&'a [f64]>,
+    /// Run the copy of the loop compiled for the baseline target (SSE2 on
+    /// x86-64) even where the CPU has AVX2: the bench's pair and the test
+    /// that both copies agree bit for bit.
+    pub baseline_isa: bool,
 }
+
+// By hand: a derive would ask `R: Copy`, but only `&R` is held.
+impl<R: Reference> Clone for RunSpec<'_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R: Reference> Copy for RunSpec<'_, R> {}
 
 impl<'a, R: Reference> RunSpec<'a, R> {
     /// A run of `controller` on `reference` for `duration` seconds with
@@ -125,6 +137,7 @@ impl<'a, R: Reference> RunSpec<'a, R> {
             nees: false,
             plant: None,
             noise_replay: None,
+            baseline_isa: false,
         }
     }
     pub fn seed(mut self, seed: u64) -> Self {
@@ -142,6 +155,10 @@ impl<'a, R: Reference> RunSpec<'a, R> {
     }
     pub fn noise_replay(mut self, noise: Option<&'a [f64]>) -> Self {
         self.noise_replay = noise;
+        self
+    }
+    pub fn baseline_isa(mut self, on: bool) -> Self {
+        self.baseline_isa = on;
         self
     }
 }
@@ -194,35 +211,29 @@ impl<'r, R: Reference> ReferenceSeen<'r, R> {
 /// Runs one closed-loop simulation, handing every step to `sink`. Returns
 /// the divergence if the run stopped early; the rows already handed over
 /// stay valid. `spec.config` must already be resolved for the controller
-/// and scenario ([`Config::resolve`]); its patches are ignored here.
+/// and scenario ([`Config::resolve`]); its patches are ignored here. The
+/// public way in is [`crate::runner::run_spec`], which adds the metrics.
 ///
 /// On x86-64 CPUs with AVX2 the loop runs in a copy compiled for AVX2
-/// (4-wide instead of 2-wide vectors); it uses no fused multiply-add, so
-/// both copies give bit-identical results (tested).
-pub fn simulate<R: Reference>(
+/// (4-wide instead of 2-wide vectors) unless `spec.baseline_isa`; it uses
+/// no fused multiply-add, so both copies give bit-identical results
+/// (tested).
+pub(crate) fn simulate<R: Reference>(
     spec: &RunSpec<'_, R>,
     sink: &mut dyn FnMut(&LogRow),
 ) -> Result<(), Divergence> {
     #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
+    if !spec.baseline_isa && std::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX and AVX2, checked just above.
         return unsafe { simulate_avx2(spec, sink) };
     }
-    simulate_baseline(spec, sink)
+    simulate_body(spec, sink)
 }
 
 /// [`simulate`] compiled for AVX2 (and everything inlined into it).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx,avx2")]
 fn simulate_avx2<R: Reference>(
-    spec: &RunSpec<'_, R>,
-    sink: &mut dyn FnMut(&LogRow),
-) -> Result<(), Divergence> {
-    simulate_body(spec, sink)
-}
-
-/// [`simulate`] for the baseline target (SSE2 on x86-64), whatever the CPU.
-pub fn simulate_baseline<R: Reference>(
     spec: &RunSpec<'_, R>,
     sink: &mut dyn FnMut(&LogRow),
 ) -> Result<(), Divergence> {
@@ -240,14 +251,4 @@ fn simulate_body<R: Reference>(
         Err(Stop::Diverged(mut d)) => Err(d.swap_remove(0).1),
         Err(Stop::Filter(t, e)) => Err(Divergence::at(t, DivergenceKind::Ekf(e))),
     }
-}
-
-/// Runs and keeps every row in memory.
-pub fn simulate_logged<R: Reference>(
-    spec: &RunSpec<'_, R>,
-) -> (Vec<LogRow>, Result<(), Divergence>) {
-    let steps = (spec.duration / spec.config.simulation.ts).round() as usize + 1;
-    let mut rows = Vec::with_capacity(steps);
-    let res = simulate(spec, &mut |r| rows.push(*r));
-    (rows, res)
 }
