@@ -9,6 +9,7 @@ pub mod floor;
 pub mod leaderboard;
 pub mod published;
 pub mod suite;
+pub mod suite_outcome;
 pub mod suite_table;
 pub mod tune;
 pub mod tuned;

@@ -11,6 +11,11 @@ use hsmc_sim::montecarlo::{summary_batch, Member, Perturbation, RunSummary};
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 
+pub use crate::suite_outcome::{
+    classify, final_error, position_rmse, Outcome, HELD_FACTOR, HELD_FINAL_SLACK, HELD_SLACK,
+    LOST_FACTOR, LOST_FINAL, LOST_SLACK,
+};
+
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
 /// paper's 5.6e-4 N·s/m turns a 10 m/s wind into 5.6 mN (0.03 % of the
 /// hover thrust), which no controller notices; 0.3 N·s/m is the order of
@@ -18,24 +23,6 @@ use serde::Serialize;
 /// the paper's drag (a model mismatch that the fault-free baseline of
 /// these rows shares, so the rows measure the wind alone).
 pub const AIRFRAME_DRAG: f64 = 0.3;
-
-/// Held: position RMSE at most this factor of the fault-free run's plus
-/// [`HELD_SLACK`], and the final position error at most this factor of the
-/// fault-free one plus [`HELD_FINAL_SLACK`]. The final error matters because
-/// the set-point RMSE is dominated by the 12 m step: a 0.2 m steady offset
-/// moves it by under 1 %.
-pub const HELD_FACTOR: f64 = 1.2;
-/// Absolute slack of the held RMSE test (m): below a centimetre the factor
-/// would judge noise.
-pub const HELD_SLACK: f64 = 0.01;
-/// Absolute slack of the held final-error test (m).
-pub const HELD_FINAL_SLACK: f64 = 0.05;
-/// Degraded: position RMSE at most this factor plus [`LOST_SLACK`] and the
-/// final error at most [`LOST_FINAL`]; beyond either the run is lost.
-pub const LOST_FACTOR: f64 = 3.0;
-pub const LOST_SLACK: f64 = 0.1;
-/// Final position error (m) beyond which a run is lost.
-pub const LOST_FINAL: f64 = 1.0;
 
 /// One row of the suite.
 #[derive(Clone, Debug)]
@@ -288,43 +275,6 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         }
     }
     v
-}
-
-/// How a run fared against its fault-free run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    Held,
-    Degraded,
-    Lost,
-    Diverged,
-}
-
-/// Position RMSE (m) of a run: the norm over x, y, z.
-pub fn position_rmse(r: &RunSummary) -> f64 {
-    (r.rmse_x * r.rmse_x + r.rmse_y * r.rmse_y + r.rmse_z * r.rmse_z).sqrt()
-}
-
-/// Position error (m) at the last step.
-pub fn final_error(r: &RunSummary) -> f64 {
-    (r.final_x * r.final_x + r.final_y * r.final_y + r.final_z * r.final_z).sqrt()
-}
-
-pub fn classify(run: &RunSummary, baseline: &RunSummary) -> Outcome {
-    if run.diverged {
-        return Outcome::Diverged;
-    }
-    let (e, b) = (position_rmse(run), position_rmse(baseline));
-    let (f, fb) = (final_error(run), final_error(baseline));
-    if !e.is_finite() || !f.is_finite() {
-        Outcome::Diverged
-    } else if e <= HELD_FACTOR * b + HELD_SLACK && f <= HELD_FACTOR * fb + HELD_FINAL_SLACK {
-        Outcome::Held
-    } else if e <= LOST_FACTOR * b + LOST_SLACK && f <= LOST_FINAL {
-        Outcome::Degraded
-    } else {
-        Outcome::Lost
-    }
 }
 
 /// One cell of the table: a controller under one fault over N seeds.
