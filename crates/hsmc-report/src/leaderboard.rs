@@ -32,7 +32,10 @@ pub fn write_leaderboard_figure(
         }
     }
     let panels = scenarios.len().max(1);
-    let root = BitMapBackend::new(path, (420 * panels as u32 + 40, 520)).into_drawing_area();
+    // Wide enough for the title with one panel (about 11 px a character
+    // at 20 px).
+    let width = (420 * panels as u32 + 40).max(11 * title.chars().count() as u32 + 40);
+    let root = BitMapBackend::new(path, (width, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, (FONT, 20))
