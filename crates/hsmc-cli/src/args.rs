@@ -140,8 +140,6 @@ pub(crate) fn parse_seed_range(s: &str) -> Result<SeedRange, String> {
 
 /// Most worker threads `--jobs` accepts.
 pub(crate) const MAX_JOBS: usize = 256;
-/// Most runs in one batch (`--runs`).
-pub(crate) const MAX_RUNS: usize = 1_000_000_000;
 
 #[derive(Args)]
 pub(crate) struct FaultsArgs {

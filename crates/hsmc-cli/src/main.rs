@@ -37,11 +37,24 @@ fn main() -> ExitCode {
                     },
                 ));
             }
-            err!("error: {}", one_line(&e).trim_start_matches("error: "));
+            err!(
+                "error: {}",
+                hsmc_sim::error::tidy_message(one_line(&e).trim_start_matches("error: "))
+            );
             return ExitCode::from(EXIT_USAGE);
         }
     };
     hsmc_sim::sim::lanes::set_enabled(!cli.no_simd);
+    // Ctrl-C, SIGTERM and SIGHUP: the temporary files of outputs not yet in
+    // place and the lock files go; finished outputs and a batch's
+    // OUT.partial (for --resume) stay.
+    let _ = ctrlc::set_handler(|| {
+        hsmc_sim::output::remove_temporaries();
+        eprintln!(
+            "interrupted: temporary files removed (a batch's OUT.partial is kept for --resume)"
+        );
+        std::process::exit(130);
+    });
     let res = match &cli.command {
         Command::Run(a) => commands::cmd_run(a),
         Command::Compare(a) => commands::cmd_compare(a),
@@ -60,7 +73,10 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             let code = if e.is::<UsageError>() { EXIT_USAGE } else { 1 };
-            err!("error: {}", format!("{e:#}").replace('\n', " "));
+            err!(
+                "error: {}",
+                hsmc_sim::error::tidy_message(&format!("{e:#}"))
+            );
             code
         }
     };

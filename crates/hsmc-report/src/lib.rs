@@ -24,6 +24,8 @@ pub enum ReportError {
     Recovery(#[from] noise_recovery::RecoveryError),
     #[error(transparent)]
     Config(#[from] hsmc_sim::config::ConfigError),
+    #[error(transparent)]
+    Output(#[from] hsmc_sim::output::SetError),
     #[error("cannot write {path}: {source}")]
     Io {
         path: PathBuf,

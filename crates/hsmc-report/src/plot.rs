@@ -372,10 +372,23 @@ pub struct Figure {
     pub title: String,
 }
 
+/// The files [`write_scenario_figures`] writes, in its order.
+pub fn scenario_figure_files(prefix: &str, scenario: &str, format: Format) -> Vec<String> {
+    crate::signals::SIGNALS
+        .iter()
+        .map(|s| s.key)
+        .chain(["3d"])
+        .map(|k| format!("{prefix}{scenario}_{k}.{}", format.ext()))
+        .collect()
+}
+
 /// Writes the paper's 16 figures and the 3D path of one scenario into
-/// `out`, files named `{prefix}{scenario}_{signal}.{ext}`; the published
-/// curves of `published` (if any) are overlaid dashed.
+/// `out` through `set` (they replace the old ones when it commits), files
+/// named as [`scenario_figure_files`]; the published curves of `published`
+/// (if any) are overlaid dashed.
+#[allow(clippy::too_many_arguments)]
 pub fn write_scenario_figures(
+    set: &mut hsmc_sim::output::OutputSet,
     out: &Path,
     prefix: &str,
     scenario: &str,
@@ -392,12 +405,16 @@ pub fn write_scenario_figures(
         };
         let file = format!("{prefix}{scenario}_{}.{}", sig.key, format.ext());
         let title = format!("{scenario}: {} ({preset} preset)", sig.title);
-        plot_signal(&out.join(&file), format, &title, sig, runs, pubc.as_ref())?;
+        set.write_path(&out.join(&file), |p| {
+            plot_signal(p, format, &title, sig, runs, pubc.as_ref())
+        })?;
         figs.push(Figure { file, title });
     }
     let file = format!("{prefix}{scenario}_3d.{}", format.ext());
     let title = format!("{scenario}: 3D path ({preset} preset)");
-    plot_trajectory_3d(&out.join(&file), format, &title, runs)?;
+    set.write_path(&out.join(&file), |p| {
+        plot_trajectory_3d(p, format, &title, runs)
+    })?;
     figs.push(Figure { file, title });
     Ok(figs)
 }

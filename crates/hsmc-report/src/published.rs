@@ -24,6 +24,13 @@ pub fn path_for(dir: &Path, scenario: &str, key: &str) -> PathBuf {
     dir.join(format!("{scenario}_{key}.csv"))
 }
 
+/// Whether `dir` holds the published curves of any figure of `scenario`.
+pub fn has_curves(dir: &Path, scenario: &str) -> bool {
+    crate::signals::SIGNALS
+        .iter()
+        .any(|s| path_for(dir, scenario, s.key).exists())
+}
+
 impl PublishedCurves {
     /// Reads one figure's curves; `Ok(None)` if the file does not exist.
     pub fn load(dir: &Path, scenario: &str, key: &str) -> Result<Option<Self>, PublishedError> {

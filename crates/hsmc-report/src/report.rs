@@ -251,8 +251,10 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// Writes the report into `out`; returns the HTML's path.
+/// Writes the report into `out` through `set` (its files replace the old
+/// ones when the caller commits it); returns the HTML's path.
 pub fn write_report(
+    set: &mut hsmc_sim::output::OutputSet,
     out: &Path,
     published: Option<&Path>,
     seed: u64,
@@ -319,6 +321,7 @@ pub fn write_report(
             let overlay = if preset == "paper" { published } else { None };
             let prefix = format!("{preset}_");
             for f in write_scenario_figures(
+                set,
                 &figdir,
                 &prefix,
                 s.name(),
@@ -333,7 +336,7 @@ pub fn write_report(
     }
     let md = ablation_markdown(seed)?;
     let ablation = out.join("ablation.md");
-    std::fs::write(&ablation, &md).map_err(ReportError::io(&ablation))?;
+    set.write(&ablation, |w| w.write_all(md.as_bytes()))?;
     let _ = writeln!(
         html,
         "<h2>What each correction changes</h2>\n{}",
@@ -341,7 +344,7 @@ pub fn write_report(
     );
     html.push_str("</body></html>\n");
     let path = out.join("report.html");
-    std::fs::write(&path, html).map_err(ReportError::io(&path))?;
+    set.write(&path, |w| w.write_all(html.as_bytes()))?;
     Ok(path)
 }
 

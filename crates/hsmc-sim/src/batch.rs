@@ -104,7 +104,7 @@ where
             out
         })
         .collect();
-    let mut per: Vec<Vec<F::Out>> = batches.iter().map(|b| Vec::with_capacity(b.runs)).collect();
+    let mut per: Vec<Vec<F::Out>> = batches.iter().map(|_| Vec::new()).collect();
     for (&(b, _, _), out) in groups.iter().zip(outs) {
         per[b].extend(out);
     }

@@ -22,3 +22,42 @@ pub fn read_capped(path: &std::path::Path) -> std::io::Result<Vec<u8>> {
     }
     Ok(buf)
 }
+
+/// Longest line of a streamed input (a row of a Monte Carlo file).
+pub const MAX_LINE_BYTES: usize = 64 << 10;
+
+/// Opens a line-oriented input to stream (any size), refusing a folder;
+/// a line longer than [`MAX_LINE_BYTES`] is an error, so a device without
+/// newlines (/dev/zero) is not buffered without end.
+pub fn open_lines(path: &std::path::Path) -> std::io::Result<impl std::io::Read> {
+    let f = std::fs::File::open(path)?;
+    if f.metadata()?.is_dir() {
+        return Err(std::io::Error::other("is a directory"));
+    }
+    Ok(LineCapped {
+        inner: std::io::BufReader::new(f),
+        run: 0,
+    })
+}
+
+struct LineCapped<R> {
+    inner: R,
+    /// Bytes since the last newline.
+    run: usize,
+}
+
+impl<R: std::io::Read> std::io::Read for LineCapped<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            self.run = if b == b'\n' { 0 } else { self.run + 1 };
+            if self.run > MAX_LINE_BYTES {
+                return Err(std::io::Error::other(format!(
+                    "a line longer than {} KiB",
+                    MAX_LINE_BYTES >> 10
+                )));
+            }
+        }
+        Ok(n)
+    }
+}

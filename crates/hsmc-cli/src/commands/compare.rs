@@ -7,9 +7,21 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     hsmc_sim::runner::check_logged(&cfg, &reference).map_err(usage)?;
+    let mut set = output_set(a.common.config.as_deref(), &cfg, &[]);
+    let files = |d: &Path, kind: ControllerKind| {
+        let stem = format!("{}_{}", reference.name(), kind.name());
+        (
+            d.join(format!("{stem}.csv")),
+            d.join(format!("{stem}.json")),
+        )
+    };
     if let Some(d) = &a.out_dir {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+        for kind in ControllerKind::ALL {
+            let (csv, json) = files(d, kind);
+            declare(&mut set, &[("--out-dir", &csv), ("--out-dir", &json)])?;
+        }
     }
     out!(
         "Scenario {} ({} s, seed {}, preset {}), all controllers:\n",
@@ -23,22 +35,13 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
     for kind in ControllerKind::ALL {
         let r = run(&cfg, &reference, kind, a.common.seed).map_err(usage)?;
         if let Some(d) = &a.out_dir {
-            let stem = format!("{}_{}", reference.name(), kind.name());
-            let (csv, json) = (
-                d.join(format!("{stem}.csv")),
-                d.join(format!("{stem}.json")),
-            );
-            if let Some(c) = &a.common.config {
-                check_distinct(
-                    &[("--config", c)],
-                    &[("--out-dir", &csv), ("--out-dir", &json)],
-                )?;
-            }
-            write_outputs(&r, Some(&csv), Some(&json))?;
+            let (csv, json) = files(d, kind);
+            stage_run(&mut set, &r, Some(&csv), Some(&json))?;
         }
         out!("{}", table_row(&r));
         code = code.max(report_divergence(&r));
     }
+    set.commit().map_err(set_error)?;
     if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("{row}");
     }

@@ -7,7 +7,8 @@ use hsmc_studies::suite::{run_suite, standard_suite};
 use hsmc_studies::suite_table::{legend, markdown_table};
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
-    check_runs_jobs(a.runs, a.jobs)?;
+    check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
+    let last = last_seed(a.seed, a.runs)?;
     let cfg = load_config(a.preset, a.config.as_deref())?;
     let controllers: Vec<ControllerKind> = match a.controller {
         Some(k) => vec![k],
@@ -21,9 +22,13 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
             d.join(format!("{stem}.png")),
         ]
     });
-    if let Some(d) = &a.out_dir {
+    let mut set = output_set(a.config.as_deref(), &cfg, &[]);
+    if let (Some(d), Some(files)) = (&a.out_dir, &out_files) {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+        for f in files {
+            declare(&mut set, &[("--out-dir", f)])?;
+        }
     }
     let suite = standard_suite();
     let reference = ReferenceSource::Scenario(a.scenario);
@@ -49,7 +54,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         cfg.simulation.durations.of(a.scenario),
         a.preset,
         a.seed,
-        a.seed + a.runs as u64 - 1,
+        last,
         legend(),
     );
     out!("{}", markdown_table(&cells, &controllers));
@@ -62,20 +67,23 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         );
     }
     if let Some([csv_path, json_path, png]) = &out_files {
-        write_atomic(csv_path, "--out-dir", |w| {
+        set.write(csv_path, |w| {
             let mut wr = csv::Writer::from_writer(w);
             for c in &cells {
                 wr.serialize(c).map_err(std::io::Error::other)?;
             }
             wr.flush()
-        })?;
-        write_json_pretty(json_path, "--out-dir", &cells)?;
+        })
+        .map_err(set_error)?;
+        stage_json_pretty(&mut set, json_path, &cells)?;
         let title = format!(
             "Fault suite, scenario {} ({} seeds)",
             a.scenario.name(),
             a.runs
         );
-        write_fault_heatmap(png, &title, &cells).map_err(|e| anyhow::anyhow!("{e}"))?;
+        set.write_path(png, |p| write_fault_heatmap(p, &title, &cells))
+            .map_err(set_error)?;
+        set.commit().map_err(set_error)?;
     }
     Ok(0)
 }

@@ -37,19 +37,8 @@ fn pick_conditions(list: &str) -> Result<Vec<Condition>> {
 }
 
 pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
-    check_runs_jobs(a.runs, a.jobs)?;
-    if a.runs > MAX_LEADERBOARD_RUNS {
-        return Err(usage(format!(
-            "--runs must be in 1..={MAX_LEADERBOARD_RUNS} (got {})",
-            a.runs
-        )));
-    }
-    let last = a.seed.checked_add(a.runs as u64 - 1).ok_or_else(|| {
-        usage(format!(
-            "--seed {} + --runs {} passes the largest seed",
-            a.seed, a.runs
-        ))
-    })?;
+    check_runs_jobs(a.runs, MAX_LEADERBOARD_RUNS, a.jobs)?;
+    let last = last_seed(a.seed, a.runs)?;
     if a.seed <= *TRAINING_SEEDS.end() && last >= *TRAINING_SEEDS.start() {
         eprintln!(
             "warning: seeds {}..{last} overlap the training seeds 0..9 of the tuned gains",
@@ -60,10 +49,18 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let paper = Config::default();
     let published = Config::paper();
     let (tuned, tuned_name) = match &a.tuned {
-        Some(p) => (
-            paper.overlay_file(p).map_err(usage)?,
-            p.display().to_string(),
-        ),
+        Some(p) => {
+            let bytes = hsmc_sim::files::read_capped(p)
+                .map_err(|e| usage(format!("--tuned {}: {e}", p.display())))?;
+            let text = String::from_utf8(bytes)
+                .map_err(|_| usage(format!("--tuned {}: not UTF-8 text", p.display())))?;
+            let name = p.display().to_string();
+            let patch: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+                usage(format!("--tuned {name}: {}", e.message().trim()))
+            })?;
+            hsmc_studies::tuned::gains_only(&patch, &format!("--tuned {name}")).map_err(usage)?;
+            (paper.overlay_toml(&text, &name).map_err(usage)?, name)
+        }
         None => (
             paper
                 .overlay_toml(TUNED_TOML, "configs/tuned.toml")
@@ -75,17 +72,17 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         .out_dir
         .as_ref()
         .map(|d| ["md", "csv", "json", "png"].map(|e| d.join(format!("leaderboard.{e}"))));
+    let mut inputs = Vec::new();
+    if let Some(t) = &a.tuned {
+        inputs.push(("--tuned", t.as_path()));
+    }
+    let mut set = output_set(None, &tuned, &inputs);
     if let (Some(d), Some(f)) = (&a.out_dir, &files) {
-        let mut inputs = Vec::new();
-        if let Some(t) = &a.tuned {
-            inputs.push(("--tuned", t.as_path()));
-        }
-        let outs: Vec<(&str, &Path)> = f.iter().map(|p| ("--out-dir", p.as_path())).collect();
-        check_distinct(&inputs, &outs)?;
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
-        hsmc_sim::output::check_writable(&f[0])
-            .with_context(|| format!("cannot write --out-dir {}", d.display()))?;
+        for p in f {
+            declare(&mut set, &[("--out-dir", p)])?;
+        }
     }
     let total = (a.scenarios.0.len() * conditions.len() * 10 * a.runs) as u64;
     let (bar, pool) = progress_and_pool(total, a.jobs)?;
@@ -115,8 +112,9 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     );
     out!("{doc}");
     if let Some([md, csv_path, json_path, png]) = &files {
-        write_atomic(md, "--out-dir", |w| w.write_all(doc.as_bytes()))?;
-        write_atomic(csv_path, "--out-dir", |w| {
+        set.write(md, |w| w.write_all(doc.as_bytes()))
+            .map_err(set_error)?;
+        set.write(csv_path, |w| {
             let mut wr = csv::WriterBuilder::new().has_headers(false).from_writer(w);
             wr.write_record(hsmc_studies::leaderboard::CSV_HEADER)
                 .map_err(std::io::Error::other)?;
@@ -125,14 +123,18 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
                     .map_err(std::io::Error::other)?;
             }
             wr.flush()
-        })?;
-        write_json_pretty(json_path, "--out-dir", &cells)?;
+        })
+        .map_err(set_error)?;
+        stage_json_pretty(&mut set, json_path, &cells)?;
         let title = format!(
             "Position RMSE, nominal, seeds {}..{last} (95 % bootstrap intervals)",
             a.seed
         );
-        write_leaderboard_figure(png, &title, &cells, Some(floor.position))
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        set.write_path(png, |p| {
+            write_leaderboard_figure(p, &title, &cells, Some(floor.position))
+        })
+        .map_err(set_error)?;
+        set.commit().map_err(set_error)?;
     }
     Ok(0)
 }

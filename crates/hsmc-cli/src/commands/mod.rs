@@ -24,7 +24,7 @@ pub(crate) use reproduce::cmd_reproduce;
 pub(crate) use run::cmd_run;
 pub(crate) use tune::cmd_tune;
 
-use crate::args::{ScenarioArg, MAX_JOBS, MAX_RUNS};
+use crate::args::{ScenarioArg, MAX_JOBS};
 use crate::exit::{usage, EXIT_DIVERGED};
 use anyhow::{Context, Result};
 use hsmc_core::controllers::ControllerKind;
@@ -33,7 +33,7 @@ use hsmc_report::plot::{write_scenario_figures, Format, Series};
 use hsmc_sim::config::Preset;
 use hsmc_sim::montecarlo::{self as mc, RunSummary};
 use hsmc_sim::output::markdown::{table_row, TABLE_HEAD};
-use hsmc_sim::output::{write_csv, write_json};
+use hsmc_sim::output::{OutputSet, SetError};
 use hsmc_sim::runner::{run, RunResult};
 use hsmc_sim::shared;
 use hsmc_sim::user_reference::ReferenceSource;
@@ -101,12 +101,22 @@ pub(crate) fn progress_and_pool(
     Ok((bar, pool))
 }
 
-/// `--runs` and `--jobs` within their bounds.
-pub(crate) fn check_runs_jobs(runs: usize, jobs: Option<usize>) -> Result<()> {
-    if runs == 0 || runs > MAX_RUNS {
-        return Err(usage(format!(
-            "--runs must be in 1..={MAX_RUNS} (got {runs})"
-        )));
+/// The last seed of `runs` seeds from `seed`, refused past the largest
+/// (seeds never wrap around to 0).
+pub(crate) fn last_seed(seed: u64, runs: usize) -> Result<u64> {
+    hsmc_sim::montecarlo::last_seed(seed, runs).ok_or_else(|| {
+        usage(format!(
+            "--seed {seed} + --runs {runs} passes the largest seed {}",
+            u64::MAX
+        ))
+    })
+}
+
+/// `--runs` (at most `max`, the command's memory cap) and `--jobs` within
+/// their bounds.
+pub(crate) fn check_runs_jobs(runs: usize, max: usize, jobs: Option<usize>) -> Result<()> {
+    if runs == 0 || runs > max {
+        return Err(usage(format!("--runs must be in 1..={max} (got {runs})")));
     }
     if let Some(j) = jobs {
         if j == 0 || j > MAX_JOBS {
@@ -116,78 +126,79 @@ pub(crate) fn check_runs_jobs(runs: usize, jobs: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-/// Writes `path` atomically ([`hsmc_sim::output::write_atomic`]); errors
-/// name the flag.
-pub(crate) fn write_atomic(
-    path: &Path,
-    flag: &str,
-    f: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
-) -> Result<()> {
-    hsmc_sim::output::write_atomic(path, f)
-        .with_context(|| format!("cannot write {flag} {}", path.display()))
+/// The outputs of a command, its inputs recorded: `--config`, the custom
+/// reference file it names and `extra` (see [`OutputSet`]).
+pub(crate) fn output_set(
+    config: Option<&Path>,
+    cfg: &Config,
+    extra: &[(&str, &Path)],
+) -> OutputSet {
+    let mut set = OutputSet::new();
+    if let Some(c) = config {
+        set.input("--config", c);
+    }
+    if !cfg.custom_reference.file.is_empty() {
+        set.input(
+            "custom_reference.file",
+            Path::new(&cfg.custom_reference.file),
+        );
+    }
+    for (flag, p) in extra {
+        set.input(flag, p);
+    }
+    set
 }
 
-/// Writes `value` as pretty JSON (with a final newline) atomically.
-pub(crate) fn write_json_pretty(
+/// A refused output is a usage error (exit 2); a refusing file system is not.
+pub(crate) fn set_error(e: SetError) -> anyhow::Error {
+    if e.is_usage() {
+        usage(e.to_string())
+    } else {
+        anyhow::anyhow!("{e}")
+    }
+}
+
+/// Declares `outputs` (flag, path) in `set`, before any work.
+pub(crate) fn declare(set: &mut OutputSet, outputs: &[(&str, &Path)]) -> Result<()> {
+    for (flag, p) in outputs {
+        set.output(flag, p).map_err(set_error)?;
+    }
+    Ok(())
+}
+
+/// Writes a run's log (CSV) and metrics (JSON) into `set`.
+pub(crate) fn stage_run(
+    set: &mut OutputSet,
+    r: &RunResult,
+    csv: Option<&Path>,
+    json: Option<&Path>,
+) -> Result<()> {
+    if let Some(p) = csv {
+        set.write(p, |w| {
+            hsmc_sim::output::csv::write_csv_to(w, &r.rows).map_err(std::io::Error::other)
+        })
+        .map_err(set_error)?;
+    }
+    if let Some(p) = json {
+        let text = hsmc_sim::output::json::to_json(&hsmc_sim::output::RunReport::of(r))
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        set.write(p, |w| w.write_all((text + "\n").as_bytes()))
+            .map_err(set_error)?;
+    }
+    Ok(())
+}
+
+/// Writes `value` as pretty JSON (with a final newline) into `set`.
+pub(crate) fn stage_json_pretty(
+    set: &mut OutputSet,
     path: &Path,
-    flag: &str,
     value: &impl serde::Serialize,
 ) -> Result<()> {
-    write_atomic(path, flag, |w| {
+    set.write(path, |w| {
         serde_json::to_writer_pretty(&mut *w, value).map_err(std::io::Error::other)?;
         writeln!(w)
     })
-}
-
-/// The path a file would have once created: the canonical parent joined
-/// with the file name (so `./a.csv` and `a.csv` compare equal).
-fn identity(p: &Path) -> PathBuf {
-    if let Ok(c) = p.canonicalize() {
-        return c;
-    }
-    let parent = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    match (parent.canonicalize(), p.file_name()) {
-        (Ok(d), Some(n)) => d.join(n),
-        _ => p.to_path_buf(),
-    }
-}
-
-/// No output replaces an input or another output of the same command.
-pub(crate) fn check_distinct(inputs: &[(&str, &Path)], outputs: &[(&str, &Path)]) -> Result<()> {
-    for (i, (flag, out)) in outputs.iter().enumerate() {
-        let id = identity(out);
-        for (in_flag, input) in inputs {
-            if identity(input) == id {
-                return Err(usage(format!(
-                    "{flag} {} is the input {in_flag}: it would be overwritten",
-                    out.display()
-                )));
-            }
-        }
-        for (other_flag, other) in &outputs[..i] {
-            if identity(other) == id {
-                return Err(usage(format!(
-                    "{flag} {} is also {other_flag}: one output would replace the other",
-                    out.display()
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
-pub(crate) fn write_outputs(r: &RunResult, csv: Option<&Path>, json: Option<&Path>) -> Result<()> {
-    if let Some(p) = csv {
-        write_csv(p, &r.rows).with_context(|| format!("cannot write --out {}", p.display()))?;
-    }
-    if let Some(p) = json {
-        write_json(p, &hsmc_sim::output::RunReport::of(r))
-            .with_context(|| format!("cannot write --metrics {}", p.display()))?;
-    }
-    Ok(())
+    .map_err(set_error)
 }
 
 pub(crate) fn report_divergence(r: &RunResult) -> u8 {
@@ -223,8 +234,10 @@ pub(crate) fn run_all(
         .collect()
 }
 
-/// The 16 figures and the 3D path of one scenario; returns how many.
+/// The 16 figures and the 3D path of one scenario, into `set`; returns
+/// how many.
 pub(crate) fn write_figures(
+    set: &mut OutputSet,
     out: &Path,
     scenario: Scenario,
     preset: &str,
@@ -233,8 +246,20 @@ pub(crate) fn write_figures(
     format: Format,
 ) -> Result<usize> {
     let series = Series::first_of(runs);
-    let figs = write_scenario_figures(out, "", scenario.name(), preset, &series, published, format)
-        .map_err(usage)?;
+    let figs = write_scenario_figures(
+        set,
+        out,
+        "",
+        scenario.name(),
+        preset,
+        &series,
+        published,
+        format,
+    )
+    .map_err(|e| match e {
+        hsmc_report::ReportError::Output(e) => set_error(e),
+        e => usage(e),
+    })?;
     Ok(figs.len())
 }
 

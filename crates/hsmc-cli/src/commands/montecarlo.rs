@@ -7,7 +7,8 @@ use hsmc_sim::montecarlo::{self, BatchId};
 use std::sync::Mutex;
 
 pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
-    check_runs_jobs(a.runs, a.jobs)?;
+    check_runs_jobs(a.runs, montecarlo::MAX_BATCH_RUNS, a.jobs)?;
+    last_seed(a.common.seed, a.runs)?;
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
@@ -15,6 +16,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
         &hsmc_sim::runner::duration_field(&reference),
         hsmc_sim::runner::duration_of(&resolved, &reference),
         resolved.simulation.ts,
+        resolved.simulation.substeps,
     )
     .map_err(usage)?;
     let (i, k) = a.shard.unwrap_or((1, 1));
@@ -25,6 +27,14 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
             a.runs, a.runs
         )));
     }
+    if range.len() > montecarlo::MAX_RUNS {
+        return Err(usage(format!(
+            "--runs {}: {} runs in one process, more than the cap of {} (each run's summary is kept in memory): split the batch with --shard",
+            a.runs,
+            range.len(),
+            montecarlo::MAX_RUNS
+        )));
+    }
     let perturb = a.perturb.unwrap_or_default();
     let id = BatchId {
         scenario: reference.name().to_string(),
@@ -33,13 +43,14 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
         base_seed: a.common.seed,
         batch_runs: a.runs,
         perturb: perturb.spec(),
+        config: montecarlo::config_digest(&resolved),
     };
     // The output is checked (and its partial file opened) before any run.
     let (partial, done) = match &a.out {
         Some(out) => {
-            if let Some(c) = &a.common.config {
-                check_distinct(&[("--config", c)], &[("--out", out)])?;
-            }
+            let mut set = output_set(a.common.config.as_deref(), &cfg, &[]);
+            set.output_with("--out", out, &[".partial", ".lock"])
+                .map_err(set_error)?;
             let (p, done) =
                 PartialBatch::open(out, a.resume, &id, &range).map_err(partial_error)?;
             (Some(p), done)
@@ -65,6 +76,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
                 r.preset = id.preset.clone();
                 r.batch_runs = id.batch_runs;
                 r.perturb = id.perturb.clone();
+                r.config = id.config.clone();
                 match &partial {
                     Some(p) => p.append(&r),
                     None => rows.lock().unwrap_or_else(|e| e.into_inner()).push(r),
@@ -112,7 +124,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
 fn partial_error(e: PartialError) -> anyhow::Error {
     match e {
         PartialError::Resume(_) => usage(e.to_string()),
-        PartialError::Io(_) => anyhow::anyhow!("{e}"),
+        PartialError::Io(_) | PartialError::Busy(_) => anyhow::anyhow!("{e}"),
     }
 }
 
@@ -123,11 +135,10 @@ pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
         if let (Some(first), Some(other)) = (rows.first(), more.first()) {
             if first.batch() != other.batch() {
                 return Err(usage(format!(
-                    "{} is another batch ({:?}) than {} ({:?})",
+                    "{} is another batch than {} ({})",
                     f.display(),
-                    other.batch(),
                     a.files[0].display(),
-                    first.batch()
+                    first.batch().differences(&other.batch())
                 )));
             }
         }
@@ -141,6 +152,24 @@ pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
             "warning: {} duplicate run indices dropped (overlapping shards?)",
             before - rows.len()
         );
+    }
+    if let Some(r) = rows
+        .iter()
+        .find(|r| r.batch_runs == 0 || r.index >= r.batch_runs)
+    {
+        return Err(usage(format!(
+            "run {} of a batch of {} runs: not a row hsmc montecarlo writes (index past the batch)",
+            r.index, r.batch_runs
+        )));
+    }
+    if let Some(r) = rows
+        .iter()
+        .find(|r| r.base_seed.checked_add(r.index as u64) != Some(r.seed))
+    {
+        return Err(usage(format!(
+            "run {} has seed {}, not base_seed {} + its index: not a row hsmc montecarlo writes",
+            r.index, r.seed, r.base_seed
+        )));
     }
     let batch = rows[0].batch_runs;
     if batch > rows.len() {

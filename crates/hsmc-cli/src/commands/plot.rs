@@ -2,17 +2,34 @@
 
 use super::*;
 use crate::args::*;
+use hsmc_report::plot::scenario_figure_files;
 
 pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     let cfg = load_config(a.preset, a.config.as_deref())?;
-    let runs = run_all(&cfg, a.scenario, &[a.seed])?;
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
+    let mut set = output_set(a.config.as_deref(), &cfg, &[]);
+    for f in scenario_figure_files("", a.scenario.name(), a.format) {
+        declare(&mut set, &[("--out-dir", &a.out_dir.join(f))])?;
+    }
     let dir = reference_dir(a.reference_dir.as_deref())?;
+    if let (Some(flag), Some(d)) = (&a.reference_dir, &dir) {
+        // As `reproduce`: a folder given that holds none of the curves.
+        if !hsmc_report::published::has_curves(d, a.scenario.name()) {
+            return Err(usage(format!(
+                "--reference-dir {}: no published curves for scenario {} (files {}_<signal>uav.csv)",
+                flag.display(),
+                a.scenario.name(),
+                a.scenario.name()
+            )));
+        }
+    }
+    let runs = run_all(&cfg, a.scenario, &[a.seed])?;
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; figures without them");
     }
     let n = write_figures(
+        &mut set,
         &a.out_dir,
         a.scenario,
         a.preset.name(),
@@ -20,6 +37,7 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
         dir.as_deref(),
         a.format,
     )?;
+    set.commit().map_err(set_error)?;
     out!("wrote {n} figures to {}", a.out_dir.display());
     Ok(runs
         .iter()

@@ -4,28 +4,44 @@ use super::*;
 use crate::args::*;
 use crate::exit::EXIT_DEVIATES;
 use hsmc_report::{noise_recovery, reproduce};
-use hsmc_sim::output::write_noise_csv;
+use hsmc_sim::output::noise::write_noise_csv_to;
 
 pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     let cfg = load_config(Preset::Paper, a.config.as_deref())?;
     let dir = reference_dir(a.reference_dir.as_deref())?;
+    let mut set = output_set(a.config.as_deref(), &cfg, &[]);
+    let name = a.scenario.name();
+    if let Some(d) = &a.out_dir {
+        std::fs::create_dir_all(d)
+            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+        let mut files: Vec<String> = ControllerKind::ALL
+            .iter()
+            .map(|k| format!("{name}_{}.csv", k.name()))
+            .collect();
+        for f in [
+            "deviations.json",
+            "deviations_replayed.json",
+            "published_noise.csv",
+        ] {
+            files.push(format!("{name}_{f}"));
+        }
+        for f in files {
+            declare(&mut set, &[("--out-dir", &d.join(f))])?;
+        }
+    }
     let runs = run_all(&cfg, a.scenario, &reproduce::SPREAD_SEEDS)?;
     let mut code = 0;
     for (_, rs) in &runs {
         code = code.max(report_divergence(&rs[0]));
     }
     if let Some(d) = &a.out_dir {
-        std::fs::create_dir_all(d)
-            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
         for (k, rs) in &runs {
-            write_outputs(
-                &rs[0],
-                Some(&d.join(format!("{}_{}.csv", a.scenario.name(), k.name()))),
-                None,
-            )?;
+            let csv = d.join(format!("{name}_{}.csv", k.name()));
+            stage_run(&mut set, &rs[0], Some(&csv), None)?;
         }
     }
     let Some(dir) = dir else {
+        set.commit().map_err(set_error)?;
         out!("{NO_PUBLISHED_CURVES}; runs done, nothing compared");
         return Ok(code);
     };
@@ -39,6 +55,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
         )));
     }
     if devs.is_empty() {
+        set.commit().map_err(set_error)?;
         out!(
             "no published curves for scenario {} in {}",
             a.scenario.name(),
@@ -55,12 +72,10 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     );
     out!("{}", reproduce::table(&devs).trim_end());
     if let Some(d) = &a.out_dir {
-        write_json(
-            &d.join(format!("{}_deviations.json", a.scenario.name())),
-            &devs,
-        )?;
+        stage_json_pretty(&mut set, &d.join(format!("{name}_deviations.json")), &devs)?;
     }
-    replayed_comparison(&cfg, &dir, a)?;
+    replayed_comparison(&mut set, &cfg, &dir, a)?;
+    set.commit().map_err(set_error)?;
     let bad = devs.iter().filter(|d| !d.pass).count();
     if bad > 0 {
         err!(
@@ -74,7 +89,12 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
 
 /// The same comparison with the published runs' own noise, recovered from
 /// their HSMC curves: what is left is the model, not the noise.
-fn replayed_comparison(cfg: &Config, dir: &Path, a: &ReproduceArgs) -> Result<()> {
+fn replayed_comparison(
+    set: &mut OutputSet,
+    cfg: &Config,
+    dir: &Path,
+    a: &ReproduceArgs,
+) -> Result<()> {
     let src = ReferenceSource::Scenario(a.scenario);
     let Some((noise, runs)) = noise_recovery::replayed_runs(dir, &src, cfg).map_err(usage)? else {
         out!("\n(no HSMC position and estimated-position curves: the published noise cannot be recovered)");
@@ -93,15 +113,16 @@ fn replayed_comparison(cfg: &Config, dir: &Path, a: &ReproduceArgs) -> Result<()
     );
     out!("{}", reproduce::replay_table(&devs).trim_end());
     if let Some(d) = &a.out_dir {
-        write_json(
-            &d.join(format!("{}_deviations_replayed.json", a.scenario.name())),
+        let name = a.scenario.name();
+        stage_json_pretty(
+            set,
+            &d.join(format!("{name}_deviations_replayed.json")),
             &devs,
         )?;
-        write_noise_csv(
-            &d.join(format!("{}_published_noise.csv", a.scenario.name())),
-            cfg.simulation.ts,
-            &noise.samples,
-        )?;
+        set.write(&d.join(format!("{name}_published_noise.csv")), |w| {
+            write_noise_csv_to(w, cfg.simulation.ts, &noise.samples)
+        })
+        .map_err(set_error)?;
     }
     Ok(())
 }

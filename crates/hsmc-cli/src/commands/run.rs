@@ -9,17 +9,11 @@ use hsmc_sim::runner::{duration_field, run_spec, spec_for, Log};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
-    let mut inputs: Vec<(&str, &Path)> = Vec::new();
-    if let Some(c) = &a.common.config {
-        inputs.push(("--config", c));
-    }
+    let mut extra: Vec<(&str, &Path)> = Vec::new();
     if let Some(n) = &a.noise_file {
-        inputs.push(("--noise-file", n));
+        extra.push(("--noise-file", n));
     }
-    let reference_file = PathBuf::from(&cfg.custom_reference.file);
-    if matches!(a.common.scenario, ScenarioArg::Custom) && !cfg.custom_reference.file.is_empty() {
-        inputs.push(("custom_reference.file", &reference_file));
-    }
+    let mut set = output_set(a.common.config.as_deref(), &cfg, &extra);
     let mut outputs: Vec<(&str, &Path)> = Vec::new();
     if let Some(o) = &a.out {
         outputs.push(("--out", o));
@@ -27,7 +21,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     if let Some(m) = &a.metrics {
         outputs.push(("--metrics", m));
     }
-    check_distinct(&inputs, &outputs)?;
+    declare(&mut set, &outputs)?;
     let reference = reference_for(a.common.scenario, &cfg)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     let ts = resolved.simulation.ts;
@@ -46,14 +40,20 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         .seed(seed)
         .plant(plant)
         .noise_replay(noise.as_deref());
-    check_steps(&duration_field(&reference), spec.duration, ts).map_err(usage)?;
+    check_steps(
+        &duration_field(&reference),
+        spec.duration,
+        ts,
+        resolved.simulation.substeps,
+    )
+    .map_err(usage)?;
     // The log streams to --out (through a temporary file renamed when the
     // run ends): memory does not grow with the duration.
     let r = match &a.out {
         None => run_spec(&spec, Log::Stream(&mut |_| {})),
         Some(path) => {
             let mut result = None;
-            write_atomic(path, "--out", |w| {
+            set.write(path, |w| {
                 writeln!(w, "{}", csv_header().join(","))?;
                 let mut line = String::with_capacity(1024);
                 let mut failed: Option<std::io::Error> = None;
@@ -70,11 +70,13 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
                 );
                 result = Some(r);
                 failed.map_or(Ok(()), Err)
-            })?;
+            })
+            .map_err(set_error)?;
             result.expect("the run happened inside the write")
         }
     };
-    write_outputs(&r, None, a.metrics.as_deref())?;
+    stage_run(&mut set, &r, None, a.metrics.as_deref())?;
+    set.commit().map_err(set_error)?;
     out!("{TABLE_HEAD}\n{}", table_row(&r));
     if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("{row}");

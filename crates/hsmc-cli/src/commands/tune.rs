@@ -6,7 +6,7 @@ use hsmc_report::convergence::write_convergence;
 use hsmc_studies::tune::{self, TuneRequest, DECADES};
 
 pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
-    check_runs_jobs(1, a.jobs)?;
+    check_runs_jobs(1, 1, a.jobs)?;
     if a.budget < 10 || a.budget > 100_000 {
         return Err(usage(format!(
             "--budget must be in 10..=100000 (got {})",
@@ -14,14 +14,13 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         )));
     }
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
-    if let (Some(out), Some(fig)) = (&a.out, &figure) {
-        check_distinct(&[], &[("--out", out), ("--out (figure)", fig)])?;
-        // The output's folder must be writable before a long search (an
-        // existing file is left as it is until the new one replaces it).
-        hsmc_sim::output::check_writable(out)
-            .with_context(|| format!("cannot write --out {}", out.display()))?;
-    }
     let base = a.preset.config();
+    let mut set = OutputSet::new();
+    if let (Some(out), Some(fig)) = (&a.out, &figure) {
+        // Checked before a long search (an existing file is left as it is
+        // until the new one replaces it).
+        declare(&mut set, &[("--out", out), ("--out (figure)", fig)])?;
+    }
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).collect();
     let scenarios = &a.scenarios.0;
     let (bar, pool) = progress_and_pool(a.budget as u64, a.jobs)?;
@@ -109,17 +108,16 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
             summary("before", &r.before),
             summary("after", &r.after)
         );
-        write_atomic(out, "--out", |w| write!(w, "{header}{body}"))?;
-        write_convergence(
-            fig,
-            &format!(
-                "{} tuning, {} objective",
-                a.controller.label(),
-                a.objective.name()
-            ),
-            &r.history,
-        )
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+        set.write(out, |w| write!(w, "{header}{body}"))
+            .map_err(set_error)?;
+        let title = format!(
+            "{} tuning, {} objective",
+            a.controller.label(),
+            a.objective.name()
+        );
+        set.write_path(fig, |p| write_convergence(p, &title, &r.history))
+            .map_err(set_error)?;
+        set.commit().map_err(set_error)?;
         out!("\nwrote {} and {}", out.display(), fig.display());
     }
     Ok(0)

@@ -28,6 +28,55 @@ pub struct BatchId {
     pub batch_runs: usize,
     /// The `--perturb` half-widths (empty: none).
     pub perturb: String,
+    /// [`config_digest`] of the resolved configuration (empty in files
+    /// written before it was recorded).
+    pub config: String,
+}
+
+impl BatchId {
+    /// The fields where `other` differs from this batch, as
+    /// `name: this vs other` (empty if none).
+    pub fn differences(&self, other: &BatchId) -> String {
+        let pairs = [
+            ("scenario", self.scenario.clone(), other.scenario.clone()),
+            (
+                "controller",
+                self.controller.clone(),
+                other.controller.clone(),
+            ),
+            ("preset", self.preset.clone(), other.preset.clone()),
+            (
+                "base_seed",
+                self.base_seed.to_string(),
+                other.base_seed.to_string(),
+            ),
+            (
+                "batch_runs",
+                self.batch_runs.to_string(),
+                other.batch_runs.to_string(),
+            ),
+            ("perturb", self.perturb.clone(), other.perturb.clone()),
+            ("config", self.config.clone(), other.config.clone()),
+        ];
+        pairs
+            .iter()
+            .filter(|(_, a, b)| a != b)
+            .map(|(n, a, b)| format!("{n} '{a}' vs '{b}'"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// A digest of a resolved configuration (FNV-1a 64 of its TOML, in hex):
+/// rows of batches flown with different configurations differ in it.
+pub fn config_digest(cfg: &crate::Config) -> String {
+    let text = toml::to_string(cfg).unwrap_or_default();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
 }
 
 /// Summary of one run, accumulated step by step.
@@ -39,6 +88,8 @@ pub struct RunSummary {
     pub base_seed: u64,
     pub batch_runs: usize,
     pub perturb: String,
+    #[serde(default)]
+    pub config: String,
     pub index: usize,
     pub seed: u64,
     pub rmse_x: f64,
@@ -74,6 +125,7 @@ impl RunSummary {
             base_seed: self.base_seed,
             batch_runs: self.batch_runs,
             perturb: self.perturb.clone(),
+            config: self.config.clone(),
         }
     }
 }
@@ -157,6 +209,7 @@ impl RunFold for SummaryFold<'_> {
             base_seed: m.seed.wrapping_sub(m.index as u64),
             batch_runs: 0,
             perturb: String::new(),
+            config: String::new(),
             index: m.index,
             seed: m.seed,
             rmse_x: rm[0],
@@ -181,6 +234,20 @@ impl RunFold for SummaryFold<'_> {
     }
 }
 
+/// Most runs one process flies (a batch, or one shard of it). Every run's
+/// summary is held in memory for the distributions and the sorted CSV
+/// (the memory model in docs/robustness.md), so this many fit in a few GB.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// Most runs in a whole batch, all shards together.
+pub const MAX_BATCH_RUNS: usize = 1_000_000_000;
+
+/// The last seed of a batch of `runs` from `seed`: `None` past the largest
+/// seed (seeds never wrap around to 0).
+pub fn last_seed(seed: u64, runs: usize) -> Option<u64> {
+    seed.checked_add(runs.saturating_sub(1) as u64)
+}
+
 /// The index range of shard `i` (1-based) of `k` over `n` runs.
 pub fn shard_range(n: usize, i: usize, k: usize) -> std::ops::Range<usize> {
     // In u128: (i - 1) * n overflows usize for very large batches.
@@ -199,7 +266,7 @@ pub fn run_batch(
     perturb: &Perturbation,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunSummary> {
-    let rows = std::sync::Mutex::new(Vec::with_capacity(range.len()));
+    let rows = std::sync::Mutex::new(Vec::new());
     let indices: Vec<usize> = range.collect();
     run_indices(cfg, reference, kind, base_seed, &indices, perturb, &|r| {
         rows.lock().unwrap_or_else(|e| e.into_inner()).push(r);
@@ -337,11 +404,22 @@ pub fn read_csv_rows(
         line,
         msg,
     };
-    let bytes = crate::files::read_capped(path).map_err(|e| err(None, e.to_string()))?;
-    let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+    // Streamed: a file of 10⁷ rows is about 2 GB, beyond the whole-file
+    // input cap; the rows are capped instead.
+    let input = crate::files::open_lines(path).map_err(|e| err(None, e.to_string()))?;
+    let mut rdr = csv::Reader::from_reader(input);
+    // A read error in the header would otherwise end the rows quietly.
+    rdr.byte_headers()
+        .map_err(|e| err(Some(1), e.to_string()))?;
     let mut rows: Vec<RunSummary> = Vec::new();
     for (n, r) in rdr.deserialize::<RunSummary>().enumerate() {
         let line = Some(n + 2);
+        if n >= MAX_RUNS {
+            return Err(err(
+                line,
+                format!("more than {MAX_RUNS} rows, the cap of runs one process holds"),
+            ));
+        }
         let r = r.map_err(|e| err(line, e.to_string()))?;
         if let Some(first) = rows.first() {
             if r.batch() != first.batch() {

@@ -20,13 +20,104 @@ pub enum PartialError {
     /// The file system refused (open, write, rename, remove).
     #[error("{0}")]
     Io(String),
+    /// Another process writes the same output.
+    #[error("{0}")]
+    Busy(String),
 }
 
 /// `OUT.partial`: the rows of a batch in progress.
 pub fn partial_path(out: &Path) -> PathBuf {
-    let mut s = out.as_os_str().to_owned();
-    s.push(".partial");
-    PathBuf::from(s)
+    crate::output::set::sibling(out, ".partial")
+}
+
+/// `OUT.lock`: held (an advisory lock) by the one process writing `OUT`;
+/// it holds that process's id.
+pub fn lock_path(out: &Path) -> PathBuf {
+    crate::output::set::sibling(out, ".lock")
+}
+
+/// The lock on `OUT.lock`, released when dropped (or when the process
+/// ends, however it ends); the file is removed when the batch finishes.
+struct OutLock {
+    file: File,
+    path: PathBuf,
+}
+
+impl OutLock {
+    /// Takes the lock at once or says which process holds it.
+    fn take(out: &Path) -> Result<Self, PartialError> {
+        use std::io::{Read, Seek, Write};
+        let path = lock_path(out);
+        let io = |e: std::io::Error| {
+            PartialError::Io(format!(
+                "cannot lock --out {} ({}): {e}",
+                out.display(),
+                path.display()
+            ))
+        };
+        loop {
+            let mut file = std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(io)?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(std::fs::TryLockError::WouldBlock) => {
+                    let mut pid = String::new();
+                    let _ = file.read_to_string(&mut pid);
+                    let pid = pid.trim();
+                    let who = if pid.is_empty() {
+                        "another process".to_string()
+                    } else {
+                        format!("process {}", pid.chars().take(20).collect::<String>())
+                    };
+                    return Err(PartialError::Busy(format!(
+                        "--out {}: {who} is writing this batch (it holds {}); wait for it or choose another --out",
+                        out.display(),
+                        path.display()
+                    )));
+                }
+                Err(std::fs::TryLockError::Error(e)) => return Err(io(e)),
+            }
+            // The holder before us may have removed the file after we
+            // opened it: lock the file the path names now.
+            if same_file(&file, &path) {
+                file.set_len(0).map_err(io)?;
+                file.rewind().map_err(io)?;
+                write!(file, "{}", std::process::id()).map_err(io)?;
+                file.flush().map_err(io)?;
+                crate::output::set::track(&path);
+                return Ok(Self { file, path });
+            }
+        }
+    }
+}
+
+#[cfg(unix)]
+fn same_file(f: &File, p: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (f.metadata(), std::fs::metadata(p)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &File, p: &Path) -> bool {
+    p.exists()
+}
+
+impl Drop for OutLock {
+    fn drop(&mut self) {
+        // Removed while still held, so no other process locks a name that
+        // is about to go.
+        let _ = std::fs::remove_file(&self.path);
+        crate::output::set::untrack(&self.path);
+        let _ = self.file.unlock();
+    }
 }
 
 /// The open partial file of a batch written to `out`.
@@ -35,6 +126,7 @@ pub struct PartialBatch {
     path: PathBuf,
     writer: Mutex<csv::Writer<File>>,
     error: Mutex<Option<String>>,
+    lock: OutLock,
 }
 
 impl PartialBatch {
@@ -48,6 +140,7 @@ impl PartialBatch {
         id: &BatchId,
         range: &Range<usize>,
     ) -> Result<(Self, Vec<RunSummary>), PartialError> {
+        let lock = OutLock::take(out)?;
         let path = partial_path(out);
         let mut done = Vec::new();
         if resume && path.exists() {
@@ -57,14 +150,18 @@ impl PartialBatch {
                 .iter()
                 .find(|r| r.batch() != *id || !range.contains(&r.index))
             {
+                let what = if r.batch() == *id {
+                    format!(
+                        "index {} outside this shard's runs {}..{}",
+                        r.index, range.start, range.end
+                    )
+                } else {
+                    format!("the file's vs these flags': {}", r.batch().differences(id))
+                };
                 return Err(PartialError::Resume(format!(
-                    "{} holds run {} of another batch or shard ({:?}); these flags give {:?}, runs {}..{}",
+                    "{} holds run {} of another batch or shard ({what})",
                     path.display(),
-                    r.index,
-                    r.batch(),
-                    id,
-                    range.start,
-                    range.end
+                    r.index
                 )));
             }
         }
@@ -90,6 +187,7 @@ impl PartialBatch {
             path,
             writer: Mutex::new(writer),
             error: Mutex::new(None),
+            lock,
         };
         Ok((batch, done))
     }
@@ -114,6 +212,7 @@ impl PartialBatch {
             return Err(PartialError::Io(format!("cannot write --out {out}: {e}")));
         }
         drop(self.writer);
+        let lock = self.lock;
         let mut all =
             read_csv_rows(&self.path, true).map_err(|e| PartialError::Io(e.to_string()))?;
         all.sort_by_key(|r| r.index);
@@ -123,6 +222,7 @@ impl PartialBatch {
         .map_err(|e| PartialError::Io(format!("cannot write --out {out}: {e}")))?;
         std::fs::remove_file(&self.path)
             .map_err(|e| PartialError::Io(format!("cannot remove {}: {e}", self.path.display())))?;
+        drop(lock);
         Ok(all)
     }
 }

@@ -2,41 +2,34 @@
 //! over it when complete, so an interrupted run never leaves a truncated
 //! file that looks complete (nor half of a pair next to a stale other half).
 
-use std::io::{self, BufWriter, Write};
+use super::set::{OutputSet, SetError};
+use std::io::{self, Write};
 use std::path::Path;
 
 /// Writes `path` atomically: `f` writes the content to a temporary file in
 /// the same folder, which replaces `path` only if `f` and the flush succeed.
+/// A `path` that exists and is not a regular file (a device, a FIFO) is
+/// written directly ([`super::set`]).
 pub fn write_atomic<F>(path: &Path, f: F) -> io::Result<()>
 where
     F: FnOnce(&mut dyn Write) -> io::Result<()>,
 {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
+    let mut set = OutputSet::new();
+    let io = |e: SetError| match e {
+        SetError::Io { source, .. } => source,
+        other => io::Error::other(other.to_string()),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".hsmc-")
-        .suffix(".partial")
-        .tempfile_in(dir)?;
-    {
-        let mut w = BufWriter::new(tmp.as_file_mut());
-        f(&mut w)?;
-        w.flush()?;
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // tempfile creates 0600; outputs are ordinary files.
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.persist(path).map(|_| ()).map_err(|e| e.error)
+    set.output("", path).map_err(io)?;
+    set.write(path, f).map_err(io)?;
+    set.commit().map_err(io)
 }
 
 /// Whether `path` could be written: a temporary file is created in its
 /// folder and removed (checked before long work, without touching `path`).
 pub fn check_writable(path: &Path) -> io::Result<()> {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return Ok(());
+    }
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

@@ -3,6 +3,7 @@
 use super::write_atomic;
 use crate::sim::LogRow;
 use hsmc_core::idx;
+use std::io::Write;
 use std::path::Path;
 
 /// CSV column names, in order.
@@ -106,15 +107,18 @@ pub fn csv_values(row: &LogRow, out: &mut Vec<f64>) {
 
 /// Writes the whole log as CSV (atomically: [`write_atomic`]).
 pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
-    write_atomic(path, |f| {
-        writeln!(f, "{}", csv_header().join(","))?;
-        let mut line = String::with_capacity(1024);
-        for r in rows {
-            csv_line(r, &mut line);
-            writeln!(f, "{line}")?;
-        }
-        Ok(())
-    })
+    write_atomic(path, |f| write_csv_to(f, rows))
+}
+
+/// Writes the whole log as CSV to `f`.
+pub fn write_csv_to(f: &mut dyn Write, rows: &[LogRow]) -> std::io::Result<()> {
+    writeln!(f, "{}", csv_header().join(","))?;
+    let mut line = String::with_capacity(1024);
+    for r in rows {
+        csv_line(r, &mut line);
+        writeln!(f, "{line}")?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -33,7 +33,12 @@ impl RunReport {
     }
 }
 
+/// `value` as pretty JSON (without a final newline).
+pub fn to_json<T: Serialize>(value: &T) -> std::io::Result<String> {
+    serde_json::to_string_pretty(value).map_err(std::io::Error::other)
+}
+
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
-    let text = serde_json::to_string_pretty(value).map_err(std::io::Error::other)?;
+    let text = to_json(value)?;
     super::write_atomic(path, |w| w.write_all((text + "\n").as_bytes()))
 }

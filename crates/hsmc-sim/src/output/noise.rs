@@ -6,13 +6,20 @@ use std::path::Path;
 /// Writes a measurement-noise sequence as CSV `t,n` (one common sample per
 /// step, the format [`read_noise_csv`] and `hsmc run --noise-file` read).
 pub fn write_noise_csv(path: &Path, ts: f64, samples: &[f64]) -> std::io::Result<()> {
-    super::write_atomic(path, |w| {
-        writeln!(w, "t,n")?;
-        for (k, n) in samples.iter().enumerate() {
-            writeln!(w, "{:.4},{n:e}", k as f64 * ts)?;
-        }
-        Ok(())
-    })
+    super::write_atomic(path, |w| write_noise_csv_to(w, ts, samples))
+}
+
+/// [`write_noise_csv`]'s content, to `w`.
+pub fn write_noise_csv_to(
+    w: &mut dyn std::io::Write,
+    ts: f64,
+    samples: &[f64],
+) -> std::io::Result<()> {
+    writeln!(w, "t,n")?;
+    for (k, n) in samples.iter().enumerate() {
+        writeln!(w, "{:.4},{n:e}", k as f64 * ts)?;
+    }
+    Ok(())
 }
 
 /// A problem reading one of our CSV inputs, naming the line when there is one.

@@ -1,0 +1,482 @@
+//! The outputs of one command, written as a set. Every output is declared
+//! before the work starts and checked then: it is none of the command's
+//! inputs (by path or by file identity, its `.partial` and `.lock`
+//! siblings included) and no other output, and its folder takes a new
+//! file. Each is then written to a hidden temporary file beside it; only
+//! when all are written are they renamed over their targets, one after the
+//! other, so an interrupted command leaves the earlier set whole (the
+//! renames themselves take microseconds). An output that exists and is not
+//! a regular file (a device, a FIFO, `/dev/stdout`) is written directly,
+//! never renamed over.
+//!
+//! Temporary files still open are listed process-wide, so a signal handler
+//! can remove them ([`remove_temporaries`]).
+
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Why an output was refused or could not be written; each names the flag.
+#[derive(Debug, thiserror::Error)]
+pub enum SetError {
+    /// The output would replace an input or another output.
+    #[error("{flag} {path}: {why}")]
+    Collides {
+        flag: String,
+        path: String,
+        why: String,
+    },
+    /// The file system refused.
+    #[error("cannot write {flag} {path}: {source}")]
+    Io {
+        flag: String,
+        path: String,
+        source: io::Error,
+    },
+}
+
+impl SetError {
+    /// Whether this is a refusal of the flags (exit 2) rather than of the
+    /// file system (exit 1).
+    pub fn is_usage(&self) -> bool {
+        matches!(self, SetError::Collides { .. })
+    }
+}
+
+/// Where a file is: its canonical path (the canonical folder joined with
+/// its name when it does not exist yet) and, when it exists, its device and
+/// inode (so a hard link or a symbolic link is the same file).
+#[derive(Clone, Debug)]
+struct Identity {
+    path: PathBuf,
+    file: Option<(u64, u64)>,
+}
+
+impl Identity {
+    fn of(p: &Path) -> Self {
+        let path = p.canonicalize().unwrap_or_else(|_| {
+            let parent = match p.parent() {
+                Some(d) if !d.as_os_str().is_empty() => d,
+                _ => Path::new("."),
+            };
+            match (parent.canonicalize(), p.file_name()) {
+                (Ok(d), Some(n)) => d.join(n),
+                _ => p.to_path_buf(),
+            }
+        });
+        Self {
+            path,
+            file: file_id(p),
+        }
+    }
+
+    fn same(&self, o: &Identity) -> bool {
+        self.path == o.path || (self.file.is_some() && self.file == o.file)
+    }
+}
+
+#[cfg(unix)]
+fn file_id(p: &Path) -> Option<(u64, u64)> {
+    use std::os::unix::fs::MetadataExt;
+    std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()))
+}
+
+#[cfg(not(unix))]
+fn file_id(_: &Path) -> Option<(u64, u64)> {
+    None
+}
+
+/// `path` with `suffix` appended to its name (`r.csv` → `r.csv.partial`).
+pub fn sibling(path: &Path, suffix: &str) -> PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(suffix);
+    PathBuf::from(s)
+}
+
+struct Planned {
+    flag: String,
+    path: PathBuf,
+    direct: bool,
+}
+
+/// A temporary file written and waiting for its rename.
+struct Staged {
+    temp: Temp,
+    target: PathBuf,
+    flag: String,
+}
+
+/// The declared outputs of one command, and what is written of them.
+#[derive(Default)]
+pub struct OutputSet {
+    inputs: Vec<(String, Identity)>,
+    planned: Vec<(Planned, Vec<Identity>)>,
+    staged: Vec<Staged>,
+}
+
+impl OutputSet {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Records an input the outputs must not replace (`flag` names it in
+    /// the error).
+    pub fn input(&mut self, flag: &str, path: &Path) -> &mut Self {
+        self.inputs.push((flag.to_string(), Identity::of(path)));
+        self
+    }
+
+    /// Declares an output and checks it now (see the module's text).
+    pub fn output(&mut self, flag: &str, path: &Path) -> Result<(), SetError> {
+        self.output_with(flag, path, &[])
+    }
+
+    /// As [`OutputSet::output`], with the files the output also writes
+    /// beside it (`suffixes` appended to its name, e.g. `.partial`), which
+    /// must not be inputs either.
+    pub fn output_with(
+        &mut self,
+        flag: &str,
+        path: &Path,
+        suffixes: &[&str],
+    ) -> Result<(), SetError> {
+        let collides = |why: String| SetError::Collides {
+            flag: flag.to_string(),
+            path: path.display().to_string(),
+            why,
+        };
+        let mut ids = vec![Identity::of(path)];
+        ids.extend(suffixes.iter().map(|s| Identity::of(&sibling(path, s))));
+        for (k, id) in ids.iter().enumerate() {
+            let what = if k == 0 {
+                "it".to_string()
+            } else {
+                format!("its {} file", suffixes[k - 1].trim_start_matches('.'))
+            };
+            if let Some((in_flag, _)) = self.inputs.iter().find(|(_, i)| i.same(id)) {
+                return Err(collides(format!(
+                    "{what} is the input {in_flag}: it would be overwritten"
+                )));
+            }
+            if let Some((p, _)) = self
+                .planned
+                .iter()
+                .find(|(_, other)| other.iter().any(|o| o.same(id)))
+            {
+                return Err(collides(format!(
+                    "{what} is also the output {} {}: one would replace the other",
+                    p.flag,
+                    p.path.display()
+                )));
+            }
+        }
+        let direct = std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
+        if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+            return Err(collides("is a directory".into()));
+        }
+        if !direct {
+            probe(path).map_err(|source| SetError::Io {
+                flag: flag.to_string(),
+                path: path.display().to_string(),
+                source,
+            })?;
+        }
+        self.planned.push((
+            Planned {
+                flag: flag.to_string(),
+                path: path.to_path_buf(),
+                direct,
+            },
+            ids,
+        ));
+        Ok(())
+    }
+
+    /// The flag and whether it is direct of a declared output; an output
+    /// not declared yet is declared (and checked) now, under the flag of
+    /// the set's first output (the folder's flag: a report's figures).
+    fn planned(&mut self, path: &Path) -> Result<(String, bool), SetError> {
+        if !self.planned.iter().any(|(p, _)| p.path == path) {
+            let flag = self
+                .planned
+                .first()
+                .map_or_else(|| "output".to_string(), |(p, _)| p.flag.clone());
+            self.output(&flag, path)?;
+        }
+        let p = &self
+            .planned
+            .iter()
+            .find(|(p, _)| p.path == path)
+            .expect("declared above")
+            .0;
+        Ok((p.flag.clone(), p.direct))
+    }
+
+    /// Whether nothing was written yet.
+    pub fn is_empty(&self) -> bool {
+        self.staged.is_empty()
+    }
+
+    /// Writes the content of a declared output (`f` writes it); it replaces
+    /// the target at [`OutputSet::commit`]. A direct output is written now.
+    pub fn write<F>(&mut self, path: &Path, f: F) -> Result<(), SetError>
+    where
+        F: FnOnce(&mut dyn Write) -> io::Result<()>,
+    {
+        let (flag, direct) = self.planned(path)?;
+        let io = |source| SetError::Io {
+            flag: flag.clone(),
+            path: path.display().to_string(),
+            source,
+        };
+        if direct {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(io)?;
+            let mut w = BufWriter::new(file);
+            return f(&mut w).and_then(|_| w.flush()).map_err(io);
+        }
+        let temp = Temp::beside(path, "").map_err(io)?;
+        {
+            let file = std::fs::File::create(temp.path()).map_err(io)?;
+            let mut w = BufWriter::new(file);
+            f(&mut w).and_then(|_| w.flush()).map_err(io)?;
+        }
+        self.staged.push(Staged {
+            temp,
+            target: path.to_path_buf(),
+            flag,
+        });
+        Ok(())
+    }
+
+    /// As [`OutputSet::write`] for a writer that takes a path (a figure):
+    /// `f` writes to a temporary path with the target's extension. A
+    /// direct output gets a copy of that file.
+    pub fn write_path<E: std::fmt::Display>(
+        &mut self,
+        path: &Path,
+        f: impl FnOnce(&Path) -> Result<(), E>,
+    ) -> Result<(), SetError> {
+        let (flag, direct) = self.planned(path)?;
+        let io = |source| SetError::Io {
+            flag: flag.clone(),
+            path: path.display().to_string(),
+            source,
+        };
+        let ext = path
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        let temp = Temp::beside(path, &ext).map_err(io)?;
+        f(temp.path()).map_err(|e| {
+            // Name the output, not its temporary file.
+            let msg = e.to_string().replace(
+                &temp.path().display().to_string(),
+                &path.display().to_string(),
+            );
+            io(io::Error::other(msg))
+        })?;
+        if direct {
+            let bytes = std::fs::read(temp.path()).map_err(io)?;
+            return self.write(path, |w| w.write_all(&bytes));
+        }
+        self.staged.push(Staged {
+            temp,
+            target: path.to_path_buf(),
+            flag,
+        });
+        Ok(())
+    }
+
+    /// Renames every written output over its target, in the order written.
+    pub fn commit(self) -> Result<(), SetError> {
+        for s in self.staged {
+            let target = s.target.clone();
+            s.temp.persist(&target).map_err(|source| SetError::Io {
+                flag: s.flag.clone(),
+                path: target.display().to_string(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+}
+
+/// Whether `path`'s folder takes a new file: a probe is created and removed.
+fn probe(path: &Path) -> io::Result<()> {
+    tempfile::Builder::new()
+        .prefix(".hsmc-")
+        .suffix(".probe")
+        .tempfile_in(folder(path))
+        .map(drop)
+}
+
+fn folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// The temporary files of this process not yet renamed or removed.
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Lists `path` for [`remove_temporaries`] (a lock file).
+pub(crate) fn track(path: &Path) {
+    live().push(path.to_path_buf());
+}
+
+/// Takes `path` off that list.
+pub(crate) fn untrack(path: &Path) {
+    live().retain(|q| q != path);
+}
+
+/// Removes every temporary file this process has open (from a signal
+/// handler, before exiting); returns how many.
+pub fn remove_temporaries() -> usize {
+    let mut l = live();
+    let n = l.len();
+    for p in l.drain(..) {
+        let _ = std::fs::remove_file(p);
+    }
+    n
+}
+
+/// A hidden temporary file beside its target, removed when dropped unless
+/// persisted, and listed in [`LIVE`] meanwhile.
+struct Temp {
+    path: Option<tempfile::TempPath>,
+}
+
+impl Temp {
+    fn beside(target: &Path, ext: &str) -> io::Result<Self> {
+        let suffix = format!(".partial{ext}");
+        let file = tempfile::Builder::new()
+            .prefix(".hsmc-")
+            .suffix(&suffix)
+            .tempfile_in(folder(target))?;
+        let path = file.into_temp_path();
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            // tempfile creates 0600; outputs are ordinary files.
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o644))?;
+        }
+        live().push(path.to_path_buf());
+        Ok(Self { path: Some(path) })
+    }
+
+    fn path(&self) -> &Path {
+        self.path.as_deref().expect("a live temporary")
+    }
+
+    fn persist(mut self, target: &Path) -> io::Result<()> {
+        let p = self.path.take().expect("a live temporary");
+        let name = p.to_path_buf();
+        let r = p.persist(target).map_err(|e| e.error);
+        live().retain(|q| *q != name);
+        r
+    }
+}
+
+impl Drop for Temp {
+    fn drop(&mut self) {
+        if let Some(p) = self.path.take() {
+            let name = p.to_path_buf();
+            drop(p);
+            live().retain(|q| *q != name);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_set_replaces_its_files_together_or_not_at_all() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (d.path().join("a.csv"), d.path().join("b.png"));
+        std::fs::write(&a, "old a").unwrap();
+        std::fs::write(&b, "old b").unwrap();
+        let mut set = OutputSet::new();
+        set.output("--a", &a).unwrap();
+        set.output("--b", &b).unwrap();
+        set.write(&a, |w| w.write_all(b"new a")).unwrap();
+        // The figure fails half-way: nothing is replaced, nothing is left.
+        let e = set.write_path(&b, |p: &Path| {
+            std::fs::write(p, "half").unwrap();
+            Err("disk full")
+        });
+        assert!(e.unwrap_err().to_string().contains("--b"));
+        drop(set);
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "old b");
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
+        assert!(live().is_empty());
+        // Both written: both replaced at commit, not before.
+        let mut set = OutputSet::new();
+        set.write(&a, |w| w.write_all(b"new a")).unwrap();
+        set.write_path(&b, |p: &Path| std::fs::write(p, "new b"))
+            .unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        set.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "new a");
+        assert_eq!(std::fs::read_to_string(&b).unwrap(), "new b");
+        assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
+    }
+
+    #[test]
+    fn inputs_are_refused_by_path_link_and_sibling() {
+        let d = tempfile::tempdir().unwrap();
+        let cfg = d.path().join("c.toml");
+        std::fs::write(&cfg, "x").unwrap();
+        let link = d.path().join("link.csv");
+        std::fs::hard_link(&cfg, &link).unwrap();
+        let mut set = OutputSet::new();
+        set.input("--config", &cfg);
+        let e = set.output("--out", &link).unwrap_err();
+        assert!(
+            e.is_usage() && e.to_string().contains("is the input --config"),
+            "{e}"
+        );
+        let e = set
+            .output("--out", &d.path().join("c.toml.nope"))
+            .map(|_| ());
+        assert!(e.is_ok());
+        // r.csv's partial file is c.toml: refused.
+        let partial = d.path().join("r.csv.partial");
+        std::fs::rename(&cfg, &partial).unwrap();
+        let mut set = OutputSet::new();
+        set.input("--config", &partial);
+        let e = set
+            .output_with("--out", &d.path().join("r.csv"), &[".partial"])
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("its partial file is the input"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&partial).unwrap(), "x");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_device_is_written_directly() {
+        let mut set = OutputSet::new();
+        let null = Path::new("/dev/null");
+        set.output("--out", null).unwrap();
+        set.write(null, |w| w.write_all(b"gone")).unwrap();
+        set.commit().unwrap();
+        use std::os::unix::fs::FileTypeExt;
+        assert!(std::fs::metadata(null)
+            .unwrap()
+            .file_type()
+            .is_char_device());
+    }
+}
