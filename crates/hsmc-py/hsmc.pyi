@@ -52,7 +52,9 @@ def montecarlo(
     """A batch as `hsmc montecarlo` (seeds seed..seed+runs-1), on all cores
     or `jobs` threads with the GIL released: one array per column of the
     summary CSV (index, seed, rmse_*, final_*, max_abs_s, diverged,
-    diverged_at, mass, ixx, iyy, izz, drag_*)."""
+    diverged_at, mass, ixx, iyy, izz, drag_*). At most 10**7 runs, and
+    seed + runs - 1 at most 2**64 - 1. Ctrl-C stops it within 256 runs
+    (KeyboardInterrupt)."""
 
 class FlightController:
     """EKF, controller and actuator limits; one `step` per control period."""

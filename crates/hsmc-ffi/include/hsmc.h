@@ -94,7 +94,7 @@ size_t hsmc_controller_name(size_t index, char *buf, size_t len);
 // `controller` and `config` are NULL or NUL-terminated; `out` is writable.
 int32_t hsmc_fc_new(const char *controller,
                     const char *config_toml,
-                    enum HsmcPrecision precision,
+                    int32_t precision,
                     struct HsmcFlightController **out);
 
 // One control period: `y` holds 12 measured values (state order x, y, z,

@@ -252,7 +252,7 @@ pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, le
 pub unsafe extern "C" fn hsmc_fc_new(
     controller: *const c_char,
     config_toml: *const c_char,
-    precision: HsmcPrecision,
+    precision: i32,
     out: *mut *mut HsmcFlightController,
 ) -> i32 {
     guard(|| {
@@ -272,9 +272,20 @@ pub unsafe extern "C" fn hsmc_fc_new(
             .flight_config(kind)
             .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
         let bad = |e: hsmc_core::flight::FlightError| Error(HSMC_INVALID_CONFIG, e.to_string());
+        // An integer, not the enum: a value outside it is refused, not
+        // undefined behaviour.
         let inner = match precision {
-            HsmcPrecision::F64 => Inner::F64(FlightController::new(&fc).map_err(bad)?),
-            HsmcPrecision::F32 => Inner::F32(FlightController::new(&fc).map_err(bad)?),
+            p if p == HsmcPrecision::F64 as i32 => {
+                Inner::F64(FlightController::new(&fc).map_err(bad)?)
+            }
+            p if p == HsmcPrecision::F32 as i32 => {
+                Inner::F32(FlightController::new(&fc).map_err(bad)?)
+            }
+            p => {
+                return Err(invalid(format!(
+                    "precision: {p} is not HsmcPrecision_F64 (0) or HsmcPrecision_F32 (1)"
+                )))
+            }
         };
         *out = Box::into_raw(Box::new(HsmcFlightController { inner }));
         Ok(())

@@ -65,11 +65,19 @@ pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const Hsmc
             return Err(invalid("cmd: thrust and torques must be finite"));
         }
         let d = p.noise.disturbance();
-        p.x = p
+        let next = p
             .cfg
             .simulation
             .plant()
             .advance(&p.x, &u, &p.cfg.vehicle, &d);
+        // A command finite but huge (1e308) overflows the state: the
+        // simulator calls this a divergence; the plant keeps its last state.
+        if !next.iter().all(|v| v.is_finite()) {
+            return Err(invalid(
+                "cmd: the plant's state is not finite after this command (diverged); state kept",
+            ));
+        }
+        p.x = next;
         Ok(())
     })
 }

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 
 fn err(msg: impl std::fmt::Display) -> PyErr {
-    PyValueError::new_err(msg.to_string())
+    PyValueError::new_err(hsmc_sim::error::tidy_message(&msg.to_string()))
 }
 
 fn load(preset: &str, config: Option<PathBuf>) -> PyResult<Config> {
@@ -154,8 +154,17 @@ fn montecarlo<'py>(
     perturb: Option<&str>,
     jobs: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if runs == 0 || runs > 1_000_000_000 {
-        return Err(err(format!("runs: must be in 1..=1000000000 (got {runs})")));
+    if runs == 0 || runs > hsmc_sim::montecarlo::MAX_RUNS {
+        return Err(err(format!(
+            "runs: must be in 1..={} (got {runs})",
+            hsmc_sim::montecarlo::MAX_RUNS
+        )));
+    }
+    if hsmc_sim::montecarlo::last_seed(seed, runs).is_none() {
+        return Err(err(format!(
+            "seed {seed} + runs {runs} passes the largest seed {}",
+            u64::MAX
+        )));
     }
     if jobs == Some(0) || jobs.is_some_and(|j| j > 256) {
         return Err(err(format!(
@@ -171,31 +180,46 @@ fn montecarlo<'py>(
         &runner::duration_field(&reference),
         runner::duration_of(&resolved, &reference),
         resolved.simulation.ts,
+        resolved.simulation.substeps,
     )
     .map_err(err)?;
     let perturbation = match perturb {
         Some(p) => Perturbation::parse(p).map_err(|e| err(format!("perturb: {e}")))?,
         None => Perturbation::default(),
     };
-    let batch = || {
-        run_batch(
-            &resolved,
-            &reference,
-            kind,
-            seed,
-            0..runs,
-            &perturbation,
-            &|| {},
-        )
+    let pool = match jobs {
+        None => None,
+        Some(j) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(j)
+                .build()
+                .map_err(err)?,
+        ),
     };
-    let rows = py.allow_threads(|| match jobs {
-        None => Ok(batch()),
-        Some(j) => rayon::ThreadPoolBuilder::new()
-            .num_threads(j)
-            .build()
-            .map(|pool| pool.install(batch)),
-    });
-    let rows = rows.map_err(err)?;
+    // In chunks, with Python's signal handlers run between them, so Ctrl-C
+    // stops a long batch (KeyboardInterrupt) within one chunk. Each run
+    // depends on its index only: the rows are those of one whole batch.
+    const CHUNK: usize = 256;
+    let mut rows = Vec::new();
+    for start in (0..runs).step_by(CHUNK) {
+        let range = start..(start + CHUNK).min(runs);
+        let batch = || {
+            run_batch(
+                &resolved,
+                &reference,
+                kind,
+                seed,
+                range.clone(),
+                &perturbation,
+                &|| {},
+            )
+        };
+        rows.extend(py.allow_threads(|| match &pool {
+            None => batch(),
+            Some(p) => p.install(batch),
+        }));
+        py.check_signals()?;
+    }
     summary_dict(py, &rows)
 }
 
@@ -246,10 +270,31 @@ struct FlightController {
     inner: Inner,
 }
 
-fn array12(a: &PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<[f64; 12]> {
-    let s = a.as_slice().map_err(|e| err(format!("{what}: {e}")))?;
-    s.try_into()
-        .map_err(|_| err(format!("{what}: needs 12 values (got {})", s.len())))
+/// 12 values from a 1-D float64 array or any sequence of numbers; a
+/// wrong dtype or shape is named (numpy's own message names neither).
+fn array12(a: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 12]> {
+    let v: Vec<f64> = match a.extract::<PyReadonlyArray1<'_, f64>>() {
+        Ok(arr) => arr
+            .as_slice()
+            .map_err(|e| err(format!("{what}: {e}")))?
+            .to_vec(),
+        Err(_) => a.extract::<Vec<f64>>().map_err(|_| {
+            let dtype = a
+                .getattr("dtype")
+                .map(|d| d.to_string())
+                .unwrap_or_else(|_| a.get_type().to_string());
+            let shape = a
+                .getattr("shape")
+                .map(|d| d.to_string())
+                .unwrap_or_else(|_| "?".into());
+            err(format!(
+                "{what}: needs a 1-D array of 12 float64 values (got dtype {dtype}, shape {shape})"
+            ))
+        })?,
+    };
+    v.as_slice()
+        .try_into()
+        .map_err(|_| err(format!("{what}: needs 12 values (got {})", v.len())))
 }
 
 fn array4(v: Option<Vec<f64>>, what: &str) -> PyResult<[f64; 4]> {
@@ -310,7 +355,7 @@ impl FlightController {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        y: PyReadonlyArray1<'py, f64>,
+        y: Bound<'py, PyAny>,
         position: Vec<f64>,
         dt: f64,
         velocity: Option<Vec<f64>>,

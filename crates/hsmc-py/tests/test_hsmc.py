@@ -7,6 +7,7 @@ import csv
 import math
 import os
 import subprocess
+import sys
 import tempfile
 import time
 import unittest
@@ -127,6 +128,18 @@ class BadInput(unittest.TestCase):
             (lambda: hsmc.montecarlo("square", "pid", runs=2, jobs=0), "jobs: must be"),
             (lambda: hsmc.FlightController("pid", precision="f16"), "precision: unknown 'f16'"),
             (lambda: hsmc.FlightController("pid").step(np.zeros(3), [0, 0, 1, 0], 0.01), "y: needs 12 values"),
+            # The CLI's caps and seed rule hold here too.
+            (lambda: hsmc.montecarlo("square", "pid", runs=10**8), "runs: must be in 1..=10000000"),
+            (lambda: hsmc.montecarlo("square", "pid", runs=3, seed=2**64 - 1), "passes the largest seed"),
+            # A wrong shape or dtype is named (numpy's message names neither).
+            (
+                lambda: hsmc.FlightController("pid").step(np.zeros((3, 4)), [0, 0, 1, 0], 0.01),
+                "y: needs a 1-D array of 12 float64 values (got dtype float64, shape (3, 4))",
+            ),
+            (
+                lambda: hsmc.FlightController("pid").step(np.array(["a"] * 12), [0, 0, 1, 0], 0.01),
+                "got dtype <U1, shape (12,)",
+            ),
         ]
         for f, want in cases:
             with self.assertRaises(ValueError) as e:
@@ -134,6 +147,22 @@ class BadInput(unittest.TestCase):
             msg = str(e.exception)
             self.assertIn(want, msg)
             self.assertNotIn("\n", msg)
+
+    def test_ctrl_c_stops_a_long_batch(self):
+        # 10^6 runs take over an hour; SIGINT ends the batch within a chunk.
+        code = "import hsmc; hsmc.montecarlo('setpoint', 'pid', runs=10**6, jobs=1)"
+        p = subprocess.Popen(
+            [sys.executable, "-c", code],
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(1.5)
+        start = time.monotonic()
+        p.send_signal(2)
+        _, err = p.communicate(timeout=60)
+        self.assertLess(time.monotonic() - start, 30)
+        self.assertIn("KeyboardInterrupt", err)
+        self.assertNotEqual(p.returncode, 0)
 
     def test_a_bad_config_file_names_the_field(self):
         with tempfile.TemporaryDirectory() as d:

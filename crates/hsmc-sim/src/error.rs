@@ -21,3 +21,66 @@ pub fn invalid(field: &str, msg: String) -> ConfigError {
         msg,
     }
 }
+
+/// Most characters of a one-line error message.
+pub const MAX_MESSAGE: usize = 300;
+
+/// An error message as one short line: newlines become spaces, a number
+/// written out in more than 24 characters is printed in its shortest
+/// exponent form (`5e-324`, not 330 digits), a word longer than 80
+/// characters (a pasted file, a huge string) is cut with its length said,
+/// and the whole is cut at [`MAX_MESSAGE`] characters.
+pub fn tidy_message(msg: &str) -> String {
+    let words: Vec<String> = msg
+        .split_whitespace()
+        .map(|w| {
+            let core = w.trim_end_matches([',', ')', ';', ':', '.', '\'', '"', ']']);
+            let start = core.trim_start_matches(['(', '\'', '"', '[']);
+            let lead = &core[..core.len() - start.len()];
+            let tail = &w[core.len()..];
+            if start.chars().count() > 24 {
+                if let Ok(v) = start.parse::<f64>() {
+                    return format!("{lead}{v:e}{tail}");
+                }
+            }
+            let n = w.chars().count();
+            if n > 80 {
+                let head: String = w.chars().take(40).collect();
+                return format!("{head}… ({n} characters)");
+            }
+            w.to_string()
+        })
+        .collect();
+    let line = words.join(" ");
+    if line.chars().count() <= MAX_MESSAGE {
+        return line;
+    }
+    let mut cut: String = line.chars().take(MAX_MESSAGE - 1).collect();
+    cut.push('…');
+    cut
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_numbers_and_words_are_shortened_and_the_line_capped() {
+        let tiny = format!("{}", 5e-324_f64);
+        assert!(tiny.len() > 300);
+        let m = tidy_message(&format!("simulation.ts: must be > 0 (got {tiny})"));
+        assert_eq!(m, "simulation.ts: must be > 0 (got 5e-324)");
+        let huge = "x".repeat(1_000_000);
+        let m = tidy_message(&format!("unknown controller '{huge}'\nnext line"));
+        assert!(m.starts_with("unknown controller 'xxxx"), "{m}");
+        assert!(
+            m.contains("(1000002 characters)") && m.ends_with("next line"),
+            "{m}"
+        );
+        let many = "word ".repeat(200);
+        let m = tidy_message(&many);
+        assert_eq!(m.chars().count(), MAX_MESSAGE);
+        assert!(m.ends_with('…'));
+        assert_eq!(tidy_message("plain 1.5 and 0.001"), "plain 1.5 and 0.001");
+    }
+}

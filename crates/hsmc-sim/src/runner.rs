@@ -62,7 +62,12 @@ pub fn duration_field(reference: &ReferenceSource) -> String {
 /// kept in memory ([`MAX_LOGGED_STEPS`]) and of any run ([`crate::config::MAX_STEPS`]).
 pub fn check_logged(cfg: &Config, reference: &ReferenceSource) -> Result<(), ConfigError> {
     let (duration, ts) = (duration_of(cfg, reference), cfg.simulation.ts);
-    crate::config::check_steps(&duration_field(reference), duration, ts)?;
+    crate::config::check_steps(
+        &duration_field(reference),
+        duration,
+        ts,
+        cfg.simulation.substeps,
+    )?;
     let steps = duration / ts;
     if steps > MAX_LOGGED_STEPS {
         return Err(crate::config::invalid(

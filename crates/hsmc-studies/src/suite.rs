@@ -24,6 +24,10 @@ pub use crate::suite_outcome::{
 /// these rows shares, so the rows measure the wind alone).
 pub const AIRFRAME_DRAG: f64 = 0.3;
 
+/// Most seeds per cell: every run's summary is held until its cell is
+/// classified (the memory model in docs/robustness.md).
+pub const MAX_RUNS: usize = 100_000;
+
 /// One row of the suite.
 #[derive(Clone, Debug)]
 pub struct SuiteEntry {
@@ -460,6 +464,7 @@ mod tests {
             base_seed: 0,
             batch_runs: 0,
             perturb: String::new(),
+            config: String::new(),
             index: 0,
             seed: 0,
             rmse_x: rmse,

@@ -72,6 +72,24 @@ static void bad_input(void) {
     hsmc_last_error(msg, sizeof msg);
     CHECK(strstr(msg, "gate_probability") != NULL, "message names the setting: %s", msg);
     CHECK(hsmc_fc_new("pid", NULL, HsmcPrecision_F64, NULL) == HSMC_INVALID_ARGUMENT, "null out");
+    /* A precision outside the enum is refused (it is read as an integer). */
+    CHECK(hsmc_fc_new("pid", NULL, (HsmcPrecision)7, &fc) == HSMC_INVALID_ARGUMENT, "precision 7");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "precision: 7") != NULL && strlen(msg) < 300, "message: %s", msg);
+    /* A finite command that overflows the plant's state is refused and
+       the state kept, as the simulator reports a divergence. */
+    HsmcPlant *plant = NULL;
+    CHECK(hsmc_plant_new(NULL, 1, &plant) == HSMC_OK, "plant");
+    double before[12], after[12];
+    hsmc_plant_state(plant, before);
+    HsmcCommand huge = {0};
+    huge.fz = 1e308;
+    CHECK(hsmc_plant_step(plant, &huge) == HSMC_INVALID_ARGUMENT, "1e308 thrust");
+    hsmc_last_error(msg, sizeof msg);
+    CHECK(strstr(msg, "not finite") != NULL, "message: %s", msg);
+    hsmc_plant_state(plant, after);
+    CHECK(memcmp(before, after, sizeof before) == 0, "state kept");
+    hsmc_plant_free(plant);
     CHECK(hsmc_fc_step(NULL, NULL, 0, NULL, 0.01, NULL) == HSMC_INVALID_ARGUMENT, "null fc");
     hsmc_last_error(msg, sizeof msg);
     CHECK(strstr(msg, "fc: null pointer") != NULL, "message: %s", msg);

@@ -26,6 +26,15 @@ impl Config {
             (format!("per_controller.{}", kind.name()), cp),
         ] {
             if let Some(p) = patch {
+                if let Some(nested) = ["per_scenario", "per_controller"]
+                    .into_iter()
+                    .find(|k| p.contains_key(*k))
+                {
+                    return Err(invalid(
+                        &format!("{name}.{nested}"),
+                        "a patch cannot hold patches of its own (it would be ignored)".into(),
+                    ));
+                }
                 merge(&mut base, p);
                 let c: Config = toml::Value::Table(base.clone())
                     .try_into()
@@ -56,7 +65,14 @@ fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
     let line = e
         .span()
         .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-    let msg = e.message().replace('\n', " ");
+    let mut msg = e.message().replace('\n', " ");
+    if line.is_none() {
+        // Some schema errors (an array of the wrong length) carry no
+        // position: find the field by trying the keys one by one.
+        if let Some(field) = text.parse::<toml::Table>().ok().and_then(|t| locate(&t)) {
+            msg = format!("{field}: {msg}");
+        }
+    }
     ConfigError::Parse {
         file: file.to_string(),
         msg: match line {
@@ -64,6 +80,36 @@ fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
             None => msg,
         },
     }
+}
+
+/// The dotted name of the first value of `patch` that the schema refuses
+/// on its own (the deepest such key).
+fn locate(patch: &toml::Table) -> Option<String> {
+    fn refused(path: &[&str], v: &toml::Value) -> bool {
+        let mut value = v.clone();
+        for k in path.iter().rev() {
+            let mut t = toml::Table::new();
+            t.insert((*k).to_string(), value);
+            value = toml::Value::Table(t);
+        }
+        value.try_into::<Config>().is_err()
+    }
+    fn walk<'a>(path: &mut Vec<&'a str>, t: &'a toml::Table) -> Option<String> {
+        for (k, v) in t {
+            path.push(k);
+            if refused(path, v) {
+                if let toml::Value::Table(sub) = v {
+                    if let Some(f) = walk(path, sub) {
+                        return Some(f);
+                    }
+                }
+                return Some(path.join("."));
+            }
+            path.pop();
+        }
+        None
+    }
+    walk(&mut Vec::new(), patch)
 }
 
 /// Deep merge of `patch` into `base` (tables merge, other values replace).
@@ -101,9 +147,16 @@ impl Config {
         merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
             .try_into()
-            .map_err(|e: toml::de::Error| ConfigError::Parse {
-                file: file.to_string(),
-                msg: e.message().replace('\n', " "),
+            .map_err(|e: toml::de::Error| {
+                let msg = e.message().replace('\n', " ");
+                ConfigError::Parse {
+                    file: file.to_string(),
+                    // The merged value carries no position: name the field.
+                    msg: match locate(patch) {
+                        Some(field) => format!("{field}: {msg}"),
+                        None => msg,
+                    },
+                }
             })?;
         cfg.validate()?;
         for kind in ControllerKind::ALL {

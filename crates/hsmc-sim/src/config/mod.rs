@@ -9,7 +9,7 @@
 mod merge;
 pub mod presets;
 mod validate;
-pub use validate::{check_steps, MAX_STEPS};
+pub use validate::{check_steps, MAX_PLANT_STEPS, MAX_STEPS};
 
 pub use presets::{corrections, Correction, Preset};
 

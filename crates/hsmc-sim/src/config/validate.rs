@@ -11,8 +11,43 @@ use hsmc_core::estimator::MAX_ESTIMATE_DELAY;
 /// --out`, Monte Carlo); the cap bounds the work of one run.
 pub const MAX_STEPS: f64 = 1e7;
 
-/// A run of `duration` at period `ts` has between 1 and [`MAX_STEPS`] steps.
-pub fn check_steps(field: &str, duration: f64, ts: f64) -> Result<(), ConfigError> {
+/// Two motor lags acting at once do not compose (each would replace the
+/// other's filtered speeds: only the last would act), so they are refused;
+/// every other kind composes (winds and biases add, dropouts and rates
+/// take the union of their channels, rotor losses multiply).
+fn overlapping_lags(faults: &[crate::faults::FaultConfig]) -> Result<(), ConfigError> {
+    let end = |f: &crate::faults::FaultConfig| {
+        if f.duration == 0.0 {
+            f64::INFINITY
+        } else {
+            f.start + f.duration
+        }
+    };
+    let lags: Vec<(usize, &crate::faults::FaultConfig)> = faults
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| matches!(f.fault, Fault::MotorLag { .. }))
+        .collect();
+    for (k, (i, a)) in lags.iter().enumerate() {
+        for (j, b) in &lags[..k] {
+            if a.start < end(b) && b.start < end(a) {
+                return Err(invalid(
+                    &format!("faults[{i}]"),
+                    format!("a motor_lag fault overlaps faults[{j}], another motor_lag: two lags at once do not compose (give one with the combined time constant)"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Most plant evaluations in a run (control steps × sub-steps): 10⁸, about
+/// ten seconds of one core.
+pub const MAX_PLANT_STEPS: f64 = 1e8;
+
+/// A run of `duration` at period `ts` has between 1 and [`MAX_STEPS`] steps,
+/// and at most [`MAX_PLANT_STEPS`] plant evaluations with `substeps` each.
+pub fn check_steps(field: &str, duration: f64, ts: f64, substeps: u32) -> Result<(), ConfigError> {
     if duration < ts {
         return Err(invalid(
             field,
@@ -25,6 +60,15 @@ pub fn check_steps(field: &str, duration: f64, ts: f64) -> Result<(), ConfigErro
             format!(
                 "{duration} s at simulation.ts = {ts} s is {:.3e} steps, more than the cap of {MAX_STEPS:e}",
                 duration / ts
+            ),
+        ));
+    }
+    let evaluations = duration / ts * f64::from(substeps);
+    if evaluations > MAX_PLANT_STEPS {
+        return Err(invalid(
+            field,
+            format!(
+                "{duration} s at simulation.ts = {ts} s with simulation.substeps = {substeps} is {evaluations:.3e} plant evaluations, more than the cap of {MAX_PLANT_STEPS:e}"
             ),
         ));
     }
@@ -97,7 +141,7 @@ impl Config {
             ("trajectory", s.durations.trajectory),
             ("square", s.durations.square),
         ] {
-            check_steps(&format!("simulation.durations.{name}"), d, s.ts)?;
+            check_steps(&format!("simulation.durations.{name}"), d, s.ts, s.substeps)?;
         }
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
@@ -258,6 +302,7 @@ impl Config {
                 ));
             }
         }
+        overlapping_lags(&self.faults)?;
         self.validate_gains()?;
         for name in self.per_controller.keys() {
             if ControllerKind::from_name(name).is_none() {
@@ -278,7 +323,7 @@ impl Config {
         let c = &self.custom_reference;
         non_negative("custom_reference.duration", c.duration)?;
         if c.duration > 0.0 {
-            check_steps("custom_reference.duration", c.duration, s.ts)?;
+            check_steps("custom_reference.duration", c.duration, s.ts, s.substeps)?;
         }
         for (i, w) in c.waypoints.iter().enumerate() {
             each(&format!("custom_reference.waypoints[{i}]"), w, finite)?;

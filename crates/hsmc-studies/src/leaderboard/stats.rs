@@ -83,10 +83,14 @@ pub struct Standing {
 impl Standing {
     /// `self` is better than `other` with 95 % confidence: it diverges less
     /// with disjoint intervals, or, where the divergence intervals overlap,
-    /// its RMSE interval lies wholly below the other's.
+    /// its RMSE interval lies wholly below the other's. An entry none of
+    /// whose runs finished has no RMSE: any entry with one beats it.
     pub fn beats(&self, other: &Standing) -> bool {
         if !self.divergence.overlaps(&other.divergence) {
             return self.divergence.mean < other.divergence.mean;
+        }
+        if !other.rmse.mean.is_finite() {
+            return self.rmse.mean.is_finite();
         }
         self.rmse.hi < other.rmse.lo
     }
@@ -106,6 +110,24 @@ pub fn ranks(standings: &[Standing]) -> Vec<usize> {
 mod tests {
     use super::*;
     use rand_distr::{Distribution, Normal};
+
+    /// Two runs: 0 of 2 and 2 of 2 diverged have overlapping Wilson
+    /// intervals, so the RMSE decides, and the entry with none has none.
+    #[test]
+    fn an_entry_without_a_finished_run_ranks_behind_every_other() {
+        let e = |mean: f64, lo: f64, hi: f64| Estimate { mean, lo, hi };
+        let finished = Standing {
+            divergence: wilson(0, 2),
+            rmse: e(5.7, 5.6, 5.8),
+        };
+        let none = Standing {
+            divergence: wilson(2, 2),
+            rmse: e(f64::NAN, f64::NAN, f64::NAN),
+        };
+        assert!(finished.divergence.overlaps(&none.divergence));
+        assert!(finished.beats(&none) && !none.beats(&finished));
+        assert_eq!(ranks(&[none, finished]), vec![2, 1]);
+    }
 
     /// Over 400 samples of 100 draws of N(1, 0.5²), the bootstrap interval
     /// holds the true mean in 95 % ± 3 % of them (3.3 binomial standard
