@@ -68,4 +68,17 @@ if cargo tree -p hsmc-ffi -e normal --prefix none 2>/dev/null | grep -E '^(rayon
 fi
 
 if [ "$fail" -eq 0 ]; then echo "invariants: all hold"; fi
+# 9. Outputs are written through hsmc_sim::output::set (checked against
+#    the inputs, replaced as a set): no other file of the library or the
+#    CLI creates a file (test modules, after #[cfg(test)], aside; the
+#    partial and lock files of a batch are its own).
+for f in $(grep -rlE 'fs::write\(|File::create\(|\.create\(true\)' $library crates/hsmc-cli/src --include=*.rs); do
+    case "$f" in
+        crates/hsmc-sim/src/output/set.rs|crates/hsmc-sim/src/montecarlo/partial.rs) continue ;;
+    esac
+    if sed '/#\[cfg(test)\]/,$d' "$f" | grep -nE 'fs::write\(|File::create\(|\.create\(true\)'; then
+        breach "$f creates a file outside the output set (above)"
+    fi
+done
+
 exit "$fail"
