@@ -57,22 +57,69 @@ pub fn case(
     }
     let before = snapshot(&d);
     let o = run_in(&d, args);
-    let err = text(&o.stderr);
-    assert!(!err.contains("panicked"), "{name}: panic: {err}");
-    assert_eq!(o.status.code(), Some(code), "{name}: stderr {err}");
-    if code != 0 {
-        let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-        assert_eq!(lines.len(), 1, "{name}: not one line: {err}");
-        for n in needles {
-            assert!(lines[0].contains(n), "{name}: '{n}' not in: {}", lines[0]);
-        }
-    }
+    check_exit(name, &o, code, needles);
     assert_eq!(
         snapshot(&d),
         before,
         "{name}: a file was changed, removed or added"
     );
     o
+}
+
+/// Asserts no panic, exit `code` and, for a non-zero code, a single
+/// stderr line containing every `needles` entry; returns that line.
+pub fn check_exit(name: &str, o: &Output, code: i32, needles: &[&str]) -> String {
+    let err = text(&o.stderr);
+    assert!(!err.contains("panicked"), "{name}: panic: {err}");
+    assert_eq!(o.status.code(), Some(code), "{name}: stderr {err}");
+    if code == 0 {
+        return String::new();
+    }
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{name}: not one line: {err}");
+    for n in needles {
+        assert!(lines[0].contains(n), "{name}: '{n}' not in: {}", lines[0]);
+    }
+    lines[0].to_string()
+}
+
+/// Runs `args` in `d` (a folder the test prepared and checks itself) and
+/// asserts as [`check_exit`]; returns the message.
+pub fn refused(d: &Path, args: &[&str], code: i32, needles: &[&str]) -> String {
+    check_exit(&d.display().to_string(), &run_in(d, args), code, needles)
+}
+
+/// `montecarlo --scenario S --controller C`, then `extra`.
+pub fn mc_args<'a>(scenario: &'a str, controller: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "montecarlo",
+        "--scenario",
+        scenario,
+        "--controller",
+        controller,
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+/// Starts `args` in `d` in the background, its output discarded.
+pub fn spawn_in(d: &Path, args: &[&str]) -> std::process::Child {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(d)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("hsmc starts")
+}
+
+/// Waits until `ready` holds, at most 30 s (then fails naming `what`).
+pub fn wait_for(what: &str, mut ready: impl FnMut() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !ready() {
+        assert!(t0.elapsed().as_secs() < 30, "{what} did not happen in 30 s");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
 }
 
 pub fn cfg_case(name: &str, toml: &str, needles: &[&str]) {
@@ -124,17 +171,7 @@ pub const FREE_FALL: &str = "[[faults]]\nkind = \"rotor_loss\"\nrotor = 1\nloss 
 pub fn mc_file(d: &Path, name: &str, controller: &str, runs: &str) -> String {
     let o = run_in(
         d,
-        &[
-            "montecarlo",
-            "--scenario",
-            "1",
-            "--controller",
-            controller,
-            "--runs",
-            runs,
-            "--out",
-            name,
-        ],
+        &mc_args("1", controller, &["--runs", runs, "--out", name]),
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
     std::fs::read_to_string(d.join(name)).unwrap()
