@@ -24,23 +24,6 @@ where
     set.commit().map_err(io)
 }
 
-/// Whether `path` could be written: a temporary file is created in its
-/// folder and removed (checked before long work, without touching `path`).
-pub fn check_writable(path: &Path) -> io::Result<()> {
-    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-        return Ok(());
-    }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    tempfile::Builder::new()
-        .prefix(".hsmc-")
-        .suffix(".probe")
-        .tempfile_in(dir)
-        .map(drop)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,7 @@ pub mod noise;
 pub mod set;
 
 pub use self::csv::{csv_header, csv_line, csv_values, write_csv};
-pub use atomic::{check_writable, write_atomic};
+pub use atomic::write_atomic;
 pub use json::{write_json, RunReport};
 pub use noise::{read_noise_csv, write_noise_csv, ReadError};
 pub use set::{remove_temporaries, OutputSet, SetError};

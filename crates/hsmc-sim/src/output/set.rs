@@ -170,10 +170,11 @@ impl OutputSet {
                 )));
             }
         }
-        let direct = std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir());
-        if std::fs::metadata(path).is_ok_and(|m| m.is_dir()) {
+        let existing = std::fs::metadata(path).ok();
+        if existing.as_ref().is_some_and(|m| m.is_dir()) {
             return Err(collides("is a directory".into()));
         }
+        let direct = existing.is_some_and(|m| !m.is_file());
         if !direct {
             probe(path).map_err(|source| SetError::Io {
                 flag: flag.to_string(),
