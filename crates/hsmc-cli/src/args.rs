@@ -298,6 +298,15 @@ pub(crate) struct Common {
     /// default (the corrected model) or paper (how the published figures were made).
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
+    /// Rows of the fault suite to fly (comma-separated: wind, gust, ...,
+    /// mismatch; `hsmc faults` runs them all): their faults, sensor, gate,
+    /// torque and [plant] settings over the configuration.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) fault: Vec<String>,
+    /// Simulated time (s) instead of the scenario's
+    /// (simulation.durations.<scenario>, or custom_reference.duration).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) duration: Option<f64>,
 }
 
 #[derive(Args)]
@@ -340,6 +349,10 @@ pub(crate) struct ConfigArgs {
     pub(crate) config: Option<PathBuf>,
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
+    /// With the settings of these fault-suite rows (as `hsmc run --fault`):
+    /// the printed file flies the row with `hsmc run --config`.
+    #[arg(long, value_delimiter = ',')]
+    pub(crate) fault: Vec<String>,
 }
 
 #[derive(Clone, Copy, Debug)]

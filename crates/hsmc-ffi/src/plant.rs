@@ -2,17 +2,12 @@
 //! tests of the flight controller.
 
 use super::{array_mut, config, get, get_ref, guard, invalid, HsmcCommand};
-use hsmc_core::{Input, State};
-use hsmc_sim::config::Config;
-use hsmc_sim::noise::NoiseSources;
+use hsmc_core::Input;
+use hsmc_sim::plant::SilPlant;
 use std::ffi::c_char;
 
 /// The simulator's plant with its seeded noise (opaque).
-pub struct HsmcPlant {
-    cfg: Config,
-    x: State,
-    noise: NoiseSources<'static>,
-}
+pub struct HsmcPlant(SilPlant);
 
 /// The simulator's plant (the default preset with `config_toml` merged over
 /// it, NULL for none) at its initial state, with the measurement noise and
@@ -28,10 +23,8 @@ pub unsafe extern "C" fn hsmc_plant_new(
 ) -> i32 {
     guard(|| {
         let out = get(out, "out")?;
-        let cfg = config(config_toml)?;
-        let noise = NoiseSources::new(&cfg.noise, seed);
-        let x = State::from(cfg.initial.state);
-        *out = Box::into_raw(Box::new(HsmcPlant { cfg, x, noise }));
+        let plant = SilPlant::new(config(config_toml)?, seed);
+        *out = Box::into_raw(Box::new(HsmcPlant(plant)));
         Ok(())
     })
 }
@@ -45,13 +38,14 @@ pub unsafe extern "C" fn hsmc_plant_measure(plant: *mut HsmcPlant, y: *mut f64) 
     guard(|| {
         let p = get(plant, "plant")?;
         let y = array_mut::<12>(y, "y")?;
-        *y = p.noise.measure(&p.x, 12).into();
+        *y = p.0.measure().into();
         Ok(())
     })
 }
 
 /// Integrates one control period (the configuration's `ts`, RK4 sub-steps)
-/// with the thrust and torques of `cmd` held.
+/// with the thrust and torques of `cmd` held; a non-finite command, or one
+/// that makes the state non-finite, is refused and the state kept.
 ///
 /// # Safety
 /// `plant` from [`hsmc_plant_new`]; `cmd` valid.
@@ -61,24 +55,7 @@ pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const Hsmc
         let p = get(plant, "plant")?;
         let c = get_ref(cmd, "cmd")?;
         let u = Input::new(c.fz, c.torque[0], c.torque[1], c.torque[2]);
-        if !u.iter().all(|v| v.is_finite()) {
-            return Err(invalid("cmd: thrust and torques must be finite"));
-        }
-        let d = p.noise.disturbance();
-        let next = p
-            .cfg
-            .simulation
-            .plant()
-            .advance(&p.x, &u, &p.cfg.vehicle, &d);
-        // A command finite but huge (1e308) overflows the state: the
-        // simulator calls this a divergence; the plant keeps its last state.
-        if !next.iter().all(|v| v.is_finite()) {
-            return Err(invalid(
-                "cmd: the plant's state is not finite after this command (diverged); state kept",
-            ));
-        }
-        p.x = next;
-        Ok(())
+        p.0.step(&u).map_err(|e| invalid(e.to_string()))
     })
 }
 
@@ -90,7 +67,7 @@ pub unsafe extern "C" fn hsmc_plant_step(plant: *mut HsmcPlant, cmd: *const Hsmc
 pub unsafe extern "C" fn hsmc_plant_state(plant: *const HsmcPlant, x: *mut f64) -> i32 {
     guard(|| {
         let p = get_ref(plant, "plant")?;
-        *array_mut::<12>(x, "x")? = p.x.into();
+        *array_mut::<12>(x, "x")? = (*p.0.state()).into();
         Ok(())
     })
 }
@@ -103,11 +80,10 @@ pub unsafe extern "C" fn hsmc_plant_state(plant: *const HsmcPlant, x: *mut f64) 
 pub unsafe extern "C" fn hsmc_plant_period(plant: *const HsmcPlant, ts: *mut f64) -> i32 {
     guard(|| {
         let p = get_ref(plant, "plant")?;
-        *get(ts, "ts")? = p.cfg.simulation.ts;
+        *get(ts, "ts")? = p.0.ts();
         Ok(())
     })
 }
-
 /// Frees a plant (NULL is ignored).
 ///
 /// # Safety

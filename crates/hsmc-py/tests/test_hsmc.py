@@ -131,18 +131,31 @@ class BadInput(unittest.TestCase):
             # The CLI's caps and seed rule hold here too.
             (lambda: hsmc.montecarlo("square", "pid", runs=10**8), "runs: must be in 1..=10000000"),
             (lambda: hsmc.montecarlo("square", "pid", runs=3, seed=2**64 - 1), "passes the largest seed"),
-            # A wrong shape or dtype is named (numpy's message names neither).
+            # A wrong shape is named (numpy's message names no argument).
             (
                 lambda: hsmc.FlightController("pid").step(np.zeros((3, 4)), [0, 0, 1, 0], 0.01),
-                "y: needs a 1-D array of 12 float64 values (got dtype float64, shape (3, 4))",
+                "y: needs 12 values in one dimension (got shape (3, 4))",
             ),
-            (
-                lambda: hsmc.FlightController("pid").step(np.array(["a"] * 12), [0, 0, 1, 0], 0.01),
-                "got dtype <U1, shape (12,)",
-            ),
+            (lambda: hsmc.run("square", "pid", seed=-1), "seed: must be in 0..=18446744073709551615 (got -1)"),
+            (lambda: hsmc.run("square", "pid", duration=-2.0), "duration: config field simulation.durations.square: must be > 0"),
+            (lambda: hsmc.run("square", "pid", faults="storm"), "faults: unknown fault 'storm'"),
+            (lambda: hsmc.run("square", "pid", perturb="mass=2"), "perturb: mass=2: the fraction must be in [0, 1)"),
+            (lambda: hsmc.run("square", "pid", on_divergence="stop"), "on_divergence: must be"),
+            (lambda: hsmc.run("square", "pid", config="[vehicle]\nmass = -1.0\n"), "vehicle.mass"),
+            (lambda: hsmc.run("square", "pid", config={"vehicle": {"mas": 2.0}}), "mas"),
+            (lambda: hsmc.run("square", "pid", config="no-such-file.toml"), "no-such-file.toml"),
+            (lambda: hsmc.montecarlo("square", "pid", runs=2, perturb="mass=0.1", faults="mismatch"),
+             "perturb: faults='mismatch' perturbs the plant already"),
+            (lambda: hsmc.compare("square", controllers=["pid", "lqr"]), "controller: unknown 'lqr'"),
+            (lambda: hsmc.reference("square", np.nan), "t: must be finite"),
+            (lambda: hsmc.FlightController("pid", preset="paper"),
+             "preset: 'paper' has the published loop order"),
+            (lambda: hsmc.Plant(faults="mismatch"), "faults: 'mismatch' draws the plant per seed"),
+            (lambda: hsmc.Plant().step([1e308, 1e308, 1e308, 1e308]), "diverged"),
+            (lambda: hsmc.Plant().step([np.nan, 0, 0, 0]), "cmd: thrust and torques must be finite"),
         ]
         for f, want in cases:
-            with self.assertRaises(ValueError) as e:
+            with self.assertRaises(ValueError, msg=want) as e:
                 f()
             msg = str(e.exception)
             self.assertIn(want, msg)
@@ -210,21 +223,24 @@ class FlightControllerInAPythonLoop(unittest.TestCase):
         self.assertEqual(fc.counters["steps"], 0)
 
 
-class Stubs(unittest.TestCase):
-    def test_the_stubs_name_every_public_function_and_class(self):
-        import ast
-
-        stub = os.path.join(os.path.dirname(__file__), "..", "hsmc.pyi")
-        with open(stub) as f:
-            tree = ast.parse(f.read())
-        named = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
-        named |= {t.id for n in tree.body if isinstance(n, ast.AnnAssign) for t in [n.target]}
-        public = {n for n in dir(hsmc) if not n.startswith("_")} - {"hsmc"}
-        self.assertEqual(public - named, set(), "in the module, missing from hsmc.pyi")
-        methods = {n.name for c in tree.body if isinstance(c, ast.ClassDef) for n in c.body
-                   if isinstance(n, ast.FunctionDef)}
-        fc = {n for n in dir(hsmc.FlightController) if not n.startswith("_")}
-        self.assertEqual(fc - methods, set(), "FlightController members missing from hsmc.pyi")
+class WrongTypes(unittest.TestCase):
+    def test_a_wrong_type_is_a_type_error_naming_the_argument(self):
+        cases = [
+            (lambda: hsmc.run("square", "pid", seed="1"), "seed: expected an integer (got str)"),
+            (lambda: hsmc.run("square", "pid", seed=1.5), "seed: expected an integer (got float)"),
+            (lambda: hsmc.run("square", 3), "controller: expected a string (got int)"),
+            (lambda: hsmc.run("square", "pid", config=42), "config: expected a path, a TOML string or a dict"),
+            (lambda: hsmc.run("square", "pid", duration="5"), "duration: expected a number"),
+            (lambda: hsmc.montecarlo("square", "pid", runs=2, progress=3), "progress: expected a tqdm bar"),
+            (lambda: hsmc.FlightController("pid").step(np.array(["a"] * 12), [0, 0, 1, 0], 0.01),
+             "y: expected 12 numbers (got <U1)"),
+            (lambda: hsmc.reference("square", "now"), "t: expected a number"),
+        ]
+        for f, want in cases:
+            with self.assertRaises(TypeError) as e:
+                f()
+            self.assertIn(want, str(e.exception))
+            self.assertNotIn("\n", str(e.exception))
 
 
 if __name__ == "__main__":

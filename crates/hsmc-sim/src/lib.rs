@@ -12,6 +12,7 @@ pub mod montecarlo;
 pub mod noise;
 pub mod output;
 pub mod perturb;
+pub mod plant;
 pub mod runner;
 pub mod shared;
 pub mod sim;

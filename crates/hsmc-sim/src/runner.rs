@@ -50,6 +50,36 @@ pub fn run(
     ))
 }
 
+/// `cfg` with `reference` flown for `duration` seconds (the field of
+/// [`duration_field`]), checked as the configuration's own value is.
+pub fn with_duration(
+    mut cfg: Config,
+    reference: &ReferenceSource,
+    duration: f64,
+) -> Result<Config, ConfigError> {
+    let field = duration_field(reference);
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(crate::config::invalid(
+            &field,
+            format!("must be > 0 and finite (got {duration})"),
+        ));
+    }
+    match reference {
+        ReferenceSource::Scenario(s) => match s {
+            hsmc_core::reference::Scenario::Setpoint => {
+                cfg.simulation.durations.setpoint = duration
+            }
+            hsmc_core::reference::Scenario::Trajectory => {
+                cfg.simulation.durations.trajectory = duration
+            }
+            hsmc_core::reference::Scenario::Square => cfg.simulation.durations.square = duration,
+        },
+        ReferenceSource::Custom(_) => cfg.custom_reference.duration = duration,
+    }
+    crate::config::check_steps(&field, duration, cfg.simulation.ts, cfg.simulation.substeps)?;
+    Ok(cfg)
+}
+
 /// The configuration field that sets a reference's duration.
 pub fn duration_field(reference: &ReferenceSource) -> String {
     match reference {
@@ -136,5 +166,44 @@ pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>, log: Log<'_>) -> RunResult 
         rows,
         divergence: res.err(),
         metrics,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsmc_core::reference::Scenario;
+
+    #[test]
+    fn with_duration_sets_the_field_of_the_reference_and_checks_it() {
+        let base = Config::default();
+        for s in [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square] {
+            let r = ReferenceSource::Scenario(s);
+            let c = with_duration(base.clone(), &r, 3.25).unwrap();
+            assert_eq!(duration_of(&c, &r), 3.25);
+            assert_eq!(c.simulation.durations.of(s), 3.25);
+            let others: Vec<f64> = [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square]
+                .iter()
+                .filter(|&&o| o != s)
+                .map(|&o| c.simulation.durations.of(o))
+                .collect();
+            let want: Vec<f64> = [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square]
+                .iter()
+                .filter(|&&o| o != s)
+                .map(|&o| base.simulation.durations.of(o))
+                .collect();
+            assert_eq!(others, want, "only {} changes", s.name());
+        }
+        let sq = ReferenceSource::Scenario(Scenario::Square);
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = with_duration(base.clone(), &sq, bad)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("simulation.durations.square"), "{e}");
+        }
+        let e = with_duration(base.clone(), &sq, 1e12)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("simulation.durations.square"), "{e}");
     }
 }

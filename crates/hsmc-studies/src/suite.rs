@@ -64,9 +64,15 @@ impl SuiteEntry {
         }
     }
 
-    /// The configuration of this row and of its fault-free baseline.
+    /// The configuration of this row and of its fault-free baseline: every
+    /// setting of the row is a configuration key (the airframe's drag is
+    /// `plant.drag`), so `hsmc run --config` flies it; only the mismatch
+    /// row's per-seed plant also needs `--perturb` ([`Self::plant`]).
     pub fn configs(&self, base: &Config) -> (Config, Config) {
-        let nominal = base.clone();
+        let mut nominal = base.clone();
+        if let Some(d) = self.airframe_drag {
+            nominal.plant.drag = Some([d; 3]);
+        }
         let mut faulty = nominal.clone();
         if let Some(m) = self.measurement {
             faulty.ekf.measurement = m;
@@ -83,23 +89,19 @@ impl SuiteEntry {
         (faulty, nominal)
     }
 
-    /// The plant of seed `seed` (the controller's model stays `cfg.vehicle`).
+    /// The perturbed plant of seed `seed` on the mismatch row's faulty runs
+    /// (`cfg` from [`Self::configs`]); otherwise None: the plant is
+    /// `cfg.plant_vehicle()`.
     pub fn plant(
         &self,
         cfg: &Config,
         seed: u64,
         faulty: bool,
     ) -> Option<hsmc_core::params::VehicleParams> {
-        let mut p = cfg.vehicle;
-        if let Some(d) = self.airframe_drag {
-            p.drag = [d; 3];
+        match &self.perturb {
+            Some(pert) if faulty => Some(pert.plant(&cfg.plant_vehicle(), seed)),
+            _ => None,
         }
-        if faulty {
-            if let Some(pert) = &self.perturb {
-                p = pert.plant(&p, seed);
-            }
-        }
-        (p != cfg.vehicle).then_some(p)
     }
 }
 
@@ -279,6 +281,36 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         }
     }
     v
+}
+
+/// The names of the standard suite's rows, in order.
+pub fn row_names() -> Vec<&'static str> {
+    standard_suite().iter().map(|e| e.name).collect()
+}
+
+/// What `hsmc run --fault` and Python's `faults=` fly: the named rows of the
+/// standard suite applied over `cfg` in order (faults, sensor, gate,
+/// torque and `[plant]` settings, as [`SuiteEntry::configs`]), and the
+/// per-seed plant perturbation of the mismatch row if it is named.
+pub fn with_rows(cfg: &Config, names: &[&str]) -> Result<(Config, Option<Perturbation>), String> {
+    let suite = standard_suite();
+    let mut out = cfg.clone();
+    let mut perturb = None;
+    for &name in names {
+        let e = suite
+            .iter()
+            .find(|e| e.name == name.trim())
+            .ok_or_else(|| {
+                format!(
+                    "unknown fault '{}' (one of {})",
+                    name.trim(),
+                    row_names().join(", ")
+                )
+            })?;
+        out = e.configs(&out).0;
+        perturb = perturb.or(e.perturb);
+    }
+    Ok((out, perturb))
 }
 
 /// One cell of the table: a controller under one fault over N seeds.
@@ -562,6 +594,20 @@ mod tests {
                 .unwrap_or_else(|err| panic!("{}: {err}", e.name));
             nominal.validate().unwrap();
             assert!(nominal.faults.is_empty());
+            // Written and read back as `hsmc config --print --fault` and
+            // `hsmc run --config` do, the row is the same configuration.
+            let back = Config::from_toml_str(&faulty.to_toml(), e.name).unwrap();
+            assert_eq!(back, faulty, "{}", e.name);
+            let (rows, perturb) = with_rows(&base, &[e.name]).unwrap();
+            assert_eq!(rows, faulty, "{}", e.name);
+            assert_eq!(perturb, e.perturb, "{}", e.name);
+            if e.airframe_drag.is_some() {
+                assert_eq!(faulty.plant_vehicle().drag, [AIRFRAME_DRAG; 3]);
+                assert_eq!(
+                    faulty.vehicle.drag, base.vehicle.drag,
+                    "the model keeps its drag"
+                );
+            }
             assert_ne!(
                 (faulty.clone(), e.plant(&faulty, 1, true)),
                 (nominal.clone(), e.plant(&nominal, 1, false)),
@@ -569,5 +615,12 @@ mod tests {
                 e.name
             );
         }
+        let e = with_rows(&base, &["wind", "storm"]).unwrap_err();
+        assert!(
+            e.starts_with("unknown fault 'storm' (one of wind, gust"),
+            "{e}"
+        );
+        let (both, _) = with_rows(&base, &["wind", "dropout"]).unwrap();
+        assert_eq!(both.faults.len(), 2);
     }
 }

@@ -4,8 +4,12 @@ use super::*;
 use crate::args::*;
 
 pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
-    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
-    let reference = reference_for(a.common.scenario, &cfg)?;
+    let (cfg, reference, perturb) = load_common(&a.common)?;
+    if perturb.is_some() {
+        return Err(usage(
+            "--fault mismatch: its plant differs per seed; fly it with `hsmc run` or `hsmc montecarlo`",
+        ));
+    }
     hsmc_sim::runner::check_logged(&cfg, &reference).map_err(usage)?;
     let mut set = output_set(a.common.config.as_deref(), &cfg, &[]);
     let files = |d: &Path, kind: ControllerKind| {

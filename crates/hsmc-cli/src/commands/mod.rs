@@ -24,13 +24,14 @@ pub(crate) use reproduce::cmd_reproduce;
 pub(crate) use run::cmd_run;
 pub(crate) use tune::cmd_tune;
 
-use crate::args::{ScenarioArg, MAX_JOBS};
+use crate::args::{Common, ScenarioArg, MAX_JOBS};
 use crate::exit::{usage, EXIT_DIVERGED};
 use anyhow::{Context, Result};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_report::plot::{write_scenario_figures, Format, Series};
 use hsmc_sim::config::Preset;
+use hsmc_sim::montecarlo::Perturbation;
 use hsmc_sim::montecarlo::{self as mc, RunSummary};
 use hsmc_sim::output::markdown::{table_row, TABLE_HEAD};
 use hsmc_sim::output::{OutputSet, SetError};
@@ -71,6 +72,37 @@ pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config>
     match path {
         Some(p) => base.overlay_file(p).map_err(usage),
         None => Ok(base),
+    }
+}
+
+/// The configuration of `--preset`, `--config`, `--fault` and `--duration`,
+/// the reference of `--scenario`, and the plant perturbation the fault rows
+/// ask for (the mismatch row).
+pub(crate) fn load_common(c: &Common) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
+    let cfg = load_config(c.preset, c.config.as_deref())?;
+    let names: Vec<&str> = c.fault.iter().map(String::as_str).collect();
+    let (cfg, perturb) =
+        hsmc_studies::suite::with_rows(&cfg, &names).map_err(|e| usage(format!("--fault: {e}")))?;
+    let reference = reference_for(c.scenario, &cfg)?;
+    let cfg = match c.duration {
+        Some(d) => hsmc_sim::runner::with_duration(cfg, &reference, d)
+            .map_err(|e| usage(format!("--duration: {e}")))?,
+        None => cfg,
+    };
+    Ok((cfg, reference, perturb))
+}
+
+/// One plant perturbation from `--perturb` and the fault rows, or a usage
+/// error if both give one.
+pub(crate) fn one_perturbation(
+    flag: Option<Perturbation>,
+    rows: Option<Perturbation>,
+) -> Result<Option<Perturbation>> {
+    match (flag, rows) {
+        (Some(_), Some(_)) => Err(usage(
+            "--perturb: --fault mismatch perturbs the plant already; give one of them",
+        )),
+        (f, r) => Ok(f.or(r)),
     }
 }
 

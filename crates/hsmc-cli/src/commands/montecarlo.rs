@@ -9,8 +9,7 @@ use std::sync::Mutex;
 pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     check_runs_jobs(a.runs, montecarlo::MAX_BATCH_RUNS, a.jobs)?;
     last_seed(a.common.seed, a.runs)?;
-    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
-    let reference = reference_for(a.common.scenario, &cfg)?;
+    let (cfg, reference, row_perturb) = load_common(&a.common)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     hsmc_sim::config::check_steps(
         &hsmc_sim::runner::duration_field(&reference),
@@ -35,7 +34,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
             montecarlo::MAX_RUNS
         )));
     }
-    let perturb = a.perturb.unwrap_or_default();
+    let perturb = one_perturbation(a.perturb, row_perturb)?.unwrap_or_default();
     let id = BatchId {
         scenario: reference.name().to_string(),
         controller: a.controller.name().to_string(),

@@ -8,7 +8,8 @@ use hsmc_sim::output::{csv_header, csv_line};
 use hsmc_sim::runner::{duration_field, run_spec, spec_for, Log};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
-    let cfg = load_config(a.common.preset, a.common.config.as_deref())?;
+    let (cfg, reference, row_perturb) = load_common(&a.common)?;
+    let perturb = one_perturbation(a.perturb, row_perturb)?;
     let mut extra: Vec<(&str, &Path)> = Vec::new();
     if let Some(n) = &a.noise_file {
         extra.push(("--noise-file", n));
@@ -22,7 +23,6 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         outputs.push(("--metrics", m));
     }
     declare(&mut set, &outputs)?;
-    let reference = reference_for(a.common.scenario, &cfg)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     let ts = resolved.simulation.ts;
     let noise = match &a.noise_file {
@@ -35,7 +35,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     // A replayed run takes no seed of its own (0, as `hsmc reproduce`);
     // --perturb and --noise-file exclude each other.
     let seed = if noise.is_some() { 0 } else { a.common.seed };
-    let plant = a.perturb.map(|p| p.plant(&resolved.vehicle, seed));
+    let plant = perturb.map(|p| p.plant(&resolved.plant_vehicle(), seed));
     let spec = spec_for(&resolved, &reference, a.controller)
         .seed(seed)
         .plant(plant)

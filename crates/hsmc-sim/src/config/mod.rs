@@ -36,6 +36,11 @@ pub struct Config {
     pub divergence: DivergenceConfig,
     pub controllers: ControllerGains,
     pub custom_reference: CustomReferenceConfig,
+    /// The simulated plant where it differs from `[vehicle]`, the model the
+    /// EKF and the controller use (a model mismatch); absent from the TOML
+    /// when it sets nothing.
+    #[serde(skip_serializing_if = "PlantConfig::is_empty")]
+    pub plant: PlantConfig,
     /// Faults injected into the run (`[[faults]]`, see `hsmc_sim::faults`).
     pub faults: Vec<FaultConfig>,
     /// Settings that apply to one controller only: a partial configuration
@@ -47,6 +52,47 @@ pub struct Config {
 }
 
 pub use hsmc_core::estimator::FilterInput;
+
+/// `[plant]`: parameters of the simulated airframe that the controller and
+/// the EKF do not know (they keep `[vehicle]`). The fault suite's wind rows
+/// fly `drag = [0.3, 0.3, 0.3]` this way.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// Mass of the plant (kg) instead of `vehicle.mass`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Principal inertias (kg·m²) instead of `vehicle.inertia`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<[f64; 3]>,
+    /// Linear drag (N·s/m) instead of `vehicle.drag`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drag: Option<[f64; 3]>,
+}
+
+impl PlantConfig {
+    pub fn is_empty(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+impl Config {
+    /// The parameters the simulated plant flies: `[vehicle]` with the
+    /// overrides of `[plant]`.
+    pub fn plant_vehicle(&self) -> VehicleParams {
+        let mut v = self.vehicle;
+        if let Some(m) = self.plant.mass {
+            v.mass = m;
+        }
+        if let Some(i) = self.plant.inertia {
+            v.inertia = i;
+        }
+        if let Some(d) = self.plant.drag {
+            v.drag = d;
+        }
+        v
+    }
+}
 
 /// How the reference's derivatives reach the controllers.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -266,6 +312,41 @@ mod tests {
             e.contains("per_controller.pid") && e.contains("vehicle.mass"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn plant_keys_change_the_plant_only_and_are_checked() {
+        let c =
+            Config::from_toml_str("[plant]\nmass = 2.5\ndrag = [0.3, 0.2, 0.1]\n", "p").unwrap();
+        let p = c.plant_vehicle();
+        assert_eq!(
+            (p.mass, p.drag, p.inertia),
+            (2.5, [0.3, 0.2, 0.1], c.vehicle.inertia)
+        );
+        assert_eq!(
+            c.vehicle,
+            VehicleParams::default(),
+            "the model keeps [vehicle]"
+        );
+        assert!(c.to_toml().contains("[plant]\nmass = 2.5\n"));
+        assert!(
+            !Config::default().to_toml().contains("[plant]"),
+            "absent when empty"
+        );
+        let c = Config::from_toml_str("[plant]\ninertia = [0.1, 0.1, 0.2]\n", "p").unwrap();
+        assert_eq!(c.plant_vehicle().inertia, [0.1, 0.1, 0.2]);
+        for (toml, field) in [
+            ("[plant]\nmass = 0.0\n", "plant.mass"),
+            ("[plant]\ninertia = [0.1, -0.1, 0.2]\n", "plant.inertia"),
+            ("[plant]\ndrag = [0.1, 0.1, -1.0]\n", "plant.drag"),
+        ] {
+            let e = Config::from_toml_str(toml, "p").unwrap_err().to_string();
+            assert!(e.contains(field), "{e}");
+        }
+        let e = Config::from_toml_str("[plant]\ngravity = 9.0\n", "p")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("gravity"), "{e}");
     }
 
     #[test]

@@ -148,6 +148,15 @@ impl Config {
         non_negative("vehicle.gravity", v.gravity)?;
         each("vehicle.inertia", &v.inertia, positive)?;
         each("vehicle.drag", &v.drag, non_negative)?;
+        if let Some(m) = self.plant.mass {
+            positive("plant.mass", m)?;
+        }
+        if let Some(i) = &self.plant.inertia {
+            each("plant.inertia", i, positive)?;
+        }
+        if let Some(d) = &self.plant.drag {
+            each("plant.drag", d, non_negative)?;
+        }
         finite("vehicle.fz_min", v.fz_min)?;
         finite("vehicle.fz_max", v.fz_max)?;
         if v.fz_min < 0.0 {

@@ -201,7 +201,7 @@ impl RunFold for SummaryFold<'_> {
     }
     fn finish(self, res: Result<(), crate::sim::Divergence>) -> RunSummary {
         let (m, rm, last) = (&self.member, self.tracking.rmse(), self.tracking.last);
-        let p = m.plant.unwrap_or(self.cfg.vehicle);
+        let p = m.plant.unwrap_or_else(|| self.cfg.plant_vehicle());
         RunSummary {
             scenario: self.reference.name().to_string(),
             controller: self.kind.name().to_string(),
@@ -291,7 +291,7 @@ pub fn run_indices(
     let member = |j: usize| {
         let index = indices[j];
         let seed = base_seed.wrapping_add(index as u64);
-        let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.vehicle, seed));
+        let plant = (!perturb.is_none()).then(|| perturb.plant(&cfg.plant_vehicle(), seed));
         Member { index, seed, plant }
     };
     let batch = summary_batch(cfg, reference, kind, indices.len(), member);

@@ -177,6 +177,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
     // Capped for safety; the configuration's validation rejects longer runs.
     let steps = (first.duration / ts).round().min(crate::config::MAX_STEPS) as usize;
     let vehicle = cfg.vehicle;
+    let plant_vehicle = cfg.plant_vehicle();
     let dim = cfg.ekf.measurement.dim();
     // One generator per run; each of its sources (measurement, disturbance,
     // initial error) draws from its own stream of the seed.
@@ -190,7 +191,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
             },
             actuator_faults: ActuatorFaults::new(&cfg.faults, ts),
             wind: Wind::new(&cfg.faults, ts, s.seed),
-            plant: s.plant.unwrap_or(vehicle),
+            plant: s.plant.unwrap_or(plant_vehicle),
         })
         .collect();
     let mut x0_hat = [State::zeros(); MAX_LANES];

@@ -1,0 +1,57 @@
+"""hsmc: hierarchical sliding-mode control of a quadrotor with an EKF.
+
+The simulator, controllers and estimator of Nguyen & La, "A Class of
+Hierarchical Sliding Mode Control based on Extended Kalman filter for
+Quadrotor UAVs", in Rust, from Python: the same runs as the ``hsmc``
+command line, bit for bit, with numpy arrays.
+
+Runs
+    ``run``          one controller on one scenario (``RunResult``)
+    ``compare``      every controller on one scenario
+    ``montecarlo``   a seeded batch on all cores (Ctrl-C, progress bars)
+Flight loop
+    ``FlightController``  EKF and controller for a plant of your own
+    ``Plant``             the simulator's plant for a controller of your own
+    ``reference``         a scenario's reference and its derivatives
+Configuration
+    ``config``       the resolved configuration as a dict
+    every function takes ``config`` as a TOML file path, TOML text or a
+    dict, and ``faults=`` (rows of ``FAULT_ROWS``), ``perturb=``,
+    ``duration=`` as the CLI's ``--fault``, ``--perturb``, ``--duration``.
+
+Units are SI throughout (m, s, rad, N, N·m). Bad input raises
+``ValueError`` (``TypeError`` for a wrong type) with one line that names
+the argument. ``python -m hsmc --help`` is a thin command line.
+
+Example::
+
+    import hsmc
+    r = hsmc.run("square", "ahsmc", seed=1)
+    r.metrics["x"]["rmse"]   # m; also y, z, psi and the control effort
+    df = r.to_pandas()       # needs pandas
+"""
+
+from . import _native
+from ._loop import FlightController, Plant, config, reference
+from ._run import DivergenceError, DivergenceWarning, RunResult, compare, montecarlo, run
+
+__version__ = _native.__version__
+
+#: The controllers, in the controller table's order.
+CONTROLLERS = list(_native.CONTROLLERS)
+#: The rows of the fault suite (``hsmc faults``), for ``faults=``.
+FAULT_ROWS = list(_native.fault_rows())
+#: Most runs of one ``montecarlo`` call.
+MAX_RUNS = _native.MAX_RUNS
+
+
+def columns():
+    """The CSV column names of a run, in order (the keys of a ``RunResult``)."""
+    return list(_native.columns())
+
+
+__all__ = [
+    "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError", "DivergenceWarning",
+    "FlightController", "Plant", "RunResult", "columns", "compare", "config",
+    "montecarlo", "reference", "run",
+]

@@ -1,0 +1,100 @@
+"""Argument checks and conversions shared by the public functions: every
+bad argument raises ValueError (or TypeError for a wrong type) with one
+line that names it."""
+
+import json
+import numbers
+import os
+
+import numpy as np
+
+_U64_MAX = 2**64 - 1
+
+
+def integer(value, name, low=0, high=_U64_MAX):
+    """`value` as an int in [low, high]."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name}: expected an integer (got {type(value).__name__})")
+    value = int(value)
+    if not low <= value <= high:
+        raise ValueError(f"{name}: must be in {low}..={high} (got {value})")
+    return value
+
+
+def number(value, name):
+    """`value` as a finite float, or None."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a number of seconds (got {type(value).__name__})")
+    return float(value)
+
+
+def text(value, name):
+    if not isinstance(value, str):
+        raise TypeError(f"{name}: expected a string (got {type(value).__name__})")
+    return value
+
+
+def _plain(value):
+    """numpy scalars and arrays inside a configuration dict, as JSON takes them."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"config: a value of type {type(value).__name__} has no TOML form")
+
+
+def names(value, name):
+    """A comma-separated string or a sequence of strings, as a list."""
+    if value is None:
+        return []
+    if isinstance(value, str):
+        return [v.strip() for v in value.split(",") if v.strip()]
+    try:
+        out = list(value)
+    except TypeError:
+        raise TypeError(f"{name}: expected a string or a list of strings (got {type(value).__name__})") from None
+    for v in out:
+        text(v, name)
+    return out
+
+
+def source(preset, config, faults=None, duration=None):
+    """The configuration as the native module takes it:
+    (preset, kind, text, faults, duration)."""
+    text(preset, "preset")
+    if config is None:
+        kind, body = "none", ""
+    elif isinstance(config, os.PathLike):
+        kind, body = "path", os.fspath(config)
+    elif isinstance(config, str):
+        # TOML text has a newline or a `key = value`; a file name has neither.
+        kind, body = ("toml", config) if ("\n" in config or "=" in config) else ("path", config)
+    elif isinstance(config, dict):
+        try:
+            body = json.dumps(config, default=_plain, allow_nan=False)
+        except ValueError as e:
+            raise ValueError(f"config: {e}") from None
+        kind = "json"
+    else:
+        raise TypeError(
+            f"config: expected a path, a TOML string or a dict (got {type(config).__name__})"
+        )
+    return (preset, kind, body, names(faults, "faults"), number(duration, "duration"))
+
+
+def array(value, name, size):
+    """`value` (any array-like of numbers) as a contiguous float64 array of `size`."""
+    try:
+        a = np.ascontiguousarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        dtype = getattr(value, "dtype", type(value).__name__)
+        raise TypeError(f"{name}: expected {size} numbers (got {dtype})") from None
+    if a.ndim != 1 or a.shape[0] != size:
+        raise ValueError(f"{name}: needs {size} values in one dimension (got shape {a.shape})")
+    return a
+
+
+def optional_array(value, name, size):
+    return np.zeros(size) if value is None else array(value, name, size)

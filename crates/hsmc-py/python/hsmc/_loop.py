@@ -1,0 +1,222 @@
+"""The flight loop from Python: the flight controller for a plant of one's
+own, the simulator's plant for a controller of one's own, the scenarios'
+references and the resolved configuration."""
+
+import json
+
+import numpy as np
+
+from . import _args, _native
+
+
+class FlightController:
+    """The flight-loop API: EKF, controller and actuator limits, one
+    ``step`` per control period, for a plant written in Python.
+
+    Parameters
+    ----------
+    controller : str
+        One of ``hsmc.CONTROLLERS``.
+    preset : str
+        ``"default"`` (the flight loop flies the corrected loop order only).
+    config : path, TOML string or dict, optional
+        Settings over the preset, as in ``hsmc.run``.
+    precision : {"f64", "f32"}
+        Arithmetic inside (f32 as on a flight computer).
+
+    Examples
+    --------
+    >>> fc = hsmc.FlightController("ahsmc")
+    >>> cmd = fc.step(np.zeros(12), [0, 0, 1, 0], 0.01)
+    >>> cmd["fz"] > 0
+    True
+    """
+
+    def __init__(self, controller, preset="default", config=None, precision="f64"):
+        src = _args.source(preset, config)
+        self._fc = _native.FlightController(_args.text(controller, "controller"), src,
+                                            _args.text(precision, "precision"))
+
+    def step(self, y, position, dt, velocity=None, acceleration=None, jerk=None,
+             channels=0x0FFF):
+        """One control period.
+
+        Parameters
+        ----------
+        y : array-like of 12 floats
+            The measured state (x, y, z in m, phi, theta, psi in rad, then
+            their rates); non-finite values are skipped and counted.
+        position : array-like of 4 floats
+            The reference [x, y, z, psi]; ``velocity``, ``acceleration``
+            and ``jerk`` its derivatives (zeros if omitted).
+        dt : float
+            Time since the last step (s).
+        channels : int
+            Bit mask of the components of ``y`` that arrived (bit i for
+            component i; 0xFFF all).
+
+        Returns
+        -------
+        dict
+            ``fz`` (N), ``torque`` (3, N·m), ``rotor_speed`` (4, rad/s),
+            ``saturated``, ``measurement_rejected``.
+        """
+        r = np.concatenate([
+            _args.array(position, "position", 4),
+            _args.optional_array(velocity, "velocity", 4),
+            _args.optional_array(acceleration, "acceleration", 4),
+            _args.optional_array(jerk, "jerk", 4),
+        ])
+        channels = _args.integer(channels, "channels", 0, 0xFFFF)
+        return self._fc.step(_args.array(y, "y", 12), r, float(_args.number(dt, "dt")), channels)
+
+    def reset(self):
+        """Back to the initial estimate and controller state; counters cleared."""
+        self._fc.reset()
+
+    @property
+    def estimate(self):
+        """The a posteriori estimate of the last step (12 floats, state order)."""
+        return self._fc.estimate
+
+    @property
+    def covariance(self):
+        """The filter's covariance P (12 x 12)."""
+        return self._fc.covariance
+
+    @property
+    def last_step(self):
+        """What the last step computed: ``command`` [Fz, C1, C2, C3] before
+        the limits, ``attitude_ref`` [phi_r, theta_r, psi_r], ``surfaces``
+        (the position loop's sliding surfaces; empty for PID),
+        ``top_surface`` and ``lyapunov`` (V = S²/2; None for the
+        baselines), ``applied`` (the wrench after the limits),
+        ``rotor_speed``, ``thrust_clamped``, ``rotor_saturated`` and
+        ``nis`` (of the last update)."""
+        return self._fc.last_step
+
+    @property
+    def controller(self):
+        """The controller's name."""
+        return self._fc.controller
+
+    @property
+    def precision(self):
+        """"f64" or "f32"."""
+        return self._fc.precision
+
+    @property
+    def update_status(self):
+        """What the filter did with the last measurement: "updated",
+        "predicted" or "rejected"."""
+        return self._fc.update_status
+
+    @property
+    def counters(self):
+        """Counts of refused or repaired inputs since construction or reset."""
+        return self._fc.counters
+
+
+class Plant:
+    """The simulator's plant (its integrator, sub-steps, disturbances and
+    measurement noise), stepped by a controller of your own, as the C
+    interface's ``hsmc_plant_*``.
+
+    Parameters
+    ----------
+    preset, config, faults
+        As in ``hsmc.run``; ``[plant]`` keys make it differ from the model
+        the flight controller knows (``[vehicle]``).
+    seed : int
+        Seed of the noise and disturbances.
+
+    Examples
+    --------
+    >>> plant, fc = hsmc.Plant(), hsmc.FlightController("pid")
+    >>> for _ in range(100):
+    ...     plant.step(fc.step(plant.measure(), [0, 0, 1, 0], plant.ts))
+    """
+
+    def __init__(self, preset="default", config=None, seed=1, *, faults=None):
+        self._plant = _native.Plant(_args.source(preset, config, faults),
+                                    _args.integer(seed, "seed"))
+
+    def measure(self):
+        """A noisy measurement of the state (12 floats)."""
+        return self._plant.measure()
+
+    def step(self, command):
+        """One control period (``ts``) with the command held: a dict from
+        ``FlightController.step`` or [Fz, C1, C2, C3] (N, N·m)."""
+        if isinstance(command, dict):
+            try:
+                u = [command["fz"], *command["torque"]]
+            except (KeyError, TypeError):
+                raise ValueError("command: a dict needs 'fz' and 'torque' (3 values)") from None
+        else:
+            u = command
+        self._plant.step(_args.array(u, "command", 4))
+
+    @property
+    def state(self):
+        """The true state (12 floats)."""
+        return self._plant.state
+
+    @property
+    def ts(self):
+        """The control period (s)."""
+        return self._plant.ts
+
+
+def reference(scenario, t, preset="default", config=None):
+    """The reference of a scenario at time ``t`` (a float or an array of
+    times, s), with its analytic derivatives.
+
+    Returns
+    -------
+    dict
+        ``position``, ``velocity``, ``acceleration``, ``jerk``: the
+        [x, y, z] part (m, m/s, m/s², m/s³), shape (3,) for a float ``t``
+        and (n, 3) for an array; ``yaw``, ``yaw_rate``,
+        ``yaw_acceleration``, ``yaw_jerk`` (rad, rad/s, ...), a float or
+        (n,).
+
+    Examples
+    --------
+    >>> r = hsmc.reference("trajectory", [0.0, 2.5])
+    >>> r["position"].shape, round(float(r["velocity"][0, 0]), 4)
+    ((2, 3), 0.6283)
+    """
+    scalar = np.ndim(t) == 0
+    try:
+        times = np.ascontiguousarray(np.ravel(t), dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"t: expected a number or an array of numbers (got {type(t).__name__})") from None
+    raw = _native.reference(_args.text(scenario, "scenario"), times, _args.source(preset, config))
+    out = {}
+    for part, yaw in [("position", "yaw"), ("velocity", "yaw_rate"),
+                      ("acceleration", "yaw_acceleration"), ("jerk", "yaw_jerk")]:
+        a = raw[part]
+        out[part] = a[0, :3] if scalar else a[:, :3]
+        out[yaw] = float(a[0, 3]) if scalar else a[:, 3]
+    return out
+
+
+def config(preset="default", config=None, *, faults=None, duration=None, scenario=None,
+           controller=None):
+    """The resolved configuration as a dict nested as the TOML: the preset,
+    ``config`` over it and the ``faults`` rows; with ``scenario`` and
+    ``controller`` also their per-scenario and per-controller settings
+    (``duration`` needs ``scenario``). What ``hsmc config --print`` shows.
+
+    Examples
+    --------
+    >>> hsmc.config(config={"vehicle": {"mass": 2.5}})["vehicle"]["mass"]
+    2.5
+    """
+    src = _args.source(preset, config, faults, duration)
+    if scenario is not None:
+        _args.text(scenario, "scenario")
+    if controller is not None:
+        _args.text(controller, "controller")
+    return json.loads(_native.config_json(src, scenario, controller))

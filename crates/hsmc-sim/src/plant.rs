@@ -1,0 +1,69 @@
+//! The simulator's plant on its own, stepped by a flight controller outside
+//! the simulator (software in the loop): what the C interface's
+//! `hsmc_plant_*` and Python's `hsmc.Plant` hold.
+
+use crate::config::Config;
+use crate::noise::NoiseSources;
+use hsmc_core::{Input, State};
+
+/// A command the plant refused; its state is unchanged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PlantError {
+    #[error("cmd: thrust and torques must be finite")]
+    NotFinite,
+    #[error("cmd: the plant's state is not finite after this command (diverged); state kept")]
+    Diverged,
+}
+
+/// The plant of a configuration (its `[plant]` overrides of `[vehicle]`,
+/// the integrator and sub-steps of `[simulation]`) from its initial state,
+/// with the measurement noise and disturbances of one seed.
+pub struct SilPlant {
+    cfg: Config,
+    x: State,
+    noise: NoiseSources<'static>,
+}
+
+impl SilPlant {
+    pub fn new(cfg: Config, seed: u64) -> Self {
+        let noise = NoiseSources::new(&cfg.noise, seed);
+        let x = State::from(cfg.initial.state);
+        Self { cfg, x, noise }
+    }
+
+    /// A noisy measurement of all 12 state components.
+    pub fn measure(&mut self) -> State {
+        self.noise.measure(&self.x, 12)
+    }
+
+    /// One control period (`simulation.ts`) with `u` = [Fz, C1, C2, C3]
+    /// held and the seed's next disturbance.
+    pub fn step(&mut self, u: &Input) -> Result<(), PlantError> {
+        if !u.iter().all(|v| v.is_finite()) {
+            return Err(PlantError::NotFinite);
+        }
+        let d = self.noise.disturbance();
+        let next = self
+            .cfg
+            .simulation
+            .plant()
+            .advance(&self.x, u, &self.cfg.plant_vehicle(), &d);
+        // A finite but huge command (1e308) overflows the state: the
+        // simulator calls this a divergence; the plant keeps its last state.
+        if !next.iter().all(|v| v.is_finite()) {
+            return Err(PlantError::Diverged);
+        }
+        self.x = next;
+        Ok(())
+    }
+
+    /// The true state.
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// The control period `simulation.ts` (s).
+    pub fn ts(&self) -> f64 {
+        self.cfg.simulation.ts
+    }
+}
