@@ -2,7 +2,8 @@
 # The project's tests: Rust (unit, integration, the C program against the
 # C interface), the Python bindings against the CLI, then the sixth
 # controller through every front end. Needs cargo, a C compiler and python3
-# (with venv); fetches crates and Python packages (numpy, scipy, maturin)
+# (with venv); fetches crates and Python packages (numpy, scipy, pandas,
+# matplotlib, maturin)
 # from the package registries on first use. Everything builds in the `ci`
 # profile (Cargo.toml: release without LTO), which the example build shares.
 set -euo pipefail
@@ -12,10 +13,12 @@ cargo test --workspace --profile ci
 cargo test --profile ci -p hsmc-core --features simd --test lanes
 # The Python module against the CLI the Rust tests built (target/ci/hsmc).
 python3 -m venv target/pyenv
-target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib
 CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
     target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
 HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
+# The walk-through docs/python.md, block by block, as a notebook runs it.
+target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 # The converter of the published MATLAB figures (scripts/fig_to_csv.py).
 target/pyenv/bin/python -m unittest discover -s scripts/tests -v
 # A sixth controller behind a feature flies through every command (last:

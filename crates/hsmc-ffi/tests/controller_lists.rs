@@ -1,5 +1,5 @@
-//! The C header and the Python stubs list the controllers by hand (a
-//! comment, a `Literal`): both must name exactly the controller table's
+//! The C header and the Python docstrings list the controllers by hand
+//! (comments): both must name exactly the controller table's
 //! entries, in its order. They document the default build, so the check
 //! is left out with the `example-controller` feature's sixth entry.
 #![cfg(not(feature = "example-controller"))]
@@ -37,8 +37,8 @@ fn c_header_names_the_table_controllers() {
 }
 
 #[test]
-fn python_stubs_name_the_table_controllers() {
-    let stubs = read("hsmc-py/hsmc.pyi");
-    let listed = quoted_between(&stubs, "ControllerName = Literal[", "]");
+fn python_docstring_names_the_table_controllers() {
+    let doc = read("hsmc-py/python/hsmc/_run.py");
+    let listed = quoted_between(&doc, "One of ``hsmc.CONTROLLERS``: ", ".\n");
     assert_eq!(listed, ControllerKind::NAMES);
 }

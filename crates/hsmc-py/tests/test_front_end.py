@@ -233,7 +233,13 @@ class ReferenceAndPlant(unittest.TestCase):
         self.assertGreater(np.abs(hsmc.reference("trajectory", t)["jerk"]).max(), 0.2)
 
     def test_the_plant_equals_the_c_plant_bit_for_bit(self):
-        lib = ctypes.CDLL(os.path.join(os.path.dirname(os.path.abspath(BIN)), "libhsmc_ffi.so"))
+        # The C library the Rust tests built beside the CLI (cargo test
+        # leaves it in deps/).
+        here = os.path.dirname(os.path.abspath(BIN))
+        found = [p for p in (os.path.join(here, "libhsmc_ffi.so"), os.path.join(here, "deps", "libhsmc_ffi.so"))
+                 if os.path.exists(p)]
+        self.assertTrue(found, f"no libhsmc_ffi.so in {here} or {here}/deps")
+        lib = ctypes.CDLL(found[0])
 
         class Cmd(ctypes.Structure):
             _fields_ = [("fz", ctypes.c_double), ("torque", ctypes.c_double * 3),
@@ -260,6 +266,26 @@ class ReferenceAndPlant(unittest.TestCase):
         finally:
             lib.hsmc_plant_free(cp)
         self.assertGreater(plant.state[2], 0.3, "the loop climbs towards z = 2 m")
+
+
+    def test_a_python_loop_of_plant_and_flight_controller_is_hsmc_run(self):
+        for controller, scenario in [("pid", "trajectory"), ("ahsmc", "square")]:
+            plant, fc = hsmc.Plant(seed=3), hsmc.FlightController(controller)
+            x, fz = [plant.state.copy()], []
+            for k in range(800):
+                r = hsmc.reference(scenario, k * plant.ts)
+                cmd = fc.step(plant.measure(), [*r["position"], r["yaw"]], plant.ts,
+                              velocity=[*r["velocity"], r["yaw_rate"]],
+                              acceleration=[*r["acceleration"], r["yaw_acceleration"]],
+                              jerk=[*r["jerk"], r["yaw_jerk"]])
+                plant.step(cmd)
+                x.append(plant.state.copy())
+                fz.append(cmd["fz"])
+            run = hsmc.run(scenario, controller, seed=3, duration=8.0)
+            x = np.array(x)
+            for i, name in enumerate(["x", "y", "z", "phi", "theta", "psi"]):
+                np.testing.assert_array_equal(x[:, i], run[name], f"{controller} {name}")
+            np.testing.assert_array_equal(fz, run["fz"][:-1])
 
 
 class FlightControllerExtras(unittest.TestCase):

@@ -8,6 +8,7 @@
 
 mod actuator;
 mod sensor;
+pub mod suite;
 pub mod wind;
 
 pub use actuator::ActuatorFaults;

@@ -1,0 +1,303 @@
+//! The rows of the standard fault suite (`hsmc faults`): each fault alone
+//! at a stated severity, as configuration settings, so that `hsmc run
+//! --fault`, `hsmc config --print --fault` and Python's `faults=` fly the
+//! same rows the suite does. The suite's runner and its classification are
+//! in hsmc-studies.
+
+use crate::config::Config;
+use crate::faults::{Fault, FaultConfig};
+use crate::montecarlo::Perturbation;
+use hsmc_core::ekf::MeasurementModel;
+
+/// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
+/// paper's 5.6e-4 N·s/m turns a 10 m/s wind into 5.6 mN (0.03 % of the
+/// hover thrust), which no controller notices; 0.3 N·s/m is the order of
+/// the rotor drag of a 2 kg multirotor. The controller and the EKF keep
+/// the paper's drag (a model mismatch that the fault-free baseline of
+/// these rows shares, so the rows measure the wind alone).
+pub const AIRFRAME_DRAG: f64 = 0.3;
+
+/// One row of the suite.
+#[derive(Clone, Debug)]
+pub struct SuiteEntry {
+    pub name: &'static str,
+    /// The severity in words (docs/robustness.md shows it).
+    pub severity: &'static str,
+    pub faults: Vec<FaultConfig>,
+    /// Plant mass/inertia/drag perturbation (the model-mismatch row).
+    pub perturb: Option<Perturbation>,
+    /// The airframe's drag instead of the paper's (wind rows); the
+    /// fault-free baseline flies it too.
+    pub airframe_drag: Option<f64>,
+    /// Measurement model instead of the configured one (the fault-free
+    /// baseline keeps the configured one).
+    pub measurement: Option<MeasurementModel>,
+    /// Innovation gate probability instead of the configured one.
+    pub gate_probability: Option<f64>,
+    /// Constant body torque (N·m) on the plant from the start: a matched
+    /// disturbance.
+    pub torque: Option<[f64; 3]>,
+}
+
+impl SuiteEntry {
+    fn new(name: &'static str, severity: &'static str, faults: Vec<FaultConfig>) -> Self {
+        Self {
+            name,
+            severity,
+            faults,
+            perturb: None,
+            airframe_drag: None,
+            measurement: None,
+            gate_probability: None,
+            torque: None,
+        }
+    }
+
+    /// The configuration of this row and of its fault-free baseline: every
+    /// setting of the row is a configuration key (the airframe's drag is
+    /// `plant.drag`), so `hsmc run --config` flies it; only the mismatch
+    /// row's per-seed plant also needs `--perturb` ([`Self::plant`]).
+    pub fn configs(&self, base: &Config) -> (Config, Config) {
+        let mut nominal = base.clone();
+        if let Some(d) = self.airframe_drag {
+            nominal.plant.drag = Some([d; 3]);
+        }
+        let mut faulty = nominal.clone();
+        if let Some(m) = self.measurement {
+            faulty.ekf.measurement = m;
+        }
+        faulty.faults.extend(self.faults.iter().cloned());
+        if let Some(g) = self.gate_probability {
+            faulty.ekf.gate_probability = g;
+        }
+        if let Some(t) = self.torque {
+            for i in 0..3 {
+                faulty.noise.torque_bias[i] += t[i];
+            }
+        }
+        (faulty, nominal)
+    }
+
+    /// The perturbed plant of seed `seed` on the mismatch row's faulty runs
+    /// (`cfg` from [`Self::configs`]); otherwise None: the plant is
+    /// `cfg.plant_vehicle()`.
+    pub fn plant(
+        &self,
+        cfg: &Config,
+        seed: u64,
+        faulty: bool,
+    ) -> Option<hsmc_core::params::VehicleParams> {
+        match &self.perturb {
+            Some(pert) if faulty => Some(pert.plant(&cfg.plant_vehicle(), seed)),
+            _ => None,
+        }
+    }
+}
+
+/// The standard suite (docs/robustness.md lists it with its severities).
+pub fn standard_suite() -> Vec<SuiteEntry> {
+    let fault = FaultConfig::new;
+    let pos = || Some(vec!["x".to_string(), "y".to_string(), "z".to_string()]);
+    let mut v = vec![
+        SuiteEntry::new(
+            "wind",
+            "5 m/s along x from t = 2 s",
+            vec![fault(
+                Fault::Wind {
+                    velocity: [5.0, 0.0, 0.0],
+                },
+                2.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "gust",
+            "1-cosine gust, peak (8, 4, 0) m/s, 3-7 s",
+            vec![fault(
+                Fault::Gust {
+                    velocity: [8.0, 4.0, 0.0],
+                },
+                3.0,
+                4.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "turbulence",
+            "Dryden, moderate (W20 = 15.4 m/s), h = 10 m, V = 5 m/s",
+            vec![fault(
+                Fault::Turbulence {
+                    wind_speed_20ft: 15.4,
+                    altitude: Some(10.0),
+                    airspeed: Some(5.0),
+                },
+                0.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "dropout",
+            "no measurement for 1 s from t = 5 s",
+            vec![fault(Fault::Dropout { channels: None }, 5.0, 1.0)],
+        ),
+        SuiteEntry::new(
+            "outliers",
+            "5 % of samples, 100 σ on every channel, gate off",
+            vec![fault(
+                Fault::Outliers {
+                    fraction: 0.05,
+                    sigma: 100.0,
+                    channels: None,
+                },
+                0.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "outliers_gated",
+            "as outliers, chi-square gate p = 0.9999 (the default)",
+            vec![fault(
+                Fault::Outliers {
+                    fraction: 0.05,
+                    sigma: 100.0,
+                    channels: None,
+                },
+                0.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "bias",
+            "z measured 0.2 m high from t = 2 s",
+            vec![fault(
+                Fault::Bias {
+                    value: 0.2,
+                    channels: vec!["z".into()],
+                },
+                2.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "drift",
+            "x drifts 0.02 m/s from t = 2 s",
+            vec![fault(
+                Fault::Drift {
+                    value: 0.02,
+                    channels: vec!["x".into()],
+                },
+                2.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "slow_position",
+            "x, y, z at 20 Hz (control at 100 Hz)",
+            vec![fault(
+                Fault::Rate {
+                    rate_hz: 20.0,
+                    channels: pos(),
+                },
+                0.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "pose_only",
+            "pose measurement (x, y, z, phi, theta, psi)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "torque_in_bound",
+            "roll torque 0.3 mN·m (half the PD-SMC bound I_xx k_phi = 0.6 mN·m)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "torque_3x_bound",
+            "roll torque 1.8 mN·m (3 × the PD-SMC bound)",
+            vec![],
+        ),
+        SuiteEntry::new(
+            "rotor_loss_1",
+            "rotor 1 loses 1 % of its thrust from t = 5 s (12 mN·m of pitch torque)",
+            vec![fault(
+                Fault::RotorLoss {
+                    rotor: 1,
+                    loss: 0.01,
+                },
+                5.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "rotor_loss_10",
+            "rotor 1 loses 10 % of its thrust from t = 5 s",
+            vec![fault(
+                Fault::RotorLoss {
+                    rotor: 1,
+                    loss: 0.1,
+                },
+                5.0,
+                0.0,
+            )],
+        ),
+        SuiteEntry::new(
+            "motor_lag",
+            "rotor speeds lag with tau = 50 ms",
+            vec![fault(Fault::MotorLag { tau: 0.05 }, 0.0, 0.0)],
+        ),
+        SuiteEntry::new(
+            "mismatch",
+            "plant mass, inertia, drag each U(±30 %)",
+            vec![],
+        ),
+    ];
+    for e in &mut v {
+        match e.name {
+            "wind" | "gust" | "turbulence" => e.airframe_drag = Some(AIRFRAME_DRAG),
+            "outliers" => e.gate_probability = Some(0.0),
+            "torque_in_bound" => e.torque = Some([0.3e-3, 0.0, 0.0]),
+            "torque_3x_bound" => e.torque = Some([1.8e-3, 0.0, 0.0]),
+            "outliers_gated" => e.gate_probability = Some(0.9999),
+            "pose_only" => e.measurement = Some(MeasurementModel::Pose),
+            "mismatch" => {
+                e.perturb = Some(Perturbation {
+                    mass: 0.3,
+                    inertia: 0.3,
+                    drag: 0.3,
+                })
+            }
+            _ => {}
+        }
+    }
+    v
+}
+
+/// The names of the standard suite's rows, in order.
+pub fn row_names() -> Vec<&'static str> {
+    standard_suite().iter().map(|e| e.name).collect()
+}
+
+/// What `hsmc run --fault` and Python's `faults=` fly: the named rows of the
+/// standard suite applied over `cfg` in order (faults, sensor, gate,
+/// torque and `[plant]` settings, as [`SuiteEntry::configs`]), and the
+/// per-seed plant perturbation of the mismatch row if it is named.
+pub fn with_rows(cfg: &Config, names: &[&str]) -> Result<(Config, Option<Perturbation>), String> {
+    let suite = standard_suite();
+    let mut out = cfg.clone();
+    let mut perturb = None;
+    for &name in names {
+        let e = suite
+            .iter()
+            .find(|e| e.name == name.trim())
+            .ok_or_else(|| {
+                format!(
+                    "unknown fault '{}' (one of {})",
+                    name.trim(),
+                    row_names().join(", ")
+                )
+            })?;
+        out = e.configs(&out).0;
+        perturb = perturb.or(e.perturb);
+    }
+    Ok((out, perturb))
+}
