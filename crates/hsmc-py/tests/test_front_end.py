@@ -227,6 +227,11 @@ class ReferenceAndPlant(unittest.TestCase):
                 fd = (hi[f] - lo[f]) / (2 * h)
                 np.testing.assert_allclose(r[d], fd, atol=1e-5, err_msg=f"{scenario} {d}")
                 np.testing.assert_allclose(r[yd], (hi[yf] - lo[yf]) / (2 * h), atol=1e-5)
+        # An array of times gives the rows of the scalar calls.
+        many = hsmc.reference("trajectory", t)
+        np.testing.assert_array_equal(many["yaw"], np.full(len(t), 0.5))
+        for key in ["position", "velocity", "jerk", "yaw_rate"]:
+            np.testing.assert_array_equal(many[key][7], hsmc.reference("trajectory", t[7])[key])
         traj = hsmc.reference("trajectory", 2.5)
         np.testing.assert_allclose(traj["position"], [math.sin(math.pi / 2), -1 + math.cos(math.pi / 2), 1.25])
         self.assertEqual(traj["yaw"], 0.5)
@@ -269,8 +274,10 @@ class ReferenceAndPlant(unittest.TestCase):
 
 
     def test_a_python_loop_of_plant_and_flight_controller_is_hsmc_run(self):
-        for controller, scenario in [("pid", "trajectory"), ("ahsmc", "square")]:
-            plant, fc = hsmc.Plant(seed=3), hsmc.FlightController(controller)
+        # The second case's plant differs from the model ([plant] keys).
+        mismatch = {"plant": {"mass": 2.1, "drag": [0.3, 0.3, 0.3]}}
+        for controller, scenario, config in [("pid", "trajectory", None), ("ahsmc", "square", mismatch)]:
+            plant, fc = hsmc.Plant(seed=3, config=config), hsmc.FlightController(controller)
             x, fz = [plant.state.copy()], []
             for k in range(800):
                 r = hsmc.reference(scenario, k * plant.ts)
@@ -281,7 +288,7 @@ class ReferenceAndPlant(unittest.TestCase):
                 plant.step(cmd)
                 x.append(plant.state.copy())
                 fz.append(cmd["fz"])
-            run = hsmc.run(scenario, controller, seed=3, duration=8.0)
+            run = hsmc.run(scenario, controller, seed=3, duration=8.0, config=config)
             x = np.array(x)
             for i, name in enumerate(["x", "y", "z", "phi", "theta", "psi"]):
                 np.testing.assert_array_equal(x[:, i], run[name], f"{controller} {name}")
