@@ -60,8 +60,8 @@ pub(crate) fn setup(src: &Source, scenario: Option<&str>) -> PyResult<Setup> {
     let Source(preset_name, kind, text, faults, duration) = src;
     let cfg = overlay(preset(preset_name)?.config(), kind, text)?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
-    let (cfg, perturb) = hsmc_sim::faults::suite::with_rows(&cfg, &names)
-        .map_err(|e| err(format!("faults: {e}")))?;
+    let (cfg, perturb) =
+        hsmc_sim::fault_suite::with_rows(&cfg, &names).map_err(|e| err(format!("faults: {e}")))?;
     let reference = scenario.map(|s| reference(s, &cfg)).transpose()?;
     let cfg = match (duration, &reference) {
         (None, _) => cfg,
@@ -115,7 +115,7 @@ fn config_json(src: Source, scenario: Option<&str>, controller: Option<&str>) ->
 /// The names of the fault suite's rows, in order.
 #[pyfunction]
 fn fault_rows() -> Vec<&'static str> {
-    hsmc_sim::faults::suite::row_names()
+    hsmc_sim::fault_suite::row_names()
 }
 
 #[pymodule]

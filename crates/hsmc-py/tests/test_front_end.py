@@ -14,7 +14,6 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 import unittest
 import warnings
 
@@ -22,27 +21,15 @@ import numpy as np
 
 import hsmc
 
-BIN = os.environ.get("HSMC_BIN", "target/release/hsmc")
+from cli_files import BIN, cell, cli, read_csv
+
 TOML = "[vehicle]\nmass = 2.2\n\n[controllers.ahsmc]\nk = 0.5\n"
 DICT = {"vehicle": {"mass": 2.2}, "controllers": {"ahsmc": {"k": 0.5}}}
 
 
-def cli(*args, cwd):
-    p = subprocess.run([BIN, *args], cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise AssertionError(f"hsmc {' '.join(args)}: {p.stderr}")
-    return p.stdout
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
-
-
 def column(rows, header, name):
     j = header.index(name)
-    return np.array([math.nan if r[j] == "" else float(r[j]) for r in rows])
+    return np.array([cell(r[j]) for r in rows])
 
 
 def same_run(test, a, b):

@@ -3,7 +3,6 @@
 Run: HSMC_BIN=target/release/hsmc python -m unittest discover crates/hsmc-py/tests
 """
 
-import csv
 import math
 import os
 import subprocess
@@ -16,24 +15,7 @@ import numpy as np
 
 import hsmc
 
-BIN = os.environ.get("HSMC_BIN", "target/release/hsmc")
-
-
-def cli(*args, cwd):
-    p = subprocess.run([BIN, *args], cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise AssertionError(f"hsmc {' '.join(args)}: {p.stderr}")
-    return p.stdout
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    return rows[0], rows[1:]
-
-
-def cell(s):
-    return math.nan if s == "" else float(s)
+from cli_files import BIN, cell, cli, read_csv
 
 
 def same(a, b):

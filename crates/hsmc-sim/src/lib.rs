@@ -4,6 +4,7 @@
 pub mod batch;
 pub mod config;
 pub mod error;
+pub mod fault_suite;
 pub mod faults;
 pub mod files;
 pub mod flight;

@@ -9,9 +9,7 @@ use hsmc_sim::montecarlo::{summary_batch, Member, RunSummary};
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 
-pub use hsmc_sim::faults::suite::{
-    row_names, standard_suite, with_rows, SuiteEntry, AIRFRAME_DRAG,
-};
+pub use hsmc_sim::fault_suite::{row_names, standard_suite, with_rows, SuiteEntry, AIRFRAME_DRAG};
 
 pub use crate::suite_outcome::{
     classify, final_error, position_rmse, Outcome, HELD_FACTOR, HELD_FINAL_SLACK, HELD_SLACK,
@@ -324,7 +322,9 @@ mod tests {
                 e.name
             );
         }
-        let e = with_rows(&base, &["wind", "storm"]).unwrap_err();
+        let e = with_rows(&base, &["wind", "storm"])
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("unknown fault 'storm' (one of wind, gust"),
             "{e}"

@@ -8,7 +8,6 @@
 
 mod actuator;
 mod sensor;
-pub mod suite;
 pub mod wind;
 
 pub use actuator::ActuatorFaults;

@@ -6,7 +6,7 @@
 
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
-use crate::montecarlo::Perturbation;
+use crate::perturb::Perturbation;
 use hsmc_core::ekf::MeasurementModel;
 
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
@@ -277,11 +277,21 @@ pub fn row_names() -> Vec<&'static str> {
     standard_suite().iter().map(|e| e.name).collect()
 }
 
+/// A name that is not a row of the standard suite.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown fault '{name}' (one of {})", row_names().join(", "))]
+pub struct UnknownRow {
+    pub name: String,
+}
+
 /// What `hsmc run --fault` and Python's `faults=` fly: the named rows of the
 /// standard suite applied over `cfg` in order (faults, sensor, gate,
 /// torque and `[plant]` settings, as [`SuiteEntry::configs`]), and the
 /// per-seed plant perturbation of the mismatch row if it is named.
-pub fn with_rows(cfg: &Config, names: &[&str]) -> Result<(Config, Option<Perturbation>), String> {
+pub fn with_rows(
+    cfg: &Config,
+    names: &[&str],
+) -> Result<(Config, Option<Perturbation>), UnknownRow> {
     let suite = standard_suite();
     let mut out = cfg.clone();
     let mut perturb = None;
@@ -289,12 +299,8 @@ pub fn with_rows(cfg: &Config, names: &[&str]) -> Result<(Config, Option<Perturb
         let e = suite
             .iter()
             .find(|e| e.name == name.trim())
-            .ok_or_else(|| {
-                format!(
-                    "unknown fault '{}' (one of {})",
-                    name.trim(),
-                    row_names().join(", ")
-                )
+            .ok_or_else(|| UnknownRow {
+                name: name.trim().to_string(),
             })?;
         out = e.configs(&out).0;
         perturb = perturb.or(e.perturb);
