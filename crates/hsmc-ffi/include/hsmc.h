@@ -157,7 +157,8 @@ int32_t hsmc_plant_new(const char *config_toml, uint64_t seed, struct HsmcPlant 
 int32_t hsmc_plant_measure(struct HsmcPlant *plant, double *y);
 
 // Integrates one control period (the configuration's `ts`, RK4 sub-steps)
-// with the thrust and torques of `cmd` held.
+// with the thrust and torques of `cmd` held; a non-finite command, or one
+// that makes the state non-finite, is refused and the state kept.
 //
 // # Safety
 // `plant` from [`hsmc_plant_new`]; `cmd` valid.
