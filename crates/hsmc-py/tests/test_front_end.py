@@ -329,7 +329,8 @@ class Docs(unittest.TestCase):
         from hsmc import _loop, _run
 
         for module in [_run, _loop]:
-            res = doctest.testmod(module, extraglobs={"hsmc": hsmc, "np": np}, optionflags=doctest.ELLIPSIS)
+            res = doctest.testmod(module, extraglobs={"hsmc": hsmc, "np": np}, optionflags=doctest.ELLIPSIS,
+                                  verbose=False)
             self.assertGreater(res.attempted, 3, module.__name__)
             self.assertEqual(res.failed, 0, module.__name__)
 
