@@ -187,7 +187,10 @@ class Batches(unittest.TestCase):
     def test_ctrl_c_stops_a_batch_within_one_chunk(self):
         # The child reports each finished chunk; SIGINT after the first one
         # lets at most the chunk under way finish.
-        code = ("import hsmc, sys\n"
+        # A child started in the background inherits SIGINT ignored, and
+        # Python then installs no KeyboardInterrupt handler: install it.
+        code = ("import hsmc, signal\n"
+                "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
                 "def tick(done, total): print(done, flush=True)\n"
                 "hsmc.montecarlo('setpoint', 'pid', runs=10**6, jobs=1, progress=tick)\n")
         p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,

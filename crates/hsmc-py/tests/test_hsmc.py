@@ -145,7 +145,9 @@ class BadInput(unittest.TestCase):
 
     def test_ctrl_c_stops_a_long_batch(self):
         # 10^6 runs take over an hour; SIGINT ends the batch within a chunk.
-        code = "import hsmc; hsmc.montecarlo('setpoint', 'pid', runs=10**6, jobs=1)"
+        # (SIGINT's handler installed: a background child inherits it ignored.)
+        code = ("import hsmc, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                "hsmc.montecarlo('setpoint', 'pid', runs=10**6, jobs=1)")
         p = subprocess.Popen(
             [sys.executable, "-c", code],
             stderr=subprocess.PIPE,
