@@ -39,8 +39,9 @@ def main(argv=None):
     code = blocks(text)
     if not code:
         sys.exit(f"{page}: no python blocks")
-    os.makedirs(a.out, exist_ok=True)
-    os.chdir(a.out)
+    out = os.path.abspath(a.out)
+    os.makedirs(out, exist_ok=True)
+    os.chdir(out)
     for name in figures(text):
         if os.path.exists(name):
             os.remove(name)
@@ -52,7 +53,7 @@ def main(argv=None):
     missing = [n for n in figures(text) if not os.path.exists(n) or os.path.getsize(n) < 1000]
     if missing:
         sys.exit(f"{page}: figures not drawn: {', '.join(missing)}")
-    print(f"{len(code)} blocks ran; figures {', '.join(figures(text))} in {os.path.abspath(a.out)}")
+    print(f"{len(code)} blocks ran; figures {', '.join(figures(text))} in {out}")
 
 
 if __name__ == "__main__":
