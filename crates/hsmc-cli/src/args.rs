@@ -4,6 +4,7 @@ use clap::{Args, Parser, Subcommand};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_report::plot::Format;
+use hsmc_sim::arguments::ScenarioChoice;
 use hsmc_sim::config::Preset;
 use hsmc_sim::montecarlo::Perturbation;
 use std::path::PathBuf;
@@ -288,7 +289,7 @@ pub(crate) fn parse_format(s: &str) -> Result<Format, String> {
 pub(crate) struct Common {
     /// setpoint, trajectory, square (or 1, 2, 3), or custom ([custom_reference] of --config).
     #[arg(long, value_parser = parse_scenario)]
-    pub(crate) scenario: ScenarioArg,
+    pub(crate) scenario: ScenarioChoice,
     /// Seed of all randomness (measurement noise, disturbances).
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
@@ -355,18 +356,8 @@ pub(crate) struct ConfigArgs {
     pub(crate) fault: Vec<String>,
 }
 
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum ScenarioArg {
-    Paper(Scenario),
-    Custom,
-}
-
-pub(crate) fn parse_scenario(s: &str) -> Result<ScenarioArg, String> {
-    if s == "custom" {
-        return Ok(ScenarioArg::Custom);
-    }
-    Scenario::from_name(s)
-        .map(ScenarioArg::Paper)
+pub(crate) fn parse_scenario(s: &str) -> Result<ScenarioChoice, String> {
+    ScenarioChoice::from_name(s)
         .ok_or_else(|| "expected setpoint, trajectory, square, 1, 2, 3 or custom".to_string())
 }
 

@@ -11,6 +11,15 @@ fn ok(d: &std::path::Path, args: &[&str]) -> String {
     text(&o.stdout)
 }
 
+/// `args` and then `extra`, flown in `d` with `--out out`: the file written.
+fn flown(d: &std::path::Path, args: &[&str], extra: &[&str], out: &str) -> String {
+    let mut all = args.to_vec();
+    all.extend_from_slice(extra);
+    all.extend_from_slice(&["--out", out]);
+    ok(d, &all);
+    std::fs::read_to_string(d.join(out)).unwrap()
+}
+
 #[test]
 fn a_fault_row_equals_its_printed_configuration() {
     let d = dir("fault-rows");
@@ -18,11 +27,7 @@ fn a_fault_row_equals_its_printed_configuration() {
         let toml = ok(&d, &["config", "--print", "--fault", row]);
         std::fs::write(d.join("row.toml"), &toml).unwrap();
         let run = |extra: &[&str], out: &str| {
-            let mut args = vec!["run", "--scenario", "square", "--controller", "ihsmc"];
-            args.extend_from_slice(extra);
-            args.extend_from_slice(&["--out", out]);
-            ok(&d, &args);
-            std::fs::read(d.join(out)).unwrap()
+            flown(&d, &["run", "--scenario", "square", "--controller", "ihsmc"], extra, out)
         };
         let by_flag = run(&["--fault", row], "a.csv");
         let by_file = run(&["--config", "row.toml"], "b.csv");
@@ -40,7 +45,7 @@ fn a_fault_row_equals_its_printed_configuration() {
 fn the_mismatch_row_is_the_perturbation_it_names() {
     let d = dir("fault-mismatch");
     let mc = |extra: &[&str], out: &str| {
-        let mut args = vec![
+        let args = [
             "montecarlo",
             "--scenario",
             "setpoint",
@@ -49,10 +54,7 @@ fn the_mismatch_row_is_the_perturbation_it_names() {
             "--runs",
             "4",
         ];
-        args.extend_from_slice(extra);
-        args.extend_from_slice(&["--out", out]);
-        ok(&d, &args);
-        std::fs::read_to_string(d.join(out)).unwrap()
+        flown(&d, &args, extra, out)
     };
     let a = mc(&["--fault", "mismatch"], "a.csv");
     let b = mc(&["--perturb", "mass=0.3,inertia=0.3,drag=0.3"], "b.csv");
@@ -64,36 +66,9 @@ fn the_mismatch_row_is_the_perturbation_it_names() {
 fn duration_sets_the_scenarios_time() {
     let d = dir("duration");
     std::fs::write(d.join("d.toml"), "[simulation.durations]\nsquare = 4.5\n").unwrap();
-    ok(
-        &d,
-        &[
-            "run",
-            "--scenario",
-            "square",
-            "--controller",
-            "pid",
-            "--duration",
-            "4.5",
-            "--out",
-            "a.csv",
-        ],
-    );
-    ok(
-        &d,
-        &[
-            "run",
-            "--scenario",
-            "square",
-            "--controller",
-            "pid",
-            "--config",
-            "d.toml",
-            "--out",
-            "b.csv",
-        ],
-    );
-    let a = std::fs::read_to_string(d.join("a.csv")).unwrap();
-    assert_eq!(a, std::fs::read_to_string(d.join("b.csv")).unwrap());
+    let run = ["run", "--scenario", "square", "--controller", "pid"];
+    let a = flown(&d, &run, &["--duration", "4.5"], "a.csv");
+    assert_eq!(a, flown(&d, &run, &["--config", "d.toml"], "b.csv"));
     assert_eq!(a.lines().count(), 1 + 451);
     assert!(a.lines().last().unwrap().starts_with("4.5,"));
 }
@@ -139,7 +114,7 @@ fn bad_fault_and_duration_flags_are_named() {
         &[],
         &with(&base, &["--fault", "mismatch", "--perturb", "mass=0.1"]),
         2,
-        &["--perturb: --fault mismatch perturbs the plant already"],
+        &["--perturb: the fault row 'mismatch' perturbs the plant already"],
     );
     case(
         "compare-mismatch",

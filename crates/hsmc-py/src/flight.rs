@@ -80,7 +80,7 @@ impl FlightController {
     #[new]
     fn new(controller: &str, src: Source, precision: &str) -> PyResult<Self> {
         let kind = self::controller(controller)?;
-        let s = setup(&src, None)?;
+        let s = setup(&src, None, None)?;
         let cfg = s.cfg.resolve(kind, "custom").map_err(err)?;
         let fc = cfg.flight_config(kind).map_err(|e| {
             if src.0 == "paper" {

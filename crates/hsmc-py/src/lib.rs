@@ -5,6 +5,7 @@
 //! gives the results their types; everything here takes them positionally.
 
 use hsmc_core::controllers::ControllerKind;
+use hsmc_sim::arguments::{self, Argument, ScenarioChoice, Setup};
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::config::Config;
 use hsmc_sim::montecarlo::Perturbation;
@@ -27,14 +28,6 @@ pub(crate) fn err(msg: impl std::fmt::Display) -> PyErr {
 #[derive(FromPyObject)]
 pub(crate) struct Source(String, String, String, Vec<String>, Option<f64>);
 
-/// A configuration, the reference it flies (if a scenario was named) and
-/// the plant perturbation its fault rows ask for.
-pub(crate) struct Setup {
-    pub cfg: Config,
-    pub reference: Option<ReferenceSource>,
-    pub perturb: Option<Perturbation>,
-}
-
 pub(crate) fn preset(name: &str) -> PyResult<Preset> {
     Preset::from_name(name).ok_or_else(|| err(format!("preset: unknown '{name}' (default, paper)")))
 }
@@ -56,23 +49,34 @@ fn overlay(base: Config, kind: &str, text: &str) -> PyResult<Config> {
     }
 }
 
-pub(crate) fn setup(src: &Source, scenario: Option<&str>) -> PyResult<Setup> {
+/// The configuration of `src`, the reference of `scenario` and the one
+/// plant perturbation of `perturb` or of the fault rows, as the CLI does.
+pub(crate) fn setup(
+    src: &Source,
+    scenario: Option<&str>,
+    perturb: Option<Perturbation>,
+) -> PyResult<Setup> {
     let Source(preset_name, kind, text, faults, duration) = src;
     let cfg = overlay(preset(preset_name)?.config(), kind, text)?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
-    let (cfg, perturb) =
-        hsmc_sim::fault_suite::with_rows(&cfg, &names).map_err(|e| err(format!("faults: {e}")))?;
-    let reference = scenario.map(|s| reference(s, &cfg)).transpose()?;
-    let cfg = match (duration, &reference) {
-        (None, _) => cfg,
-        (Some(d), Some(r)) => hsmc_sim::runner::with_duration(cfg, r, *d)
-            .map_err(|e| err(format!("duration: {e}")))?,
-        (Some(_), None) => return Err(err("duration: needs a scenario")),
-    };
-    Ok(Setup {
-        cfg,
-        reference,
-        perturb,
+    let choice = scenario
+        .map(|s| {
+            ScenarioChoice::from_name(s).ok_or_else(|| {
+                err(format!(
+                    "scenario: unknown '{s}' ({})",
+                    ScenarioChoice::NAMES
+                ))
+            })
+        })
+        .transpose()?;
+    arguments::setup(&cfg, &names, choice, *duration, perturb).map_err(|e| {
+        let name = match e.argument() {
+            Argument::Faults => "faults",
+            Argument::CustomScenario => "scenario custom",
+            Argument::Duration => "duration",
+            Argument::Perturb => "perturb",
+        };
+        err(format!("{name}: {e}"))
     })
 }
 
@@ -85,25 +89,11 @@ pub(crate) fn controller(name: &str) -> PyResult<ControllerKind> {
     })
 }
 
-pub(crate) fn reference(name: &str, cfg: &Config) -> PyResult<ReferenceSource> {
-    if name == "custom" {
-        return ReferenceSource::custom(&cfg.custom_reference)
-            .map_err(|e| err(format!("scenario custom: {e}")));
-    }
-    hsmc_core::reference::Scenario::from_name(name)
-        .map(ReferenceSource::Scenario)
-        .ok_or_else(|| {
-            err(format!(
-                "scenario: unknown '{name}' (setpoint, trajectory, square, 1, 2, 3, custom)"
-            ))
-        })
-}
-
 /// The resolved configuration (per-controller and per-scenario settings
 /// applied when both are named) as JSON text.
 #[pyfunction]
 fn config_json(src: Source, scenario: Option<&str>, controller: Option<&str>) -> PyResult<String> {
-    let s = setup(&src, scenario)?;
+    let s = setup(&src, scenario, None)?;
     let cfg = match (controller, &s.reference) {
         (Some(c), Some(r)) => s.cfg.resolve(self::controller(c)?, r.name()).map_err(err)?,
         (Some(c), None) => s.cfg.resolve(self::controller(c)?, "custom").map_err(err)?,

@@ -17,7 +17,7 @@ pub(crate) struct Plant(SilPlant);
 impl Plant {
     #[new]
     fn new(src: Source, seed: u64) -> PyResult<Self> {
-        let s = setup(&src, None)?;
+        let s = setup(&src, None, None)?;
         if s.perturb.is_some() {
             return Err(err(
                 "faults: 'mismatch' draws the plant per seed in a run; set [plant] in config instead",
@@ -59,7 +59,7 @@ pub(crate) fn reference<'py>(
     t: PyReadonlyArray1<'py, f64>,
     src: Source,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = setup(&src, Some(scenario))?;
+    let s = setup(&src, Some(scenario), None)?;
     let r = s.reference.expect("a scenario was named");
     let t = t.as_slice().map_err(|e| err(format!("t: {e}")))?;
     if let Some(bad) = t.iter().find(|v| !v.is_finite()) {

@@ -64,18 +64,6 @@ fn one_run(
     ))
 }
 
-fn one_perturbation(
-    flag: Option<Perturbation>,
-    rows: Option<Perturbation>,
-) -> PyResult<Option<Perturbation>> {
-    match (flag, rows) {
-        (Some(_), Some(_)) => Err(err(
-            "perturb: faults='mismatch' perturbs the plant already; give one of them",
-        )),
-        (f, r) => Ok(f.or(r)),
-    }
-}
-
 #[pyfunction]
 pub(crate) fn run<'py>(
     py: Python<'py>,
@@ -85,12 +73,11 @@ pub(crate) fn run<'py>(
     src: Source,
     perturb: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = setup(&src, Some(scenario))?;
+    let s = setup(&src, Some(scenario), perturbation(perturb)?)?;
     let kind = self::controller(controller)?;
     let reference = s.reference.expect("a scenario was named");
-    let p = one_perturbation(perturbation(perturb)?, s.perturb)?;
     let result = py
-        .allow_threads(|| one_run(&s.cfg, &reference, kind, seed, p))
+        .allow_threads(|| one_run(&s.cfg, &reference, kind, seed, s.perturb))
         .map_err(err)?;
     run_dict(py, &result)
 }
@@ -104,9 +91,9 @@ pub(crate) fn compare<'py>(
     perturb: Option<&str>,
     controllers: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = setup(&src, Some(scenario))?;
+    let s = setup(&src, Some(scenario), perturbation(perturb)?)?;
     let reference = s.reference.expect("a scenario was named");
-    let p = one_perturbation(perturbation(perturb)?, s.perturb)?;
+    let p = s.perturb;
     let kinds: Vec<ControllerKind> = match controllers {
         None => ControllerKind::ALL.to_vec(),
         Some(names) => names
@@ -162,7 +149,7 @@ pub(crate) fn montecarlo<'py>(
             jobs.unwrap_or(0)
         )));
     }
-    let s = setup(&src, Some(scenario))?;
+    let s = setup(&src, Some(scenario), perturbation(perturb)?)?;
     let kind = self::controller(controller)?;
     let reference = s.reference.expect("a scenario was named");
     let resolved = s.cfg.resolve(kind, reference.name()).map_err(err)?;
@@ -173,7 +160,7 @@ pub(crate) fn montecarlo<'py>(
         resolved.simulation.substeps,
     )
     .map_err(err)?;
-    let perturbation = one_perturbation(perturbation(perturb)?, s.perturb)?.unwrap_or_default();
+    let perturbation = s.perturb.unwrap_or_default();
     let pool = match jobs {
         None => None,
         Some(j) => Some(

@@ -127,7 +127,7 @@ class BadInput(unittest.TestCase):
             (lambda: hsmc.run("square", "pid", config={"vehicle": {"mas": 2.0}}), "mas"),
             (lambda: hsmc.run("square", "pid", config="no-such-file.toml"), "no-such-file.toml"),
             (lambda: hsmc.montecarlo("square", "pid", runs=2, perturb="mass=0.1", faults="mismatch"),
-             "perturb: faults='mismatch' perturbs the plant already"),
+             "perturb: the fault row 'mismatch' perturbs the plant already"),
             (lambda: hsmc.compare("square", controllers=["pid", "lqr"]), "controller: unknown 'lqr'"),
             (lambda: hsmc.reference("square", np.nan), "t: must be finite"),
             (lambda: hsmc.FlightController("pid", preset="paper"),

@@ -1,6 +1,7 @@
 //! Simulation, noise, user references, metrics and file output for hsmc.
 //! The math lives in `hsmc-core`; this crate runs it.
 
+pub mod arguments;
 pub mod batch;
 pub mod config;
 pub mod error;

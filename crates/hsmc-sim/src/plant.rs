@@ -4,6 +4,7 @@
 
 use crate::config::Config;
 use crate::noise::NoiseSources;
+use hsmc_core::params::VehicleParams;
 use hsmc_core::{Input, State};
 
 /// A command the plant refused; its state is unchanged.
@@ -20,6 +21,7 @@ pub enum PlantError {
 /// with the measurement noise and disturbances of one seed.
 pub struct SilPlant {
     cfg: Config,
+    vehicle: VehicleParams,
     x: State,
     noise: NoiseSources<'static>,
 }
@@ -28,7 +30,13 @@ impl SilPlant {
     pub fn new(cfg: Config, seed: u64) -> Self {
         let noise = NoiseSources::new(&cfg.noise, seed);
         let x = State::from(cfg.initial.state);
-        Self { cfg, x, noise }
+        let vehicle = cfg.plant_vehicle();
+        Self {
+            cfg,
+            vehicle,
+            x,
+            noise,
+        }
     }
 
     /// A noisy measurement of all 12 state components.
@@ -47,7 +55,7 @@ impl SilPlant {
             .cfg
             .simulation
             .plant()
-            .advance(&self.x, u, &self.cfg.plant_vehicle(), &d);
+            .advance(&self.x, u, &self.vehicle, &d);
         // A finite but huge command (1e308) overflows the state: the
         // simulator calls this a divergence; the plant keeps its last state.
         if !next.iter().all(|v| v.is_finite()) {

@@ -65,15 +65,7 @@ pub fn with_duration(
         ));
     }
     match reference {
-        ReferenceSource::Scenario(s) => match s {
-            hsmc_core::reference::Scenario::Setpoint => {
-                cfg.simulation.durations.setpoint = duration
-            }
-            hsmc_core::reference::Scenario::Trajectory => {
-                cfg.simulation.durations.trajectory = duration
-            }
-            hsmc_core::reference::Scenario::Square => cfg.simulation.durations.square = duration,
-        },
+        ReferenceSource::Scenario(s) => *cfg.simulation.durations.of_mut(*s) = duration,
         ReferenceSource::Custom(_) => cfg.custom_reference.duration = duration,
     }
     crate::config::check_steps(&field, duration, cfg.simulation.ts, cfg.simulation.substeps)?;

@@ -4,7 +4,7 @@ use super::*;
 use crate::args::*;
 
 pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
-    let (cfg, reference, perturb) = load_common(&a.common)?;
+    let (cfg, reference, perturb) = load_common(&a.common, None)?;
     if perturb.is_some() {
         return Err(usage(
             "--fault mismatch: its plant differs per seed; fly it with `hsmc run` or `hsmc montecarlo`",

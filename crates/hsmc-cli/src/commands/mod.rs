@@ -24,7 +24,7 @@ pub(crate) use reproduce::cmd_reproduce;
 pub(crate) use run::cmd_run;
 pub(crate) use tune::cmd_tune;
 
-use crate::args::{Common, ScenarioArg, MAX_JOBS};
+use crate::args::{Common, MAX_JOBS};
 use crate::exit::{usage, EXIT_DIVERGED};
 use anyhow::{Context, Result};
 use hsmc_core::controllers::ControllerKind;
@@ -76,42 +76,26 @@ pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config>
 }
 
 /// The configuration of `--preset`, `--config`, `--fault` and `--duration`,
-/// the reference of `--scenario`, and the plant perturbation the fault rows
-/// ask for (the mismatch row).
-pub(crate) fn load_common(c: &Common) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
+/// the reference of `--scenario`, and the one plant perturbation of
+/// `perturb` (`--perturb`) or of the fault rows (the mismatch row).
+pub(crate) fn load_common(
+    c: &Common,
+    perturb: Option<Perturbation>,
+) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
+    use hsmc_sim::arguments::{setup, Argument};
     let cfg = load_config(c.preset, c.config.as_deref())?;
     let names: Vec<&str> = c.fault.iter().map(String::as_str).collect();
-    let (cfg, perturb) =
-        hsmc_studies::suite::with_rows(&cfg, &names).map_err(|e| usage(format!("--fault: {e}")))?;
-    let reference = reference_for(c.scenario, &cfg)?;
-    let cfg = match c.duration {
-        Some(d) => hsmc_sim::runner::with_duration(cfg, &reference, d)
-            .map_err(|e| usage(format!("--duration: {e}")))?,
-        None => cfg,
-    };
-    Ok((cfg, reference, perturb))
-}
-
-/// One plant perturbation from `--perturb` and the fault rows, or a usage
-/// error if both give one.
-pub(crate) fn one_perturbation(
-    flag: Option<Perturbation>,
-    rows: Option<Perturbation>,
-) -> Result<Option<Perturbation>> {
-    match (flag, rows) {
-        (Some(_), Some(_)) => Err(usage(
-            "--perturb: --fault mismatch perturbs the plant already; give one of them",
-        )),
-        (f, r) => Ok(f.or(r)),
-    }
-}
-
-pub(crate) fn reference_for(arg: ScenarioArg, cfg: &Config) -> Result<ReferenceSource> {
-    match arg {
-        ScenarioArg::Paper(s) => Ok(ReferenceSource::Scenario(s)),
-        ScenarioArg::Custom => ReferenceSource::custom(&cfg.custom_reference)
-            .map_err(|e| usage(format!("--scenario custom: {e}"))),
-    }
+    let s = setup(&cfg, &names, Some(c.scenario), c.duration, perturb).map_err(|e| {
+        let flag = match e.argument() {
+            Argument::Faults => "--fault",
+            Argument::CustomScenario => "--scenario custom",
+            Argument::Duration => "--duration",
+            Argument::Perturb => "--perturb",
+        };
+        usage(format!("{flag}: {e}"))
+    })?;
+    let reference = s.reference.expect("a scenario was named");
+    Ok((s.cfg, reference, s.perturb))
 }
 
 /// A progress bar on stderr when it is a terminal (hidden otherwise) and

@@ -9,7 +9,7 @@ use std::sync::Mutex;
 pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     check_runs_jobs(a.runs, montecarlo::MAX_BATCH_RUNS, a.jobs)?;
     last_seed(a.common.seed, a.runs)?;
-    let (cfg, reference, row_perturb) = load_common(&a.common)?;
+    let (cfg, reference, perturb) = load_common(&a.common, a.perturb)?;
     let resolved = cfg.resolve(a.controller, reference.name()).map_err(usage)?;
     hsmc_sim::config::check_steps(
         &hsmc_sim::runner::duration_field(&reference),
@@ -34,7 +34,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
             montecarlo::MAX_RUNS
         )));
     }
-    let perturb = one_perturbation(a.perturb, row_perturb)?.unwrap_or_default();
+    let perturb = perturb.unwrap_or_default();
     let id = BatchId {
         scenario: reference.name().to_string(),
         controller: a.controller.name().to_string(),

@@ -8,8 +8,7 @@ use hsmc_sim::output::{csv_header, csv_line};
 use hsmc_sim::runner::{duration_field, run_spec, spec_for, Log};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
-    let (cfg, reference, row_perturb) = load_common(&a.common)?;
-    let perturb = one_perturbation(a.perturb, row_perturb)?;
+    let (cfg, reference, perturb) = load_common(&a.common, a.perturb)?;
     let mut extra: Vec<(&str, &Path)> = Vec::new();
     if let Some(n) = &a.noise_file {
         extra.push(("--noise-file", n));

@@ -182,6 +182,14 @@ impl Durations {
             Scenario::Square => self.square,
         }
     }
+
+    pub fn of_mut(&mut self, s: Scenario) -> &mut f64 {
+        match s {
+            Scenario::Setpoint => &mut self.setpoint,
+            Scenario::Trajectory => &mut self.trajectory,
+            Scenario::Square => &mut self.square,
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]

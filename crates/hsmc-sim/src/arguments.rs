@@ -1,0 +1,176 @@
+//! What the CLI and Python do with the arguments they share, in one order:
+//! the fault rows over the configuration, the reference of the scenario (a
+//! custom one read from that configuration), the duration, and at most one
+//! plant perturbation. Each front end spells the arguments its own way
+//! (`--fault`, `faults=`); [`ArgumentError::argument`] says which one an
+//! error is about.
+
+use crate::config::{Config, ConfigError};
+use crate::fault_suite::{with_rows, UnknownRow};
+use crate::perturb::Perturbation;
+use crate::runner::with_duration;
+use crate::user_reference::{ReferenceError, ReferenceSource};
+use hsmc_core::reference::Scenario;
+
+/// A scenario as a user names it: one of the paper's, or the
+/// configuration's custom reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ScenarioChoice {
+    Paper(Scenario),
+    Custom,
+}
+
+impl ScenarioChoice {
+    /// The names [`ScenarioChoice::from_name`] accepts, for error messages.
+    pub const NAMES: &'static str = "setpoint, trajectory, square, 1, 2, 3, custom";
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        if s == "custom" {
+            return Some(Self::Custom);
+        }
+        Scenario::from_name(s).map(Self::Paper)
+    }
+
+    /// The reference it names in `cfg`.
+    pub fn reference(self, cfg: &Config) -> Result<ReferenceSource, ReferenceError> {
+        match self {
+            Self::Paper(s) => Ok(ReferenceSource::Scenario(s)),
+            Self::Custom => ReferenceSource::custom(&cfg.custom_reference),
+        }
+    }
+}
+
+/// The shared argument an [`ArgumentError`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Argument {
+    Faults,
+    CustomScenario,
+    Duration,
+    Perturb,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ArgumentError {
+    #[error(transparent)]
+    Faults(#[from] UnknownRow),
+    #[error(transparent)]
+    CustomScenario(ReferenceError),
+    #[error(transparent)]
+    Duration(ConfigError),
+    #[error("needs a scenario")]
+    DurationWithoutScenario,
+    #[error("the fault row 'mismatch' perturbs the plant already; give one of them")]
+    TwoPerturbations,
+}
+
+impl ArgumentError {
+    pub fn argument(&self) -> Argument {
+        match self {
+            Self::Faults(_) => Argument::Faults,
+            Self::CustomScenario(_) => Argument::CustomScenario,
+            Self::Duration(_) | Self::DurationWithoutScenario => Argument::Duration,
+            Self::TwoPerturbations => Argument::Perturb,
+        }
+    }
+}
+
+/// A configuration, the reference it flies (if a scenario was named) and
+/// the one plant perturbation of the run.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub cfg: Config,
+    pub reference: Option<ReferenceSource>,
+    pub perturb: Option<Perturbation>,
+}
+
+/// `cfg` with the fault rows `faults` applied, the reference of `scenario`,
+/// `duration` (s) set for that reference, and the perturbation of
+/// `perturb` or of the mismatch row (not both).
+pub fn setup(
+    cfg: &Config,
+    faults: &[&str],
+    scenario: Option<ScenarioChoice>,
+    duration: Option<f64>,
+    perturb: Option<Perturbation>,
+) -> Result<Setup, ArgumentError> {
+    let (cfg, row_perturb) = with_rows(cfg, faults)?;
+    let reference = scenario
+        .map(|s| s.reference(&cfg))
+        .transpose()
+        .map_err(ArgumentError::CustomScenario)?;
+    let cfg = match (duration, &reference) {
+        (None, _) => cfg,
+        (Some(d), Some(r)) => with_duration(cfg, r, d).map_err(ArgumentError::Duration)?,
+        (Some(_), None) => return Err(ArgumentError::DurationWithoutScenario),
+    };
+    let perturb = match (perturb, row_perturb) {
+        (Some(_), Some(_)) => return Err(ArgumentError::TwoPerturbations),
+        (p, r) => p.or(r),
+    };
+    Ok(Setup {
+        cfg,
+        reference,
+        perturb,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::presets::Preset;
+
+    fn base() -> Config {
+        Preset::Default.config()
+    }
+
+    #[test]
+    fn rows_then_duration_then_one_perturbation() {
+        let s = setup(
+            &base(),
+            &["mismatch"],
+            Some(ScenarioChoice::Paper(Scenario::Square)),
+            Some(3.0),
+            None,
+        )
+        .unwrap();
+        assert_eq!(s.cfg.simulation.durations.square, 3.0);
+        assert_eq!(
+            s.cfg.simulation.durations.setpoint,
+            base().simulation.durations.setpoint
+        );
+        assert!(s.perturb.is_some(), "the mismatch row perturbs the plant");
+        assert_eq!(
+            s.reference,
+            Some(ReferenceSource::Scenario(Scenario::Square))
+        );
+    }
+
+    #[test]
+    fn each_error_names_its_argument() {
+        let sq = Some(ScenarioChoice::Paper(Scenario::Square));
+        let arg =
+            |faults: &[&str], sc, d, p| setup(&base(), faults, sc, d, p).unwrap_err().argument();
+        assert_eq!(arg(&["nope"], sq, None, None), Argument::Faults);
+        assert_eq!(arg(&[], sq, Some(-1.0), None), Argument::Duration);
+        assert_eq!(arg(&[], None, Some(1.0), None), Argument::Duration);
+        let p = Some(Perturbation::default());
+        assert_eq!(arg(&["mismatch"], sq, None, p), Argument::Perturb);
+        let mut cfg = base();
+        cfg.custom_reference.waypoints.clear();
+        let e = setup(&cfg, &[], Some(ScenarioChoice::Custom), None, None).unwrap_err();
+        assert_eq!(e.argument(), Argument::CustomScenario);
+    }
+
+    #[test]
+    fn scenario_names() {
+        assert_eq!(
+            ScenarioChoice::from_name("custom"),
+            Some(ScenarioChoice::Custom)
+        );
+        assert_eq!(
+            ScenarioChoice::from_name("2"),
+            Some(ScenarioChoice::Paper(Scenario::Trajectory))
+        );
+        assert_eq!(ScenarioChoice::from_name("circle"), None);
+    }
+}
