@@ -246,7 +246,7 @@ fn simulate_body<R: Reference>(
     spec: &RunSpec<'_, R>,
     sink: &mut dyn FnMut(&LogRow),
 ) -> Result<(), Divergence> {
-    match run::run::<R, f64>(&[spec], &mut |_, row| sink(row)) {
+    match run::run::<R, f64, run::Inlined>(&[spec], &mut |_, row| sink(row)) {
         Ok(()) => Ok(()),
         Err(Stop::Diverged(mut d)) => Err(d.swap_remove(0).1),
         Err(Stop::Filter(t, e)) => Err(Divergence::at(t, DivergenceKind::Ekf(e))),

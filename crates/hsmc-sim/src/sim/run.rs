@@ -10,12 +10,12 @@ use super::{LogRow, ReferenceSeen, RunSpec};
 use crate::config::DivergenceConfig;
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
-use hsmc_core::controllers::{AnyController, Controller};
+use hsmc_core::controllers::{AnyController, ControlOutput, Controller};
 use hsmc_core::ekf::{ChannelMask, Ekf, EkfError};
 use hsmc_core::estimator::{Estimator, FilterStep, UpdateStatus, MAX_ESTIMATE_DELAY};
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
-use hsmc_core::model::Disturbance;
+use hsmc_core::model::{Disturbance, PlantStep};
 use hsmc_core::params::VehicleParams;
 use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
@@ -23,6 +23,69 @@ use hsmc_core::{Input, State};
 
 /// The widest lane type the loop runs in.
 pub(super) const MAX_LANES: usize = 8;
+
+/// The filter of the loop, with its delay line.
+pub(super) type LoopEstimator<L> = Estimator<L, { MAX_ESTIMATE_DELAY + 1 }>;
+
+/// The loop's heavy stages: inlined into the loop (the scalar runs), or
+/// each a function of its own compiled for the lanes' instruction set
+/// ([`super::lanes`]). Inlined, a lanes loop is one function that LLVM
+/// takes minutes to optimize (its loop passes grow faster than the
+/// function); in pieces it builds in seconds.
+pub(super) trait Stages<L: Lanes> {
+    fn before_control<F: FilterStep<L>>(
+        est: &mut LoopEstimator<L>,
+        step: &mut F,
+    ) -> Result<State<L>, F::Error>;
+    fn after_control<F: FilterStep<L>>(
+        est: &mut LoopEstimator<L>,
+        u: &Input<L>,
+        step: &mut F,
+    ) -> Result<(), F::Error>;
+    fn control(c: &mut AnyController<L>, x: &State<L>, r: &RefSample<L>) -> ControlOutput<L>;
+    fn advance(
+        plant: &PlantStep,
+        x: &State<L>,
+        u: &Input<L>,
+        params: &VehicleParams<L>,
+        dist: &Disturbance<L>,
+    ) -> State<L>;
+}
+
+/// The stages inlined into the loop.
+pub(super) struct Inlined;
+
+impl<L: Lanes> Stages<L> for Inlined {
+    #[inline(always)]
+    fn before_control<F: FilterStep<L>>(
+        est: &mut LoopEstimator<L>,
+        step: &mut F,
+    ) -> Result<State<L>, F::Error> {
+        est.before_control(step)
+    }
+    #[inline(always)]
+    fn after_control<F: FilterStep<L>>(
+        est: &mut LoopEstimator<L>,
+        u: &Input<L>,
+        step: &mut F,
+    ) -> Result<(), F::Error> {
+        est.after_control(u, step)
+    }
+    #[inline(always)]
+    fn control(c: &mut AnyController<L>, x: &State<L>, r: &RefSample<L>) -> ControlOutput<L> {
+        c.update(x, r)
+    }
+    #[inline(always)]
+    fn advance(
+        plant: &PlantStep,
+        x: &State<L>,
+        u: &Input<L>,
+        params: &VehicleParams<L>,
+        dist: &Disturbance<L>,
+    ) -> State<L> {
+        plant.advance(x, u, params, dist)
+    }
+}
 
 /// Whether any lane might have lost its reference: the scalar
 /// [`tracking`] test in lane arithmetic (the same comparisons), so the
@@ -164,7 +227,7 @@ impl LaneIo<'_> {
 /// configuration, the controller, the reference and the duration) and
 /// hands each lane's rows to `deliver`.
 #[inline(always)]
-pub(super) fn run<R: Reference, L: Lanes>(
+pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     specs: &[&RunSpec<'_, R>],
     deliver: &mut dyn FnMut(usize, &LogRow),
 ) -> Result<(), Stop> {
@@ -203,11 +266,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
     }
     let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, pack(|l| x0_hat[l]));
     ekf.set_gate(gate_thresholds(cfg.ekf.gate_probability).map(|th| th.map(L::lit)));
-    let mut est = Estimator::<L, { MAX_ESTIMATE_DELAY + 1 }>::new(
-        ekf,
-        sim.filter_input,
-        sim.estimate_delay as usize,
-    );
+    let mut est = LoopEstimator::<L>::new(ekf, sim.filter_input, sim.estimate_delay as usize);
     let mut report = FilterReport {
         nis: L::zero(),
         status: [UpdateStatus::Updated; MAX_LANES],
@@ -244,8 +303,8 @@ pub(super) fn run<R: Reference, L: Lanes>(
             t,
             report: &mut report,
         };
-        let x_ctrl = est.before_control(&mut step)?;
-        let out = controller.update(&x_ctrl, &r.cast::<L>());
+        let x_ctrl = S::before_control(&mut est, &mut step)?;
+        let out = S::control(&mut controller, &x_ctrl, &r.cast::<L>());
         if !all_finite(out.u.as_slice()) {
             check(lanes, |l| {
                 let u = lane_of(&out.u, l);
@@ -268,7 +327,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
                 io[l].actuator_faults.apply(t, &w, &cfg.rotors)
             };
         }
-        est.after_control(&act.u, &mut step)?;
+        S::after_control(&mut est, &act.u, &mut step)?;
         for l in 0..lanes {
             let lane = |v: &L| v.lane(l);
             let x_l = lane_of(&x, l);
@@ -315,7 +374,7 @@ pub(super) fn run<R: Reference, L: Lanes>(
             torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
         };
         let u_l: Input<L> = pack(|l| produced[l]);
-        x = plant.advance(&x, &u_l, &plant_params, &dist_l);
+        x = S::advance(&plant, &x, &u_l, &plant_params, &dist_l);
         if runaway_any(&x, &cfg.divergence) {
             check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
                 Some(kind) => Err(Divergence::at(t + ts, kind)),

@@ -16,11 +16,20 @@
 //! a divergence is reported exactly as the scalar run reports it.
 
 use super::divergence::Divergence;
-use super::run::{run, Stop};
+use super::run::{run, LoopEstimator, Stages, Stop};
 use super::{simulate, LogRow, RunSpec};
 use hsmc_core::real::{F64x4, F64x8, Lanes};
 use hsmc_core::reference::Reference;
 use std::sync::atomic::{AtomicBool, Ordering};
+#[cfg(target_arch = "x86_64")]
+use {
+    hsmc_core::controllers::{AnyController, ControlOutput, Controller},
+    hsmc_core::estimator::FilterStep,
+    hsmc_core::model::{Disturbance, PlantStep},
+    hsmc_core::params::VehicleParams,
+    hsmc_core::reference::RefSample,
+    hsmc_core::{Input, State},
+};
 
 static ENABLED: AtomicBool = AtomicBool::new(true);
 
@@ -135,19 +144,21 @@ fn run_group<R: Reference>(
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        lanes_body::<R, F64x4>(specs, sink)
+        lanes_body::<R, F64x4, super::run::Inlined>(specs, sink)
     }
 }
 
 // The loop compiled for each instruction set: the lane arithmetic inlined
-// into these copies becomes AVX2 or AVX-512 vector code.
+// into these copies becomes AVX2 or AVX-512 vector code. Each heavy stage
+// is a function of its own with the same instruction set (see
+// [`Stages`]).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx,avx2")]
 fn lanes_avx2<R: Reference>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
-    lanes_body::<R, F64x4>(specs, sink)
+    lanes_body::<R, F64x4, Avx2Stage>(specs, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -156,13 +167,108 @@ fn lanes_avx512<R: Reference>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
-    lanes_body::<R, F64x8>(specs, sink)
+    lanes_body::<R, F64x8, Avx512Stage>(specs, sink)
 }
+
+/// The [`Stages`] of a lanes loop, each a function of its own compiled for
+/// `$features` (the loop's own), called only from that loop.
+#[cfg(target_arch = "x86_64")]
+macro_rules! stages_for {
+    ($name:ident, $lanes:ty, $features:literal) => {
+        struct $name;
+
+        impl Stages<$lanes> for $name {
+            #[inline(always)]
+            fn before_control<F: FilterStep<$lanes>>(
+                est: &mut LoopEstimator<$lanes>,
+                step: &mut F,
+            ) -> Result<State<$lanes>, F::Error> {
+                #[inline(never)]
+                #[target_feature(enable = $features)]
+                fn stage<F: FilterStep<$lanes>>(
+                    est: &mut LoopEstimator<$lanes>,
+                    step: &mut F,
+                ) -> Result<State<$lanes>, F::Error> {
+                    est.before_control(step)
+                }
+                // SAFETY: only the loop compiled for these features calls
+                // it, after detecting them.
+                unsafe { stage(est, step) }
+            }
+
+            #[inline(always)]
+            fn after_control<F: FilterStep<$lanes>>(
+                est: &mut LoopEstimator<$lanes>,
+                u: &Input<$lanes>,
+                step: &mut F,
+            ) -> Result<(), F::Error> {
+                #[inline(never)]
+                #[target_feature(enable = $features)]
+                fn stage<F: FilterStep<$lanes>>(
+                    est: &mut LoopEstimator<$lanes>,
+                    u: &Input<$lanes>,
+                    step: &mut F,
+                ) -> Result<(), F::Error> {
+                    est.after_control(u, step)
+                }
+                // SAFETY: as above.
+                unsafe { stage(est, u, step) }
+            }
+
+            #[inline(always)]
+            fn control(
+                c: &mut AnyController<$lanes>,
+                x: &State<$lanes>,
+                r: &RefSample<$lanes>,
+            ) -> ControlOutput<$lanes> {
+                #[inline(never)]
+                #[target_feature(enable = $features)]
+                fn stage(
+                    c: &mut AnyController<$lanes>,
+                    x: &State<$lanes>,
+                    r: &RefSample<$lanes>,
+                ) -> ControlOutput<$lanes> {
+                    c.update(x, r)
+                }
+                // SAFETY: as above.
+                unsafe { stage(c, x, r) }
+            }
+
+            #[inline(always)]
+            fn advance(
+                plant: &PlantStep,
+                x: &State<$lanes>,
+                u: &Input<$lanes>,
+                params: &VehicleParams<$lanes>,
+                dist: &Disturbance<$lanes>,
+            ) -> State<$lanes> {
+                #[inline(never)]
+                #[target_feature(enable = $features)]
+                fn stage(
+                    plant: &PlantStep,
+                    x: &State<$lanes>,
+                    u: &Input<$lanes>,
+                    params: &VehicleParams<$lanes>,
+                    dist: &Disturbance<$lanes>,
+                ) -> State<$lanes> {
+                    plant.advance(x, u, params, dist)
+                }
+                // SAFETY: as above.
+                unsafe { stage(plant, x, u, params, dist) }
+            }
+        }
+    };
+}
+
+#[cfg(target_arch = "x86_64")]
+stages_for!(Avx2Stage, F64x4, "avx,avx2");
+#[cfg(target_arch = "x86_64")]
+stages_for!(Avx512Stage, F64x8, "avx,avx2,avx512f,avx512dq,avx512vl");
 
 /// One group in lanes of `L`; a group that stops early is finished run
 /// by run (see the module's documentation).
 #[inline(always)]
-fn lanes_body<R: Reference, L: Lanes>(
+fn lanes_body<R: Reference, L: Lanes, S: Stages<L>>(
     specs: &[&RunSpec<'_, R>],
     sink: &mut dyn FnMut(usize, &LogRow),
 ) -> Vec<Result<(), Divergence>> {
@@ -173,7 +279,7 @@ fn lanes_body<R: Reference, L: Lanes>(
             delivered[l] += 1;
             sink(l, row);
         };
-        run::<R, L>(specs, &mut deliver)
+        run::<R, L, S>(specs, &mut deliver)
     };
     let mut out: Vec<Result<(), Divergence>> = vec![Ok(()); lanes];
     let diverged = match stop {
