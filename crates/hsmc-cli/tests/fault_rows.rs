@@ -27,7 +27,12 @@ fn a_fault_row_equals_its_printed_configuration() {
         let toml = ok(&d, &["config", "--print", "--fault", row]);
         std::fs::write(d.join("row.toml"), &toml).unwrap();
         let run = |extra: &[&str], out: &str| {
-            flown(&d, &["run", "--scenario", "square", "--controller", "ihsmc"], extra, out)
+            flown(
+                &d,
+                &["run", "--scenario", "square", "--controller", "ihsmc"],
+                extra,
+                out,
+            )
         };
         let by_flag = run(&["--fault", row], "a.csv");
         let by_file = run(&["--config", "row.toml"], "b.csv");
