@@ -9,7 +9,6 @@ use hsmc_sim::arguments::{self, Argument, ScenarioChoice, Setup};
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::config::Config;
 use hsmc_sim::montecarlo::Perturbation;
-use hsmc_sim::user_reference::ReferenceSource;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
