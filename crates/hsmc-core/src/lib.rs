@@ -54,6 +54,7 @@ pub mod model;
 pub mod params;
 pub mod real;
 pub mod reference;
+pub mod rigid_body;
 
 pub use nalgebra;
 pub use real::Real;

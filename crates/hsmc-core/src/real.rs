@@ -31,6 +31,10 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// Remainder of `self / m` with the sign of `self` (C's `fmod`).
     fn fmod(self, m: Self) -> Self;
+    /// The angle of the point (x = `x`, y = `self`) in (-π, π] (libm's).
+    fn atan2(self, x: Self) -> Self;
+    /// The arc sine in [-π/2, π/2] (libm's; NaN outside [-1, 1]).
+    fn asin(self) -> Self;
     fn abs(self) -> Self;
     /// IEEE maximum: a NaN operand yields the other one.
     fn max(self, other: Self) -> Self;
@@ -87,7 +91,7 @@ pub fn clamp<T: Real>(x: T, lo: T, hi: T) -> T {
 }
 
 macro_rules! impl_real {
-    ($t:ty, $sin:ident, $cos:ident, $sincos:ident, $sqrt:ident, $fmod:ident) => {
+    ($t:ty, $sin:ident, $cos:ident, $sincos:ident, $sqrt:ident, $fmod:ident, $atan2:ident, $asin:ident) => {
         impl Real for $t {
             #[inline(always)]
             fn lit(x: f64) -> Self {
@@ -130,6 +134,14 @@ macro_rules! impl_real {
                 libm::$fmod(self, m)
             }
             #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                libm::$atan2(self, x)
+            }
+            #[inline(always)]
+            fn asin(self) -> Self {
+                libm::$asin(self)
+            }
+            #[inline(always)]
             fn abs(self) -> Self {
                 <$t>::abs(self)
             }
@@ -170,8 +182,8 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f64, sin, cos, sincos, sqrt, fmod);
-impl_real!(f32, sinf, cosf, sincosf, sqrtf, fmodf);
+impl_real!(f64, sin, cos, sincos, sqrt, fmod, atan2, asin);
+impl_real!(f32, sinf, cosf, sincosf, sqrtf, fmodf, atan2f, asinf);
 
 /// Several f64 runs in lockstep, one per lane: arithmetic lane-wise IEEE
 /// without fused multiply-add, every libm call and every min/max/abs per

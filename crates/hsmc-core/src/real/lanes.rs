@@ -232,6 +232,14 @@ macro_rules! lane_real {
                 self.zip(m, libm::fmod)
             }
             #[inline(always)]
+            fn atan2(self, x: Self) -> Self {
+                self.zip(x, libm::atan2)
+            }
+            #[inline(always)]
+            fn asin(self) -> Self {
+                Self(self.0.map(libm::asin))
+            }
+            #[inline(always)]
             fn abs(self) -> Self {
                 Self(self.0.map(f64::abs))
             }
