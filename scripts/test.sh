@@ -14,6 +14,9 @@ cargo test --profile ci -p hsmc-core --features simd --test lanes
 # The Python module against the CLI the Rust tests built (target/ci/hsmc).
 python3 -m venv target/pyenv
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib
+# RotorPy's multirotor for the rigid-body plant's comparison (it needs only
+# numpy and scipy; its other dependencies are for its own simulator).
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps rotorpy==3.0.0
 CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
     target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
 HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v

@@ -15,6 +15,7 @@ use std::path::Path;
 
 mod flight;
 mod plant;
+mod rigid;
 mod runs;
 
 pub(crate) fn err(msg: impl std::fmt::Display) -> PyErr {
@@ -117,6 +118,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config_json, m)?)?;
     m.add_function(wrap_pyfunction!(fault_rows, m)?)?;
     m.add_class::<flight::FlightController>()?;
+    m.add_class::<rigid::RigidBody>()?;
     m.add_class::<plant::Plant>()?;
     m.add("CONTROLLERS", ControllerKind::NAMES.to_vec())?;
     m.add("MAX_RUNS", hsmc_sim::montecarlo::MAX_RUNS)?;

@@ -324,14 +324,14 @@ class Docs(unittest.TestCase):
             obj = getattr(hsmc, name)
             if callable(obj):
                 self.assertTrue(obj.__doc__ and len(obj.__doc__) > 40, name)
-        for name in ["run", "compare", "montecarlo", "reference", "config", "FlightController", "Plant"]:
+        for name in ["run", "compare", "montecarlo", "reference", "config", "FlightController", "Plant", "RigidBody"]:
             self.assertIn("Examples", getattr(hsmc, name).__doc__, name)
         self.assertIn("Parameters", hsmc.run.__doc__)
         self.assertIn("Returns", hsmc.montecarlo.__doc__)
         self.assertIn("FlightController", hsmc.__doc__)
-        from hsmc import _loop, _run
+        from hsmc import _loop, _rigid, _run
 
-        for module in [_run, _loop]:
+        for module in [_run, _loop, _rigid]:
             res = doctest.testmod(module, extraglobs={"hsmc": hsmc, "np": np}, optionflags=doctest.ELLIPSIS,
                                   verbose=False)
             self.assertGreater(res.attempted, 3, module.__name__)

@@ -124,3 +124,20 @@ pub fn paper_plus(vehicle: &VehicleParams, rotors: &RotorParams) -> Airframe {
         aero: false,
     }
 }
+
+/// The airframe names [`by_name`] knows.
+pub const NAMES: [&str; 3] = ["paper", "crazyflie", "hummingbird"];
+
+/// An airframe by name: `paper` ([`paper_plus`] of the paper's vehicle and
+/// rotors), `crazyflie`, `hummingbird`.
+pub fn by_name(name: &str) -> Option<Airframe> {
+    match name {
+        "paper" => Some(paper_plus(
+            &VehicleParams::default(),
+            &RotorParams::default(),
+        )),
+        "crazyflie" => Some(crazyflie()),
+        "hummingbird" => Some(hummingbird()),
+        _ => None,
+    }
+}

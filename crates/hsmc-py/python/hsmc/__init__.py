@@ -12,6 +12,7 @@ Runs
 Flight loop
     ``FlightController``  EKF and controller for a plant of your own
     ``Plant``             the simulator's plant for a controller of your own
+    ``RigidBody``         a rigid-body quadrotor (rotor speeds, aerodynamics)
     ``reference``         a scenario's reference and its derivatives
 Configuration
     ``config``       the resolved configuration as a dict
@@ -33,6 +34,7 @@ Example::
 
 from . import _native
 from ._loop import FlightController, Plant, config, reference
+from ._rigid import AIRFRAMES, RigidBody
 from ._run import DivergenceError, DivergenceWarning, RunResult, compare, montecarlo, run
 
 __version__ = _native.__version__
@@ -51,7 +53,7 @@ def columns():
 
 
 __all__ = [
-    "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError", "DivergenceWarning",
-    "FlightController", "Plant", "RunResult", "columns", "compare", "config",
+    "AIRFRAMES", "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError",
+    "DivergenceWarning", "FlightController", "Plant", "RigidBody", "RunResult", "columns", "compare", "config",
     "montecarlo", "reference", "run",
 ]
