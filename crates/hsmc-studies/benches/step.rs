@@ -5,7 +5,9 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use hsmc_core::controllers::{AnyController, Controller, ControllerKind};
 use hsmc_core::ekf::{Ekf, EkfImplementation, MeasurementModel};
 use hsmc_core::model::{integrate, Disturbance};
+use hsmc_core::nalgebra::Vector3;
 use hsmc_core::reference::Scenario;
+use hsmc_core::rigid_body::{self, airframes, RigidState};
 use hsmc_sim::runner::{run_spec, Log};
 use hsmc_sim::sim::RunSpec;
 use hsmc_sim::user_reference::ReferenceSource;
@@ -105,6 +107,24 @@ fn plant(c: &mut Criterion) {
                 0.01,
                 10,
             ))
+        })
+    });
+    // The rigid-body plant over the same period: the Hummingbird with its
+    // aerodynamics and motors, ten 1 ms RK4 sub-steps.
+    let a = airframes::hummingbird();
+    let h = a.hover_speed();
+    let mut s = RigidState::at_rest(Vector3::new(0.0, 0.0, 1.0), h);
+    let cmds = [
+        [1.02 * h, 0.98 * h, 1.01 * h, 0.99 * h],
+        [0.99 * h, 1.01 * h, 0.98 * h, 1.02 * h],
+    ];
+    let wind = Vector3::new(2.0, -1.0, 0.0);
+    let mut k = 0;
+    c.bench_function("rigid_body_period_rk4_10", |b| {
+        b.iter(|| {
+            k += 1;
+            s = rigid_body::step(&a, black_box(&s), &cmds[k % 2], &wind, 0.01, 10);
+            black_box(&s);
         })
     });
 }
