@@ -11,8 +11,8 @@
 //! no allocation, `no_std`.
 
 use crate::real::{clamp, Real};
-use crate::{idx, State};
-use nalgebra::{Matrix3, Vector3};
+use crate::{idx, Input, State};
+use nalgebra::{Matrix3, Matrix4, Vector3};
 
 pub mod airframes;
 
@@ -102,6 +102,38 @@ impl<const N: usize> Airframe<f64, N> {
     pub fn hover_speed(&self) -> f64 {
         libm::sqrt(self.mass * self.gravity / (N as f64 * self.k_eta))
     }
+}
+
+impl Airframe<f64, 4> {
+    /// The allocation matrix A of [Fz, Mx, My, Mz] = A [ω_1², .., ω_4²]
+    /// without aerodynamics: column i is (k_η, k_η y_i, −k_η x_i, d_i k_m),
+    /// from the rotor positions, directions and coefficients.
+    pub fn allocation(&self) -> Matrix4<f64> {
+        Matrix4::from_fn(|row, i| {
+            let r = &self.rotor_pos[i];
+            match row {
+                0 => self.k_eta,
+                1 => self.k_eta * r[1],
+                2 => -self.k_eta * r[0],
+                _ => self.rotor_dir[i] * self.k_m,
+            }
+        })
+    }
+
+    /// A⁻¹, which turns a wrench into rotor speed squares; None if the
+    /// rotors cannot produce every wrench (a degenerate layout).
+    pub fn allocation_inverse(&self) -> Option<Matrix4<f64>> {
+        self.allocation().try_inverse()
+    }
+}
+
+/// The rotor speeds (rad/s) that produce the wrench `u` = [Fz, C1, C2, C3]
+/// through the inverse allocation `inv`; a negative square (a wrench the
+/// rotors cannot produce) gives 0.
+#[inline(always)]
+pub fn rotor_speed_commands<T: Real>(inv: &Matrix4<T>, u: &Input<T>) -> [T; 4] {
+    let w2 = inv * u;
+    core::array::from_fn(|i| w2[i].max(T::zero()).sqrt())
 }
 
 /// The state of a rigid-body multirotor, or its time derivative.

@@ -2,6 +2,7 @@ use super::airframes::{crazyflie, hummingbird, paper_plus};
 use super::*;
 use crate::mixer::wrench_from_rotor_squares;
 use crate::params::{RotorParams, VehicleParams};
+use crate::Input;
 use std::vec::Vec;
 
 fn paper() -> Airframe {
@@ -377,4 +378,34 @@ fn the_paper_airframe_differs_from_the_paper_plant_by_the_euler_kinematics() {
             want[i]
         );
     }
+}
+
+#[test]
+fn the_allocation_inverts_the_wrench() {
+    use crate::mixer::rotor_squares_from_wrench;
+    let u = Input::new(20.0, 0.05, -0.03, 0.002);
+    let inv = paper().allocation_inverse().unwrap();
+    let w = rotor_speed_commands(&inv, &u);
+    let want = rotor_squares_from_wrench(&RotorParams::default(), &u);
+    for (w, want) in w.iter().zip(want) {
+        assert!((w * w - want).abs() < 1e-9 * want, "{w} {want}");
+    }
+    // The X airframes: the commanded speeds give the wrench back.
+    for a in [crazyflie(), hummingbird()] {
+        let hover = a.mass * a.gravity;
+        let u = Input::new(
+            1.1 * hover,
+            0.02 * hover * 0.05,
+            -0.01 * hover * 0.05,
+            1e-4 * hover * 0.05,
+        );
+        let w = rotor_speed_commands(&a.allocation_inverse().unwrap(), &u);
+        let (f, m) = body_wrench(&a, &Vector3::zeros(), &w, &Vector3::zeros());
+        for (got, want) in [f[2], m[0], m[1], m[2]].iter().zip(u.iter()) {
+            assert!((got - want).abs() < 1e-12 * hover, "{got} {want}");
+        }
+    }
+    // A wrench the rotors cannot make: the negative squares are zero speeds.
+    let w = rotor_speed_commands(&inv, &Input::new(1.0, 5.0, 0.0, 0.0));
+    assert_eq!(w[1], 0.0);
 }
