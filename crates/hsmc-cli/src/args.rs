@@ -5,7 +5,7 @@ use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
 use hsmc_report::plot::Format;
 use hsmc_sim::arguments::ScenarioChoice;
-use hsmc_sim::config::Preset;
+use hsmc_sim::config::{PlantModel, Preset};
 use hsmc_sim::montecarlo::Perturbation;
 use std::path::PathBuf;
 
@@ -299,6 +299,11 @@ pub(crate) struct Common {
     /// default (the corrected model) or paper (how the published figures were made).
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
+    /// The plant to fly: paper (the paper's 12-state model, the default of
+    /// [plant] model) or rigid-body (a quaternion rigid body with rotor
+    /// speeds; motor lag from [plant] tau_m).
+    #[arg(long, value_enum)]
+    pub(crate) plant: Option<PlantModel>,
     /// Rows of the fault suite to fly (comma-separated: wind, gust, ...,
     /// mismatch; `hsmc faults` runs them all): their faults, sensor, gate,
     /// torque and [plant] settings over the configuration.

@@ -69,8 +69,9 @@ pub(crate) fn setup(
             })
         })
         .transpose()?;
-    arguments::setup(&cfg, &names, choice, *duration, perturb).map_err(|e| {
+    arguments::setup(&cfg, None, &names, choice, *duration, perturb).map_err(|e| {
         let name = match e.argument() {
+            Argument::Plant => "plant",
             Argument::Faults => "faults",
             Argument::CustomScenario => "scenario custom",
             Argument::Duration => "duration",

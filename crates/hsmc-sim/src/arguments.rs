@@ -5,7 +5,7 @@
 //! (`--fault`, `faults=`); [`ArgumentError::argument`] says which one an
 //! error is about.
 
-use crate::config::{Config, ConfigError};
+use crate::config::{Config, ConfigError, PlantModel};
 use crate::fault_suite::{with_rows, UnknownRow};
 use crate::perturb::Perturbation;
 use crate::runner::with_duration;
@@ -43,6 +43,7 @@ impl ScenarioChoice {
 /// The shared argument an [`ArgumentError`] is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Argument {
+    Plant,
     Faults,
     CustomScenario,
     Duration,
@@ -51,6 +52,8 @@ pub enum Argument {
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArgumentError {
+    #[error(transparent)]
+    Plant(ConfigError),
     #[error(transparent)]
     Faults(#[from] UnknownRow),
     #[error(transparent)]
@@ -66,6 +69,7 @@ pub enum ArgumentError {
 impl ArgumentError {
     pub fn argument(&self) -> Argument {
         match self {
+            Self::Plant(_) => Argument::Plant,
             Self::Faults(_) => Argument::Faults,
             Self::CustomScenario(_) => Argument::CustomScenario,
             Self::Duration(_) | Self::DurationWithoutScenario => Argument::Duration,
@@ -83,16 +87,33 @@ pub struct Setup {
     pub perturb: Option<Perturbation>,
 }
 
-/// `cfg` with the fault rows `faults` applied, the reference of `scenario`,
-/// `duration` (s) set for that reference, and the perturbation of
-/// `perturb` or of the mismatch row (not both).
+/// `cfg` flying the plant `plant` (if given, checked as a `[plant] model`
+/// key is), with the fault rows `faults` applied, the reference of
+/// `scenario`, `duration` (s) set for that reference, and the perturbation
+/// of `perturb` or of the mismatch row (not both).
 pub fn setup(
     cfg: &Config,
+    plant: Option<PlantModel>,
     faults: &[&str],
     scenario: Option<ScenarioChoice>,
     duration: Option<f64>,
     perturb: Option<Perturbation>,
 ) -> Result<Setup, ArgumentError> {
+    let with_plant;
+    let cfg = match plant {
+        None => cfg,
+        Some(m) => {
+            let name = match m {
+                PlantModel::Paper => "paper",
+                PlantModel::RigidBody => "rigid-body",
+            };
+            let text = format!("[plant]\nmodel = \"{name}\"\n");
+            with_plant = cfg
+                .overlay_toml(&text, "plant")
+                .map_err(ArgumentError::Plant)?;
+            &with_plant
+        }
+    };
     let (cfg, row_perturb) = with_rows(cfg, faults)?;
     let reference = scenario
         .map(|s| s.reference(&cfg))
@@ -127,6 +148,7 @@ mod tests {
     fn rows_then_duration_then_one_perturbation() {
         let s = setup(
             &base(),
+            None,
             &["mismatch"],
             Some(ScenarioChoice::Paper(Scenario::Square)),
             Some(3.0),
@@ -148,8 +170,11 @@ mod tests {
     #[test]
     fn each_error_names_its_argument() {
         let sq = Some(ScenarioChoice::Paper(Scenario::Square));
-        let arg =
-            |faults: &[&str], sc, d, p| setup(&base(), faults, sc, d, p).unwrap_err().argument();
+        let arg = |faults: &[&str], sc, d, p| {
+            setup(&base(), None, faults, sc, d, p)
+                .unwrap_err()
+                .argument()
+        };
         assert_eq!(arg(&["nope"], sq, None, None), Argument::Faults);
         assert_eq!(arg(&[], sq, Some(-1.0), None), Argument::Duration);
         assert_eq!(arg(&[], None, Some(1.0), None), Argument::Duration);
@@ -157,8 +182,15 @@ mod tests {
         assert_eq!(arg(&["mismatch"], sq, None, p), Argument::Perturb);
         let mut cfg = base();
         cfg.custom_reference.waypoints.clear();
-        let e = setup(&cfg, &[], Some(ScenarioChoice::Custom), None, None).unwrap_err();
+        let e = setup(&cfg, None, &[], Some(ScenarioChoice::Custom), None, None).unwrap_err();
         assert_eq!(e.argument(), Argument::CustomScenario);
+        // The paper preset's Euler integrator cannot fly the rigid body.
+        let paper = crate::config::presets::Preset::Paper.config();
+        let e = setup(&paper, Some(PlantModel::RigidBody), &[], sq, None, None).unwrap_err();
+        assert_eq!(e.argument(), Argument::Plant);
+        assert!(e.to_string().contains("simulation.integrator"), "{e}");
+        let s = setup(&base(), Some(PlantModel::RigidBody), &[], sq, None, None).unwrap();
+        assert_eq!(s.cfg.plant.model, PlantModel::RigidBody);
     }
 
     #[test]

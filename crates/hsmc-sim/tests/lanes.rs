@@ -174,6 +174,23 @@ fn per_lane_gate_faults_and_wind_equal_the_scalar_runs() {
 }
 
 #[test]
+fn the_rigid_body_plant_in_lanes_equals_its_scalar_runs() {
+    // Motor lag, perturbed plants and a wind through the airspeed.
+    let mut cfg = short(Config::default(), 6.0);
+    cfg.plant.model = hsmc_sim::config::PlantModel::RigidBody;
+    cfg.plant.tau_m = Some(0.02);
+    let gust = Fault::Wind {
+        velocity: [3.0, -1.0, 0.0],
+    };
+    cfg.faults = vec![FaultConfig::new(gust, 1.0, 4.0)];
+    let perturb = Perturbation::parse("mass=0.1,inertia=0.2").unwrap();
+    let seeds = [21, 22, 23, 24, 25];
+    for kind in ControllerKind::ALL {
+        same_as_scalar(&cfg, kind, Scenario::Square, &seeds, &perturb, "rigid body");
+    }
+}
+
+#[test]
 fn lanes_that_diverge_report_as_their_scalar_runs() {
     // Plants up to 90 % off and a 5 m/s velocity bound: some runs stop
     // (at different steps, 0.1-0.7 s), the others finish.

@@ -10,6 +10,7 @@
 //! Generic over the float type (f64, f32, the SIMD lanes) and fixed-size:
 //! no allocation, `no_std`.
 
+use crate::model::Disturbance;
 use crate::real::{clamp, Real};
 use crate::{idx, Input, State};
 use nalgebra::{Matrix3, Matrix4, Vector3};
@@ -101,6 +102,44 @@ impl<const N: usize> Airframe<f64, N> {
     /// (hover without aerodynamics).
     pub fn hover_speed(&self) -> f64 {
         libm::sqrt(self.mass * self.gravity / (N as f64 * self.k_eta))
+    }
+}
+
+#[cfg(feature = "simd")]
+impl<L: crate::real::Lanes, const N: usize> Airframe<L, N> {
+    /// Lane `l` of every parameter is `of(l)`'s (a batch whose runs fly
+    /// perturbed plants); `motor_lag` and `aero` are lane 0's, which the
+    /// lanes of a batch share.
+    pub fn from_lanes(of: impl Fn(usize) -> Airframe<f64, N>) -> Self {
+        let f = |g: &dyn Fn(&Airframe<f64, N>) -> f64| L::from_lanes(|l| g(&of(l)));
+        let m3 = |g: &dyn Fn(&Airframe<f64, N>) -> Matrix3<f64>| {
+            Matrix3::from_fn(|r, c| f(&|a| g(a)[(r, c)]))
+        };
+        let v3 = |g: &dyn Fn(&Airframe<f64, N>) -> Vector3<f64>| {
+            Vector3::from_fn(|i, _| f(&|a| g(a)[i]))
+        };
+        let first = of(0);
+        Airframe {
+            mass: f(&|a| a.mass),
+            gravity: f(&|a| a.gravity),
+            inertia: m3(&|a| a.inertia),
+            inertia_inv: m3(&|a| a.inertia_inv),
+            rotor_pos: core::array::from_fn(|i| v3(&|a| a.rotor_pos[i])),
+            rotor_dir: core::array::from_fn(|i| f(&|a| a.rotor_dir[i])),
+            k_eta: f(&|a| a.k_eta),
+            k_m: f(&|a| a.k_m),
+            k_d: f(&|a| a.k_d),
+            k_z: f(&|a| a.k_z),
+            k_h: f(&|a| a.k_h),
+            k_flap: f(&|a| a.k_flap),
+            c_d: v3(&|a| a.c_d),
+            linear_drag: v3(&|a| a.linear_drag),
+            tau_m: f(&|a| a.tau_m),
+            motor_lag: first.motor_lag,
+            omega_min: f(&|a| a.omega_min),
+            omega_max: f(&|a| a.omega_max),
+            aero: first.aero,
+        }
     }
 }
 
@@ -276,14 +315,29 @@ pub fn derivative<T: Real, const N: usize>(
     cmd: &[T; N],
     wind: &Vector3<T>,
 ) -> RigidState<T, N> {
+    derivative_with(a, s, cmd, wind, &Disturbance::default())
+}
+
+/// [`derivative`] with an external force (world frame, N) and torque (body
+/// frame, N·m) added, as the paper plant adds its disturbance.
+#[inline(always)]
+pub fn derivative_with<T: Real, const N: usize>(
+    a: &Airframe<T, N>,
+    s: &RigidState<T, N>,
+    cmd: &[T; N],
+    wind: &Vector3<T>,
+    ext: &Disturbance<T>,
+) -> RigidState<T, N> {
     let r = rotation(&s.q);
     let air_world = s.vel - wind;
     let v_air = r.transpose() * air_world;
     let (f_body, m_body) = body_wrench(a, &s.omega, &s.rotors, &v_air);
-    let mut acc = (r * f_body - a.linear_drag.component_mul(&air_world)) / a.mass;
+    let f_world = r * f_body - a.linear_drag.component_mul(&air_world) + Vector3::from(ext.force);
+    let mut acc = f_world / a.mass;
     acc[2] -= a.gravity;
     let j_omega = a.inertia * s.omega;
-    let omega_dot = a.inertia_inv * (m_body - s.omega.cross(&j_omega));
+    let moment = m_body + Vector3::from(ext.torque);
+    let omega_dot = a.inertia_inv * (moment - s.omega.cross(&j_omega));
     let mut rotors = [T::zero(); N];
     if a.motor_lag {
         for ((d, c), w) in rotors.iter_mut().zip(cmd).zip(&s.rotors) {
@@ -317,6 +371,20 @@ pub fn step<T: Real, const N: usize>(
     dt: T,
     substeps: usize,
 ) -> RigidState<T, N> {
+    step_with(a, s, cmd, wind, &Disturbance::default(), dt, substeps)
+}
+
+/// [`step`] with the external force and torque of [`derivative_with`] held.
+#[inline(always)]
+pub fn step_with<T: Real, const N: usize>(
+    a: &Airframe<T, N>,
+    s: &RigidState<T, N>,
+    cmd: &[T; N],
+    wind: &Vector3<T>,
+    ext: &Disturbance<T>,
+    dt: T,
+    substeps: usize,
+) -> RigidState<T, N> {
     let mut x = *s;
     if !a.motor_lag {
         x.rotors = cmd.map(|c| clamp(c, a.omega_min, a.omega_max));
@@ -326,10 +394,10 @@ pub fn step<T: Real, const N: usize>(
     let sixth = h / T::lit(6.0);
     let two = T::lit(2.0);
     for _ in 0..substeps {
-        let k1 = derivative(a, &x, cmd, wind);
-        let k2 = derivative(a, &x.plus(half, &k1), cmd, wind);
-        let k3 = derivative(a, &x.plus(half, &k2), cmd, wind);
-        let k4 = derivative(a, &x.plus(h, &k3), cmd, wind);
+        let k1 = derivative_with(a, &x, cmd, wind, ext);
+        let k2 = derivative_with(a, &x.plus(half, &k1), cmd, wind, ext);
+        let k3 = derivative_with(a, &x.plus(half, &k2), cmd, wind, ext);
+        let k4 = derivative_with(a, &x.plus(h, &k3), cmd, wind, ext);
         let sum = k1.plus(two, &k2).plus(two, &k3).plus(T::lit(1.0), &k4);
         x = x.plus(sixth, &sum).normalized();
     }
@@ -363,6 +431,37 @@ pub fn euler_state<T: Real, const N: usize>(s: &RigidState<T, N>) -> State<T> {
     e[idx::THETAD] = cf * q - sf * r;
     e[idx::PSID] = (sf * q + cf * r) / ct;
     e
+}
+
+/// The rigid-body state of the 12 Euler quantities `e` (the inverse of
+/// [`euler_state`] away from θ = ±π/2), rotors at `rotor_speed`: the ZYX
+/// quaternion and the body rates Ω = W(φ, θ)⁻¹ [φ̇, θ̇, ψ̇].
+#[inline(always)]
+pub fn from_euler<T: Real, const N: usize>(e: &State<T>, rotor_speed: T) -> RigidState<T, N> {
+    let h = T::lit(0.5);
+    let (sf, cf) = (e[idx::PHI] * h).sin_cos();
+    let (st, ct) = (e[idx::THETA] * h).sin_cos();
+    let (ss, cs) = (e[idx::PSI] * h).sin_cos();
+    let q = [
+        cf * ct * cs + sf * st * ss,
+        sf * ct * cs - cf * st * ss,
+        cf * st * cs + sf * ct * ss,
+        cf * ct * ss - sf * st * cs,
+    ];
+    let (sphi, cphi) = e[idx::PHI].sin_cos();
+    let (sth, cth) = e[idx::THETA].sin_cos();
+    let (pd, td, yd) = (e[idx::PHID], e[idx::THETAD], e[idx::PSID]);
+    RigidState {
+        pos: Vector3::new(e[idx::X], e[idx::Y], e[idx::Z]),
+        vel: Vector3::new(e[idx::XD], e[idx::YD], e[idx::ZD]),
+        q,
+        omega: Vector3::new(
+            pd - sth * yd,
+            cphi * td + sphi * cth * yd,
+            cphi * cth * yd - sphi * td,
+        ),
+        rotors: [rotor_speed; N],
+    }
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@ use super::airframes::{crazyflie, hummingbird, paper_plus};
 use super::*;
 use crate::mixer::wrench_from_rotor_squares;
 use crate::params::{RotorParams, VehicleParams};
-use crate::Input;
+use crate::{Input, State};
 use std::vec::Vec;
 
 fn paper() -> Airframe {
@@ -408,4 +408,17 @@ fn the_allocation_inverts_the_wrench() {
     // A wrench the rotors cannot make: the negative squares are zero speeds.
     let w = rotor_speed_commands(&inv, &Input::new(1.0, 5.0, 0.0, 0.0));
     assert_eq!(w[1], 0.0);
+}
+
+#[test]
+fn from_euler_inverts_euler_state() {
+    let e = State::from_column_slice(&[
+        1.0, -2.0, 3.0, 0.3, -0.2, 2.5, 0.4, 0.5, -0.6, 0.7, -0.8, 0.9,
+    ]);
+    let s: RigidState = from_euler(&e, 500.0);
+    let back = euler_state(&s);
+    for i in 0..12 {
+        assert!((back[i] - e[i]).abs() < 1e-14, "{i}: {} {}", back[i], e[i]);
+    }
+    assert_eq!(s.rotors, [500.0; 4]);
 }

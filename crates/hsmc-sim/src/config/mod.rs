@@ -68,6 +68,37 @@ pub struct PlantConfig {
     /// Linear drag (N·s/m) instead of `vehicle.drag`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub drag: Option<[f64; 3]>,
+    /// The plant's equations: the paper's 12-state model, or a rigid body.
+    #[serde(skip_serializing_if = "PlantModel::is_paper")]
+    pub model: PlantModel,
+    /// The rigid body's motor time constant τ_m (s); 0 (the default): the
+    /// rotors take their command at once.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tau_m: Option<f64>,
+}
+
+/// `[plant] model`: the equations the simulator flies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum PlantModel {
+    /// The paper's 12-state Newton–Euler model (thrust and torques applied
+    /// at once to Euler angles).
+    #[default]
+    Paper,
+    /// A quaternion rigid body with rotor speeds (`hsmc_core::rigid_body`):
+    /// the airframe of `[vehicle]`, `[rotors]` and `[plant]` in the paper's
+    /// "+" layout, its wrench commanded through the rotor speeds (clamped
+    /// to `rotors.w_min..w_max`), first-order motors of `plant.tau_m`,
+    /// wind through the airspeed, RK4 in `simulation.substeps` sub-steps
+    /// (at most 1 ms each).
+    RigidBody,
+}
+
+impl PlantModel {
+    pub fn is_paper(&self) -> bool {
+        *self == PlantModel::Paper
+    }
 }
 
 impl PlantConfig {
@@ -91,6 +122,20 @@ impl Config {
             v.drag = d;
         }
         v
+    }
+
+    /// The rigid-body airframe `[plant] model = "rigid-body"` flies: the
+    /// plant's vehicle and the rotors in the "+" layout, with `plant.tau_m`.
+    pub fn plant_airframe(&self) -> hsmc_core::rigid_body::Airframe {
+        self.airframe_for(&self.plant_vehicle())
+    }
+
+    /// [`Config::plant_airframe`] with the vehicle `v` (a perturbed plant).
+    pub fn airframe_for(&self, v: &VehicleParams) -> hsmc_core::rigid_body::Airframe {
+        let mut a = hsmc_core::rigid_body::airframes::paper_plus(v, &self.rotors);
+        a.tau_m = self.plant.tau_m.unwrap_or(0.0);
+        a.motor_lag = a.tau_m > 0.0;
+        a
     }
 }
 

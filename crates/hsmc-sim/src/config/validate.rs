@@ -157,6 +157,17 @@ impl Config {
         if let Some(d) = &self.plant.drag {
             each("plant.drag", d, non_negative)?;
         }
+        if let Some(t) = self.plant.tau_m {
+            non_negative("plant.tau_m", t)?;
+        }
+        if self.plant.model == super::PlantModel::RigidBody {
+            self.validate_rigid_body()?;
+        } else if self.plant.tau_m.is_some() {
+            return Err(invalid(
+                "plant.tau_m",
+                "needs plant.model = \"rigid-body\" (the paper's plant has no motors)".into(),
+            ));
+        }
         finite("vehicle.fz_min", v.fz_min)?;
         finite("vehicle.fz_max", v.fz_max)?;
         if v.fz_min < 0.0 {
@@ -347,6 +358,52 @@ impl Config {
     }
 
     /// Each gains section checks itself (hsmc_core::controllers::Validate).
+    /// What the rigid-body plant does not take: the paper plant's own
+    /// integrator and ground, and rotor speeds it cannot reach.
+    fn validate_rigid_body(&self) -> Result<(), ConfigError> {
+        let s = &self.simulation;
+        let rigid = "with plant.model = \"rigid-body\"";
+        if s.integrator != hsmc_core::model::Integrator::Rk4 {
+            return Err(invalid(
+                "simulation.integrator",
+                format!("must be \"rk4\" {rigid} (the rigid body integrates with RK4)"),
+            ));
+        }
+        if s.ground_clamp {
+            return Err(invalid(
+                "simulation.ground_clamp",
+                format!("must be false {rigid} (it has no ground yet)"),
+            ));
+        }
+        if s.ts / (s.substeps as f64) > 1e-3 + 1e-12 {
+            return Err(invalid(
+                "simulation.substeps",
+                format!(
+                    "must make sub-steps of at most 1 ms {rigid} (ts = {} s needs at least {})",
+                    s.ts,
+                    hsmc_core::rigid_body::substeps_for(s.ts, 1e-3)
+                ),
+            ));
+        }
+        if self.plant_airframe().allocation_inverse().is_none() {
+            return Err(invalid(
+                "rotors",
+                format!("kt, kd and arm must be > 0 {rigid} (the mixer has no inverse)"),
+            ));
+        }
+        let r = &self.rotors;
+        if !(r.w_min >= 0.0 && r.w_min < r.w_max && r.w_max.is_finite()) {
+            return Err(invalid(
+                "rotors.w_max",
+                format!(
+                    "must exceed rotors.w_min >= 0 {rigid} (got {}..{})",
+                    r.w_min, r.w_max
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn validate_gains(&self) -> Result<(), ConfigError> {
         self.controllers.validate().map_err(|(section, e)| {
             invalid(

@@ -11,6 +11,7 @@
 
 mod divergence;
 pub mod lanes;
+mod rigid;
 mod run;
 mod stages;
 

@@ -5,9 +5,10 @@
 //! rows stay per lane in f64.
 
 use super::divergence::{runaway, state_limits, Divergence, DivergenceKind};
+use super::rigid::RigidPlant;
 use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
-use crate::config::DivergenceConfig;
+use crate::config::{DivergenceConfig, PlantModel};
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, ControlOutput, Controller};
@@ -16,6 +17,7 @@ use hsmc_core::estimator::{Estimator, FilterStep, UpdateStatus, MAX_ESTIMATE_DEL
 use hsmc_core::math::all_finite;
 use hsmc_core::mixer::apply_actuators;
 use hsmc_core::model::{Disturbance, PlantStep};
+use hsmc_core::nalgebra::Vector3;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
@@ -49,6 +51,13 @@ pub(super) trait Stages<L: Lanes> {
         u: &Input<L>,
         params: &VehicleParams<L>,
         dist: &Disturbance<L>,
+    ) -> State<L>;
+    fn advance_rigid(
+        plant: &mut RigidPlant<L>,
+        u: &Input<L>,
+        wind: &Vector3<L>,
+        dist: &Disturbance<L>,
+        ts: L,
     ) -> State<L>;
 }
 
@@ -84,6 +93,18 @@ impl<L: Lanes> Stages<L> for Inlined {
         dist: &Disturbance<L>,
     ) -> State<L> {
         plant.advance(x, u, params, dist)
+    }
+    // Out of line: inlined, the rigid body's RK4 made the scalar loop of
+    // the paper plant 4.6 % slower (callgrind), though it never runs there.
+    #[inline(never)]
+    fn advance_rigid(
+        plant: &mut RigidPlant<L>,
+        u: &Input<L>,
+        wind: &Vector3<L>,
+        dist: &Disturbance<L>,
+        ts: L,
+    ) -> State<L> {
+        plant.advance(u, wind, dist, ts)
     }
 }
 
@@ -208,18 +229,26 @@ impl LaneIo<'_> {
     /// The disturbance over the period starting at `t` (the measured
     /// noise draw, plus the wind through the plant's drag).
     #[inline(always)]
-    fn disturbance(&mut self, t: f64, ts: f64) -> Disturbance {
+    /// The period's disturbance and, for a plant that takes the wind
+    /// through its airspeed, the wind velocity; the paper's plant takes it
+    /// as the drag force on the air-relative velocity instead.
+    fn disturbance(&mut self, t: f64, ts: f64, airspeed: bool) -> (Disturbance, [f64; 3]) {
         let mut d = self.noise.disturbance();
+        let mut wind = [0.0; 3];
         if !self.wind.is_empty() {
-            // Drag on the air-relative velocity: -K (v - w) = -K v + K w,
-            // sampled at the period's start computed as its end minus ts
+            // Sampled at the period's start computed as its end minus ts
             // (the rounding every stored result was made with).
             let w = self.wind.velocity((t + ts) - ts);
-            for i in 0..3 {
-                d.force[i] += self.plant.drag[i] * w[i];
+            if airspeed {
+                wind = w;
+            } else {
+                // Drag on the air-relative velocity: -K (v - w) = -K v + K w.
+                for i in 0..3 {
+                    d.force[i] += self.plant.drag[i] * w[i];
+                }
             }
         }
-        d
+        (d, wind)
     }
 }
 
@@ -280,6 +309,8 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
     let rotors = cfg.rotors.cast::<L>();
     let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
+    let mut rigid = (cfg.plant.model == PlantModel::RigidBody)
+        .then(|| RigidPlant::<L>::new(cfg, |l| io[l.min(lanes - 1)].plant, &x));
     let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
     let mut y = [State::zeros(); MAX_LANES];
     let mut masks = [0 as ChannelMask; MAX_LANES];
@@ -366,15 +397,22 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
             break;
         }
         let mut dist = [Disturbance::default(); MAX_LANES];
-        for (d, io) in dist.iter_mut().zip(io.iter_mut()) {
-            *d = io.disturbance(t, ts);
+        let mut wind = [[0.0; 3]; MAX_LANES];
+        for ((d, w), io) in dist.iter_mut().zip(wind.iter_mut()).zip(io.iter_mut()) {
+            (*d, *w) = io.disturbance(t, ts, rigid.is_some());
         }
         let dist_l = Disturbance {
             force: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].force[i])),
             torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
         };
         let u_l: Input<L> = pack(|l| produced[l]);
-        x = S::advance(&plant, &x, &u_l, &plant_params, &dist_l);
+        x = match &mut rigid {
+            None => S::advance(&plant, &x, &u_l, &plant_params, &dist_l),
+            Some(p) => {
+                let wind_l = Vector3::from_fn(|i, _| L::from_lanes(|l| wind[l][i]));
+                S::advance_rigid(p, &u_l, &wind_l, &dist_l, L::lit(ts))
+            }
+        };
         if runaway_any(&x, &cfg.divergence) {
             check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
                 Some(kind) => Err(Divergence::at(t + ts, kind)),

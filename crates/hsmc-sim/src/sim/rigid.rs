@@ -1,0 +1,67 @@
+//! The rigid-body plant stage (`[plant] model = "rigid-body"`): the wrench
+//! the actuator stage produced becomes rotor speed commands through the
+//! airframe's inverse allocation, `hsmc_core::rigid_body` flies them with
+//! the wind through the airspeed, and the loop sees the 12 Euler
+//! quantities.
+
+use crate::config::Config;
+use hsmc_core::model::Disturbance;
+use hsmc_core::nalgebra::{Matrix4, Vector3};
+use hsmc_core::params::VehicleParams;
+use hsmc_core::real::Lanes;
+use hsmc_core::rigid_body::{
+    euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
+};
+use hsmc_core::{Input, State};
+
+pub(crate) struct RigidPlant<L: Lanes> {
+    airframe: Airframe<L>,
+    alloc_inv: Matrix4<L>,
+    state: RigidState<L>,
+    substeps: usize,
+}
+
+impl<L: Lanes> RigidPlant<L> {
+    /// Lane `l` flies the airframe of the vehicle `plant(l)`, from the
+    /// Euler state `x0` with its rotors at that airframe's hover speed.
+    pub(crate) fn new(cfg: &Config, plant: impl Fn(usize) -> VehicleParams, x0: &State<L>) -> Self {
+        let of = |l: usize| cfg.airframe_for(&plant(l));
+        let airframe = Airframe::<L>::from_lanes(of);
+        let hover = L::from_lanes(|l| of(l).hover_speed());
+        // The allocation depends on the rotors only, which the lanes share;
+        // validation refused layouts without an inverse.
+        let inv = cfg
+            .plant_airframe()
+            .allocation_inverse()
+            .unwrap_or_else(Matrix4::zeros);
+        Self {
+            airframe,
+            alloc_inv: inv.map(L::lit),
+            state: from_euler(x0, hover),
+            substeps: cfg.simulation.substeps as usize,
+        }
+    }
+
+    /// One control period `ts` with the wrench `u`, the world wind `wind`
+    /// and the disturbance `ext` held; the new Euler state.
+    #[inline(always)]
+    pub(crate) fn advance(
+        &mut self,
+        u: &Input<L>,
+        wind: &Vector3<L>,
+        ext: &Disturbance<L>,
+        ts: L,
+    ) -> State<L> {
+        let cmd = rotor_speed_commands(&self.alloc_inv, u);
+        self.state = step_with(
+            &self.airframe,
+            &self.state,
+            &cmd,
+            wind,
+            ext,
+            ts,
+            self.substeps,
+        );
+        euler_state(&self.state)
+    }
+}
