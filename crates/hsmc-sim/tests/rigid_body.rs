@@ -148,3 +148,41 @@ fn settings_the_rigid_body_cannot_take_are_refused() {
     let e = err("[plant]\nmodel = \"rigid\"\n");
     assert!(e.contains("rigid-body"), "{e}");
 }
+
+/// With motor lag the rotors start at the hover speed: a vehicle asked to
+/// hold the origin holds it from the first step (from rest they would sag
+/// by centimetres while they spin up).
+#[test]
+fn with_motor_lag_a_hover_holds_from_the_first_step() {
+    let mut cfg = rigid(&Config::default());
+    cfg.plant.tau_m = Some(0.05);
+    cfg.custom_reference.waypoints = vec![[0.0, 0.0, 0.0, 0.0, 0.0]];
+    cfg.custom_reference.duration = 2.0;
+    let reference = ReferenceSource::custom(&cfg.custom_reference).unwrap();
+    let r = run(&cfg, &reference, ControllerKind::Pid, 1).unwrap();
+    let sag = r.rows.iter().map(|row| row.x[2].abs()).fold(0.0, f64::max);
+    assert!(sag < 1e-3, "z left the origin by {sag} m");
+}
+
+/// The configured disturbance force and torque act on the rigid body as on
+/// the paper's plant: a force along +x pushes it along +x, a roll torque
+/// rolls it, in the first half second, before the controller answers.
+#[test]
+fn the_disturbance_acts_on_the_rigid_body() {
+    let cfg = rigid(&Config::default());
+    let early = |c: &Config, state: usize| {
+        let r = fly(c, ControllerKind::Pid, Scenario::Square);
+        r.rows.iter().find(|row| row.t >= 0.5).unwrap().x[state]
+    };
+    let mut pushed = cfg.clone();
+    pushed.noise.force_bias = [2.0, 0.0, 0.0];
+    let mut rolled = cfg.clone();
+    rolled.noise.torque_bias = [0.01, 0.0, 0.0];
+    let (x0, phi0) = (early(&cfg, 0), early(&cfg, 3));
+    assert!(early(&pushed, 0) - x0 > 0.05, "{} {x0}", early(&pushed, 0));
+    assert!(
+        early(&rolled, 3) - phi0 > 0.01,
+        "{} {phi0}",
+        early(&rolled, 3)
+    );
+}
