@@ -48,6 +48,19 @@ fn state_of(a: &PyReadonlyArray1<'_, f64>) -> PyResult<RigidState> {
     })
 }
 
+/// The checked state, rotor speed command and wind of a call.
+fn inputs(
+    state: &PyReadonlyArray1<'_, f64>,
+    cmd: &PyReadonlyArray1<'_, f64>,
+    wind: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<(RigidState, [f64; ROTORS], Vector3<f64>)> {
+    Ok((
+        state_of(state)?,
+        values(cmd, "rotor_speed_cmd")?,
+        Vector3::from(values::<3>(wind, "wind")?),
+    ))
+}
+
 fn array_of<'py>(py: Python<'py>, s: &RigidState) -> Bound<'py, PyArray1<f64>> {
     let mut v = Vec::with_capacity(STATE_LEN);
     v.extend(s.pos.iter().chain(s.vel.iter()));
@@ -78,9 +91,7 @@ impl RigidBody {
         cmd: PyReadonlyArray1<'py, f64>,
         wind: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = state_of(&state)?;
-        let cmd: [f64; ROTORS] = values(&cmd, "rotor_speed_cmd")?;
-        let wind = Vector3::from(values::<3>(&wind, "wind")?);
+        let (s, cmd, wind) = inputs(&state, &cmd, &wind)?;
         Ok(array_of(
             py,
             &rigid_body::derivative(&self.0, &s, &cmd, &wind),
@@ -95,9 +106,7 @@ impl RigidBody {
         wind: PyReadonlyArray1<'py, f64>,
         dt: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let s = state_of(&state)?;
-        let cmd: [f64; ROTORS] = values(&cmd, "rotor_speed_cmd")?;
-        let wind = Vector3::from(values::<3>(&wind, "wind")?);
+        let (s, cmd, wind) = inputs(&state, &cmd, &wind)?;
         if !(dt.is_finite() && dt > 0.0) {
             return Err(err(format!("dt: must be > 0 and finite (got {dt})")));
         }
