@@ -186,3 +186,33 @@ fn the_disturbance_acts_on_the_rigid_body() {
         early(&rolled, 3)
     );
 }
+
+/// What the rigid body loses on the set point is the rotor limits, not the
+/// Euler kinematics: the paper's plant with its rotor limits on loses as
+/// much, and the rigid body with rotors up to 1300 rad/s loses nearly
+/// nothing (docs/deviations.md §5).
+#[test]
+fn the_set_point_losses_are_the_rotor_limits() {
+    let paper = Config::default();
+    let mut limited = paper.clone();
+    limited.rotors.limits = true;
+    let mut wide = rigid(&paper);
+    wide.rotors.w_min = 0.0;
+    wide.rotors.w_max = 1300.0;
+    for kind in [ControllerKind::Ihsmc, ControllerKind::Sosmc] {
+        let at = |c: &Config| rmse_x(&fly(c, kind, Scenario::Setpoint));
+        let (p, l, b, w) = (at(&paper), at(&limited), at(&rigid(&paper)), at(&wide));
+        assert!(
+            b > 1.1 * p,
+            "{kind:?}: the rigid body loses ({b} against {p})"
+        );
+        assert!(
+            (l - b).abs() < 0.01 * b,
+            "{kind:?}: limited paper plant {l}, rigid body {b}"
+        );
+        assert!(
+            (w - p).abs() < 0.01 * p,
+            "{kind:?}: wide rotors {w}, paper plant {p}"
+        );
+    }
+}
