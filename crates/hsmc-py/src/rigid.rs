@@ -137,6 +137,18 @@ impl RigidBody {
         Ok(array_of(py, &next))
     }
 
+    /// The 12 Euler quantities of a state (what the flight controller
+    /// measures).
+    fn euler<'py>(
+        &self,
+        py: Python<'py>,
+        state: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = state_of(&state)?;
+        let e = rigid_body::euler_state(&s);
+        Ok(PyArray1::from_vec(py, e.iter().copied().collect()))
+    }
+
     #[getter]
     fn hover_speed(&self) -> f64 {
         self.0.hover_speed()

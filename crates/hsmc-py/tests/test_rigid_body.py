@@ -77,6 +77,17 @@ class RigidBodyArguments(unittest.TestCase):
             self.assertIn(msg, str(e.exception))
             self.assertNotIn("\n", str(e.exception))
 
+    def test_euler_gives_the_zyx_angles(self):
+        body = hsmc.RigidBody("paper")
+        half = 0.5 * 0.4
+        x = np.zeros(17)
+        x[6], x[9] = np.cos(half), np.sin(half)   # yawed by 0.4 rad
+        x[10:13] = [0.1, 0.2, 0.3]                # level: Euler rates = body rates
+        e = body.euler(x)
+        self.assertAlmostEqual(e[5], 0.4, places=14)
+        np.testing.assert_allclose(e[9:12], [0.1, 0.2, 0.3], atol=1e-15)
+        self.assertEqual(list(e[3:5]), [0.0, 0.0])
+
     def test_a_step_is_its_sub_steps(self):
         body = hsmc.RigidBody("hummingbird")
         x = random_state(np.random.default_rng(3), body)

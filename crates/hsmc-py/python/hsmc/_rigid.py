@@ -58,6 +58,12 @@ class RigidBody:
                                _args.array(wind, "wind", 3),
                                _args.number(dt, "dt"))
 
+    def euler(self, state):
+        """The 12 quantities the flight controller measures (the order of
+        ``hsmc.columns()[1:13]``): position, ZYX roll, pitch and yaw,
+        velocity, and the Euler angle rates of the body rates."""
+        return self._body.euler(_args.array(state, "state", 17))
+
     @property
     def hover_speed(self):
         """The rotor speed (rad/s) at which four rotors carry the weight."""
