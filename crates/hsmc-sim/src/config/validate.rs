@@ -357,7 +357,6 @@ impl Config {
         Ok(())
     }
 
-    /// Each gains section checks itself (hsmc_core::controllers::Validate).
     /// What the rigid-body plant does not take: the paper plant's own
     /// integrator and ground, and rotor speeds it cannot reach.
     fn validate_rigid_body(&self) -> Result<(), ConfigError> {
@@ -404,6 +403,7 @@ impl Config {
         Ok(())
     }
 
+    /// Each gains section checks itself (hsmc_core::controllers::Validate).
     fn validate_gains(&self) -> Result<(), ConfigError> {
         self.controllers.validate().map_err(|(section, e)| {
             invalid(

@@ -226,12 +226,11 @@ struct LaneIo<'a> {
 }
 
 impl LaneIo<'_> {
-    /// The disturbance over the period starting at `t` (the measured
-    /// noise draw, plus the wind through the plant's drag).
+    /// The disturbance over the period starting at `t` (the measured noise
+    /// draw) and, for a plant that takes the wind through its airspeed, the
+    /// wind velocity; the paper's plant takes the wind as the drag force on
+    /// the air-relative velocity instead.
     #[inline(always)]
-    /// The period's disturbance and, for a plant that takes the wind
-    /// through its airspeed, the wind velocity; the paper's plant takes it
-    /// as the drag force on the air-relative velocity instead.
     fn disturbance(&mut self, t: f64, ts: f64, airspeed: bool) -> (Disturbance, [f64; 3]) {
         let mut d = self.noise.disturbance();
         let mut wind = [0.0; 3];
