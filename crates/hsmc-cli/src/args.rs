@@ -2,6 +2,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use hsmc_core::controllers::ControllerKind;
+use hsmc_core::params::AirframeName;
 use hsmc_core::reference::Scenario;
 use hsmc_report::plot::Format;
 use hsmc_sim::arguments::ScenarioChoice;
@@ -301,9 +302,14 @@ pub(crate) struct Common {
     pub(crate) preset: Preset,
     /// The plant to fly: paper (the paper's 12-state model, the default of
     /// [plant] model) or rigid-body (a quaternion rigid body with rotor
-    /// speeds; motor lag from [plant] tau_m).
+    /// speeds, motor lag and the airframe's rotor aerodynamics).
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
+    /// The airframe: paper (the default of [vehicle] airframe), crazyflie
+    /// or hummingbird (RotorPy's); its nominal [vehicle] and [rotors]
+    /// values replace the configuration's.
+    #[arg(long, value_parser = parse_airframe)]
+    pub(crate) airframe: Option<AirframeName>,
     /// Rows of the fault suite to fly (comma-separated: wind, gust, ...,
     /// mismatch; `hsmc faults` runs them all): their faults, sensor, gate,
     /// torque and [plant] settings over the configuration.
@@ -364,6 +370,13 @@ pub(crate) struct ConfigArgs {
 pub(crate) fn parse_scenario(s: &str) -> Result<ScenarioChoice, String> {
     ScenarioChoice::from_name(s)
         .ok_or_else(|| "expected setpoint, trajectory, square, 1, 2, 3 or custom".to_string())
+}
+
+pub(crate) fn parse_airframe(s: &str) -> Result<AirframeName, String> {
+    AirframeName::from_name(s).ok_or_else(|| {
+        let names: Vec<_> = AirframeName::ALL.iter().map(|a| a.name()).collect();
+        format!("expected one of {}", names.join(", "))
+    })
 }
 
 pub(crate) fn parse_controller(s: &str) -> Result<ControllerKind, String> {

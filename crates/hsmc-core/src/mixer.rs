@@ -2,39 +2,73 @@
 //! stage that applies the paper's Fz limit and optional rotor-speed limits.
 
 use crate::math::sqrt;
-use crate::params::{RotorParams, VehicleParams};
+use crate::params::{RotorLayout, RotorParams, VehicleParams, X_DIAG};
 use crate::real::{clamp, select, Real};
 use crate::Input;
 
-/// Wrench `[Fz, C1, C2, C3] = M [w1², w2², w3², w4²]` of the "+" mixer
-/// (paper-model.md §2).
+/// Wrench `[Fz, C1, C2, C3] = M [w1², w2², w3², w4²]` of the rotors'
+/// layout: the paper's "+" mixer (paper-model.md §2), or the X layout of
+/// [`RotorLayout::X`] (`C = Σ r_i × T_i e_z + Σ d_i k_m ω_i² e_z`).
 #[inline]
 pub fn wrench_from_rotor_squares<T: Real>(r: &RotorParams<T>, w2: &[T; 4]) -> Input<T> {
-    let lk = r.arm * r.kt;
-    Input::new(
-        r.kt * (w2[0] + w2[1] + w2[2] + w2[3]),
-        lk * (w2[3] - w2[1]),
-        lk * (w2[2] - w2[0]),
-        r.kd * (-w2[0] + w2[1] - w2[2] + w2[3]),
-    )
+    let sum = r.kt * (w2[0] + w2[1] + w2[2] + w2[3]);
+    match r.layout {
+        RotorLayout::Plus => {
+            let lk = r.arm * r.kt;
+            Input::new(
+                sum,
+                lk * (w2[3] - w2[1]),
+                lk * (w2[2] - w2[0]),
+                r.kd * (-w2[0] + w2[1] - w2[2] + w2[3]),
+            )
+        }
+        RotorLayout::X => {
+            let lk = r.arm * T::lit(X_DIAG) * r.kt;
+            Input::new(
+                sum,
+                lk * (w2[0] - w2[1] - w2[2] + w2[3]),
+                lk * (-w2[0] - w2[1] + w2[2] + w2[3]),
+                r.kd * (w2[0] - w2[1] + w2[2] - w2[3]),
+            )
+        }
+    }
 }
 
 /// Inverse mixer `[w1², .., w4²] = M⁻¹ [Fz, C1, C2, C3]`, solved in closed form.
 /// Entries can be negative when the wrench is not producible.
 #[inline]
 pub fn rotor_squares_from_wrench<T: Real>(r: &RotorParams<T>, u: &Input<T>) -> [T; 4] {
-    let lk = r.arm * r.kt;
     let sum = u[0] / r.kt; // w1²+w2²+w3²+w4²
-    let diff = u[3] / r.kd; // (w2²+w4²) - (w1²+w3²)
-    let half = T::lit(0.5);
-    let even = half * (sum + diff); // w2² + w4²
-    let odd = half * (sum - diff); // w1² + w3²
-    [
-        half * (odd - u[2] / lk),
-        half * (even - u[1] / lk),
-        half * (odd + u[2] / lk),
-        half * (even + u[1] / lk),
-    ]
+    match r.layout {
+        RotorLayout::Plus => {
+            let lk = r.arm * r.kt;
+            let diff = u[3] / r.kd; // (w2²+w4²) - (w1²+w3²)
+            let half = T::lit(0.5);
+            let even = half * (sum + diff); // w2² + w4²
+            let odd = half * (sum - diff); // w1² + w3²
+            [
+                half * (odd - u[2] / lk),
+                half * (even - u[1] / lk),
+                half * (odd + u[2] / lk),
+                half * (even + u[1] / lk),
+            ]
+        }
+        RotorLayout::X => {
+            // The X allocation's rows are orthogonal (a Hadamard matrix):
+            // each w² is a quarter of a signed sum.
+            let lk = r.arm * T::lit(X_DIAG) * r.kt;
+            let roll = u[1] / lk; // w1² - w2² - w3² + w4²
+            let pitch = -u[2] / lk; // w1² + w2² - w3² - w4²
+            let yaw = u[3] / r.kd; // w1² - w2² + w3² - w4²
+            let q = T::lit(0.25);
+            [
+                q * (sum + roll + pitch + yaw),
+                q * (sum - roll + pitch - yaw),
+                q * (sum - roll - pitch + yaw),
+                q * (sum + roll - pitch - yaw),
+            ]
+        }
+    }
 }
 
 /// What the actuators actually apply for one control period.

@@ -23,6 +23,49 @@ pub struct VehicleParams<T = f64> {
     pub fz_min: T,
     /// Upper bound of the total thrust Fz (N).
     pub fz_max: T,
+    /// The airframe these parameters describe: `paper` (the paper's
+    /// vehicle), `crazyflie` or `hummingbird` (RotorPy's, with their rotor
+    /// aerodynamics in the rigid-body plant). Naming one in a configuration
+    /// sets its nominal `[vehicle]` and `[rotors]` values first.
+    #[cfg_attr(
+        feature = "serde",
+        serde(skip_serializing_if = "AirframeName::is_paper")
+    )]
+    pub airframe: AirframeName,
+}
+
+/// `[vehicle] airframe`: which airframe the vehicle is.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum AirframeName {
+    /// The paper's 1.96 kg vehicle, rotors in the "+" layout.
+    #[default]
+    Paper,
+    /// Bitcraze Crazyflie 2.x (30 g), X layout.
+    Crazyflie,
+    /// AscTec Hummingbird (0.5 kg), X layout.
+    Hummingbird,
+}
+
+impl AirframeName {
+    pub const ALL: [AirframeName; 3] = [Self::Paper, Self::Crazyflie, Self::Hummingbird];
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Crazyflie => "crazyflie",
+            Self::Hummingbird => "hummingbird",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == s)
+    }
+
+    pub fn is_paper(&self) -> bool {
+        *self == Self::Paper
+    }
 }
 
 // Only in f64 (what configuration reads), so `VehicleParams::default()`
@@ -36,6 +79,7 @@ impl Default for VehicleParams {
             drag: [0.00055670, 0.00055670, 0.0006354],
             fz_min: 0.0,
             fz_max: 50.0,
+            airframe: AirframeName::Paper,
         }
     }
 }
@@ -54,6 +98,7 @@ impl VehicleParams {
             drag: self.drag.map(T::lit),
             fz_min: T::lit(self.fz_min),
             fz_max: T::lit(self.fz_max),
+            airframe: self.airframe,
         }
     }
 }
@@ -91,6 +136,36 @@ pub struct RotorParams<T = f64> {
     pub w_min: T,
     /// Maximum rotor speed (rad/s), used when `limits` is on.
     pub w_max: T,
+    /// Where the rotors sit: the paper's "+" or RotorPy's X.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "RotorLayout::is_plus"))]
+    pub layout: RotorLayout,
+}
+
+/// cos 45° as RotorPy writes it (11 digits, `crazyflie_params.py`), so that
+/// the X layout's rotor positions equal RotorPy's to the bit.
+#[allow(clippy::approx_constant)]
+pub const X_DIAG: f64 = 0.70710678118;
+
+/// `[rotors] layout`. Body frame x forward, y left, z up; `kd` is the yaw
+/// torque coefficient k_m of `d_i k_m ω_i²`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum RotorLayout {
+    /// The paper's mixer (paper-model.md §2): rotor 1 at +x, 2 at −y, 3 at
+    /// −x, 4 at +y, at `arm`; spin directions (−1, 1, −1, 1).
+    #[default]
+    Plus,
+    /// RotorPy's X (`rotorpy/vehicles/crazyflie_params.py`): rotor i at
+    /// `arm`·(±1/√2, ±1/√2) in the order (+, +), (+, −), (−, −), (−, +);
+    /// spin directions (1, −1, 1, −1).
+    X,
+}
+
+impl RotorLayout {
+    pub fn is_plus(&self) -> bool {
+        *self == Self::Plus
+    }
 }
 
 impl Default for RotorParams {
@@ -103,6 +178,7 @@ impl Default for RotorParams {
             limits: false,
             w_min: 150.0,
             w_max: 1000.0,
+            layout: RotorLayout::Plus,
         }
     }
 }
@@ -117,6 +193,7 @@ impl RotorParams {
             limits: self.limits,
             w_min: T::lit(self.w_min),
             w_max: T::lit(self.w_max),
+            layout: self.layout,
         }
     }
 }
@@ -134,6 +211,7 @@ impl<L: crate::real::Lanes> VehicleParams<L> {
             drag: [0, 1, 2].map(|i| f(&|p| p.drag[i])),
             fz_min: f(&|p| p.fz_min),
             fz_max: f(&|p| p.fz_max),
+            airframe: of(0).airframe,
         }
     }
 }

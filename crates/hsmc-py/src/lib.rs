@@ -69,9 +69,11 @@ pub(crate) fn setup(
             })
         })
         .transpose()?;
-    arguments::setup(&cfg, None, &names, choice, *duration, perturb).map_err(|e| {
+    let plant = arguments::PlantChoice::default();
+    arguments::setup(&cfg, plant, &names, choice, *duration, perturb).map_err(|e| {
         let name = match e.argument() {
             Argument::Plant => "plant",
+            Argument::Airframe => "airframe",
             Argument::Faults => "faults",
             Argument::CustomScenario => "scenario custom",
             Argument::Duration => "duration",

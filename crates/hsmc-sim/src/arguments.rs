@@ -10,6 +10,7 @@ use crate::fault_suite::{with_rows, UnknownRow};
 use crate::perturb::Perturbation;
 use crate::runner::with_duration;
 use crate::user_reference::{ReferenceError, ReferenceSource};
+use hsmc_core::params::AirframeName;
 use hsmc_core::reference::Scenario;
 
 /// A scenario as a user names it: one of the paper's, or the
@@ -44,6 +45,7 @@ impl ScenarioChoice {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Argument {
     Plant,
+    Airframe,
     Faults,
     CustomScenario,
     Duration,
@@ -54,6 +56,8 @@ pub enum Argument {
 pub enum ArgumentError {
     #[error(transparent)]
     Plant(ConfigError),
+    #[error(transparent)]
+    Airframe(ConfigError),
     #[error(transparent)]
     Faults(#[from] UnknownRow),
     #[error(transparent)]
@@ -70,6 +74,7 @@ impl ArgumentError {
     pub fn argument(&self) -> Argument {
         match self {
             Self::Plant(_) => Argument::Plant,
+            Self::Airframe(_) => Argument::Airframe,
             Self::Faults(_) => Argument::Faults,
             Self::CustomScenario(_) => Argument::CustomScenario,
             Self::Duration(_) | Self::DurationWithoutScenario => Argument::Duration,
@@ -87,20 +92,49 @@ pub struct Setup {
     pub perturb: Option<Perturbation>,
 }
 
-/// `cfg` flying the plant `plant` (if given, checked as a `[plant] model`
-/// key is), with the fault rows `faults` applied, the reference of
+/// The plant a front end names over the configuration's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlantChoice {
+    /// `[plant] model`.
+    pub model: Option<PlantModel>,
+    /// `[vehicle] airframe`, with its nominal parameters.
+    pub airframe: Option<AirframeName>,
+}
+
+impl PlantChoice {
+    pub fn model(model: PlantModel) -> Self {
+        Self {
+            model: Some(model),
+            airframe: None,
+        }
+    }
+}
+
+/// `cfg` flying the airframe and the plant of `plant` (where given, checked
+/// as the `[vehicle] airframe` and `[plant] model` keys are), with the fault rows `faults` applied, the reference of
 /// `scenario`, `duration` (s) set for that reference, and the perturbation
 /// of `perturb` or of the mismatch row (not both).
 pub fn setup(
     cfg: &Config,
-    plant: Option<PlantModel>,
+    plant: PlantChoice,
     faults: &[&str],
     scenario: Option<ScenarioChoice>,
     duration: Option<f64>,
     perturb: Option<Perturbation>,
 ) -> Result<Setup, ArgumentError> {
+    let with_airframe;
+    let cfg = match plant.airframe {
+        None => cfg,
+        Some(a) => {
+            let text = format!("[vehicle]\nairframe = \"{}\"\n", a.name());
+            with_airframe = cfg
+                .overlay_toml(&text, "airframe")
+                .map_err(ArgumentError::Airframe)?;
+            &with_airframe
+        }
+    };
     let with_plant;
-    let cfg = match plant {
+    let cfg = match plant.model {
         None => cfg,
         Some(m) => {
             let name = match m {
@@ -148,7 +182,7 @@ mod tests {
     fn rows_then_duration_then_one_perturbation() {
         let s = setup(
             &base(),
-            None,
+            PlantChoice::default(),
             &["mismatch"],
             Some(ScenarioChoice::Paper(Scenario::Square)),
             Some(3.0),
@@ -171,7 +205,7 @@ mod tests {
     fn each_error_names_its_argument() {
         let sq = Some(ScenarioChoice::Paper(Scenario::Square));
         let arg = |faults: &[&str], sc, d, p| {
-            setup(&base(), None, faults, sc, d, p)
+            setup(&base(), PlantChoice::default(), faults, sc, d, p)
                 .unwrap_err()
                 .argument()
         };
@@ -182,15 +216,71 @@ mod tests {
         assert_eq!(arg(&["mismatch"], sq, None, p), Argument::Perturb);
         let mut cfg = base();
         cfg.custom_reference.waypoints.clear();
-        let e = setup(&cfg, None, &[], Some(ScenarioChoice::Custom), None, None).unwrap_err();
+        let e = setup(
+            &cfg,
+            PlantChoice::default(),
+            &[],
+            Some(ScenarioChoice::Custom),
+            None,
+            None,
+        )
+        .unwrap_err();
         assert_eq!(e.argument(), Argument::CustomScenario);
         // The paper preset's Euler integrator cannot fly the rigid body.
         let paper = crate::config::presets::Preset::Paper.config();
-        let e = setup(&paper, Some(PlantModel::RigidBody), &[], sq, None, None).unwrap_err();
+        let rigid = PlantChoice::model(PlantModel::RigidBody);
+        let e = setup(&paper, rigid, &[], sq, None, None).unwrap_err();
         assert_eq!(e.argument(), Argument::Plant);
         assert!(e.to_string().contains("simulation.integrator"), "{e}");
-        let s = setup(&base(), Some(PlantModel::RigidBody), &[], sq, None, None).unwrap();
+        let s = setup(&base(), rigid, &[], sq, None, None).unwrap();
         assert_eq!(s.cfg.plant.model, PlantModel::RigidBody);
+    }
+
+    /// Naming an airframe sets its nominal values under what the
+    /// configuration itself sets beside the name; naming it again, or
+    /// going back to the paper's, keeps nothing of the other.
+    #[test]
+    fn an_airframe_lays_its_values_under_the_configuration() {
+        use hsmc_core::params::RotorLayout;
+        let cf = PlantChoice {
+            model: Some(PlantModel::RigidBody),
+            airframe: Some(AirframeName::Crazyflie),
+        };
+        let s = setup(&base(), cf, &[], None, None, None).unwrap();
+        let (v, r) = (&s.cfg.vehicle, &s.cfg.rotors);
+        assert_eq!(
+            (v.mass, v.inertia[2], r.layout),
+            (0.03, 2.89e-5, RotorLayout::X)
+        );
+        assert_eq!(
+            (r.kt, r.kd, r.arm, r.w_max, r.limits),
+            (2.3e-8, 7.8e-10, 0.043, 2500.0, true)
+        );
+        assert_eq!(s.cfg.plant_airframe().tau_m, 0.072);
+        assert!(s.cfg.plant_airframe().aero);
+        let own = base()
+            .overlay_toml("[vehicle]\nairframe = \"crazyflie\"\nmass = 0.031\n", "f")
+            .unwrap();
+        assert_eq!((own.vehicle.mass, own.vehicle.inertia[0]), (0.031, 1.43e-5));
+        let again = setup(&own, cf, &[], None, None, None).unwrap();
+        assert_eq!(
+            again.cfg.vehicle.mass, 0.031,
+            "the same airframe again keeps the file's mass"
+        );
+        let back = PlantChoice {
+            model: None,
+            airframe: Some(AirframeName::Paper),
+        };
+        let paper = setup(&s.cfg, back, &[], None, None, None).unwrap().cfg;
+        assert_eq!(paper.vehicle, base().vehicle);
+        assert_eq!(paper.rotors, base().rotors);
+        let e = base()
+            .overlay_toml("[vehicle]\nairframe = \"x500\"\n", "f")
+            .unwrap_err();
+        assert!(
+            e.to_string().contains("line 2: unknown variant `x500`"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -75,19 +75,24 @@ pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config>
     }
 }
 
-/// The configuration of `--preset`, `--config`, `--plant`, `--fault` and `--duration`,
+/// The configuration of `--preset`, `--config`, `--airframe`, `--plant`, `--fault` and `--duration`,
 /// the reference of `--scenario`, and the one plant perturbation of
 /// `perturb` (`--perturb`) or of the fault rows (the mismatch row).
 pub(crate) fn load_common(
     c: &Common,
     perturb: Option<Perturbation>,
 ) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
-    use hsmc_sim::arguments::{setup, Argument};
+    use hsmc_sim::arguments::{setup, Argument, PlantChoice};
     let cfg = load_config(c.preset, c.config.as_deref())?;
     let names: Vec<&str> = c.fault.iter().map(String::as_str).collect();
-    let s = setup(&cfg, c.plant, &names, Some(c.scenario), c.duration, perturb).map_err(|e| {
+    let plant = PlantChoice {
+        model: c.plant,
+        airframe: c.airframe,
+    };
+    let s = setup(&cfg, plant, &names, Some(c.scenario), c.duration, perturb).map_err(|e| {
         let flag = match e.argument() {
             Argument::Plant => "--plant",
+            Argument::Airframe => "--airframe",
             Argument::Faults => "--fault",
             Argument::CustomScenario => "--scenario custom",
             Argument::Duration => "--duration",

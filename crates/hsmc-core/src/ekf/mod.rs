@@ -219,6 +219,7 @@ impl<L: crate::real::Lanes> Ekf<L> {
                 drag: p.drag.each_ref().map(lane),
                 fz_min: p.fz_min.lane(l),
                 fz_max: p.fz_max.lane(l),
+                airframe: p.airframe,
             },
             gate: self.gate.as_ref().map(|g| g.each_ref().map(lane)),
             max_rejections: self.max_rejections,

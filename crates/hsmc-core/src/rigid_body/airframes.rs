@@ -6,13 +6,8 @@
 //! (+, −), (−, −), (−, +), spin directions (1, −1, 1, −1).
 
 use super::Airframe;
-use crate::params::{RotorParams, VehicleParams};
+use crate::params::{AirframeName, RotorLayout, RotorParams, VehicleParams, X_DIAG as DIAG};
 use nalgebra::{Matrix3, Vector3};
-
-// RotorPy's literal (11 digits), not 1/√2: the rotor positions equal
-// RotorPy's to the bit.
-#[allow(clippy::approx_constant)]
-const DIAG: f64 = 0.70710678118;
 
 /// Rotor positions of RotorPy's X layout at arm length `d` (m).
 fn x_layout(d: f64) -> [Vector3<f64>; 4] {
@@ -24,6 +19,23 @@ fn x_layout(d: f64) -> [Vector3<f64>; 4] {
     ]
 }
 
+/// Rotor positions and spin directions of `layout` at arm length `l`: the
+/// rigid-body counterpart of the mixer ([`crate::mixer`]).
+pub fn layout(layout: RotorLayout, l: f64) -> ([Vector3<f64>; 4], [f64; 4]) {
+    match layout {
+        RotorLayout::Plus => (
+            [
+                Vector3::new(l, 0.0, 0.0),
+                Vector3::new(0.0, -l, 0.0),
+                Vector3::new(-l, 0.0, 0.0),
+                Vector3::new(0.0, l, 0.0),
+            ],
+            [-1.0, 1.0, -1.0, 1.0],
+        ),
+        RotorLayout::X => (x_layout(l), [1.0, -1.0, 1.0, -1.0]),
+    }
+}
+
 /// A diagonal inertia tensor and its inverse.
 fn diagonal(i: [f64; 3]) -> (Matrix3<f64>, Matrix3<f64>) {
     (
@@ -31,6 +43,10 @@ fn diagonal(i: [f64; 3]) -> (Matrix3<f64>, Matrix3<f64>) {
         Matrix3::from_diagonal(&Vector3::from(i.map(|v| 1.0 / v))),
     )
 }
+
+/// Arm lengths d (m) of RotorPy's airframes (`arm_length`).
+const CRAZYFLIE_ARM: f64 = 0.043;
+const HUMMINGBIRD_ARM: f64 = 0.17;
 
 /// Bitcraze Crazyflie 2.x as RotorPy gives it (`crazyflie_params.py`).
 /// RotorPy's own notes: k_η is "inferred from 14.5 g thrust at 2500 rad/s"
@@ -44,7 +60,7 @@ pub fn crazyflie() -> Airframe {
         gravity: 9.81,
         inertia,
         inertia_inv,
-        rotor_pos: x_layout(0.043),
+        rotor_pos: x_layout(CRAZYFLIE_ARM),
         rotor_dir: [1.0, -1.0, 1.0, -1.0],
         k_eta: 2.3e-8,
         k_m: 7.8e-10,
@@ -71,7 +87,7 @@ pub fn hummingbird() -> Airframe {
         gravity: 9.81,
         inertia,
         inertia_inv,
-        rotor_pos: x_layout(0.17),
+        rotor_pos: x_layout(HUMMINGBIRD_ARM),
         rotor_dir: [1.0, -1.0, 1.0, -1.0],
         k_eta: 5.57e-6,
         k_m: 1.36e-7,
@@ -90,39 +106,98 @@ pub fn hummingbird() -> Airframe {
 }
 
 /// The paper's vehicle (`vehicle`, `rotors`: paper-model.md §2) as a rigid
-/// body in its "+" layout: rotor 1 at +x, 2 at −y, 3 at −x, 4 at +y, spin
-/// directions (−1, 1, −1, 1), so that the wrench is the paper's mixer
-/// ([`crate::mixer::wrench_from_rotor_squares`]); its linear drag, no
-/// aerodynamics, no motor lag, rotor speeds within the configured limits.
+/// body, in the "+" layout by default: rotor 1 at +x, 2 at −y, 3 at −x, 4
+/// at +y, spin directions (−1, 1, −1, 1), so that the wrench is the
+/// paper's mixer ([`crate::mixer::wrench_from_rotor_squares`]); its linear
+/// drag, no aerodynamics, no motor lag, rotor speeds within the configured
+/// limits.
 pub fn paper_plus(vehicle: &VehicleParams, rotors: &RotorParams) -> Airframe {
-    let (inertia, inertia_inv) = diagonal(vehicle.inertia);
-    let l = rotors.arm;
-    Airframe {
-        mass: vehicle.mass,
-        gravity: vehicle.gravity,
-        inertia,
-        inertia_inv,
-        rotor_pos: [
-            Vector3::new(l, 0.0, 0.0),
-            Vector3::new(0.0, -l, 0.0),
-            Vector3::new(-l, 0.0, 0.0),
-            Vector3::new(0.0, l, 0.0),
-        ],
-        rotor_dir: [-1.0, 1.0, -1.0, 1.0],
-        k_eta: rotors.kt,
-        k_m: rotors.kd,
+    let base = Airframe {
         k_d: 0.0,
         k_z: 0.0,
         k_h: 0.0,
         k_flap: 0.0,
         c_d: Vector3::zeros(),
-        linear_drag: Vector3::from(vehicle.drag),
         tau_m: 0.0,
         motor_lag: false,
+        aero: false,
+        ..crazyflie()
+    };
+    with_params(base, vehicle, rotors)
+}
+
+/// `base` with the configured parameters in place of its own: mass,
+/// gravity, diagonal inertia and linear drag of `vehicle`; k_η (`kt`), k_m
+/// (`kd`), arm, layout and speed range of `rotors`. Its motor time constant
+/// and aerodynamic coefficients stay.
+pub fn with_params(base: Airframe, vehicle: &VehicleParams, rotors: &RotorParams) -> Airframe {
+    let (inertia, inertia_inv) = diagonal(vehicle.inertia);
+    let (rotor_pos, rotor_dir) = layout(rotors.layout, rotors.arm);
+    Airframe {
+        mass: vehicle.mass,
+        gravity: vehicle.gravity,
+        inertia,
+        inertia_inv,
+        rotor_pos,
+        rotor_dir,
+        k_eta: rotors.kt,
+        k_m: rotors.kd,
+        linear_drag: Vector3::from(vehicle.drag),
         omega_min: rotors.w_min,
         omega_max: rotors.w_max,
-        aero: false,
+        ..base
     }
+}
+
+/// The airframe `name` flies with its own parameters.
+pub fn of(name: AirframeName) -> Airframe {
+    match name {
+        AirframeName::Paper => paper_plus(&VehicleParams::default(), &RotorParams::default()),
+        AirframeName::Crazyflie => crazyflie(),
+        AirframeName::Hummingbird => hummingbird(),
+    }
+}
+
+/// The airframe `name` with the configured parameters ([`with_params`]).
+pub fn configured(name: AirframeName, vehicle: &VehicleParams, rotors: &RotorParams) -> Airframe {
+    match name {
+        AirframeName::Paper => paper_plus(vehicle, rotors),
+        _ => with_params(of(name), vehicle, rotors),
+    }
+}
+
+/// The nominal `[vehicle]` and `[rotors]` of `name`: what the controllers
+/// and the EKF assume, and what [`configured`] turns back into the airframe.
+/// A real airframe's thrust range is 0..4 k_η ω_max², its paper drag zero
+/// (its drag is the aerodynamics'), its rotor limits on.
+pub fn nominal(name: AirframeName) -> (VehicleParams, RotorParams) {
+    if name == AirframeName::Paper {
+        return (VehicleParams::default(), RotorParams::default());
+    }
+    let a = of(name);
+    let d = match name {
+        AirframeName::Crazyflie => CRAZYFLIE_ARM,
+        _ => HUMMINGBIRD_ARM,
+    };
+    let vehicle = VehicleParams {
+        mass: a.mass,
+        gravity: a.gravity,
+        inertia: [a.inertia[(0, 0)], a.inertia[(1, 1)], a.inertia[(2, 2)]],
+        drag: [0.0; 3],
+        fz_min: 4.0 * a.k_eta * a.omega_min * a.omega_min,
+        fz_max: 4.0 * a.k_eta * a.omega_max * a.omega_max,
+        airframe: name,
+    };
+    let rotors = RotorParams {
+        kt: a.k_eta,
+        kd: a.k_m,
+        arm: d,
+        limits: true,
+        w_min: a.omega_min,
+        w_max: a.omega_max,
+        layout: RotorLayout::X,
+    };
+    (vehicle, rotors)
 }
 
 /// The airframe names [`by_name`] knows.
@@ -131,13 +206,5 @@ pub const NAMES: [&str; 3] = ["paper", "crazyflie", "hummingbird"];
 /// An airframe by name: `paper` ([`paper_plus`] of the paper's vehicle and
 /// rotors), `crazyflie`, `hummingbird`.
 pub fn by_name(name: &str) -> Option<Airframe> {
-    match name {
-        "paper" => Some(paper_plus(
-            &VehicleParams::default(),
-            &RotorParams::default(),
-        )),
-        "crazyflie" => Some(crazyflie()),
-        "hummingbird" => Some(hummingbird()),
-        _ => None,
-    }
+    AirframeName::from_name(name).map(of)
 }

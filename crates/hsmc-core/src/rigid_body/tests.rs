@@ -468,3 +468,41 @@ fn f32_follows_f64() {
     }
     assert!((x.pos - s.pos).norm() > 0.5, "it moved");
 }
+
+/// The nominal parameters give the airframe back bit for bit, and the X
+/// mixer is the airframe's own allocation.
+#[test]
+fn nominal_parameters_rebuild_the_airframe_and_its_mixer() {
+    use super::airframes::{configured, nominal, of};
+    use crate::mixer::{rotor_squares_from_wrench, wrench_from_rotor_squares};
+    use crate::params::AirframeName;
+    for name in [AirframeName::Crazyflie, AirframeName::Hummingbird] {
+        let (v, r) = nominal(name);
+        assert_eq!(configured(name, &v, &r), of(name), "{name:?}");
+        let a = of(name);
+        assert_eq!(v.fz_max, 4.0 * a.k_eta * a.omega_max * a.omega_max);
+        let m = a.allocation();
+        let w2 = [1.1e6, 0.9e6, 1.3e6, 0.7e6].map(|x| x * (a.omega_max / 2500.0).powi(2));
+        let u = wrench_from_rotor_squares(&r, &w2);
+        let want = m * nalgebra::Vector4::from(w2);
+        for i in 0..4 {
+            assert!(
+                // The closed form sums in another order than the product.
+                (u[i] - want[i]).abs() <= 1e-14 * want.abs().max(),
+                "{name:?} row {i}: {} vs {}",
+                u[i],
+                want[i]
+            );
+        }
+        let back = rotor_squares_from_wrench(&r, &u);
+        for i in 0..4 {
+            assert!(
+                (back[i] - w2[i]).abs() <= 1e-9 * w2[i],
+                "{name:?}: {back:?}"
+            );
+        }
+    }
+    let (v, _) = nominal(AirframeName::Crazyflie);
+    assert!((v.fz_max - 0.575).abs() < 1e-12, "{}", v.fz_max);
+    assert_eq!(v.airframe, AirframeName::Crazyflie);
+}

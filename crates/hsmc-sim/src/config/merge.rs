@@ -112,6 +112,42 @@ fn locate(patch: &toml::Table) -> Option<String> {
     walk(&mut Vec::new(), patch)
 }
 
+/// A patch that names another airframe (`[vehicle] airframe`) lays that
+/// airframe's nominal `[vehicle]` and `[rotors]` under itself, so that the
+/// values it sets beside the name override the airframe's. A name the
+/// schema does not know is left for it to refuse.
+fn airframe_layer(
+    current: &Config,
+    base: &mut toml::Table,
+    patch: &toml::Table,
+) -> Result<(), ConfigError> {
+    let name = patch
+        .get("vehicle")
+        .and_then(|v| v.get("airframe"))
+        .and_then(|n| n.as_str())
+        .and_then(hsmc_core::params::AirframeName::from_name);
+    let Some(name) = name.filter(|n| *n != current.vehicle.airframe) else {
+        return Ok(());
+    };
+    let (vehicle, rotors) = hsmc_core::rigid_body::airframes::nominal(name);
+    let mut layer = Config::default();
+    layer.vehicle = vehicle;
+    layer.rotors = rotors;
+    let mut t = to_table(&layer)?;
+    t.retain(|k, _| k == "vehicle" || k == "rotors");
+    // The layout is left out of the TOML when it is "+": back from an X
+    // airframe to the paper's it must be set all the same.
+    if let Some(toml::Value::Table(r)) = t.get_mut("rotors") {
+        let layout = match rotors.layout {
+            hsmc_core::params::RotorLayout::Plus => "plus",
+            hsmc_core::params::RotorLayout::X => "x",
+        };
+        r.insert("layout".into(), layout.into());
+    }
+    merge(base, &t);
+    Ok(())
+}
+
 /// Deep merge of `patch` into `base` (tables merge, other values replace).
 pub(super) fn merge(base: &mut toml::Table, patch: &toml::Table) {
     for (k, v) in patch {
@@ -144,6 +180,7 @@ impl Config {
     /// is validated, with every controller/scenario patch.
     pub fn overlay_table(&self, patch: &toml::Table, file: &str) -> Result<Self, ConfigError> {
         let mut base = to_table(self)?;
+        airframe_layer(self, &mut base, patch)?;
         merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
             .try_into()

@@ -71,10 +71,14 @@ pub struct PlantConfig {
     /// The plant's equations: the paper's 12-state model, or a rigid body.
     #[serde(skip_serializing_if = "PlantModel::is_paper")]
     pub model: PlantModel,
-    /// The rigid body's motor time constant τ_m (s); 0 (the default): the
-    /// rotors take their command at once.
+    /// The rigid body's motor time constant τ_m (s) instead of the
+    /// airframe's (0 for the paper's: the rotors take their command at once).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tau_m: Option<f64>,
+    /// The rigid body's rotor aerodynamics on or off instead of the
+    /// airframe's (off for the paper's, on for RotorPy's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aero: Option<bool>,
 }
 
 /// `[plant] model`: the equations the simulator flies.
@@ -87,11 +91,12 @@ pub enum PlantModel {
     #[default]
     Paper,
     /// A quaternion rigid body with rotor speeds (`hsmc_core::rigid_body`):
-    /// the airframe of `[vehicle]`, `[rotors]` and `[plant]` in the paper's
-    /// "+" layout, its wrench commanded through the rotor speeds (clamped
-    /// to `rotors.w_min..w_max`), first-order motors of `plant.tau_m`,
-    /// wind through the airspeed, RK4 in `simulation.substeps` sub-steps
-    /// (at most 1 ms each).
+    /// the airframe of `vehicle.airframe` with the values of `[vehicle]`,
+    /// `[rotors]` (its layout too) and `[plant]`, its wrench commanded
+    /// through the rotor speeds (clamped to `rotors.w_min..w_max`),
+    /// first-order motors, the airframe's rotor aerodynamics, wind through
+    /// the airspeed, RK4 in `simulation.substeps` sub-steps (at most 1 ms
+    /// each).
     RigidBody,
 }
 
@@ -124,17 +129,24 @@ impl Config {
         v
     }
 
-    /// The rigid-body airframe `[plant] model = "rigid-body"` flies: the
-    /// plant's vehicle and the rotors in the "+" layout, with `plant.tau_m`.
+    /// The rigid-body airframe `[plant] model = "rigid-body"` flies:
+    /// `vehicle.airframe` with the plant's vehicle, the rotors, and
+    /// `plant.tau_m` and `plant.aero` where given.
     pub fn plant_airframe(&self) -> hsmc_core::rigid_body::Airframe {
         self.airframe_for(&self.plant_vehicle())
     }
 
     /// [`Config::plant_airframe`] with the vehicle `v` (a perturbed plant).
     pub fn airframe_for(&self, v: &VehicleParams) -> hsmc_core::rigid_body::Airframe {
-        let mut a = hsmc_core::rigid_body::airframes::paper_plus(v, &self.rotors);
-        a.tau_m = self.plant.tau_m.unwrap_or(0.0);
-        a.motor_lag = a.tau_m > 0.0;
+        let mut a =
+            hsmc_core::rigid_body::airframes::configured(self.vehicle.airframe, v, &self.rotors);
+        if let Some(t) = self.plant.tau_m {
+            a.tau_m = t;
+            a.motor_lag = t > 0.0;
+        }
+        if let Some(on) = self.plant.aero {
+            a.aero = on;
+        }
         a
     }
 }

@@ -167,6 +167,12 @@ impl Config {
                 "plant.tau_m",
                 "needs plant.model = \"rigid-body\" (the paper's plant has no motors)".into(),
             ));
+        } else if self.plant.aero.is_some() {
+            return Err(invalid(
+                "plant.aero",
+                "needs plant.model = \"rigid-body\" (the paper's plant has no rotor aerodynamics)"
+                    .into(),
+            ));
         }
         finite("vehicle.fz_min", v.fz_min)?;
         finite("vehicle.fz_max", v.fz_max)?;
