@@ -27,7 +27,8 @@ fn closed_stdout_keeps_the_exit_code_and_the_files() {
     // 2. compare goes on past its first controller and writes every file.
     let s = with_closed_stdout(&d, &["compare", "--scenario", "1", "--out-dir", "cmp"]);
     assert_eq!(s.code(), Some(0));
-    assert_eq!(std::fs::read_dir(d.join("cmp")).unwrap().count(), 10);
+    // A CSV and a JSON file per controller of the table (six).
+    assert_eq!(std::fs::read_dir(d.join("cmp")).unwrap().count(), 12);
     // 3. config --print to a closed pipe is not an error (the reader left).
     let s = with_closed_stdout(&d, &["config", "--print"]);
     assert_eq!(s.code(), Some(0));

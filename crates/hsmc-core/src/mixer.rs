@@ -2,7 +2,7 @@
 //! stage that applies the paper's Fz limit and optional rotor-speed limits.
 
 use crate::math::sqrt;
-use crate::params::{RotorLayout, RotorParams, VehicleParams, X_DIAG};
+use crate::params::{Desaturation, RotorLayout, RotorParams, VehicleParams, X_DIAG};
 use crate::real::{clamp, select, Real};
 use crate::Input;
 
@@ -71,6 +71,33 @@ pub fn rotor_squares_from_wrench<T: Real>(r: &RotorParams<T>, u: &Input<T>) -> [
     }
 }
 
+/// The rotor speed squares of `u` with its yaw torque moved towards the
+/// range where every square lies in `[lo, hi]` (to zero if there is none):
+/// in both layouts the yaw torque enters each square as `±C3 / (4 k_m)`.
+fn yaw_within_limits<T: Real>(r: &RotorParams<T>, u: &Input<T>, lo: T, hi: T) -> [T; 4] {
+    let mut no_yaw = *u;
+    no_yaw[3] = T::zero();
+    let base = rotor_squares_from_wrench(r, &no_yaw);
+    let signs: [f64; 4] = match r.layout {
+        RotorLayout::Plus => [-1.0, 1.0, -1.0, 1.0],
+        RotorLayout::X => [1.0, -1.0, 1.0, -1.0],
+    };
+    let (mut y_lo, mut y_hi) = (T::lit(f64::NEG_INFINITY), T::lit(f64::INFINITY));
+    for i in 0..4 {
+        let (a, b) = if signs[i] > 0.0 {
+            (lo - base[i], hi - base[i])
+        } else {
+            (base[i] - hi, base[i] - lo)
+        };
+        y_lo = y_lo.max(a);
+        y_hi = y_hi.min(b);
+    }
+    let y = u[3] / (T::lit(4.0) * r.kd);
+    let feasible = y_lo.simd_le(y_hi);
+    let y = select(feasible, || y.max(y_lo).min(y_hi), T::zero);
+    core::array::from_fn(|i| base[i] + T::lit(signs[i]) * y)
+}
+
 /// What the actuators actually apply for one control period.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorOutput<T: Real = f64> {
@@ -87,7 +114,8 @@ pub struct ActuatorOutput<T: Real = f64> {
 }
 
 /// Applies the actuator limits to a command: Fz is clamped to the vehicle's
-/// range; with `rotors.limits` the rotor speeds are clamped and the wrench
+/// range; with `rotors.limits` the rotor speeds are clamped (the yaw torque
+/// reduced first with `rotors.desaturation = "yaw-first"`) and the wrench
 /// recomputed from them.
 ///
 /// ```
@@ -113,6 +141,10 @@ pub fn apply_actuators<T: Real>(
     let outside = |s: T| s.simd_lt(lo) | s.simd_gt(hi);
     let rotor_saturated = outside(w2[0]) | outside(w2[1]) | outside(w2[2]) | outside(w2[3]);
     if r.limits && T::any_lane(rotor_saturated) {
+        if r.desaturation == Desaturation::YawFirst {
+            let given_up = yaw_within_limits(r, &u, lo, hi);
+            w2 = core::array::from_fn(|i| select(rotor_saturated, || given_up[i], || w2[i]));
+        }
         // Inside the limits the clamp changes nothing; the wrench is
         // recomputed only where a rotor saturated (lane by lane).
         w2 = w2.map(|s| clamp(s, lo, hi));
@@ -211,5 +243,51 @@ mod tests {
         assert!(lim.w.iter().all(|&w| w <= r.w_max + 1e-9));
         let clamped = apply_actuators(&v, &r, &Input::new(80.0, 0.0, 0.0, 0.0));
         assert!(clamped.thrust_clamped);
+    }
+}
+
+#[cfg(test)]
+mod desaturation_tests {
+    use super::*;
+    use crate::params::AirframeName;
+    use crate::rigid_body::airframes::nominal;
+
+    /// A yaw demand beyond the rotors: yaw-first keeps Fz, C1 and C2 and
+    /// applies the largest yaw torque the rotors allow (the two rotors
+    /// spinning the other way reach 0 rad/s: C3 = 4 k_m · hover square);
+    /// the plain clamp changes the thrust.
+    #[test]
+    fn yaw_first_keeps_thrust_roll_and_pitch() {
+        let (v, mut r) = nominal(AirframeName::Hummingbird);
+        assert_eq!(r.desaturation, Desaturation::YawFirst);
+        let fz = v.mass * v.gravity;
+        let cmd = Input::new(fz, 0.01, -0.02, 0.5);
+        let out = apply_actuators(&v, &r, &cmd);
+        assert!(out.rotor_saturated);
+        assert!((out.u[0] - fz).abs() < 1e-12, "{:?}", out.u);
+        assert!((out.u[1] - 0.01).abs() < 1e-12 && (out.u[2] + 0.02).abs() < 1e-12);
+        // The squares of rotors 2 and 4 (yaw sign −) hit 0.
+        let base = rotor_squares_from_wrench(&r, &Input::new(fz, 0.01, -0.02, 0.0));
+        let y_max = base[1].min(base[3]);
+        let want = 4.0 * r.kd * y_max;
+        assert!(
+            (out.u[3] - want).abs() < 1e-12 * want,
+            "{} vs {want}",
+            out.u[3]
+        );
+        assert!(
+            out.w.iter().all(|w| *w >= 0.0 && *w <= r.w_max),
+            "{:?}",
+            out.w
+        );
+        r.desaturation = Desaturation::Clamp;
+        let clamped = apply_actuators(&v, &r, &cmd);
+        assert!((clamped.u[0] - fz).abs() > 0.1, "{:?}", clamped.u);
+        // Inside the limits both leave the command alone.
+        let small = Input::new(fz, 0.01, -0.02, 0.01);
+        for d in [Desaturation::Clamp, Desaturation::YawFirst] {
+            r.desaturation = d;
+            assert_eq!(apply_actuators(&v, &r, &small).u, small);
+        }
     }
 }

@@ -139,6 +139,35 @@ pub struct RotorParams<T = f64> {
     /// Where the rotors sit: the paper's "+" or RotorPy's X.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "RotorLayout::is_plus"))]
     pub layout: RotorLayout,
+    /// What the actuator stage gives up when a rotor saturates (with
+    /// `limits` on).
+    #[cfg_attr(
+        feature = "serde",
+        serde(skip_serializing_if = "Desaturation::is_clamp")
+    )]
+    pub desaturation: Desaturation,
+}
+
+/// `[rotors] desaturation`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Desaturation {
+    /// Clamp each rotor speed and apply the wrench of the clamped speeds.
+    #[default]
+    Clamp,
+    /// Reduce the yaw torque first, within the range where no rotor
+    /// saturates, then clamp: thrust, roll and pitch keep priority, as in
+    /// PX4's sequential desaturation (`src/modules/control_allocator/
+    /// ControlAllocation/ControlAllocationSequentialDesaturation.cpp`,
+    /// whose yaw is mixed last). The real airframes fly this.
+    YawFirst,
+}
+
+impl Desaturation {
+    pub fn is_clamp(&self) -> bool {
+        *self == Self::Clamp
+    }
 }
 
 /// cos 45° as RotorPy writes it (11 digits, `crazyflie_params.py`), so that
@@ -179,6 +208,7 @@ impl Default for RotorParams {
             w_min: 150.0,
             w_max: 1000.0,
             layout: RotorLayout::Plus,
+            desaturation: Desaturation::Clamp,
         }
     }
 }
@@ -194,6 +224,7 @@ impl RotorParams {
             w_min: T::lit(self.w_min),
             w_max: T::lit(self.w_max),
             layout: self.layout,
+            desaturation: self.desaturation,
         }
     }
 }

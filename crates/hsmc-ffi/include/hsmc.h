@@ -86,7 +86,7 @@ size_t hsmc_last_error(char *buf, size_t len);
 size_t hsmc_controller_name(size_t index, char *buf, size_t len);
 
 // Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-// "pid", "sosmc"; `hsmc_controller_name` lists them) from the default
+// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 // preset with the TOML text `config` merged over it (NULL for none), in
 // `precision`, into `*out`.
 //

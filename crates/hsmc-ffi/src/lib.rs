@@ -242,7 +242,7 @@ pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, le
 }
 
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-/// "pid", "sosmc"; `hsmc_controller_name` lists them) from the default
+/// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 /// preset with the TOML text `config` merged over it (NULL for none), in
 /// `precision`, into `*out`.
 ///

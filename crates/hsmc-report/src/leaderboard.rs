@@ -8,8 +8,17 @@ use hsmc_studies::leaderboard::{Cell, Gains};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// The x axis: one slot per controller of the table, in table order.
-const SLOTS: usize = ControllerKind::ALL.len();
+/// The x axis: one slot per controller of the paper, in table order.
+const SLOTS: usize = {
+    let (mut n, mut i) = (0, 0);
+    while i < ControllerKind::ALL.len() {
+        if ControllerKind::ALL[i].in_paper() {
+            n += 1;
+        }
+        i += 1;
+    }
+    n
+};
 const X_MAX: f64 = SLOTS as f64 - 0.5;
 
 /// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
@@ -66,8 +75,8 @@ pub fn write_leaderboard_figure(
             .x_labels(SLOTS)
             .x_label_formatter(&|x| {
                 let i = x.round() as usize;
-                ControllerKind::ALL
-                    .get(i)
+                ControllerKind::paper()
+                    .nth(i)
                     .map_or(String::new(), |k| k.short_label().to_string())
             })
             .y_desc("position RMSE (m)")
@@ -82,9 +91,7 @@ pub fn write_leaderboard_figure(
                 .iter()
                 .filter(|c| c.gains == gains)
                 .filter_map(|c| {
-                    let i = ControllerKind::NAMES
-                        .iter()
-                        .position(|n| *n == c.controller)?;
+                    let i = ControllerKind::paper().position(|k| k.name() == c.controller)?;
                     Some((i as f64 + dx, *c))
                 })
                 .collect();

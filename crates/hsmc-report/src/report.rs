@@ -114,9 +114,9 @@ fn run_set(
     seeds: &[u64],
 ) -> Result<Vec<(ControllerKind, Vec<RunResult>)>, ReportError> {
     let src = ReferenceSource::Scenario(s);
-    ControllerKind::ALL
-        .iter()
-        .map(|&k| {
+    // The paper's controllers: the report sets them beside its figures.
+    ControllerKind::paper()
+        .map(|k| {
             let rs = seeds
                 .iter()
                 .map(|&sd| run(cfg, &src, k, sd).map_err(ReportError::from))

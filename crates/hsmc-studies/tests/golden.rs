@@ -74,10 +74,11 @@ fn snapshot() -> Value {
         }
     }
     // One run per row of the fault suite on the square, the controllers in
-    // turn, with the row's plant (airframe drag, perturbation).
+    // turn (the paper's), with the row's plant (airframe drag, perturbation).
     let src = ReferenceSource::Scenario(Scenario::Square);
+    let paper: Vec<ControllerKind> = ControllerKind::paper().collect();
     for (i, e) in standard_suite().iter().enumerate() {
-        let kind = ControllerKind::ALL[i % ControllerKind::ALL.len()];
+        let kind = paper[i % paper.len()];
         let (faulty, _) = e.configs(&Config::default());
         let resolved = faulty.resolve(kind, src.name()).unwrap();
         let seed = 1;

@@ -81,7 +81,7 @@ fn every_controller_has_a_search_space_of_positive_gains() {
 fn shipped_tuned_files_reproduce_their_recorded_objective() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
     let seeds: Vec<u64> = (0..=9).collect();
-    for kind in ControllerKind::ALL {
+    for kind in ControllerKind::paper() {
         let path = dir.join(format!("tuned-{}.toml", kind.name()));
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("--objective target --budget 240 --seeds 0..9 --seed 1"));

@@ -19,24 +19,35 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
             d.join(format!("{stem}.json")),
         )
     };
+    // The paper preset is how the published figures were made: it flies
+    // the paper's controllers only.
+    let kinds: Vec<ControllerKind> = match a.common.preset {
+        Preset::Paper => ControllerKind::paper().collect(),
+        _ => ControllerKind::ALL.to_vec(),
+    };
     if let Some(d) = &a.out_dir {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
-        for kind in ControllerKind::ALL {
+        for &kind in &kinds {
             let (csv, json) = files(d, kind);
             declare(&mut set, &[("--out-dir", &csv), ("--out-dir", &json)])?;
         }
     }
     out!(
-        "Scenario {} ({} s, seed {}, preset {}), all controllers:\n",
+        "Scenario {} ({} s, seed {}, preset {}), {} controllers:\n",
         reference.name(),
         hsmc_sim::runner::duration_of(&cfg, &reference),
         a.common.seed,
-        a.common.preset
+        a.common.preset,
+        if kinds.len() == ControllerKind::ALL.len() {
+            "all"
+        } else {
+            "the paper's"
+        }
     );
     out!("{TABLE_HEAD}");
     let mut code = 0;
-    for kind in ControllerKind::ALL {
+    for &kind in &kinds {
         let r = run(&cfg, &reference, kind, a.common.seed).map_err(usage)?;
         if let Some(d) = &a.out_dir {
             let (csv, json) = files(d, kind);

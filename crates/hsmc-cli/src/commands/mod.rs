@@ -237,16 +237,16 @@ pub(crate) fn report_divergence(r: &RunResult) -> u8 {
     }
 }
 
-/// Runs every controller on `scenario` with `seeds`, failing on bad config.
+/// Runs the controllers `kinds` on `scenario` with `seeds`, failing on bad config.
 pub(crate) fn run_all(
     cfg: &Config,
+    kinds: impl Iterator<Item = ControllerKind>,
     scenario: Scenario,
     seeds: &[u64],
 ) -> Result<Vec<(ControllerKind, Vec<RunResult>)>> {
     let src = ReferenceSource::Scenario(scenario);
-    ControllerKind::ALL
-        .iter()
-        .map(|&k| {
+    kinds
+        .map(|k| {
             let runs = seeds
                 .iter()
                 .map(|&s| run(cfg, &src, k, s).map_err(usage))

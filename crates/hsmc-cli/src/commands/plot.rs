@@ -24,7 +24,7 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
             )));
         }
     }
-    let runs = run_all(&cfg, a.scenario, &[a.seed])?;
+    let runs = run_all(&cfg, ControllerKind::ALL.into_iter(), a.scenario, &[a.seed])?;
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; figures without them");
     }

@@ -14,8 +14,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     if let Some(d) = &a.out_dir {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
-        let mut files: Vec<String> = ControllerKind::ALL
-            .iter()
+        let mut files: Vec<String> = ControllerKind::paper()
             .map(|k| format!("{name}_{}.csv", k.name()))
             .collect();
         for f in [
@@ -29,7 +28,12 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
             declare(&mut set, &[("--out-dir", &d.join(f))])?;
         }
     }
-    let runs = run_all(&cfg, a.scenario, &reproduce::SPREAD_SEEDS)?;
+    let runs = run_all(
+        &cfg,
+        ControllerKind::paper(),
+        a.scenario,
+        &reproduce::SPREAD_SEEDS,
+    )?;
     let mut code = 0;
     for (_, rs) in &runs {
         code = code.max(report_divergence(&rs[0]));

@@ -74,7 +74,7 @@ impl super::gains::Tunable for ExamplePdGains {
 #[allow(dead_code)] // the generated table has more than this test uses
 mod tests {
     use super::super::registry::{controller_table, paper_controllers};
-    use super::super::{ahsmc, chsmc, ihsmc, pid, sosmc};
+    use super::super::{ahsmc, chsmc, ihsmc, pid, se3, sosmc};
     use crate::controllers::Controller as _;
     use crate::model::{integrate, Disturbance};
     use crate::params::VehicleParams;
@@ -83,12 +83,13 @@ mod tests {
 
     // The production table plus one entry.
     paper_controllers! {
-        ExamplePd { name: "example_pd", label: "PD-example", short: "PD", colour: [0, 0, 0], gains: example_pd: super::ExamplePdGains, controller: super::ExamplePd },
+        ExamplePd { name: "example_pd", label: "PD-example", short: "PD", colour: [0, 0, 0], in_paper: false, gains: example_pd: super::ExamplePdGains, controller: super::ExamplePd },
     }
 
     #[test]
     fn an_extra_table_entry_is_a_full_controller() {
-        assert_eq!(ControllerKind::ALL.len(), 6);
+        assert_eq!(ControllerKind::ALL.len(), 7);
+        assert_eq!(ControllerKind::paper().count(), 5);
         assert_eq!(
             ControllerKind::from_name("example_pd"),
             Some(ControllerKind::ExamplePd)

@@ -24,6 +24,7 @@ pub mod pd_smc;
 pub mod pid;
 pub mod position_pd;
 pub mod registry;
+pub mod se3;
 pub mod sosmc;
 
 use crate::params::VehicleParams;

@@ -15,6 +15,7 @@ macro_rules! controller_table {
             label: $label:literal,
             short: $short:literal,
             colour: $colour:expr,
+            in_paper: $in_paper:literal,
             gains: $field:ident: $gains:ty,
             controller: $($ctrl:ident)::+ $(,)?
         }
@@ -75,6 +76,19 @@ macro_rules! controller_table {
                 match self {
                     $(ControllerKind::$variant => <$gains>::TUNABLE),+
                 }
+            }
+
+            /// Whether the paper has it (its five controllers): the
+            /// reproduction and the published comparisons fly only these.
+            pub const fn in_paper(self) -> bool {
+                match self {
+                    $(ControllerKind::$variant => $in_paper),+
+                }
+            }
+
+            /// The paper's controllers, in table order.
+            pub fn paper() -> impl Iterator<Item = ControllerKind> {
+                Self::ALL.into_iter().filter(|k| k.in_paper())
             }
 
             /// Line colour in every figure, RGB.
@@ -198,7 +212,7 @@ macro_rules! controller_table {
     };
 }
 
-/// The paper's five controllers as table entries, followed by `$extra`
+/// The paper's five controllers and the SE3 baseline as table entries, followed by `$extra`
 /// entries: the table below, and a test's table with one more.
 macro_rules! paper_controllers {
     ($($extra:tt)*) => {
@@ -208,6 +222,7 @@ macro_rules! paper_controllers {
         label: "AHSMC-EKF",
         short: "AHSMC",
         colour: [44, 160, 44],
+        in_paper: true,
         gains: ahsmc: ahsmc::AhsmcGains,
         controller: ahsmc::Ahsmc,
     },
@@ -216,6 +231,7 @@ macro_rules! paper_controllers {
         label: "IHSMC-EKF",
         short: "IHSMC",
         colour: [148, 103, 189],
+        in_paper: true,
         gains: ihsmc: ihsmc::IhsmcGains,
         controller: ihsmc::Ihsmc,
     },
@@ -224,6 +240,7 @@ macro_rules! paper_controllers {
         label: "CHSMC-EKF",
         short: "CHSMC",
         colour: [214, 39, 40],
+        in_paper: true,
         gains: chsmc: chsmc::ChsmcGains,
         controller: chsmc::Chsmc,
     },
@@ -232,6 +249,7 @@ macro_rules! paper_controllers {
         label: "PID-EKF",
         short: "PID",
         colour: [31, 119, 180],
+        in_paper: true,
         gains: pid: pid::PidGains,
         controller: pid::Pid,
     },
@@ -240,8 +258,18 @@ macro_rules! paper_controllers {
         label: "SO-SMC-EKF",
         short: "SO-SMC",
         colour: [255, 127, 14],
+        in_paper: true,
         gains: sosmc: sosmc::SosmcGains,
         controller: sosmc::Sosmc,
+    },
+    Se3 {
+        name: "se3",
+        label: "SE3-EKF",
+        short: "SE3",
+        colour: [140, 86, 75],
+        in_paper: false,
+        gains: se3: se3::Se3Gains,
+        controller: se3::Se3,
     },
             $($extra)*
         }
@@ -250,7 +278,7 @@ macro_rules! paper_controllers {
 #[cfg(test)]
 pub(crate) use {controller_table, paper_controllers};
 
-use super::{ahsmc, chsmc, ihsmc, pid, sosmc};
+use super::{ahsmc, chsmc, ihsmc, pid, se3, sosmc};
 
 // The table. Order is the order of every listing (tables, figures, CSVs).
 #[cfg(not(feature = "example-controller"))]
@@ -265,6 +293,7 @@ paper_controllers! {
         label: "Example-PD",
         short: "Example",
         colour: [127, 127, 127],
+        in_paper: false,
         gains: example: super::example_pd::ExamplePdGains,
         controller: super::example_pd::ExamplePd,
     },

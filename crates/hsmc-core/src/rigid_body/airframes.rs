@@ -6,7 +6,9 @@
 //! (+, −), (−, −), (−, +), spin directions (1, −1, 1, −1).
 
 use super::Airframe;
-use crate::params::{AirframeName, RotorLayout, RotorParams, VehicleParams, X_DIAG as DIAG};
+use crate::params::{
+    AirframeName, Desaturation, RotorLayout, RotorParams, VehicleParams, X_DIAG as DIAG,
+};
 use nalgebra::{Matrix3, Vector3};
 
 /// Rotor positions of RotorPy's X layout at arm length `d` (m).
@@ -169,7 +171,8 @@ pub fn configured(name: AirframeName, vehicle: &VehicleParams, rotors: &RotorPar
 /// The nominal `[vehicle]` and `[rotors]` of `name`: what the controllers
 /// and the EKF assume, and what [`configured`] turns back into the airframe.
 /// A real airframe's thrust range is 0..4 k_η ω_max², its paper drag zero
-/// (its drag is the aerodynamics'), its rotor limits on.
+/// (its drag is the aerodynamics'), its rotor limits on with the yaw given
+/// up first.
 pub fn nominal(name: AirframeName) -> (VehicleParams, RotorParams) {
     if name == AirframeName::Paper {
         return (VehicleParams::default(), RotorParams::default());
@@ -196,6 +199,7 @@ pub fn nominal(name: AirframeName) -> (VehicleParams, RotorParams) {
         w_min: a.omega_min,
         w_max: a.omega_max,
         layout: RotorLayout::X,
+        desaturation: Desaturation::YawFirst,
     };
     (vehicle, rotors)
 }

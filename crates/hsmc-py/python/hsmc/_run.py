@@ -101,7 +101,7 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
         ``"3"``), or ``"custom"`` (the ``[custom_reference]`` of ``config``).
     controller : str
         One of ``hsmc.CONTROLLERS``: ``"ahsmc"``, ``"ihsmc"``, ``"chsmc"``,
-        ``"pid"``, ``"sosmc"``.
+        ``"pid"``, ``"sosmc"``, ``"se3"``.
     seed : int
         Seed of the measurement noise and disturbances (0 to 2**64 - 1).
     preset : str

@@ -130,19 +130,26 @@ fn airframe_layer(
         return Ok(());
     };
     let (vehicle, rotors) = hsmc_core::rigid_body::airframes::nominal(name);
-    let mut layer = Config::default();
-    layer.vehicle = vehicle;
-    layer.rotors = rotors;
+    let layer = Config {
+        vehicle,
+        rotors,
+        ..Config::default()
+    };
     let mut t = to_table(&layer)?;
     t.retain(|k, _| k == "vehicle" || k == "rotors");
-    // The layout is left out of the TOML when it is "+": back from an X
-    // airframe to the paper's it must be set all the same.
+    // The layout and the desaturation are left out of the TOML at their
+    // defaults: back from an X airframe to the paper's they must be set.
     if let Some(toml::Value::Table(r)) = t.get_mut("rotors") {
         let layout = match rotors.layout {
             hsmc_core::params::RotorLayout::Plus => "plus",
             hsmc_core::params::RotorLayout::X => "x",
         };
         r.insert("layout".into(), layout.into());
+        let desaturation = match rotors.desaturation {
+            hsmc_core::params::Desaturation::Clamp => "clamp",
+            hsmc_core::params::Desaturation::YawFirst => "yaw-first",
+        };
+        r.insert("desaturation".into(), desaturation.into());
     }
     merge(base, &t);
     Ok(())

@@ -353,7 +353,9 @@ pub fn run_leaderboard(
                     Some(e) => e.configs(base).0,
                     None => base.clone(),
                 };
-                for kind in ControllerKind::ALL {
+                // The paper's controllers: the tuned gains and the targets
+                // are theirs.
+                for kind in ControllerKind::paper() {
                     stream += 1;
                     let resolved = match cfg.resolve(kind, scenario.name()) {
                         Ok(r) => r,

@@ -123,7 +123,7 @@ pub fn target_table(cells: &[Cell], scenarios: &[Scenario], floor: &SetpointFloo
         "| scenario | controller | | RMSE x (m) | RMSE y (m) | RMSE z (m) | RMSE psi (rad) | target met |\n|---|---|---|---|---|---|---|---|",
     );
     for &s in scenarios {
-        for kind in ControllerKind::ALL {
+        for kind in ControllerKind::paper() {
             let Some(c) = cells.iter().find(|c| {
                 c.scenario == s.name()
                     && c.condition == "nominal"
