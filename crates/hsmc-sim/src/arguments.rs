@@ -257,6 +257,7 @@ mod tests {
             (2.3e-8, 7.8e-10, 0.043, 2500.0, true)
         );
         assert_eq!(s.cfg.plant_airframe().tau_m, 0.072);
+        assert_eq!(s.cfg.fleet, crate::fleet::FleetConfig::REAL_AIRFRAME);
         assert!(s.cfg.plant_airframe().aero);
         let own = base()
             .overlay_toml("[vehicle]\nairframe = \"crazyflie\"\nmass = 0.031\n", "f")
@@ -274,6 +275,7 @@ mod tests {
         let paper = setup(&s.cfg, back, &[], None, None, None).unwrap().cfg;
         assert_eq!(paper.vehicle, base().vehicle);
         assert_eq!(paper.rotors, base().rotors);
+        assert!(paper.fleet.is_none());
         let e = base()
             .overlay_toml("[vehicle]\nairframe = \"x500\"\n", "f")
             .unwrap_err();

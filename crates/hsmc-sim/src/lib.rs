@@ -8,6 +8,7 @@ pub mod error;
 pub mod fault_suite;
 pub mod faults;
 pub mod files;
+pub mod fleet;
 pub mod flight;
 pub mod metrics;
 pub mod montecarlo;

@@ -113,7 +113,7 @@ fn locate(patch: &toml::Table) -> Option<String> {
 }
 
 /// A patch that names another airframe (`[vehicle] airframe`) lays that
-/// airframe's nominal `[vehicle]` and `[rotors]` under itself, so that the
+/// airframe's nominal `[vehicle]`, `[rotors]` and `[fleet]` under itself, so that the
 /// values it sets beside the name override the airframe's. A name the
 /// schema does not know is left for it to refuse.
 fn airframe_layer(
@@ -151,6 +151,15 @@ fn airframe_layer(
         };
         r.insert("desaturation".into(), desaturation.into());
     }
+    // The fleet variation of a real airframe; none for the paper's.
+    let fleet = match name {
+        hsmc_core::params::AirframeName::Paper => super::FleetConfig::default(),
+        _ => super::FleetConfig::REAL_AIRFRAME,
+    };
+    match toml::Value::try_from(fleet) {
+        Ok(f) => t.insert("fleet".into(), f),
+        Err(e) => return Err(invalid("fleet", e.to_string())),
+    };
     merge(base, &t);
     Ok(())
 }

@@ -15,6 +15,7 @@ pub use presets::{corrections, Correction, Preset};
 
 pub use crate::error::{invalid, ConfigError};
 use crate::faults::FaultConfig;
+pub use crate::fleet::FleetConfig;
 pub use crate::noise::NoiseConfig;
 use hsmc_core::controllers::ControllerGains;
 use hsmc_core::ekf::EkfConfig;
@@ -41,6 +42,10 @@ pub struct Config {
     /// when it sets nothing.
     #[serde(skip_serializing_if = "PlantConfig::is_empty")]
     pub plant: PlantConfig,
+    /// What varies between flights, drawn per seed (`hsmc_sim::fleet`);
+    /// absent from the TOML when nothing varies.
+    #[serde(skip_serializing_if = "FleetConfig::is_none")]
+    pub fleet: FleetConfig,
     /// Faults injected into the run (`[[faults]]`, see `hsmc_sim::faults`).
     pub faults: Vec<FaultConfig>,
     /// Settings that apply to one controller only: a partial configuration

@@ -160,6 +160,28 @@ impl Config {
         if let Some(t) = self.plant.tau_m {
             non_negative("plant.tau_m", t)?;
         }
+        let f = &self.fleet;
+        non_negative("fleet.position", f.position)?;
+        non_negative("fleet.turbulence", f.turbulence)?;
+        if !(f.attitude >= 0.0 && f.attitude < 0.5) {
+            return Err(invalid(
+                "fleet.attitude",
+                format!("must be in [0, 0.5) rad (got {})", f.attitude),
+            ));
+        }
+        for (name, v) in [
+            ("fleet.mass", f.mass),
+            ("fleet.inertia", f.inertia),
+            ("fleet.k_eta", f.k_eta),
+            ("fleet.tau_m", f.tau_m),
+        ] {
+            if !(0.0..1.0).contains(&v) {
+                return Err(invalid(
+                    name,
+                    format!("must be a fraction in [0, 1) (got {v})"),
+                ));
+            }
+        }
         if self.plant.model == super::PlantModel::RigidBody {
             self.validate_rigid_body()?;
         } else if self.plant.tau_m.is_some() {

@@ -7,7 +7,6 @@
 use crate::config::Config;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{Matrix4, Vector3};
-use hsmc_core::params::VehicleParams;
 use hsmc_core::real::Lanes;
 use hsmc_core::rigid_body::{
     euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
@@ -22,13 +21,13 @@ pub(crate) struct RigidPlant<L: Lanes> {
 }
 
 impl<L: Lanes> RigidPlant<L> {
-    /// Lane `l` flies the airframe of the vehicle `plant(l)`, from the
-    /// Euler state `x0` with its rotors at that airframe's hover speed.
-    pub(crate) fn new(cfg: &Config, plant: impl Fn(usize) -> VehicleParams, x0: &State<L>) -> Self {
-        let of = |l: usize| cfg.airframe_for(&plant(l));
-        let airframe = Airframe::<L>::from_lanes(of);
+    /// Lane `l` flies the airframe `of(l)`, from the Euler state `x0` with
+    /// its rotors at that airframe's hover speed.
+    pub(crate) fn new(cfg: &Config, of: impl Fn(usize) -> Airframe, x0: &State<L>) -> Self {
+        let airframe = Airframe::<L>::from_lanes(&of);
         let hover = L::from_lanes(|l| of(l).hover_speed());
-        // The allocation depends on the rotors only, which the lanes share;
+        // The mixer's allocation is the nominal airframe's, which the lanes
+        // share (a flight's k_η error is its rotors', not the mixer's);
         // validation refused layouts without an inverse.
         let inv = cfg
             .plant_airframe()

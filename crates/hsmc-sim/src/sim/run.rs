@@ -10,6 +10,7 @@ use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
 use crate::config::{DivergenceConfig, PlantModel};
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
+use crate::fleet::FleetDraw;
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, ControlOutput, Controller};
 use hsmc_core::ekf::{ChannelMask, Ekf, EkfError};
@@ -270,24 +271,28 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     let vehicle = cfg.vehicle;
     let plant_vehicle = cfg.plant_vehicle();
     let dim = cfg.ekf.measurement.dim();
+    let fleet: Vec<FleetDraw> = specs.iter().map(|s| cfg.fleet.draw(s.seed)).collect();
+    let faults = cfg.fleet.with_turbulence(&cfg.faults);
     // One generator per run; each of its sources (measurement, disturbance,
-    // initial error) draws from its own stream of the seed.
+    // initial error, fleet) draws from its own stream of the seed.
     let mut io: Vec<LaneIo> = specs
         .iter()
-        .map(|s| LaneIo {
+        .zip(&fleet)
+        .map(|(s, f)| LaneIo {
             noise: NoiseSources::with_replay(&cfg.noise, s.seed, s.noise_replay),
             sensor: Sensor {
                 dim,
                 faults: SensorFaults::new(&cfg.faults, &cfg.noise.measurement_std, dim, ts, s.seed),
             },
             actuator_faults: ActuatorFaults::new(&cfg.faults, ts),
-            wind: Wind::new(&cfg.faults, ts, s.seed),
-            plant: s.plant.unwrap_or(plant_vehicle),
+            wind: Wind::new(&faults, ts, s.seed),
+            plant: f.vehicle(&s.plant.unwrap_or(plant_vehicle)),
         })
         .collect();
     let mut x0_hat = [State::zeros(); MAX_LANES];
-    for (x, io) in x0_hat.iter_mut().zip(io.iter_mut()) {
-        *x = State::from(cfg.initial.estimate);
+    for ((x, io), f) in x0_hat.iter_mut().zip(io.iter_mut()).zip(&fleet) {
+        // The estimate starts where the flight starts (the first fix).
+        *x = State::from(f.offset(&cfg.initial.estimate));
         if cfg.initial.sample_estimate_error {
             *x += io.noise.initial_error(&cfg.ekf.p0);
         }
@@ -307,9 +312,12 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     );
     let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
     let rotors = cfg.rotors.cast::<L>();
-    let mut x: State<L> = pack(|_| State::from(cfg.initial.state));
-    let mut rigid = (cfg.plant.model == PlantModel::RigidBody)
-        .then(|| RigidPlant::<L>::new(cfg, |l| io[l.min(lanes - 1)].plant, &x));
+    let mut x: State<L> = pack(|l| State::from(fleet[l.min(lanes - 1)].offset(&cfg.initial.state)));
+    let mut rigid = (cfg.plant.model == PlantModel::RigidBody).then(|| {
+        let l = |l: usize| l.min(lanes - 1);
+        let airframe = |i: usize| fleet[l(i)].airframe(cfg.airframe_for(&io[l(i)].plant));
+        RigidPlant::<L>::new(cfg, airframe, &x)
+    });
     let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
     let mut y = [State::zeros(); MAX_LANES];
     let mut masks = [0 as ChannelMask; MAX_LANES];

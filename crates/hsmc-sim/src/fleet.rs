@@ -1,0 +1,192 @@
+//! `[fleet]`: what varies between real flights of one airframe, drawn per
+//! seed from the seed's own stream: the initial pose, the airframe's
+//! parameters within their uncertainty, and light turbulence. The real
+//! airframes set it (`[vehicle] airframe`); the paper's vehicle leaves it
+//! off, so that its seeds vary only the sensor noise.
+
+use crate::faults::{Fault, FaultConfig};
+use crate::noise::stream;
+use hsmc_core::idx;
+use hsmc_core::params::VehicleParams;
+use hsmc_core::rigid_body::Airframe;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+const FLEET_STREAM: u64 = 7;
+
+/// Half-widths of the uniform draws (0: that quantity does not vary).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct FleetConfig {
+    /// Initial position offset per axis (m).
+    pub position: f64,
+    /// Initial roll, pitch and yaw offset (rad).
+    pub attitude: f64,
+    /// Relative mass error (0.05: ±5 %).
+    pub mass: f64,
+    /// Relative error of each principal inertia.
+    pub inertia: f64,
+    /// Relative thrust-coefficient error of the rigid body's rotors (the
+    /// paper plant has no rotors: ignored there).
+    pub k_eta: f64,
+    /// Relative motor time-constant error of the rigid body.
+    pub tau_m: f64,
+    /// Dryden turbulence every flight meets, as its W20 (m/s; 7.7 is
+    /// MIL-F-8785C's light turbulence); 0: none.
+    pub turbulence: f64,
+}
+
+/// One flight's draw.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FleetDraw {
+    /// Offsets of x, y, z (m) and roll, pitch, yaw (rad).
+    pub pose: [f64; 6],
+    pub mass: f64,
+    pub inertia: [f64; 3],
+    pub k_eta: f64,
+    pub tau_m: f64,
+}
+
+impl FleetConfig {
+    /// The light fleet variation of a real airframe: position within
+    /// 0.5 m, attitude within 5°, mass ±5 %, inertia ±10 %, k_η ±5 %,
+    /// τ_m ±20 %, light turbulence.
+    pub const REAL_AIRFRAME: FleetConfig = FleetConfig {
+        position: 0.5,
+        attitude: 5.0 * core::f64::consts::PI / 180.0,
+        mass: 0.05,
+        inertia: 0.1,
+        k_eta: 0.05,
+        tau_m: 0.2,
+        turbulence: 7.7,
+    };
+
+    pub fn is_none(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The draw of the flight with `seed`.
+    pub fn draw(&self, seed: u64) -> FleetDraw {
+        let mut rng = stream(seed, FLEET_STREAM);
+        let mut u = |half: f64| {
+            if half > 0.0 {
+                rng.random_range(-half..half)
+            } else {
+                0.0
+            }
+        };
+        let pose = [
+            u(self.position),
+            u(self.position),
+            u(self.position),
+            u(self.attitude),
+            u(self.attitude),
+            u(self.attitude),
+        ];
+        let mass = 1.0 + u(self.mass);
+        let inertia = [0, 1, 2].map(|_| 1.0 + u(self.inertia));
+        FleetDraw {
+            pose,
+            mass,
+            inertia,
+            k_eta: 1.0 + u(self.k_eta),
+            tau_m: 1.0 + u(self.tau_m),
+        }
+    }
+
+    /// The fault rows of a run with the fleet's turbulence added.
+    pub fn with_turbulence(&self, faults: &[FaultConfig]) -> Vec<FaultConfig> {
+        let mut all = faults.to_vec();
+        if self.turbulence > 0.0 {
+            all.push(FaultConfig {
+                fault: Fault::Turbulence {
+                    wind_speed_20ft: self.turbulence,
+                    altitude: None,
+                    airspeed: None,
+                },
+                start: 0.0,
+                duration: 0.0,
+            });
+        }
+        all
+    }
+}
+
+impl FleetDraw {
+    /// No variation.
+    pub const NONE: FleetDraw = FleetDraw {
+        pose: [0.0; 6],
+        mass: 1.0,
+        inertia: [1.0; 3],
+        k_eta: 1.0,
+        tau_m: 1.0,
+    };
+
+    /// `state` moved by the pose offsets.
+    pub fn offset(&self, state: &[f64; 12]) -> [f64; 12] {
+        let mut s = *state;
+        for (k, i) in [idx::X, idx::Y, idx::Z, idx::PHI, idx::THETA, idx::PSI]
+            .into_iter()
+            .enumerate()
+        {
+            s[i] += self.pose[k];
+        }
+        s
+    }
+
+    /// The vehicle with this flight's mass and inertia.
+    pub fn vehicle(&self, v: &VehicleParams) -> VehicleParams {
+        let mut p = *v;
+        p.mass *= self.mass;
+        for i in 0..3 {
+            p.inertia[i] *= self.inertia[i];
+        }
+        p
+    }
+
+    /// The rigid body with this flight's rotor constant and motor lag.
+    pub fn airframe(&self, a: Airframe) -> Airframe {
+        Airframe {
+            k_eta: a.k_eta * self.k_eta,
+            tau_m: a.tau_m * self.tau_m,
+            ..a
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_stay_within_their_half_widths_and_repeat_per_seed() {
+        let f = FleetConfig::REAL_AIRFRAME;
+        let mut spread = [0.0f64; 6];
+        for seed in 0..200 {
+            let d = f.draw(seed);
+            assert_eq!(d, f.draw(seed));
+            for k in 0..3 {
+                assert!(d.pose[k].abs() < 0.5 && d.pose[k + 3].abs() < f.attitude);
+            }
+            assert!((d.mass - 1.0).abs() < 0.05 && (d.tau_m - 1.0).abs() < 0.2);
+            assert!(d.inertia.iter().all(|i| (i - 1.0).abs() < 0.1));
+            assert!((d.k_eta - 1.0).abs() < 0.05);
+            for k in 0..6 {
+                spread[k] = spread[k].max(d.pose[k].abs());
+            }
+        }
+        // Two hundred draws fill most of each interval.
+        assert!(
+            spread[0] > 0.45 && spread[3] > 0.9 * f.attitude,
+            "{spread:?}"
+        );
+        assert_ne!(f.draw(1).pose, f.draw(2).pose);
+        assert_eq!(FleetConfig::default().draw(3), FleetDraw::NONE);
+        let faults = f.with_turbulence(&[]);
+        assert!(matches!(
+            faults[0].fault,
+            Fault::Turbulence { wind_speed_20ft, .. } if wind_speed_20ft == 7.7
+        ));
+        assert!(FleetConfig::default().with_turbulence(&[]).is_empty());
+    }
+}
