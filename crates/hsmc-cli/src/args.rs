@@ -68,9 +68,15 @@ pub(crate) struct LeaderboardArgs {
     /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all.
     #[arg(long, default_value = "all")]
     pub(crate) conditions: String,
-    /// TOML file of the tuned gains [default: the built-in configs/tuned.toml].
+    /// TOML file of the tuned gains [default: the built-in configs/tuned.toml, or configs/<airframe>/tuned.toml].
     #[arg(long)]
     pub(crate) tuned: Option<PathBuf>,
+    /// Rank on this airframe (paper, crazyflie, hummingbird), as `run --airframe`; a real airframe ranks all six controllers with its own tuned gains.
+    #[arg(long, value_parser = parse_airframe)]
+    pub(crate) airframe: Option<AirframeName>,
+    /// Rank on this plant (paper, rigid-body), as `run --plant`.
+    #[arg(long, value_enum)]
+    pub(crate) plant: Option<PlantModel>,
     /// Write leaderboard.md, .csv, .json and the figure leaderboard.png here (created if missing).
     #[arg(long)]
     pub(crate) out_dir: Option<PathBuf>,
@@ -102,6 +108,15 @@ pub(crate) struct TuneArgs {
     pub(crate) seed: u64,
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
+    /// TOML file over the preset (the vehicle, the plant, starting gains).
+    #[arg(long)]
+    pub(crate) config: Option<PathBuf>,
+    /// The airframe to tune for (paper, crazyflie, hummingbird), as `run --airframe`.
+    #[arg(long, value_parser = parse_airframe)]
+    pub(crate) airframe: Option<AirframeName>,
+    /// The plant to tune on (paper, rigid-body), as `run --plant`.
+    #[arg(long, value_enum)]
+    pub(crate) plant: Option<PlantModel>,
     /// Write the best gains here as a TOML file loadable with --config (and the convergence figure next to it, .png).
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,

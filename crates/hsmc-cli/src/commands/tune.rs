@@ -3,6 +3,7 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::convergence::write_convergence;
+use hsmc_sim::config::PlantModel;
 use hsmc_studies::tune::{self, TuneRequest, DECADES};
 
 pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
@@ -14,7 +15,20 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         )));
     }
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
-    let base = a.preset.config();
+    let plant = hsmc_sim::arguments::PlantChoice {
+        model: a.plant,
+        airframe: a.airframe,
+    };
+    let base = hsmc_sim::arguments::setup(
+        &load_config(a.preset, a.config.as_deref())?,
+        plant,
+        &[],
+        None,
+        None,
+        None,
+    )
+    .map_err(|e| usage(format!("--airframe/--plant: {e}")))?
+    .cfg;
     let mut set = OutputSet::new();
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
         // Checked before a long search (an existing file is left as it is
@@ -45,8 +59,21 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     bar.finish_and_clear();
     let secs = start.elapsed().as_secs_f64();
     let names: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
+    let mut vehicle = String::new();
+    if let Some(af) = a.airframe {
+        vehicle.push_str(&format!(" --airframe {}", af.name()));
+    }
+    if let Some(p) = a.plant {
+        vehicle.push_str(match p {
+            PlantModel::Paper => " --plant paper",
+            PlantModel::RigidBody => " --plant rigid-body",
+        });
+    }
+    if let Some(c) = &a.config {
+        vehicle.push_str(&format!(" --config {}", c.display()));
+    }
     let command = format!(
-        "hsmc tune --controller {} --scenarios {} --objective {} --budget {} --seeds {}..{} --seed {} --preset {}",
+        "hsmc tune --controller {} --scenarios {} --objective {} --budget {} --seeds {}..{} --seed {} --preset {}{vehicle}",
         a.controller.name(),
         names.join(","),
         a.objective.name(),
@@ -102,7 +129,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         let patch = tune::patch(&base, a.controller, &r.space, &r.best);
         let body = toml::to_string(&patch).context("cannot write the tuned gains as TOML")?;
         let header = format!(
-            "# Tuned gains of {}, loadable with `--config` on the {} preset.\n# {command}\n# {}\n# {}\n# Search: CMA-ES, each gain log-uniform within {DECADES} decade of the paper's value.\n",
+            "# Tuned gains of {}, loadable with `--config` on the {} preset (with the same --airframe and --plant).\n# {command}\n# {}\n# {}\n# Search: CMA-ES, each gain log-uniform within {DECADES} decade of the paper's value.\n",
             a.controller.label(),
             a.preset,
             summary("before", &r.before),

@@ -98,6 +98,9 @@ pub struct SharedGains<'a> {
 pub trait TableEntry<T: Real = f64>: Controller<T> + Sized {
     /// Its own section of [`ControllerGains`].
     type Gains: Validate;
+    /// Whether it takes its attitude references from the shared position
+    /// PD (`[controllers.position_pd]`), so that a tuner searches those too.
+    const USES_POSITION_PD: bool = true;
     /// Builds it for a vehicle whose nominal parameters are `vehicle`, at
     /// control period `ts`.
     fn build(gains: &Self::Gains, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self;

@@ -102,6 +102,15 @@ macro_rules! controller_table {
                 Self::ALL.into_iter().find(|k| k.name() == s)
             }
 
+            /// Whether it uses the shared position PD
+            /// ([`TableEntry::USES_POSITION_PD`](crate::controllers::TableEntry)).
+            pub fn uses_position_pd(self) -> bool {
+                use $crate::controllers::TableEntry;
+                match self {
+                    $(ControllerKind::$variant => <$($ctrl)::+<f64>>::USES_POSITION_PD),+
+                }
+            }
+
             /// Whether the law has a hierarchical top surface (the HSMCs).
             pub fn has_top_surface(self) -> bool {
                 top_surface(self, &ControllerGains::default(), &$crate::State::zeros(),

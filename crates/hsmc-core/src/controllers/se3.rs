@@ -195,6 +195,7 @@ pub struct Se3<T: Real = f64> {
 
 impl<T: Real> TableEntry<T> for Se3<T> {
     type Gains = Se3Gains;
+    const USES_POSITION_PD: bool = false;
     fn build(gains: &Se3Gains, _: &SharedGains, vehicle: &VehicleParams<T>, _: T) -> Self {
         Se3 {
             gains: *gains,

@@ -64,7 +64,9 @@ pub fn search_space(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
         })
     };
     let mut v: Vec<Gain> = section(kind.gains_section(), kind.tunable()).collect();
-    v.extend(section("position_pd", PositionPdGains::TUNABLE));
+    if kind.uses_position_pd() {
+        v.extend(section("position_pd", PositionPdGains::TUNABLE));
+    }
     if kind.is_hsmc() {
         v.extend(section("attitude", PdSmcGains::TUNABLE));
     }
