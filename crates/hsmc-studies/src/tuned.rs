@@ -3,7 +3,27 @@
 //! `configs/tuned.toml` (so that the crate packages alone); the
 //! repository's `configs/tuned.toml` is a link to it.
 
+use hsmc_core::params::AirframeName;
+
 pub const TUNED_TOML: &str = include_str!("../configs/tuned.toml");
+
+/// The built-in tuned gains of the controllers on `airframe`: the paper's
+/// vehicle's ([`TUNED_TOML`], on the paper's plant), or a real airframe's
+/// on the rigid-body plant (`configs/<airframe>/tuned.toml`, written by
+/// `configs/regenerate-airframes.sh`), with the name to show for them.
+pub fn tuned_toml(airframe: AirframeName) -> (&'static str, &'static str) {
+    match airframe {
+        AirframeName::Paper => (TUNED_TOML, "configs/tuned.toml"),
+        AirframeName::Crazyflie => (
+            include_str!("../configs/crazyflie/tuned.toml"),
+            "configs/crazyflie/tuned.toml",
+        ),
+        AirframeName::Hummingbird => (
+            include_str!("../configs/hummingbird/tuned.toml"),
+            "configs/hummingbird/tuned.toml",
+        ),
+    }
+}
 
 /// Checks that a tuned file sets gains only: its tables are `controllers`
 /// and `per_controller.<name>.controllers`, and it sets at least one value
