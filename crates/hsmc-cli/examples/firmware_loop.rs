@@ -139,6 +139,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
             nis: fc.nis().to_f64(),
             nees: None,
             ekf_status: fc.update_status(),
+            rigid: None,
         });
         if k == steps {
             break;

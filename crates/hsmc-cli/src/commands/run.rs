@@ -4,7 +4,7 @@ use super::*;
 use crate::args::*;
 use hsmc_sim::config::check_steps;
 use hsmc_sim::output::read_noise_csv;
-use hsmc_sim::output::{csv_header, csv_line};
+use hsmc_sim::output::{csv_header_for, csv_line};
 use hsmc_sim::runner::{duration_field, run_spec, spec_for, Log};
 
 pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
@@ -53,7 +53,8 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         Some(path) => {
             let mut result = None;
             set.write(path, |w| {
-                writeln!(w, "{}", csv_header().join(","))?;
+                let rigid = resolved.plant.model == hsmc_sim::config::PlantModel::RigidBody;
+                writeln!(w, "{}", csv_header_for(rigid).join(","))?;
                 let mut line = String::with_capacity(1024);
                 let mut failed: Option<std::io::Error> = None;
                 let r = run_spec(

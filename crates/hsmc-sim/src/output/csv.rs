@@ -6,7 +6,31 @@ use hsmc_core::idx;
 use std::io::Write;
 use std::path::Path;
 
-/// CSV column names, in order.
+/// The rigid body's columns, after the others (rigid-body plant only).
+pub const RIGID_COLUMNS: [&str; 11] = [
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "rotor1",
+    "rotor2",
+    "rotor3",
+    "rotor4",
+    "airspeed_x",
+    "airspeed_y",
+    "airspeed_z",
+];
+
+/// CSV column names, in order, with the rigid body's if `rigid`.
+pub fn csv_header_for(rigid: bool) -> Vec<String> {
+    let mut h = csv_header();
+    if rigid {
+        h.extend(RIGID_COLUMNS.iter().map(|s| s.to_string()));
+    }
+    h
+}
+
+/// CSV column names of the paper plant's log, in order.
 pub fn csv_header() -> Vec<String> {
     let mut h = vec!["t".to_string()];
     h.extend(idx::NAMES.iter().map(|s| s.to_string()));
@@ -78,6 +102,11 @@ pub fn csv_line(row: &LogRow, line: &mut String) {
     }
     push_f(line, row.nis);
     let _ = write!(line, ",{}", row.ekf_status.code());
+    if let Some(r) = &row.rigid {
+        for v in r.q.iter().chain(&r.rotors).chain(&r.airspeed) {
+            push_f(line, *v);
+        }
+    }
 }
 
 /// The values of [`csv_line`] as numbers, one per [`csv_header`] column
@@ -112,7 +141,8 @@ pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
 
 /// Writes the whole log as CSV to `f`.
 pub fn write_csv_to(f: &mut dyn Write, rows: &[LogRow]) -> std::io::Result<()> {
-    writeln!(f, "{}", csv_header().join(","))?;
+    let rigid = rows.first().is_some_and(|r| r.rigid.is_some());
+    writeln!(f, "{}", csv_header_for(rigid).join(","))?;
     let mut line = String::with_capacity(1024);
     for r in rows {
         csv_line(r, &mut line);

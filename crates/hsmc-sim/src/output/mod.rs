@@ -10,7 +10,7 @@ pub mod markdown;
 pub mod noise;
 pub mod set;
 
-pub use self::csv::{csv_header, csv_line, csv_values, write_csv};
+pub use self::csv::{csv_header, csv_header_for, csv_line, csv_values, write_csv};
 pub use atomic::write_atomic;
 pub use json::{write_json, RunReport};
 pub use noise::{read_noise_csv, write_noise_csv, ReadError};

@@ -61,6 +61,20 @@ pub struct LogRow {
     pub nees: Option<f64>,
     /// What the EKF did with this step's measurement.
     pub ekf_status: UpdateStatus,
+    /// The rigid body's own quantities (rigid-body plant only).
+    pub rigid: Option<RigidLog>,
+}
+
+/// What the rigid-body plant logs beyond the 12 Euler quantities.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidLog {
+    /// Unit quaternion body-to-world (w, x, y, z).
+    pub q: [f64; 4],
+    /// Rotor speeds the motors reached (rad/s).
+    pub rotors: [f64; 4],
+    /// Body-frame airspeed Rᵀ(v − wind) (m/s), with the wind held over the
+    /// period that ended here.
+    pub airspeed: [f64; 3],
 }
 
 impl LogRow {
@@ -87,6 +101,7 @@ impl LogRow {
             nis: 0.0,
             nees: None,
             ekf_status: Default::default(),
+            rigid: None,
         }
     }
 }

@@ -4,12 +4,13 @@
 //! the wind through the airspeed, and the loop sees the 12 Euler
 //! quantities.
 
+use super::RigidLog;
 use crate::config::Config;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{Matrix4, Vector3};
 use hsmc_core::real::Lanes;
 use hsmc_core::rigid_body::{
-    euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
+    euler_state, from_euler, rotation, rotor_speed_commands, step_with, Airframe, RigidState,
 };
 use hsmc_core::{Input, State};
 
@@ -18,6 +19,8 @@ pub(crate) struct RigidPlant<L: Lanes> {
     alloc_inv: Matrix4<L>,
     state: RigidState<L>,
     substeps: usize,
+    /// The world wind of the last period.
+    wind: Vector3<L>,
 }
 
 impl<L: Lanes> RigidPlant<L> {
@@ -38,6 +41,7 @@ impl<L: Lanes> RigidPlant<L> {
             alloc_inv: inv.map(L::lit),
             state: from_euler(x0, hover),
             substeps: cfg.simulation.substeps as usize,
+            wind: Vector3::zeros(),
         }
     }
 
@@ -52,6 +56,7 @@ impl<L: Lanes> RigidPlant<L> {
         ts: L,
     ) -> State<L> {
         let cmd = rotor_speed_commands(&self.alloc_inv, u);
+        self.wind = *wind;
         self.state = step_with(
             &self.airframe,
             &self.state,
@@ -62,5 +67,19 @@ impl<L: Lanes> RigidPlant<L> {
             self.substeps,
         );
         euler_state(&self.state)
+    }
+
+    /// Lane `l`'s quaternion, rotor speeds and body airspeed.
+    pub(crate) fn log(&self, l: usize) -> RigidLog {
+        let s = &self.state;
+        let lane = |v: &Vector3<L>| Vector3::new(v.x.lane(l), v.y.lane(l), v.z.lane(l));
+        let q = s.q.map(|c| c.lane(l));
+        let r = rotation(&q);
+        let air = r.transpose() * (lane(&s.vel) - lane(&self.wind));
+        RigidLog {
+            q,
+            rotors: s.rotors.map(|w| w.lane(l)),
+            airspeed: [air.x, air.y, air.z],
+        }
     }
 }

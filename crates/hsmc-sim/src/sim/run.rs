@@ -394,6 +394,7 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                         None
                     },
                     ekf_status: report.status[l],
+                    rigid: rigid.as_ref().map(|p| p.log(l)),
                 },
             );
         }
