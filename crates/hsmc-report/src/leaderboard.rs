@@ -8,19 +8,6 @@ use hsmc_studies::leaderboard::{Cell, Gains};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// The x axis: one slot per controller of the paper, in table order.
-const SLOTS: usize = {
-    let (mut n, mut i) = (0, 0);
-    while i < ControllerKind::ALL.len() {
-        if ControllerKind::ALL[i].in_paper() {
-            n += 1;
-        }
-        i += 1;
-    }
-    n
-};
-const X_MAX: f64 = SLOTS as f64 - 0.5;
-
 /// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
 /// a red line on its panel.
 pub fn write_leaderboard_figure(
@@ -40,6 +27,13 @@ pub fn write_leaderboard_figure(
             scenarios.push(&c.scenario);
         }
     }
+    // The x axis: one slot per controller the cells hold, in table order.
+    let kinds: Vec<ControllerKind> = ControllerKind::ALL
+        .into_iter()
+        .filter(|k| cells.iter().any(|c| c.controller == k.name()))
+        .collect();
+    let slots = kinds.len().max(1);
+    let x_max = slots as f64 - 0.5;
     let panels = scenarios.len().max(1);
     // Wide enough for the title with one panel (about 11 px a character
     // at 20 px).
@@ -67,16 +61,16 @@ pub fn write_leaderboard_figure(
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
-            .build_cartesian_2d(-0.5f64..X_MAX, 0.0..hi.max(1e-3))
+            .build_cartesian_2d(-0.5f64..x_max, 0.0..hi.max(1e-3))
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(SLOTS)
+            .x_labels(slots)
             .x_label_formatter(&|x| {
                 let i = x.round() as usize;
-                ControllerKind::paper()
-                    .nth(i)
+                kinds
+                    .get(i)
                     .map_or(String::new(), |k| k.short_label().to_string())
             })
             .y_desc("position RMSE (m)")
@@ -91,7 +85,7 @@ pub fn write_leaderboard_figure(
                 .iter()
                 .filter(|c| c.gains == gains)
                 .filter_map(|c| {
-                    let i = ControllerKind::paper().position(|k| k.name() == c.controller)?;
+                    let i = kinds.iter().position(|k| k.name() == c.controller)?;
                     Some((i as f64 + dx, *c))
                 })
                 .collect();
@@ -122,7 +116,7 @@ pub fn write_leaderboard_figure(
         if let (Some(f), "setpoint") = (setpoint_floor, *scenario) {
             chart
                 .draw_series(LineSeries::new(
-                    [(-0.5, f), (X_MAX, f)],
+                    [(-0.5, f), (x_max, f)],
                     RGBColor(200, 40, 40).stroke_width(2),
                 ))
                 .map_err(|e| err(e.to_string()))?

@@ -33,6 +33,7 @@ fn board(threads: usize, conditions: &[&str]) -> Vec<Cell> {
         published: Some(&published),
         scenarios: &[Scenario::Setpoint],
         conditions: &conds,
+        kinds: &ControllerKind::paper().collect::<Vec<_>>(),
         runs: 4,
         base_seed: 100,
     };

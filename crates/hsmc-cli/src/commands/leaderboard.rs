@@ -6,7 +6,7 @@ use hsmc_report::leaderboard::write_leaderboard_figure;
 use hsmc_studies::floor::{configured_floor, papers_setpoint_floor};
 use hsmc_studies::leaderboard::report::document;
 use hsmc_studies::leaderboard::{
-    run_leaderboard, standard_conditions, Condition, LeaderboardRequest, TUNED_TOML,
+    run_leaderboard, standard_conditions, Condition, LeaderboardRequest,
 };
 
 /// Most seeds per cell (the scores of one cell are held in memory).
@@ -46,8 +46,23 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         );
     }
     let conditions = pick_conditions(&a.conditions)?;
-    let paper = Config::default();
-    let published = Config::paper();
+    let airframe = a.airframe.unwrap_or_default();
+    let choice = hsmc_sim::arguments::PlantChoice {
+        model: a.plant,
+        airframe: a.airframe,
+    };
+    let paper = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
+        .map_err(|e| usage(format!("--airframe/--plant: {e}")))?
+        .cfg;
+    // The paper's vehicle on its own plant ranks the paper's five against
+    // their published model; anything else ranks every controller alone.
+    let on_paper = airframe.is_paper() && paper.plant.model.is_paper();
+    let published = on_paper.then(Config::paper);
+    let kinds: Vec<ControllerKind> = if airframe.is_paper() {
+        ControllerKind::paper().collect()
+    } else {
+        ControllerKind::ALL.to_vec()
+    };
     let (tuned, tuned_name) = match &a.tuned {
         Some(p) => {
             let bytes = hsmc_sim::files::read_capped(p)
@@ -61,12 +76,13 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             hsmc_studies::tuned::gains_only(&patch, &format!("--tuned {name}")).map_err(usage)?;
             (paper.overlay_toml(&text, &name).map_err(usage)?, name)
         }
-        None => (
-            paper
-                .overlay_toml(TUNED_TOML, "configs/tuned.toml")
-                .map_err(usage)?,
-            "configs/tuned.toml (built in)".to_string(),
-        ),
+        None => {
+            let (text, name) = hsmc_studies::tuned::tuned_toml(airframe);
+            (
+                paper.overlay_toml(text, name).map_err(usage)?,
+                format!("{name} (built in)"),
+            )
+        }
     };
     let files = a
         .out_dir
@@ -89,7 +105,8 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let req = LeaderboardRequest {
         paper: &paper,
         tuned: &tuned,
-        published: Some(&published),
+        published: published.as_ref(),
+        kinds: &kinds,
         scenarios: &a.scenarios.0,
         conditions: &conditions,
         runs: a.runs,
@@ -99,6 +116,19 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         .install(|| run_leaderboard(&req, &|| bar.inc(1)))
         .map_err(usage)?;
     bar.finish_and_clear();
+    let vehicle = (!on_paper).then(|| {
+        let plant = if paper.plant.model.is_paper() {
+            "paper"
+        } else {
+            "rigid-body"
+        };
+        format!(" --airframe {} --plant {plant}", airframe.name())
+    });
+    let note = if airframe.is_paper() {
+        "The paper's five with the paper vehicle's tuned gains."
+    } else {
+        "Every controller of the table is ranked (SE3 with RotorPy's gains as its \"paper\" ones); each seed also draws its flight ([fleet]: initial pose, parameters, turbulence)."
+    };
     // The set point as the ranked entries fly it (default preset).
     let floor = configured_floor(&paper, &ReferenceSource::Scenario(Scenario::Setpoint))
         .unwrap_or_else(|| papers_setpoint_floor(&paper.vehicle));
@@ -109,6 +139,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         (a.runs, a.seed),
         &tuned_name,
         &floor,
+        vehicle.as_deref().map(|v| (v, note)),
     );
     out!("{doc}");
     if let Some([md, csv_path, json_path, png]) = &files {
@@ -126,8 +157,12 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         })
         .map_err(set_error)?;
         stage_json_pretty(&mut set, json_path, &cells)?;
+        let on = match &vehicle {
+            Some(v) => format!(" ({})", v.trim().replace("--", "").replace("  ", " ")),
+            None => String::new(),
+        };
         let title = format!(
-            "Position RMSE, nominal, seeds {}..{last} (95 % bootstrap intervals)",
+            "Position RMSE, nominal{on}, seeds {}..{last} (95 % bootstrap intervals)",
             a.seed
         );
         set.write_path(png, |p| {

@@ -247,7 +247,8 @@ pub struct Cell {
     pub fz_variation: f64,
     pub fz_max: f64,
     pub limit_share: f64,
-    /// Among the ten entries of this scenario and condition (ties share).
+    /// Among the entries (two per controller) of this scenario and
+    /// condition (ties share).
     pub rank: usize,
     /// Why the condition could not run with this entry (else None).
     pub not_applicable: Option<String>,
@@ -263,6 +264,9 @@ pub struct LeaderboardRequest<'a> {
     pub published: Option<&'a Config>,
     pub scenarios: &'a [Scenario],
     pub conditions: &'a [Condition],
+    /// The controllers ranked (the paper's five on the paper's vehicle:
+    /// the tuned gains and the targets are theirs).
+    pub kinds: &'a [ControllerKind],
     pub runs: usize,
     /// Seeds `base_seed..base_seed + runs` (held out: the tuning used 0..9).
     pub base_seed: u64,
@@ -353,9 +357,7 @@ pub fn run_leaderboard(
                     Some(e) => e.configs(base).0,
                     None => base.clone(),
                 };
-                // The paper's controllers: the tuned gains and the targets
-                // are theirs.
-                for kind in ControllerKind::paper() {
+                for &kind in req.kinds {
                     stream += 1;
                     let resolved = match cfg.resolve(kind, scenario.name()) {
                         Ok(r) => r,

@@ -310,12 +310,27 @@ pub fn document(
     (runs, seed): (usize, u64),
     tuned: &str,
     floor: &SetpointFloor,
+    vehicle: Option<(&str, &str)>,
 ) -> String {
     let names: Vec<&str> = conditions.iter().map(|c| c.name).collect();
+    let (flags, note) = vehicle.unwrap_or(("", ""));
+    // Two entries (paper and tuned gains) per controller ranked.
+    let mut ranked: Vec<&str> = cells
+        .iter()
+        .filter(|c| c.gains != Gains::PublishedModel)
+        .map(|c| c.controller.as_str())
+        .collect();
+    ranked.sort_unstable();
+    ranked.dedup();
+    let entries = match 2 * ranked.len() {
+        10 => "ten".to_string(),
+        12 => "twelve".to_string(),
+        n => n.to_string(),
+    };
     let last = seed + runs as u64 - 1;
     let scen: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
     let mut d = format!(
-        "# Leaderboard\n\n`hsmc leaderboard --runs {} --seed {} --scenarios {} --conditions {}` (tuned gains: {tuned}).\n\nEvery controller with the paper's gains (default preset) and with its tuned gains, seeds {}..{} (the tuning trained on 0..9). Per cell: the mean over the runs that finished with a 95 % percentile-bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), the runs that diverged or lost track, and a rank among the ten entries of the scenario and condition: 1 + the number of entries that beat it, where A beats B if A's divergence share is lower with disjoint 95 % Wilson intervals or, the divergence intervals overlapping, A's position-RMSE interval lies wholly below B's (overlapping intervals tie).\n",
+        "# Leaderboard\n\n`hsmc leaderboard --runs {} --seed {} --scenarios {} --conditions {}{flags}` (tuned gains: {tuned}).\n\nEvery controller with the paper's gains (default preset) and with its tuned gains, seeds {}..{} (the tuning trained on 0..9). Per cell: the mean over the runs that finished with a 95 % percentile-bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), the runs that diverged or lost track, and a rank among the {entries} entries of the scenario and condition: 1 + the number of entries that beat it, where A beats B if A's divergence share is lower with disjoint 95 % Wilson intervals or, the divergence intervals overlapping, A's position-RMSE interval lies wholly below B's (overlapping intervals tie).\n",
         runs,
         seed,
         scen.join(","),
@@ -323,7 +338,9 @@ pub fn document(
         seed,
         last
     );
-    if scenarios.contains(&Scenario::Setpoint) || scenarios.len() > 1 {
+    if vehicle.is_some() {
+        d += &format!("\nNot the paper's vehicle on its plant: no published RMSE to hold the entries to. {note}\n");
+    } else if scenarios.contains(&Scenario::Setpoint) || scenarios.len() > 1 {
         d += "\n## Tuned against published RMSE\n\nTarget per method: RMSE x and y at most 0.8 × the published value, z and psi at most 1.0 ×, the upper end of the 95 % interval counted; no run diverged; Fz within its 50 N limit. Published: scenario 1 from the published curves, 2 and 3 from the paper preset's re-simulation (seeds 100..199). ✗ marks an axis whose interval reaches past the target.\n\n";
         d += &target_table(cells, scenarios, floor);
         d += "\n";
@@ -331,7 +348,13 @@ pub fn document(
     for &s in scenarios {
         for cond in ["nominal", "pose_only", "mismatch"] {
             if let Some(c) = conditions.iter().find(|c| c.name == cond) {
-                d += &format!("\n## {} — {} ({})\n\n", s.name(), c.name, c.severity);
+                let severity = match vehicle {
+                    // The nominal row's "the paper's plant" is the paper
+                    // vehicle's; here the command names the plant.
+                    Some(_) => c.severity.replace("the paper's plant and ", ""),
+                    None => c.severity.to_string(),
+                };
+                d += &format!("\n## {} — {} ({severity})\n\n", s.name(), c.name);
                 let f = (s == Scenario::Setpoint).then_some(floor);
                 d += &condition_table(cells, s, cond, f);
                 d += "\n";
