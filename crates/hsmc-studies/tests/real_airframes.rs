@@ -1,0 +1,123 @@
+//! The real airframes on the rigid-body plant: every controller flies every
+//! scenario with its tuned gains, each seed draws its own flight, and the
+//! rigid body's log columns are what they say.
+
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::idx;
+use hsmc_core::params::AirframeName;
+use hsmc_core::reference::Scenario;
+use hsmc_core::rigid_body::rotation;
+use hsmc_sim::arguments::{setup, PlantChoice};
+use hsmc_sim::config::PlantModel;
+use hsmc_sim::runner::{run, RunResult};
+use hsmc_sim::user_reference::ReferenceSource;
+use hsmc_sim::Config;
+use hsmc_studies::tuned::tuned_toml;
+
+fn on(airframe: AirframeName) -> Config {
+    let choice = PlantChoice {
+        model: Some(PlantModel::RigidBody),
+        airframe: Some(airframe),
+    };
+    setup(&Config::default(), choice, &[], None, None, None)
+        .unwrap()
+        .cfg
+}
+
+fn fly(cfg: &Config, kind: ControllerKind, s: Scenario, seed: u64) -> RunResult {
+    run(cfg, &ReferenceSource::Scenario(s), kind, seed).unwrap()
+}
+
+/// With the gains of `configs/<airframe>/tuned.toml` every controller flies
+/// every scenario on the Crazyflie and the Hummingbird and ends within 1 m
+/// of its reference: the fleet's light turbulence (gusts of about 1 m/s
+/// RMS) keeps a vehicle decimetres off (0.1-0.6 m at seed 100), a lost
+/// one drifts metres.
+#[test]
+fn every_controller_flies_every_scenario_on_both_airframes() {
+    for a in [AirframeName::Crazyflie, AirframeName::Hummingbird] {
+        let (text, name) = tuned_toml(a);
+        let cfg = on(a).overlay_toml(text, name).unwrap();
+        for s in Scenario::ALL {
+            for kind in ControllerKind::ALL {
+                let r = fly(&cfg, kind, s, 100);
+                assert!(
+                    r.divergence.is_none(),
+                    "{a:?} {kind:?} {s:?}: {:?}",
+                    r.divergence
+                );
+                let m = r.metrics.unwrap();
+                let fin = (0..3)
+                    .map(|i| m.axis(i).final_error.abs())
+                    .fold(0.0, f64::max);
+                assert!(fin < 1.0, "{a:?} {kind:?} {s:?}: final error {fin} m");
+            }
+        }
+    }
+}
+
+/// Each seed starts its flight somewhere else (within the fleet's 0.5 m and
+/// 5°), the same seed in the same place; the estimate starts there too.
+#[test]
+fn a_seed_draws_its_own_flight() {
+    let cfg = on(AirframeName::Hummingbird);
+    let first = |seed| fly(&cfg, ControllerKind::Se3, Scenario::Square, seed).rows[0];
+    let (a, b) = (first(3), first(4));
+    assert_eq!(a.x, first(3).x);
+    assert_ne!(a.x[idx::X], b.x[idx::X]);
+    for r in [a, b] {
+        for i in [idx::X, idx::Y, idx::Z] {
+            assert!(r.x[i].abs() < 0.5 && r.x[i] != 0.0, "{:?}", r.x);
+            assert!(
+                (r.x_hat[i] - r.x[i]).abs() < 0.05,
+                "{:?} vs {:?}",
+                r.x_hat,
+                r.x
+            );
+        }
+        for i in [idx::PHI, idx::THETA, idx::PSI] {
+            assert!(r.x[i].abs() < 5f64.to_radians() && r.x[i] != 0.0);
+        }
+    }
+    // The paper's vehicle draws no flight: only the noise differs.
+    let paper = on(AirframeName::Paper);
+    let start = |seed| fly(&paper, ControllerKind::Se3, Scenario::Square, seed).rows[0].x;
+    assert_eq!(start(3), start(4));
+}
+
+/// The rigid body's columns: a unit quaternion whose ZYX angles are the
+/// logged Euler state, the airspeed Rᵀ v (no wind on the paper's vehicle)
+/// and rotor speeds that lag their commands.
+#[test]
+fn the_rigid_log_is_consistent_with_the_state() {
+    let mut cfg = on(AirframeName::Paper);
+    cfg.plant.tau_m = Some(0.05);
+    let r = fly(&cfg, ControllerKind::Ahsmc, Scenario::Square, 1);
+    let mut lagged = 0.0f64;
+    for row in &r.rows {
+        let g = row.rigid.expect("a rigid-body row");
+        let n: f64 = g.q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        assert!((n - 1.0).abs() < 1e-12);
+        let rot = rotation(&g.q);
+        let phi = rot[(2, 1)].atan2(rot[(2, 2)]);
+        assert!((phi - row.x[idx::PHI]).abs() < 1e-9, "t = {}", row.t);
+        let v = hsmc_core::nalgebra::Vector3::new(row.x[idx::XD], row.x[idx::YD], row.x[idx::ZD]);
+        let air = rot.transpose() * v;
+        for i in 0..3 {
+            assert!((air[i] - g.airspeed[i]).abs() < 1e-12, "t = {}", row.t);
+        }
+        for i in 0..4 {
+            lagged = lagged.max((g.rotors[i] - row.w[i]).abs());
+        }
+    }
+    // 50 ms of lag: the rotors trail the commanded speeds by up to tens of
+    // rad/s on the square's corners.
+    assert!(lagged > 10.0, "{lagged}");
+    let paper = fly(
+        &Config::default(),
+        ControllerKind::Ahsmc,
+        Scenario::Square,
+        1,
+    );
+    assert!(paper.rows.iter().all(|r| r.rigid.is_none()));
+}

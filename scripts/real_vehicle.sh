@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Regenerates docs/real-vehicle/: the nominal leaderboard (100 held-out
+# seeds, 100..199, each drawing its own flight) of every controller with
+# its paper and its tuned gains, for the Crazyflie and the Hummingbird on
+# the rigid-body plant and on the paper's plant, and for the paper's
+# vehicle on the rigid-body plant. docs/real-vehicle.md quotes them.
+# HSMC names the binary (default: a release build of this checkout).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if [ -z "${HSMC:-}" ]; then
+  cargo build --release -q -p hsmc-cli
+  HSMC=./target/release/hsmc
+fi
+for a in crazyflie hummingbird paper; do
+  for p in rigid-body paper; do
+    [ "$a/$p" = paper/paper ] && continue # docs/leaderboard.md
+    "$HSMC" leaderboard --airframe "$a" --plant "$p" --conditions nominal \
+      --out-dir "docs/real-vehicle/$a-$p" > /dev/null
+  done
+done
