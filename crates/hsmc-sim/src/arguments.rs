@@ -110,6 +110,24 @@ impl PlantChoice {
     }
 }
 
+/// `base` (a preset) as the airframe `airframe` with its nominal values,
+/// for a configuration file to go over: what a front end's `--airframe`
+/// does, so that the file's own `[vehicle]`, `[rotors]` and `[fleet]`
+/// values stay.
+pub fn with_airframe(
+    base: Config,
+    airframe: Option<AirframeName>,
+) -> Result<Config, ArgumentError> {
+    match airframe {
+        None => Ok(base),
+        Some(a) => {
+            let text = format!("[vehicle]\nairframe = \"{}\"\n", a.name());
+            base.overlay_toml(&text, "airframe")
+                .map_err(ArgumentError::Airframe)
+        }
+    }
+}
+
 /// `cfg` flying the airframe and the plant of `plant` (where given, checked
 /// as the `[vehicle] airframe` and `[plant] model` keys are), with the fault rows `faults` applied, the reference of
 /// `scenario`, `duration` (s) set for that reference, and the perturbation
@@ -122,15 +140,12 @@ pub fn setup(
     duration: Option<f64>,
     perturb: Option<Perturbation>,
 ) -> Result<Setup, ArgumentError> {
-    let with_airframe;
+    let airframed;
     let cfg = match plant.airframe {
         None => cfg,
-        Some(a) => {
-            let text = format!("[vehicle]\nairframe = \"{}\"\n", a.name());
-            with_airframe = cfg
-                .overlay_toml(&text, "airframe")
-                .map_err(ArgumentError::Airframe)?;
-            &with_airframe
+        Some(_) => {
+            airframed = with_airframe(cfg.clone(), plant.airframe)?;
+            &airframed
         }
     };
     let with_plant;
@@ -276,6 +291,13 @@ mod tests {
         assert_eq!(paper.vehicle, base().vehicle);
         assert_eq!(paper.rotors, base().rotors);
         assert!(paper.fleet.is_none());
+        // A front end lays --airframe under its configuration file.
+        let under = with_airframe(base(), Some(AirframeName::Crazyflie))
+            .unwrap()
+            .overlay_toml("[vehicle]\nmass = 0.031\n[fleet]\nturbulence = 0.0\n", "f")
+            .unwrap();
+        assert_eq!((under.vehicle.mass, under.fleet.turbulence), (0.031, 0.0));
+        assert_eq!(under.rotors.kt, 2.3e-8);
         let e = base()
             .overlay_toml("[vehicle]\nairframe = \"x500\"\n", "f")
             .unwrap_err();

@@ -68,7 +68,17 @@ pub(crate) const NO_PUBLISHED_CURVES: &str = "no published curves (no --referenc
     scripts/fig_to_csv.py (docs/reproduce.md)";
 
 pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config> {
-    let base = preset.config();
+    load_config_on(preset, None, path)
+}
+
+/// [`load_config`] with `--airframe` laid under the file.
+pub(crate) fn load_config_on(
+    preset: Preset,
+    airframe: Option<hsmc_core::params::AirframeName>,
+    path: Option<&Path>,
+) -> Result<Config> {
+    let base = hsmc_sim::arguments::with_airframe(preset.config(), airframe)
+        .map_err(|e| usage(format!("--airframe: {e}")))?;
     match path {
         Some(p) => base.overlay_file(p).map_err(usage),
         None => Ok(base),
@@ -83,11 +93,11 @@ pub(crate) fn load_common(
     perturb: Option<Perturbation>,
 ) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
     use hsmc_sim::arguments::{setup, Argument, PlantChoice};
-    let cfg = load_config(c.preset, c.config.as_deref())?;
+    let cfg = load_config_on(c.preset, c.airframe, c.config.as_deref())?;
     let names: Vec<&str> = c.fault.iter().map(String::as_str).collect();
     let plant = PlantChoice {
         model: c.plant,
-        airframe: c.airframe,
+        airframe: None,
     };
     let s = setup(&cfg, plant, &names, Some(c.scenario), c.duration, perturb).map_err(|e| {
         let flag = match e.argument() {

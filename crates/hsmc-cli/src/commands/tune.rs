@@ -17,10 +17,10 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
     let plant = hsmc_sim::arguments::PlantChoice {
         model: a.plant,
-        airframe: a.airframe,
+        airframe: None,
     };
     let base = hsmc_sim::arguments::setup(
-        &load_config(a.preset, a.config.as_deref())?,
+        &load_config_on(a.preset, a.airframe, a.config.as_deref())?,
         plant,
         &[],
         None,
