@@ -7,7 +7,8 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_sim::arguments::{self, Argument, ScenarioChoice, Setup};
 use hsmc_sim::config::presets::Preset;
-use hsmc_sim::config::Config;
+use hsmc_core::params::AirframeName;
+use hsmc_sim::config::{Config, PlantModel};
 use hsmc_sim::montecarlo::Perturbation;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -23,10 +24,18 @@ pub(crate) fn err(msg: impl std::fmt::Display) -> PyErr {
 }
 
 /// Where a configuration comes from, as the Python layer sorted it:
-/// `(preset, kind, text, faults, duration)` with kind "none", "path",
-/// "toml" or "json" and `text` the path or the text.
+/// `(preset, kind, text, faults, duration, airframe, plant)` with kind
+/// "none", "path", "toml" or "json" and `text` the path or the text.
 #[derive(FromPyObject)]
-pub(crate) struct Source(String, String, String, Vec<String>, Option<f64>);
+pub(crate) struct Source(
+    String,
+    String,
+    String,
+    Vec<String>,
+    Option<f64>,
+    Option<String>,
+    Option<String>,
+);
 
 pub(crate) fn preset(name: &str) -> PyResult<Preset> {
     Preset::from_name(name).ok_or_else(|| err(format!("preset: unknown '{name}' (default, paper)")))
@@ -56,8 +65,21 @@ pub(crate) fn setup(
     scenario: Option<&str>,
     perturb: Option<Perturbation>,
 ) -> PyResult<Setup> {
-    let Source(preset_name, kind, text, faults, duration) = src;
-    let cfg = overlay(preset(preset_name)?.config(), kind, text)?;
+    let Source(preset_name, kind, text, faults, duration, airframe, plant) = src;
+    let airframe = airframe
+        .as_deref()
+        .map(|a| {
+            AirframeName::from_name(a).ok_or_else(|| {
+                err(format!(
+                    "airframe: unknown '{a}' (paper, crazyflie, hummingbird)"
+                ))
+            })
+        })
+        .transpose()?;
+    // The airframe lies under the configuration, as the CLI's --airframe.
+    let base = arguments::with_airframe(preset(preset_name)?.config(), airframe)
+        .map_err(|e| err(format!("airframe: {e}")))?;
+    let cfg = overlay(base, kind, text)?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
     let choice = scenario
         .map(|s| {
@@ -69,7 +91,19 @@ pub(crate) fn setup(
             })
         })
         .transpose()?;
-    let plant = arguments::PlantChoice::default();
+    let plant = arguments::PlantChoice {
+        model: plant
+            .as_deref()
+            .map(|p| match p {
+                "paper" => Ok(PlantModel::Paper),
+                "rigid-body" => Ok(PlantModel::RigidBody),
+                other => Err(err(format!(
+                    "plant: unknown '{other}' (paper, rigid-body)"
+                ))),
+            })
+            .transpose()?,
+        airframe: None,
+    };
     arguments::setup(&cfg, plant, &names, choice, *duration, perturb).map_err(|e| {
         let name = match e.argument() {
             Argument::Plant => "plant",

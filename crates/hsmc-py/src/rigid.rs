@@ -84,6 +84,17 @@ impl RigidBody {
         Ok(Self(a))
     }
 
+    /// The airframe the configuration `src` flies as a rigid body
+    /// (`Config::plant_airframe`: its vehicle, rotors and `[plant]`), with
+    /// the aerodynamics `aero`.
+    #[staticmethod]
+    fn configured(src: crate::Source, aero: bool) -> PyResult<Self> {
+        let s = crate::setup(&src, None, None)?;
+        let mut a = s.cfg.plant_airframe();
+        a.aero = aero;
+        Ok(Self(a))
+    }
+
     fn derivative<'py>(
         &self,
         py: Python<'py>,

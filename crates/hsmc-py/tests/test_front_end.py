@@ -86,6 +86,9 @@ class FlagsOfTheCli(unittest.TestCase):
             (dict(perturb="mass=0.2,drag=0.5"), ["--perturb", "mass=0.2,drag=0.5"]),
             (dict(faults="mismatch"), ["--fault", "mismatch"]),
             (dict(duration=12.5), ["--duration", "12.5"]),
+            (dict(plant="rigid-body"), ["--plant", "rigid-body"]),
+            (dict(airframe="hummingbird", plant="rigid-body"),
+             ["--airframe", "hummingbird", "--plant", "rigid-body"]),
         ]
         with tempfile.TemporaryDirectory() as d:
             for kw, flags in cases:
@@ -96,6 +99,12 @@ class FlagsOfTheCli(unittest.TestCase):
                 for name in ["t", "x", "y", "z", "fz", "nis"]:
                     np.testing.assert_array_equal(r[name], column(rows, header, name), f"{kw} {name}")
         self.assertEqual(hsmc.run("square", "pid", duration=12.5)["t"][-1], 12.5)
+        cf = hsmc.config(airframe="crazyflie", plant="rigid-body")
+        self.assertEqual((cf["vehicle"]["mass"], cf["rotors"]["layout"]), (0.03, "x"))
+        for kw, needle in [(dict(airframe="x500"), "airframe: unknown 'x500'"),
+                           (dict(plant="euler"), "plant: unknown 'euler'")]:
+            with self.assertRaisesRegex(ValueError, needle):
+                hsmc.run("square", "pid", **kw)
 
     def test_every_fault_suite_row_is_reproduced_by_run_and_by_a_config_file(self):
         with tempfile.TemporaryDirectory() as d:

@@ -99,6 +99,23 @@ class RigidBodyArguments(unittest.TestCase):
             ten = body.step(ten, cmd, dt=0.001)
         np.testing.assert_array_equal(once, ten)
 
+    def test_a_configuration_builds_the_simulated_body(self):
+        # The nominal airframe through a configuration is the named one...
+        x = random_state(np.random.default_rng(5), hsmc.RigidBody("crazyflie"))
+        cmd = [2000.0, 2100.0, 1900.0, 2050.0]
+        same = hsmc.RigidBody("crazyflie", config={})
+        np.testing.assert_array_equal(same.derivative(x, cmd),
+                                      hsmc.RigidBody("crazyflie").derivative(x, cmd))
+        # ... and what the configuration sets over it acts: 10 % more mass
+        # lowers the thrust acceleration by 1/1.1, a slower motor lags more.
+        heavy = hsmc.RigidBody("crazyflie", config={"vehicle": {"mass": 0.033},
+                                                    "plant": {"tau_m": 0.144}})
+        a, b = same.derivative(x, cmd), heavy.derivative(x, cmd)
+        np.testing.assert_allclose(b[13:17], a[13:17] / 2, rtol=1e-12)
+        g = np.array([0.0, 0.0, 9.81])
+        np.testing.assert_allclose(b[3:6] + g, (a[3:6] + g) / 1.1, rtol=1e-12)
+        self.assertAlmostEqual(heavy.mass, 0.033)
+
 
 if __name__ == "__main__":
     unittest.main()

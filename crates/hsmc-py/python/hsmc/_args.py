@@ -60,9 +60,9 @@ def names(value, name):
     return out
 
 
-def source(preset, config, faults=None, duration=None):
+def source(preset, config, faults=None, duration=None, airframe=None, plant=None):
     """The configuration as the native module takes it:
-    (preset, kind, text, faults, duration)."""
+    (preset, kind, text, faults, duration, airframe, plant)."""
     text(preset, "preset")
     if config is None:
         kind, body = "none", ""
@@ -81,7 +81,9 @@ def source(preset, config, faults=None, duration=None):
         raise TypeError(
             f"config: expected a path, a TOML string or a dict (got {type(config).__name__})"
         )
-    return (preset, kind, body, names(faults, "faults"), number(duration, "duration"))
+    return (preset, kind, body, names(faults, "faults"), number(duration, "duration"),
+            None if airframe is None else text(airframe, "airframe"),
+            None if plant is None else text(plant, "plant"))
 
 
 def array(value, name, size):

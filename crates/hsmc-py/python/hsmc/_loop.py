@@ -203,9 +203,10 @@ def reference(scenario, t, preset="default", config=None):
 
 
 def config(preset="default", config=None, *, faults=None, duration=None, scenario=None,
-           controller=None):
+           controller=None, airframe=None, plant=None):
     """The resolved configuration as a dict nested as the TOML: the preset,
-    ``config`` over it and the ``faults`` rows; with ``scenario`` and
+    ``config`` over it, the ``airframe`` and ``plant`` (as ``hsmc.run``'s)
+    and the ``faults`` rows; with ``scenario`` and
     ``controller`` also their per-scenario and per-controller settings
     (``duration`` needs ``scenario``). What ``hsmc config --print`` shows.
 
@@ -214,7 +215,7 @@ def config(preset="default", config=None, *, faults=None, duration=None, scenari
     >>> hsmc.config(config={"vehicle": {"mass": 2.5}})["vehicle"]["mass"]
     2.5
     """
-    src = _args.source(preset, config, faults, duration)
+    src = _args.source(preset, config, faults, duration, airframe, plant)
     if scenario is not None:
         _args.text(scenario, "scenario")
     if controller is not None:

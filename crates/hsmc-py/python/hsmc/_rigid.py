@@ -26,6 +26,11 @@ class RigidBody:
         aerodynamics, no motor lag).
     aero : bool
         The aerodynamic terms on (the paper airframe has none either way).
+    config : path, TOML string or dict, optional
+        A configuration (as ``hsmc.run``'s) whose plant to build instead:
+        the airframe's nominal values with the configuration's
+        ``[vehicle]``, ``[rotors]`` and ``[plant]`` over them (mass, rotor
+        constants, ``plant.tau_m``, ...), the body the simulator flies.
 
     Examples
     --------
@@ -39,8 +44,15 @@ class RigidBody:
     (1.092, 1877.9)
     """
 
-    def __init__(self, airframe="hummingbird", aero=True):
-        self._body = _native.RigidBody(_args.text(airframe, "airframe"), bool(aero))
+    def __init__(self, airframe="hummingbird", aero=True, config=None):
+        airframe = _args.text(airframe, "airframe")
+        if config is None:
+            self._body = _native.RigidBody(airframe, bool(aero))
+        else:
+            # The configuration's airframe: its [vehicle], [rotors] and
+            # [plant] over the airframe's nominal values.
+            src = _args.source("default", config, airframe=airframe, plant="rigid-body")
+            self._body = _native.RigidBody.configured(src, bool(aero))
 
     def derivative(self, state, rotor_speed_cmd, wind=(0.0, 0.0, 0.0)):
         """The state's time derivative (17 floats) for the rotor speed

@@ -91,7 +91,7 @@ def _on_divergence(result, mode):
 
 
 def run(scenario, controller, seed=1, preset="default", config=None, *, faults=None,
-        perturb=None, duration=None, on_divergence="warn"):
+        perturb=None, duration=None, airframe=None, plant=None, on_divergence="warn"):
     """One closed-loop run, as ``hsmc run --scenario S --controller C``.
 
     Parameters
@@ -121,6 +121,12 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
         drawn from the seed, as ``--perturb "mass=0.2,inertia=0.3"``.
     duration : float, optional
         Simulated time (s) instead of the scenario's, as ``--duration``.
+    airframe : str, optional
+        ``"paper"``, ``"crazyflie"`` or ``"hummingbird"`` (``hsmc.AIRFRAMES``),
+        as ``--airframe``: the airframe's nominal vehicle, rotors and fleet
+        variation over the configuration.
+    plant : str, optional
+        ``"paper"`` or ``"rigid-body"``, as ``--plant``.
     on_divergence : {"warn", "ignore", "raise"}
         What a run that diverged does: a ``DivergenceWarning`` with the
         CLI's message (default), nothing, or ``DivergenceError``.
@@ -138,14 +144,14 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
     >>> r.metrics["x"]["rmse"] > 0
     True
     """
-    src = _args.source(preset, config, faults, duration)
+    src = _args.source(preset, config, faults, duration, airframe, plant)
     raw = _native.run(_args.text(scenario, "scenario"), _args.text(controller, "controller"),
                       _args.integer(seed, "seed"), src, _perturb(perturb))
     return _on_divergence(RunResult(raw), on_divergence)
 
 
 def compare(scenario, seed=1, preset="default", config=None, controllers=None, *, faults=None,
-            perturb=None, duration=None, on_divergence="warn"):
+            perturb=None, duration=None, airframe=None, plant=None, on_divergence="warn"):
     """Every controller (or those named in ``controllers``) on one scenario
     with one seed, in parallel: a dict from controller name to its
     ``RunResult``. The other parameters are those of ``run``.
@@ -156,7 +162,7 @@ def compare(scenario, seed=1, preset="default", config=None, controllers=None, *
     >>> sorted(c) == sorted(hsmc.CONTROLLERS)
     True
     """
-    src = _args.source(preset, config, faults, duration)
+    src = _args.source(preset, config, faults, duration, airframe, plant)
     chosen = None if controllers is None else _args.names(controllers, "controllers")
     raw = _native.compare(_args.text(scenario, "scenario"), _args.integer(seed, "seed"), src,
                           _perturb(perturb), chosen)
@@ -186,7 +192,8 @@ def _progress_hook(progress, total):
 
 
 def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=None,
-               perturb=None, jobs=None, *, faults=None, duration=None, progress=None):
+               perturb=None, jobs=None, *, faults=None, duration=None, airframe=None, plant=None,
+               progress=None):
     """A Monte Carlo batch, as ``hsmc montecarlo``: runs with the seeds
     ``seed .. seed + runs - 1`` on all cores (or ``jobs`` threads), the GIL
     released; the results equal the CLI's bit for bit.
@@ -225,7 +232,7 @@ def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=
     seed = _args.integer(seed, "seed")
     if jobs is not None:
         jobs = _args.integer(jobs, "jobs", 1, 256)
-    src = _args.source(preset, config, faults, duration)
+    src = _args.source(preset, config, faults, duration, airframe, plant)
     return _native.montecarlo(_args.text(scenario, "scenario"), _args.text(controller, "controller"),
                               runs, seed, src, _perturb(perturb), jobs,
                               _progress_hook(progress, runs))
