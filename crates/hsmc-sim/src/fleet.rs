@@ -189,4 +189,24 @@ mod tests {
         ));
         assert!(FleetConfig::default().with_turbulence(&[]).is_empty());
     }
+
+    #[test]
+    fn a_draw_scales_the_vehicle_and_the_rotors() {
+        let d = FleetDraw {
+            pose: [0.1, -0.2, 0.3, 0.01, -0.02, 0.03],
+            mass: 1.04,
+            inertia: [0.9, 1.1, 0.95],
+            k_eta: 0.97,
+            tau_m: 1.2,
+        };
+        let v = d.vehicle(&VehicleParams::default());
+        assert_eq!(v.mass, 1.96 * 1.04);
+        assert_eq!(v.inertia, [0.00149 * 0.9, 0.00153 * 1.1, 0.00532 * 0.95]);
+        let a = d.airframe(hsmc_core::rigid_body::airframes::crazyflie());
+        assert_eq!((a.k_eta, a.tau_m), (2.3e-8 * 0.97, 0.072 * 1.2));
+        let s = d.offset(&[0.0; 12]);
+        assert_eq!(s[idx::Z], 0.3);
+        assert_eq!(s[idx::PSI], 0.03);
+        assert_eq!(s[idx::XD], 0.0);
+    }
 }

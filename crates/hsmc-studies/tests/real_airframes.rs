@@ -57,10 +57,12 @@ fn every_controller_flies_every_scenario_on_both_airframes() {
 }
 
 /// Each seed starts its flight somewhere else (within the fleet's 0.5 m and
-/// 5°), the same seed in the same place; the estimate starts there too.
+/// 5°), the same seed in the same place; the estimate starts there too
+/// (with a tiny initial covariance the first update cannot move it there).
 #[test]
 fn a_seed_draws_its_own_flight() {
-    let cfg = on(AirframeName::Hummingbird);
+    let mut cfg = on(AirframeName::Hummingbird);
+    cfg.ekf.p0 = [1e-12; 12];
     let first = |seed| fly(&cfg, ControllerKind::Se3, Scenario::Square, seed).rows[0];
     let (a, b) = (first(3), first(4));
     assert_eq!(a.x, first(3).x);
@@ -120,4 +122,30 @@ fn the_rigid_log_is_consistent_with_the_state() {
         1,
     );
     assert!(paper.rows.iter().all(|r| r.rigid.is_none()));
+}
+
+/// The fleet's turbulence reaches the rigid body through its airspeed:
+/// the airspeed parts from Rᵀ v by the wind (RMS over 1 m/s at W20 =
+/// 7.7 m/s), and not at all with `[fleet] turbulence = 0`.
+#[test]
+fn the_fleet_turbulence_blows_through_the_airspeed() {
+    let wind_rms = |cfg: &Config| {
+        let r = fly(cfg, ControllerKind::Se3, Scenario::Square, 7);
+        let mut sum = 0.0;
+        for row in &r.rows {
+            let g = row.rigid.unwrap();
+            let v =
+                hsmc_core::nalgebra::Vector3::new(row.x[idx::XD], row.x[idx::YD], row.x[idx::ZD]);
+            let air = rotation(&g.q).transpose() * v;
+            sum += (0..3)
+                .map(|i| (air[i] - g.airspeed[i]).powi(2))
+                .sum::<f64>();
+        }
+        (sum / r.rows.len() as f64).sqrt()
+    };
+    let mut cfg = on(AirframeName::Hummingbird);
+    let gusty = wind_rms(&cfg);
+    assert!(gusty > 1.0 && gusty < 5.0, "{gusty}");
+    cfg.fleet.turbulence = 0.0;
+    assert!(wind_rms(&cfg) < 1e-12);
 }

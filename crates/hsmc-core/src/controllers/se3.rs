@@ -280,6 +280,24 @@ mod tests {
         assert_relative_eq!(att[1], (6.5f64 * 12.0).atan2(v.gravity), epsilon = 1e-12);
     }
 
+    /// Rolling and pitching on the reference (e_R = 0, R_d = I): the moment
+    /// is the rate damping and the gyroscopic term by hand,
+    /// `M = −k_Ω J Ω + Ω × JΩ` with Ω = (0.3, −0.2, 0) rad/s, so
+    /// `M_z = Ω_x Ω_y (I_yy − I_xx)`.
+    #[test]
+    fn the_moment_damps_the_rates_and_cancels_the_gyroscopic_term() {
+        let v = VehicleParams::default();
+        let g = Se3Gains::default();
+        let mut x = State::zeros();
+        x[idx::PHID] = 0.3;
+        x[idx::THETAD] = -0.2;
+        let (u, _) = se3_wrench(&g, &v, &x, &RefSample::hold([0.0; 4]));
+        let [ixx, iyy, _] = v.inertia;
+        assert_relative_eq!(u[1], -g.kd_att * ixx * 0.3, max_relative = 1e-12);
+        assert_relative_eq!(u[2], g.kd_att * iyy * 0.2, max_relative = 1e-12);
+        assert_relative_eq!(u[3], 0.3 * -0.2 * (iyy - ixx), max_relative = 1e-12);
+    }
+
     /// The body rates invert the rigid body's Euler-rate map.
     #[test]
     fn body_rates_invert_the_euler_rates() {

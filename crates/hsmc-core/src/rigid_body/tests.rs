@@ -482,7 +482,8 @@ fn nominal_parameters_rebuild_the_airframe_and_its_mixer() {
         let a = of(name);
         assert_eq!(v.fz_max, 4.0 * a.k_eta * a.omega_max * a.omega_max);
         let m = a.allocation();
-        let w2 = [1.1e6, 0.9e6, 1.3e6, 0.7e6].map(|x| x * (a.omega_max / 2500.0).powi(2));
+        // Roll, pitch and yaw all non-zero (-0.3, 0.1, 0.9 of 1e6).
+        let w2 = [1.1e6, 0.8e6, 1.3e6, 0.7e6].map(|x| x * (a.omega_max / 2500.0).powi(2));
         let u = wrench_from_rotor_squares(&r, &w2);
         let want = m * nalgebra::Vector4::from(w2);
         for i in 0..4 {
