@@ -5,9 +5,9 @@
 //! gives the results their types; everything here takes them positionally.
 
 use hsmc_core::controllers::ControllerKind;
+use hsmc_core::params::AirframeName;
 use hsmc_sim::arguments::{self, Argument, ScenarioChoice, Setup};
 use hsmc_sim::config::presets::Preset;
-use hsmc_core::params::AirframeName;
 use hsmc_sim::config::{Config, PlantModel};
 use hsmc_sim::montecarlo::Perturbation;
 use pyo3::exceptions::PyValueError;
@@ -97,9 +97,7 @@ pub(crate) fn setup(
             .map(|p| match p {
                 "paper" => Ok(PlantModel::Paper),
                 "rigid-body" => Ok(PlantModel::RigidBody),
-                other => Err(err(format!(
-                    "plant: unknown '{other}' (paper, rigid-body)"
-                ))),
+                other => Err(err(format!("plant: unknown '{other}' (paper, rigid-body)"))),
             })
             .transpose()?,
         airframe: None,
