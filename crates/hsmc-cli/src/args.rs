@@ -177,6 +177,12 @@ pub(crate) struct FaultsArgs {
     /// TOML file overriding settings of the preset.
     #[arg(long)]
     pub(crate) config: Option<PathBuf>,
+    /// The airframe (paper, crazyflie, hummingbird), as `run --airframe`.
+    #[arg(long, value_parser = parse_airframe)]
+    pub(crate) airframe: Option<AirframeName>,
+    /// The plant (paper, rigid-body), as `run --plant`.
+    #[arg(long, value_enum)]
+    pub(crate) plant: Option<PlantModel>,
     /// Write faults_<scenario>.csv, .json and the heat map .png here (created if missing).
     #[arg(long)]
     pub(crate) out_dir: Option<PathBuf>,

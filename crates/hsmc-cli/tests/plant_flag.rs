@@ -1,6 +1,7 @@
-//! `--plant`: `hsmc run --plant rigid-body` flies what `[plant] model =
-//! "rigid-body"` in `--config` flies, and what the rigid body cannot take
-//! is refused naming the flag and the setting.
+//! `--plant` and `--airframe`: `hsmc run --plant rigid-body` flies what
+//! `[plant] model = "rigid-body"` in `--config` flies, `--airframe` what
+//! `[vehicle] airframe` does, under the file's own values; what the rigid
+//! body cannot take is refused naming the flag and the setting.
 
 mod common;
 use common::*;
@@ -64,4 +65,58 @@ fn what_the_rigid_body_cannot_take_is_named() {
         2,
         &["--plant", "rigid-body"],
     );
+}
+
+#[test]
+fn the_airframe_flag_lies_under_the_configuration_file() {
+    let d = dir("airframe-flag");
+    std::fs::write(d.join("cf.toml"), "[vehicle]\nairframe = \"crazyflie\"\n").unwrap();
+    std::fs::write(
+        d.join("cf-heavy.toml"),
+        "[vehicle]\nairframe = \"crazyflie\"\nmass = 0.032\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("heavy.toml"), "[vehicle]\nmass = 0.032\n").unwrap();
+    let fly = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "run",
+            "--scenario",
+            "square",
+            "--controller",
+            "se3",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        let o = run_in(&d, &args);
+        assert!(o.status.success(), "{extra:?}: {}", text(&o.stderr));
+        std::fs::read_to_string(d.join(out)).unwrap()
+    };
+    let by_flag = fly(&["--airframe", "crazyflie"], "a.csv");
+    assert_eq!(by_flag, fly(&["--config", "cf.toml"], "b.csv"));
+    let heavy = fly(
+        &["--airframe", "crazyflie", "--config", "heavy.toml"],
+        "c.csv",
+    );
+    assert_eq!(heavy, fly(&["--config", "cf-heavy.toml"], "d.csv"));
+    assert_ne!(heavy, by_flag);
+    // The fault suite takes both flags too.
+    let o = run_in(
+        &d,
+        &[
+            "faults",
+            "--scenario",
+            "square",
+            "--controller",
+            "se3",
+            "--runs",
+            "1",
+            "--airframe",
+            "hummingbird",
+            "--plant",
+            "rigid-body",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("SE3-EKF"));
 }

@@ -103,8 +103,13 @@ pub struct PlantChoice {
 
 impl PlantChoice {
     pub fn model(model: PlantModel) -> Self {
+        Self::model_opt(Some(model))
+    }
+
+    /// The plant `model` if given, the airframe the configuration's.
+    pub fn model_opt(model: Option<PlantModel>) -> Self {
         Self {
-            model: Some(model),
+            model,
             airframe: None,
         }
     }

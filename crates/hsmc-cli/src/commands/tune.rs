@@ -15,10 +15,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         )));
     }
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
-    let plant = hsmc_sim::arguments::PlantChoice {
-        model: a.plant,
-        airframe: None,
-    };
+    let plant = hsmc_sim::arguments::PlantChoice::model_opt(a.plant);
     let base = hsmc_sim::arguments::setup(
         &load_config_on(a.preset, a.airframe, a.config.as_deref())?,
         plant,
