@@ -188,6 +188,20 @@ fn the_rigid_body_plant_in_lanes_equals_its_scalar_runs() {
     for kind in ControllerKind::ALL {
         same_as_scalar(&cfg, kind, Scenario::Square, &seeds, &perturb, "rigid body");
     }
+    // A real airframe: aerodynamics, the X mixer, yaw-first desaturation
+    // and each seed's own flight (pose, parameters, turbulence) per lane.
+    let choice = hsmc_sim::arguments::PlantChoice {
+        model: Some(hsmc_sim::config::PlantModel::RigidBody),
+        airframe: Some(hsmc_core::params::AirframeName::Hummingbird),
+    };
+    let real = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
+        .unwrap()
+        .cfg;
+    let real = short(real, 6.0);
+    for kind in [ControllerKind::Se3, ControllerKind::Chsmc] {
+        let none = Perturbation::default();
+        same_as_scalar(&real, kind, Scenario::Square, &seeds, &none, "hummingbird");
+    }
 }
 
 #[test]
