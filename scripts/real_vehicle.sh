@@ -4,9 +4,16 @@
 # its paper and its tuned gains, for the Crazyflie and the Hummingbird on
 # the rigid-body plant and on the paper's plant, and for the paper's
 # vehicle on the rigid-body plant. docs/real-vehicle.md quotes them.
+# With --tune it first retunes every controller per airframe
+# (configs/regenerate-airframes.sh, 15 min on 2 cores) and rebuilds, so
+# that the leaderboards rank the new gains.
 # HSMC names the binary (default: a release build of this checkout).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--tune" ]; then
+  HSMC=${HSMC:-} configs/regenerate-airframes.sh
+  unset HSMC # the built-in tuned gains changed: rebuild
+fi
 if [ -z "${HSMC:-}" ]; then
   cargo build --release -q -p hsmc-cli
   HSMC=./target/release/hsmc

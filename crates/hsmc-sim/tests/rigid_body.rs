@@ -121,6 +121,27 @@ fn motor_lag_and_wind_act_on_the_rigid_body() {
     assert!(row.x[0] - calm.x[0] > 1e-3, "{} {}", row.x[0], calm.x[0]);
 }
 
+/// The ground as the paper plant's (`simulation.ground_clamp`): starting
+/// at z = 0 and sinking at 2 m/s, the rigid body falls below the ground
+/// without it and stays at or above z = 0 with it.
+#[test]
+fn the_ground_holds_the_rigid_body_at_z_zero() {
+    let mut cfg = rigid(&Config::default());
+    cfg.initial.state[hsmc_core::idx::ZD] = -2.0;
+    let lowest = |cfg: &Config| {
+        let r = fly(cfg, ControllerKind::Ahsmc, Scenario::Square);
+        r.rows
+            .iter()
+            .map(|row| row.x[2])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let free = lowest(&cfg);
+    assert!(free < -0.05, "{free}");
+    cfg.simulation.ground_clamp = true;
+    let held = lowest(&cfg);
+    assert!(held >= 0.0, "{held}");
+}
+
 #[test]
 fn settings_the_rigid_body_cannot_take_are_refused() {
     let err = |text: &str| {
@@ -134,8 +155,6 @@ fn settings_the_rigid_body_cannot_take_are_refused() {
         e.contains("simulation.integrator") && e.contains("rk4"),
         "{e}"
     );
-    let e = err("[plant]\nmodel = \"rigid-body\"\n[simulation]\nground_clamp = true\n");
-    assert!(e.contains("simulation.ground_clamp"), "{e}");
     let e = err("[plant]\nmodel = \"rigid-body\"\n[simulation]\nsubsteps = 5\n");
     assert!(
         e.contains("simulation.substeps") && e.contains("at least 10"),

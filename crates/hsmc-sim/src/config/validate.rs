@@ -396,12 +396,6 @@ impl Config {
                 format!("must be \"rk4\" {rigid} (the rigid body integrates with RK4)"),
             ));
         }
-        if s.ground_clamp {
-            return Err(invalid(
-                "simulation.ground_clamp",
-                format!("must be false {rigid} (it has no ground yet)"),
-            ));
-        }
         if s.ts / (s.substeps as f64) > 1e-3 + 1e-12 {
             return Err(invalid(
                 "simulation.substeps",

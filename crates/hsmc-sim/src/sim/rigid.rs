@@ -8,7 +8,7 @@ use super::RigidLog;
 use crate::config::Config;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{Matrix4, Vector3};
-use hsmc_core::real::Lanes;
+use hsmc_core::real::{select, Lanes};
 use hsmc_core::rigid_body::{
     euler_state, from_euler, rotation, rotor_speed_commands, step_with, Airframe, RigidState,
 };
@@ -21,6 +21,8 @@ pub(crate) struct RigidPlant<L: Lanes> {
     substeps: usize,
     /// The world wind of the last period.
     wind: Vector3<L>,
+    /// `simulation.ground_clamp`: z held at 0 or above, as the paper plant.
+    ground: bool,
 }
 
 impl<L: Lanes> RigidPlant<L> {
@@ -42,6 +44,7 @@ impl<L: Lanes> RigidPlant<L> {
             state: from_euler(x0, hover),
             substeps: cfg.simulation.substeps as usize,
             wind: Vector3::zeros(),
+            ground: cfg.simulation.ground_clamp,
         }
     }
 
@@ -66,6 +69,10 @@ impl<L: Lanes> RigidPlant<L> {
             ts,
             self.substeps,
         );
+        if self.ground {
+            let z = self.state.pos.z;
+            self.state.pos.z = select(z.simd_lt(L::zero()), L::zero, || z);
+        }
         euler_state(&self.state)
     }
 
