@@ -58,15 +58,11 @@ fn overlay(base: Config, kind: &str, text: &str) -> PyResult<Config> {
     }
 }
 
-/// The configuration of `src`, the reference of `scenario` and the one
-/// plant perturbation of `perturb` or of the fault rows, as the CLI does.
-pub(crate) fn setup(
-    src: &Source,
-    scenario: Option<&str>,
-    perturb: Option<Perturbation>,
-) -> PyResult<Setup> {
-    let Source(preset_name, kind, text, faults, duration, airframe, plant) = src;
-    let airframe = airframe
+/// The preset of `src` as its airframe: what its configuration goes over
+/// (the airframe lies under it, as the CLI's `--airframe`).
+fn base_of(src: &Source) -> PyResult<Config> {
+    let airframe = src
+        .5
         .as_deref()
         .map(|a| {
             AirframeName::from_name(a).ok_or_else(|| {
@@ -76,10 +72,28 @@ pub(crate) fn setup(
             })
         })
         .transpose()?;
-    // The airframe lies under the configuration, as the CLI's --airframe.
-    let base = arguments::with_airframe(preset(preset_name)?.config(), airframe)
-        .map_err(|e| err(format!("airframe: {e}")))?;
-    let cfg = overlay(base, kind, text)?;
+    arguments::with_airframe(preset(&src.0)?.config(), airframe)
+        .map_err(|e| err(format!("airframe: {e}")))
+}
+
+/// The configuration of `src` as a rigid body: the plant model laid under
+/// it too, so that it may set the rigid body's `[plant]` (`tau_m`, `aero`).
+pub(crate) fn rigid_config(src: &Source) -> PyResult<Config> {
+    let base = base_of(src)?
+        .overlay_toml("[plant]\nmodel = \"rigid-body\"\n", "plant")
+        .map_err(err)?;
+    overlay(base, &src.1, &src.2)
+}
+
+/// The configuration of `src`, the reference of `scenario` and the one
+/// plant perturbation of `perturb` or of the fault rows, as the CLI does.
+pub(crate) fn setup(
+    src: &Source,
+    scenario: Option<&str>,
+    perturb: Option<Perturbation>,
+) -> PyResult<Setup> {
+    let Source(_, kind, text, faults, duration, _, plant) = src;
+    let cfg = overlay(base_of(src)?, kind, text)?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
     let choice = scenario
         .map(|s| {

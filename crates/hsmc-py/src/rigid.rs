@@ -89,8 +89,7 @@ impl RigidBody {
     /// the aerodynamics `aero`.
     #[staticmethod]
     fn configured(src: crate::Source, aero: bool) -> PyResult<Self> {
-        let s = crate::setup(&src, None, None)?;
-        let mut a = s.cfg.plant_airframe();
+        let mut a = crate::rigid_config(&src)?.plant_airframe();
         a.aero = aero;
         Ok(Self(a))
     }

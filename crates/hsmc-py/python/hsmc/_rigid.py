@@ -51,7 +51,7 @@ class RigidBody:
         else:
             # The configuration's airframe: its [vehicle], [rotors] and
             # [plant] over the airframe's nominal values.
-            src = _args.source("default", config, airframe=airframe, plant="rigid-body")
+            src = _args.source("default", config, airframe=airframe)
             self._body = _native.RigidBody.configured(src, bool(aero))
 
     def derivative(self, state, rotor_speed_cmd, wind=(0.0, 0.0, 0.0)):
