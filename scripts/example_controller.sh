@@ -26,7 +26,8 @@ expect "$out/mc.csv" "^setpoint,example,"
 expect "$out/faults.txt" "| Example-PD |"
 "$hsmc" tune --controller example --objective rmse --budget 10 --out "$out/tuned.toml" > /dev/null
 expect "$out/tuned.toml" "per_controller.example.controllers.example"
-"$hsmc" leaderboard --runs 2 --scenarios setpoint --out-dir "$out/lb" > /dev/null
+# The paper vehicle's leaderboard ranks the paper's five; a real airframe ranks the table.
+"$hsmc" leaderboard --runs 2 --scenarios setpoint --airframe hummingbird --plant rigid-body --out-dir "$out/lb" > /dev/null
 expect "$out/lb/leaderboard.md" "Example-PD"
 test -s "$out/lb/leaderboard.png"
 cargo test --profile ci -p hsmc-ffi --features example-controller --test c_closed_loop \
