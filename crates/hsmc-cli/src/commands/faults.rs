@@ -9,17 +9,7 @@ use hsmc_studies::suite_table::{legend, markdown_table};
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
     let last = last_seed(a.seed, a.runs)?;
-    let plant = hsmc_sim::arguments::PlantChoice::model_opt(a.plant);
-    let cfg = hsmc_sim::arguments::setup(
-        &load_config_on(a.preset, a.airframe, a.config.as_deref())?,
-        plant,
-        &[],
-        None,
-        None,
-        None,
-    )
-    .map_err(|e| usage(format!("--plant: {e}")))?
-    .cfg;
+    let cfg = load_plant(a.preset, a.airframe, a.plant, a.config.as_deref())?;
     let controllers: Vec<ControllerKind> = match a.controller {
         Some(k) => vec![k],
         None => ControllerKind::ALL.to_vec(),

@@ -85,6 +85,21 @@ pub(crate) fn load_config_on(
     }
 }
 
+/// [`load_config_on`] flying the plant of `--plant` (if given): what the
+/// commands without a scenario of their own take.
+pub(crate) fn load_plant(
+    preset: Preset,
+    airframe: Option<hsmc_core::params::AirframeName>,
+    plant: Option<hsmc_sim::config::PlantModel>,
+    path: Option<&Path>,
+) -> Result<Config> {
+    let choice = hsmc_sim::arguments::PlantChoice::model_opt(plant);
+    let cfg = load_config_on(preset, airframe, path)?;
+    hsmc_sim::arguments::setup(&cfg, choice, &[], None, None, None)
+        .map(|s| s.cfg)
+        .map_err(|e| usage(format!("--plant: {e}")))
+}
+
 /// The configuration of `--preset`, `--config`, `--airframe`, `--plant`, `--fault` and `--duration`,
 /// the reference of `--scenario`, and the one plant perturbation of
 /// `perturb` (`--perturb`) or of the fault rows (the mismatch row).
