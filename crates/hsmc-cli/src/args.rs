@@ -77,6 +77,9 @@ pub(crate) struct LeaderboardArgs {
     /// Rank on this plant (paper, rigid-body), as `run --plant`.
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
+    /// Rank with these sensors (paper, mocap, gps), as `run --sensors`.
+    #[arg(long, value_enum)]
+    pub(crate) sensors: Option<hsmc_sim::config::SensorSuite>,
     /// Write leaderboard.md, .csv, .json and the figure leaderboard.png here (created if missing).
     #[arg(long)]
     pub(crate) out_dir: Option<PathBuf>,
@@ -331,6 +334,16 @@ pub(crate) struct Common {
     /// values replace the configuration's.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
+    /// The sensors: paper (the whole state measured, C = I; the default of
+    /// [sensors] suite), mocap (IMU and motion capture) or gps (IMU, GPS,
+    /// barometer, magnetometer); mocap and gps fly the IMU EKF and need
+    /// --plant rigid-body.
+    #[arg(long, value_enum)]
+    pub(crate) sensors: Option<hsmc_sim::config::SensorSuite>,
+    /// The estimator: paper (the 12-state EKF) or imu (the error-state EKF
+    /// predicted with the IMU); [estimator] kind.
+    #[arg(long, value_enum)]
+    pub(crate) estimator: Option<hsmc_sim::config::EstimatorKind>,
     /// Rows of the fault suite to fly (comma-separated: wind, gust, ...,
     /// mismatch; `hsmc faults` runs them all): their faults, sensor, gate,
     /// torque and [plant] settings over the configuration.

@@ -115,11 +115,13 @@ pub(crate) fn setup(
             })
             .transpose()?,
         airframe: None,
+        ..Default::default()
     };
     arguments::setup(&cfg, plant, &names, choice, *duration, perturb).map_err(|e| {
         let name = match e.argument() {
             Argument::Plant => "plant",
             Argument::Airframe => "airframe",
+            Argument::Sensors => "sensors",
             Argument::Faults => "faults",
             Argument::CustomScenario => "scenario custom",
             Argument::Duration => "duration",

@@ -5,7 +5,7 @@
 //! (`--fault`, `faults=`); [`ArgumentError::argument`] says which one an
 //! error is about.
 
-use crate::config::{Config, ConfigError, PlantModel};
+use crate::config::{Config, ConfigError, EstimatorKind, PlantModel, SensorSuite};
 use crate::fault_suite::{with_rows, UnknownRow};
 use crate::perturb::Perturbation;
 use crate::runner::with_duration;
@@ -46,6 +46,8 @@ impl ScenarioChoice {
 pub enum Argument {
     Plant,
     Airframe,
+    /// The sensor suite or the estimator.
+    Sensors,
     Faults,
     CustomScenario,
     Duration,
@@ -58,6 +60,8 @@ pub enum ArgumentError {
     Plant(ConfigError),
     #[error(transparent)]
     Airframe(ConfigError),
+    #[error(transparent)]
+    Sensors(ConfigError),
     #[error(transparent)]
     Faults(#[from] UnknownRow),
     #[error(transparent)]
@@ -75,6 +79,7 @@ impl ArgumentError {
         match self {
             Self::Plant(_) => Argument::Plant,
             Self::Airframe(_) => Argument::Airframe,
+            Self::Sensors(_) => Argument::Sensors,
             Self::Faults(_) => Argument::Faults,
             Self::CustomScenario(_) => Argument::CustomScenario,
             Self::Duration(_) | Self::DurationWithoutScenario => Argument::Duration,
@@ -99,6 +104,11 @@ pub struct PlantChoice {
     pub model: Option<PlantModel>,
     /// `[vehicle] airframe`, with its nominal parameters.
     pub airframe: Option<AirframeName>,
+    /// `[sensors] suite`; a suite other than the paper's also sets
+    /// `[estimator] kind = "imu"` unless `estimator` says otherwise.
+    pub sensors: Option<SensorSuite>,
+    /// `[estimator] kind`.
+    pub estimator: Option<EstimatorKind>,
 }
 
 impl PlantChoice {
@@ -110,7 +120,7 @@ impl PlantChoice {
     pub fn model_opt(model: Option<PlantModel>) -> Self {
         Self {
             model,
-            airframe: None,
+            ..Self::default()
         }
     }
 }
@@ -131,6 +141,24 @@ pub fn with_airframe(
                 .map_err(ArgumentError::Airframe)
         }
     }
+}
+
+/// The TOML that names a sensor suite and an estimator (in one overlay:
+/// each alone may be refused by the other's current value).
+fn sensors_toml(sensors: Option<SensorSuite>, estimator: Option<EstimatorKind>) -> Option<String> {
+    let estimator = estimator.or(match sensors {
+        Some(SensorSuite::Paper) => Some(EstimatorKind::Paper),
+        Some(_) => Some(EstimatorKind::Imu),
+        None => None,
+    });
+    let mut text = String::new();
+    if let Some(s) = sensors {
+        text += &format!("[sensors]\nsuite = \"{}\"\n", s.name());
+    }
+    if let Some(e) = estimator {
+        text += &format!("[estimator]\nkind = \"{}\"\n", e.name());
+    }
+    (!text.is_empty()).then_some(text)
 }
 
 /// `cfg` flying the airframe and the plant of `plant` (where given, checked
@@ -166,6 +194,16 @@ pub fn setup(
                 .overlay_toml(&text, "plant")
                 .map_err(ArgumentError::Plant)?;
             &with_plant
+        }
+    };
+    let with_sensors;
+    let cfg = match sensors_toml(plant.sensors, plant.estimator) {
+        None => cfg,
+        Some(text) => {
+            with_sensors = cfg
+                .overlay_toml(&text, "sensors")
+                .map_err(ArgumentError::Sensors)?;
+            &with_sensors
         }
     };
     let (cfg, row_perturb) = with_rows(cfg, faults)?;
@@ -265,6 +303,7 @@ mod tests {
         let cf = PlantChoice {
             model: Some(PlantModel::RigidBody),
             airframe: Some(AirframeName::Crazyflie),
+            ..PlantChoice::default()
         };
         let s = setup(&base(), cf, &[], None, None, None).unwrap();
         let (v, r) = (&s.cfg.vehicle, &s.cfg.rotors);
@@ -291,6 +330,7 @@ mod tests {
         let back = PlantChoice {
             model: None,
             airframe: Some(AirframeName::Paper),
+            ..Default::default()
         };
         let paper = setup(&s.cfg, back, &[], None, None, None).unwrap().cfg;
         assert_eq!(paper.vehicle, base().vehicle);

@@ -17,6 +17,7 @@ pub mod output;
 pub mod perturb;
 pub mod plant;
 pub mod runner;
+pub mod sensors;
 pub mod shared;
 pub mod sim;
 pub mod user_reference;

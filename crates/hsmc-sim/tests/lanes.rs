@@ -193,6 +193,7 @@ fn the_rigid_body_plant_in_lanes_equals_its_scalar_runs() {
     let choice = hsmc_sim::arguments::PlantChoice {
         model: Some(hsmc_sim::config::PlantModel::RigidBody),
         airframe: Some(hsmc_core::params::AirframeName::Hummingbird),
+        ..Default::default()
     };
     let real = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
         .unwrap()

@@ -18,6 +18,7 @@ fn on(airframe: AirframeName) -> Config {
     let choice = PlantChoice {
         model: Some(PlantModel::RigidBody),
         airframe: Some(airframe),
+        ..Default::default()
     };
     setup(&Config::default(), choice, &[], None, None, None)
         .unwrap()

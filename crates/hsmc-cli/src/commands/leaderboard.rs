@@ -50,6 +50,8 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let choice = hsmc_sim::arguments::PlantChoice {
         model: a.plant,
         airframe: a.airframe,
+        sensors: a.sensors,
+        estimator: None,
     };
     let paper = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
         .map_err(|e| usage(format!("--airframe/--plant: {e}")))?

@@ -113,11 +113,14 @@ pub(crate) fn load_common(
     let plant = PlantChoice {
         model: c.plant,
         airframe: None,
+        sensors: c.sensors,
+        estimator: c.estimator,
     };
     let s = setup(&cfg, plant, &names, Some(c.scenario), c.duration, perturb).map_err(|e| {
         let flag = match e.argument() {
             Argument::Plant => "--plant",
             Argument::Airframe => "--airframe",
+            Argument::Sensors => "--sensors/--estimator",
             Argument::Faults => "--fault",
             Argument::CustomScenario => "--scenario custom",
             Argument::Duration => "--duration",

@@ -10,6 +10,7 @@ mod merge;
 pub mod presets;
 mod validate;
 pub use validate::{check_steps, MAX_PLANT_STEPS, MAX_STEPS};
+pub(crate) use validate::{finite, non_negative, positive};
 
 pub use presets::{corrections, Correction, Preset};
 
@@ -17,6 +18,7 @@ pub use crate::error::{invalid, ConfigError};
 use crate::faults::FaultConfig;
 pub use crate::fleet::FleetConfig;
 pub use crate::noise::NoiseConfig;
+pub use crate::sensors::{EstimatorConfig, EstimatorKind, SensorSuite, SensorsConfig};
 use hsmc_core::controllers::ControllerGains;
 use hsmc_core::ekf::EkfConfig;
 use hsmc_core::model::Integrator;
@@ -46,6 +48,14 @@ pub struct Config {
     /// absent from the TOML when nothing varies.
     #[serde(skip_serializing_if = "FleetConfig::is_none")]
     pub fleet: FleetConfig,
+    /// The sensors the flight carries (`hsmc_sim::sensors`); absent from
+    /// the TOML when they are the paper's.
+    #[serde(skip_serializing_if = "SensorsConfig::is_default")]
+    pub sensors: SensorsConfig,
+    /// The estimator that reads them; absent when it is the paper's EKF
+    /// with the default settings.
+    #[serde(skip_serializing_if = "EstimatorConfig::is_default")]
+    pub estimator: EstimatorConfig,
     /// Faults injected into the run (`[[faults]]`, see `hsmc_sim::faults`).
     pub faults: Vec<FaultConfig>,
     /// Settings that apply to one controller only: a partial configuration

@@ -75,7 +75,7 @@ pub fn check_steps(field: &str, duration: f64, ts: f64, substeps: u32) -> Result
     Ok(())
 }
 
-fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
+pub(crate) fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -86,7 +86,7 @@ fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<(), ConfigError> {
+pub(crate) fn non_negative(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -97,7 +97,7 @@ fn non_negative(field: &str, v: f64) -> Result<(), ConfigError> {
     }
 }
 
-fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
+pub(crate) fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
     if v.is_finite() {
         Ok(())
     } else {
@@ -182,6 +182,11 @@ impl Config {
                 ));
             }
         }
+        self.sensors.validate(
+            &self.estimator,
+            s.ts,
+            self.plant.model == super::PlantModel::RigidBody,
+        )?;
         if self.plant.model == super::PlantModel::RigidBody {
             self.validate_rigid_body()?;
         } else if self.plant.tau_m.is_some() {

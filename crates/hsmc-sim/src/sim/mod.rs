@@ -11,6 +11,9 @@
 
 mod divergence;
 pub mod lanes;
+pub mod onboard;
+#[cfg(test)]
+mod onboard_tests;
 mod rigid;
 mod run;
 mod stages;

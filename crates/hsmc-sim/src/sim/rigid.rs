@@ -6,11 +6,14 @@
 
 use super::RigidLog;
 use crate::config::Config;
+use crate::sensors::Truth;
+use hsmc_core::ins::imu::ideal_imu;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{Matrix4, Vector3};
 use hsmc_core::real::{select, Lanes};
 use hsmc_core::rigid_body::{
-    euler_state, from_euler, rotation, rotor_speed_commands, step_with, Airframe, RigidState,
+    derivative_with, euler_state, from_euler, rotation, rotor_speed_commands, step_with, Airframe,
+    RigidState,
 };
 use hsmc_core::{Input, State};
 
@@ -23,6 +26,37 @@ pub(crate) struct RigidPlant<L: Lanes> {
     wind: Vector3<L>,
     /// `simulation.ground_clamp`: z held at 0 or above, as the paper plant.
     ground: bool,
+    /// The IMU's samples of the last period, per lane (onboard estimator).
+    imu: Option<ImuTap>,
+}
+
+/// The IMU samples a period into `per_period` intervals and reads, for
+/// each, the mean of the ideal IMU at its two ends (trapezoid).
+struct ImuTap {
+    per_period: usize,
+    lever: Vector3<f64>,
+    truth: Vec<Vec<Truth>>,
+    /// Samples taken so far: the next ends at (count + 1) · ts / per_period.
+    count: u64,
+}
+
+fn clamp_ground<L: Lanes>(s: &mut RigidState<L>, on: bool) {
+    if on {
+        let z = s.pos.z;
+        s.pos.z = select(z.simd_lt(L::zero()), L::zero, || z);
+    }
+}
+
+/// Lane `l` of a lane state.
+fn lane_state<L: Lanes>(s: &RigidState<L>, l: usize) -> RigidState {
+    let v = |v: &Vector3<L>| Vector3::new(v.x.lane(l), v.y.lane(l), v.z.lane(l));
+    RigidState {
+        pos: v(&s.pos),
+        vel: v(&s.vel),
+        q: s.q.map(|c| c.lane(l)),
+        omega: v(&s.omega),
+        rotors: s.rotors.map(|w| w.lane(l)),
+    }
 }
 
 impl<L: Lanes> RigidPlant<L> {
@@ -45,7 +79,24 @@ impl<L: Lanes> RigidPlant<L> {
             substeps: cfg.simulation.substeps as usize,
             wind: Vector3::zeros(),
             ground: cfg.simulation.ground_clamp,
+            imu: None,
         }
+    }
+
+    /// Samples the IMU `per_period` times a period, at `lever` (body, m).
+    pub(crate) fn with_imu(mut self, per_period: usize, lever: [f64; 3]) -> Self {
+        self.imu = Some(ImuTap {
+            per_period,
+            lever: Vector3::from(lever),
+            truth: (0..L::WIDTH).map(|_| Vec::with_capacity(per_period)).collect(),
+            count: 0,
+        });
+        self
+    }
+
+    /// Lane `l`'s IMU truth over the last period (empty before the first).
+    pub(crate) fn imu_truth(&self, l: usize) -> &[Truth] {
+        self.imu.as_ref().map_or(&[], |tap| &tap.truth[l])
     }
 
     /// One control period `ts` with the wrench `u`, the world wind `wind`
@@ -60,6 +111,10 @@ impl<L: Lanes> RigidPlant<L> {
     ) -> State<L> {
         let cmd = rotor_speed_commands(&self.alloc_inv, u);
         self.wind = *wind;
+        if self.imu.is_some() {
+            self.advance_sampled(&cmd, wind, ext, ts);
+            return euler_state(&self.state);
+        }
         self.state = step_with(
             &self.airframe,
             &self.state,
@@ -69,11 +124,55 @@ impl<L: Lanes> RigidPlant<L> {
             ts,
             self.substeps,
         );
-        if self.ground {
-            let z = self.state.pos.z;
-            self.state.pos.z = select(z.simd_lt(L::zero()), L::zero, || z);
-        }
+        self.clamp_ground();
         euler_state(&self.state)
+    }
+
+    fn clamp_ground(&mut self) {
+        clamp_ground(&mut self.state, self.ground);
+    }
+
+    /// [`Self::advance`] in the IMU's intervals (the same sub-step length),
+    /// recording what the IMU reads in each.
+    #[inline(never)]
+    fn advance_sampled(&mut self, cmd: &[L; 4], wind: &Vector3<L>, ext: &Disturbance<L>, ts: L) {
+        let Some(tap) = self.imu.as_mut() else {
+            return;
+        };
+        let n = tap.per_period;
+        let substeps = self.substeps.div_ceil(n).max(1);
+        let dt = ts / L::lit(n as f64);
+        for lane in &mut tap.truth {
+            lane.clear();
+        }
+        let a = &self.airframe;
+        for j in 0..n {
+            let start = derivative_with(a, &self.state, cmd, wind, ext);
+            let before = self.state;
+            self.state = step_with(a, &self.state, cmd, wind, ext, dt, substeps);
+            clamp_ground(&mut self.state, self.ground);
+            let end = derivative_with(a, &self.state, cmd, wind, ext);
+            for (l, lane) in tap.truth.iter_mut().enumerate() {
+                let g = a.gravity.lane(l);
+                let (w0, f0) = ideal_imu(
+                    &lane_state(&before, l),
+                    &lane_state(&start, l),
+                    g,
+                    &tap.lever,
+                );
+                let s = lane_state(&self.state, l);
+                let (w1, f1) = ideal_imu(&s, &lane_state(&end, l), g, &tap.lever);
+                lane.push(Truth {
+                    t: (tap.count + j as u64 + 1) as f64 * dt.lane(l),
+                    gyro: (w0 + w1) * 0.5,
+                    accel: (f0 + f1) * 0.5,
+                    p: s.pos,
+                    v: s.vel,
+                    q: s.q,
+                });
+            }
+        }
+        tap.count += n as u64;
     }
 
     /// Lane `l`'s quaternion, rotor speeds and body airspeed.

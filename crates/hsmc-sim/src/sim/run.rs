@@ -5,10 +5,11 @@
 //! rows stay per lane in f64.
 
 use super::divergence::{runaway, state_limits, Divergence, DivergenceKind};
+use super::onboard::{Onboard, OnboardReport};
 use super::rigid::RigidPlant;
 use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
-use crate::config::{DivergenceConfig, PlantModel};
+use crate::config::{DivergenceConfig, EstimatorKind, PlantModel};
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::fleet::FleetDraw;
 use crate::noise::NoiseSources;
@@ -316,8 +317,24 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     let mut rigid = (cfg.plant.model == PlantModel::RigidBody).then(|| {
         let l = |l: usize| l.min(lanes - 1);
         let airframe = |i: usize| fleet[l(i)].airframe(cfg.airframe_for(&io[l(i)].plant));
-        RigidPlant::<L>::new(cfg, airframe, &x)
+        let plant = RigidPlant::<L>::new(cfg, airframe, &x);
+        match cfg.estimator.kind {
+            EstimatorKind::Paper => plant,
+            EstimatorKind::Imu => {
+                let per_period = (cfg.sensors.imu.rate * ts).round() as usize;
+                plant.with_imu(per_period, cfg.sensors.imu.lever_arm)
+            }
+        }
     });
+    // The IMU EKF per lane instead of the paper's EKF (validation asks for
+    // the rigid body).
+    let mut onboard: Vec<Onboard> = match cfg.estimator.kind {
+        EstimatorKind::Paper => Vec::new(),
+        EstimatorKind::Imu => (0..lanes)
+            .map(|l| Onboard::new(cfg, specs[l.min(specs.len() - 1)].seed, &x0_hat[l]))
+            .collect(),
+    };
+    let mut onboard_out = [None::<OnboardReport>; MAX_LANES];
     let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
     let mut y = [State::zeros(); MAX_LANES];
     let mut masks = [0 as ChannelMask; MAX_LANES];
@@ -341,7 +358,19 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
             t,
             report: &mut report,
         };
-        let x_ctrl = S::before_control(&mut est, &mut step)?;
+        let x_ctrl = if onboard.is_empty() {
+            S::before_control(&mut est, &mut step)?
+        } else {
+            for (l, o) in onboard.iter_mut().enumerate() {
+                let truth = rigid.as_ref().map_or(&[][..], |p| p.imu_truth(l));
+                let rep = o.period(truth);
+                if let Err(d) = estimate_finite(&rep.estimate, "update", t) {
+                    return Err(Stop::Diverged(vec![(l, d)]));
+                }
+                onboard_out[l] = Some(rep);
+            }
+            pack(|l| onboard_out[l].map_or(x0_hat[l], |r| r.estimate))
+        };
         let out = S::control(&mut controller, &x_ctrl, &r.cast::<L>());
         if !all_finite(out.u.as_slice()) {
             check(lanes, |l| {
@@ -365,7 +394,9 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                 io[l].actuator_faults.apply(t, &w, &cfg.rotors)
             };
         }
-        S::after_control(&mut est, &act.u, &mut step)?;
+        if onboard.is_empty() {
+            S::after_control(&mut est, &act.u, &mut step)?;
+        }
         for l in 0..lanes {
             let lane = |v: &L| v.lane(l);
             let x_l = lane_of(&x, l);
@@ -374,7 +405,7 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                 &LogRow {
                     t,
                     x: x_l,
-                    x_hat: lane_of(&est.ekf.x, l),
+                    x_hat: onboard_out[l].map_or_else(|| lane_of(&est.ekf.x, l), |r| r.estimate),
                     y: y[l],
                     reference: r,
                     attitude_ref: out.attitude_ref.each_ref().map(lane),
@@ -387,13 +418,13 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                     n_surfaces: out.surfaces.len,
                     s_top: out.top.as_ref().map(lane),
                     lyapunov: out.lyapunov.as_ref().map(lane),
-                    nis: report.nis.lane(l),
-                    nees: if first.nees {
+                    nis: onboard_out[l].map_or_else(|| report.nis.lane(l), |r| r.nis),
+                    nees: if first.nees && onboard.is_empty() {
                         est.ekf.lane(l).nees(&x_l)
                     } else {
                         None
                     },
-                    ekf_status: report.status[l],
+                    ekf_status: onboard_out[l].map_or(report.status[l], |r| r.status),
                     rigid: rigid.as_ref().map(|p| p.log(l)),
                 },
             );

@@ -1,0 +1,162 @@
+//! The error-state covariance of the onboard estimator: its propagation
+//! with the IMU and the scalar updates the aiding measurements make.
+//!
+//! Error state (15): δp, δv (world), δθ (body: R = R̂ Exp(δθ)), δb_g,
+//! δb_a. Continuous error dynamics (Solà, "Quaternion kinematics for the
+//! error-state Kalman filter", 2017, eq. 237 with the local attitude
+//! error):
+//!
+//! δṗ = δv, δv̇ = −R̂[f]× δθ − R̂ δb_a − R̂ n_a, δθ̇ = −[ω]× δθ − δb_g − n_g,
+//! δḃ_g = n_bg, δḃ_a = n_ba.
+
+use super::nav::quat_exp;
+use crate::rigid_body::rotation;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+
+/// The 15 × 15 error covariance.
+pub type Cov = SMatrix<f64, 15, 15>;
+/// An error-state vector, or one measurement's row of H.
+pub type Err15 = SVector<f64, 15>;
+
+/// Offsets of the error-state blocks.
+pub mod block {
+    pub const P: usize = 0;
+    pub const V: usize = 3;
+    pub const TH: usize = 6;
+    pub const BG: usize = 9;
+    pub const BA: usize = 12;
+}
+
+/// The cross-product matrix [a]×.
+pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+}
+
+/// The process noise of one IMU interval: white-noise densities of the
+/// gyro (rad/s/√Hz) and the accelerometer (m/s²/√Hz), and the densities of
+/// their bias random walks (rad/s/√s, m/s²/√s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProcessNoise {
+    pub gyro: f64,
+    pub accel: f64,
+    pub gyro_bias: f64,
+    pub accel_bias: f64,
+}
+
+/// P ← Φ P Φᵀ + Q_d for one interval `dt` with the attitude `q` at its
+/// start, bias-corrected rate `omega` and specific force `f`: Φ = I + F dt
+/// but for the attitude block, the exact Exp(−ω dt); Q_d = density² dt on
+/// each driven block (velocity, attitude, biases). Φ's blocks are applied
+/// one by one (it has 7 non-identity 3 × 3 blocks of 25), a tenth of the
+/// work of the dense product.
+pub fn propagate(
+    p: &mut Cov,
+    q: &[f64; 4],
+    omega: &Vector3<f64>,
+    f: &Vector3<f64>,
+    dt: f64,
+    n: &ProcessNoise,
+) {
+    use block::*;
+    let r = rotation(q);
+    let m_vth = -(r * skew(f)) * dt;
+    let m_vba = -r * dt;
+    let phi_th = rotation(&quat_exp(&(omega * dt))).transpose();
+    // A = Φ P, row blocks (the bias rows are unchanged).
+    let rows = |p: &Cov, i: usize| p.fixed_rows::<3>(i).into_owned();
+    let (pp, pv, pth, pbg, pba) = (
+        rows(p, P),
+        rows(p, V),
+        rows(p, TH),
+        rows(p, BG),
+        rows(p, BA),
+    );
+    p.fixed_rows_mut::<3>(P).copy_from(&(pp + pv * dt));
+    p.fixed_rows_mut::<3>(V)
+        .copy_from(&(pv + m_vth * pth + m_vba * pba));
+    p.fixed_rows_mut::<3>(TH)
+        .copy_from(&(phi_th * pth - pbg * dt));
+    // P' = A Φᵀ, column blocks.
+    let cols = |p: &Cov, i: usize| p.fixed_columns::<3>(i).into_owned();
+    let (cp, cv, cth, cbg, cba) = (
+        cols(p, P),
+        cols(p, V),
+        cols(p, TH),
+        cols(p, BG),
+        cols(p, BA),
+    );
+    p.fixed_columns_mut::<3>(P).copy_from(&(cp + cv * dt));
+    p.fixed_columns_mut::<3>(V)
+        .copy_from(&(cv + cth * m_vth.transpose() + cba * m_vba.transpose()));
+    p.fixed_columns_mut::<3>(TH)
+        .copy_from(&(cth * phi_th.transpose() - cbg * dt));
+    for (offset, density) in [
+        (V, n.accel),
+        (TH, n.gyro),
+        (BG, n.gyro_bias),
+        (BA, n.accel_bias),
+    ] {
+        let var = density * density * dt;
+        for i in 0..3 {
+            p[(offset + i, offset + i)] += var;
+        }
+    }
+}
+
+/// What one scalar update did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Scalar {
+    /// Innovation ν (after the components already fused of the same
+    /// measurement) and its variance S = H P Hᵀ + R.
+    pub innovation: f64,
+    pub variance: f64,
+    /// PX4's test ratio ν²/(gate² S); fused if at most 1.
+    pub test_ratio: f64,
+    pub fused: bool,
+}
+
+/// One scalar measurement with row `h`, innovation `nu` (measured minus
+/// predicted at the nominal state), variance `r` and gate `gate` (σ):
+/// the error estimate `dx` (of this measurement's earlier components)
+/// enters the innovation as ν − h·dx, and if the gate passes, `dx` and `p`
+/// are updated (P ← P − K (P h)ᵀ, then symmetrised). A variance S that is
+/// not positive fuses nothing.
+pub fn scalar_update(p: &mut Cov, dx: &mut Err15, h: &Err15, nu: f64, r: f64, gate: f64) -> Scalar {
+    let ph = *p * h;
+    let s = h.dot(&ph) + r;
+    let innovation = nu - h.dot(dx);
+    let test_ratio = innovation * innovation / (gate * gate * s);
+    let fused = s > 0.0 && s.is_finite() && test_ratio <= 1.0;
+    if fused {
+        let k = ph / s;
+        *dx += k * innovation;
+        *p -= k * ph.transpose();
+        let sym = (*p + p.transpose()) * 0.5;
+        *p = sym;
+    }
+    Scalar {
+        innovation,
+        variance: s,
+        test_ratio,
+        fused,
+    }
+}
+
+/// The unit row of the error state's component `i`.
+pub fn unit(i: usize) -> Err15 {
+    let mut h = Err15::zeros();
+    h[i] = 1.0;
+    h
+}
+
+/// The covariance after the attitude error `dth` was moved into the
+/// nominal attitude: the error is now about the new attitude,
+/// δθ⁺ = G δθ with G = I − [½ dth]× (Solà 2017, eq. 287), so the
+/// attitude rows and columns become G P Gᵀ.
+pub fn reset(p: &mut Cov, dth: &Vector3<f64>) {
+    let g = Matrix3::identity() - skew(&(dth * 0.5));
+    let rows = g * p.fixed_rows::<3>(block::TH);
+    p.fixed_rows_mut::<3>(block::TH).copy_from(&rows);
+    let cols = p.fixed_columns::<3>(block::TH) * g.transpose();
+    p.fixed_columns_mut::<3>(block::TH).copy_from(&cols);
+}

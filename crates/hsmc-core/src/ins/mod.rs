@@ -1,0 +1,468 @@
+//! The onboard estimator: an error-state EKF predicted with the IMU
+//! (15 error states: position, velocity, attitude as a quaternion with a
+//! 3-dimensional error, gyro bias, accelerometer bias) and corrected by
+//! aiding measurements that arrive late and at their own rates.
+//!
+//! Late measurements are fused at the time they were taken by PX4 EKF2's
+//! delayed horizon (`EKF/estimator_interface.cpp`): the filter runs
+//! `horizon` seconds behind the newest IMU sample, consuming the buffered
+//! samples and fusing each measurement when the horizon reaches its time;
+//! the output is the delayed state carried forward through the buffered
+//! samples. PX4 carries it with a complementary output predictor; here
+//! the mean is re-propagated exactly after each fusion (a strapdown step
+//! is a few hundred flops and fusions are at most a few hundred a second),
+//! and between fusions the output advances with each new sample, which
+//! equals that re-propagation. A rolled-back filter would re-propagate the
+//! covariance too, at 15³ per buffered sample.
+//!
+//! No allocation, no panic: samples that are not finite, out of order or
+//! older than the horizon are refused and counted ([`InsStats`]).
+
+pub mod filter;
+pub mod imu;
+pub mod nav;
+
+use filter::{block, scalar_update, unit, Cov, Err15, ProcessNoise};
+use nalgebra::Vector3;
+use nav::{quat_conj, quat_log, quat_mul, wrap_pi};
+pub use nav::{ImuSample, Nav};
+
+/// The aiding measurement kinds, each with its own gate and counters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AidKind {
+    Position = 0,
+    Velocity = 1,
+    Attitude = 2,
+    Height = 3,
+    Heading = 4,
+    /// The constant-position pseudo-measurement (no position aid).
+    FakePosition = 5,
+}
+
+/// How many [`AidKind`]s there are.
+pub const AID_KINDS: usize = 6;
+
+/// One aiding measurement, at the time it was taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Aid {
+    /// World position (m) with its per-axis σ (m).
+    Position { p: [f64; 3], sigma: [f64; 3] },
+    /// World velocity (m/s) with its per-axis σ.
+    Velocity { v: [f64; 3], sigma: [f64; 3] },
+    /// Attitude (w, x, y, z), body to world, with its per-axis σ (rad).
+    Attitude { q: [f64; 4], sigma: f64 },
+    /// Height (m) with its σ.
+    Height { z: f64, sigma: f64 },
+    /// The magnetic field in the body frame (any unit), fused as a heading
+    /// (PX4's `EKF2_MAG_TYPE` heading) with its σ (rad).
+    Magnetometer { m: [f64; 3], sigma: f64 },
+}
+
+impl Aid {
+    pub fn kind(&self) -> AidKind {
+        match self {
+            Aid::Position { .. } => AidKind::Position,
+            Aid::Velocity { .. } => AidKind::Velocity,
+            Aid::Attitude { .. } => AidKind::Attitude,
+            Aid::Height { .. } => AidKind::Height,
+            Aid::Magnetometer { .. } => AidKind::Heading,
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        let ok = |v: &[f64]| v.iter().all(|c| c.is_finite());
+        match self {
+            Aid::Position { p, sigma } => ok(p) && ok(sigma),
+            Aid::Velocity { v, sigma } => ok(v) && ok(sigma),
+            Aid::Attitude { q, sigma } => ok(q) && sigma.is_finite(),
+            Aid::Height { z, sigma } => z.is_finite() && sigma.is_finite(),
+            Aid::Magnetometer { m, sigma } => ok(m) && sigma.is_finite(),
+        }
+    }
+}
+
+/// A measurement with the time it was taken (its time of validity).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aiding {
+    pub t: f64,
+    pub aid: Aid,
+}
+
+/// The estimator's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InsConfig {
+    /// The IMU noise the filter assumes.
+    pub noise: ProcessNoise,
+    /// Initial σ of position (m), velocity (m/s), attitude (rad), gyro
+    /// bias (rad/s) and accelerometer bias (m/s²).
+    pub initial_sigma: [f64; 5],
+    /// Gravity (m/s²).
+    pub gravity: f64,
+    /// How far behind the newest IMU sample the filter runs (s): at least
+    /// the longest delay of the measurements it is to fuse in time.
+    pub horizon: f64,
+    /// Innovation gate per [`AidKind`] (σ): a component is fused when
+    /// ν²/(gate² S) ≤ 1.
+    pub gates: [f64; AID_KINDS],
+    /// σ of the constant-position pseudo-measurement (m), fused at each
+    /// delayed step while no position has been fused for `no_aid_timeout`
+    /// seconds; 0 turns it off.
+    pub no_aid_sigma: f64,
+    pub no_aid_timeout: f64,
+    /// Magnetic declination: the azimuth of the horizontal field from the
+    /// world x axis, counter-clockwise about z (rad).
+    pub declination: f64,
+}
+
+/// What the estimator has done since it started.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct InsStats {
+    pub imu_samples: u64,
+    /// IMU samples refused: not finite, or not later than the previous.
+    pub imu_refused: u64,
+    /// Components fused and rejected by their gate, per [`AidKind`].
+    pub fused: [u64; AID_KINDS],
+    pub rejected: [u64; AID_KINDS],
+    /// ν²/S summed over every component (fused or rejected), per kind.
+    pub nis: [f64; AID_KINDS],
+    /// Measurements refused: taken before the delayed horizon (too late).
+    pub late: u64,
+    /// Measurements refused: not finite, or the buffer full.
+    pub refused: u64,
+}
+
+/// Why a sample or measurement was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Refusal {
+    NotFinite,
+    OutOfOrder,
+    TooLate,
+    BufferFull,
+}
+
+/// The running sums of the normalized innovations squared ν²/S.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct NisSum {
+    pub sum: f64,
+    pub count: u32,
+}
+
+/// The estimator with room for `B` buffered IMU samples and `M` pending
+/// measurements.
+#[derive(Clone, Debug)]
+pub struct Ins<const B: usize = 256, const M: usize = 32> {
+    cfg: InsConfig,
+    /// The state and covariance at the delayed horizon `t_delayed`.
+    nav: Nav,
+    p: Cov,
+    t_delayed: f64,
+    /// IMU samples newer than the horizon, with their intervals.
+    imu: [(ImuSample, f64); B],
+    imu_head: usize,
+    imu_len: usize,
+    t_imu: f64,
+    /// Measurements not yet fused, sorted by time.
+    aids: [Aiding; M],
+    aids_len: usize,
+    /// The state at the newest IMU sample, and its bias-corrected rate.
+    out: Nav,
+    out_omega: Vector3<f64>,
+    /// When a position was last fused, and where the pseudo-measurement
+    /// holds the vehicle.
+    last_position: f64,
+    hold: Vector3<f64>,
+    stats: InsStats,
+    nis: NisSum,
+}
+
+impl<const B: usize, const M: usize> Ins<B, M> {
+    /// The estimator at `nav` at time `t`, with the configured initial σ.
+    pub fn new(cfg: InsConfig, nav: Nav, t: f64) -> Self {
+        const { assert!(B > 0 && M > 0) };
+        let mut p = Cov::zeros();
+        for (b, s) in cfg.initial_sigma.iter().enumerate() {
+            for i in 0..3 {
+                p[(3 * b + i, 3 * b + i)] = s * s;
+            }
+        }
+        Self {
+            cfg,
+            nav,
+            p,
+            t_delayed: t,
+            imu: [(ImuSample::default(), 0.0); B],
+            imu_head: 0,
+            imu_len: 0,
+            t_imu: t,
+            aids: [Aiding {
+                t: 0.0,
+                aid: Aid::Height { z: 0.0, sigma: 1.0 },
+            }; M],
+            aids_len: 0,
+            out: nav,
+            out_omega: Vector3::zeros(),
+            last_position: t,
+            hold: nav.p,
+            stats: InsStats::default(),
+            nis: NisSum::default(),
+        }
+    }
+
+    /// Levelled from a resting accelerometer reading `accel` (roll and
+    /// pitch from gravity) and, if given, the body-frame magnetic field
+    /// `mag` (yaw), at position `p`: the start of a replay.
+    pub fn aligned(cfg: InsConfig, accel: &[f64; 3], mag: Option<&[f64; 3]>, t: f64) -> Self {
+        let [ax, ay, az] = *accel;
+        let roll = libm::atan2(ay, az);
+        let pitch = libm::atan2(-ax, libm::sqrt(ay * ay + az * az));
+        let mut e = crate::State::zeros();
+        e[crate::idx::PHI] = roll;
+        e[crate::idx::THETA] = pitch;
+        let mut nav = Nav::from_euler(&e);
+        if let Some(m) = mag {
+            let w = nav.rotation() * Vector3::from(*m);
+            e[crate::idx::PSI] = wrap_pi(libm::atan2(w.y, w.x) - cfg.declination);
+            nav = Nav::from_euler(&e);
+        }
+        Self::new(cfg, nav, t)
+    }
+
+    /// Takes the IMU sample `s` (its interval ends at `s.t`, after the
+    /// previous sample's) and moves the horizon on, fusing what it reaches.
+    pub fn push_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+        if !s.is_finite() {
+            self.stats.imu_refused += 1;
+            return Err(Refusal::NotFinite);
+        }
+        if s.t <= self.t_imu {
+            self.stats.imu_refused += 1;
+            return Err(Refusal::OutOfOrder);
+        }
+        let dt = s.t - self.t_imu;
+        self.t_imu = s.t;
+        self.stats.imu_samples += 1;
+        if self.imu_len == B {
+            // The horizon is longer than the buffer holds: run it early.
+            self.consume_oldest();
+        }
+        self.imu[(self.imu_head + self.imu_len) % B] = (*s, dt);
+        self.imu_len += 1;
+        let (omega, f) = self.corrected(s, &self.out);
+        self.out.propagate(&omega, &f, dt, self.cfg.gravity);
+        self.out_omega = omega;
+        let mut fused = false;
+        while self.imu_len > 0
+            && self.imu[self.imu_head].0.t <= self.t_imu - self.cfg.horizon + LATE_TOLERANCE
+        {
+            fused |= self.consume_oldest();
+        }
+        if fused {
+            self.repropagate();
+        }
+        Ok(())
+    }
+
+    /// Takes a measurement: fused when the horizon reaches its time, at
+    /// once if the horizon is there already; refused if it was taken
+    /// before the horizon.
+    pub fn push_aiding(&mut self, a: &Aiding) -> Result<(), Refusal> {
+        if !a.t.is_finite() || !a.aid.is_finite() {
+            self.stats.refused += 1;
+            return Err(Refusal::NotFinite);
+        }
+        if a.t < self.t_delayed - LATE_TOLERANCE {
+            self.stats.late += 1;
+            return Err(Refusal::TooLate);
+        }
+        if a.t <= self.t_delayed {
+            self.fuse(&a.aid);
+            self.repropagate();
+            return Ok(());
+        }
+        if self.aids_len == M {
+            self.stats.refused += 1;
+            return Err(Refusal::BufferFull);
+        }
+        // Sorted insertion; equal times keep their arrival order.
+        let mut i = self.aids_len;
+        while i > 0 && self.aids[i - 1].t > a.t {
+            self.aids[i] = self.aids[i - 1];
+            i -= 1;
+        }
+        self.aids[i] = *a;
+        self.aids_len += 1;
+        Ok(())
+    }
+
+    /// The 12 Euler quantities the controllers take, at the newest sample.
+    pub fn estimate(&self) -> crate::State {
+        self.out.euler_state(&self.out_omega)
+    }
+
+    /// The state at the newest IMU sample.
+    pub fn output(&self) -> &Nav {
+        &self.out
+    }
+
+    /// The state and covariance at the delayed horizon, and its time.
+    pub fn delayed(&self) -> (&Nav, &Cov, f64) {
+        (&self.nav, &self.p, self.t_delayed)
+    }
+
+    pub fn stats(&self) -> &InsStats {
+        &self.stats
+    }
+
+    /// The sums of ν²/S since the last call, cleared.
+    pub fn take_nis(&mut self) -> NisSum {
+        core::mem::take(&mut self.nis)
+    }
+
+    /// The sample's rate and specific force without the estimated biases.
+    fn corrected(&self, s: &ImuSample, nav: &Nav) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            Vector3::from(s.gyro) - nav.bg,
+            Vector3::from(s.accel) - nav.ba,
+        )
+    }
+
+    /// Predicts the delayed state with the oldest buffered sample and
+    /// fuses what the horizon reaches; whether anything was fused.
+    fn consume_oldest(&mut self) -> bool {
+        let (s, dt) = self.imu[self.imu_head];
+        self.imu_head = (self.imu_head + 1) % B;
+        self.imu_len -= 1;
+        let (omega, f) = self.corrected(&s, &self.nav);
+        filter::propagate(&mut self.p, &self.nav.q, &omega, &f, dt, &self.cfg.noise);
+        self.nav.propagate(&omega, &f, dt, self.cfg.gravity);
+        self.t_delayed = s.t;
+        let mut fused = false;
+        let mut n = 0;
+        while n < self.aids_len && self.aids[n].t <= self.t_delayed {
+            n += 1;
+        }
+        for i in 0..n {
+            let aid = self.aids[i].aid;
+            self.fuse(&aid);
+            fused = true;
+        }
+        self.aids.copy_within(n..self.aids_len, 0);
+        self.aids_len -= n;
+        let timeout = self.cfg.no_aid_timeout;
+        if self.cfg.no_aid_sigma > 0.0 && self.t_delayed - self.last_position >= timeout {
+            let s = self.cfg.no_aid_sigma;
+            self.fuse_position(self.hold, [s; 3], AidKind::FakePosition);
+            fused = true;
+        }
+        fused
+    }
+
+    /// The output: the delayed state carried through the buffered samples.
+    fn repropagate(&mut self) {
+        let mut out = self.nav;
+        let mut omega = self.out_omega;
+        for k in 0..self.imu_len {
+            let (s, dt) = self.imu[(self.imu_head + k) % B];
+            let (w, f) = self.corrected(&s, &out);
+            out.propagate(&w, &f, dt, self.cfg.gravity);
+            omega = w;
+        }
+        if self.imu_len == 0 {
+            omega = self.out_omega + self.out.bg - self.nav.bg;
+        }
+        self.out = out;
+        self.out_omega = omega;
+    }
+
+    fn fuse(&mut self, aid: &Aid) {
+        match *aid {
+            Aid::Position { p, sigma } => {
+                self.fuse_position(Vector3::from(p), sigma, AidKind::Position);
+                self.last_position = self.t_delayed;
+                self.hold = self.nav.p;
+            }
+            Aid::Velocity { v, sigma } => {
+                let nu = Vector3::from(v) - self.nav.v;
+                self.fuse_axes(block::V, &nu, &sigma, AidKind::Velocity);
+            }
+            Aid::Attitude { q, sigma } => {
+                let nu = quat_log(&quat_mul(&quat_conj(&self.nav.q), &q));
+                self.fuse_axes(block::TH, &nu, &[sigma; 3], AidKind::Attitude);
+            }
+            Aid::Height { z, sigma } => {
+                let nu = Vector3::new(0.0, 0.0, z - self.nav.p.z);
+                self.fuse_rows(&[(unit(block::P + 2), nu.z, sigma)], AidKind::Height);
+            }
+            Aid::Magnetometer { m, sigma } => {
+                // The heading of the field levelled by the estimate,
+                // w = R̂ m: ν = declination − atan2(w_y, w_x). Its row is the
+                // exact derivative along R = R̂ Exp(δθ): w moves by
+                // −R̂[m]× δθ, so a tilt error moves the heading too (the
+                // field's vertical part tips into the horizontal).
+                let r = self.nav.rotation();
+                let mb = Vector3::from(m);
+                let w = r * mb;
+                let n = w.x * w.x + w.y * w.y;
+                if n <= 0.0 {
+                    return;
+                }
+                let nu = wrap_pi(self.cfg.declination - libm::atan2(w.y, w.x));
+                // The row at the prediction: the field at the declination,
+                // with the measurement's own horizontal and vertical size.
+                let (sd, cd) = libm::sincos(self.cfg.declination);
+                let hm = libm::sqrt(n);
+                let wp = Vector3::new(hm * cd, hm * sd, w.z);
+                let daz = Vector3::new(-wp.y / n, wp.x / n, 0.0);
+                let row = -(daz.transpose() * r * filter::skew(&(r.transpose() * wp)));
+                let mut h = Err15::zeros();
+                for i in 0..3 {
+                    h[block::TH + i] = row[i];
+                }
+                self.fuse_rows(&[(h, nu, sigma)], AidKind::Heading);
+            }
+        }
+    }
+
+    fn fuse_position(&mut self, p: Vector3<f64>, sigma: [f64; 3], kind: AidKind) {
+        let nu = p - self.nav.p;
+        self.fuse_axes(block::P, &nu, &sigma, kind);
+    }
+
+    fn fuse_axes(&mut self, offset: usize, nu: &Vector3<f64>, sigma: &[f64; 3], kind: AidKind) {
+        let rows = [0, 1, 2].map(|i| (unit(offset + i), nu[i], sigma[i]));
+        self.fuse_rows(&rows, kind);
+    }
+
+    /// Fuses the components (row, innovation at the nominal state, σ) of
+    /// one measurement one after another, each through its gate, then
+    /// injects the error estimate into the nominal state.
+    fn fuse_rows(&mut self, rows: &[(Err15, f64, f64)], kind: AidKind) {
+        let gate = self.cfg.gates[kind as usize];
+        let mut dx = Err15::zeros();
+        for (h, nu, sigma) in rows {
+            let s = scalar_update(&mut self.p, &mut dx, h, *nu, sigma * sigma, gate);
+            let nis = s.innovation * s.innovation / s.variance;
+            self.stats.nis[kind as usize] += nis;
+            self.nis.sum += nis;
+            self.nis.count += 1;
+            if s.fused {
+                self.stats.fused[kind as usize] += 1;
+            } else {
+                self.stats.rejected[kind as usize] += 1;
+            }
+        }
+        let before = self.nav;
+        self.nav.inject(&dx);
+        filter::reset(&mut self.p, &dx.fixed_rows::<3>(block::TH).into_owned());
+        if !self.nav.is_finite() {
+            self.nav = before;
+        }
+    }
+}
+
+/// How far before the horizon a measurement may have been taken and still
+/// be fused (s): rounding in the callers' clocks, not real lateness.
+pub const LATE_TOLERANCE: f64 = 1e-9;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,390 @@
+//! `[sensors]` and `[estimator]`: the sensors a flight carries and the
+//! estimator that reads them. Defaults and their sources are in
+//! docs/sensors.md.
+
+use crate::config::{invalid, non_negative, positive, ConfigError};
+use serde::{Deserialize, Serialize};
+
+/// The most IMU samples the estimator buffers (`hsmc_core::ins::Ins`'s
+/// default): the horizon times the IMU rate stays below it.
+pub const IMU_BUFFER: usize = 256;
+
+/// `sensors.suite`: which sensors fly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum SensorSuite {
+    /// The paper's measurement of the whole state (C = I, `[ekf]` and
+    /// `[noise]`).
+    #[default]
+    Paper,
+    /// IMU and motion capture (position and attitude): the lab.
+    Mocap,
+    /// IMU, GPS (position and velocity), barometer and magnetometer:
+    /// outdoors.
+    Gps,
+}
+
+impl SensorSuite {
+    pub fn name(self) -> &'static str {
+        match self {
+            SensorSuite::Paper => "paper",
+            SensorSuite::Mocap => "mocap",
+            SensorSuite::Gps => "gps",
+        }
+    }
+}
+
+/// `estimator.kind`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum EstimatorKind {
+    /// The paper's 12-state EKF on the C = I measurement (`[ekf]`).
+    #[default]
+    Paper,
+    /// The error-state EKF predicted with the IMU (`hsmc_core::ins`).
+    Imu,
+}
+
+impl EstimatorKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            EstimatorKind::Paper => "paper",
+            EstimatorKind::Imu => "imu",
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorsConfig {
+    pub suite: SensorSuite,
+    pub imu: ImuConfig,
+    pub mocap: MocapConfig,
+    pub gps: GpsConfig,
+    pub baro: BaroConfig,
+    pub mag: MagConfig,
+}
+
+impl SensorsConfig {
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// Checks the sensors and the estimator `e` for a control period `ts`
+    /// on a plant that is (`rigid`) or is not the rigid body.
+    pub fn validate(&self, e: &EstimatorConfig, ts: f64, rigid: bool) -> Result<(), ConfigError> {
+        match (self.suite, e.kind) {
+            (SensorSuite::Paper, EstimatorKind::Paper) => return Ok(()),
+            (SensorSuite::Paper, EstimatorKind::Imu) => {
+                return Err(invalid(
+                    "estimator.kind",
+                    "\"imu\" needs sensors.suite = \"mocap\" or \"gps\" (--sensors): the paper's suite has no IMU".into(),
+                ))
+            }
+            (s, EstimatorKind::Paper) => {
+                return Err(invalid(
+                    "sensors.suite",
+                    format!("\"{}\" needs estimator.kind = \"imu\" (--estimator imu): the paper's EKF measures the whole state", s.name()),
+                ))
+            }
+            _ => {}
+        }
+        if !rigid {
+            return Err(invalid(
+                "estimator.kind",
+                "\"imu\" needs plant.model = \"rigid-body\" (--plant rigid-body): the IMU reads the rigid body's specific force".into(),
+            ));
+        }
+        let i = &self.imu;
+        positive("sensors.imu.rate", i.rate)?;
+        let per_period = i.rate * ts;
+        if per_period < 0.999 || (per_period - per_period.round()).abs() > 1e-6 {
+            return Err(invalid(
+                "sensors.imu.rate",
+                format!("must be a whole multiple of the control rate 1/simulation.ts = {} Hz (got {} Hz)", 1.0 / ts, i.rate),
+            ));
+        }
+        for (name, v) in [
+            ("sensors.imu.gyro_noise", i.gyro_noise),
+            ("sensors.imu.accel_noise", i.accel_noise),
+            ("sensors.imu.gyro_bias_walk", i.gyro_bias_walk),
+            ("sensors.imu.accel_bias_walk", i.accel_bias_walk),
+            ("sensors.imu.gyro_turn_on", i.gyro_turn_on),
+            ("sensors.imu.accel_turn_on", i.accel_turn_on),
+            ("sensors.imu.gyro_range", i.gyro_range),
+            ("sensors.imu.accel_range", i.accel_range),
+            ("sensors.imu.gyro_lsb", i.gyro_lsb),
+            ("sensors.imu.accel_lsb", i.accel_lsb),
+            ("sensors.mocap.delay", self.mocap.delay),
+            ("sensors.mocap.position_noise", self.mocap.position_noise),
+            ("sensors.mocap.attitude_noise", self.mocap.attitude_noise),
+            ("sensors.gps.delay", self.gps.delay),
+            ("sensors.gps.velocity_noise", self.gps.velocity_noise),
+            ("sensors.baro.delay", self.baro.delay),
+            ("sensors.baro.noise", self.baro.noise),
+            ("sensors.baro.drift", self.baro.drift),
+            ("sensors.mag.delay", self.mag.delay),
+            ("sensors.mag.noise", self.mag.noise),
+            ("estimator.no_aid_noise", e.no_aid_noise),
+        ] {
+            non_negative(name, v)?;
+        }
+        for (k, v) in i.lever_arm.iter().enumerate() {
+            crate::config::finite(&format!("sensors.imu.lever_arm[{k}]"), *v)?;
+        }
+        for (k, v) in self.gps.position_noise.iter().enumerate() {
+            non_negative(&format!("sensors.gps.position_noise[{k}]"), *v)?;
+        }
+        for (name, v) in [
+            ("sensors.mocap.rate", self.mocap.rate),
+            ("sensors.gps.rate", self.gps.rate),
+            ("sensors.baro.rate", self.baro.rate),
+            ("sensors.mag.rate", self.mag.rate),
+            ("estimator.no_aid_timeout", e.no_aid_timeout),
+            ("estimator.gates.position", e.gates.position),
+            ("estimator.gates.velocity", e.gates.velocity),
+            ("estimator.gates.attitude", e.gates.attitude),
+            ("estimator.gates.height", e.gates.height),
+            ("estimator.gates.heading", e.gates.heading),
+        ] {
+            positive(name, v)?;
+        }
+        for (k, v) in e.imu_noise.iter().flatten().enumerate() {
+            non_negative(&format!("estimator.imu_noise[{k}]"), *v)?;
+        }
+        for (k, v) in e.initial_sigma.iter().enumerate() {
+            positive(&format!("estimator.initial_sigma[{k}]"), *v)?;
+        }
+        if self.suite == SensorSuite::Gps && self.mag.field[0].hypot(self.mag.field[1]) <= 0.0 {
+            return Err(invalid(
+                "sensors.mag.field",
+                "needs a horizontal component: a vertical field gives no heading".into(),
+            ));
+        }
+        let samples = self.longest_delay() * i.rate;
+        if e.delayed_fusion && samples >= (IMU_BUFFER - 1) as f64 {
+            return Err(invalid(
+                "sensors",
+                format!("the longest delay ({} s) at sensors.imu.rate = {} Hz is {samples:.0} IMU samples; the estimator buffers {}", self.longest_delay(), i.rate, IMU_BUFFER - 1),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The longest delay of the suite's aiding sensors (s).
+    pub fn longest_delay(&self) -> f64 {
+        match self.suite {
+            SensorSuite::Paper => 0.0,
+            SensorSuite::Mocap => self.mocap.delay,
+            SensorSuite::Gps => self.gps.delay.max(self.baro.delay).max(self.mag.delay),
+        }
+    }
+}
+
+/// `[sensors.imu]`. Densities: the white noise's σ per sample is
+/// density·√rate; the bias walks by density·√dt per sample.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImuConfig {
+    /// Sample rate (Hz), a whole multiple of the control rate.
+    pub rate: f64,
+    /// Gyro white-noise density (rad/s/√Hz).
+    pub gyro_noise: f64,
+    /// Accelerometer white-noise density (m/s²/√Hz).
+    pub accel_noise: f64,
+    /// Gyro bias random-walk density (rad/s/√s).
+    pub gyro_bias_walk: f64,
+    /// Accelerometer bias random-walk density (m/s²/√s).
+    pub accel_bias_walk: f64,
+    /// σ of the bias drawn at power-on, per axis (rad/s, m/s²).
+    pub gyro_turn_on: f64,
+    pub accel_turn_on: f64,
+    /// Full-scale range (rad/s, m/s²; 0: none).
+    pub gyro_range: f64,
+    pub accel_range: f64,
+    /// Quantisation step (rad/s, m/s²; 0: none).
+    pub gyro_lsb: f64,
+    pub accel_lsb: f64,
+    /// Position of the IMU in the body frame from the centre of mass (m).
+    pub lever_arm: [f64; 3],
+}
+
+impl Default for ImuConfig {
+    fn default() -> Self {
+        Self {
+            rate: 500.0,
+            gyro_noise: 1.5e-3,
+            accel_noise: 3.5e-2,
+            gyro_bias_walk: 1e-4,
+            accel_bias_walk: 3e-4,
+            gyro_turn_on: 0.01,
+            accel_turn_on: 0.05,
+            gyro_range: 34.9,
+            accel_range: 156.9,
+            gyro_lsb: 0.0,
+            accel_lsb: 0.0,
+            lever_arm: [0.0; 3],
+        }
+    }
+}
+
+/// `[sensors.mocap]`: position and attitude.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MocapConfig {
+    pub rate: f64,
+    /// From the time a pose is taken to when the estimator has it (s).
+    pub delay: f64,
+    /// σ per axis (m, rad).
+    pub position_noise: f64,
+    pub attitude_noise: f64,
+}
+
+impl Default for MocapConfig {
+    fn default() -> Self {
+        Self {
+            rate: 100.0,
+            delay: 0.02,
+            position_noise: 1e-3,
+            attitude_noise: 5e-3,
+        }
+    }
+}
+
+/// `[sensors.gps]`: position and velocity.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GpsConfig {
+    pub rate: f64,
+    pub delay: f64,
+    /// σ of x, y, z (m) and of each velocity axis (m/s).
+    pub position_noise: [f64; 3],
+    pub velocity_noise: f64,
+}
+
+impl Default for GpsConfig {
+    fn default() -> Self {
+        Self {
+            rate: 10.0,
+            delay: 0.11,
+            position_noise: [0.5, 0.5, 0.75],
+            velocity_noise: 0.3,
+        }
+    }
+}
+
+/// `[sensors.baro]`: height, with a slow random-walk drift.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BaroConfig {
+    pub rate: f64,
+    pub delay: f64,
+    /// σ (m).
+    pub noise: f64,
+    /// Drift density (m/√s).
+    pub drift: f64,
+}
+
+impl Default for BaroConfig {
+    fn default() -> Self {
+        Self {
+            rate: 50.0,
+            delay: 0.0,
+            noise: 0.5,
+            drift: 0.005,
+        }
+    }
+}
+
+/// `[sensors.mag]`: the earth's field in the body frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MagConfig {
+    pub rate: f64,
+    pub delay: f64,
+    /// σ per axis (gauss).
+    pub noise: f64,
+    /// The field in the world frame (gauss): its azimuth is the estimator's
+    /// declination.
+    pub field: [f64; 3],
+}
+
+impl Default for MagConfig {
+    fn default() -> Self {
+        Self {
+            rate: 50.0,
+            delay: 0.0,
+            noise: 0.01,
+            field: [0.21, 0.0, -0.43],
+        }
+    }
+}
+
+/// `[estimator]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    pub kind: EstimatorKind,
+    /// Fuse late measurements at the time they were taken (the delayed
+    /// horizon); false fuses each as if taken when it arrives.
+    pub delayed_fusion: bool,
+    /// Innovation gates (σ).
+    pub gates: GatesConfig,
+    /// σ of the constant-position pseudo-measurement (m) once no position
+    /// has been fused for `no_aid_timeout` s (0: off).
+    pub no_aid_noise: f64,
+    pub no_aid_timeout: f64,
+    /// Initial σ of position (m), velocity (m/s) and attitude (rad); the
+    /// biases start at the IMU's turn-on σ.
+    pub initial_sigma: [f64; 3],
+    /// The IMU noise the filter assumes, as `[sensors.imu]`'s densities
+    /// (gyro, accelerometer, gyro bias walk, accelerometer bias walk);
+    /// absent: the IMU's own.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imu_noise: Option<[f64; 4]>,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            kind: EstimatorKind::Paper,
+            delayed_fusion: true,
+            gates: GatesConfig::default(),
+            no_aid_noise: 10.0,
+            no_aid_timeout: 1.0,
+            initial_sigma: [0.1, 0.1, 0.05],
+            imu_noise: None,
+        }
+    }
+}
+
+impl EstimatorConfig {
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// `[estimator.gates]`, in σ.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GatesConfig {
+    pub position: f64,
+    pub velocity: f64,
+    pub attitude: f64,
+    pub height: f64,
+    pub heading: f64,
+}
+
+impl Default for GatesConfig {
+    fn default() -> Self {
+        Self {
+            position: 5.0,
+            velocity: 5.0,
+            attitude: 5.0,
+            height: 5.0,
+            heading: 3.0,
+        }
+    }
+}

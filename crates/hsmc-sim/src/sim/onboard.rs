@@ -1,0 +1,137 @@
+//! The onboard estimator stage (`[estimator] kind = "imu"`): per lane, the
+//! IMU and the suite's aiding sensors read the rigid body's motion at the
+//! IMU rate, and the IMU EKF (`hsmc_core::ins`) turns them into the
+//! 12-state estimate the controller takes. It runs in f64 per lane at
+//! every lane width, so lanes equal scalar runs.
+
+use crate::config::Config;
+use crate::sensors::{AidingSensors, Imu, Truth};
+use hsmc_core::estimator::UpdateStatus;
+use hsmc_core::ins::filter::ProcessNoise;
+use hsmc_core::ins::{AidKind, Ins, InsConfig, Nav, NisSum, AID_KINDS};
+use hsmc_core::State;
+
+/// The estimator settings `cfg` gives: the IMU noise it flies with, the
+/// gates, and the horizon of the suite's longest delay (0 without delayed
+/// fusion: each measurement is then fused as it arrives).
+pub fn ins_config(cfg: &Config) -> InsConfig {
+    let s = &cfg.sensors;
+    let e = &cfg.estimator;
+    let g = &e.gates;
+    let mut gates = [0.0; AID_KINDS];
+    gates[AidKind::Position as usize] = g.position;
+    gates[AidKind::Velocity as usize] = g.velocity;
+    gates[AidKind::Attitude as usize] = g.attitude;
+    gates[AidKind::Height as usize] = g.height;
+    gates[AidKind::Heading as usize] = g.heading;
+    gates[AidKind::FakePosition as usize] = g.position;
+    let has_position = s.suite != crate::sensors::SensorSuite::Paper;
+    InsConfig {
+        noise: {
+            let i = &s.imu;
+            let [gyro, accel, gyro_bias, accel_bias] = e.imu_noise.unwrap_or([
+                i.gyro_noise,
+                i.accel_noise,
+                i.gyro_bias_walk,
+                i.accel_bias_walk,
+            ]);
+            ProcessNoise {
+                gyro,
+                accel,
+                gyro_bias,
+                accel_bias,
+            }
+        },
+        initial_sigma: [
+            e.initial_sigma[0],
+            e.initial_sigma[1],
+            e.initial_sigma[2],
+            s.imu.gyro_turn_on,
+            s.imu.accel_turn_on,
+        ],
+        gravity: cfg.vehicle.gravity,
+        horizon: if e.delayed_fusion {
+            s.longest_delay()
+        } else {
+            0.0
+        },
+        gates,
+        no_aid_sigma: if has_position { e.no_aid_noise } else { 0.0 },
+        no_aid_timeout: e.no_aid_timeout,
+        declination: s.mag.declination(),
+    }
+}
+
+/// One lane's sensors and estimator.
+pub struct Onboard {
+    pub ins: Ins,
+    pub imu: Imu,
+    pub aiding: AidingSensors,
+    /// ν²/S summed over every component fused since the start.
+    pub nis_total: NisSum,
+    imu_dt: f64,
+    fused: u64,
+    rejected: u64,
+}
+
+/// What a period of the onboard estimator gave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OnboardReport {
+    pub estimate: State,
+    /// Mean ν²/S of the period's fused components (0 if none).
+    pub nis: f64,
+    pub status: UpdateStatus,
+}
+
+impl Onboard {
+    /// The sensors of flight `seed`, the estimate starting at `x0_hat`.
+    pub fn new(cfg: &Config, seed: u64, x0_hat: &State) -> Self {
+        Self {
+            ins: Ins::new(ins_config(cfg), Nav::from_euler(x0_hat), 0.0),
+            imu: Imu::new(&cfg.sensors.imu, seed),
+            aiding: AidingSensors::new(&cfg.sensors, cfg.estimator.delayed_fusion, seed),
+            nis_total: NisSum::default(),
+            imu_dt: 1.0 / cfg.sensors.imu.rate,
+            fused: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Reads the period's true motion `truth` (sample by sample) and
+    /// returns the estimate at its end.
+    pub fn period(&mut self, truth: &[Truth]) -> OnboardReport {
+        let dt = self.imu_dt;
+        for x in truth {
+            let m = self.imu.sample(x);
+            // Refusals are counted in the estimator's statistics.
+            let _ = self.ins.push_imu(&m);
+            self.aiding.observe(x, dt);
+            while let Some(a) = self.aiding.arrived(x.t) {
+                let _ = self.ins.push_aiding(&a);
+            }
+        }
+        let nis = self.ins.take_nis();
+        self.nis_total.sum += nis.sum;
+        self.nis_total.count += nis.count;
+        let st = self.ins.stats();
+        let fused: u64 = st.fused.iter().sum();
+        let rejected: u64 = st.rejected.iter().sum();
+        let status = if rejected > self.rejected {
+            UpdateStatus::Rejected
+        } else if fused > self.fused {
+            UpdateStatus::Updated
+        } else {
+            UpdateStatus::Predicted
+        };
+        (self.fused, self.rejected) = (fused, rejected);
+        OnboardReport {
+            estimate: self.ins.estimate(),
+            nis: if nis.count > 0 {
+                nis.sum / nis.count as f64
+            } else {
+                0.0
+            },
+            status,
+        }
+    }
+}

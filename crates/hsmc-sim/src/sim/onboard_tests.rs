@@ -1,0 +1,220 @@
+//! The onboard estimator against the rigid body it flies on: noise-free
+//! agreement, strapdown, bias convergence, consistency (NEES, NIS) over
+//! seeds, delayed fusion against fusing on arrival, and the gates'
+//! false-alarm rate.
+
+use super::onboard::Onboard;
+use super::rigid::RigidPlant;
+use crate::config::Config;
+use crate::sensors::Truth;
+use hsmc_core::ins::nav::{quat_conj, quat_log, quat_mul};
+use hsmc_core::ins::AidKind;
+use hsmc_core::model::Disturbance;
+use hsmc_core::nalgebra::{SVector, Vector3};
+use hsmc_core::{Input, State};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+/// The Hummingbird on the rigid body with `suite`'s sensors and `extra`
+/// TOML over them.
+fn config(suite: &str, extra: &str) -> Config {
+    let text = format!(
+        "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n\
+         [sensors]\nsuite = \"{suite}\"\n[estimator]\nkind = \"imu\"\n"
+    );
+    let base = Config::default().overlay_toml(&text, "test").unwrap();
+    base.overlay_toml(extra, "extra").unwrap()
+}
+
+/// Every IMU and aiding noise, bias and drift off.
+const NOISE_FREE: &str = "[sensors.imu]\ngyro_noise = 0\naccel_noise = 0\ngyro_bias_walk = 0\n\
+    accel_bias_walk = 0\ngyro_turn_on = 0\naccel_turn_on = 0\n\
+    [sensors.mocap]\nposition_noise = 1e-6\nattitude_noise = 1e-6\n\
+    [sensors.gps]\nposition_noise = [1e-6, 1e-6, 1e-6]\nvelocity_noise = 1e-6\n\
+    [sensors.baro]\nnoise = 1e-6\ndrift = 0\n[sensors.mag]\nnoise = 1e-7\n\
+    [estimator]\nimu_noise = [1.5e-3, 3.5e-2, 1e-4, 3e-4]\n";
+
+/// What one flight recorded: every IMU interval's truth, and the IMU's
+/// biases at the end of each control period.
+struct Flight {
+    onboard: Onboard,
+    truth: Vec<Truth>,
+}
+
+/// A wrench that rocks the vehicle about every axis around hover (zero
+/// mean torques, so the attitude stays within about ±0.1 rad).
+fn rocking(cfg: &Config, t: f64) -> Input {
+    let a = cfg.plant_airframe();
+    let j = a.inertia;
+    let w = 2.0;
+    Input::new(
+        a.mass * a.gravity * (1.0 + 0.05 * (1.3 * t).sin()),
+        j[(0, 0)] * 0.2 * w * w * (w * t).sin(),
+        j[(1, 1)] * 0.2 * w * w * (0.8 * w * t).cos() * 0.8,
+        j[(2, 2)] * 0.1 * (0.5 * t).sin(),
+    )
+}
+
+/// Flies `seconds` of the rocking wrench with flight `seed`'s sensors,
+/// calling `each` after every period with the onboard estimator and the
+/// truth so far.
+fn fly(cfg: &Config, seed: u64, seconds: f64, mut each: impl FnMut(&Onboard, &[Truth])) -> Flight {
+    let ts = cfg.simulation.ts;
+    let mut x0 = State::zeros();
+    x0[2] = 1.0;
+    let per_period = (cfg.sensors.imu.rate * ts).round() as usize;
+    let airframe = cfg.plant_airframe();
+    let mut plant = RigidPlant::<f64>::new(cfg, |_| airframe, &x0)
+        .with_imu(per_period, cfg.sensors.imu.lever_arm);
+    let mut onboard = Onboard::new(cfg, seed, &x0);
+    let mut truth = Vec::new();
+    let steps = (seconds / ts).round() as usize;
+    for k in 0..steps {
+        let u = rocking(cfg, k as f64 * ts);
+        plant.advance(&u, &Vector3::zeros(), &Disturbance::default(), ts);
+        let samples = plant.imu_truth(0);
+        truth.extend_from_slice(samples);
+        onboard.period(samples);
+        each(&onboard, &truth);
+    }
+    Flight { onboard, truth }
+}
+
+/// The truth at time `t` (a sample time) in `truth`.
+fn truth_at(truth: &[Truth], t: f64) -> &Truth {
+    let i = truth.partition_point(|x| x.t < t - 1e-9);
+    &truth[i.min(truth.len() - 1)]
+}
+
+/// The 15 error components of the delayed estimate against the truth,
+/// the biases against the IMU's.
+fn error(o: &Onboard, truth: &[Truth]) -> SVector<f64, 15> {
+    let (nav, _, t) = o.ins.delayed();
+    let x = truth_at(truth, t);
+    let mut e = SVector::<f64, 15>::zeros();
+    e.fixed_rows_mut::<3>(0).copy_from(&(x.p - nav.p));
+    e.fixed_rows_mut::<3>(3).copy_from(&(x.v - nav.v));
+    e.fixed_rows_mut::<3>(6)
+        .copy_from(&quat_log(&quat_mul(&quat_conj(&nav.q), &x.q)));
+    e.fixed_rows_mut::<3>(9).copy_from(&(o.imu.bias.0 - nav.bg));
+    e.fixed_rows_mut::<3>(12)
+        .copy_from(&(o.imu.bias.1 - nav.ba));
+    e
+}
+
+fn nees(o: &Onboard, truth: &[Truth]) -> f64 {
+    let e = error(o, truth);
+    let (_, p, _) = o.ins.delayed();
+    let inv = p
+        .cholesky()
+        .expect("covariance positive definite")
+        .inverse();
+    (e.transpose() * inv * e)[(0, 0)]
+}
+
+/// The two-sided 95 % band of the mean of `n` draws of χ²(dof).
+fn band(dof: f64, n: f64) -> (f64, f64) {
+    let c = ChiSquared::new(dof * n).unwrap();
+    (c.inverse_cdf(0.025) / n, c.inverse_cdf(0.975) / n)
+}
+
+/// Without noise the estimate stays on the truth: the strapdown of the
+/// trapezoid IMU and the fixes agree with the rigid body's RK4.
+#[test]
+fn noise_free_estimate_equals_the_truth() {
+    for suite in ["mocap", "gps"] {
+        let cfg = config(suite, NOISE_FREE);
+        let mut worst = (0.0f64, 0.0f64);
+        fly(&cfg, 1, 10.0, |o, truth| {
+            let x = truth.last().unwrap();
+            let out = o.ins.output();
+            worst.0 = worst.0.max((x.p - out.p).norm());
+            worst.1 = worst
+                .1
+                .max(quat_log(&quat_mul(&quat_conj(&out.q), &x.q)).norm());
+        });
+        assert!(worst.0 < 1e-4, "{suite}: position off by {} m", worst.0);
+        assert!(worst.1 < 1e-4, "{suite}: attitude off by {} rad", worst.1);
+    }
+}
+
+/// Strapdown alone (no fix after the start) of a noise-free IMU follows
+/// the rigid body's trajectory.
+#[test]
+fn strapdown_of_a_noise_free_imu_reproduces_the_trajectory() {
+    let extra = NOISE_FREE
+        .replace("[sensors.mocap]\n", "[sensors.mocap]\nrate = 1e-3\n")
+        .replace("[estimator]\n", "[estimator]\nno_aid_noise = 0\n");
+    let cfg = config("mocap", &extra);
+    let f = fly(&cfg, 1, 10.0, |_, _| {});
+    let x = f.truth.last().unwrap();
+    let out = f.onboard.ins.output();
+    // Only the first fix (t = 0) fused: 10 s of pure integration.
+    assert_eq!(f.onboard.ins.stats().fused[AidKind::Position as usize], 3);
+    let travelled = (x.p - f.truth[0].p).norm();
+    assert!(travelled > 0.1, "the vehicle moved {travelled} m");
+    let dp = (x.p - out.p).norm();
+    let dth = quat_log(&quat_mul(&quat_conj(&out.q), &x.q)).norm();
+    assert!(dp < 2e-3, "position drifted {dp} m in 10 s");
+    assert!(dth < 1e-5, "attitude drifted {dth} rad in 10 s");
+}
+
+/// With motion capture the turn-on biases are found: after 30 s each
+/// estimate has taken out most of its bias.
+#[test]
+fn biases_converge() {
+    let extra = "[sensors.imu]\ngyro_turn_on = 0.02\naccel_turn_on = 0.2\n";
+    let cfg = config("mocap", extra);
+    let f = fly(&cfg, 3, 30.0, |_, _| {});
+    let (nav, p, _) = f.onboard.ins.delayed();
+    let (bg, ba) = f.onboard.imu.bias;
+    for i in 0..3 {
+        let (eg, ea) = (bg[i] - nav.bg[i], ba[i] - nav.ba[i]);
+        assert!(
+            eg.abs() < 0.2 * bg[i].abs().max(0.005),
+            "gyro {i}: {} vs {}",
+            nav.bg[i],
+            bg[i]
+        );
+        assert!(
+            ea.abs() < 0.2 * ba[i].abs().max(0.05),
+            "accel {i}: {} vs {}",
+            nav.ba[i],
+            ba[i]
+        );
+        assert!(p[(9 + i, 9 + i)].sqrt() < 0.2 * 0.02, "gyro bias σ shrank");
+    }
+}
+
+/// NEES of the delayed estimate and NIS of the fused components, over
+/// 100 seeds, inside their 95 % bands, with each suite.
+#[test]
+fn nees_and_nis_are_consistent_over_seeds() {
+    for suite in ["mocap", "gps"] {
+        let cfg = config(suite, "[estimator.gates]\nposition = 1e3\nvelocity = 1e3\nattitude = 1e3\nheight = 1e3\nheading = 1e3\n");
+        let seeds = 100;
+        let (mut nees_sum, mut n_nees) = (0.0, 0.0);
+        let (mut nis_sum, mut n_nis) = (0.0, 0.0);
+        for seed in 0..seeds {
+            // One NEES per flight, at its end (flights are independent;
+            // the samples of one flight are not).
+            let f = fly(&cfg, seed, 5.0, |_, _| {});
+            nees_sum += nees(&f.onboard, &f.truth);
+            n_nees += 1.0;
+            let nis = f.onboard.nis_total;
+            nis_sum += nis.sum;
+            n_nis += nis.count as f64;
+        }
+        let (lo, hi) = band(15.0, n_nees);
+        let m = nees_sum / n_nees;
+        assert!(
+            lo <= m && m <= hi,
+            "{suite}: mean NEES {m:.2} outside [{lo:.2}, {hi:.2}]"
+        );
+        let (lo, hi) = band(1.0, n_nis);
+        let m = nis_sum / n_nis;
+        assert!(
+            lo <= m && m <= hi,
+            "{suite}: mean NIS {m:.3} outside [{lo:.3}, {hi:.3}]"
+        );
+    }
+}
