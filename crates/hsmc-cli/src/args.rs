@@ -52,6 +52,30 @@ pub(crate) enum Command {
     Tune(TuneArgs),
     /// Paper vs tuned gains of every controller on held-out seeds, nominal and under the fault suite, with 95 % intervals and ranks.
     Leaderboard(LeaderboardArgs),
+    /// Replay a PX4 log's IMU and magnetometer through the IMU EKF and compare its attitude with PX4's.
+    Estimate(EstimateArgs),
+}
+
+#[derive(Args)]
+pub(crate) struct EstimateArgs {
+    /// The PX4 ULog file (topics sensor_combined and vehicle_attitude).
+    #[arg(long)]
+    pub(crate) ulog: PathBuf,
+    /// Write t, roll, pitch, yaw, roll_px4, pitch_px4, yaw_px4 (s, degrees, PX4's frames) here.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// The magnetometer's heading σ (rad).
+    #[arg(long, default_value_t = 0.05)]
+    pub(crate) mag_noise: f64,
+    /// Let the magnetometer correct the tilt too (the exact heading row); by default it corrects the yaw only, as PX4's heading fusion.
+    #[arg(long)]
+    pub(crate) mag_tilt: bool,
+    /// Leave the magnetometer out.
+    #[arg(long)]
+    pub(crate) no_mag: bool,
+    /// Initial σ of the accelerometer bias (m/s²; PX4 EKF2's EKF2_ABIAS_INIT is 0.2); the default takes the accelerometer as calibrated, as PX4's Q estimator does.
+    #[arg(long, default_value_t = 0.02)]
+    pub(crate) accel_bias: f64,
 }
 
 #[derive(Args)]

@@ -7,6 +7,7 @@
 mod exit;
 mod args;
 mod commands;
+mod ulog;
 
 use args::{Cli, Command};
 use clap::Parser;
@@ -68,6 +69,7 @@ fn main() -> ExitCode {
         Command::Faults(a) => commands::cmd_faults(a),
         Command::Tune(a) => commands::cmd_tune(a),
         Command::Leaderboard(a) => commands::cmd_leaderboard(a),
+        Command::Estimate(a) => commands::cmd_estimate(a),
     };
     let code = match res {
         Ok(code) => code,

@@ -16,6 +16,7 @@ pub mod noise;
 pub mod output;
 pub mod perturb;
 pub mod plant;
+pub mod replay;
 pub mod runner;
 pub mod sensors;
 pub mod shared;

@@ -3,6 +3,7 @@
 mod bench;
 mod compare;
 mod config;
+mod estimate;
 mod faults;
 mod leaderboard;
 mod montecarlo;
@@ -15,6 +16,7 @@ mod tune;
 pub(crate) use bench::cmd_bench;
 pub(crate) use compare::cmd_compare;
 pub(crate) use config::cmd_config;
+pub(crate) use estimate::cmd_estimate;
 pub(crate) use faults::cmd_faults;
 pub(crate) use leaderboard::cmd_leaderboard;
 pub(crate) use montecarlo::{cmd_mc_summary, cmd_montecarlo};

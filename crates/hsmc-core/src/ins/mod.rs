@@ -112,6 +112,11 @@ pub struct InsConfig {
     /// Magnetic declination: the azimuth of the horizontal field from the
     /// world x axis, counter-clockwise about z (rad).
     pub declination: f64,
+    /// The magnetometer corrects the yaw only (rotation about the world z
+    /// axis), as PX4's heading fusion and its Q attitude estimator do, so
+    /// that a disturbed field cannot tilt the estimate; otherwise the
+    /// exact row, through which the inclined field also informs the tilt.
+    pub mag_heading_only: bool,
 }
 
 /// What the estimator has done since it started.
@@ -221,7 +226,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         let mut nav = Nav::from_euler(&e);
         if let Some(m) = mag {
             let w = nav.rotation() * Vector3::from(*m);
-            e[crate::idx::PSI] = wrap_pi(libm::atan2(w.y, w.x) - cfg.declination);
+            e[crate::idx::PSI] = wrap_pi(cfg.declination - libm::atan2(w.y, w.x));
             nav = Nav::from_euler(&e);
         }
         Self::new(cfg, nav, t)
@@ -413,7 +418,12 @@ impl<const B: usize, const M: usize> Ins<B, M> {
                 let hm = libm::sqrt(n);
                 let wp = Vector3::new(hm * cd, hm * sd, w.z);
                 let daz = Vector3::new(-wp.y / n, wp.x / n, 0.0);
-                let row = -(daz.transpose() * r * filter::skew(&(r.transpose() * wp)));
+                let row = if self.cfg.mag_heading_only {
+                    // e_zᵀ R̂: the world-z part of the body-frame error.
+                    r.row(2).into_owned()
+                } else {
+                    -(daz.transpose() * r * filter::skew(&(r.transpose() * wp)))
+                };
                 let mut h = Err15::zeros();
                 for i in 0..3 {
                     h[block::TH + i] = row[i];

@@ -22,6 +22,7 @@ fn config(horizon: f64) -> InsConfig {
         no_aid_sigma: 0.0,
         no_aid_timeout: 1.0,
         declination: 0.0,
+        mag_heading_only: false,
     }
 }
 

@@ -344,6 +344,9 @@ pub struct EstimatorConfig {
     /// absent: the IMU's own.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub imu_noise: Option<[f64; 4]>,
+    /// The magnetometer corrects the yaw only (PX4's heading fusion);
+    /// false fuses its heading with the exact row, tilt included.
+    pub mag_heading_only: bool,
 }
 
 impl Default for EstimatorConfig {
@@ -356,6 +359,7 @@ impl Default for EstimatorConfig {
             no_aid_timeout: 1.0,
             initial_sigma: [0.1, 0.1, 0.05],
             imu_noise: None,
+            mag_heading_only: false,
         }
     }
 }

@@ -59,6 +59,7 @@ pub fn ins_config(cfg: &Config) -> InsConfig {
         no_aid_sigma: if has_position { e.no_aid_noise } else { 0.0 },
         no_aid_timeout: e.no_aid_timeout,
         declination: s.mag.declination(),
+        mag_heading_only: e.mag_heading_only,
     }
 }
 

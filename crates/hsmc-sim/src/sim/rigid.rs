@@ -88,7 +88,9 @@ impl<L: Lanes> RigidPlant<L> {
         self.imu = Some(ImuTap {
             per_period,
             lever: Vector3::from(lever),
-            truth: (0..L::WIDTH).map(|_| Vec::with_capacity(per_period)).collect(),
+            truth: (0..L::WIDTH)
+                .map(|_| Vec::with_capacity(per_period))
+                .collect(),
             count: 0,
         });
         self
