@@ -218,3 +218,87 @@ fn nees_and_nis_are_consistent_over_seeds() {
         );
     }
 }
+
+/// RMS position (m) and velocity (m/s) error of the output over flights
+/// `seeds`, after the first second.
+fn output_rms(cfg: &Config, seeds: std::ops::Range<u64>) -> (f64, f64) {
+    let (mut sp, mut sv, mut n) = (0.0, 0.0, 0.0);
+    for seed in seeds {
+        let mut k = 0;
+        fly(cfg, seed, 6.0, |o, truth| {
+            k += 1;
+            if k > 100 {
+                let x = truth.last().unwrap();
+                let out = o.ins.output();
+                sp += (x.p - out.p).norm_squared();
+                sv += (x.v - out.v).norm_squared();
+                n += 1.0;
+            }
+        });
+    }
+    ((sp / n).sqrt(), (sv / n).sqrt())
+}
+
+/// Fusing a late measurement at the time it was taken beats fusing it as
+/// if it were current, with either suite (numbers in docs/sensors.md).
+#[test]
+fn delayed_fusion_beats_fusing_on_arrival() {
+    for suite in ["mocap", "gps"] {
+        let delayed = output_rms(&config(suite, ""), 0..20);
+        let naive = output_rms(
+            &config(suite, "[estimator]\ndelayed_fusion = false\n"),
+            0..20,
+        );
+        eprintln!("{suite}: delayed fusion {delayed:?}, on arrival {naive:?} (RMS m, m/s)");
+        // The position error at least halves; the velocity error falls too,
+        // less with GPS, whose 0.3 m/s velocity noise dominates it.
+        assert!(
+            delayed.0 < 0.5 * naive.0,
+            "{suite} position: {delayed:?} vs {naive:?}"
+        );
+        assert!(
+            delayed.1 < 0.75 * naive.1,
+            "{suite} velocity: {delayed:?} vs {naive:?}"
+        );
+    }
+}
+
+/// A gate of g σ rejects a consistent filter's components at the rate
+/// 2(1 − Φ(g)) of a normal innovation: 4.55 % at 2σ, 1.24 % at 2.5σ.
+#[test]
+fn gates_reject_at_their_false_alarm_rate() {
+    use statrs::distribution::Normal;
+    let normal = Normal::new(0.0, 1.0).unwrap();
+    // At the default 1 mm the motion capture's position is rejected at
+    // 5-8 % by a 2σ gate, varying with the seeds far beyond the binomial
+    // spread: its innovations are not white there (docs/sensors.md); at
+    // 1 cm they are.
+    let cm = "[sensors.mocap]\nposition_noise = 0.01\n";
+    for (suite, extra, kind, key, gate) in [
+        ("mocap", cm, AidKind::Position, "position", 2.0),
+        ("mocap", "", AidKind::Attitude, "attitude", 2.5),
+        ("gps", "", AidKind::Position, "position", 2.0),
+        ("gps", "", AidKind::Velocity, "velocity", 2.0),
+        ("gps", "", AidKind::Heading, "heading", 2.5),
+    ] {
+        let cfg = config(
+            suite,
+            &format!("{extra}[estimator.gates]\n{key} = {gate}\n"),
+        );
+        let (mut fused, mut rejected) = (0u64, 0u64);
+        for seed in 0..40 {
+            let f = fly(&cfg, seed, 5.0, |_, _| {});
+            let st = f.onboard.ins.stats();
+            fused += st.fused[kind as usize];
+            rejected += st.rejected[kind as usize];
+        }
+        let rate = rejected as f64 / (fused + rejected) as f64;
+        let want = 2.0 * (1.0 - normal.cdf(gate));
+        eprintln!("{suite} {key} at {gate}σ: {rate:.4} (expected {want:.4})");
+        assert!(
+            (rate / want - 1.0).abs() < 0.15,
+            "{suite} {key} at {gate}σ: rejected {rate:.4} of {} components, expected {want:.4}",
+            fused + rejected
+        );
+    }
+}
