@@ -50,8 +50,8 @@ fn sample_log_agrees_with_px4() {
     let biased = run_in(&d, &["estimate", "--ulog", log, "--accel-bias", "0.2"]);
     let [_, pitch_b, _] = rms(&text(&biased.stdout));
     assert!(
-        pitch_b > 0.5,
-        "the estimated accelerometer bias tilts it: {pitch_b}"
+        pitch_b > 2.0 * pitch,
+        "the estimated accelerometer bias tilts it: {pitch_b} vs {pitch}"
     );
 }
 

@@ -26,6 +26,7 @@ pub fn replay_config(declination: f64, heading_only: bool) -> InsConfig {
         initial_sigma: [0.5, 0.5, 0.1, 0.1, 0.2],
         gravity: 9.80665,
         horizon: 0.0,
+        predict_period: 0.01,
         gates,
         no_aid_sigma: 0.5,
         no_aid_timeout: 0.0,

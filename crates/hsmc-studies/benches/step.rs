@@ -154,8 +154,81 @@ fn scenario(c: &mut Criterion) {
     g.finish();
 }
 
+/// One simulated second of each estimator: the paper's EKF at 100 Hz
+/// (update and prediction with the full measurement), and the IMU EKF at
+/// 500 Hz with each suite's measurements at their rates and delays.
+fn estimator_second(c: &mut Criterion) {
+    use hsmc_core::ins::{Ins, Nav};
+    use hsmc_sim::sensors::{AidingSensors, Imu, SensorSuite, Truth};
+    let mut g = c.benchmark_group("estimator_second");
+    let rows = sample_rows(ControllerKind::Ahsmc, MeasurementModel::Full);
+    let cfg = Config::default();
+    let mut ekf = Ekf::new(cfg.vehicle, &cfg.ekf, rows[0].x_hat);
+    let mut i = 0;
+    g.bench_function("paper_ekf_100hz", |b| {
+        b.iter(|| {
+            for _ in 0..100 {
+                let r = &rows[i % rows.len()];
+                i += 1;
+                let _ = black_box(ekf.update(black_box(&r.y)));
+                ekf.predict(black_box(&r.u), 0.01);
+            }
+        })
+    });
+    for suite in [SensorSuite::Mocap, SensorSuite::Gps] {
+        let text = format!(
+            "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n\
+             [sensors]\nsuite = \"{}\"\n[estimator]\nkind = \"imu\"\n",
+            suite.name()
+        );
+        let cfg = Config::default().overlay_toml(&text, "bench").unwrap();
+        // Ten seconds of sensor data, replayed second after second.
+        let rate = cfg.sensors.imu.rate;
+        let mut imu = Imu::new(&cfg.sensors.imu, 1);
+        let mut aiding = AidingSensors::new(&cfg.sensors, true, 1);
+        let mut data = Vec::new();
+        for k in 1..=(10.0 * rate) as usize {
+            let t = k as f64 / rate;
+            let x = Truth {
+                t,
+                gyro: Vector3::zeros(),
+                accel: Vector3::new(0.0, 0.0, cfg.vehicle.gravity),
+                p: Vector3::new(0.0, 0.0, 1.0),
+                v: Vector3::zeros(),
+                q: [1.0, 0.0, 0.0, 0.0],
+            };
+            let s = imu.sample(&x);
+            aiding.observe(&x, 1.0 / rate);
+            let mut aids = Vec::new();
+            while let Some(a) = aiding.arrived(t) {
+                aids.push(a);
+            }
+            data.push((s, aids));
+        }
+        let ins_cfg = hsmc_sim::sim::onboard::ins_config(&cfg);
+        let mut ins: Ins = Ins::new(ins_cfg, Nav::default(), 0.0);
+        let mut second = 0usize;
+        g.bench_function(format!("imu_ekf_500hz_{}", suite.name()), |b| {
+            b.iter(|| {
+                let chunk = second % 10;
+                if chunk == 0 {
+                    ins = Ins::new(ins_cfg, Nav::default(), 0.0);
+                }
+                second += 1;
+                for (s, aids) in &data[chunk * rate as usize..(chunk + 1) * rate as usize] {
+                    let _ = ins.push_imu(black_box(s));
+                    ins.push_aidings(black_box(aids));
+                }
+                black_box(ins.estimate())
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
+    estimator_second,
     ekf_step,
     controller_law,
     control_step,

@@ -122,17 +122,25 @@ pub struct Scalar {
 /// are updated (P ← P − K (P h)ᵀ, then symmetrised). A variance S that is
 /// not positive fuses nothing.
 pub fn scalar_update(p: &mut Cov, dx: &mut Err15, h: &Err15, nu: f64, r: f64, gate: f64) -> Scalar {
-    let ph = *p * h;
+    // P h: a column of P for the unit rows most measurements have.
+    let unit = (h.iter().filter(|&&v| v != 0.0).count() == 1)
+        .then(|| h.iter().position(|&v| v == 1.0))
+        .flatten();
+    let ph = match unit {
+        Some(i) => p.column(i).into_owned(),
+        None => *p * h,
+    };
     let s = h.dot(&ph) + r;
     let innovation = nu - h.dot(dx);
     let test_ratio = innovation * innovation / (gate * gate * s);
     let fused = s > 0.0 && s.is_finite() && test_ratio <= 1.0;
     if fused {
-        let k = ph / s;
-        *dx += k * innovation;
-        *p -= k * ph.transpose();
-        let sym = (*p + p.transpose()) * 0.5;
-        *p = sym;
+        let inv = 1.0 / s;
+        *dx += ph * (innovation * inv);
+        // P − (P h)(P h)ᵀ/S on the lower triangle, mirrored: the result
+        // stays exactly symmetric.
+        p.syger(-inv, &ph, &ph, 1.0);
+        p.fill_upper_triangle_with_lower_triangle();
     }
     Scalar {
         innovation,

@@ -18,6 +18,7 @@
 //! No allocation, no panic: samples that are not finite, out of order or
 //! older than the horizon are refused and counted ([`InsStats`]).
 
+pub mod downsample;
 pub mod filter;
 pub mod imu;
 pub mod nav;
@@ -101,6 +102,9 @@ pub struct InsConfig {
     /// How far behind the newest IMU sample the filter runs (s): at least
     /// the longest delay of the measurements it is to fuse in time.
     pub horizon: f64,
+    /// The filter's prediction period (s): IMU samples are combined over it
+    /// ([`downsample`]); 0 predicts with every sample.
+    pub predict_period: f64,
     /// Innovation gate per [`AidKind`] (σ): a component is fused when
     /// ν²/(gate² S) ≤ 1.
     pub gates: [f64; AID_KINDS],
@@ -169,9 +173,11 @@ pub struct Ins<const B: usize = 256, const M: usize = 32> {
     /// Measurements not yet fused, sorted by time.
     aids: [Aiding; M],
     aids_len: usize,
-    /// The state at the newest IMU sample, and its bias-corrected rate.
+    /// The samples being combined into the next prediction.
+    down: downsample::Downsampler,
+    /// The state at the newest IMU sample, and that sample's gyro.
     out: Nav,
-    out_omega: Vector3<f64>,
+    last_gyro: Vector3<f64>,
     /// When a position was last fused, and where the pseudo-measurement
     /// holds the vehicle.
     last_position: f64,
@@ -204,8 +210,9 @@ impl<const B: usize, const M: usize> Ins<B, M> {
                 aid: Aid::Height { z: 0.0, sigma: 1.0 },
             }; M],
             aids_len: 0,
+            down: downsample::Downsampler::new(cfg.predict_period),
             out: nav,
-            out_omega: Vector3::zeros(),
+            last_gyro: nav.bg,
             last_position: t,
             hold: nav.p,
             stats: InsStats::default(),
@@ -246,16 +253,19 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         let dt = s.t - self.t_imu;
         self.t_imu = s.t;
         self.stats.imu_samples += 1;
-        if self.imu_len == B {
-            // The horizon is longer than the buffer holds: run it early.
-            self.consume_oldest();
-        }
-        self.imu[(self.imu_head + self.imu_len) % B] = (*s, dt);
-        self.imu_len += 1;
         let (omega, f) = self.corrected(s, &self.out);
         self.out.propagate(&omega, &f, dt, self.cfg.gravity);
-        self.out_omega = omega;
+        self.last_gyro = Vector3::from(s.gyro);
         let mut fused = false;
+        let Some(combined) = self.down.add(s, dt) else {
+            return Ok(());
+        };
+        if self.imu_len == B {
+            // The horizon is longer than the buffer holds: run it early.
+            fused |= self.consume_oldest();
+        }
+        self.imu[(self.imu_head + self.imu_len) % B] = combined;
+        self.imu_len += 1;
         while self.imu_len > 0
             && self.imu[self.imu_head].0.t <= self.t_imu - self.cfg.horizon + LATE_TOLERANCE
         {
@@ -271,6 +281,31 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// once if the horizon is there already; refused if it was taken
     /// before the horizon.
     pub fn push_aiding(&mut self, a: &Aiding) -> Result<(), Refusal> {
+        let r = self.take_aiding(a);
+        if r == Ok(true) {
+            self.repropagate();
+        }
+        r.map(|_| ())
+    }
+
+    /// [`Self::push_aiding`] for several measurements, the output carried
+    /// forward once after all of them; the refusals (in the statistics too).
+    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding>) -> usize {
+        let (mut fused, mut refused) = (false, 0);
+        for a in aids {
+            match self.take_aiding(a) {
+                Ok(now) => fused |= now,
+                Err(_) => refused += 1,
+            }
+        }
+        if fused {
+            self.repropagate();
+        }
+        refused
+    }
+
+    /// Fuses `a` at once (true) or buffers it (false), or refuses it.
+    fn take_aiding(&mut self, a: &Aiding) -> Result<bool, Refusal> {
         if !a.t.is_finite() || !a.aid.is_finite() {
             self.stats.refused += 1;
             return Err(Refusal::NotFinite);
@@ -281,8 +316,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         }
         if a.t <= self.t_delayed {
             self.fuse(&a.aid);
-            self.repropagate();
-            return Ok(());
+            return Ok(true);
         }
         if self.aids_len == M {
             self.stats.refused += 1;
@@ -296,12 +330,12 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         }
         self.aids[i] = *a;
         self.aids_len += 1;
-        Ok(())
+        Ok(false)
     }
 
     /// The 12 Euler quantities the controllers take, at the newest sample.
     pub fn estimate(&self) -> crate::State {
-        self.out.euler_state(&self.out_omega)
+        self.out.euler_state(&(self.last_gyro - self.out.bg))
     }
 
     /// The state at the newest IMU sample.
@@ -365,18 +399,12 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// The output: the delayed state carried through the buffered samples.
     fn repropagate(&mut self) {
         let mut out = self.nav;
-        let mut omega = self.out_omega;
-        for k in 0..self.imu_len {
-            let (s, dt) = self.imu[(self.imu_head + k) % B];
+        let buffered = (0..self.imu_len).map(|k| self.imu[(self.imu_head + k) % B]);
+        for (s, dt) in buffered.chain(self.down.pending().iter().copied()) {
             let (w, f) = self.corrected(&s, &out);
             out.propagate(&w, &f, dt, self.cfg.gravity);
-            omega = w;
-        }
-        if self.imu_len == 0 {
-            omega = self.out_omega + self.out.bg - self.nav.bg;
         }
         self.out = out;
-        self.out_omega = omega;
     }
 
     fn fuse(&mut self, aid: &Aid) {

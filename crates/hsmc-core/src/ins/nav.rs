@@ -89,12 +89,14 @@ impl Nav {
     /// the exact rotation of `omega dt`, the velocity and position with the
     /// specific force rotated at the interval's mid attitude.
     pub fn propagate(&mut self, omega: &Vector3<f64>, f: &Vector3<f64>, dt: f64, gravity: f64) {
-        let half = quat_mul(&self.q, &quat_exp(&(omega * (0.5 * dt))));
+        let e = quat_exp(&(omega * (0.5 * dt)));
+        let half = quat_mul(&self.q, &e);
         let mut acc = rotation(&half) * f;
         acc.z -= gravity;
         self.p += self.v * dt + acc * (0.5 * dt * dt);
         self.v += acc * dt;
-        self.q = normalized(quat_mul(&self.q, &quat_exp(&(omega * dt))));
+        // Exp(ω dt) = Exp(ω dt/2)²: the second half turn about the same axis.
+        self.q = normalized(quat_mul(&half, &e));
     }
 
     /// The error state `dx` (position, velocity, attitude in the body
@@ -136,11 +138,16 @@ pub fn quat_conj(q: &[f64; 4]) -> [f64; 4] {
 
 /// The unit quaternion of the rotation vector `r` (axis × angle).
 pub fn quat_exp(r: &Vector3<f64>) -> [f64; 4] {
-    let angle = r.norm();
-    if angle < 1e-9 {
-        // Second order: exact to rounding at these angles.
-        return normalized([1.0, 0.5 * r.x, 0.5 * r.y, 0.5 * r.z]);
+    let a2 = r.norm_squared();
+    if a2 < 1e-4 {
+        // Below 0.01 rad (an IMU interval's turn) the series to the
+        // fourth order is exact to rounding: the next terms are under 1e-17.
+        let x = 0.25 * a2;
+        let c = 1.0 - x * (0.5 - x / 24.0);
+        let k = 0.5 * (1.0 - x * (1.0 / 6.0 - x / 120.0));
+        return [c, k * r.x, k * r.y, k * r.z];
     }
+    let angle = libm::sqrt(a2);
     let (s, c) = libm::sincos(0.5 * angle);
     let k = s / angle;
     [c, k * r.x, k * r.y, k * r.z]

@@ -18,6 +18,7 @@ fn config(horizon: f64) -> InsConfig {
         initial_sigma: [0.1, 0.1, 0.05, 0.01, 0.1],
         gravity: G,
         horizon,
+        predict_period: 0.0,
         gates: [1e3; AID_KINDS],
         no_aid_sigma: 0.0,
         no_aid_timeout: 1.0,

@@ -128,6 +128,7 @@ impl SensorsConfig {
             ("sensors.mag.delay", self.mag.delay),
             ("sensors.mag.noise", self.mag.noise),
             ("estimator.no_aid_noise", e.no_aid_noise),
+            ("estimator.predict_period", e.predict_period),
         ] {
             non_negative(name, v)?;
         }
@@ -161,6 +162,13 @@ impl SensorsConfig {
             return Err(invalid(
                 "sensors.mag.field",
                 "needs a horizontal component: a vertical field gives no heading".into(),
+            ));
+        }
+        let combined = e.predict_period * i.rate;
+        if combined > hsmc_core::ins::downsample::MAX_COMBINED as f64 {
+            return Err(invalid(
+                "estimator.predict_period",
+                format!("{} s at sensors.imu.rate = {} Hz combines {combined:.0} IMU samples; at most {}", e.predict_period, i.rate, hsmc_core::ins::downsample::MAX_COMBINED),
             ));
         }
         let samples = self.longest_delay() * i.rate;
@@ -330,6 +338,10 @@ pub struct EstimatorConfig {
     /// Fuse late measurements at the time they were taken (the delayed
     /// horizon); false fuses each as if taken when it arrives.
     pub delayed_fusion: bool,
+    /// The covariance prediction period (s): the IMU's samples are combined
+    /// over it, as PX4 EKF2 does over `EKF2_PREDICT_US` (10 ms); the output
+    /// follows every sample. 0 predicts with each sample.
+    pub predict_period: f64,
     /// Innovation gates (σ).
     pub gates: GatesConfig,
     /// σ of the constant-position pseudo-measurement (m) once no position
@@ -354,6 +366,7 @@ impl Default for EstimatorConfig {
         Self {
             kind: EstimatorKind::Paper,
             delayed_fusion: true,
+            predict_period: 0.01,
             gates: GatesConfig::default(),
             no_aid_noise: 10.0,
             no_aid_timeout: 1.0,

@@ -115,9 +115,11 @@ struct Schedule {
 }
 
 impl Schedule {
+    /// The first sample one period after the start: the samples then fall
+    /// on the estimator's prediction ticks wherever the rates divide.
     fn new(rate: f64, delay: f64) -> Self {
         Self {
-            next: 0.0,
+            next: 1.0 / rate,
             period: 1.0 / rate,
             delay,
         }

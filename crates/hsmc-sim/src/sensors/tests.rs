@@ -129,13 +129,12 @@ fn aiding_sensors_keep_their_rates_and_delays() {
             }
         }
         let count = |f: fn(&Aid) -> bool| got.iter().filter(|(_, a)| f(&a.aid)).count();
-        // 2 s from the first sample: GPS at 10 Hz (0.002 s, then 0.1 to
-        // 1.8 s; the last 0.11 s still in flight), the baro and the
-        // magnetometer at 50 Hz (0.002 s, then 0.02 to 2 s).
-        assert_eq!(count(|a| matches!(a, Aid::Position { .. })), 19);
-        assert_eq!(count(|a| matches!(a, Aid::Velocity { .. })), 19);
-        assert_eq!(count(|a| matches!(a, Aid::Height { .. })), 101);
-        assert_eq!(count(|a| matches!(a, Aid::Magnetometer { .. })), 101);
+        // 2 s: GPS at 10 Hz (0.1 to 1.8 s; the last 0.11 s still in
+        // flight), the baro and the magnetometer at 50 Hz (0.02 to 2 s).
+        assert_eq!(count(|a| matches!(a, Aid::Position { .. })), 18);
+        assert_eq!(count(|a| matches!(a, Aid::Velocity { .. })), 18);
+        assert_eq!(count(|a| matches!(a, Aid::Height { .. })), 100);
+        assert_eq!(count(|a| matches!(a, Aid::Magnetometer { .. })), 100);
         for (arrived, a) in &got {
             if let Aid::Position { .. } = a.aid {
                 let late = arrived - a.t;

@@ -55,6 +55,7 @@ pub fn ins_config(cfg: &Config) -> InsConfig {
         } else {
             0.0
         },
+        predict_period: e.predict_period,
         gates,
         no_aid_sigma: if has_position { e.no_aid_noise } else { 0.0 },
         no_aid_timeout: e.no_aid_timeout,
@@ -107,9 +108,17 @@ impl Onboard {
             // Refusals are counted in the estimator's statistics.
             let _ = self.ins.push_imu(&m);
             self.aiding.observe(x, dt);
+            let mut arrived = [None; 8];
+            let mut n = 0;
             while let Some(a) = self.aiding.arrived(x.t) {
-                let _ = self.ins.push_aiding(&a);
+                if n == arrived.len() {
+                    self.ins.push_aidings(arrived.iter().flatten());
+                    n = 0;
+                }
+                arrived[n] = Some(a);
+                n += 1;
             }
+            self.ins.push_aidings(arrived[..n].iter().flatten());
         }
         let nis = self.ins.take_nis();
         self.nis_total.sum += nis.sum;
