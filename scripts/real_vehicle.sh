@@ -25,3 +25,11 @@ for a in crazyflie hummingbird paper; do
       --out-dir "docs/real-vehicle/$a-$p" > /dev/null
   done
 done
+# The same on the IMU EKF with each sensor suite (the rigid body only:
+# the IMU reads its specific force).
+for a in crazyflie hummingbird; do
+  for s in mocap gps; do
+    "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" \
+      --conditions nominal --out-dir "docs/real-vehicle/$a-rigid-body-$s" > /dev/null
+  done
+done

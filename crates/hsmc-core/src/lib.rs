@@ -47,6 +47,7 @@ pub mod controllers;
 pub mod ekf;
 pub mod estimator;
 pub mod flight;
+pub mod flight_imu;
 pub mod ins;
 pub mod jacobian;
 pub mod math;

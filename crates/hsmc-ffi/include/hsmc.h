@@ -19,14 +19,35 @@
 // An internal error (a bug): caught before it crossed into C.
 #define HSMC_INTERNAL_ERROR 3
 
+// A sample or measurement was refused (not finite, out of order, older
+// than the estimator's horizon, or its buffer full); it is counted.
+#define HSMC_REFUSED 4
+
 // Arithmetic of the flight controller.
 typedef enum HsmcPrecision {
   HsmcPrecision_F64 = 0,
   HsmcPrecision_F32 = 1,
 } HsmcPrecision;
 
+// The kinds of aiding measurement of [`hsmc_imu_fc_push_aiding`].
+typedef enum HsmcAidKind {
+  // World position (3 values, m), σ per axis (3).
+  HsmcAidKind_Position = 0,
+  // World velocity (3 values, m/s), σ per axis (3).
+  HsmcAidKind_Velocity = 1,
+  // Attitude quaternion w, x, y, z body to world (4 values), σ (1, rad).
+  HsmcAidKind_Attitude = 2,
+  // Height (1 value, m), σ (1).
+  HsmcAidKind_Height = 3,
+  // Magnetic field in the body frame (3 values), heading σ (1, rad).
+  HsmcAidKind_Magnetometer = 4,
+} HsmcAidKind;
+
 // A flight controller (opaque).
 typedef struct HsmcFlightController HsmcFlightController;
+
+// A flight controller on the IMU EKF (opaque).
+typedef struct HsmcImuFlightController HsmcImuFlightController;
 
 // The simulator's plant with its seeded noise (opaque).
 typedef struct HsmcPlant HsmcPlant;
@@ -64,6 +85,17 @@ typedef struct HsmcCounters {
   uint64_t invalid_reference;
   uint64_t invalid_commands;
 } HsmcCounters;
+
+// What the IMU estimator has done (per kind: position, velocity,
+// attitude, height, heading, constant-position pseudo-measurement).
+typedef struct HsmcInsStats {
+  uint64_t imu_samples;
+  uint64_t imu_refused;
+  uint64_t fused[6];
+  uint64_t rejected[6];
+  uint64_t late;
+  uint64_t refused;
+} HsmcInsStats;
 
 #ifdef __cplusplus
 extern "C" {
@@ -141,6 +173,67 @@ void hsmc_fc_free(struct HsmcFlightController *fc);
 // # Safety
 // `scenario` NUL-terminated; `out` valid.
 int32_t hsmc_scenario_reference(const char *scenario, double t, struct HsmcReference *out);
+
+// A flight controller running `controller` on the IMU EKF of the
+// configuration (the default preset with `config_toml` merged over it;
+// it needs `[estimator] kind = "imu"`, its sensors and estimator
+// settings), starting at `initial.estimate` at time 0, into `*out`.
+//
+// # Safety
+// `controller` NUL-terminated; `config_toml` NULL or NUL-terminated;
+// `out` writable.
+int32_t hsmc_imu_fc_new(const char *controller,
+                        const char *config_toml,
+                        struct HsmcImuFlightController **out);
+
+// An IMU sample: the interval ending at `t` (s), its mean body rate
+// `gyro` (3, rad/s) and specific force `accel` (3, m/s²).
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `gyro` and `accel` point to 3 doubles.
+int32_t hsmc_imu_fc_push_imu(struct HsmcImuFlightController *fc,
+                             double t,
+                             const double *gyro,
+                             const double *accel);
+
+// An aiding measurement of `kind` taken at `t` (s): `values` and `sigma`
+// as [`HsmcAidKind`] lists them.
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `values` and `sigma` point to as many
+// doubles as `kind` takes.
+int32_t hsmc_imu_fc_push_aiding(struct HsmcImuFlightController *fc,
+                                int32_t kind,
+                                double t,
+                                const double *values,
+                                const double *sigma);
+
+// One control period on the current estimate toward `r`: the command into
+// `*out`.
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `r` and `out` valid.
+int32_t hsmc_imu_fc_control(struct HsmcImuFlightController *fc,
+                            const struct HsmcReference *r,
+                            struct HsmcCommand *out);
+
+// The estimate (12 doubles, the controllers' Euler state) into `out`.
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `out` points to 12 writable doubles.
+int32_t hsmc_imu_fc_estimate(const struct HsmcImuFlightController *fc, double *out);
+
+// The estimator's counts into `*out`.
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `out` valid.
+int32_t hsmc_imu_fc_stats(const struct HsmcImuFlightController *fc, struct HsmcInsStats *out);
+
+// Frees an IMU flight controller (NULL is ignored).
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`], not used afterwards.
+void hsmc_imu_fc_free(struct HsmcImuFlightController *fc);
 
 // The simulator's plant (the default preset with `config_toml` merged over
 // it, NULL for none) at its initial state, with the measurement noise and

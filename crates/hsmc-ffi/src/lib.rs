@@ -19,7 +19,9 @@ use std::cell::RefCell;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod imu;
 mod plant;
+pub use imu::*;
 pub use plant::*;
 
 /// Success.

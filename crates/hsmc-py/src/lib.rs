@@ -8,13 +8,14 @@ use hsmc_core::controllers::ControllerKind;
 use hsmc_core::params::AirframeName;
 use hsmc_sim::arguments::{self, Argument, ScenarioChoice, Setup};
 use hsmc_sim::config::presets::Preset;
-use hsmc_sim::config::{Config, PlantModel};
+use hsmc_sim::config::{Config, EstimatorKind, PlantModel, SensorSuite};
 use hsmc_sim::montecarlo::Perturbation;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
 
 mod flight;
+mod flight_imu;
 mod plant;
 mod rigid;
 mod runs;
@@ -33,6 +34,8 @@ pub(crate) struct Source(
     String,
     Vec<String>,
     Option<f64>,
+    Option<String>,
+    Option<String>,
     Option<String>,
     Option<String>,
 );
@@ -92,7 +95,7 @@ pub(crate) fn setup(
     scenario: Option<&str>,
     perturb: Option<Perturbation>,
 ) -> PyResult<Setup> {
-    let Source(_, kind, text, faults, duration, _, plant) = src;
+    let Source(_, kind, text, faults, duration, _, plant, sensors, estimator) = src;
     let cfg = overlay(base_of(src)?, kind, text)?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
     let choice = scenario
@@ -115,7 +118,25 @@ pub(crate) fn setup(
             })
             .transpose()?,
         airframe: None,
-        ..Default::default()
+        sensors: sensors
+            .as_deref()
+            .map(|s| match s {
+                "paper" => Ok(SensorSuite::Paper),
+                "mocap" => Ok(SensorSuite::Mocap),
+                "gps" => Ok(SensorSuite::Gps),
+                other => Err(err(format!(
+                    "sensors: unknown '{other}' (paper, mocap, gps)"
+                ))),
+            })
+            .transpose()?,
+        estimator: estimator
+            .as_deref()
+            .map(|e| match e {
+                "paper" => Ok(EstimatorKind::Paper),
+                "imu" => Ok(EstimatorKind::Imu),
+                other => Err(err(format!("estimator: unknown '{other}' (paper, imu)"))),
+            })
+            .transpose()?,
     };
     arguments::setup(&cfg, plant, &names, choice, *duration, perturb).map_err(|e| {
         let name = match e.argument() {
@@ -169,6 +190,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(config_json, m)?)?;
     m.add_function(wrap_pyfunction!(fault_rows, m)?)?;
     m.add_class::<flight::FlightController>()?;
+    m.add_class::<flight_imu::ImuFlightController>()?;
     m.add_class::<rigid::RigidBody>()?;
     m.add_class::<plant::Plant>()?;
     m.add("CONTROLLERS", ControllerKind::NAMES.to_vec())?;

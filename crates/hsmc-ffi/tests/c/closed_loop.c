@@ -109,6 +109,52 @@ static void bad_input(void) {
     hsmc_fc_free(NULL);
 }
 
+/* The IMU flight controller holding a hover from synthetic samples: the
+ * IMU reads gravity at 500 Hz, motion capture the pose (0, 0, 1) at 100 Hz,
+ * 20 ms late; refused input is counted. */
+static void imu_hover(void) {
+    const char *toml =
+        "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
+        "[sensors]\nsuite = \"mocap\"\n[estimator]\nkind = \"imu\"\n"
+        "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n";
+    HsmcImuFlightController *fc = NULL;
+    char msg[256];
+    if (hsmc_imu_fc_new("se3", toml, &fc) != HSMC_OK) {
+        hsmc_last_error(msg, sizeof msg);
+        CHECK(0, "imu setup: %s", msg);
+        return;
+    }
+    const double g = 9.81, gyro[3] = {0, 0, 0}, accel[3] = {0, 0, g};
+    const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, q[4] = {1, 0, 0, 0}, sq = 5e-3;
+    HsmcReference r = {{0, 0, 1, 0}, {0}, {0}, {0}};
+    HsmcCommand cmd;
+    int bad = 0;
+    for (int k = 1; k <= 1000; k++) {
+        double t = k * 0.002;
+        bad |= hsmc_imu_fc_push_imu(fc, t, gyro, accel);
+        if (k % 5 == 0 && k > 10) {
+            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.02, p, sp);
+            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.02, q, &sq);
+            bad |= hsmc_imu_fc_control(fc, &r, &cmd);
+        }
+    }
+    CHECK(bad == HSMC_OK, "every sample and fix taken: %d", bad);
+    double x[12];
+    hsmc_imu_fc_estimate(fc, x);
+    printf("imu hover: z %.4f m, fz %.4f N\n", x[2], cmd.fz);
+    CHECK(fabs(x[2] - 1.0) < 1e-3 && fabs(x[0]) < 1e-3, "holds the pose: z %g", x[2]);
+    CHECK(fabs(cmd.fz - 0.5 * g) < 0.05, "hover thrust of 0.5 kg: %g N", cmd.fz);
+    CHECK(hsmc_imu_fc_push_imu(fc, 1.0, gyro, accel) == HSMC_REFUSED, "an old sample is refused");
+    CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, 0.5, p, sp) == HSMC_REFUSED, "a late fix is refused");
+    CHECK(hsmc_imu_fc_push_aiding(fc, 9, 2.0, p, sp) == HSMC_INVALID_ARGUMENT, "an unknown kind");
+    HsmcInsStats st;
+    hsmc_imu_fc_stats(fc, &st);
+    CHECK(st.imu_samples == 1000 && st.imu_refused == 1 && st.late == 1, "counted: %llu %llu %llu",
+          (unsigned long long)st.imu_samples, (unsigned long long)st.imu_refused, (unsigned long long)st.late);
+    hsmc_imu_fc_free(fc);
+    CHECK(hsmc_imu_fc_new("se3", NULL, &fc) == HSMC_INVALID_CONFIG, "the paper's estimator is refused");
+}
+
 int main(void) {
     /* Square scenario: the first set point (3, 3, 3) m held for 10 s, by
      * every controller the library's table lists. */
@@ -131,6 +177,7 @@ int main(void) {
     printf("ihsmc on the circle after 20 s: %.4f m\n", e);
     CHECK(e >= 0 && e < 0.5, "ihsmc tracks the circle: %g m", e);
     bad_input();
+    imu_hover();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;
 }

@@ -11,6 +11,7 @@ Runs
     ``montecarlo``   a seeded batch on all cores (Ctrl-C, progress bars)
 Flight loop
     ``FlightController``  EKF and controller for a plant of your own
+    ``ImuFlightController``  the same on an IMU and aiding sensors
     ``Plant``             the simulator's plant for a controller of your own
     ``RigidBody``         a rigid-body quadrotor (rotor speeds, aerodynamics)
     ``reference``         a scenario's reference and its derivatives
@@ -33,7 +34,7 @@ Example::
 """
 
 from . import _native
-from ._loop import FlightController, Plant, config, reference
+from ._loop import FlightController, ImuFlightController, Plant, config, reference
 from ._rigid import AIRFRAMES, RigidBody
 from ._run import DivergenceError, DivergenceWarning, RunResult, compare, montecarlo, run
 
@@ -54,6 +55,6 @@ def columns():
 
 __all__ = [
     "AIRFRAMES", "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError",
-    "DivergenceWarning", "FlightController", "Plant", "RigidBody", "RunResult", "columns", "compare", "config",
+    "DivergenceWarning", "FlightController", "ImuFlightController", "Plant", "RigidBody", "RunResult", "columns", "compare", "config",
     "montecarlo", "reference", "run",
 ]

@@ -60,9 +60,10 @@ def names(value, name):
     return out
 
 
-def source(preset, config, faults=None, duration=None, airframe=None, plant=None):
+def source(preset, config, faults=None, duration=None, airframe=None, plant=None,
+           sensors=None, estimator=None):
     """The configuration as the native module takes it:
-    (preset, kind, text, faults, duration, airframe, plant)."""
+    (preset, kind, text, faults, duration, airframe, plant, sensors, estimator)."""
     text(preset, "preset")
     if config is None:
         kind, body = "none", ""
@@ -83,7 +84,9 @@ def source(preset, config, faults=None, duration=None, airframe=None, plant=None
         )
     return (preset, kind, body, names(faults, "faults"), number(duration, "duration"),
             None if airframe is None else text(airframe, "airframe"),
-            None if plant is None else text(plant, "plant"))
+            None if plant is None else text(plant, "plant"),
+            None if sensors is None else text(sensors, "sensors"),
+            None if estimator is None else text(estimator, "estimator"))
 
 
 def array(value, name, size):

@@ -117,6 +117,77 @@ class FlightController:
         return self._fc.counters
 
 
+class ImuFlightController:
+    """The flight loop on an IMU: IMU samples and aiding measurements go in
+    as they arrive, the IMU EKF keeps the estimate, and ``control`` turns
+    it into a command once per control period.
+
+    Parameters
+    ----------
+    controller : str
+        One of ``hsmc.CONTROLLERS``.
+    config : path, TOML string or dict, optional
+        Settings over the default preset, as in ``hsmc.run``.
+    airframe, sensors, estimator : str, optional
+        As ``hsmc.run``'s; ``sensors="mocap"`` or ``"gps"`` picks the IMU EKF
+        and its settings.
+
+    Examples
+    --------
+    >>> fc = hsmc.ImuFlightController("se3", airframe="hummingbird", sensors="mocap")
+    >>> for k in range(1, 11):
+    ...     _ = fc.push_imu(k * 0.002, [0, 0, 0], [0, 0, 9.81])
+    >>> fc.push_aiding("position", 0.01, [0, 0, 0], [1e-3] * 3)
+    True
+    >>> fc.control([0, 0, 0, 0])["fz"] > 0
+    True
+    """
+
+    def __init__(self, controller, config=None, *, airframe=None, sensors=None, estimator=None):
+        src = _args.source("default", config, airframe=airframe, plant="rigid-body",
+                           sensors=sensors, estimator=estimator)
+        self._fc = _native.ImuFlightController(_args.text(controller, "controller"), src)
+
+    def push_imu(self, t, gyro, accel):
+        """An IMU sample: the interval ending at ``t`` (s), its mean body
+        rate (3, rad/s) and specific force (3, m/s²). False if refused
+        (not finite, or not later than the last): counted in ``stats``."""
+        return self._fc.push_imu(float(_args.number(t, "t")), _args.array(gyro, "gyro", 3),
+                                 _args.array(accel, "accel", 3))
+
+    def push_aiding(self, kind, t, values, sigma):
+        """A measurement taken at ``t`` (s): ``kind`` ``"position"`` (3 values,
+        3 σ, m), ``"velocity"`` (3, 3), ``"attitude"`` (quaternion w, x, y, z,
+        1 σ in rad), ``"height"`` (1, 1) or ``"magnetometer"`` (the field in
+        the body frame, 3, and the heading σ). False if refused (older than
+        the estimator's horizon, or not finite)."""
+        v = np.atleast_1d(np.asarray(values, dtype=np.float64))
+        s = np.atleast_1d(np.asarray(sigma, dtype=np.float64))
+        return self._fc.push_aiding(_args.text(kind, "kind"), float(_args.number(t, "t")),
+                                    np.ascontiguousarray(v), np.ascontiguousarray(s))
+
+    def control(self, position, velocity=None, acceleration=None, jerk=None):
+        """One control period toward the reference [x, y, z, psi] (and its
+        derivatives): ``fz``, ``torque``, ``rotor_speed``, ``saturated``."""
+        r = np.concatenate([
+            _args.array(position, "position", 4),
+            _args.optional_array(velocity, "velocity", 4),
+            _args.optional_array(acceleration, "acceleration", 4),
+            _args.optional_array(jerk, "jerk", 4),
+        ])
+        return self._fc.control(r)
+
+    @property
+    def estimate(self):
+        """The 12-state estimate the controller takes (Euler angles)."""
+        return self._fc.estimate
+
+    @property
+    def stats(self):
+        """What the estimator took, fused, rejected and refused."""
+        return self._fc.stats
+
+
 class Plant:
     """The simulator's plant (its integrator, sub-steps, disturbances and
     measurement noise), stepped by a controller of your own, as the C
@@ -203,7 +274,7 @@ def reference(scenario, t, preset="default", config=None):
 
 
 def config(preset="default", config=None, *, faults=None, duration=None, scenario=None,
-           controller=None, airframe=None, plant=None):
+           controller=None, airframe=None, plant=None, sensors=None, estimator=None):
     """The resolved configuration as a dict nested as the TOML: the preset,
     ``config`` over it, the ``airframe`` and ``plant`` (as ``hsmc.run``'s)
     and the ``faults`` rows; with ``scenario`` and
@@ -215,7 +286,7 @@ def config(preset="default", config=None, *, faults=None, duration=None, scenari
     >>> hsmc.config(config={"vehicle": {"mass": 2.5}})["vehicle"]["mass"]
     2.5
     """
-    src = _args.source(preset, config, faults, duration, airframe, plant)
+    src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
     if scenario is not None:
         _args.text(scenario, "scenario")
     if controller is not None:

@@ -91,7 +91,7 @@ def _on_divergence(result, mode):
 
 
 def run(scenario, controller, seed=1, preset="default", config=None, *, faults=None,
-        perturb=None, duration=None, airframe=None, plant=None, on_divergence="warn"):
+        perturb=None, duration=None, airframe=None, plant=None, sensors=None, estimator=None, on_divergence="warn"):
     """One closed-loop run, as ``hsmc run --scenario S --controller C``.
 
     Parameters
@@ -127,6 +127,12 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
         variation over the configuration.
     plant : str, optional
         ``"paper"`` or ``"rigid-body"``, as ``--plant``.
+    sensors : str, optional
+        ``"paper"``, ``"mocap"`` or ``"gps"``, as ``--sensors``: the IMU
+        with motion capture, or with GPS, barometer and magnetometer, read
+        by the IMU EKF (they need ``plant="rigid-body"``).
+    estimator : str, optional
+        ``"paper"`` or ``"imu"``, as ``--estimator``.
     on_divergence : {"warn", "ignore", "raise"}
         What a run that diverged does: a ``DivergenceWarning`` with the
         CLI's message (default), nothing, or ``DivergenceError``.
@@ -144,14 +150,14 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
     >>> r.metrics["x"]["rmse"] > 0
     True
     """
-    src = _args.source(preset, config, faults, duration, airframe, plant)
+    src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
     raw = _native.run(_args.text(scenario, "scenario"), _args.text(controller, "controller"),
                       _args.integer(seed, "seed"), src, _perturb(perturb))
     return _on_divergence(RunResult(raw), on_divergence)
 
 
 def compare(scenario, seed=1, preset="default", config=None, controllers=None, *, faults=None,
-            perturb=None, duration=None, airframe=None, plant=None, on_divergence="warn"):
+            perturb=None, duration=None, airframe=None, plant=None, sensors=None, estimator=None, on_divergence="warn"):
     """Every controller (or those named in ``controllers``) on one scenario
     with one seed, in parallel: a dict from controller name to its
     ``RunResult``. The other parameters are those of ``run``.
@@ -162,7 +168,7 @@ def compare(scenario, seed=1, preset="default", config=None, controllers=None, *
     >>> sorted(c) == sorted(hsmc.CONTROLLERS)
     True
     """
-    src = _args.source(preset, config, faults, duration, airframe, plant)
+    src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
     chosen = None if controllers is None else _args.names(controllers, "controllers")
     raw = _native.compare(_args.text(scenario, "scenario"), _args.integer(seed, "seed"), src,
                           _perturb(perturb), chosen)
@@ -192,7 +198,7 @@ def _progress_hook(progress, total):
 
 
 def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=None,
-               perturb=None, jobs=None, *, faults=None, duration=None, airframe=None, plant=None,
+               perturb=None, jobs=None, *, faults=None, duration=None, airframe=None, plant=None, sensors=None, estimator=None,
                progress=None):
     """A Monte Carlo batch, as ``hsmc montecarlo``: runs with the seeds
     ``seed .. seed + runs - 1`` on all cores (or ``jobs`` threads), the GIL
@@ -232,7 +238,7 @@ def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=
     seed = _args.integer(seed, "seed")
     if jobs is not None:
         jobs = _args.integer(jobs, "jobs", 1, 256)
-    src = _args.source(preset, config, faults, duration, airframe, plant)
+    src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
     return _native.montecarlo(_args.text(scenario, "scenario"), _args.text(controller, "controller"),
                               runs, seed, src, _perturb(perturb), jobs,
                               _progress_hook(progress, runs))

@@ -306,3 +306,59 @@ fn gates_reject_at_their_false_alarm_rate() {
         );
     }
 }
+
+/// The flight-loop API on an IMU holds the simulator's estimate bit for
+/// bit when fed the same samples and measurements, and its controller
+/// flies the rigid body to the set point on it.
+#[test]
+fn imu_flight_controller_flies_on_the_simulators_estimate() {
+    use hsmc_core::flight_imu::ImuFlightController;
+    use hsmc_core::ins::Nav;
+    use hsmc_core::reference::RefSample;
+    let cfg = config("mocap", "");
+    let kind = hsmc_core::controllers::ControllerKind::Se3;
+    let fc_cfg = cfg.flight_config(kind).unwrap();
+    let ts = cfg.simulation.ts;
+    let mut x0 = State::zeros();
+    x0[2] = 1.0;
+    let mut fc = ImuFlightController::new(
+        &fc_cfg,
+        super::onboard::ins_config(&cfg),
+        Nav::from_euler(&x0),
+        0.0,
+    )
+    .unwrap();
+    let airframe = cfg.plant_airframe();
+    let n = (cfg.sensors.imu.rate * ts).round() as usize;
+    let mut plant = RigidPlant::<f64>::new(&cfg, |_| airframe, &x0).with_imu(n, [0.0; 3]);
+    let mut sim = Onboard::new(&cfg, 5, &x0);
+    // The same sensor draws for the flight controller.
+    let mut sensors = Onboard::new(&cfg, 5, &x0);
+    let target = RefSample::hold([1.0, -0.5, 2.0, 0.3]);
+    let mut x = x0;
+    for _ in 0..(8.0 / ts) as usize {
+        let u = fc.control(&target);
+        x = plant.advance(
+            &Input::new(u.fz, u.torque[0], u.torque[1], u.torque[2]),
+            &Vector3::zeros(),
+            &Disturbance::default(),
+            ts,
+        );
+        let truth = plant.imu_truth(0);
+        let want = sim.period(truth).estimate;
+        for t in truth {
+            let m = sensors.imu.sample(t);
+            fc.push_imu(&m).unwrap();
+            sensors.aiding.observe(t, 1.0 / cfg.sensors.imu.rate);
+            let mut aids = Vec::new();
+            while let Some(a) = sensors.aiding.arrived(t.t) {
+                aids.push(a);
+            }
+            fc.push_aidings(&aids);
+        }
+        assert_eq!(fc.estimate(), want);
+    }
+    for (i, r) in [1.0, -0.5, 2.0].iter().enumerate() {
+        assert!((x[i] - r).abs() < 0.05, "axis {i} at {} for {r}", x[i]);
+    }
+}

@@ -1,0 +1,175 @@
+//! The flight loop on an IMU: samples and aiding measurements go in as
+//! they arrive, the IMU EKF ([`crate::ins`]) keeps the estimate, and once
+//! per control period the controller and the actuator limits turn it into
+//! a command, as PX4's estimator and controller threads do.
+//!
+//! ```
+//! use hsmc_core::flight::FlightConfig;
+//! use hsmc_core::flight_imu::ImuFlightController;
+//! use hsmc_core::ins::{filter::ProcessNoise, Aid, Aiding, ImuSample, InsConfig, Nav};
+//! use hsmc_core::reference::RefSample;
+//!
+//! let ins = InsConfig {
+//!     noise: ProcessNoise { gyro: 1.5e-3, accel: 3.5e-2, gyro_bias: 1e-4, accel_bias: 3e-4 },
+//!     initial_sigma: [0.1, 0.1, 0.05, 0.01, 0.05],
+//!     gravity: 9.81,
+//!     horizon: 0.02,
+//!     predict_period: 0.01,
+//!     gates: [5.0; 6],
+//!     no_aid_sigma: 10.0,
+//!     no_aid_timeout: 1.0,
+//!     declination: 0.0,
+//!     mag_heading_only: false,
+//! };
+//! let mut fc = ImuFlightController::new(&FlightConfig::default(), ins, Nav::default(), 0.0).unwrap();
+//! for k in 1..=5 {
+//!     let s = ImuSample { t: k as f64 * 0.002, gyro: [0.0; 3], accel: [0.0, 0.0, 9.81] };
+//!     fc.push_imu(&s).unwrap();
+//! }
+//! let fix = Aiding { t: 0.005, aid: Aid::Position { p: [0.0; 3], sigma: [1e-3; 3] } };
+//! fc.push_aiding(&fix).unwrap();
+//! let cmd = fc.control(&RefSample::hold([0.0, 0.0, 1.0, 0.0]));
+//! assert!(cmd.fz > 0.0);
+//! ```
+//!
+//! No allocation, no panic: refused samples and measurements are counted
+//! in [`InsStats`]; a non-finite reference is replaced by the last finite
+//! one and a non-finite command by the last applied one (hover before),
+//! each counted in [`Counters`].
+
+use crate::controllers::{AnyController, ControlOutput, Controller};
+use crate::flight::{Command, Counters, FlightConfig, FlightError};
+use crate::ins::{Aiding, ImuSample, Ins, InsConfig, InsStats, Nav, Refusal};
+use crate::math::all_finite;
+use crate::mixer::{apply_actuators, ActuatorOutput};
+use crate::params::{RotorParams, VehicleParams};
+use crate::reference::RefSample;
+use crate::{Input, State};
+
+/// The IMU EKF, a controller and the actuator limits (f64).
+#[derive(Clone, Debug)]
+pub struct ImuFlightController {
+    ins: Ins,
+    controller: AnyController<f64>,
+    vehicle: VehicleParams,
+    rotors: RotorParams,
+    last_reference: RefSample,
+    last_input: Option<Input>,
+    output: ControlOutput<f64>,
+    actuators: ActuatorOutput<f64>,
+    counters: Counters,
+}
+
+impl ImuFlightController {
+    /// `cfg`'s controller, vehicle and rotors (its EKF settings are the
+    /// paper filter's and unused here) over the estimator `ins` starting
+    /// at `nav` at time `t0`.
+    pub fn new(cfg: &FlightConfig, ins: InsConfig, nav: Nav, t0: f64) -> Result<Self, FlightError> {
+        // The paper-EKF controller's checks cover the controller, the
+        // gains, the period and the vehicle.
+        crate::flight::FlightController::<f64>::new(cfg)?;
+        let checks = [
+            ("ins.gravity", ins.gravity.is_finite() && ins.gravity > 0.0),
+            ("ins.horizon", ins.horizon.is_finite() && ins.horizon >= 0.0),
+            (
+                "ins.predict_period",
+                ins.predict_period.is_finite() && ins.predict_period >= 0.0,
+            ),
+            (
+                "ins.initial_sigma",
+                ins.initial_sigma.iter().all(|s| s.is_finite() && *s > 0.0),
+            ),
+            ("ins.gates", ins.gates.iter().all(|g| *g > 0.0)),
+            ("t0", t0.is_finite()),
+            ("nav", nav.is_finite()),
+        ];
+        if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
+            return Err(FlightError::Parameter(name));
+        }
+        let vehicle = cfg.vehicle;
+        let rotors = cfg.rotors;
+        Ok(Self {
+            ins: Ins::new(ins, nav, t0),
+            controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, cfg.ts),
+            vehicle,
+            rotors,
+            last_reference: RefSample::default(),
+            last_input: None,
+            output: ControlOutput::default(),
+            actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
+            counters: Counters::default(),
+        })
+    }
+
+    /// An IMU sample, as it arrives (later than the previous one).
+    pub fn push_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+        self.ins.push_imu(s)
+    }
+
+    /// An aiding measurement stamped with the time it was taken: fused at
+    /// that time if it is within the estimator's horizon, refused if older.
+    pub fn push_aiding(&mut self, a: &Aiding) -> Result<(), Refusal> {
+        self.ins.push_aiding(a)
+    }
+
+    /// Several measurements that arrived together (the output is carried
+    /// forward once); how many were refused.
+    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding>) -> usize {
+        self.ins.push_aidings(aids)
+    }
+
+    /// One control period on the current estimate: the command to apply.
+    pub fn control(&mut self, r: &RefSample) -> Command<f64> {
+        self.counters.steps += 1;
+        let r = if all_finite(&r.pos)
+            && all_finite(&r.vel)
+            && all_finite(&r.acc)
+            && all_finite(&r.jerk)
+        {
+            self.last_reference = *r;
+            *r
+        } else {
+            self.counters.invalid_reference += 1;
+            self.last_reference
+        };
+        let x = self.ins.estimate();
+        let out = self.controller.update(&x, &r);
+        let mut act = apply_actuators(&self.vehicle, &self.rotors, &out.u);
+        if !(all_finite(act.u.as_slice()) && all_finite(&act.w)) {
+            self.counters.invalid_commands += 1;
+            let hover = Input::new(self.vehicle.hover_thrust(), 0.0, 0.0, 0.0);
+            act = apply_actuators(
+                &self.vehicle,
+                &self.rotors,
+                &self.last_input.unwrap_or(hover),
+            );
+        }
+        self.last_input = Some(act.u);
+        self.output = out;
+        self.actuators = act;
+        Command {
+            fz: act.u[0],
+            torque: [act.u[1], act.u[2], act.u[3]],
+            rotor_speed: act.w,
+            saturated: act.thrust_clamped || act.rotor_saturated,
+            measurement_rejected: false,
+        }
+    }
+
+    /// The 12 Euler quantities the controller takes, at the newest sample.
+    pub fn estimate(&self) -> State {
+        self.ins.estimate()
+    }
+    pub fn ins(&self) -> &Ins {
+        &self.ins
+    }
+    pub fn stats(&self) -> &InsStats {
+        self.ins.stats()
+    }
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    pub fn output(&self) -> &ControlOutput<f64> {
+        &self.output
+    }
+}

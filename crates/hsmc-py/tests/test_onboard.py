@@ -1,0 +1,65 @@
+"""The IMU EKF from Python: ``sensors=`` and ``estimator=`` as the CLI's
+flags, and ``hsmc.ImuFlightController`` on samples and fixes as they come.
+
+Run: HSMC_BIN=target/release/hsmc python -m unittest discover crates/hsmc-py/tests
+"""
+
+import os
+import tempfile
+import unittest
+
+import numpy as np
+
+import hsmc
+
+from cli_files import cell, cli, read_csv
+
+
+class SensorArguments(unittest.TestCase):
+    def test_sensors_equal_the_cli_flag(self):
+        r = hsmc.run("setpoint", controller="se3", seed=4, airframe="hummingbird",
+                     plant="rigid-body", sensors="mocap", duration=3.0)
+        with tempfile.TemporaryDirectory() as d:
+            cli("run", "--scenario", "setpoint", "--controller", "se3", "--seed", "4",
+                "--airframe", "hummingbird", "--plant", "rigid-body", "--sensors", "mocap",
+                "--duration", "3", "--out", "run.csv", cwd=d)
+            header, rows = read_csv(os.path.join(d, "run.csv"))
+        for name in ["x_hat", "z_hat", "phi_hat", "x", "fz"]:
+            j = header.index(name)
+            np.testing.assert_array_equal(r[name], [cell(row[j]) for row in rows], name)
+
+    def test_the_suite_picks_the_imu_ekf_and_bad_names_are_refused(self):
+        on_imu = hsmc.config(airframe="hummingbird", plant="rigid-body", sensors="gps")
+        self.assertEqual(on_imu["estimator"]["kind"], "imu")
+        with self.assertRaisesRegex(ValueError, "sensors: unknown 'lidar'"):
+            hsmc.config(sensors="lidar")
+        with self.assertRaisesRegex(ValueError, "rigid-body"):
+            hsmc.config(sensors="mocap")
+
+
+class ImuFlight(unittest.TestCase):
+    def test_hover_from_samples_and_fixes(self):
+        fc = hsmc.ImuFlightController("se3", airframe="hummingbird", sensors="mocap",
+                                      config={"initial": {"estimate": [0, 0, 1] + [0] * 9}})
+        for k in range(1, 1001):
+            t = k * 0.002
+            self.assertTrue(fc.push_imu(t, [0, 0, 0], [0, 0, 9.81]))
+            if k % 5 == 0 and k > 10:
+                self.assertTrue(fc.push_aiding("position", t - 0.02, [0, 0, 1], [1e-3] * 3))
+                self.assertTrue(fc.push_aiding("attitude", t - 0.02, [1, 0, 0, 0], 5e-3))
+                cmd = fc.control([0, 0, 1, 0])
+        self.assertAlmostEqual(fc.estimate[2], 1.0, delta=1e-3)
+        self.assertAlmostEqual(cmd["fz"], 0.5 * 9.81, delta=0.05)
+        self.assertFalse(fc.push_imu(1.0, [0, 0, 0], [0, 0, 9.81]))
+        self.assertFalse(fc.push_aiding("position", 0.5, [0, 0, 1], [1e-3] * 3))
+        s = fc.stats
+        self.assertEqual((s["imu_samples"], s["imu_refused"], s["late"]), (1000, 1, 1))
+        self.assertEqual(s["fused"]["position"], 3 * 198)
+        with self.assertRaisesRegex(ValueError, "kind: unknown 'lidar'"):
+            fc.push_aiding("lidar", 2.0, [0], [1])
+        with self.assertRaisesRegex(ValueError, "estimator"):
+            hsmc.ImuFlightController("se3")
+
+
+if __name__ == "__main__":
+    unittest.main()
