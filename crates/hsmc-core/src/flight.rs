@@ -132,6 +132,19 @@ pub struct Command<T: Real = f64> {
     pub measurement_rejected: bool,
 }
 
+impl<T: Real + SimdValue<SimdBool = bool>> Command<T> {
+    /// The command of the actuator stage's output `act`.
+    pub fn of(act: &ActuatorOutput<T>, measurement_rejected: bool) -> Self {
+        Command {
+            fz: act.u[0],
+            torque: [act.u[1], act.u[2], act.u[3]],
+            rotor_speed: act.w,
+            saturated: act.thrust_clamped || act.rotor_saturated,
+            measurement_rejected,
+        }
+    }
+}
+
 /// Counts of everything the controller refused or repaired since `new` or
 /// `reset`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -254,13 +267,7 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         (self.nis, self.status) = (step.nis, step.status);
         self.output = out;
         self.actuators = act;
-        Command {
-            fz: act.u[0],
-            torque: [act.u[1], act.u[2], act.u[3]],
-            rotor_speed: act.w,
-            saturated: act.thrust_clamped || act.rotor_saturated,
-            measurement_rejected: rejected,
-        }
+        Command::of(&act, rejected)
     }
 
     /// The a posteriori estimate of the last step (the one the controller used).

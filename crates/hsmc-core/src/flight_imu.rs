@@ -147,13 +147,7 @@ impl ImuFlightController {
         self.last_input = Some(act.u);
         self.output = out;
         self.actuators = act;
-        Command {
-            fz: act.u[0],
-            torque: [act.u[1], act.u[2], act.u[3]],
-            rotor_speed: act.w,
-            saturated: act.thrust_clamped || act.rotor_saturated,
-            measurement_rejected: false,
-        }
+        Command::of(&act, false)
     }
 
     /// The 12 Euler quantities the controller takes, at the newest sample.

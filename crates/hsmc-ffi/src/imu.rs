@@ -1,9 +1,10 @@
 //! The flight loop on an IMU behind the C interface: IMU samples and
 //! aiding measurements in as they arrive, a command per control period.
 
-use super::{array, array_mut, command, config, get, get_ref, guard, invalid, reference, text};
+use super::{
+    array, array_mut, command, controller_config, get, get_ref, guard, invalid, reference,
+};
 use super::{Error, HsmcCommand, HsmcReference, HSMC_INVALID_CONFIG};
-use hsmc_core::controllers::ControllerKind;
 use hsmc_core::flight_imu::ImuFlightController;
 use hsmc_core::ins::{Aid, Aiding, ImuSample, Nav, Refusal};
 use hsmc_core::State;
@@ -66,17 +67,7 @@ pub unsafe extern "C" fn hsmc_imu_fc_new(
 ) -> i32 {
     guard(|| {
         let out = get(out, "out")?;
-        let name =
-            text(controller, "controller")?.ok_or_else(|| invalid("controller: null pointer"))?;
-        let kind = ControllerKind::from_name(name).ok_or_else(|| {
-            invalid(format!(
-                "controller: unknown '{name}' (one of {})",
-                ControllerKind::NAMES.join(", ")
-            ))
-        })?;
-        let cfg = config(config_toml)?
-            .resolve(kind, "custom")
-            .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
+        let (kind, cfg) = controller_config(controller, config_toml)?;
         if cfg.estimator.kind != EstimatorKind::Imu {
             return Err(Error(
                 HSMC_INVALID_CONFIG,

@@ -146,6 +146,26 @@ fn config(toml: *const c_char) -> Result<Config, Error> {
     }
 }
 
+/// The controller named `controller` and the configuration of
+/// `config_toml` resolved for it.
+fn controller_config(
+    controller: *const c_char,
+    config_toml: *const c_char,
+) -> Result<(ControllerKind, Config), Error> {
+    let name =
+        text(controller, "controller")?.ok_or_else(|| invalid("controller: null pointer"))?;
+    let kind = ControllerKind::from_name(name).ok_or_else(|| {
+        invalid(format!(
+            "controller: unknown '{name}' (one of {})",
+            ControllerKind::NAMES.join(", ")
+        ))
+    })?;
+    let cfg = config(config_toml)?
+        .resolve(kind, "custom")
+        .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
+    Ok((kind, cfg))
+}
+
 fn reference(r: &HsmcReference) -> RefSample {
     RefSample {
         pos: r.pos,
@@ -259,17 +279,7 @@ pub unsafe extern "C" fn hsmc_fc_new(
 ) -> i32 {
     guard(|| {
         let out = get(out, "out")?;
-        let name =
-            text(controller, "controller")?.ok_or_else(|| invalid("controller: null pointer"))?;
-        let kind = ControllerKind::from_name(name).ok_or_else(|| {
-            invalid(format!(
-                "controller: unknown '{name}' (one of {})",
-                ControllerKind::NAMES.join(", ")
-            ))
-        })?;
-        let cfg = config(config_toml)?
-            .resolve(kind, "custom")
-            .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;
+        let (kind, cfg) = controller_config(controller, config_toml)?;
         let fc = cfg
             .flight_config(kind)
             .map_err(|e| Error(HSMC_INVALID_CONFIG, e.to_string()))?;

@@ -8,6 +8,7 @@
 
 mod merge;
 pub mod presets;
+mod sensors;
 mod validate;
 pub use validate::{check_steps, MAX_PLANT_STEPS, MAX_STEPS};
 pub(crate) use validate::{finite, non_negative, positive};

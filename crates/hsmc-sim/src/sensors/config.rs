@@ -2,7 +2,6 @@
 //! estimator that reads them. Defaults and their sources are in
 //! docs/sensors.md.
 
-use crate::config::{invalid, non_negative, positive, ConfigError};
 use serde::{Deserialize, Serialize};
 
 /// The most IMU samples the estimator buffers (`hsmc_core::ins::Ins`'s
@@ -70,115 +69,6 @@ pub struct SensorsConfig {
 impl SensorsConfig {
     pub fn is_default(&self) -> bool {
         *self == Self::default()
-    }
-
-    /// Checks the sensors and the estimator `e` for a control period `ts`
-    /// on a plant that is (`rigid`) or is not the rigid body.
-    pub fn validate(&self, e: &EstimatorConfig, ts: f64, rigid: bool) -> Result<(), ConfigError> {
-        match (self.suite, e.kind) {
-            (SensorSuite::Paper, EstimatorKind::Paper) => return Ok(()),
-            (SensorSuite::Paper, EstimatorKind::Imu) => {
-                return Err(invalid(
-                    "estimator.kind",
-                    "\"imu\" needs sensors.suite = \"mocap\" or \"gps\" (--sensors): the paper's suite has no IMU".into(),
-                ))
-            }
-            (s, EstimatorKind::Paper) => {
-                return Err(invalid(
-                    "sensors.suite",
-                    format!("\"{}\" needs estimator.kind = \"imu\" (--estimator imu): the paper's EKF measures the whole state", s.name()),
-                ))
-            }
-            _ => {}
-        }
-        if !rigid {
-            return Err(invalid(
-                "estimator.kind",
-                "\"imu\" needs plant.model = \"rigid-body\" (--plant rigid-body): the IMU reads the rigid body's specific force".into(),
-            ));
-        }
-        let i = &self.imu;
-        positive("sensors.imu.rate", i.rate)?;
-        let per_period = i.rate * ts;
-        if per_period < 0.999 || (per_period - per_period.round()).abs() > 1e-6 {
-            return Err(invalid(
-                "sensors.imu.rate",
-                format!("must be a whole multiple of the control rate 1/simulation.ts = {} Hz (got {} Hz)", 1.0 / ts, i.rate),
-            ));
-        }
-        for (name, v) in [
-            ("sensors.imu.gyro_noise", i.gyro_noise),
-            ("sensors.imu.accel_noise", i.accel_noise),
-            ("sensors.imu.gyro_bias_walk", i.gyro_bias_walk),
-            ("sensors.imu.accel_bias_walk", i.accel_bias_walk),
-            ("sensors.imu.gyro_turn_on", i.gyro_turn_on),
-            ("sensors.imu.accel_turn_on", i.accel_turn_on),
-            ("sensors.imu.gyro_range", i.gyro_range),
-            ("sensors.imu.accel_range", i.accel_range),
-            ("sensors.imu.gyro_lsb", i.gyro_lsb),
-            ("sensors.imu.accel_lsb", i.accel_lsb),
-            ("sensors.mocap.delay", self.mocap.delay),
-            ("sensors.mocap.position_noise", self.mocap.position_noise),
-            ("sensors.mocap.attitude_noise", self.mocap.attitude_noise),
-            ("sensors.gps.delay", self.gps.delay),
-            ("sensors.gps.velocity_noise", self.gps.velocity_noise),
-            ("sensors.baro.delay", self.baro.delay),
-            ("sensors.baro.noise", self.baro.noise),
-            ("sensors.baro.drift", self.baro.drift),
-            ("sensors.mag.delay", self.mag.delay),
-            ("sensors.mag.noise", self.mag.noise),
-            ("estimator.no_aid_noise", e.no_aid_noise),
-            ("estimator.predict_period", e.predict_period),
-        ] {
-            non_negative(name, v)?;
-        }
-        for (k, v) in i.lever_arm.iter().enumerate() {
-            crate::config::finite(&format!("sensors.imu.lever_arm[{k}]"), *v)?;
-        }
-        for (k, v) in self.gps.position_noise.iter().enumerate() {
-            non_negative(&format!("sensors.gps.position_noise[{k}]"), *v)?;
-        }
-        for (name, v) in [
-            ("sensors.mocap.rate", self.mocap.rate),
-            ("sensors.gps.rate", self.gps.rate),
-            ("sensors.baro.rate", self.baro.rate),
-            ("sensors.mag.rate", self.mag.rate),
-            ("estimator.no_aid_timeout", e.no_aid_timeout),
-            ("estimator.gates.position", e.gates.position),
-            ("estimator.gates.velocity", e.gates.velocity),
-            ("estimator.gates.attitude", e.gates.attitude),
-            ("estimator.gates.height", e.gates.height),
-            ("estimator.gates.heading", e.gates.heading),
-        ] {
-            positive(name, v)?;
-        }
-        for (k, v) in e.imu_noise.iter().flatten().enumerate() {
-            non_negative(&format!("estimator.imu_noise[{k}]"), *v)?;
-        }
-        for (k, v) in e.initial_sigma.iter().enumerate() {
-            positive(&format!("estimator.initial_sigma[{k}]"), *v)?;
-        }
-        if self.suite == SensorSuite::Gps && self.mag.field[0].hypot(self.mag.field[1]) <= 0.0 {
-            return Err(invalid(
-                "sensors.mag.field",
-                "needs a horizontal component: a vertical field gives no heading".into(),
-            ));
-        }
-        let combined = e.predict_period * i.rate;
-        if combined > hsmc_core::ins::downsample::MAX_COMBINED as f64 {
-            return Err(invalid(
-                "estimator.predict_period",
-                format!("{} s at sensors.imu.rate = {} Hz combines {combined:.0} IMU samples; at most {}", e.predict_period, i.rate, hsmc_core::ins::downsample::MAX_COMBINED),
-            ));
-        }
-        let samples = self.longest_delay() * i.rate;
-        if e.delayed_fusion && samples >= (IMU_BUFFER - 1) as f64 {
-            return Err(invalid(
-                "sensors",
-                format!("the longest delay ({} s) at sensors.imu.rate = {} Hz is {samples:.0} IMU samples; the estimator buffers {}", self.longest_delay(), i.rate, IMU_BUFFER - 1),
-            ));
-        }
-        Ok(())
     }
 
     /// The longest delay of the suite's aiding sensors (s).

@@ -4,7 +4,10 @@
 //! reference → sensor → estimator → controller → actuators and their
 //! faults → estimator (published order) → log → plant with wind (the
 //! sensor and the checks are in `stages.rs`, the divergence in
-//! `divergence.rs`; docs/architecture.md).
+//! `divergence.rs`; docs/architecture.md). With `[estimator] kind =
+//! "imu"` the estimator is `onboard.rs`'s: the IMU and the aiding sensors
+//! read the rigid body during the last period, and the IMU EKF's estimate
+//! goes to the controller.
 //!
 //! The filter order and the estimate delay live in the core's
 //! [`hsmc_core::estimator::Estimator`] only.
