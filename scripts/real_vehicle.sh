@@ -33,3 +33,13 @@ for a in crazyflie hummingbird; do
       --conditions nominal --out-dir "docs/real-vehicle/$a-rigid-body-$s" > /dev/null
   done
 done
+# The IMU EKF's own sensor faults (docs/robustness.md), 20 held-out seeds
+# per cell, next to the nominal flights of the same seeds.
+for a in crazyflie hummingbird; do
+  for s in mocap gps; do
+    own=$([ "$s" = gps ] && echo gps_glitch || echo mocap_dropout)
+    "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" --runs 20 \
+      --conditions "nominal,gyro_bias,accel_saturation,$own" \
+      --out-dir "docs/real-vehicle/$a-rigid-body-$s-faults" > /dev/null
+  done
+done

@@ -210,6 +210,9 @@ pub(crate) struct FaultsArgs {
     /// The plant (paper, rigid-body), as `run --plant`.
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
+    /// The sensors (paper, mocap, gps), as `run --sensors`: with the IMU EKF the suite flies its own sensor faults instead of the paper measurement's.
+    #[arg(long, value_enum)]
+    pub(crate) sensors: Option<hsmc_sim::config::SensorSuite>,
     /// Write faults_<scenario>.csv, .json and the heat map .png here (created if missing).
     #[arg(long)]
     pub(crate) out_dir: Option<PathBuf>,

@@ -58,6 +58,7 @@ fn int(f: &Format, name: &str) -> Option<i64> {
         .iter()
         .find(|x| &*x.name == name)
         .and_then(|x| match x.value {
+            FieldValue::ScalarU8(v) => Some(v as i64),
             FieldValue::ScalarI32(v) => Some(v as i64),
             FieldValue::ScalarU64(v) => Some(v as i64),
             _ => None,
@@ -107,6 +108,12 @@ pub(crate) fn read(path: &Path) -> Result<UlogFlight> {
                             t,
                             gyro: frd(g),
                             accel: frd(a),
+                            // Bits 0-2 for x, y, z (FRD's axes are ours
+                            // but for their signs); absent in older logs.
+                            clipped: {
+                                let bits = int(f, "accelerometer_clipping").unwrap_or(0);
+                                core::array::from_fn(|i| bits & (1 << i) != 0)
+                            },
                         });
                         if let (Some(m), Some(rel)) = (
                             array3(f, "magnetometer_ga"),

@@ -23,7 +23,7 @@
 //! };
 //! let mut fc = ImuFlightController::new(&FlightConfig::default(), ins, Nav::default(), 0.0).unwrap();
 //! for k in 1..=5 {
-//!     let s = ImuSample { t: k as f64 * 0.002, gyro: [0.0; 3], accel: [0.0, 0.0, 9.81] };
+//!     let s = ImuSample { t: k as f64 * 0.002, gyro: [0.0; 3], accel: [0.0, 0.0, 9.81], ..Default::default() };
 //!     fc.push_imu(&s).unwrap();
 //! }
 //! let fix = Aiding { t: 0.005, aid: Aid::Position { p: [0.0; 3], sigma: [1e-3; 3] } };

@@ -196,6 +196,18 @@ int32_t hsmc_imu_fc_push_imu(struct HsmcImuFlightController *fc,
                              const double *gyro,
                              const double *accel);
 
+// [`hsmc_imu_fc_push_imu`] with the accelerometer's clipping flags:
+// bit i of `clipping` set if axis i (x, y, z) reached its full scale in
+// the interval (PX4's `sensor_combined.accelerometer_clipping`).
+//
+// # Safety
+// As [`hsmc_imu_fc_push_imu`].
+int32_t hsmc_imu_fc_push_imu_clipped(struct HsmcImuFlightController *fc,
+                                     double t,
+                                     const double *gyro,
+                                     const double *accel,
+                                     uint8_t clipping);
+
 // An aiding measurement of `kind` taken at `t` (s): `values` and `sigma`
 // as [`HsmcAidKind`] lists them.
 //

@@ -96,12 +96,30 @@ pub unsafe extern "C" fn hsmc_imu_fc_push_imu(
     gyro: *const f64,
     accel: *const f64,
 ) -> i32 {
+    hsmc_imu_fc_push_imu_clipped(fc, t, gyro, accel, 0)
+}
+
+/// [`hsmc_imu_fc_push_imu`] with the accelerometer's clipping flags:
+/// bit i of `clipping` set if axis i (x, y, z) reached its full scale in
+/// the interval (PX4's `sensor_combined.accelerometer_clipping`).
+///
+/// # Safety
+/// As [`hsmc_imu_fc_push_imu`].
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_imu_fc_push_imu_clipped(
+    fc: *mut HsmcImuFlightController,
+    t: f64,
+    gyro: *const f64,
+    accel: *const f64,
+    clipping: u8,
+) -> i32 {
     guard(|| {
         let fc = get(fc, "fc")?;
         let s = ImuSample {
             t,
             gyro: *array::<3>(gyro, "gyro")?,
             accel: *array::<3>(accel, "accel")?,
+            clipped: core::array::from_fn(|i| clipping & (1 << i) != 0),
         };
         refusal(fc.0.push_imu(&s))
     })

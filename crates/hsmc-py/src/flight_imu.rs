@@ -55,11 +55,13 @@ impl ImuFlightController {
         t: f64,
         gyro: PyReadonlyArray1<'_, f64>,
         accel: PyReadonlyArray1<'_, f64>,
+        clipped: [bool; 3],
     ) -> PyResult<bool> {
         let s = ImuSample {
             t,
             gyro: three(&values(&gyro, "gyro", 3)?),
             accel: three(&values(&accel, "accel", 3)?),
+            clipped,
         };
         Ok(self.inner.push_imu(&s).is_ok())
     }

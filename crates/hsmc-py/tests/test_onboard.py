@@ -60,6 +60,28 @@ class ImuFlight(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "estimator"):
             hsmc.ImuFlightController("se3")
 
+    def test_clipping_flags_reach_the_filter(self):
+        # An accelerometer stuck at 9 m/s² on z in hover: flagged on z, the
+        # estimate stays closer to the fixes than unflagged or flagged on x.
+        def worst(clipped):
+            fc = hsmc.ImuFlightController("se3", airframe="hummingbird", sensors="mocap",
+                                          config={"initial": {"estimate": [0, 0, 1] + [0] * 9}})
+            w = 0.0
+            for k in range(1, 501):
+                t = k * 0.002
+                self.assertTrue(fc.push_imu(t, [0, 0, 0], [0, 0, 9.0], clipped=clipped))
+                if k % 5 == 0 and k > 10:
+                    fc.push_aiding("position", t - 0.02, [0, 0, 1], [1e-3] * 3)
+                    fc.push_aiding("attitude", t - 0.02, [1, 0, 0, 0], 5e-3)
+                w = max(w, abs(fc.estimate[2] - 1.0))
+            return w
+        z, none, x = worst([False, False, True]), worst([False] * 3), worst([True, False, False])
+        self.assertLess(z, 0.5 * none)
+        self.assertLess(z, 0.5 * x)
+        with self.assertRaisesRegex(ValueError, "clipped: needs 3 values"):
+            hsmc.ImuFlightController("se3", sensors="mocap").push_imu(0.1, [0] * 3, [0] * 3,
+                                                                      clipped=[True])
+
 
 if __name__ == "__main__":
     unittest.main()

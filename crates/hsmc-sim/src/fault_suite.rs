@@ -7,6 +7,7 @@
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
 use crate::perturb::Perturbation;
+use crate::sensors::{EstimatorKind, SensorSuite};
 use hsmc_core::ekf::MeasurementModel;
 
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
@@ -272,27 +273,98 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
     v
 }
 
-/// The names of the standard suite's rows, in order.
-pub fn row_names() -> Vec<&'static str> {
-    standard_suite().iter().map(|e| e.name).collect()
+/// The IMU EKF's sensor faults of `suite`, at stated severities.
+pub fn onboard_rows(suite: SensorSuite) -> Vec<SuiteEntry> {
+    let fault = FaultConfig::new;
+    let mut v = vec![
+        SuiteEntry::new(
+            "gyro_bias",
+            "gyro bias step of 0.05 rad/s on every axis from t = 2 s",
+            vec![fault(Fault::GyroBias { value: [0.05; 3] }, 2.0, 0.0)],
+        ),
+        SuiteEntry::new(
+            "accel_saturation",
+            "accelerometer full scale cut to 1.2 g (11.8 m/s²) from t = 2 s",
+            vec![fault(Fault::AccelSaturation { range: 11.8 }, 2.0, 0.0)],
+        ),
+    ];
+    match suite {
+        SensorSuite::Gps => v.push(SuiteEntry::new(
+            "gps_glitch",
+            "GPS position 10 m off along x for 2 s from t = 5 s",
+            vec![fault(
+                Fault::GpsGlitch {
+                    offset: [10.0, 0.0, 0.0],
+                },
+                5.0,
+                2.0,
+            )],
+        )),
+        SensorSuite::Mocap => v.push(SuiteEntry::new(
+            "mocap_dropout",
+            "no motion-capture fix for 1 s from t = 5 s",
+            vec![fault(Fault::MocapDropout {}, 5.0, 1.0)],
+        )),
+        SensorSuite::Paper => v.clear(),
+    }
+    v
 }
 
-/// A name that is not a row of the standard suite.
+/// The suite `cfg`'s sensors fly: the standard rows on the paper's
+/// measurement; on the IMU EKF the standard rows that do not act on that
+/// measurement (wind, torques, rotors, mismatch) and the IMU EKF's own
+/// sensor faults.
+pub fn suite_for(cfg: &Config) -> Vec<SuiteEntry> {
+    if cfg.estimator.kind == EstimatorKind::Paper {
+        return standard_suite();
+    }
+    let mut v: Vec<SuiteEntry> = standard_suite()
+        .into_iter()
+        .filter(|e| {
+            e.measurement.is_none()
+                && e.gate_probability.is_none()
+                && !e.faults.iter().any(|f| crate::faults::is_sensor(f.kind()))
+        })
+        .collect();
+    v.extend(onboard_rows(cfg.sensors.suite));
+    v
+}
+
+/// Every row `--fault` can name: the standard suite's, then the IMU EKF's
+/// sensor faults of both suites.
+fn all_rows() -> Vec<SuiteEntry> {
+    let mut suite = standard_suite();
+    suite.extend(onboard_rows(SensorSuite::Gps));
+    suite.extend(
+        onboard_rows(SensorSuite::Mocap)
+            .into_iter()
+            .filter(|e| e.name == "mocap_dropout"),
+    );
+    suite
+}
+
+/// The names of every row `--fault` can name, in order: the standard
+/// suite's, then the IMU EKF's sensor faults.
+pub fn row_names() -> Vec<&'static str> {
+    all_rows().iter().map(|e| e.name).collect()
+}
+
+/// A name that is not a row of the fault suite.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("unknown fault '{name}' (one of {})", row_names().join(", "))]
 pub struct UnknownRow {
     pub name: String,
 }
 
-/// What `hsmc run --fault` and Python's `faults=` fly: the named rows of the
-/// standard suite applied over `cfg` in order (faults, sensor, gate,
+/// What `hsmc run --fault` and Python's `faults=` fly: the named rows of
+/// [`row_names`] applied over `cfg` in order (faults, sensor, gate,
 /// torque and `[plant]` settings, as [`SuiteEntry::configs`]), and the
 /// per-seed plant perturbation of the mismatch row if it is named.
 pub fn with_rows(
     cfg: &Config,
     names: &[&str],
 ) -> Result<(Config, Option<Perturbation>), UnknownRow> {
-    let suite = standard_suite();
+    let suite = all_rows();
     let mut out = cfg.clone();
     let mut perturb = None;
     for &name in names {

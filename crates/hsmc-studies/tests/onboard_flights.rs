@@ -61,3 +61,26 @@ fn every_controller_flies_every_scenario_with_either_suite() {
         }
     }
 }
+
+/// The accelerometer cut to 1.2 g (the fault suite's row): the tuned PID
+/// on the Hummingbird's square clips at each step's stop. Flagged as
+/// clipped, the filter leans on the aiding and the flight completes; a
+/// filter that takes the clipped samples at face value loses the height
+/// and the vehicle climbs away (lost at 56 s with motion capture).
+#[test]
+fn a_clipped_accelerometer_does_not_lose_the_flight() {
+    for suite in [SensorSuite::Mocap, SensorSuite::Gps] {
+        let cfg = on(AirframeName::Hummingbird, suite);
+        let (cfg, _) = hsmc_sim::fault_suite::with_rows(&cfg, &["accel_saturation"]).unwrap();
+        let r = run(
+            &cfg,
+            &ReferenceSource::Scenario(Scenario::Square),
+            ControllerKind::Pid,
+            100,
+        )
+        .unwrap();
+        assert!(r.divergence.is_none(), "{suite:?}: {:?}", r.divergence);
+        let z = r.metrics.unwrap().axis(2).rmse;
+        assert!(z < 0.6, "{suite:?}: z RMSE {z} m");
+    }
+}

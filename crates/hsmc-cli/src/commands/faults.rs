@@ -3,13 +3,20 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::heatmap::write_fault_heatmap;
-use hsmc_studies::suite::{run_suite, standard_suite};
+use hsmc_sim::fault_suite::suite_for;
+use hsmc_studies::suite::run_suite;
 use hsmc_studies::suite_table::{legend, markdown_table};
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
     let last = last_seed(a.seed, a.runs)?;
-    let cfg = load_plant(a.preset, a.airframe, a.plant, a.config.as_deref())?;
+    let cfg = load_plant(
+        a.preset,
+        a.airframe,
+        a.plant,
+        a.sensors,
+        a.config.as_deref(),
+    )?;
     let controllers: Vec<ControllerKind> = match a.controller {
         Some(k) => vec![k],
         None => ControllerKind::ALL.to_vec(),
@@ -30,7 +37,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
             declare(&mut set, &[("--out-dir", f)])?;
         }
     }
-    let suite = standard_suite();
+    let suite = suite_for(&cfg);
     let reference = ReferenceSource::Scenario(a.scenario);
     let total = (suite.len() * controllers.len() * a.runs) as u64;
     let (bar, pool) = progress_and_pool(total, a.jobs)?;

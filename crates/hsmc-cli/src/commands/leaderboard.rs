@@ -5,17 +5,15 @@ use crate::args::*;
 use hsmc_report::leaderboard::write_leaderboard_figure;
 use hsmc_studies::floor::{configured_floor, papers_setpoint_floor};
 use hsmc_studies::leaderboard::report::document;
-use hsmc_studies::leaderboard::{
-    run_leaderboard, standard_conditions, Condition, LeaderboardRequest,
-};
+use hsmc_studies::leaderboard::{conditions_for, run_leaderboard, Condition, LeaderboardRequest};
 
 /// Most seeds per cell (the scores of one cell are held in memory).
 const MAX_LEADERBOARD_RUNS: usize = 1_000_000;
 /// The seeds `hsmc tune` trains on by default.
 const TRAINING_SEEDS: std::ops::RangeInclusive<u64> = 0..=9;
 
-fn pick_conditions(list: &str) -> Result<Vec<Condition>> {
-    let all = standard_conditions();
+fn pick_conditions(list: &str, cfg: &Config) -> Result<Vec<Condition>> {
+    let all = conditions_for(cfg);
     if list.trim() == "all" {
         return Ok(all);
     }
@@ -45,7 +43,6 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             a.seed
         );
     }
-    let conditions = pick_conditions(&a.conditions)?;
     let airframe = a.airframe.unwrap_or_default();
     let choice = hsmc_sim::arguments::PlantChoice {
         model: a.plant,
@@ -56,6 +53,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let paper = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
         .map_err(|e| usage(format!("--airframe/--plant: {e}")))?
         .cfg;
+    let conditions = pick_conditions(&a.conditions, &paper)?;
     // The paper's vehicle on its own plant ranks the paper's five against
     // their published model; anything else ranks every controller alone.
     let on_paper = airframe.is_paper() && paper.plant.model.is_paper();

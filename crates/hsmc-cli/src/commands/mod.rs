@@ -93,13 +93,23 @@ pub(crate) fn load_plant(
     preset: Preset,
     airframe: Option<hsmc_core::params::AirframeName>,
     plant: Option<hsmc_sim::config::PlantModel>,
+    sensors: Option<hsmc_sim::config::SensorSuite>,
     path: Option<&Path>,
 ) -> Result<Config> {
-    let choice = hsmc_sim::arguments::PlantChoice::model_opt(plant);
+    let choice = hsmc_sim::arguments::PlantChoice {
+        sensors,
+        ..hsmc_sim::arguments::PlantChoice::model_opt(plant)
+    };
     let cfg = load_config_on(preset, airframe, path)?;
     hsmc_sim::arguments::setup(&cfg, choice, &[], None, None, None)
         .map(|s| s.cfg)
-        .map_err(|e| usage(format!("--plant: {e}")))
+        .map_err(|e| {
+            let flag = match e.argument() {
+                hsmc_sim::arguments::Argument::Sensors => "--sensors",
+                _ => "--plant",
+            };
+            usage(format!("{flag}: {e}"))
+        })
 }
 
 /// The configuration of `--preset`, `--config`, `--airframe`, `--plant`, `--fault` and `--duration`,

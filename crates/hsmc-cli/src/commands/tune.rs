@@ -15,7 +15,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         )));
     }
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
-    let base = load_plant(a.preset, a.airframe, a.plant, a.config.as_deref())?;
+    let base = load_plant(a.preset, a.airframe, a.plant, None, a.config.as_deref())?;
     let mut set = OutputSet::new();
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
         // Checked before a long search (an existing file is left as it is

@@ -61,10 +61,17 @@ impl Downsampler {
             // mid-period attitude.
             let half = rotation(&quat_exp(&(rate * (0.5 * t))));
             let accel = half.transpose() * self.dvel / t;
+            let mut clipped = [false; 3];
+            for (r, _) in &self.raw[..self.len] {
+                for (c, &k) in clipped.iter_mut().zip(&r.clipped) {
+                    *c |= k;
+                }
+            }
             let c = ImuSample {
                 t: s.t,
                 gyro: rate.into(),
                 accel: accel.into(),
+                clipped,
             };
             (c, t)
         };

@@ -43,12 +43,19 @@ pub struct ProcessNoise {
     pub accel_bias: f64,
 }
 
+/// The standard deviation (m/s²) the filter gives a clipped
+/// accelerometer axis over its interval: PX4 EKF2's `BADACC_BIAS_PNOISE`
+/// (src/modules/ekf2/EKF/covariance.cpp, `predictCovariance`).
+pub const CLIPPED_ACCEL_SIGMA: f64 = 4.9;
+
 /// P ← Φ P Φᵀ + Q_d for one interval `dt` with the attitude `q` at its
 /// start, bias-corrected rate `omega` and specific force `f`: Φ = I + F dt
 /// but for the attitude block, the exact Exp(−ω dt); Q_d = density² dt on
-/// each driven block (velocity, attitude, biases). Φ's blocks are applied
-/// one by one (it has 7 non-identity 3 × 3 blocks of 25), a tenth of the
-/// work of the dense product.
+/// each driven block (velocity, attitude, biases). An accelerometer axis
+/// flagged in `clipped` contributes a velocity-change variance of
+/// (CLIPPED_ACCEL_SIGMA dt)² instead, in the body frame, as EKF2 does.
+/// Φ's blocks are applied one by one (it has 7 non-identity 3 × 3 blocks
+/// of 25), a tenth of the work of the dense product.
 pub fn propagate(
     p: &mut Cov,
     q: &[f64; 4],
@@ -56,6 +63,7 @@ pub fn propagate(
     f: &Vector3<f64>,
     dt: f64,
     n: &ProcessNoise,
+    clipped: &[bool; 3],
 ) {
     use block::*;
     let r = rotation(q);
@@ -96,6 +104,20 @@ pub fn propagate(
         (BG, n.gyro_bias),
         (BA, n.accel_bias),
     ] {
+        if offset == V && clipped.iter().any(|&c| c) {
+            let body = Matrix3::from_diagonal(&Vector3::from_fn(|i, _| {
+                if clipped[i] {
+                    let s = CLIPPED_ACCEL_SIGMA * dt;
+                    s * s
+                } else {
+                    density * density * dt
+                }
+            }));
+            let q_v = r * body * r.transpose();
+            let mut block = p.fixed_view_mut::<3, 3>(V, V);
+            block += q_v;
+            continue;
+        }
         let var = density * density * dt;
         for i in 0..3 {
             p[(offset + i, offset + i)] += var;

@@ -372,7 +372,15 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         self.imu_head = (self.imu_head + 1) % B;
         self.imu_len -= 1;
         let (omega, f) = self.corrected(&s, &self.nav);
-        filter::propagate(&mut self.p, &self.nav.q, &omega, &f, dt, &self.cfg.noise);
+        filter::propagate(
+            &mut self.p,
+            &self.nav.q,
+            &omega,
+            &f,
+            dt,
+            &self.cfg.noise,
+            &s.clipped,
+        );
         self.nav.propagate(&omega, &f, dt, self.cfg.gravity);
         self.t_delayed = s.t;
         let mut fused = false;

@@ -18,6 +18,10 @@ pub struct ImuSample {
     pub gyro: [f64; 3],
     /// Specific force R_bwᵀ(v̇ + g e_z) (m/s²).
     pub accel: [f64; 3],
+    /// The accelerometer axes at their full scale during the interval
+    /// (the driver's clipping flags, PX4's `accelerometer_clipping`): the
+    /// filter then trusts those axes little (see [`super::filter::propagate`]).
+    pub clipped: [bool; 3],
 }
 
 impl ImuSample {

@@ -1,4 +1,4 @@
-use super::filter::{propagate, skew, Cov, ProcessNoise};
+use super::filter::{propagate, skew, Cov, ProcessNoise, CLIPPED_ACCEL_SIGMA};
 use super::nav::{quat_exp, quat_log, quat_mul, wrap_pi, yaw_of};
 use super::*;
 use crate::rigid_body::rotation;
@@ -32,6 +32,7 @@ fn hover(t: f64) -> ImuSample {
         t,
         gyro: [0.0; 3],
         accel: [0.0, 0.0, G],
+        clipped: [false; 3],
     }
 }
 
@@ -52,7 +53,7 @@ fn block_propagation_equals_the_dense_product() {
     let n = config(0.0).noise;
     let mut p = full_cov();
     let before = p;
-    propagate(&mut p, &q, &omega, &f, dt, &n);
+    propagate(&mut p, &q, &omega, &f, dt, &n, &[false; 3]);
     let r = rotation(&q);
     let mut phi = Cov::identity();
     let put = |phi: &mut Cov, i: usize, j: usize, m: Matrix3<f64>| {
@@ -80,6 +81,23 @@ fn block_propagation_equals_the_dense_product() {
         }
     }
     assert_relative_eq!(p, dense, epsilon = 1e-12);
+    // A clipped body z axis: its velocity-change variance becomes
+    // (4.9 m/s² dt)², turned into the world by the attitude.
+    let mut clipped = before;
+    propagate(&mut clipped, &q, &omega, &f, dt, &n, &[false, false, true]);
+    let extra = (CLIPPED_ACCEL_SIGMA * dt).powi(2) - n.accel * n.accel * dt;
+    let ez = r.column(2).into_owned();
+    let want = p.fixed_view::<3, 3>(3, 3) + ez * ez.transpose() * extra;
+    assert_relative_eq!(
+        clipped.fixed_view::<3, 3>(3, 3).into_owned(),
+        want,
+        epsilon = 1e-15
+    );
+    assert!(extra > 100.0 * n.accel * n.accel * dt, "{extra}");
+    clipped
+        .fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&p.fixed_view::<3, 3>(3, 3));
+    assert_eq!(clipped, p, "nothing else changes");
 }
 
 /// In hover (specific force g up, no rotation) the strapdown holds still;

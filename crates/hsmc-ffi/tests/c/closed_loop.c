@@ -155,6 +155,45 @@ static void imu_hover(void) {
     CHECK(hsmc_imu_fc_new("se3", NULL, &fc) == HSMC_INVALID_CONFIG, "the paper's estimator is refused");
 }
 
+/* An accelerometer stuck at 9 m/s² on z (cut below g) in hover: flagged
+ * as clipped on z (bit 2), the estimate leans on the fixes and stays
+ * closer to them than when the same samples come unflagged or flagged
+ * on x. */
+static double imu_clipped_error(uint8_t clipping) {
+    const char *toml =
+        "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
+        "[sensors]\nsuite = \"mocap\"\n[estimator]\nkind = \"imu\"\n"
+        "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n";
+    HsmcImuFlightController *fc = NULL;
+    if (hsmc_imu_fc_new("se3", toml, &fc) != HSMC_OK) {
+        CHECK(0, "imu setup for clipping");
+        return 1e9;
+    }
+    const double gyro[3] = {0, 0, 0}, accel[3] = {0, 0, 9.0};
+    const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, q[4] = {1, 0, 0, 0}, sq = 5e-3;
+    int bad = 0;
+    double worst = 0.0, x[12];
+    for (int k = 1; k <= 500; k++) {
+        double t = k * 0.002;
+        bad |= hsmc_imu_fc_push_imu_clipped(fc, t, gyro, accel, clipping);
+        if (k % 5 == 0 && k > 10) {
+            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.02, p, sp);
+            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.02, q, &sq);
+        }
+        hsmc_imu_fc_estimate(fc, x);
+        worst = fmax(worst, fabs(x[2] - 1.0));
+    }
+    CHECK(bad == HSMC_OK, "clipped samples taken: %d", bad);
+    hsmc_imu_fc_free(fc);
+    return worst;
+}
+
+static void imu_clipping(void) {
+    double z = imu_clipped_error(4), none = imu_clipped_error(0), x = imu_clipped_error(1);
+    printf("imu clipping: worst height error %.5f m flagged on z, %.5f unflagged, %.5f on x\n", z, none, x);
+    CHECK(z < 0.5 * none && z < 0.5 * x, "the z flag reaches the filter: %g, %g, %g", z, none, x);
+}
+
 int main(void) {
     /* Square scenario: the first set point (3, 3, 3) m held for 10 s, by
      * every controller the library's table lists. */
@@ -178,6 +217,7 @@ int main(void) {
     CHECK(e >= 0 && e < 0.5, "ihsmc tracks the circle: %g m", e);
     bad_input();
     imu_hover();
+    imu_clipping();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;
 }

@@ -148,12 +148,15 @@ class ImuFlightController:
                            sensors=sensors, estimator=estimator)
         self._fc = _native.ImuFlightController(_args.text(controller, "controller"), src)
 
-    def push_imu(self, t, gyro, accel):
+    def push_imu(self, t, gyro, accel, clipped=(False, False, False)):
         """An IMU sample: the interval ending at ``t`` (s), its mean body
-        rate (3, rad/s) and specific force (3, m/s²). False if refused
-        (not finite, or not later than the last): counted in ``stats``."""
+        rate (3, rad/s) and specific force (3, m/s²); ``clipped`` the
+        accelerometer axes that reached their full scale in the interval.
+        False if refused (not finite, or not later than the last): counted
+        in ``stats``."""
+        flags = [bool(c) for c in _args.array(clipped, "clipped", 3)]
         return self._fc.push_imu(float(_args.number(t, "t")), _args.array(gyro, "gyro", 3),
-                                 _args.array(accel, "accel", 3))
+                                 _args.array(accel, "accel", 3), flags)
 
     def push_aiding(self, kind, t, values, sigma):
         """A measurement taken at ``t`` (s): ``kind`` ``"position"`` (3 values,

@@ -113,3 +113,46 @@ impl SensorsConfig {
         Ok(())
     }
 }
+
+/// Each fault acts on the sensors the flight has: the paper's measurement
+/// faults on the C = I measurement, the IMU EKF's on its IMU, GPS or
+/// motion capture.
+pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigError> {
+    use crate::faults::{is_onboard, is_sensor, FaultKind};
+    let imu = cfg.estimator.kind == EstimatorKind::Imu;
+    for (i, f) in cfg.faults.iter().enumerate() {
+        let k = f.kind();
+        let field = format!("faults[{i}]");
+        let needs = match k {
+            FaultKind::GpsGlitch => Some(SensorSuite::Gps),
+            FaultKind::MocapDropout => Some(SensorSuite::Mocap),
+            _ => None,
+        };
+        if is_sensor(k) && imu {
+            return Err(invalid(
+                &field,
+                format!("a {} fault acts on the paper's measurement (sensors.suite = \"paper\"); the IMU EKF's sensors take gyro_bias, accel_saturation, gps_glitch and mocap_dropout", k.name()),
+            ));
+        }
+        if is_onboard(k) && !imu {
+            return Err(invalid(
+                &field,
+                format!(
+                    "a {} fault needs the IMU EKF's sensors (--sensors mocap or gps)",
+                    k.name()
+                ),
+            ));
+        }
+        if let Some(s) = needs.filter(|s| *s != cfg.sensors.suite) {
+            return Err(invalid(
+                &field,
+                format!(
+                    "a {} fault needs sensors.suite = \"{}\"",
+                    k.name(),
+                    s.name()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

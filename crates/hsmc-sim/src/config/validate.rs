@@ -187,6 +187,7 @@ impl Config {
             s.ts,
             self.plant.model == super::PlantModel::RigidBody,
         )?;
+        super::sensors::faults_match_sensors(self)?;
         if self.plant.model == super::PlantModel::RigidBody {
             self.validate_rigid_body()?;
         } else if self.plant.tau_m.is_some() {

@@ -44,6 +44,14 @@ pub enum FaultKind {
     RotorLoss,
     /// First-order lag with time constant `tau` on all rotor speeds.
     MotorLag,
+    /// A step `value` (rad/s per axis) in the gyro's bias.
+    GyroBias,
+    /// The accelerometer's full scale cut to `range` (m/s²).
+    AccelSaturation,
+    /// The GPS position off by `offset` (m).
+    GpsGlitch,
+    /// No motion-capture fix.
+    MocapDropout,
 }
 
 impl FaultKind {
@@ -60,6 +68,10 @@ impl FaultKind {
             FaultKind::Rate => "rate",
             FaultKind::RotorLoss => "rotor_loss",
             FaultKind::MotorLag => "motor_lag",
+            FaultKind::GyroBias => "gyro_bias",
+            FaultKind::AccelSaturation => "accel_saturation",
+            FaultKind::GpsGlitch => "gps_glitch",
+            FaultKind::MocapDropout => "mocap_dropout",
         }
     }
 }
@@ -117,6 +129,20 @@ pub enum Fault {
     MotorLag {
         tau: f64,
     },
+    /// A step in the gyro's bias (rad/s per axis): the IMU EKF's sensors.
+    GyroBias {
+        value: [f64; 3],
+    },
+    /// The accelerometer's full scale cut to `range` (m/s²).
+    AccelSaturation {
+        range: f64,
+    },
+    /// The GPS position off by `offset` (m).
+    GpsGlitch {
+        offset: [f64; 3],
+    },
+    /// No motion-capture fix.
+    MocapDropout {},
 }
 
 impl Fault {
@@ -132,6 +158,10 @@ impl Fault {
             Fault::Rate { .. } => FaultKind::Rate,
             Fault::RotorLoss { .. } => FaultKind::RotorLoss,
             Fault::MotorLag { .. } => FaultKind::MotorLag,
+            Fault::GyroBias { .. } => FaultKind::GyroBias,
+            Fault::AccelSaturation { .. } => FaultKind::AccelSaturation,
+            Fault::GpsGlitch { .. } => FaultKind::GpsGlitch,
+            Fault::MocapDropout {} => FaultKind::MocapDropout,
         }
     }
 
@@ -358,12 +388,22 @@ impl FaultConfig {
                 num("loss", *loss, 0.0, 1.0, "a fraction in [0, 1]")?;
             }
             Fault::MotorLag { tau } => num("tau", *tau, 1e-6, 10.0, "in (0, 10] s")?,
+            Fault::GyroBias { value } => value.iter().enumerate().try_for_each(|(j, v)| {
+                num(&format!("value[{j}]"), *v, -10.0, 10.0, "within ±10 rad/s")
+            })?,
+            Fault::AccelSaturation { range } => {
+                num("range", *range, 1e-3, 1e3, "in (0, 1000] m/s²")?
+            }
+            Fault::GpsGlitch { offset } => offset.iter().enumerate().try_for_each(|(j, v)| {
+                num(&format!("offset[{j}]"), *v, -1e4, 1e4, "within ±10 km")
+            })?,
+            Fault::MocapDropout {} => {}
         }
         Ok(())
     }
 }
 
-pub(crate) fn is_sensor(kind: FaultKind) -> bool {
+pub fn is_sensor(kind: FaultKind) -> bool {
     matches!(
         kind,
         FaultKind::Dropout
@@ -371,6 +411,17 @@ pub(crate) fn is_sensor(kind: FaultKind) -> bool {
             | FaultKind::Bias
             | FaultKind::Drift
             | FaultKind::Rate
+    )
+}
+
+/// A fault of the IMU EKF's sensors (`[sensors]` other than the paper's).
+pub fn is_onboard(kind: FaultKind) -> bool {
+    matches!(
+        kind,
+        FaultKind::GyroBias
+            | FaultKind::AccelSaturation
+            | FaultKind::GpsGlitch
+            | FaultKind::MocapDropout
     )
 }
 

@@ -39,6 +39,40 @@ pub struct Truth {
     pub q: [f64; 4],
 }
 
+/// The faults acting on the IMU and the aiding sensors at one instant
+/// (`[[faults]]` kinds gyro_bias, accel_saturation, gps_glitch,
+/// mocap_dropout).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImuFaultState {
+    /// Added to the gyro (rad/s).
+    pub gyro_bias: Vector3<f64>,
+    /// The accelerometer's full scale while cut (m/s²).
+    pub accel_range: Option<f64>,
+    /// Added to the GPS position (m).
+    pub gps_offset: Vector3<f64>,
+    pub mocap_out: bool,
+}
+
+impl ImuFaultState {
+    /// What `faults` (any kinds; the others are ignored) do at `t`.
+    pub fn at(faults: &[crate::faults::FaultConfig], t: f64) -> Self {
+        use crate::faults::Fault;
+        let mut s = Self::default();
+        for f in faults.iter().filter(|f| f.active(t)) {
+            match &f.fault {
+                Fault::GyroBias { value } => s.gyro_bias += Vector3::from(*value),
+                Fault::AccelSaturation { range } => {
+                    s.accel_range = Some(s.accel_range.map_or(*range, |r: f64| r.min(*range)))
+                }
+                Fault::GpsGlitch { offset } => s.gps_offset += Vector3::from(*offset),
+                Fault::MocapDropout {} => s.mocap_out = true,
+                _ => {}
+            }
+        }
+        s
+    }
+}
+
 /// The IMU's errors as they evolve.
 pub struct Imu {
     sigma: (f64, f64),
@@ -93,15 +127,28 @@ impl Imu {
 
     /// What the IMU reads of the true motion `x`.
     pub fn sample(&mut self, x: &Truth) -> ImuSample {
+        self.sample_faulty(x, &ImuFaultState::default())
+    }
+
+    /// [`Self::sample`] with the faults `f` acting.
+    pub fn sample_faulty(&mut self, x: &Truth, f: &ImuFaultState) -> ImuSample {
         let r = &mut self.rng;
         self.bias.0 += normal3(r) * self.walk.0;
         self.bias.1 += normal3(r) * self.walk.1;
-        let gyro = x.gyro + self.bias.0 + normal3(r) * self.sigma.0;
+        let gyro = x.gyro + self.bias.0 + f.gyro_bias + normal3(r) * self.sigma.0;
         let accel = x.accel + self.bias.1 + normal3(r) * self.sigma.1;
+        let accel_range = match (self.range.1 > 0.0, f.accel_range) {
+            (_, None) => self.range.1,
+            (false, Some(cut)) => cut,
+            (true, Some(cut)) => self.range.1.min(cut),
+        };
+        // The driver flags an axis that reached its full scale.
+        let clipped = core::array::from_fn(|i| accel_range > 0.0 && accel[i].abs() >= accel_range);
         ImuSample {
             t: x.t,
             gyro: finish(gyro, self.range.0, self.lsb.0),
-            accel: finish(accel, self.range.1, self.lsb.1),
+            accel: finish(accel, accel_range, self.lsb.1),
+            clipped,
         }
     }
 }
@@ -181,6 +228,11 @@ impl AidingSensors {
 
     /// Takes the measurements due at `x.t` of the true motion `x`.
     pub fn observe(&mut self, x: &Truth, dt: f64) {
+        self.observe_faulty(x, dt, &ImuFaultState::default())
+    }
+
+    /// [`Self::observe`] with the faults `f` acting.
+    pub fn observe_faulty(&mut self, x: &Truth, dt: f64, f: &ImuFaultState) {
         let Self {
             cfg: c,
             schedules,
@@ -203,20 +255,25 @@ impl AidingSensors {
                 Kind::Mocap => {
                     let m = &c.mocap;
                     let p = x.p + normal3(r) * m.position_noise;
-                    out(Aid::Position {
-                        p: p.into(),
-                        sigma: [m.position_noise; 3],
-                    });
                     let q = quat_mul(&x.q, &quat_exp(&(normal3(r) * m.attitude_noise)));
-                    out(Aid::Attitude {
-                        q,
-                        sigma: m.attitude_noise,
-                    });
+                    // A dropped fix still draws its noise, so that the
+                    // later fixes are those of the fault-free flight.
+                    if !f.mocap_out {
+                        out(Aid::Position {
+                            p: p.into(),
+                            sigma: [m.position_noise; 3],
+                        });
+                        out(Aid::Attitude {
+                            q,
+                            sigma: m.attitude_noise,
+                        });
+                    }
                 }
                 Kind::Gps => {
                     let g = &c.gps;
                     let n = normal3(r);
-                    let p = x.p + Vector3::from_fn(|i, _| n[i] * g.position_noise[i]);
+                    let p =
+                        x.p + f.gps_offset + Vector3::from_fn(|i, _| n[i] * g.position_noise[i]);
                     out(Aid::Position {
                         p: p.into(),
                         sigma: g.position_noise,

@@ -147,3 +147,92 @@ fn aiding_sensors_keep_their_rates_and_delays() {
         }
     }
 }
+
+/// A cut full scale clips the accelerometer while it acts; a gyro bias
+/// step adds to the reading.
+#[test]
+fn accel_saturation_and_gyro_bias_faults() {
+    let cfg = ImuConfig {
+        gyro_noise: 0.0,
+        accel_noise: 0.0,
+        gyro_bias_walk: 0.0,
+        accel_bias_walk: 0.0,
+        gyro_turn_on: 0.0,
+        accel_turn_on: 0.0,
+        ..ImuConfig::default()
+    };
+    let mut imu = Imu::new(&cfg, 1);
+    let f = ImuFaultState {
+        gyro_bias: Vector3::new(0.0, 0.0, 0.2),
+        accel_range: Some(8.0),
+        ..ImuFaultState::default()
+    };
+    let s = imu.sample_faulty(&still(0.002), &f);
+    assert_eq!(s.accel, [0.0, 0.0, 8.0]);
+    assert_eq!(
+        s.clipped,
+        [false, false, true],
+        "the driver flags the clipped axis"
+    );
+    assert_eq!(s.gyro, [0.0, 0.0, 0.2]);
+    let s = imu.sample(&still(0.004));
+    assert_eq!(s.accel, [0.0, 0.0, 9.81]);
+    assert_eq!(s.clipped, [false; 3]);
+}
+
+/// A motion-capture dropout sends no fix while it acts, and the fixes
+/// after it are those of the fault-free flight of the same seed; a GPS
+/// glitch moves the position by its offset and leaves the velocity.
+#[test]
+fn mocap_dropout_and_gps_glitch_faults() {
+    let fly = |suite, f: &dyn Fn(f64) -> ImuFaultState| {
+        let cfg = SensorsConfig {
+            suite,
+            ..SensorsConfig::default()
+        };
+        let mut aiding = AidingSensors::new(&cfg, true, 3);
+        let mut got = Vec::new();
+        for k in 1..=500 {
+            let t = k as f64 * 0.002;
+            aiding.observe_faulty(&still(t), 0.002, &f(t));
+            while let Some(a) = aiding.arrived(t) {
+                got.push(a);
+            }
+        }
+        got
+    };
+    let clean = fly(SensorSuite::Mocap, &|_| ImuFaultState::default());
+    let out = fly(SensorSuite::Mocap, &|t| ImuFaultState {
+        mocap_out: (0.3..0.6).contains(&t),
+        ..ImuFaultState::default()
+    });
+    let taken = |a: &Aiding| a.t;
+    assert!(out.iter().all(|a| !(0.3..0.6).contains(&taken(a))));
+    let after: Vec<_> = clean.iter().filter(|a| a.t >= 0.6).collect();
+    assert!(after.len() > 40);
+    assert_eq!(after, out.iter().filter(|a| a.t >= 0.6).collect::<Vec<_>>());
+    assert_eq!(
+        out.len() + 2 * 30,
+        clean.len(),
+        "30 fixes of position and attitude dropped"
+    );
+
+    let clean = fly(SensorSuite::Gps, &|_| ImuFaultState::default());
+    let glitch = fly(SensorSuite::Gps, &|_| ImuFaultState {
+        gps_offset: Vector3::new(10.0, 0.0, 0.0),
+        ..ImuFaultState::default()
+    });
+    assert_eq!(clean.len(), glitch.len());
+    let mut positions = 0;
+    for (c, g) in clean.iter().zip(&glitch) {
+        match (&c.aid, &g.aid) {
+            (Aid::Position { p: a, .. }, Aid::Position { p: b, .. }) => {
+                positions += 1;
+                assert!((b[0] - a[0] - 10.0).abs() < 1e-9 && b[1] == a[1] && b[2] == a[2]);
+            }
+            _ => assert_eq!(c, g),
+        }
+    }
+    // Taken at 0.1..0.8 s and arrived 0.11 s later within the 1 s.
+    assert_eq!(positions, 8);
+}

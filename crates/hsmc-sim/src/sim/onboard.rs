@@ -5,7 +5,8 @@
 //! every lane width, so lanes equal scalar runs.
 
 use crate::config::Config;
-use crate::sensors::{AidingSensors, Imu, Truth};
+use crate::faults::FaultConfig;
+use crate::sensors::{AidingSensors, Imu, ImuFaultState, Truth};
 use hsmc_core::estimator::UpdateStatus;
 use hsmc_core::ins::filter::ProcessNoise;
 use hsmc_core::ins::{AidKind, Ins, InsConfig, Nav, NisSum, AID_KINDS};
@@ -71,6 +72,8 @@ pub struct Onboard {
     pub aiding: AidingSensors,
     /// ν²/S summed over every component fused since the start.
     pub nis_total: NisSum,
+    /// The faults of the IMU and the aiding sensors.
+    faults: Vec<FaultConfig>,
     imu_dt: f64,
     fused: u64,
     rejected: u64,
@@ -93,6 +96,12 @@ impl Onboard {
             imu: Imu::new(&cfg.sensors.imu, seed),
             aiding: AidingSensors::new(&cfg.sensors, cfg.estimator.delayed_fusion, seed),
             nis_total: NisSum::default(),
+            faults: cfg
+                .faults
+                .iter()
+                .filter(|f| crate::faults::is_onboard(f.kind()))
+                .cloned()
+                .collect(),
             imu_dt: 1.0 / cfg.sensors.imu.rate,
             fused: 0,
             rejected: 0,
@@ -104,10 +113,11 @@ impl Onboard {
     pub fn period(&mut self, truth: &[Truth]) -> OnboardReport {
         let dt = self.imu_dt;
         for x in truth {
-            let m = self.imu.sample(x);
+            let f = ImuFaultState::at(&self.faults, x.t);
+            let m = self.imu.sample_faulty(x, &f);
             // Refusals are counted in the estimator's statistics.
             let _ = self.ins.push_imu(&m);
-            self.aiding.observe(x, dt);
+            self.aiding.observe_faulty(x, dt, &f);
             let mut arrived = [None; 8];
             let mut n = 0;
             while let Some(a) = self.aiding.arrived(x.t) {

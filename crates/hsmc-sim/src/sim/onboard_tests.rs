@@ -362,3 +362,88 @@ fn imu_flight_controller_flies_on_the_simulators_estimate() {
         assert!((x[i] - r).abs() < 0.05, "axis {i} at {} for {r}", x[i]);
     }
 }
+
+/// The IMU EKF's sensor faults: a gyro bias step is learnt as bias, a GPS
+/// glitch is rejected by the position gate (and moves an ungated filter
+/// metres), a motion-capture dropout is bridged by the IMU and recovered.
+#[test]
+fn onboard_sensor_faults_act_and_are_handled() {
+    // A 0.05 rad/s step on the gyro's z at 2 s: the bias estimate follows.
+    let step = "[[faults]]\nkind = \"gyro_bias\"\nvalue = [0.0, 0.0, 0.05]\nstart = 2.0\n";
+    let f = fly(&config("mocap", step), 2, 12.0, |_, _| {});
+    let (nav, _, _) = f.onboard.ins.delayed();
+    let want = f.onboard.imu.bias.0.z + 0.05;
+    assert!(
+        (nav.bg.z - want).abs() < 0.2 * 0.05,
+        "bias {} for {want}",
+        nav.bg.z
+    );
+    // A 20 m GPS jump for 1 s at 2 s.
+    let glitch = "[[faults]]\nkind = \"gps_glitch\"\noffset = [20.0, 0.0, 0.0]\nstart = 2.0\nduration = 1.0\n";
+    let worst = |cfg: &Config| {
+        let mut w = 0.0f64;
+        let f = fly(cfg, 2, 5.0, |o, truth| {
+            w = w.max((truth.last().unwrap().p - o.ins.output().p).norm());
+        });
+        (
+            w,
+            f.onboard.ins.stats().rejected[AidKind::Position as usize],
+        )
+    };
+    let (gated, rejected) = worst(&config("gps", glitch));
+    let ungated = format!("{glitch}[estimator.gates]\nposition = 1e3\n");
+    let (open, _) = worst(&config("gps", &ungated));
+    assert!(
+        rejected >= 10 && gated < 1.5,
+        "gated: {gated} m off, {rejected} rejected"
+    );
+    assert!(
+        open > 5.0,
+        "ungated, the glitch moves the estimate {open} m"
+    );
+    // Motion capture out from 1 to 3 s.
+    let out = "[[faults]]\nkind = \"mocap_dropout\"\nstart = 1.0\nduration = 2.0\n";
+    let mut fused_during = None;
+    let mut k = 0;
+    let f = fly(&config("mocap", out), 2, 5.0, |o, _| {
+        k += 1;
+        let n = o.ins.stats().fused[AidKind::Position as usize];
+        if k == 120 {
+            fused_during = Some(n);
+        }
+        if k == 290 {
+            assert_eq!(Some(n), fused_during, "no fix fused during the dropout");
+        }
+    });
+    let x = f.truth.last().unwrap();
+    assert!(
+        (x.p - f.onboard.ins.output().p).norm() < 5e-3,
+        "recovered after the dropout"
+    );
+}
+
+/// A fault is refused where its sensor does not fly.
+#[test]
+fn faults_need_their_sensors() {
+    let base = Config::default()
+        .overlay_toml(
+            "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n",
+            "t",
+        )
+        .unwrap();
+    let cases = [
+        ("[[faults]]\nkind = \"gyro_bias\"\nvalue = [0.0, 0.0, 0.1]\n", "needs the IMU EKF"),
+        (
+            "[sensors]\nsuite = \"mocap\"\n[estimator]\nkind = \"imu\"\n[[faults]]\nkind = \"dropout\"\n",
+            "acts on the paper's measurement",
+        ),
+        (
+            "[sensors]\nsuite = \"mocap\"\n[estimator]\nkind = \"imu\"\n[[faults]]\nkind = \"gps_glitch\"\noffset = [1.0, 0.0, 0.0]\n",
+            "needs sensors.suite = \"gps\"",
+        ),
+    ];
+    for (text, needle) in cases {
+        let e = base.overlay_toml(text, "f").unwrap_err().to_string();
+        assert!(e.contains("faults[0]") && e.contains(needle), "{e}");
+    }
+}

@@ -14,6 +14,7 @@ use hsmc_core::idx;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::batch::{self, fold_group, Batch, RunFold};
 use hsmc_sim::config::{Config, ConfigError};
+use hsmc_sim::fault_suite::suite_for;
 use hsmc_sim::metrics::{MetricsAccumulator, ThrustVariation};
 use hsmc_sim::runner::spec_for;
 use hsmc_sim::sim::LogRow;
@@ -55,10 +56,31 @@ pub struct Condition {
 /// The nominal case, then the pose-only EKF and the ±30 % perturbation,
 /// then the other rows of the fault suite in its order.
 pub fn standard_conditions() -> Vec<Condition> {
-    let mut suite = standard_suite();
+    conditions_of(standard_suite(), PAPER_NOMINAL)
+}
+
+const PAPER_NOMINAL: &str = "no fault, the paper's plant and full-state measurement";
+
+/// [`standard_conditions`] for the fault suite `cfg`'s sensors fly
+/// ([`suite_for`]): on the IMU EKF, its own sensor faults replace the paper
+/// measurement's.
+pub fn conditions_for(cfg: &hsmc_sim::config::Config) -> Vec<Condition> {
+    use hsmc_sim::config::SensorSuite;
+    let nominal = match (cfg.plant.model.is_paper(), cfg.sensors.suite) {
+        (true, _) => PAPER_NOMINAL,
+        (false, SensorSuite::Paper) => "no fault, the rigid body and the full-state measurement",
+        (false, SensorSuite::Mocap) => "no fault, the rigid body, an IMU and motion capture",
+        (false, SensorSuite::Gps) => {
+            "no fault, the rigid body, an IMU, GPS, barometer and magnetometer"
+        }
+    };
+    conditions_of(suite_for(cfg), nominal)
+}
+
+fn conditions_of(mut suite: Vec<SuiteEntry>, nominal: &'static str) -> Vec<Condition> {
     let mut v = vec![Condition {
         name: "nominal",
-        severity: "no fault, the paper's plant and full-state measurement",
+        severity: nominal,
         entry: None,
     }];
     for first in ["pose_only", "mismatch"] {

@@ -348,13 +348,7 @@ pub fn document(
     for &s in scenarios {
         for cond in ["nominal", "pose_only", "mismatch"] {
             if let Some(c) = conditions.iter().find(|c| c.name == cond) {
-                let severity = match vehicle {
-                    // The nominal row's "the paper's plant" is the paper
-                    // vehicle's; here the command names the plant.
-                    Some(_) => c.severity.replace("the paper's plant and ", ""),
-                    None => c.severity.to_string(),
-                };
-                d += &format!("\n## {} — {} ({severity})\n\n", s.name(), c.name);
+                d += &format!("\n## {} — {} ({})\n\n", s.name(), c.name, c.severity);
                 let f = (s == Scenario::Setpoint).then_some(floor);
                 d += &condition_table(cells, s, cond, f);
                 d += "\n";
