@@ -373,6 +373,10 @@ fn leaderboard_writes_its_tables_with_the_floor_and_figure() {
     assert_eq!(csv.lines().count(), 1 + 20 + 5);
     let png = std::fs::read(d.join("leaderboard.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
+    // A row of 480-px panels per condition (nominal and dropout), under
+    // the title's 40 px: the IHDR's height.
+    let height = u32::from_be_bytes([png[20], png[21], png[22], png[23]]);
+    assert_eq!(height, 2 * 480 + 40);
     let json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("leaderboard.json")).unwrap()).unwrap();
     assert_eq!(json.as_array().unwrap().len(), 25);

@@ -112,8 +112,13 @@ class FlagsOfTheCli(unittest.TestCase):
                 "--seed", "2", "--out-dir", ".", cwd=d)
             with open(os.path.join(d, "faults_square.csv"), newline="") as f:
                 suite = {r["fault"]: float(r["median_rmse"]) for r in csv.DictReader(f)}
-            self.assertEqual(sorted(suite), sorted(hsmc.FAULT_ROWS))
-            for row in hsmc.FAULT_ROWS:
+            # The paper measurement's suite, then the onboard sensors' rows.
+            onboard = ["gyro_bias", "accel_saturation", "gps_glitch", "mocap_dropout"]
+            self.assertEqual(hsmc.FAULT_ROWS[-4:], onboard)
+            self.assertEqual(sorted(suite), sorted(hsmc.FAULT_ROWS[:-4]))
+            with self.assertRaisesRegex(ValueError, "gyro_bias.*IMU EKF"):
+                hsmc.run("square", "ahsmc", faults="gyro_bias")
+            for row in hsmc.FAULT_ROWS[:-4]:
                 r = hsmc.run("square", "ahsmc", seed=2, faults=row, on_divergence="ignore")
                 rmse = math.sqrt(sum(r.metrics[a]["rmse"] ** 2 for a in "xyz"))
                 if math.isnan(suite[row]):

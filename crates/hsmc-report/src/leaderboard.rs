@@ -1,6 +1,7 @@
-//! The leaderboard figure: per scenario, the nominal position RMSE of each
-//! controller with the paper's gains (grey) and tuned (blue), with its 95 %
-//! bootstrap interval as an error bar.
+//! The leaderboard figure: a panel per condition (rows) and scenario
+//! (columns) with the position RMSE of each controller with the paper's
+//! gains (grey) and tuned (blue), its 95 % bootstrap interval as an error
+//! bar.
 
 use crate::plot::{register_font, PlotError, FONT};
 use hsmc_core::controllers::ControllerKind;
@@ -9,7 +10,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
-/// a red line on its panel.
+/// a red line on its nominal panel.
 pub fn write_leaderboard_figure(
     path: &Path,
     title: &str,
@@ -22,9 +23,13 @@ pub fn write_leaderboard_figure(
         msg: e,
     };
     let mut scenarios: Vec<&str> = Vec::new();
-    for c in cells.iter().filter(|c| c.condition == "nominal") {
+    let mut conditions: Vec<&str> = Vec::new();
+    for c in cells {
         if !scenarios.contains(&c.scenario.as_str()) {
             scenarios.push(&c.scenario);
+        }
+        if !conditions.contains(&c.condition.as_str()) {
+            conditions.push(&c.condition);
         }
     }
     // The x axis: one slot per controller the cells hold, in table order.
@@ -35,19 +40,24 @@ pub fn write_leaderboard_figure(
     let slots = kinds.len().max(1);
     let x_max = slots as f64 - 0.5;
     let panels = scenarios.len().max(1);
+    let rows = conditions.len().max(1);
     // Wide enough for the title with one panel (about 11 px a character
     // at 20 px).
     let width = (420 * panels as u32 + 40).max(11 * title.chars().count() as u32 + 40);
-    let root = BitMapBackend::new(path, (width, 520)).into_drawing_area();
+    let root = BitMapBackend::new(path, (width, 480 * rows as u32 + 40)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
         .titled(title, (FONT, 20))
         .map_err(|e| err(e.to_string()))?;
-    for (area, scenario) in root.split_evenly((1, panels)).iter().zip(&scenarios) {
+    let grid: Vec<(&str, &str)> = conditions
+        .iter()
+        .flat_map(|&c| scenarios.iter().map(move |&s| (c, s)))
+        .collect();
+    for (area, (condition, scenario)) in root.split_evenly((rows, panels)).iter().zip(&grid) {
         let here: Vec<&Cell> = cells
             .iter()
             .filter(|c| {
-                c.condition == "nominal" && c.scenario == *scenario && c.not_applicable.is_none()
+                c.condition == *condition && c.scenario == *scenario && c.not_applicable.is_none()
             })
             .collect();
         let hi = here
@@ -57,7 +67,7 @@ pub fn write_leaderboard_figure(
             .fold(0.0, f64::max)
             * 1.4;
         let mut chart = ChartBuilder::on(area)
-            .caption(*scenario, (FONT, 18))
+            .caption(format!("{scenario}, {condition}"), (FONT, 18))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -113,7 +123,7 @@ pub fn write_leaderboard_figure(
                 }))
                 .map_err(|e| err(e.to_string()))?;
         }
-        if let (Some(f), "setpoint") = (setpoint_floor, *scenario) {
+        if let (Some(f), "setpoint", "nominal") = (setpoint_floor, *scenario, *condition) {
             chart
                 .draw_series(LineSeries::new(
                     [(-0.5, f), (x_max, f)],

@@ -3,7 +3,7 @@
 //!
 //! The published model adds one noise sample per step to all twelve
 //! measured components, the same sequence in every controller's model
-//! (paper-model.md §8). With the HSMC models' filter tuning the position
+//! (../shared/docs/paper-model.md §8). With the HSMC models' filter tuning the position
 //! gain is ≈ 1, so the estimate the controller sees at step k + 1 is the
 //! measurement of step k up to ~1 % of the prediction error:
 //! `n_k ≈ p̂(k+1) − p(k)`. The first guess averages that over x, y, z of

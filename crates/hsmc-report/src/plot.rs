@@ -194,7 +194,10 @@ fn draw_signal<DB: DrawingBackend>(
     if let Some(p) = published {
         for r in runs {
             if let Some(col) = p.methods.get(r.kind.label()) {
-                let c = color_of(r.kind);
+                // Darker than the run's colour: on top of a run that
+                // reproduces it, the dashes still show.
+                let RGBColor(cr, cg, cb) = color_of(r.kind);
+                let c = RGBColor(cr / 2, cg / 2, cb / 2);
                 let w = width_for(col, hi - lo);
                 let pts: Vec<(f64, f64)> = p.t.iter().copied().zip(col.iter().copied()).collect();
                 chart

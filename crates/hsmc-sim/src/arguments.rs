@@ -64,6 +64,10 @@ pub enum ArgumentError {
     Sensors(ConfigError),
     #[error(transparent)]
     Faults(#[from] UnknownRow),
+    /// Rows that do not fit the configuration (an IMU fault without the
+    /// IMU EKF, a paper-measurement fault with it).
+    #[error(transparent)]
+    FaultRows(ConfigError),
     #[error(transparent)]
     CustomScenario(ReferenceError),
     #[error(transparent)]
@@ -80,7 +84,7 @@ impl ArgumentError {
             Self::Plant(_) => Argument::Plant,
             Self::Airframe(_) => Argument::Airframe,
             Self::Sensors(_) => Argument::Sensors,
-            Self::Faults(_) => Argument::Faults,
+            Self::Faults(_) | Self::FaultRows(_) => Argument::Faults,
             Self::CustomScenario(_) => Argument::CustomScenario,
             Self::Duration(_) | Self::DurationWithoutScenario => Argument::Duration,
             Self::TwoPerturbations => Argument::Perturb,
@@ -207,6 +211,9 @@ pub fn setup(
         }
     };
     let (cfg, row_perturb) = with_rows(cfg, faults)?;
+    if !faults.is_empty() {
+        cfg.validate().map_err(ArgumentError::FaultRows)?;
+    }
     let reference = scenario
         .map(|s| s.reference(&cfg))
         .transpose()
@@ -234,6 +241,22 @@ mod tests {
 
     fn base() -> Config {
         Preset::Default.config()
+    }
+
+    /// A row that does not fit the configuration is refused, naming
+    /// `--fault`, not flown as if it were not there.
+    #[test]
+    fn rows_that_do_not_fit_the_sensors_are_refused() {
+        for (sensors, row) in [(None, "gyro_bias"), (Some(SensorSuite::Mocap), "dropout")] {
+            let choice = PlantChoice {
+                sensors,
+                airframe: sensors.map(|_| AirframeName::Hummingbird),
+                ..PlantChoice::model_opt(sensors.map(|_| PlantModel::RigidBody))
+            };
+            let e = setup(&base(), choice, &[row], None, None, None).unwrap_err();
+            assert_eq!(e.argument(), Argument::Faults, "{row}: {e}");
+            assert!(e.to_string().contains(row), "{e}");
+        }
     }
 
     #[test]

@@ -161,8 +161,12 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             Some(v) => format!(" ({})", v.trim().replace("--", "").replace("  ", " ")),
             None => String::new(),
         };
+        let what = match conditions.as_slice() {
+            [only] => format!(", {}", only.name),
+            _ => String::new(),
+        };
         let title = format!(
-            "Position RMSE, nominal{on}, seeds {}..{last} (95 % bootstrap intervals)",
+            "Position RMSE{what}{on}, seeds {}..{last} (95 % bootstrap intervals)",
             a.seed
         );
         set.write_path(png, |p| {

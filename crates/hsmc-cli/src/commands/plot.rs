@@ -24,7 +24,12 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
             )));
         }
     }
-    let runs = run_all(&cfg, ControllerKind::ALL.into_iter(), a.scenario, &[a.seed])?;
+    // As `compare`: the paper preset flies the paper's five.
+    let kinds: Vec<ControllerKind> = match a.preset {
+        Preset::Paper => ControllerKind::paper().collect(),
+        _ => ControllerKind::ALL.to_vec(),
+    };
+    let runs = run_all(&cfg, kinds.into_iter(), a.scenario, &[a.seed])?;
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; figures without them");
     }

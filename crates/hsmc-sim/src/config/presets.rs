@@ -13,7 +13,7 @@ pub enum Preset {
     /// The corrected model (docs/deviations.md §1) with the paper's gains.
     #[default]
     Default,
-    /// How the published figures were produced (paper-model.md §8).
+    /// How the published figures were produced (docs/deviations.md §3).
     Paper,
 }
 
