@@ -312,25 +312,40 @@ fn draw_3d<DB: DrawingBackend>(
         p.scale = 0.85;
         p.into_matrix()
     });
+    // The axes named in their tick labels (plotters' 3D axes take no
+    // description); the chart's second axis is z (up), its third y.
     chart
         .configure_axes()
         .label_style((FONT, 15))
         .light_grid_style(RGBColor(230, 230, 230))
         .max_light_lines(4)
+        .x_formatter(&|v| format!("x {v:.1}"))
+        .y_formatter(&|v| format!("z {v:.1}"))
+        .z_formatter(&|v| format!("y {v:.1}"))
         .draw()
         .map_err(e)?;
     let mut legend = Vec::new();
     if let Some(first) = runs.first() {
+        let pos = |r: &LogRow| (r.reference.pos[0], r.reference.pos[2], r.reference.pos[1]);
         chart
             .draw_series(LineSeries::new(
-                first
-                    .rows
-                    .iter()
-                    .map(|r| (r.reference.pos[0], r.reference.pos[2], r.reference.pos[1])),
+                first.rows.iter().map(pos),
                 BLACK.stroke_width(1),
             ))
             .map_err(e)?;
-        legend.push(("reference".to_string(), BLACK, false));
+        // Every point the reference holds (a set point, the square's
+        // corners) as a dot: a line of no length would not show.
+        let mut held: Vec<(f64, f64, f64)> = Vec::new();
+        for w in first.rows.windows(2) {
+            let (a, b) = (pos(&w[0]), pos(&w[1]));
+            if a == b && held.last() != Some(&a) {
+                held.push(a);
+            }
+        }
+        chart
+            .draw_series(held.into_iter().map(|p| Circle::new(p, 5, BLACK.filled())))
+            .map_err(e)?;
+        legend.push(("reference (dot: held)".to_string(), BLACK, false));
     }
     for r in runs {
         let c = color_of(r.kind);

@@ -86,19 +86,26 @@ fn bias_random_walk_spreads_with_the_square_root_of_time() {
     assert!((g - 1.0).abs() < 0.1 && (a - 1.0).abs() < 0.1, "{g} {a}");
 }
 
-/// Range and quantisation act on the reading.
-#[test]
-fn saturation_and_quantisation() {
-    let cfg = ImuConfig {
+/// An IMU without noise or biases.
+fn noise_free() -> ImuConfig {
+    ImuConfig {
         gyro_noise: 0.0,
         accel_noise: 0.0,
         gyro_bias_walk: 0.0,
         accel_bias_walk: 0.0,
         gyro_turn_on: 0.0,
         accel_turn_on: 0.0,
+        ..ImuConfig::default()
+    }
+}
+
+/// Range and quantisation act on the reading.
+#[test]
+fn saturation_and_quantisation() {
+    let cfg = ImuConfig {
         accel_range: 20.0,
         gyro_lsb: 0.01,
-        ..ImuConfig::default()
+        ..noise_free()
     };
     let mut imu = Imu::new(&cfg, 1);
     let mut x = still(0.002);
@@ -106,6 +113,7 @@ fn saturation_and_quantisation() {
     x.gyro = Vector3::new(0.123, -0.456, 0.0);
     let s = imu.sample(&x);
     assert_eq!(s.accel, [0.0, -20.0, 9.81]);
+    assert_eq!(s.clipped, [false, true, false]);
     assert_eq!(s.gyro, [0.12, -0.46, 0.0]);
 }
 
@@ -152,16 +160,7 @@ fn aiding_sensors_keep_their_rates_and_delays() {
 /// step adds to the reading.
 #[test]
 fn accel_saturation_and_gyro_bias_faults() {
-    let cfg = ImuConfig {
-        gyro_noise: 0.0,
-        accel_noise: 0.0,
-        gyro_bias_walk: 0.0,
-        accel_bias_walk: 0.0,
-        gyro_turn_on: 0.0,
-        accel_turn_on: 0.0,
-        ..ImuConfig::default()
-    };
-    let mut imu = Imu::new(&cfg, 1);
+    let mut imu = Imu::new(&noise_free(), 1);
     let f = ImuFaultState {
         gyro_bias: Vector3::new(0.0, 0.0, 0.2),
         accel_range: Some(8.0),
