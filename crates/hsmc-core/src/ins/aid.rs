@@ -1,0 +1,63 @@
+//! The aiding measurements the estimator fuses: their kinds, values and
+//! the time each was taken.
+
+/// The aiding measurement kinds, each with its own gate and counters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AidKind {
+    Position = 0,
+    Velocity = 1,
+    Attitude = 2,
+    Height = 3,
+    Heading = 4,
+    /// The constant-position pseudo-measurement (no position aid).
+    FakePosition = 5,
+}
+
+/// How many [`AidKind`]s there are.
+pub const AID_KINDS: usize = 6;
+
+/// One aiding measurement, at the time it was taken.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Aid {
+    /// World position (m) with its per-axis σ (m).
+    Position { p: [f64; 3], sigma: [f64; 3] },
+    /// World velocity (m/s) with its per-axis σ.
+    Velocity { v: [f64; 3], sigma: [f64; 3] },
+    /// Attitude (w, x, y, z), body to world, with its per-axis σ (rad).
+    Attitude { q: [f64; 4], sigma: f64 },
+    /// Height (m) with its σ.
+    Height { z: f64, sigma: f64 },
+    /// The magnetic field in the body frame (any unit), fused as a heading
+    /// (PX4's `EKF2_MAG_TYPE` heading) with its σ (rad).
+    Magnetometer { m: [f64; 3], sigma: f64 },
+}
+
+impl Aid {
+    pub fn kind(&self) -> AidKind {
+        match self {
+            Aid::Position { .. } => AidKind::Position,
+            Aid::Velocity { .. } => AidKind::Velocity,
+            Aid::Attitude { .. } => AidKind::Attitude,
+            Aid::Height { .. } => AidKind::Height,
+            Aid::Magnetometer { .. } => AidKind::Heading,
+        }
+    }
+
+    pub(super) fn is_finite(&self) -> bool {
+        let ok = |v: &[f64]| v.iter().all(|c| c.is_finite());
+        match self {
+            Aid::Position { p, sigma } => ok(p) && ok(sigma),
+            Aid::Velocity { v, sigma } => ok(v) && ok(sigma),
+            Aid::Attitude { q, sigma } => ok(q) && sigma.is_finite(),
+            Aid::Height { z, sigma } => z.is_finite() && sigma.is_finite(),
+            Aid::Magnetometer { m, sigma } => ok(m) && sigma.is_finite(),
+        }
+    }
+}
+
+/// A measurement with the time it was taken (its time of validity).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aiding {
+    pub t: f64,
+    pub aid: Aid,
+}
