@@ -2,8 +2,8 @@
 # The project's tests: Rust (unit, integration, the C program against the
 # C interface), the Python bindings against the CLI, then the sixth
 # controller through every front end. Needs cargo, a C compiler and python3
-# (with venv); fetches crates and Python packages (numpy, scipy, pandas,
-# matplotlib, maturin)
+# (with venv) and Debian's chromium with chromium-driver; fetches crates and
+# Python packages (numpy, scipy, pandas, matplotlib, selenium, maturin)
 # from the package registries on first use. Everything builds in the `ci`
 # profile (Cargo.toml: release without LTO), which the example build shares.
 set -euo pipefail
@@ -13,7 +13,7 @@ cargo test --workspace --profile ci
 cargo test --profile ci -p hsmc-core --features simd --test lanes
 # The Python module against the CLI the Rust tests built (target/ci/hsmc).
 python3 -m venv target/pyenv
-target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib selenium==4.51.0
 # RotorPy's multirotor for the rigid-body plant's comparison (it needs only
 # numpy and scipy; its other dependencies are for its own simulator).
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps rotorpy==3.0.0
@@ -22,8 +22,12 @@ CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
 HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
 # The walk-through docs/python.md, block by block, as a notebook runs it.
 target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
-# The converter of the published MATLAB figures (scripts/fig_to_csv.py).
-target/pyenv/bin/python -m unittest discover -s scripts/tests -v
+# The converter of the published MATLAB figures (scripts/fig_to_csv.py) and
+# the interactive report in headless Chromium (Debian's chromium and
+# chromium-driver: .ci/run installs them).
+command -v chromium >/dev/null && command -v chromedriver >/dev/null \
+    || { echo "the report's browser test needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)" >&2; exit 1; }
+HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
 # A sixth controller behind a feature flies through every command (last:
 # it rebuilds target/ci/hsmc with the feature).
 scripts/example_controller.sh

@@ -298,8 +298,9 @@ pub(crate) struct ReproduceArgs {
 
 #[derive(Args)]
 pub(crate) struct PlotArgs {
-    #[arg(long, value_enum)]
-    pub(crate) scenario: Scenario,
+    /// setpoint, trajectory, square (or 1, 2, 3), or custom ([custom_reference] of --config)
+    #[arg(long, value_parser = parse_scenario)]
+    pub(crate) scenario: ScenarioChoice,
     #[arg(long, value_enum, default_value_t = Preset::Default)]
     pub(crate) preset: Preset,
     #[arg(long)]
@@ -319,7 +320,7 @@ pub(crate) struct PlotArgs {
 
 #[derive(Args)]
 pub(crate) struct ReportArgs {
-    /// Folder for report.html and its data (created if missing).
+    /// Folder for report.html (one self-contained page) and ablation.md (created if missing).
     #[arg(long, default_value = "report")]
     pub(crate) out_dir: PathBuf,
     /// Published curves (default as for `reproduce`).
@@ -327,6 +328,12 @@ pub(crate) struct ReportArgs {
     pub(crate) reference_dir: Option<PathBuf>,
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
+    /// Make the page from this output folder of compare, run, montecarlo, faults or leaderboard instead of flying the scenarios (repeat for several)
+    #[arg(long, value_name = "DIR")]
+    pub(crate) from: Vec<PathBuf>,
+    /// Add the tabs of this output folder (a leaderboard, a fault suite, Monte Carlo batches) to the full report (repeat for several)
+    #[arg(long, value_name = "DIR", conflicts_with = "from")]
+    pub(crate) include: Vec<PathBuf>,
 }
 
 pub(crate) fn parse_format(s: &str) -> Result<Format, String> {

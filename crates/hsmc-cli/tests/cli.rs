@@ -249,6 +249,73 @@ fn custom_waypoint_reference_runs() {
 }
 
 #[test]
+fn a_custom_flight_is_plotted_and_reported() {
+    let d = tmp("custom_page");
+    let f = d.join("wp.toml");
+    std::fs::write(&f, "[custom_reference]\nwaypoints = [[0.0, 0.0, 0.0, 1.0, 0.0], [5.0, 1.0, 1.0, 2.0, 0.3]]\ninterpolation = \"smooth\"\nduration = 12.0\n").unwrap();
+    let (cfg, figs, cmp, page) = (
+        f.to_str().unwrap(),
+        d.join("figs"),
+        d.join("cmp"),
+        d.join("page"),
+    );
+    let o = hsmc(&[
+        "plot",
+        "--scenario",
+        "custom",
+        "--config",
+        cfg,
+        "--out-dir",
+        figs.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(figs.join("custom_zuav.png").is_file() && figs.join("custom_3d.png").is_file());
+    let o = hsmc(&[
+        "compare",
+        "--scenario",
+        "custom",
+        "--config",
+        cfg,
+        "--out-dir",
+        cmp.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = hsmc(&[
+        "report",
+        "--from",
+        cmp.to_str().unwrap(),
+        "--out-dir",
+        page.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(page.join("report.html")).unwrap();
+    assert!(html.contains("\"id\":\"custom-0\"") && html.contains("uPlot"));
+    // A folder with no batch output, or none at all: exit 2, one line.
+    for bad in [figs.to_str().unwrap(), "no/such/folder"] {
+        let o = hsmc(&["report", "--from", bad, "--out-dir", page.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("--from") && stderr(&o).trim().lines().count() == 1,
+            "{}",
+            stderr(&o)
+        );
+    }
+    let o = hsmc(&[
+        "plot",
+        "--scenario",
+        "custom",
+        "--out-dir",
+        figs.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--scenario custom: reference: custom_reference.waypoints is empty"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
 fn montecarlo_writes_a_row_per_run_and_shards_merge() {
     let d = tmp("mc");
     let (a, b) = (d.join("a.csv"), d.join("b.csv"));

@@ -5,6 +5,7 @@ pub mod convergence;
 pub mod heatmap;
 pub mod leaderboard;
 pub mod noise_recovery;
+pub mod page;
 pub mod plot;
 pub mod published;
 pub mod report;
@@ -26,18 +27,6 @@ pub enum ReportError {
     Config(#[from] hsmc_sim::config::ConfigError),
     #[error(transparent)]
     Output(#[from] hsmc_sim::output::SetError),
-    #[error("cannot write {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-}
-
-impl ReportError {
-    pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Self + '_ {
-        move |source| ReportError::Io {
-            path: path.to_path_buf(),
-            source,
-        }
-    }
+    #[error("{path}: {msg}")]
+    Input { path: PathBuf, msg: String },
 }

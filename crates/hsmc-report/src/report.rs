@@ -1,10 +1,11 @@
 //! `hsmc report`: every scenario with both presets, the metric tables, the
 //! figures, the deviations from the published curves, and one section per
 //! correction showing what switching it back to the published model changes.
-//! Writes `report.html` (figures as PNG files next to it) and `ablation.md`.
+//! Writes one self-contained `report.html` (module page) and `ablation.md`.
 
 use crate::noise_recovery;
-use crate::plot::{write_scenario_figures, Format, Series};
+use crate::page::flights::RunTable;
+use crate::page::{esc, Controller, Page, Tab};
 use crate::reproduce::{self, Deviation};
 use crate::ReportError;
 use hsmc_core::controllers::ControllerKind;
@@ -23,7 +24,7 @@ const HSMC: [ControllerKind; 3] = [
 ];
 
 fn metrics_table(runs: &[(ControllerKind, RunResult)]) -> String {
-    let mut s = String::from("<table><tr><th>controller</th><th>RMSE x</th><th>RMSE y</th><th>RMSE z</th><th>RMSE ψ</th><th>final e x, y, z</th><th>overshoot x, y, z (%)</th><th>settling x, y, z (s)</th><th>∫Fz² dt</th><th>status</th></tr>\n");
+    let mut s = String::from("<table class=\"metrics\"><tr><th>controller</th><th>RMSE x (m)</th><th>RMSE y (m)</th><th>RMSE z (m)</th><th>RMSE ψ (rad)</th><th>final error x, y, z (m)</th><th>overshoot x, y, z (%)</th><th>settling x, y, z (s)</th><th>∫Fz² dt (N²·s)</th><th>status</th></tr>\n");
     for (k, r) in runs {
         let status = r
             .divergence
@@ -65,13 +66,14 @@ fn metrics_table(runs: &[(ControllerKind, RunResult)]) -> String {
 }
 
 fn deviation_table(devs: &[Deviation]) -> String {
-    let mut s = String::from("<table><tr><th>controller</th><th>signal</th><th>RMS deviation</th><th>max deviation</th><th>noise spread (RMS between seeds)</th><th>tolerance</th><th></th></tr>\n");
+    let mut s = String::from("<table><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th><th>noise spread (RMS between seeds)</th><th>tolerance</th><th></th></tr>\n");
     for d in devs {
         let _ = writeln!(
             s,
-            "<tr><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td></tr>",
-            d.controller,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td></tr>",
+            label_of(&d.controller),
             d.signal,
+            unit_of(&d.signal),
             d.rms,
             d.max,
             d.noise_spread,
@@ -94,14 +96,18 @@ fn replayed_section(cfg: &Config, dir: &Path, s: Scenario) -> Result<Option<Stri
     };
     let devs = reproduce::compare(dir, s.name(), &runs).map_err(ReportError::from)?;
     let mut t = format!(
-        "<h3>paper preset with the published noise vs published curves</h3><p>The published runs' measurement noise, recovered from the HSMC models' position estimates (docs/deviations.md §3; their re-simulated estimation errors match the published ones to {:.1e} m RMS), replayed in all five runs: what is left is the model and the recovered noise's own ~1e-5 m error, not the noise realisation. The PID and SO-SMC curves were not used to recover it.</p>\n<table><tr><th>controller</th><th>signal</th><th>RMS deviation</th><th>max deviation</th></tr>\n",
+        "<h3>paper preset with the published noise vs published curves</h3><p>The published runs' measurement noise, recovered from the HSMC models' position estimates (docs/deviations.md §3; their re-simulated estimation errors match the published ones to {:.1e} m RMS), replayed in all five runs: what is left is the model and the recovered noise's own ~1e-5 m error, not the noise realisation. The PID and SO-SMC curves were not used to recover it.</p>\n<table><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th></tr>\n",
         noise.residual
     );
     for d in &devs {
         let _ = writeln!(
             t,
-            "<tr><td>{}</td><td>{}</td><td>{:.2e}</td><td>{:.2e}</td></tr>",
-            d.controller, d.signal, d.rms, d.max
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2e}</td><td>{:.2e}</td></tr>",
+            label_of(&d.controller),
+            d.signal,
+            unit_of(&d.signal),
+            d.rms,
+            d.max
         );
     }
     t.push_str("</table>\n");
@@ -148,7 +154,7 @@ fn hsmc_summary(cfg: &Config, s: Scenario, seed: u64) -> Result<Summary, ReportE
     for k in HSMC {
         let r = run(cfg, &src, k, seed).map_err(ReportError::from)?;
         if out.diverged.is_none() {
-            out.diverged = r.divergence.as_ref().map(|d| format!("{} {d}", k.name()));
+            out.diverged = r.divergence.as_ref().map(|d| format!("{} {d}", k.label()));
         }
         let Some(m) = r.metrics else { continue };
         for (a, v) in out.rmse.iter_mut().enumerate() {
@@ -245,34 +251,36 @@ fn md_to_html_tables(md: &str) -> String {
     html
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+/// Where the report's HTML cites a deviation's unit: the signal's axis unit.
+fn unit_of(signal: &str) -> &'static str {
+    crate::signals::by_key(signal)
+        .or_else(|| crate::signals::by_key(&format!("{signal}uav")))
+        .and_then(|s| s.axis.split_once('(').map(|(_, u)| u.trim_end_matches(')')))
+        .unwrap_or("")
 }
 
-/// Writes the report into `out` through `set` (its files replace the old
-/// ones when the caller commits it); returns the HTML's path.
-pub fn write_report(
-    set: &mut hsmc_sim::output::OutputSet,
-    out: &Path,
+fn label_of(name: &str) -> String {
+    ControllerKind::from_name(name).map_or(name.to_string(), |k| k.label().to_string())
+}
+
+/// The paper's controllers and their runs as the page's run tables.
+fn run_tables(runs: &[(ControllerKind, Vec<RunResult>)]) -> Vec<RunTable> {
+    runs.iter()
+        .map(|(k, r)| RunTable::from_rows(Controller::of(*k), &r[0].rows))
+        .collect()
+}
+
+/// The interactive report over every scenario with both presets, plus the
+/// tabs the output folders in `include` make (leaderboard, faults, Monte
+/// Carlo, more flights): the page and the ablation's Markdown.
+pub fn build_report(
     published: Option<&Path>,
     seed: u64,
-) -> Result<PathBuf, ReportError> {
-    let figdir = out.join("figures");
-    std::fs::create_dir_all(&figdir).map_err(ReportError::io(&figdir))?;
-    let mut html = String::from(concat!(
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>hsmc report</title><style>",
-        "body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em}table{border-collapse:collapse;margin:1em 0}",
-        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}img{width:100%;max-width:1100px}",
-        "</style></head><body>\n<h1>hsmc: HSMC-EKF reproduction and corrections</h1>\n"
-    ));
-    let _ = writeln!(
-        html,
-        "<p>Seed {seed}. <b>default</b> = the corrected model, <b>paper</b> = the published Simulink model's settings (docs/deviations.md). Figures are in <code>figures/</code>.</p>"
-    );
+    include: &[PathBuf],
+) -> Result<(Page, String), ReportError> {
+    let mut views = Vec::new();
+    let mut deviations = String::new();
     for s in Scenario::ALL {
-        let _ = writeln!(html, "<h2>Scenario {}</h2>", s.name());
         for (preset, cfg) in [("default", Config::default()), ("paper", Config::paper())] {
             let seeds: Vec<u64> = if preset == "paper" {
                 reproduce::SPREAD_SEEDS
@@ -285,12 +293,8 @@ pub fn write_report(
             let runs = run_set(&cfg, s, &seeds)?;
             let first: Vec<(ControllerKind, RunResult)> =
                 runs.iter().map(|(k, r)| (*k, clone_run(&r[0]))).collect();
-            let _ = writeln!(
-                html,
-                "<h3>{preset} preset: metrics</h3>\n{}",
-                metrics_table(&first)
-            );
-            let reference = hsmc_sim::user_reference::ReferenceSource::Scenario(s);
+            let mut html = metrics_table(&first);
+            let reference = ReferenceSource::Scenario(s);
             if let Some(f) = hsmc_studies::floor::configured_floor(&cfg, &reference) {
                 let _ = writeln!(
                     html,
@@ -298,54 +302,127 @@ pub fn write_report(
                     f.axis[0], f.axis[2], f.position
                 );
             }
-            if preset == "paper" {
-                if let Some(dir) = published {
-                    let devs =
-                        reproduce::compare(dir, s.name(), &runs).map_err(ReportError::from)?;
-                    if !devs.is_empty() {
-                        let _ = writeln!(
-                            html,
-                            "<h3>paper preset vs published curves</h3><p>RMS and max deviation from the published curve; the noise spread is the largest RMS difference between our runs with seeds {:?}: the part of a deviation the noise alone explains. Tolerance = {} × spread + floor.</p>\n{}",
-                            seeds,
-                            reproduce::NOISE_FACTOR,
-                            deviation_table(&devs)
-                        );
-                    }
-                    if let Some(t) = replayed_section(&cfg, dir, s)? {
-                        html.push_str(&t);
-                    }
+            let overlay = if preset == "paper" { published } else { None };
+            if let Some(dir) = overlay {
+                let devs = reproduce::compare(dir, s.name(), &runs).map_err(ReportError::from)?;
+                if !devs.is_empty() {
+                    let _ = writeln!(
+                        deviations,
+                        "<h2>Scenario {}: paper preset vs published curves</h2><p>RMS and max deviation from the published curve; the noise spread is the largest RMS difference between our runs with seeds {:?}: the part of a deviation the noise alone explains. Tolerance = {} × spread + floor.</p>\n{}",
+                        s.name(),
+                        seeds,
+                        reproduce::NOISE_FACTOR,
+                        deviation_table(&devs)
+                    );
+                }
+                if let Some(t) = replayed_section(&cfg, dir, s)? {
+                    deviations.push_str(&t);
                 }
             }
-            let series = Series::first_of(&runs);
-            let _ = writeln!(html, "<h3>{preset} preset: figures</h3>");
-            let overlay = if preset == "paper" { published } else { None };
-            let prefix = format!("{preset}_");
-            for f in write_scenario_figures(
-                set,
-                &figdir,
-                &prefix,
-                s.name(),
-                preset,
-                &series,
-                overlay,
-                Format::Png,
-            )? {
-                let _ = writeln!(html, "<img src=\"figures/{}\" alt=\"{}\">", f.file, f.title);
-            }
+            let curves = overlay
+                .filter(|d| crate::published::has_curves(d, s.name()))
+                .map(|d| (d, s.name()));
+            let title = format!("{} · {preset}", s.name());
+            views.push(crate::page::flights::view(
+                &format!("{}-{preset}", s.name()),
+                &title,
+                html,
+                &run_tables(&runs),
+                curves,
+            )?);
         }
     }
     let md = ablation_markdown(seed)?;
+    let mut tabs = vec![Tab::Flights {
+        id: "flights".into(),
+        title: "Scenarios".into(),
+        views,
+    }];
+    let mut controllers: Vec<String> = ControllerKind::paper().map(|k| k.name().into()).collect();
+    for dir in include {
+        let (ts, cs) = crate::page::from_dir::tabs_from_dir(dir, published)?;
+        controllers.extend(cs);
+        for t in ts {
+            crate::page::from_dir::merge_tab(&mut tabs, t);
+        }
+    }
+    if deviations.is_empty() {
+        deviations =
+            "<p>No published curves were given (--reference-dir): nothing to compare.</p>".into();
+    }
+    tabs.push(Tab::Html {
+        id: "deviations".into(),
+        title: "Deviations".into(),
+        html: deviations,
+    });
+    tabs.push(Tab::Html {
+        id: "ablation".into(),
+        title: "Ablation".into(),
+        html: format!(
+            "<h2>What each correction changes</h2>\n{}",
+            md_to_html_tables(&md)
+        ),
+    });
+    let mut page = Page {
+        title: "hsmc: HSMC-EKF reproduction and corrections".into(),
+        intro: format!(
+            "<p>Seed {seed}. <b>default</b> = the corrected model, <b>paper</b> = the published Simulink model's settings (docs/deviations.md §3); the published curves are dashed, in a darker shade of their controller's colour.</p>"
+        ),
+        controllers: Vec::new(),
+        tabs,
+    };
+    page.add_controllers(controllers);
+    Ok((page, md))
+}
+
+/// Writes `report.html` and `ablation.md` into `out` through `set` (its
+/// files replace the old ones when the caller commits it); returns the
+/// HTML's path.
+pub fn write_report(
+    set: &mut hsmc_sim::output::OutputSet,
+    out: &Path,
+    published: Option<&Path>,
+    seed: u64,
+    include: &[PathBuf],
+) -> Result<PathBuf, ReportError> {
+    let (page, md) = build_report(published, seed, include)?;
     let ablation = out.join("ablation.md");
     set.write(&ablation, |w| w.write_all(md.as_bytes()))?;
-    let _ = writeln!(
-        html,
-        "<h2>What each correction changes</h2>\n{}",
-        md_to_html_tables(&md)
-    );
-    html.push_str("</body></html>\n");
     let path = out.join("report.html");
+    let html = page.render();
     set.write(&path, |w| w.write_all(html.as_bytes()))?;
     Ok(path)
+}
+
+/// `hsmc report --from DIR...`: the page over batch outputs only.
+pub fn page_from_dirs(dirs: &[PathBuf], published: Option<&Path>) -> Result<Page, ReportError> {
+    let mut tabs = Vec::new();
+    let mut controllers = Vec::new();
+    for dir in dirs {
+        let (ts, cs) = crate::page::from_dir::tabs_from_dir(dir, published)?;
+        controllers.extend(cs);
+        for t in ts {
+            crate::page::from_dir::merge_tab(&mut tabs, t);
+        }
+    }
+    let list = dirs
+        .iter()
+        .map(|d| {
+            format!(
+                "<code>{}</code>",
+                crate::page::esc(&d.display().to_string())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    let mut page = Page {
+        title: "hsmc report".into(),
+        intro: format!("<p>From {list}.</p>"),
+        controllers: Vec::new(),
+        tabs,
+    };
+    page.add_controllers(controllers);
+    Ok(page)
 }
 
 fn clone_run(r: &RunResult) -> RunResult {

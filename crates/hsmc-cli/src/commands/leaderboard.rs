@@ -96,7 +96,10 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     if let (Some(d), Some(f)) = (&a.out_dir, &files) {
         std::fs::create_dir_all(d)
             .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
-        for p in f {
+        for p in f
+            .iter()
+            .chain([&d.join(hsmc_report::page::from_dir::FLOOR_FILE)])
+        {
             declare(&mut set, &[("--out-dir", p)])?;
         }
     }
@@ -157,6 +160,15 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         })
         .map_err(set_error)?;
         stage_json_pretty(&mut set, json_path, &cells)?;
+        // The set point's floor, for `hsmc report --from`.
+        if let Some(d) = &a.out_dir {
+            let floor = hsmc_report::page::tables::Floor::from(&floor);
+            stage_json_pretty(
+                &mut set,
+                &d.join(hsmc_report::page::from_dir::FLOOR_FILE),
+                &floor,
+            )?;
+        }
         let on = match &vehicle {
             Some(v) => format!(" ({})", v.trim().replace("--", "").replace("  ", " ")),
             None => String::new(),

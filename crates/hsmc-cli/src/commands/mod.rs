@@ -281,15 +281,14 @@ pub(crate) fn report_divergence(r: &RunResult) -> u8 {
 pub(crate) fn run_all(
     cfg: &Config,
     kinds: impl Iterator<Item = ControllerKind>,
-    scenario: Scenario,
+    src: &ReferenceSource,
     seeds: &[u64],
 ) -> Result<Vec<(ControllerKind, Vec<RunResult>)>> {
-    let src = ReferenceSource::Scenario(scenario);
     kinds
         .map(|k| {
             let runs = seeds
                 .iter()
-                .map(|&s| run(cfg, &src, k, s).map_err(usage))
+                .map(|&s| run(cfg, src, k, s).map_err(usage))
                 .collect::<Result<Vec<_>>>()?;
             Ok((k, runs))
         })
@@ -301,24 +300,15 @@ pub(crate) fn run_all(
 pub(crate) fn write_figures(
     set: &mut OutputSet,
     out: &Path,
-    scenario: Scenario,
+    scenario: &str,
     preset: &str,
     runs: &[(ControllerKind, Vec<RunResult>)],
     published: Option<&Path>,
     format: Format,
 ) -> Result<usize> {
     let series = Series::first_of(runs);
-    let figs = write_scenario_figures(
-        set,
-        out,
-        "",
-        scenario.name(),
-        preset,
-        &series,
-        published,
-        format,
-    )
-    .map_err(|e| match e {
+    let figs = write_scenario_figures(set, out, "", scenario, preset, &series, published, format)
+        .map_err(|e| match e {
         hsmc_report::ReportError::Output(e) => set_error(e),
         e => usage(e),
     })?;

@@ -6,21 +6,33 @@ use hsmc_report::plot::scenario_figure_files;
 
 pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     let cfg = load_config(a.preset, a.config.as_deref())?;
+    let reference = hsmc_sim::arguments::setup(
+        &cfg,
+        hsmc_sim::arguments::PlantChoice::default(),
+        &[],
+        Some(a.scenario),
+        None,
+        None,
+    )
+    .map_err(|e| usage(format!("--scenario custom: {e}")))?
+    .reference
+    .expect("a scenario was named");
+    let name = reference.name();
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
-    for f in scenario_figure_files("", a.scenario.name(), a.format) {
+    for f in scenario_figure_files("", name, a.format) {
         declare(&mut set, &[("--out-dir", &a.out_dir.join(f))])?;
     }
     let dir = reference_dir(a.reference_dir.as_deref())?;
     if let (Some(flag), Some(d)) = (&a.reference_dir, &dir) {
         // As `reproduce`: a folder given that holds none of the curves.
-        if !hsmc_report::published::has_curves(d, a.scenario.name()) {
+        if !hsmc_report::published::has_curves(d, name) {
             return Err(usage(format!(
                 "--reference-dir {}: no published curves for scenario {} (files {}_<signal>uav.csv)",
                 flag.display(),
-                a.scenario.name(),
-                a.scenario.name()
+                name,
+                name
             )));
         }
     }
@@ -29,14 +41,14 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
         Preset::Paper => ControllerKind::paper().collect(),
         _ => ControllerKind::ALL.to_vec(),
     };
-    let runs = run_all(&cfg, kinds.into_iter(), a.scenario, &[a.seed])?;
+    let runs = run_all(&cfg, kinds.into_iter(), &reference, &[a.seed])?;
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; figures without them");
     }
     let n = write_figures(
         &mut set,
         &a.out_dir,
-        a.scenario,
+        name,
         a.preset.name(),
         &runs,
         dir.as_deref(),

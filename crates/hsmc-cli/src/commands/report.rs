@@ -8,17 +8,39 @@ pub(crate) fn cmd_report(a: &ReportArgs) -> Result<u8> {
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; report without them");
     }
+    for d in a.from.iter().chain(&a.include) {
+        if !d.is_dir() {
+            return Err(usage(format!(
+                "--from/--include {}: not a folder",
+                d.display()
+            )));
+        }
+    }
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
     let mut set = OutputSet::new();
+    if !a.from.is_empty() {
+        let path = a.out_dir.join("report.html");
+        declare(&mut set, &[("--out-dir", &path)])?;
+        let page = hsmc_report::report::page_from_dirs(&a.from, dir.as_deref())
+            .map_err(|e| usage(format!("--from {e}")))?;
+        let html = page.render();
+        set.write(&path, |w| w.write_all(html.as_bytes()))
+            .map_err(set_error)?;
+        set.commit().map_err(set_error)?;
+        out!("wrote {} ({} kB)", path.display(), html.len() / 1000);
+        return Ok(0);
+    }
     for f in ["report.html", "ablation.md"] {
         declare(&mut set, &[("--out-dir", &a.out_dir.join(f))])?;
     }
-    let path = hsmc_report::report::write_report(&mut set, &a.out_dir, dir.as_deref(), a.seed)
-        .map_err(|e| match e {
-            hsmc_report::ReportError::Output(e) => set_error(e),
-            e => anyhow::anyhow!(e),
-        })?;
+    let path =
+        hsmc_report::report::write_report(&mut set, &a.out_dir, dir.as_deref(), a.seed, &a.include)
+            .map_err(|e| match e {
+                hsmc_report::ReportError::Output(e) => set_error(e),
+                e @ hsmc_report::ReportError::Input { .. } => usage(format!("--include {e}")),
+                e => anyhow::anyhow!(e),
+            })?;
     set.commit().map_err(set_error)?;
     out!("wrote {}", path.display());
     Ok(0)

@@ -31,7 +31,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     let runs = run_all(
         &cfg,
         ControllerKind::paper(),
-        a.scenario,
+        &ReferenceSource::Scenario(a.scenario),
         &reproduce::SPREAD_SEEDS,
     )?;
     let mut code = 0;

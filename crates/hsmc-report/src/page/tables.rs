@@ -1,0 +1,286 @@
+//! The non-flight tabs' data: the leaderboard's floor, fault-suite tables
+//! and Monte Carlo histograms, read from the files the batch commands write.
+
+use crate::ReportError;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The set point's physical floor (hsmc_studies::floor): the leaderboard
+/// draws it under the set point's intervals.
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, PartialEq)]
+pub struct Floor {
+    /// Per axis x, y, z (m), each axis alone.
+    pub axis: [f64; 3],
+    /// Position RMSE, thrust shared (m).
+    pub position: f64,
+}
+
+impl From<&hsmc_studies::floor::SetpointFloor> for Floor {
+    fn from(f: &hsmc_studies::floor::SetpointFloor) -> Self {
+        Self {
+            axis: f.axis,
+            position: f.position,
+        }
+    }
+}
+
+/// One row of `faults_{scenario}.csv`.
+#[derive(Serialize, Deserialize, Clone, Debug)]
+pub struct FaultCell {
+    pub fault: String,
+    pub severity: String,
+    pub controller: String,
+    pub seeds: u32,
+    pub held: f64,
+    pub degraded: f64,
+    pub lost: f64,
+    pub diverged: f64,
+    pub median_rmse: Option<f64>,
+    pub median_rmse_fault_free: Option<f64>,
+    pub not_applicable: Option<String>,
+}
+
+/// One scenario's fault suite.
+#[derive(Serialize, Clone, Debug)]
+pub struct FaultSuite {
+    pub scenario: String,
+    pub cells: Vec<FaultCell>,
+}
+
+fn input_error(path: &Path, msg: impl std::fmt::Display) -> ReportError {
+    ReportError::Input {
+        path: path.to_path_buf(),
+        msg: msg.to_string(),
+    }
+}
+
+fn read(path: &Path) -> Result<Vec<u8>, ReportError> {
+    hsmc_sim::files::read_capped(path).map_err(|e| input_error(path, e))
+}
+
+/// Reads a `faults_{scenario}.csv` written by `hsmc faults`.
+pub fn read_fault_suite(path: &Path) -> Result<FaultSuite, ReportError> {
+    let bytes = read(path)?;
+    let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+    let mut scenario = String::new();
+    let mut cells = Vec::new();
+    for (n, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
+        scenario = rec.get(0).unwrap_or("").to_string();
+        let headers = csv::StringRecord::from(vec![
+            "scenario",
+            "fault",
+            "severity",
+            "controller",
+            "seeds",
+            "held",
+            "degraded",
+            "lost",
+            "diverged",
+            "median_divergence_time",
+            "median_rmse",
+            "median_rmse_fault_free",
+            "median_final_error",
+            "median_final_error_fault_free",
+            "not_applicable",
+        ]);
+        let cell: FaultCell = rec
+            .deserialize(Some(&headers))
+            .map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
+        cells.push(cell);
+    }
+    if cells.is_empty() {
+        return Err(input_error(path, "no rows"));
+    }
+    Ok(FaultSuite { scenario, cells })
+}
+
+/// One metric's histogram, controllers overlaid on shared bins.
+#[derive(Serialize, Clone, Debug)]
+pub struct Histogram {
+    pub metric: String,
+    /// Bin edges (one more than the counts).
+    pub edges: Vec<f64>,
+    /// Runs per bin, by controller.
+    pub counts: BTreeMap<String, Vec<u32>>,
+}
+
+/// One Monte Carlo CSV's histograms.
+#[derive(Serialize, Clone, Debug)]
+pub struct HistogramGroup {
+    pub title: String,
+    /// Runs and diverged runs, by controller.
+    pub runs: BTreeMap<String, (usize, usize)>,
+    pub histograms: Vec<Histogram>,
+}
+
+/// The first columns of a `hsmc montecarlo` CSV.
+pub const MONTECARLO_HEAD: &str = "scenario,controller,preset,base_seed";
+
+/// Columns of a Monte Carlo CSV that are not distributions.
+const NOT_METRICS: [&str; 10] = [
+    "scenario",
+    "controller",
+    "preset",
+    "base_seed",
+    "batch_runs",
+    "perturb",
+    "config",
+    "index",
+    "seed",
+    "diverged",
+];
+
+/// Bins for `n` values: the square-root rule, kept between 10 and 40.
+fn bins_for(n: usize) -> usize {
+    ((n as f64).sqrt().round() as usize).clamp(10, 40)
+}
+
+/// Equal bins over the finite values' range; a value on the top edge goes
+/// in the last bin.
+pub fn histogram(values: &BTreeMap<String, Vec<f64>>, metric: &str) -> Option<Histogram> {
+    let finite = || values.values().flatten().copied().filter(|v| v.is_finite());
+    let lo = finite().fold(f64::INFINITY, f64::min);
+    let hi = finite().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() || hi <= lo {
+        return None;
+    }
+    let bins = bins_for(finite().count());
+    let w = (hi - lo) / bins as f64;
+    let edges = (0..=bins).map(|i| lo + w * i as f64).collect();
+    let counts = values
+        .iter()
+        .map(|(c, vs)| {
+            let mut n = vec![0u32; bins];
+            for v in vs.iter().filter(|v| v.is_finite()) {
+                n[(((v - lo) / w) as usize).min(bins - 1)] += 1;
+            }
+            (c.clone(), n)
+        })
+        .collect();
+    Some(Histogram {
+        metric: metric.into(),
+        edges,
+        counts,
+    })
+}
+
+/// A Monte Carlo column's unit, for its histogram's axis.
+fn unit_of(metric: &str) -> &'static str {
+    match metric {
+        "rmse_psi" | "final_psi" => "rad",
+        m if m.starts_with("rmse_") || m.starts_with("final_") => "m",
+        "max_abs_s" => "m/s",
+        "diverged_at" => "s",
+        "mass" => "kg",
+        "ixx" | "iyy" | "izz" => "kg·m²",
+        m if m.starts_with("drag_") => "N·s/m",
+        _ => "",
+    }
+}
+
+/// Reads `hsmc montecarlo` CSVs (one per controller, or shards): per
+/// scenario, a histogram of every metric that varies between runs, the
+/// controllers overlaid on shared bins.
+pub fn read_montecarlo(paths: &[std::path::PathBuf]) -> Result<Vec<HistogramGroup>, ReportError> {
+    // Per scenario: the metrics in order, metric -> controller -> values,
+    // and the runs.
+    type Values = BTreeMap<String, BTreeMap<String, Vec<f64>>>;
+    type Batch = (Vec<String>, Values, BTreeMap<String, (usize, usize)>);
+    let mut by_scenario: BTreeMap<String, Batch> = BTreeMap::new();
+    let mut names = Vec::new();
+    for path in paths {
+        let bytes = read(path)?;
+        let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+        let header: Vec<String> = rdr
+            .headers()
+            .map_err(|e| input_error(path, e))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let col = |n: &str| header.iter().position(|h| h == n);
+        let (Some(ci), Some(di), Some(si)) = (col("controller"), col("diverged"), col("scenario"))
+        else {
+            return Err(input_error(path, "not a hsmc montecarlo CSV"));
+        };
+        let metrics: Vec<usize> = (0..header.len())
+            .filter(|i| !NOT_METRICS.contains(&header[*i].as_str()))
+            .collect();
+        for (n, rec) in rdr.records().enumerate() {
+            let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
+            let c = rec.get(ci).unwrap_or("").to_string();
+            let (order, values, runs) = by_scenario
+                .entry(rec.get(si).unwrap_or("").to_string())
+                .or_default();
+            let e = runs.entry(c.clone()).or_default();
+            e.0 += 1;
+            e.1 += usize::from(rec.get(di) == Some("true"));
+            for &m in &metrics {
+                let v = rec.get(m).unwrap_or("").trim();
+                let v: f64 = if v.is_empty() {
+                    f64::NAN
+                } else {
+                    v.parse().map_err(|_| {
+                        input_error(
+                            path,
+                            format!("line {}: column {} is not a number", n + 2, header[m]),
+                        )
+                    })?
+                };
+                if !order.contains(&header[m]) {
+                    order.push(header[m].clone());
+                }
+                values
+                    .entry(header[m].clone())
+                    .or_default()
+                    .entry(c.clone())
+                    .or_default()
+                    .push(v);
+            }
+        }
+        names.push(
+            path.file_name()
+                .map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+        );
+    }
+    Ok(by_scenario
+        .into_iter()
+        .map(|(scenario, (order, values, runs))| HistogramGroup {
+            title: format!("{scenario} ({})", names.join(", ")),
+            runs,
+            histograms: order
+                .iter()
+                .filter_map(|m| {
+                    let mut h = histogram(&values[m], m)?;
+                    let unit = unit_of(m);
+                    if !unit.is_empty() {
+                        h.metric = format!("{m} ({unit})");
+                    }
+                    Some(h)
+                })
+                .collect(),
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn histograms_share_bins_and_count_every_finite_run() {
+        let mut v = BTreeMap::new();
+        v.insert("a".to_string(), vec![0.0, 1.0, 1.0, f64::NAN]);
+        v.insert("b".to_string(), vec![0.5; 97]);
+        let h = histogram(&v, "rmse_x").unwrap();
+        assert_eq!(h.edges.len(), 11);
+        assert_eq!((h.edges[0], h.edges[10]), (0.0, 1.0));
+        assert_eq!(h.counts["a"].iter().sum::<u32>(), 3);
+        assert_eq!(h.counts["a"][9], 2, "the top edge is in the last bin");
+        assert_eq!(h.counts["b"][5], 97);
+        let mut flat = BTreeMap::new();
+        flat.insert("a".to_string(), vec![2.0; 5]);
+        assert!(histogram(&flat, "mass").is_none(), "nothing varies");
+    }
+}
