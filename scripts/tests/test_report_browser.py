@@ -2,8 +2,8 @@
 Selenium through Debian's ChromeDriver (nothing downloaded by the test).
 
 Builds a report with `hsmc report --from` over the outputs of compare (a set
-point with the published curves, a decimated trajectory), montecarlo, faults
-and leaderboard, opens it headless and checks what a reader would: no console
+point with the published curves, a decimated trajectory), montecarlo, faults,
+leaderboard and tune, opens it headless and checks what a reader would: no console
 error, every chart drawn, a controller's toggle hiding it in every chart, the
 hover readout equal to the CSV, and the leaderboard's numbers equal to
 leaderboard.json. HSMC_BIN names the CLI; HSMC_SCREENSHOTS, if set, is a
@@ -99,9 +99,12 @@ class ReportInBrowser(unittest.TestCase):
         for c in ["ahsmc", "pid"]:
             hsmc("montecarlo", "--scenario", "setpoint", "--controller", c, "--runs", "30",
                  "--perturb", "mass=0.1", "--out", f"mc/{c}.csv", cwd=t)
+        (t / "tune").mkdir()
+        hsmc("tune", "--controller", "pid", "--budget", "10", "--seeds", "1..1",
+             "--scenarios", "setpoint", "--out", "tune/pid.toml", cwd=t)
         ref = ROOT.parent / "shared" / "reference" / "scenario1"
         args = ["report", "--out-dir", "page"]
-        for d in ["set", "traj", "lb", "faults", "mc"]:
+        for d in ["set", "traj", "lb", "faults", "mc", "tune"]:
             args += ["--from", d]
         if ref.is_dir():
             args += ["--reference-dir", str(ref)]
@@ -139,7 +142,7 @@ class ReportInBrowser(unittest.TestCase):
     def test_a_no_console_errors(self):
         for v in self.views():
             self.show("flights", v)
-        for t in ["leaderboard", "faults", "montecarlo"]:
+        for t in ["leaderboard", "faults", "montecarlo", "tuning"]:
             self.show(t)
         errors = [e for e in self.driver.get_log("browser") if e["level"] == "SEVERE"]
         self.assertEqual(errors, [])
@@ -165,6 +168,11 @@ class ReportInBrowser(unittest.TestCase):
         for c in hist:
             self.assertGreater(self.js(DRAWN_PIXELS, c), 500)
         self.shot("montecarlo")
+        self.show("tuning")
+        tuning = self.driver.find_element(By.CSS_SELECTOR, 'section[data-tab="tuning"] .chart canvas')
+        self.assertGreater(self.js(DRAWN_PIXELS, tuning), 500)
+        toml = self.driver.find_element(By.CSS_SELECTOR, 'section[data-tab="tuning"] pre.toml').text
+        self.assertEqual(toml.strip(), (self.tmp / "tune" / "pid.toml").read_text().strip())
 
     def test_a_toggle_hides_the_controller_everywhere(self):
         for v in self.views():
@@ -198,6 +206,35 @@ class ReportInBrowser(unittest.TestCase):
             self.assertGreater(self.js(COLOUR_PIXELS, canvas, pid), 20)
         finally:
             self.js("window.hsmc.setShown('pid', true)")
+
+    def test_time_axes_and_cursors_are_linked(self):
+        view = self.views()[1]
+        self.show("flights", view)
+        self.js("""
+            const cs = window.hsmc.charts.filter(c => c.view === arguments[0]);
+            cs[3].u.setScale('x', {min: 12.5, max: 20.25});""", view)
+        scales = self.js("return window.hsmc.charts.filter(c => c.view === arguments[0]).map(c => [c.u.scales.x.min, c.u.scales.x.max])", view)
+        self.assertEqual(len(scales), 19)
+        self.assertTrue(all(s == [12.5, 20.25] for s in scales), scales)
+        # Another view keeps its own axis.
+        other = self.js("return window.hsmc.charts.filter(c => c.view === arguments[0]).map(c => c.u.scales.x.max)", self.views()[0])
+        self.assertTrue(all(m < 16 for m in other), other)
+        over = self.driver.find_element(By.CSS_SELECTOR, f'.view[data-view="{view}"] .chart[data-column="y"] .u-over')
+        self.center(over)
+        ActionChains(self.driver).move_to_element_with_offset(over, 0, 0).perform()
+        # Each chart's cursor at its own kept sample nearest that time: within
+        # the gap between its kept samples there.
+        times = self.js("""
+            return window.hsmc.charts.filter(c => c.view === arguments[0]).map(c => {
+              const i = c.u.cursor.idx, t = c.u.data[0];
+              if (i == null) return null;
+              return [t[i], Math.max(t[Math.min(i + 1, t.length - 1)] - t[i], t[i] - t[Math.max(i - 1, 0)])];
+            });""", view)
+        t_y = times[1][0]
+        self.assertTrue(all(t is not None and abs(t[0] - t_y) <= t[1] + 1e-6 for t in times), times)
+        times = [t[0] for t in times]
+        self.assertTrue(12.5 < times[1] < 20.25)
+        self.js("window.hsmc.charts.filter(c => c.view === arguments[0])[0].u.setScale('x', {min: 0, max: 60})", view)
 
     def hover_check(self, view, csv_dir, scenario, column, fraction):
         self.show("flights", view)
@@ -262,10 +299,22 @@ class ReportInBrowser(unittest.TestCase):
                     self.assertEqual((v, text), ("", "–"))
                     continue
                 self.assertEqual(float(v), float(want), (k, field))
-                digits = len(text.split(".")[1]) if "." in text else 0
+                # Millimetres for RMSEs and shares, 0.01 % for overshoot.
+                digits = 0 if field in ("rank", "runs", "diverged") else 2 if field == "overshoot" else 3
                 self.assertEqual(text, f"{want:.{digits}f}", (k, field))
                 checked += 1
         self.assertGreater(checked, 10 * len(cells))
+        # Each heading is over the field its cells show.
+        heads = self.js("""
+            const t = document.querySelector('table.leaderboard');
+            const hs = [...t.querySelectorAll('th')].map(h => h.textContent);
+            return [...t.tBodies[0].rows[0].cells].map((td, i) => [hs[i], td.dataset.field || null]);""")
+        want = {"rank": "rank", "diverged": "diverged", "position RMSE (m)": "position_rmse.mean",
+                "low (m)": "position_rmse.lo", "high (m)": "position_rmse.hi", "RMSE x (m)": "rmse.0.mean",
+                "RMSE y (m)": "rmse.1.mean", "RMSE z (m)": "rmse.2.mean", "RMSE ψ (rad)": "rmse.3.mean",
+                "overshoot (%)": "overshoot"}
+        got_heads = {h: f for h, f in heads if h in want}
+        self.assertEqual(got_heads, want)
         # Sorting by a column orders the rows by its values.
         table = self.driver.find_element(By.CSS_SELECTOR, "table.leaderboard")
         head = table.find_elements(By.TAG_NAME, "th")[5]
@@ -280,10 +329,17 @@ class ReportInBrowser(unittest.TestCase):
         cells = self.driver.find_elements(By.CSS_SELECTOR, "table.heat td.cell[data-tip]")
         self.assertEqual(len(cells), len(rows))
         self.center(cells[0])
+        # Each share's bar in its Okabe-Ito colour, as wide as the share.
+        first = rows[0]
+        bars = self.js("""
+            return [...arguments[0].querySelectorAll('.stack span')].map(s => [getComputedStyle(s).backgroundColor, s.style.width]);""", cells[0])
+        colours = ["rgb(0, 114, 178)", "rgb(86, 180, 233)", "rgb(230, 159, 0)", "rgb(0, 0, 0)"]
+        self.assertEqual([b[0] for b in bars], colours)
+        for (colour, width), share in zip(bars, ["held", "degraded", "lost", "diverged"]):
+            self.assertAlmostEqual(float(width.rstrip("%")), 100 * float(first[share]), places=6)
         ActionChains(self.driver).move_to_element(cells[0]).perform()
         tip = self.driver.find_element(By.ID, "tooltip")
         self.assertTrue(tip.is_displayed())
-        first = rows[0]
         self.assertIn(f"held {100 * float(first['held']):.0f} %", tip.text)
         self.assertIn(f"lost {100 * float(first['lost']):.0f} %", tip.text)
         self.shot("faults")

@@ -354,6 +354,26 @@
     }
   }
 
+  function tuningTab(sec, tab) {
+    sec.append(el('p', { class: 'intro', text: 'Each CMA-ES evaluation\'s cost (dots) and the best so far (line), on a log scale; below, the tuned gains as written, with the command and the before/after summary in its header.' }));
+    for (const r of tab.runs) {
+      sec.append(el('h2', { text: r.title }));
+      const wrap = el('div', { class: 'chart', 'data-column': r.title });
+      sec.append(wrap);
+      const x = r.cost.map((_, i) => i + 1);
+      let b = Infinity;
+      const best = r.cost.map((c) => (c == null ? (b === Infinity ? null : b) : (b = Math.min(b, c))));
+      const u = new uPlot({
+        title: r.title, width: chartWidth(wrap), height: 280,
+        scales: { x: { time: false }, y: { distr: 3 } },
+        axes: [{ label: 'evaluation', values: ticks }, { label: 'cost (log)', size: 70 }],
+        series: [{ label: 'evaluation' }, { label: 'cost', stroke: '#56b4e9', paths: () => null, points: { show: true, size: 4, fill: '#56b4e9' }, value: (u, v) => fmt(v) }, { label: 'best so far', stroke: '#d55e00', width: 2, points: { show: false }, value: (u, v) => fmt(v) }],
+      }, [x, r.cost, best], wrap);
+      charts.push({ u, view: 'tuning', column: r.title, lines: [{ controller: null, role: 'cost' }, { controller: null, role: 'best' }] });
+      if (r.toml) sec.append(el('pre', { class: 'toml', text: r.toml }));
+    }
+  }
+
   // ---- the page -----------------------------------------------------------
   const header = el('header');
   header.append(el('h1', { text: D.title }));
@@ -379,6 +399,7 @@
       else if (tab.kind === 'leaderboard') leaderboardTab(sec, tab);
       else if (tab.kind === 'faults') faultsTab(sec, tab);
       else if (tab.kind === 'histograms') histogramsTab(sec, tab);
+      else if (tab.kind === 'tuning') tuningTab(sec, tab);
       else sec.append(el('div', { html: tab.html }));
       built.set(id, r);
     }

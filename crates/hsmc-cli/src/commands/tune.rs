@@ -15,12 +15,20 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         )));
     }
     let figure = a.out.as_ref().map(|p| p.with_extension("png"));
+    // Every evaluation's cost, for `hsmc report --from`.
+    let history_csv = a
+        .out
+        .as_ref()
+        .map(|p| p.with_extension(hsmc_report::page::from_dir::CONVERGENCE_EXT));
     let base = load_plant(a.preset, a.airframe, a.plant, None, a.config.as_deref())?;
     let mut set = OutputSet::new();
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
         // Checked before a long search (an existing file is left as it is
         // until the new one replaces it).
         declare(&mut set, &[("--out", out), ("--out (figure)", fig)])?;
+    }
+    if let Some(h) = &history_csv {
+        declare(&mut set, &[("--out (convergence)", h)])?;
     }
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).collect();
     let scenarios = &a.scenarios.0;
@@ -131,6 +139,18 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         );
         set.write_path(fig, |p| write_convergence(p, &title, &r.history))
             .map_err(set_error)?;
+        if let Some(h) = &history_csv {
+            set.write(h, |w| {
+                writeln!(w, "evaluation,cost,best")?;
+                let mut best = f64::INFINITY;
+                for (i, c) in r.history.iter().enumerate() {
+                    best = best.min(*c);
+                    writeln!(w, "{},{c},{best}", i + 1)?;
+                }
+                Ok(())
+            })
+            .map_err(set_error)?;
+        }
         set.commit().map_err(set_error)?;
         out!("\nwrote {} and {}", out.display(), fig.display());
     }

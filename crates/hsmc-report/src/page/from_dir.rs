@@ -10,6 +10,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// The extension of the convergence file `hsmc tune --out F.toml` writes
+/// beside it (`F.convergence.csv`).
+pub const CONVERGENCE_EXT: &str = "convergence.csv";
+
 /// The floor file `hsmc leaderboard` writes beside leaderboard.json.
 pub const FLOOR_FILE: &str = "leaderboard_floor.json";
 
@@ -89,6 +93,7 @@ pub fn merge_tab(tabs: &mut Vec<Tab>, tab: Tab) {
         (Tab::Flights { views, .. }, Tab::Flights { views: v, .. }) => views.extend(v),
         (Tab::Faults { suites, .. }, Tab::Faults { suites: s, .. }) => suites.extend(s),
         (Tab::Histograms { groups, .. }, Tab::Histograms { groups: g, .. }) => groups.extend(g),
+        (Tab::Tuning { runs, .. }, Tab::Tuning { runs: r, .. }) => runs.extend(r),
         (Tab::Html { html, .. }, Tab::Html { html: h, .. }) => html.push_str(&h),
         (old, tab) => *old = tab,
     }
@@ -198,7 +203,18 @@ pub fn tabs_from_dir(
         let name = f
             .file_name()
             .map_or(String::new(), |n| n.to_string_lossy().into_owned());
-        if name.starts_with("faults_") {
+        if let Some(stem) = name.strip_suffix(&format!(".{CONVERGENCE_EXT}")) {
+            let toml = dir.join(format!("{stem}.toml"));
+            let run = super::tables::read_tuning(&f, toml.is_file().then_some(toml.as_path()))?;
+            merge_tab(
+                &mut tabs,
+                Tab::Tuning {
+                    id: "tuning".into(),
+                    title: "Tuning".into(),
+                    runs: vec![run],
+                },
+            );
+        } else if name.starts_with("faults_") {
             let suite = read_fault_suite(&f)?;
             controllers.extend(suite.cells.iter().map(|c| c.controller.clone()));
             merge_tab(
@@ -230,7 +246,7 @@ pub fn tabs_from_dir(
     if tabs.is_empty() {
         return Err(input_error(
             dir,
-            "--from holds no output of compare, montecarlo, faults or leaderboard",
+            "--from holds no output of compare, montecarlo, faults, leaderboard or tune",
         ));
     }
     Ok((tabs, controllers))

@@ -96,6 +96,12 @@ pub enum Tab {
         title: String,
         groups: Vec<tables::HistogramGroup>,
     },
+    /// Tuning runs: each evaluation's cost and the tuned gains.
+    Tuning {
+        id: String,
+        title: String,
+        runs: Vec<tables::TuningRun>,
+    },
     Html {
         id: String,
         title: String,
@@ -110,6 +116,7 @@ impl Tab {
             | Tab::Leaderboard { id, .. }
             | Tab::Faults { id, .. }
             | Tab::Histograms { id, .. }
+            | Tab::Tuning { id, .. }
             | Tab::Html { id, .. } => id,
         }
     }

@@ -264,6 +264,46 @@ pub fn read_montecarlo(paths: &[std::path::PathBuf]) -> Result<Vec<HistogramGrou
         .collect())
 }
 
+/// One `hsmc tune` run: its convergence and the TOML it wrote.
+#[derive(Serialize, Clone, Debug)]
+pub struct TuningRun {
+    pub title: String,
+    /// Cost of every evaluation, in order (null where not finite).
+    pub cost: Vec<Option<f64>>,
+    /// The tuned gains' TOML (with its header: the command, before and
+    /// after), if it lies beside the convergence file.
+    pub toml: Option<String>,
+}
+
+/// Reads `{stem}.convergence.csv` (and `{stem}.toml` beside it).
+pub fn read_tuning(path: &Path, toml: Option<&Path>) -> Result<TuningRun, ReportError> {
+    let bytes = read(path)?;
+    let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+    let mut cost = Vec::new();
+    for (n, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
+        let c: f64 = rec
+            .get(1)
+            .unwrap_or("")
+            .trim()
+            .parse()
+            .map_err(|_| input_error(path, format!("line {}: cost is not a number", n + 2)))?;
+        cost.push(c.is_finite().then_some(c));
+    }
+    let toml = match toml {
+        Some(t) => Some(String::from_utf8(read(t)?).map_err(|e| input_error(t, e))?),
+        None => None,
+    };
+    let name = path
+        .file_name()
+        .map_or(String::new(), |f| f.to_string_lossy().into_owned());
+    Ok(TuningRun {
+        title: name,
+        cost,
+        toml,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
