@@ -298,6 +298,9 @@ class ReportInBrowser(unittest.TestCase):
                 if want is None:
                     self.assertEqual((v, text), ("", "–"))
                     continue
+                if field == "rank" and want == 0:
+                    self.assertEqual((v, text), ("0", "–"), "rank 0: not ranked")
+                    continue
                 self.assertEqual(float(v), float(want), (k, field))
                 # Millimetres for RMSEs and shares, 0.01 % for overshoot.
                 digits = 0 if field in ("rank", "runs", "diverged") else 2 if field == "overshoot" else 3

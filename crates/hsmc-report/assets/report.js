@@ -244,7 +244,7 @@
 
   function leaderboardTab(sec, tab) {
     const cells = tab.cells;
-    sec.append(el('p', { class: 'intro', html: 'Per scenario and condition, ranked by position RMSE (mean over the runs). Bars: the 95 % bootstrap interval of the mean position RMSE, its mean as a black tick' + (tab.floor ? `, the set point's physical floor (${fmt(tab.floor.position)} m: no controller can go below it) as the dashed orange line` : '') + '. Click a heading to sort.' }));
+    sec.append(el('p', { class: 'intro', html: 'Per scenario and condition, ranked by position RMSE (mean over the runs); the published model\'s rows (gains <i>published_model</i>) are shown, not ranked. Bars: the 95 % bootstrap interval of the mean position RMSE, its mean as a black tick' + (tab.floor ? `, the set point's physical floor (${fmt(tab.floor.position)} m: no controller can go below it) as the dashed orange line` : '') + '. Click a heading to sort.' }));
     const groups = new Map();
     for (const c of cells) {
       const k = c.scenario + ' · ' + c.condition;
@@ -272,7 +272,9 @@
         tr.append(el('td', { text: label(c.controller) }), el('td', { text: c.gains }));
         for (const [f, d] of num) {
           const v = get(c, f);
-          tr.append(el('td', { 'data-field': f, 'data-v': v == null ? '' : String(v), text: v == null ? '–' : Number(v).toFixed(d) }));
+          // Rank 0: not ranked (the published model's rows, no finished run).
+          const text = v == null || (f === 'rank' && v === 0) ? '–' : Number(v).toFixed(d);
+          tr.append(el('td', { 'data-field': f, 'data-v': v == null ? '' : String(v), text }));
         }
         const bar = el('div', { class: 'bar' });
         const pr = c.position_rmse;

@@ -66,7 +66,7 @@ fn metrics_table(runs: &[(ControllerKind, RunResult)]) -> String {
 }
 
 fn deviation_table(devs: &[Deviation]) -> String {
-    let mut s = String::from("<table><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th><th>noise spread (RMS between seeds)</th><th>tolerance</th><th></th></tr>\n");
+    let mut s = String::from("<table class=\"num\"><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th><th>noise spread (RMS between seeds)</th><th>tolerance</th><th></th></tr>\n");
     for d in devs {
         let _ = writeln!(
             s,
@@ -96,7 +96,7 @@ fn replayed_section(cfg: &Config, dir: &Path, s: Scenario) -> Result<Option<Stri
     };
     let devs = reproduce::compare(dir, s.name(), &runs).map_err(ReportError::from)?;
     let mut t = format!(
-        "<h3>paper preset with the published noise vs published curves</h3><p>The published runs' measurement noise, recovered from the HSMC models' position estimates (docs/deviations.md §3; their re-simulated estimation errors match the published ones to {:.1e} m RMS), replayed in all five runs: what is left is the model and the recovered noise's own ~1e-5 m error, not the noise realisation. The PID and SO-SMC curves were not used to recover it.</p>\n<table><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th></tr>\n",
+        "<h3>paper preset with the published noise vs published curves</h3><p>The published runs' measurement noise, recovered from the HSMC models' position estimates (docs/deviations.md §3; their re-simulated estimation errors match the published ones to {:.1e} m RMS), replayed in all five runs: what is left is the model and the recovered noise's own ~1e-5 m error, not the noise realisation. The PID and SO-SMC curves were not used to recover it.</p>\n<table class=\"num\"><tr><th>controller</th><th>signal</th><th>unit</th><th>RMS deviation</th><th>max deviation</th></tr>\n",
         noise.residual
     );
     for d in &devs {
@@ -221,7 +221,7 @@ fn md_to_html_tables(md: &str) -> String {
                 continue;
             }
             if !in_table {
-                html.push_str("<table>\n");
+                html.push_str("<table class=\"num\">\n");
                 in_table = true;
             }
             let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
