@@ -102,7 +102,9 @@
       height: 260,
       scales: { x: { time: false } },
       axes: [{ label: 't (s)', values: ticks }, { label: ch.unit, size: 60, values: ticks }],
-      cursor: { sync: { key: view.id, setSeries: false }, drag: { x: true, y: false } },
+      // No horizontal crosshair: synced to the same pixel row, it would mark
+      // a different value in every chart.
+      cursor: { y: false, sync: { key: view.id, setSeries: false }, drag: { x: true, y: false } },
       legend: { live: true },
       series,
       hooks: {
@@ -266,7 +268,9 @@
       const hr = el('tr', {}, el('th', { text: 'controller' }), el('th', { text: 'gains' }), ...heads.map((h) => el('th', { text: h })), el('th', { text: '95 % interval' }));
       table.append(el('thead', {}, hr));
       const tb = el('tbody');
-      rows.sort((a, b) => (a.rank ?? 1e9) - (b.rank ?? 1e9));
+      // Ranked rows first, in rank order; the unranked (rank 0) after them.
+      const order = (c) => (c.rank == null || c.rank === 0 ? 1e9 : c.rank);
+      rows.sort((a, b) => order(a) - order(b));
       for (const c of rows) {
         const tr = el('tr', { 'data-scenario': c.scenario, 'data-condition': c.condition, 'data-controller': c.controller, 'data-gains': c.gains });
         tr.append(el('td', { text: label(c.controller) }), el('td', { text: c.gains }));

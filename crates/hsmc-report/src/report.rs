@@ -339,13 +339,7 @@ pub fn build_report(
         views,
     }];
     let mut controllers: Vec<String> = ControllerKind::paper().map(|k| k.name().into()).collect();
-    for dir in include {
-        let (ts, cs) = crate::page::from_dir::tabs_from_dir(dir, published)?;
-        controllers.extend(cs);
-        for t in ts {
-            crate::page::from_dir::merge_tab(&mut tabs, t);
-        }
-    }
+    crate::page::from_dir::add_dirs(&mut tabs, &mut controllers, include, published)?;
     if deviations.is_empty() {
         deviations =
             "<p>No published curves were given (--reference-dir): nothing to compare.</p>".into();
@@ -398,13 +392,7 @@ pub fn write_report(
 pub fn page_from_dirs(dirs: &[PathBuf], published: Option<&Path>) -> Result<Page, ReportError> {
     let mut tabs = Vec::new();
     let mut controllers = Vec::new();
-    for dir in dirs {
-        let (ts, cs) = crate::page::from_dir::tabs_from_dir(dir, published)?;
-        controllers.extend(cs);
-        for t in ts {
-            crate::page::from_dir::merge_tab(&mut tabs, t);
-        }
-    }
+    crate::page::from_dir::add_dirs(&mut tabs, &mut controllers, dirs, published)?;
     let list = dirs
         .iter()
         .map(|d| {

@@ -251,3 +251,21 @@ pub fn tabs_from_dir(
     }
     Ok((tabs, controllers))
 }
+
+/// Merges the tabs of every folder of `dirs` into `tabs`; the controllers
+/// they show go to `controllers`.
+pub fn add_dirs(
+    tabs: &mut Vec<Tab>,
+    controllers: &mut Vec<String>,
+    dirs: &[PathBuf],
+    published: Option<&Path>,
+) -> Result<(), ReportError> {
+    for dir in dirs {
+        let (ts, cs) = tabs_from_dir(dir, published)?;
+        controllers.extend(cs);
+        for t in ts {
+            merge_tab(tabs, t);
+        }
+    }
+    Ok(())
+}
