@@ -142,9 +142,10 @@ fn bad_folders_are_named() {
     assert!(e.contains("cannot read --from"), "{e}");
 }
 
-#[test]
-fn fault_suites_and_batches_become_their_tabs() {
-    let d = tmp("batches");
+/// A faults table, two Monte Carlo CSVs and a tuning run, as the batch
+/// commands write them.
+fn batch_dir(name: &str) -> PathBuf {
+    let d = tmp(name);
     std::fs::write(
         d.join("faults_setpoint.csv"),
         "scenario,fault,severity,controller,seeds,held,degraded,lost,diverged,median_divergence_time,median_rmse,median_rmse_fault_free,median_final_error,median_final_error_fault_free,not_applicable\n\
@@ -168,6 +169,18 @@ fn fault_suites_and_batches_become_their_tabs() {
         format!("{head}setpoint,pid,default,1,1,,c,0,1,3.0,true,2.5,1.96\n"),
     )
     .unwrap();
+    std::fs::write(
+        d.join("pid.convergence.csv"),
+        "evaluation,cost,best\n1,5.5,5.5\n2,inf,5.5\n3,2.25,2.25\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("pid.toml"), "# tuned\n[per_controller.pid]\n").unwrap();
+    d
+}
+
+#[test]
+fn fault_suites_and_batches_become_their_tabs() {
+    let d = batch_dir("batches");
     let (tabs, _) = tabs_from_dir(&d, None).unwrap();
     let json = serde_json::to_value(
         tabs.iter()
@@ -205,6 +218,17 @@ fn fault_suites_and_batches_become_their_tabs() {
         .map(|c| c.as_u64().unwrap())
         .sum();
     assert_eq!(total, 50);
+    let tuning = json
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["id"] == "tuning")
+        .unwrap();
+    assert_eq!(
+        tuning["runs"][0]["cost"],
+        serde_json::json!([5.5, null, 2.25])
+    );
+    assert_eq!(tuning["runs"][0]["toml"], "# tuned\n[per_controller.pid]\n");
     // Shared bins from PID's 3.0 m to AHSMC's 4.49 m: PID's run is in the first.
     assert_eq!(rmse["counts"]["pid"][0], 1);
     assert_eq!(rmse["edges"][0], 3.0);
@@ -213,11 +237,22 @@ fn fault_suites_and_batches_become_their_tabs() {
 #[test]
 fn the_full_report_has_every_view_and_fits_in_ten_megabytes() {
     let published = published();
+    let include = [batch_dir("include")];
     let (page, md): (Page, String) =
-        hsmc_report::report::build_report(published.as_deref(), 1, &[]).unwrap();
+        hsmc_report::report::build_report(published.as_deref(), 1, &include).unwrap();
     assert!(md.contains("reverted"));
     let ids: Vec<&str> = page.tabs.iter().map(Tab::id).collect();
-    assert_eq!(ids, ["flights", "deviations", "ablation"]);
+    assert_eq!(
+        ids,
+        [
+            "flights",
+            "faults",
+            "tuning",
+            "montecarlo",
+            "deviations",
+            "ablation"
+        ]
+    );
     let Tab::Flights { views, .. } = &page.tabs[0] else {
         panic!()
     };
@@ -248,6 +283,7 @@ fn the_full_report_has_every_view_and_fits_in_ten_megabytes() {
         assert_eq!(published_lines, want, "{}", v.id);
     }
     let labels: Vec<&str> = page.controllers.iter().map(|c| c.label.as_str()).collect();
+    // The paper's five, then the fault suite's SE3.
     assert_eq!(
         labels,
         [
@@ -255,7 +291,8 @@ fn the_full_report_has_every_view_and_fits_in_ten_megabytes() {
             "IHSMC-EKF",
             "CHSMC-EKF",
             "PID-EKF",
-            "SO-SMC-EKF"
+            "SO-SMC-EKF",
+            "SE3-EKF"
         ]
     );
     let html = page.render();
@@ -265,7 +302,7 @@ fn the_full_report_has_every_view_and_fits_in_ten_megabytes() {
         "nothing loads from the network"
     );
     if published.is_some() {
-        let Tab::Html { html: dev, .. } = &page.tabs[1] else {
+        let Tab::Html { html: dev, .. } = &page.tabs[4] else {
             panic!()
         };
         assert!(
