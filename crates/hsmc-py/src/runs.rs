@@ -130,6 +130,7 @@ pub(crate) fn montecarlo<'py>(
     perturb: Option<&str>,
     jobs: Option<usize>,
     progress: Option<Bound<'py, PyAny>>,
+    start: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     if runs == 0 || runs > hsmc_sim::montecarlo::MAX_RUNS {
         return Err(err(format!(
@@ -137,9 +138,18 @@ pub(crate) fn montecarlo<'py>(
             hsmc_sim::montecarlo::MAX_RUNS
         )));
     }
-    if hsmc_sim::montecarlo::last_seed(seed, runs).is_none() {
+    let end = start
+        .checked_add(runs)
+        .filter(|&e| e <= hsmc_sim::montecarlo::MAX_RUNS)
+        .ok_or_else(|| {
+            err(format!(
+                "start: {start} + runs {runs} passes the largest batch, {} runs",
+                hsmc_sim::montecarlo::MAX_RUNS
+            ))
+        })?;
+    if hsmc_sim::montecarlo::last_seed(seed, end).is_none() {
         return Err(err(format!(
-            "seed: {seed} + runs {runs} passes the largest seed {}",
+            "seed: {seed} + start {start} + runs {runs} passes the largest seed {}",
             u64::MAX
         )));
     }
@@ -170,11 +180,11 @@ pub(crate) fn montecarlo<'py>(
                 .map_err(err)?,
         ),
     };
-    // Each run depends on its index only: the chunks' rows are those of
-    // one whole batch.
+    // Each run depends on its index only: the chunks' rows, and those of
+    // a part of a batch (`start`), are those of one whole batch.
     let mut rows = Vec::with_capacity(runs);
-    for start in (0..runs).step_by(CHUNK) {
-        let range = start..(start + CHUNK).min(runs);
+    for first in (start..end).step_by(CHUNK) {
+        let range = first..(first + CHUNK).min(end);
         let n = range.len();
         let batch = || {
             run_batch(

@@ -68,6 +68,22 @@ class MontecarloMatchesTheCli(unittest.TestCase):
                 else:
                     self.assertTrue(same(float(col[i]), cell(row[j])), f"{name}[{i}]: {col[i]} vs {row[j]}")
 
+    def test_parts_of_a_batch_concatenate_to_the_batch(self):
+        # A batch cut where a SIMD lane group and a 256-run chunk do not
+        # end: the parts, in order, are the whole batch bit for bit.
+        whole = hsmc.montecarlo("setpoint", "ihsmc", runs=11, seed=7, perturb="mass=0.2,inertia=0.3", jobs=2)
+        a = hsmc.montecarlo("setpoint", "ihsmc", runs=5, seed=7, perturb="mass=0.2,inertia=0.3", jobs=1)
+        b = hsmc.montecarlo("setpoint", "ihsmc", runs=6, seed=7, perturb="mass=0.2,inertia=0.3",
+                            config="[simulation]\n", start=5)
+        self.assertEqual(list(b["index"]), list(range(5, 11)))
+        self.assertEqual(list(b["seed"]), list(range(12, 18)))
+        for name, col in whole.items():
+            np.testing.assert_array_equal(np.concatenate([a[name], b[name]]), col, err_msg=name)
+        with self.assertRaisesRegex(ValueError, "start: .* passes the largest batch"):
+            hsmc.montecarlo("setpoint", "pid", runs=2, start=hsmc.MAX_RUNS - 1)
+        with self.assertRaisesRegex(ValueError, "start: must be in"):
+            hsmc.montecarlo("setpoint", "pid", runs=2, start=-1)
+
     def test_the_gil_is_released_while_the_batch_runs(self):
         import threading
 

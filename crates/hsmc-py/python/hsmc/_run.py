@@ -199,7 +199,7 @@ def _progress_hook(progress, total):
 
 def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=None,
                perturb=None, jobs=None, *, faults=None, duration=None, airframe=None, plant=None, sensors=None, estimator=None,
-               progress=None):
+               progress=None, start=0):
     """A Monte Carlo batch, as ``hsmc montecarlo``: runs with the seeds
     ``seed .. seed + runs - 1`` on all cores (or ``jobs`` threads), the GIL
     released; the results equal the CLI's bit for bit.
@@ -209,6 +209,11 @@ def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=
     runs : int
         Number of runs, 1 to 10**7 (``hsmc.MAX_RUNS``); ``seed + runs - 1``
         at most 2**64 - 1.
+    start : int
+        Index of the first run: the runs ``start .. start + runs - 1`` of
+        one batch (seeds ``seed + start ..``, the plant drawn per index), so
+        that parts of a batch flown apart, concatenated in order, equal the
+        whole batch; ``start + runs`` at most ``hsmc.MAX_RUNS``.
     jobs : int, optional
         Worker threads (1 to 256); all cores by default.
     progress : tqdm bar or callable, optional
@@ -236,9 +241,10 @@ def montecarlo(scenario, controller, runs=100, seed=1, preset="default", config=
     """
     runs = _args.integer(runs, "runs", 1, _native.MAX_RUNS)
     seed = _args.integer(seed, "seed")
+    start = _args.integer(start, "start", 0, _native.MAX_RUNS - 1)
     if jobs is not None:
         jobs = _args.integer(jobs, "jobs", 1, 256)
     src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
     return _native.montecarlo(_args.text(scenario, "scenario"), _args.text(controller, "controller"),
                               runs, seed, src, _perturb(perturb), jobs,
-                              _progress_hook(progress, runs))
+                              _progress_hook(progress, runs), start)
