@@ -42,6 +42,20 @@ pub(crate) fn register_font() {
     });
 }
 
+/// The points a path holds: each point that two consecutive samples share,
+/// once per stay (a set point, the square's corners).
+pub fn held_points(path: impl IntoIterator<Item = [f64; 3]>) -> Vec<[f64; 3]> {
+    let mut held: Vec<[f64; 3]> = Vec::new();
+    let mut prev: Option<[f64; 3]> = None;
+    for p in path {
+        if prev == Some(p) && held.last() != Some(&p) {
+            held.push(p);
+        }
+        prev = Some(p);
+    }
+    held
+}
+
 /// Line colour of a controller (the same in every figure).
 pub fn color_of(kind: ControllerKind) -> RGBColor {
     let [r, g, b] = kind.colour();
@@ -335,15 +349,15 @@ fn draw_3d<DB: DrawingBackend>(
             .map_err(e)?;
         // Every point the reference holds (a set point, the square's
         // corners) as a dot: a line of no length would not show.
-        let mut held: Vec<(f64, f64, f64)> = Vec::new();
-        for w in first.rows.windows(2) {
-            let (a, b) = (pos(&w[0]), pos(&w[1]));
-            if a == b && held.last() != Some(&a) {
-                held.push(a);
-            }
-        }
+        let held = held_points(first.rows.iter().map(|r| {
+            let (x, y, z) = pos(r);
+            [x, y, z]
+        }));
         chart
-            .draw_series(held.into_iter().map(|p| Circle::new(p, 5, BLACK.filled())))
+            .draw_series(
+                held.into_iter()
+                    .map(|[x, y, z]| Circle::new((x, y, z), 5, BLACK.filled())),
+            )
             .map_err(e)?;
         legend.push(("reference (dot: held)".to_string(), BLACK, false));
     }

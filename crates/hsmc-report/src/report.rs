@@ -71,7 +71,7 @@ fn deviation_table(devs: &[Deviation]) -> String {
         let _ = writeln!(
             s,
             "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td></tr>",
-            label_of(&d.controller),
+            Controller::named(&d.controller).label,
             d.signal,
             unit_of(&d.signal),
             d.rms,
@@ -103,7 +103,7 @@ fn replayed_section(cfg: &Config, dir: &Path, s: Scenario) -> Result<Option<Stri
         let _ = writeln!(
             t,
             "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.2e}</td><td>{:.2e}</td></tr>",
-            label_of(&d.controller),
+            Controller::named(&d.controller).label,
             d.signal,
             unit_of(&d.signal),
             d.rms,
@@ -257,10 +257,6 @@ fn unit_of(signal: &str) -> &'static str {
         .or_else(|| crate::signals::by_key(&format!("{signal}uav")))
         .and_then(|s| s.axis.split_once('(').map(|(_, u)| u.trim_end_matches(')')))
         .unwrap_or("")
-}
-
-fn label_of(name: &str) -> String {
-    ControllerKind::from_name(name).map_or(name.to_string(), |k| k.label().to_string())
 }
 
 /// The paper's controllers and their runs as the page's run tables.

@@ -206,7 +206,7 @@ pub struct Line {
 }
 
 /// The path in 3D: each controller's, the reference, and the points the
-/// reference holds (where it stays still).
+/// reference holds (`plot::held_points`, as the PNG path marks them).
 #[derive(Serialize, Debug)]
 pub struct Path3 {
     pub lines: Vec<PathLine>,
@@ -345,27 +345,12 @@ fn path_of(grid: &[f64], runs: &[RunTable]) -> Option<Path3> {
     if lines.is_empty() {
         return None;
     }
-    // Held points: where the reference stays put for a second or more.
-    let mut held: Vec<[f64; 3]> = Vec::new();
-    if let Some((None, [rx, ry, rz])) = lines.first() {
-        let dt = grid.get(1).map_or(1.0, |t1| t1 - grid[0]).max(1e-9);
-        let need = (1.0 / dt).ceil() as usize;
-        let mut start = 0;
-        for i in 1..=rx.len() {
-            let moved = i == rx.len()
-                || (rx[i] - rx[start]).abs()
-                    + (ry[i] - ry[start]).abs()
-                    + (rz[i] - rz[start]).abs()
-                    > 1e-9;
-            if moved {
-                let p = [rx[start], ry[start], rz[start]];
-                if i - start >= need && p.iter().all(|v| v.is_finite()) && !held.contains(&p) {
-                    held.push(p);
-                }
-                start = i;
-            }
+    let held = match lines.first() {
+        Some((None, [rx, ry, rz])) => {
+            crate::plot::held_points((0..rx.len()).map(|i| [rx[i], ry[i], rz[i]]))
         }
-    }
+        _ => Vec::new(),
+    };
     // Each line on its own (the path has no readout to align): its x, y
     // and z extrema in each of PATH_BUCKETS buckets.
     Some(Path3 {

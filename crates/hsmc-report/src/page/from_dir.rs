@@ -57,7 +57,7 @@ fn run_summary(path: &Path) -> Option<RunSummary> {
 }
 
 /// The metric table of a view read back from the runs' JSON summaries.
-fn summary_table(runs: &[RunSummary]) -> String {
+fn summary_table<'a>(runs: impl Iterator<Item = &'a RunSummary>) -> String {
     let mut s = String::from("<table class=\"metrics\"><tr><th>controller</th><th>RMSE x (m)</th><th>RMSE y (m)</th><th>RMSE z (m)</th><th>RMSE ψ (rad)</th><th>final error x, y, z (m)</th><th>∫Fz² dt (N²·s)</th><th>status</th></tr>\n");
     for r in runs {
         let m = &r.json["metrics"];
@@ -138,21 +138,13 @@ pub fn tabs_from_dir(
             tables.push(RunTable::from_csv(Controller::named(&s.controller), csv)?);
             controllers.push(s.controller.clone());
         }
-        let summaries: Vec<RunSummary> = runs
-            .iter()
-            .map(|(s, _)| RunSummary {
-                scenario: s.scenario.clone(),
-                controller: s.controller.clone(),
-                json: s.json.clone(),
-            })
-            .collect();
         let curves = published
             .filter(|p| crate::published::has_curves(p, scenario))
             .map(|p| (p, scenario.as_str()));
         let v = view(
             &format!("{scenario}-{}", tabs.len()),
             &format!("{scenario} ({base})"),
-            summary_table(&summaries),
+            summary_table(runs.iter().map(|(s, _)| s)),
             &tables,
             curves,
         )?;

@@ -63,28 +63,13 @@ fn read(path: &Path) -> Result<Vec<u8>, ReportError> {
 pub fn read_fault_suite(path: &Path) -> Result<FaultSuite, ReportError> {
     let bytes = read(path)?;
     let mut rdr = csv::Reader::from_reader(bytes.as_slice());
+    // By the file's own column names: its other columns are not shown.
+    let headers = rdr.headers().map_err(|e| input_error(path, e))?.clone();
     let mut scenario = String::new();
     let mut cells = Vec::new();
     for (n, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
         scenario = rec.get(0).unwrap_or("").to_string();
-        let headers = csv::StringRecord::from(vec![
-            "scenario",
-            "fault",
-            "severity",
-            "controller",
-            "seeds",
-            "held",
-            "degraded",
-            "lost",
-            "diverged",
-            "median_divergence_time",
-            "median_rmse",
-            "median_rmse_fault_free",
-            "median_final_error",
-            "median_final_error_fault_free",
-            "not_applicable",
-        ]);
         let cell: FaultCell = rec
             .deserialize(Some(&headers))
             .map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
