@@ -289,7 +289,7 @@ fn a_custom_flight_is_plotted_and_reported() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let html = std::fs::read_to_string(page.join("report.html")).unwrap();
-    assert!(html.contains("\"id\":\"custom-0\"") && html.contains("uPlot"));
+    assert!(html.contains("\"id\":\"custom\"") && html.contains("uPlot"));
     // A folder with no batch output, or none at all: exit 2, one line.
     for bad in [figs.to_str().unwrap(), "no/such/folder"] {
         let o = hsmc(&["report", "--from", bad, "--out-dir", page.to_str().unwrap()]);

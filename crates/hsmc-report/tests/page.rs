@@ -119,6 +119,20 @@ fn charts_hold_the_logged_samples_and_every_extremum() {
 }
 
 #[test]
+fn two_folders_of_one_scenario_give_two_views() {
+    let d = compare_dir("twice", Scenario::Setpoint, &[ControllerKind::Pid]);
+    let mut tabs = Vec::new();
+    let mut controllers = Vec::new();
+    hsmc_report::page::from_dir::add_dirs(&mut tabs, &mut controllers, &[d.clone(), d], None)
+        .unwrap();
+    let Tab::Flights { views, .. } = &tabs[0] else {
+        panic!("no flights tab")
+    };
+    let ids: Vec<&str> = views.iter().map(|v| v.id.as_str()).collect();
+    assert_eq!(ids, ["setpoint", "setpoint-2"]);
+}
+
+#[test]
 fn bad_folders_are_named() {
     let d = tmp("empty");
     let e = tabs_from_dir(&d, None).unwrap_err().to_string();

@@ -90,7 +90,19 @@ pub fn merge_tab(tabs: &mut Vec<Tab>, tab: Tab) {
         return;
     };
     match (old, tab) {
-        (Tab::Flights { views, .. }, Tab::Flights { views: v, .. }) => views.extend(v),
+        (Tab::Flights { views, .. }, Tab::Flights { views: v, .. }) => {
+            // Two folders may fly the same scenario: each view keeps an id
+            // of its own (the page shows a view by its id).
+            for mut view in v {
+                let base = view.id.clone();
+                let mut n = 1;
+                while views.iter().any(|w| w.id == view.id) {
+                    n += 1;
+                    view.id = format!("{base}-{n}");
+                }
+                views.push(view);
+            }
+        }
         (Tab::Faults { suites, .. }, Tab::Faults { suites: s, .. }) => suites.extend(s),
         (Tab::Histograms { groups, .. }, Tab::Histograms { groups: g, .. }) => groups.extend(g),
         (Tab::Tuning { runs, .. }, Tab::Tuning { runs: r, .. }) => runs.extend(r),
@@ -142,7 +154,7 @@ pub fn tabs_from_dir(
             .filter(|p| crate::published::has_curves(p, scenario))
             .map(|p| (p, scenario.as_str()));
         let v = view(
-            &format!("{scenario}-{}", tabs.len()),
+            scenario,
             &format!("{scenario} ({base})"),
             summary_table(runs.iter().map(|(s, _)| s)),
             &tables,
