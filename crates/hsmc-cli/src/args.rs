@@ -44,6 +44,8 @@ pub(crate) enum Command {
     Montecarlo(McArgs),
     /// The distribution table of Monte Carlo CSV files (e.g. merged shards).
     McSummary(McSummaryArgs),
+    /// Combine the shards of a batch (leaderboard, faults or montecarlo --shard) into the files one run writes.
+    Merge(MergeArgs),
     /// Measure this build's speed (about ten seconds).
     Bench(BenchArgs),
     /// The standard fault suite: every fault alone, N seeds, held / degraded / lost per controller.
@@ -110,6 +112,9 @@ pub(crate) struct LeaderboardArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub(crate) jobs: Option<usize>,
+    /// Fly only shard I of K of the cells (1-based, round robin), e.g. 3/8 for one task of a batch scheduler's array job; writes leaderboard.shard-I-of-K.json into --out-dir for `hsmc merge`.
+    #[arg(long, value_parser = parse_shard, requires = "out_dir")]
+    pub(crate) shard: Option<(usize, usize)>,
 }
 
 #[derive(Args)]
@@ -219,6 +224,9 @@ pub(crate) struct FaultsArgs {
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub(crate) jobs: Option<usize>,
+    /// Fly only shard I of K of the cells (1-based, round robin), e.g. 3/8 for one task of a batch scheduler's array job; writes faults_SCENARIO.shard-I-of-K.json into --out-dir for `hsmc merge`.
+    #[arg(long, value_parser = parse_shard, requires = "out_dir")]
+    pub(crate) shard: Option<(usize, usize)>,
 }
 
 #[derive(Args)]
@@ -253,6 +261,16 @@ pub(crate) struct McArgs {
     /// Perturb each run's plant uniformly within ± these fractions, e.g. mass=0.2,inertia=0.3,drag=0.5.
     #[arg(long, value_parser = parse_perturb)]
     pub(crate) perturb: Option<Perturbation>,
+}
+
+#[derive(Args)]
+pub(crate) struct MergeArgs {
+    /// Write the merged files here (created if missing).
+    #[arg(long)]
+    pub(crate) out_dir: PathBuf,
+    /// Shard files (*.shard-I-of-K.json, or the CSVs of montecarlo --shard --out), or folders holding them.
+    #[arg(required = true)]
+    pub(crate) shards: Vec<PathBuf>,
 }
 
 #[derive(Args)]

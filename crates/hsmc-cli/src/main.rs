@@ -65,6 +65,7 @@ fn main() -> ExitCode {
         Command::Report(a) => commands::cmd_report(a),
         Command::Montecarlo(a) => commands::cmd_montecarlo(a),
         Command::McSummary(a) => commands::cmd_mc_summary(a),
+        Command::Merge(a) => commands::cmd_merge(a),
         Command::Bench(a) => commands::cmd_bench(a),
         Command::Faults(a) => commands::cmd_faults(a),
         Command::Tune(a) => commands::cmd_tune(a),

@@ -19,6 +19,7 @@ mod flight_imu;
 mod plant;
 mod rigid;
 mod runs;
+mod studies;
 
 pub(crate) fn err(msg: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(hsmc_sim::error::tidy_message(&msg.to_string()))
@@ -189,6 +190,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plant::reference, m)?)?;
     m.add_function(wrap_pyfunction!(config_json, m)?)?;
     m.add_function(wrap_pyfunction!(fault_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::faults_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::leaderboard_shard, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::merge, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::tune_space, m)?)?;
+    m.add_function(wrap_pyfunction!(studies::tune, m)?)?;
     m.add_class::<flight::FlightController>()?;
     m.add_class::<flight_imu::ImuFlightController>()?;
     m.add_class::<rigid::RigidBody>()?;

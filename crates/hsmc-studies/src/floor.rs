@@ -50,7 +50,7 @@ pub fn step_rmse_floor(distance: f64, accel: f64, duration: f64) -> f64 {
 }
 
 /// The floors of a set-point step and a minimum-time manoeuvre that flies it.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SetpointFloor {
     /// Lower bound on the RMSE per axis [x, y, z] (m), each axis alone.
     pub axis: [f64; 3],

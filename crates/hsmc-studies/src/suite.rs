@@ -7,7 +7,7 @@ use hsmc_sim::batch::run_all;
 use hsmc_sim::config::{Config, ConfigError};
 use hsmc_sim::montecarlo::{summary_batch, Member, RunSummary};
 use hsmc_sim::user_reference::ReferenceSource;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use hsmc_sim::fault_suite::{row_names, standard_suite, with_rows, SuiteEntry, AIRFRAME_DRAG};
 
@@ -21,7 +21,7 @@ pub use crate::suite_outcome::{
 pub const MAX_RUNS: usize = 100_000;
 
 /// One cell of the table: a controller under one fault over N seeds.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SuiteCell {
     pub scenario: String,
     pub fault: String,
@@ -87,10 +87,40 @@ pub fn run_suite(
     base_seed: u64,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<SuiteCell>, ConfigError> {
+    Ok(suite_cells(
+        base,
+        reference,
+        controllers,
+        entries,
+        (runs, base_seed),
+        &|_| true,
+        tick,
+    )?
+    .into_iter()
+    .map(|(_, c)| c)
+    .collect())
+}
+
+/// The cells of [`run_suite`] (entry by entry, controller by controller)
+/// with their index, only those `pick` takes (the others are not flown).
+pub fn suite_cells(
+    base: &Config,
+    reference: &ReferenceSource,
+    controllers: &[ControllerKind],
+    entries: &[SuiteEntry],
+    (runs, base_seed): (usize, u64),
+    pick: &dyn Fn(usize) -> bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<(usize, SuiteCell)>, ConfigError> {
     let mut cells = Vec::new();
+    let mut index = 0usize;
     for e in entries {
         let (faulty, nominal) = e.configs(base);
         for &kind in controllers {
+            index += 1;
+            if !pick(index - 1) {
+                continue;
+            }
             let resolved = (
                 faulty.resolve(kind, reference.name()),
                 nominal.resolve(kind, reference.name())?,
@@ -115,7 +145,7 @@ pub fn run_suite(
             let (f_cfg, n_cfg) = match resolved {
                 (Ok(f), n) => (f, n),
                 (Err(err), _) => {
-                    cells.push(blank(err.to_string()));
+                    cells.push((index - 1, blank(err.to_string())));
                     continue;
                 }
             };
@@ -150,42 +180,45 @@ pub fn run_suite(
             let outcomes: Vec<Outcome> = pairs.iter().map(|(r, b)| classify(r, b)).collect();
             let frac =
                 |o: Outcome| outcomes.iter().filter(|&&x| x == o).count() as f64 / runs as f64;
-            cells.push(SuiteCell {
-                seeds: runs,
-                held: frac(Outcome::Held),
-                degraded: frac(Outcome::Degraded),
-                lost: frac(Outcome::Lost),
-                diverged: frac(Outcome::Diverged),
-                median_divergence_time: median(
-                    pairs.iter().filter_map(|(r, _)| r.diverged_at).collect(),
-                ),
-                median_rmse: median(
-                    pairs
-                        .iter()
-                        .filter(|(r, _)| !r.diverged)
-                        .map(|(r, _)| position_rmse(r))
-                        .collect(),
-                )
-                .unwrap_or(f64::NAN),
-                median_rmse_fault_free: median(
-                    pairs.iter().map(|(_, b)| position_rmse(b)).collect(),
-                )
-                .unwrap_or(f64::NAN),
-                median_final_error: median(
-                    pairs
-                        .iter()
-                        .filter(|(r, _)| !r.diverged)
-                        .map(|(r, _)| final_error(r))
-                        .collect(),
-                )
-                .unwrap_or(f64::NAN),
-                median_final_error_fault_free: median(
-                    pairs.iter().map(|(_, b)| final_error(b)).collect(),
-                )
-                .unwrap_or(f64::NAN),
-                not_applicable: None,
-                ..blank(String::new())
-            });
+            cells.push((
+                index - 1,
+                SuiteCell {
+                    seeds: runs,
+                    held: frac(Outcome::Held),
+                    degraded: frac(Outcome::Degraded),
+                    lost: frac(Outcome::Lost),
+                    diverged: frac(Outcome::Diverged),
+                    median_divergence_time: median(
+                        pairs.iter().filter_map(|(r, _)| r.diverged_at).collect(),
+                    ),
+                    median_rmse: median(
+                        pairs
+                            .iter()
+                            .filter(|(r, _)| !r.diverged)
+                            .map(|(r, _)| position_rmse(r))
+                            .collect(),
+                    )
+                    .unwrap_or(f64::NAN),
+                    median_rmse_fault_free: median(
+                        pairs.iter().map(|(_, b)| position_rmse(b)).collect(),
+                    )
+                    .unwrap_or(f64::NAN),
+                    median_final_error: median(
+                        pairs
+                            .iter()
+                            .filter(|(r, _)| !r.diverged)
+                            .map(|(r, _)| final_error(r))
+                            .collect(),
+                    )
+                    .unwrap_or(f64::NAN),
+                    median_final_error_fault_free: median(
+                        pairs.iter().map(|(_, b)| final_error(b)).collect(),
+                    )
+                    .unwrap_or(f64::NAN),
+                    not_applicable: None,
+                    ..blank(String::new())
+                },
+            ));
         }
     }
     Ok(cells)

@@ -4,12 +4,16 @@ use super::*;
 use crate::args::*;
 use hsmc_report::heatmap::write_fault_heatmap;
 use hsmc_sim::fault_suite::suite_for;
-use hsmc_studies::suite::run_suite;
-use hsmc_studies::suite_table::{legend, markdown_table};
+use hsmc_studies::shard::{self, in_shard, Shard, ShardRow};
+use hsmc_studies::suite::{suite_cells, SuiteCell};
+use hsmc_studies::suite_batch::{csv_text, faults_context, record, FaultsContext};
+
+/// The name of `hsmc faults` in shard files.
+pub(crate) const STUDY: &str = "faults";
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
-    let last = last_seed(a.seed, a.runs)?;
+    last_seed(a.seed, a.runs)?;
     let cfg = load_plant(
         a.preset,
         a.airframe,
@@ -21,76 +25,119 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         Some(k) => vec![k],
         None => ControllerKind::ALL.to_vec(),
     };
-    let out_files = a.out_dir.as_ref().map(|d| {
-        let stem = format!("faults_{}", a.scenario.name());
-        [
-            d.join(format!("{stem}.csv")),
-            d.join(format!("{stem}.json")),
-            d.join(format!("{stem}.png")),
-        ]
-    });
+    let suite = suite_for(&cfg);
+    let names: Vec<&str> = suite.iter().map(|e| e.name).collect();
+    let ctx = faults_context(
+        &cfg,
+        a.scenario,
+        &a.preset.to_string(),
+        &controllers,
+        &names,
+        (a.runs, a.seed),
+    );
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
-    if let (Some(d), Some(files)) = (&a.out_dir, &out_files) {
-        std::fs::create_dir_all(d)
-            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
-        for f in files {
-            declare(&mut set, &[("--out-dir", f)])?;
+    let part = a.shard.unwrap_or((1, 1));
+    let shard_file = match (a.shard, &a.out_dir) {
+        (Some(p), Some(d)) => Some(d.join(shard::file_name(&ctx.stem(), p))),
+        _ => None,
+    };
+    let files = a.out_dir.as_ref().map(|d| output_files(d, &ctx));
+    if let Some(d) = &a.out_dir {
+        super::leaderboard::create_out_dir(d)?;
+        match &shard_file {
+            Some(f) => declare(&mut set, &[("--out-dir", f)])?,
+            None => {
+                for f in files.iter().flatten() {
+                    declare(&mut set, &[("--out-dir", f)])?;
+                }
+            }
         }
     }
-    let suite = suite_for(&cfg);
     let reference = ReferenceSource::Scenario(a.scenario);
-    let total = (suite.len() * controllers.len() * a.runs) as u64;
-    let (bar, pool) = progress_and_pool(total, a.jobs)?;
+    let total = suite.len() * controllers.len();
+    let (bar, pool) = progress_and_pool((total.div_ceil(part.1) * a.runs) as u64, a.jobs)?;
     let cells = pool
         .install(|| {
-            run_suite(
+            suite_cells(
                 &cfg,
                 &reference,
                 &controllers,
                 &suite,
-                a.runs,
-                a.seed,
+                (a.runs, a.seed),
+                &|j| in_shard(j, part),
                 &|| bar.inc(1),
             )
         })
         .map_err(usage)?;
     bar.finish_and_clear();
-    out!(
-        "Fault suite on {} ({} s, preset {}, seeds {}..{}), % of seeds: {}\n",
-        a.scenario.name(),
-        cfg.simulation.durations.of(a.scenario),
-        a.preset,
-        a.seed,
-        last,
-        legend(),
-    );
-    out!("{}", markdown_table(&cells, &controllers));
-    if let Some(f) = hsmc_studies::floor::configured_floor(&cfg, &reference) {
+    if let Some(path) = shard_file {
+        let s = Shard {
+            study: STUDY.into(),
+            batch: serde_json::to_value(&ctx)?,
+            shard: part.0,
+            of: part.1,
+            cells: total,
+            rows: cells
+                .iter()
+                .map(|(index, c)| ShardRow {
+                    index: *index,
+                    record: record(c),
+                    note: None,
+                })
+                .collect(),
+        };
         out!(
-            "\nPhysical floor of the set point (docs/tuning.md): position RMSE >= {:.4} m (x, y >= {:.4} m, z >= {:.4} m each alone)",
-            f.position,
-            f.axis[0],
-            f.axis[2]
+            "fault-suite shard {}/{}: {} of {} cells, {}",
+            part.0,
+            part.1,
+            s.rows.len(),
+            total,
+            path.display()
         );
-    }
-    if let Some([csv_path, json_path, png]) = &out_files {
-        set.write(csv_path, |w| {
-            let mut wr = csv::Writer::from_writer(w);
-            for c in &cells {
-                wr.serialize(c).map_err(std::io::Error::other)?;
-            }
-            wr.flush()
-        })
-        .map_err(set_error)?;
-        stage_json_pretty(&mut set, json_path, &cells)?;
-        let title = format!(
-            "Fault suite, scenario {} ({} seeds)",
-            a.scenario.name(),
-            a.runs
-        );
-        set.write_path(png, |p| write_fault_heatmap(p, &title, &cells))
-            .map_err(set_error)?;
+        stage_json_pretty(&mut set, &path, &s)?;
         set.commit().map_err(set_error)?;
+        return Ok(0);
     }
+    let cells: Vec<SuiteCell> = cells.into_iter().map(|(_, c)| c).collect();
+    write_faults(set, a.out_dir.as_deref(), &cells, &ctx)
+}
+
+/// faults_{scenario}.csv, .json and .png in `d`.
+fn output_files(d: &Path, ctx: &FaultsContext) -> [PathBuf; 3] {
+    ["csv", "json", "png"].map(|e| d.join(format!("{}.{e}", ctx.stem())))
+}
+
+/// [`write_faults`] into `d`, its files declared first (the merge).
+pub(crate) fn write_faults_declared(
+    mut set: OutputSet,
+    d: &Path,
+    cells: &[SuiteCell],
+    ctx: &FaultsContext,
+) -> Result<u8> {
+    for f in output_files(d, ctx) {
+        declare(&mut set, &[("--out-dir", &f)])?;
+    }
+    write_faults(set, Some(d), cells, ctx)
+}
+
+/// Prints the table of `cells` and writes the files into `dir`: what one
+/// run and the merge of its shards both do.
+pub(crate) fn write_faults(
+    mut set: OutputSet,
+    dir: Option<&Path>,
+    cells: &[SuiteCell],
+    ctx: &FaultsContext,
+) -> Result<u8> {
+    out!("{}", ctx.printout(cells));
+    let Some(d) = dir else {
+        return Ok(0);
+    };
+    let [csv_path, json_path, png] = output_files(d, ctx);
+    set.write(&csv_path, |w| w.write_all(csv_text(cells).as_bytes()))
+        .map_err(set_error)?;
+    stage_json_pretty(&mut set, &json_path, &cells)?;
+    set.write_path(&png, |p| write_fault_heatmap(p, &ctx.title, cells))
+        .map_err(set_error)?;
+    set.commit().map_err(set_error)?;
     Ok(0)
 }

@@ -4,7 +4,7 @@ use super::*;
 use crate::args::*;
 use hsmc_report::convergence::write_convergence;
 use hsmc_sim::config::PlantModel;
-use hsmc_studies::tune::{self, TuneRequest, DECADES};
+use hsmc_studies::tune::{self, TuneRequest};
 
 pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     check_runs_jobs(1, 1, a.jobs)?;
@@ -67,33 +67,17 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     if let Some(c) = &a.config {
         vehicle.push_str(&format!(" --config {}", c.display()));
     }
-    let command = format!(
-        "hsmc tune --controller {} --scenarios {} --objective {} --budget {} --seeds {}..{} --seed {} --preset {}{vehicle}",
-        a.controller.name(),
-        names.join(","),
-        a.objective.name(),
+    let command = tune::text::tune_command(
+        a.controller,
+        scenarios,
+        a.objective,
         a.budget,
-        a.seeds.0,
-        a.seeds.1,
+        (a.seeds.0, a.seeds.1),
         a.seed,
-        a.preset
+        &a.preset.to_string(),
+        &vehicle,
     );
-    let summary = |label: &str, e: &hsmc_studies::tune::Evaluation| {
-        format!(
-            "{label}: objective {:.4} (cost {:.4}), RMSE x {:.4} y {:.4} z {:.4} psi {:.4}, effort {:.1} N², thrust at a limit {:.2} % of steps, thrust variation {:.1} N/s, {} of {} runs diverged",
-            e.objective,
-            e.cost,
-            e.rmse[0],
-            e.rmse[1],
-            e.rmse[2],
-            e.rmse[3],
-            e.effort,
-            100.0 * e.limit_share,
-            e.fz_variation,
-            e.diverged,
-            e.runs
-        )
-    };
+    let summary = tune::text::summary;
     out!(
         "{} tuned with CMA-ES: {} evaluations of {} runs ({} × seeds {}..{}), {:.1} s\n",
         a.controller.label(),
@@ -121,16 +105,9 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         summary("after", &r.after)
     );
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
-        let patch = tune::patch(&base, a.controller, &r.space, &r.best);
-        let body = toml::to_string(&patch).context("cannot write the tuned gains as TOML")?;
-        let header = format!(
-            "# Tuned gains of {}, loadable with `--config` on the {} preset (with the same --airframe and --plant).\n# {command}\n# {}\n# {}\n# Search: CMA-ES, each gain log-uniform within {DECADES} decade of the paper's value.\n",
-            a.controller.label(),
-            a.preset,
-            summary("before", &r.before),
-            summary("after", &r.after)
-        );
-        set.write(out, |w| write!(w, "{header}{body}"))
+        let text = tune::text::tuned_toml(&base, a.controller, &a.preset.to_string(), &command, &r)
+            .context("cannot write the tuned gains as TOML")?;
+        set.write(out, |w| w.write_all(text.as_bytes()))
             .map_err(set_error)?;
         let title = format!(
             "{} tuning, {} objective",
@@ -141,13 +118,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
             .map_err(set_error)?;
         if let Some(h) = &history_csv {
             set.write(h, |w| {
-                writeln!(w, "evaluation,cost,best")?;
-                let mut best = f64::INFINITY;
-                for (i, c) in r.history.iter().enumerate() {
-                    best = best.min(*c);
-                    writeln!(w, "{},{c},{best}", i + 1)?;
-                }
-                Ok(())
+                w.write_all(tune::text::convergence_csv(&r.history).as_bytes())
             })
             .map_err(set_error)?;
         }

@@ -9,6 +9,12 @@ Runs
     ``run``          one controller on one scenario (``RunResult``)
     ``compare``      every controller on one scenario
     ``montecarlo``   a seeded batch on all cores (Ctrl-C, progress bars)
+Studies (the CLI's tables, as text; ``hsmc.distributed`` runs them on Dask)
+    ``faults``       the fault suite (``hsmc faults``)
+    ``leaderboard``  paper vs tuned gains, with intervals and ranks
+    ``tune``         CMA-ES over a controller's gains (``hsmc tune``)
+    ``evaluate``     one tuning candidate's cost, as ``tune`` scores it
+    ``merge``        shards (``shard=(i, k)``) into the whole batch
 Flight loop
     ``FlightController``  EKF and controller for a plant of your own
     ``ImuFlightController``  the same on an IMU and aiding sensors
@@ -37,6 +43,7 @@ from . import _native
 from ._loop import FlightController, ImuFlightController, Plant, config, reference
 from ._rigid import AIRFRAMES, RigidBody
 from ._run import DivergenceError, DivergenceWarning, RunResult, compare, montecarlo, run
+from ._studies import evaluate, faults, leaderboard, merge, tune, tune_space
 
 __version__ = _native.__version__
 
@@ -56,5 +63,5 @@ def columns():
 __all__ = [
     "AIRFRAMES", "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError",
     "DivergenceWarning", "FlightController", "ImuFlightController", "Plant", "RigidBody", "RunResult", "columns", "compare", "config",
-    "montecarlo", "reference", "run",
+    "evaluate", "faults", "leaderboard", "merge", "montecarlo", "reference", "run", "tune", "tune_space",
 ]

@@ -5,6 +5,7 @@
 //! interval, the divergence share with a Wilson interval and a rank with
 //! ties.
 
+pub mod prepared;
 pub mod report;
 pub mod stats;
 
@@ -359,17 +360,33 @@ fn rank_group(group: &mut [Cell]) {
 
 /// Runs every scenario × condition × controller × gains over the seeds, in
 /// parallel (each run on its own seed, so the result does not depend on
-/// the number of threads); `tick` is called after each run.
+/// the number of threads), and ranks them; `tick` is called after each run.
 pub fn run_leaderboard(
     req: &LeaderboardRequest,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<Cell>, ConfigError> {
+    let mut cells: Vec<Cell> = run_cells(req, &|_| true, tick)?
+        .into_iter()
+        .map(|(_, c)| c)
+        .collect();
+    rank_cells(&mut cells);
+    Ok(cells)
+}
+
+/// The cells of the leaderboard in the order [`run_leaderboard`] lists
+/// them, each with its index, but only those `pick` takes (the others are
+/// not flown), unranked. A cell's runs and its bootstrap stream depend on
+/// its index only, so any split of the cells gives the same cells.
+pub fn run_cells(
+    req: &LeaderboardRequest,
+    pick: &dyn Fn(usize) -> bool,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<(usize, Cell)>, ConfigError> {
     let mut cells = Vec::new();
     let mut stream = 0u64;
     for &scenario in req.scenarios {
         let src = ReferenceSource::Scenario(scenario);
         for condition in req.conditions {
-            let first = cells.len();
             let mut sets = vec![(Gains::Paper, req.paper), (Gains::Tuned, req.tuned)];
             if let (None, Some(p)) = (&condition.entry, req.published) {
                 sets.push((Gains::PublishedModel, p));
@@ -380,13 +397,17 @@ pub fn run_leaderboard(
                     None => base.clone(),
                 };
                 for &kind in req.kinds {
+                    let index = stream as usize;
                     stream += 1;
+                    if !pick(index) {
+                        continue;
+                    }
                     let resolved = match cfg.resolve(kind, scenario.name()) {
                         Ok(r) => r,
                         Err(err) => {
                             let mut c = cell(scenario, condition, kind, gains, &[], stream);
                             c.not_applicable = Some(err.to_string());
-                            cells.push(c);
+                            cells.push((index, c));
                             continue;
                         }
                     };
@@ -406,13 +427,31 @@ pub fn run_leaderboard(
                         },
                         tick,
                     );
-                    cells.push(cell(scenario, condition, kind, gains, &scores, stream));
+                    cells.push((
+                        index,
+                        cell(scenario, condition, kind, gains, &scores, stream),
+                    ));
                 }
             }
-            rank_group(&mut cells[first..]);
         }
     }
     Ok(cells)
+}
+
+/// Ranks every cell within its scenario and condition (the cells of one
+/// are consecutive, in the order [`run_cells`] lists them).
+pub fn rank_cells(cells: &mut [Cell]) {
+    let mut first = 0;
+    while first < cells.len() {
+        let key = (&cells[first].scenario, &cells[first].condition);
+        let end = first
+            + cells[first..]
+                .iter()
+                .take_while(|c| (&c.scenario, &c.condition) == key)
+                .count();
+        rank_group(&mut cells[first..end]);
+        first = end;
+    }
 }
 
 /// Columns of the leaderboard CSV (one row per [`Cell`]; intervals as
@@ -492,6 +531,56 @@ impl Cell {
         );
         v.push(self.rank.to_string());
         v
+    }
+
+    /// The cell of a CSV row of [`Cell::csv_record`] and the reason it
+    /// could not run (which the CSV leaves out).
+    pub fn from_record(r: &[String], not_applicable: Option<String>) -> Result<Cell, String> {
+        if r.len() != CSV_HEADER.len() {
+            return Err(format!(
+                "a leaderboard row has {} fields, not {}",
+                r.len(),
+                CSV_HEADER.len()
+            ));
+        }
+        let num = |i: usize| crate::shard::parse_f64(&r[i], CSV_HEADER[i]);
+        let count = |i: usize| {
+            r[i].parse::<usize>()
+                .map_err(|_| format!("{}: '{}' is not a count", CSV_HEADER[i], r[i]))
+        };
+        let est = |i: usize| -> Result<Estimate, String> {
+            Ok(Estimate {
+                mean: num(i)?,
+                lo: num(i + 1)?,
+                hi: num(i + 2)?,
+            })
+        };
+        let gains = [Gains::Paper, Gains::Tuned, Gains::PublishedModel]
+            .into_iter()
+            .find(|g| g.name() == r[3])
+            .ok_or_else(|| format!("gains: '{}' is not paper, tuned or published model", r[3]))?;
+        Ok(Cell {
+            scenario: r[0].clone(),
+            condition: r[1].clone(),
+            controller: r[2].clone(),
+            gains,
+            runs: count(4)?,
+            diverged: count(5)?,
+            divergence: est(6)?,
+            position_rmse: est(9)?,
+            rmse: [est(12)?, est(15)?, est(18)?, est(21)?],
+            overshoot: if r[24].is_empty() {
+                None
+            } else {
+                Some(num(24)?)
+            },
+            amplitude: [num(25)?, num(26)?],
+            fz_variation: num(27)?,
+            fz_max: num(28)?,
+            limit_share: num(29)?,
+            rank: count(30)?,
+            not_applicable,
+        })
     }
 }
 

@@ -7,6 +7,7 @@ use crate::floor::SetpointFloor;
 use crate::published::{best_published, published_rmse, target_rmse};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
+use serde::{Deserialize, Serialize};
 
 fn label(c: &Cell) -> String {
     let kind = ControllerKind::from_name(&c.controller)
@@ -300,19 +301,35 @@ pub fn conditions_matrix(cells: &[Cell], scenario: Scenario, conditions: &[&str]
     out
 }
 
+/// A condition as the document names it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ConditionLabel {
+    pub name: String,
+    pub severity: String,
+}
+
+impl ConditionLabel {
+    pub fn of(c: &Condition) -> ConditionLabel {
+        ConditionLabel {
+            name: c.name.to_string(),
+            severity: c.severity.to_string(),
+        }
+    }
+}
+
 /// The whole leaderboard as markdown.
 /// `runs` seeds from `seed` on; `tuned` names where the tuned gains came
 /// from.
 pub fn document(
     cells: &[Cell],
-    conditions: &[Condition],
+    conditions: &[ConditionLabel],
     scenarios: &[Scenario],
     (runs, seed): (usize, u64),
     tuned: &str,
     floor: &SetpointFloor,
     vehicle: Option<(&str, &str)>,
 ) -> String {
-    let names: Vec<&str> = conditions.iter().map(|c| c.name).collect();
+    let names: Vec<&str> = conditions.iter().map(|c| c.name.as_str()).collect();
     let (flags, note) = vehicle.unwrap_or(("", ""));
     // Two entries (paper and tuned gains) per controller ranked.
     let mut ranked: Vec<&str> = cells

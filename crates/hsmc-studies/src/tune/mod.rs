@@ -17,7 +17,10 @@ use hsmc_sim::sim::LogRow;
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 
+mod batched;
 mod space;
+pub mod text;
+pub use batched::{tune_batched, EvaluateBatch};
 pub use space::{patch, search_space, Gain};
 
 /// Half-width of the search box in decades.
@@ -283,6 +286,35 @@ pub fn evaluate(
     Ok(e)
 }
 
+/// How the candidate `gains` (one per gain of [`search_space`], in its
+/// order) does for `kind` over `base`: what [`tune`] scores a candidate
+/// with.
+pub fn evaluate_gains(
+    base: &Config,
+    kind: ControllerKind,
+    gains: &[f64],
+    scenarios: &[Scenario],
+    seeds: &[u64],
+    objective: Objective,
+) -> Result<Evaluation, ConfigError> {
+    let space = search_space(base, kind);
+    if gains.len() != space.len() {
+        let names: Vec<String> = space.iter().map(|g| g.label()).collect();
+        return Err(hsmc_sim::config::invalid(
+            "gains",
+            format!(
+                "{} takes {} gains ({}), not {}",
+                kind.name(),
+                space.len(),
+                names.join(", "),
+                gains.len()
+            ),
+        ));
+    }
+    let cfg = base.overlay_table(&patch(base, kind, &space, gains), "tune")?;
+    evaluate(&cfg, kind, scenarios, seeds, objective)
+}
+
 /// What `hsmc tune` asks for.
 pub struct TuneRequest<'a> {
     pub base: &'a Config,
@@ -343,13 +375,8 @@ fn gains_of(space: &[Gain], u: &[f64]) -> (Vec<f64>, f64) {
     (g, out)
 }
 
-/// Runs CMA-ES over the gains of `req.kind`; `tick` is called after each
-/// evaluation. Deterministic for a given request (the search is sequential,
-/// each evaluation's runs parallel and order-independent).
-pub fn tune(
-    req: &TuneRequest,
-    tick: &(dyn Fn(usize, f64) + Sync),
-) -> Result<TuneResult, ConfigError> {
+/// Refuses the target objective for a controller without published RMSE.
+fn check_objective(req: &TuneRequest) -> Result<(), ConfigError> {
     if req.objective == Objective::Target
         && req
             .scenarios
@@ -364,15 +391,23 @@ pub fn tune(
             ),
         ));
     }
+    Ok(())
+}
+
+/// Runs CMA-ES over the gains of `req.kind`; `tick` is called after each
+/// evaluation. Deterministic for a given request (the search is sequential,
+/// each evaluation's runs parallel and order-independent).
+pub fn tune(
+    req: &TuneRequest,
+    tick: &(dyn Fn(usize, f64) + Sync),
+) -> Result<TuneResult, ConfigError> {
+    check_objective(req)?;
     let space = search_space(req.base, req.kind);
-    let candidate = |gains: &[f64]| -> Result<Config, ConfigError> {
-        req.base
-            .overlay_table(&patch(req.base, req.kind, &space, gains), "tune")
-    };
     let score = |gains: &[f64]| -> Result<Evaluation, ConfigError> {
-        evaluate(
-            &candidate(gains)?,
+        evaluate_gains(
+            req.base,
             req.kind,
+            gains,
             req.scenarios,
             req.seeds,
             req.objective,

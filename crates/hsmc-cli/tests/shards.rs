@@ -1,0 +1,187 @@
+//! `--shard I/K` of the leaderboard and the fault suite, and `hsmc merge`:
+//! the merged shards write the files and the printout of one run, byte for
+//! byte; shards of another batch, missing or given twice, are refused.
+
+mod common;
+
+use common::*;
+use std::path::Path;
+
+fn ok(d: &Path, args: &[&str]) -> String {
+    let o = run_in(d, args);
+    check_exit(&args.join(" "), &o, 0, &[]);
+    text(&o.stdout)
+}
+
+fn same_files(a: &Path, b: &Path, names: &[&str]) {
+    for n in names {
+        let (x, y) = (std::fs::read(a.join(n)).unwrap(), std::fs::read(b.join(n)));
+        assert!(
+            y.as_ref().is_ok_and(|y| *y == x),
+            "{n} differs from one run's"
+        );
+    }
+}
+
+#[test]
+fn merged_leaderboard_shards_are_the_one_run_leaderboard() {
+    let d = dir("lb_shards");
+    let lb = [
+        "leaderboard",
+        "--runs",
+        "2",
+        "--scenarios",
+        "setpoint",
+        "--conditions",
+        "nominal,wind",
+    ];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        lb.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    let printed = ok(&d, &with(&["--out-dir", "one"]));
+    // Three shards of 25 cells, round robin: 9, 8 and 8 cells.
+    for (i, n) in [("1/3", 9), ("2/3", 8), ("3/3", 8)] {
+        let line = ok(&d, &with(&["--shard", i, "--out-dir", "parts"]));
+        assert!(line.contains(&format!("{n} of 25 cells")), "{line}");
+    }
+    let merged = ok(&d, &["merge", "--out-dir", "merged", "parts"]);
+    assert_eq!(merged, printed, "the merge prints what one run prints");
+    same_files(
+        &d.join("one"),
+        &d.join("merged"),
+        &[
+            "leaderboard.csv",
+            "leaderboard.json",
+            "leaderboard.md",
+            "leaderboard_floor.json",
+            "leaderboard.png",
+        ],
+    );
+    // Ranks are the merge's own: a shard holds unranked cells.
+    let part = std::fs::read_to_string(d.join("parts/leaderboard.shard-1-of-3.json")).unwrap();
+    assert!(part.contains("\"study\": \"leaderboard\""));
+
+    let s = |i: &str| format!("parts/leaderboard.shard-{i}-of-3.json");
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", &s("1"), &s("3")],
+        2,
+        &["shard 2 of 3 missing"],
+    );
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", "parts", &s("2")],
+        2,
+        &["shard 2/3 is given twice"],
+    );
+    // Another batch: three seeds instead of two.
+    ok(
+        &d,
+        &[
+            "leaderboard",
+            "--runs",
+            "3",
+            "--scenarios",
+            "setpoint",
+            "--conditions",
+            "nominal,wind",
+            "--shard",
+            "2/3",
+            "--out-dir",
+            "other",
+        ],
+    );
+    refused(
+        &d,
+        &[
+            "merge",
+            "--out-dir",
+            "m",
+            &s("1"),
+            "other/leaderboard.shard-2-of-3.json",
+            &s("3"),
+        ],
+        2,
+        &["different batches", "runs: 2 vs 3"],
+    );
+    assert!(!d.join("m").join("leaderboard.csv").exists());
+    refused(&d, &with(&["--shard", "1/3"]), 2, &["--out-dir"]);
+    refused(
+        &d,
+        &with(&["--shard", "4/3", "--out-dir", "x"]),
+        2,
+        &["--shard"],
+    );
+}
+
+#[test]
+fn merged_fault_suite_and_montecarlo_shards_are_one_run() {
+    let d = dir("faults_shards");
+    let fs = [
+        "faults",
+        "--scenario",
+        "setpoint",
+        "--controller",
+        "ahsmc",
+        "--runs",
+        "2",
+    ];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        fs.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    let printed = ok(&d, &with(&["--out-dir", "one"]));
+    ok(&d, &with(&["--shard", "2/2", "--out-dir", "parts"]));
+    ok(&d, &with(&["--shard", "1/2", "--out-dir", "parts"]));
+    let merged = ok(&d, &["merge", "--out-dir", "merged", "parts"]);
+    assert_eq!(merged, printed);
+    same_files(
+        &d.join("one"),
+        &d.join("merged"),
+        &[
+            "faults_setpoint.csv",
+            "faults_setpoint.json",
+            "faults_setpoint.png",
+        ],
+    );
+
+    let mc = mc_args("setpoint", "ahsmc", &["--runs", "7"]);
+    let mut one = mc.clone();
+    one.extend(["--out", "mc.csv"]);
+    ok(&d, &one);
+    for (i, f) in [("1/3", "a.csv"), ("2/3", "b.csv"), ("3/3", "c.csv")] {
+        let mut part = mc.clone();
+        part.extend(["--shard", i, "--out", f]);
+        ok(&d, &part);
+    }
+    ok(&d, &["merge", "--out-dir", "mc", "c.csv", "a.csv", "b.csv"]);
+    assert_eq!(
+        std::fs::read(d.join("mc.csv")).unwrap(),
+        std::fs::read(d.join("mc/montecarlo.csv")).unwrap()
+    );
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", "a.csv", "c.csv"],
+        2,
+        &["run 2 of the batch of 7 runs", "none of the files"],
+    );
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", "a.csv", "parts"],
+        2,
+        &["not one batch"],
+    );
+    std::fs::write(d.join("notes.txt"), "x").unwrap();
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", "notes.txt"],
+        2,
+        &["notes.txt", "not a shard file"],
+    );
+    std::fs::create_dir_all(d.join("empty")).unwrap();
+    refused(
+        &d,
+        &["merge", "--out-dir", "m", "empty"],
+        2,
+        &["empty", "no shard files"],
+    );
+}

@@ -1,0 +1,133 @@
+"""hsmc.distributed on a local Dask cluster of two worker processes
+(offline, no dashboard): the Monte Carlo batch, the fault suite, the
+leaderboard and the tuning equal the single-machine calls and the CLI's
+files byte for byte, and a worker killed mid-batch changes nothing.
+
+Needs the package's `distributed` extra; scripts/test.sh installs it and
+sets HSMC_REQUIRE_DASK=1, so that there a missing Dask fails instead of
+skipping."""
+
+import concurrent.futures
+import os
+import signal
+import tempfile
+import threading
+import time
+import unittest
+
+import numpy as np
+
+import hsmc
+import hsmc.distributed as hd
+from cli_files import cli
+
+try:
+    from dask.distributed import Client, LocalCluster
+except ImportError:  # pragma: no cover - what HSMC_REQUIRE_DASK guards
+    if os.environ.get("HSMC_REQUIRE_DASK") == "1":
+        raise
+    Client = None
+
+LB = dict(runs=2, seed=100, scenarios="setpoint", conditions="nominal,wind")
+LB_FLAGS = ["--runs", "2", "--seed", "100", "--scenarios", "setpoint", "--conditions", "nominal,wind"]
+
+
+def read(path):
+    with open(path, encoding="utf-8") as f:
+        return f.read()
+
+
+def same_batch(test, a, b):
+    test.assertEqual(list(a), list(b))
+    for k in a:
+        test.assertEqual(a[k].dtype, b[k].dtype, k)
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+@unittest.skipIf(Client is None, "dask.distributed is not installed (the `distributed` extra)")
+class OnTwoWorkers(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=50)
+        cls.client = Client(cls.cluster)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.cluster.close()
+
+    def test_montecarlo_in_tasks_is_the_plain_batch(self):
+        # 700 runs in tasks of 300: parts cut off the chunk and lane bounds.
+        args = ("square", "ahsmc")
+        kw = dict(runs=700, seed=5, perturb="mass=0.2,inertia=0.3", duration=2.0)
+        plain = hsmc.montecarlo(*args, **kw)
+        same_batch(self, hd.montecarlo(self.client, *args, task_runs=300, **kw), plain)
+        # Any concurrent.futures.Executor does as well.
+        with concurrent.futures.ThreadPoolExecutor(2) as ex:
+            same_batch(self, hd.montecarlo(ex, *args, task_runs=256, **kw), plain)
+
+    def test_fault_suite_and_leaderboard_are_the_plain_calls_and_the_cli_files(self):
+        faults = hd.faults(self.client, "setpoint", "ahsmc", runs=2, tasks=5)
+        self.assertEqual(faults, hsmc.faults("setpoint", "ahsmc", runs=2))
+        lb = hd.leaderboard(self.client, tasks=4, **LB)
+        self.assertEqual(lb, hsmc.leaderboard(**LB))
+        with tempfile.TemporaryDirectory() as d:
+            cli("faults", "--scenario", "setpoint", "--controller", "ahsmc", "--runs", "2",
+                "--out-dir", "f", cwd=d)
+            self.assertEqual(faults["csv"], read(os.path.join(d, "f", "faults_setpoint.csv")))
+            self.assertEqual(faults["json"], read(os.path.join(d, "f", "faults_setpoint.json")))
+            cli("leaderboard", *LB_FLAGS, "--out-dir", "l", cwd=d)
+            for key, name in [("csv", "leaderboard.csv"), ("json", "leaderboard.json"),
+                              ("text", "leaderboard.md")]:
+                self.assertEqual(lb[key], read(os.path.join(d, "l", name)), name)
+            # The CLI's shard files merge with the module's.
+            cli("leaderboard", *LB_FLAGS, "--shard", "1/2", "--out-dir", "s", cwd=d)
+            mine = hsmc.leaderboard(shard=(2, 2), **LB)
+            merged = hsmc.merge([read(os.path.join(d, "s", "leaderboard.shard-1-of-2.json")), mine])
+            self.assertEqual(merged, lb)
+        self.assertEqual(lb["cells"][0]["controller"], "ahsmc")
+        with self.assertRaisesRegex(ValueError, "shard 2 of 3 missing"):
+            hsmc.merge([hsmc.faults("setpoint", "ahsmc", runs=2, shard=(i, 3)) for i in (1, 3)])
+
+    def test_tuning_gives_the_toml_of_hsmc_tune(self):
+        kw = dict(scenarios="setpoint", objective="rmse", budget=12, seeds=range(1), seed=4)
+        on_cluster = hd.tune(self.client, "ihsmc", **kw)
+        plain = hsmc.tune("ihsmc", **kw)
+        self.assertEqual(on_cluster, plain)
+        with tempfile.TemporaryDirectory() as d:
+            cli("tune", "--controller", "ihsmc", "--scenarios", "setpoint", "--objective", "rmse",
+                "--budget", "12", "--seeds", "0..0", "--seed", "4", "--out", "t.toml", cwd=d)
+            self.assertEqual(on_cluster["toml"], read(os.path.join(d, "t.toml")))
+            self.assertEqual(on_cluster["convergence_csv"],
+                             read(os.path.join(d, "t.convergence.csv")))
+        # One candidate, as the search scored it.
+        start = hsmc.evaluate("ihsmc", {}, scenarios="setpoint", seeds=[0], objective="rmse")
+        self.assertEqual(start, plain["before"])
+
+    def test_a_killed_worker_changes_nothing(self):
+        kw = dict(LB, conditions="nominal,wind,dropout,gust")
+        plain = hsmc.leaderboard(**kw)
+        pids = self.client.run(os.getpid)
+        result = {}
+        run = threading.Thread(
+            target=lambda: result.update(lb=hd.leaderboard(self.client, tasks=12, **kw)))
+        run.start()
+        # Kill one worker once it is flying a task.
+        deadline = time.time() + 60
+        victim = None
+        while victim is None and time.time() < deadline:
+            busy = [w for w, tasks in self.client.processing().items() if tasks]
+            victim = pids.get(busy[0]) if busy else None
+            time.sleep(0.05)
+        self.assertIsNotNone(victim, "no worker took a task")
+        os.kill(victim, signal.SIGKILL)
+        run.join(300)
+        self.assertFalse(run.is_alive())
+        self.assertEqual(result["lb"], plain)
+        self.assertNotIn(victim, self.client.run(os.getpid).values(),
+                         "the killed worker's process is gone (a new one replaced it)")
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,214 @@
+//! Shards of a study (the leaderboard, the fault suite): shard `i` of `k`
+//! computes the cells whose index is `i - 1` modulo `k` (round robin, so
+//! that the costly conditions spread over the shards), and the merge puts
+//! the cells of every shard back in order after checking that they are the
+//! shards of one batch. A cell travels as the row its table writes (every
+//! number in Rust's shortest round-trip form), so the merged tables are
+//! those one run writes, byte for byte.
+
+use serde::{Deserialize, Serialize};
+
+/// What a shard file holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Shard {
+    /// `"leaderboard"` or `"faults"`.
+    pub study: String,
+    /// What makes shards parts of one batch: the request and what the
+    /// tables are written with. Shards merge only if theirs are equal.
+    pub batch: serde_json::Value,
+    /// This shard's number, 1-based.
+    pub shard: usize,
+    /// Shards of the batch.
+    pub of: usize,
+    /// Cells in the whole batch.
+    pub cells: usize,
+    /// This shard's cells, in index order.
+    pub rows: Vec<ShardRow>,
+}
+
+/// One cell: its index in the batch, its table row and what the row
+/// leaves out (the reason a leaderboard cell could not run).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardRow {
+    pub index: usize,
+    pub record: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+}
+
+/// Whether cell `index` is in shard `i` (1-based) of `k`.
+pub fn in_shard(index: usize, (i, k): (usize, usize)) -> bool {
+    index % k == i - 1
+}
+
+/// The shard's file name: `{stem}.shard-{i}-of-{k}.json`.
+pub fn file_name(stem: &str, (i, k): (usize, usize)) -> String {
+    format!("{stem}.shard-{i}-of-{k}.json")
+}
+
+/// The rows of every cell of one batch, in index order, from all its
+/// shards; refused (one line) if the shards are of different studies or
+/// batches, if one is missing or given twice, or if a cell is missing.
+pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRow>), String> {
+    let Some(first) = shards.first() else {
+        return Err("no shards given".into());
+    };
+    let mut seen = vec![false; first.of];
+    for s in shards {
+        if s.study != first.study {
+            return Err(format!(
+                "shard {}/{} is of {}, shard {}/{} of {}: not one batch",
+                s.shard, s.of, s.study, first.shard, first.of, first.study
+            ));
+        }
+        if s.of != first.of || s.cells != first.cells {
+            return Err(format!(
+                "shard {}/{} of {} cells and shard {}/{} of {} cells: not one batch",
+                s.shard, s.of, s.cells, first.shard, first.of, first.cells
+            ));
+        }
+        if s.batch != first.batch {
+            return Err(format!(
+                "shard {}/{} and shard {}/{} are of different batches ({})",
+                s.shard,
+                s.of,
+                first.shard,
+                first.of,
+                differences(&first.batch, &s.batch)
+            ));
+        }
+        if s.shard == 0 || s.shard > s.of {
+            return Err(format!("shard {}/{}: not a shard number", s.shard, s.of));
+        }
+        if std::mem::replace(&mut seen[s.shard - 1], true) {
+            return Err(format!("shard {}/{} is given twice", s.shard, s.of));
+        }
+    }
+    let missing: Vec<String> = (1..=first.of)
+        .filter(|i| !seen[i - 1])
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!(
+            "shard {} of {} missing",
+            missing.join(", "),
+            first.of
+        ));
+    }
+    let mut rows: Vec<Option<ShardRow>> = vec![None; first.cells];
+    for s in shards {
+        for r in &s.rows {
+            if r.index >= first.cells || !in_shard(r.index, (s.shard, s.of)) {
+                return Err(format!(
+                    "shard {}/{} holds cell {}, which is not one of its cells",
+                    s.shard, s.of, r.index
+                ));
+            }
+            rows[r.index] = Some(r.clone());
+        }
+    }
+    let rows: Vec<ShardRow> = rows
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| r.ok_or_else(|| format!("cell {i} is in no shard")))
+        .collect::<Result<_, _>>()?;
+    Ok((first.study.clone(), first.batch.clone(), rows))
+}
+
+/// The top-level fields where two batches differ, as `name: a vs b`.
+fn differences(a: &serde_json::Value, b: &serde_json::Value) -> String {
+    use serde_json::Value;
+    let (Value::Object(a), Value::Object(b)) = (a, b) else {
+        return format!("{a} vs {b}");
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let null = Value::Null;
+    keys.into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| {
+            let short = |v: &Value| {
+                let t = v.to_string();
+                if t.chars().count() > 60 {
+                    format!("{}…", t.chars().take(60).collect::<String>())
+                } else {
+                    t
+                }
+            };
+            format!(
+                "{k}: {} vs {}",
+                short(a.get(k).unwrap_or(&null)),
+                short(b.get(k).unwrap_or(&null))
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Parses a table field written with Rust's `Display` (NaN, inf included).
+pub fn parse_f64(s: &str, field: &str) -> Result<f64, String> {
+    s.parse()
+        .map_err(|_| format!("{field}: '{s}' is not a number"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shard(i: usize, k: usize, cells: usize, batch: &str) -> Shard {
+        Shard {
+            study: "faults".into(),
+            batch: serde_json::json!({ "runs": batch }),
+            shard: i,
+            of: k,
+            cells,
+            rows: (0..cells)
+                .filter(|&j| in_shard(j, (i, k)))
+                .map(|j| ShardRow {
+                    index: j,
+                    record: vec![j.to_string()],
+                    note: None,
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn the_shards_of_a_batch_cover_every_cell_once_and_merge_in_order() {
+        for k in 1..=7 {
+            for j in 0..20 {
+                assert_eq!((1..=k).filter(|&i| in_shard(j, (i, k))).count(), 1);
+            }
+        }
+        let shards = [
+            shard(3, 3, 10, "a"),
+            shard(1, 3, 10, "a"),
+            shard(2, 3, 10, "a"),
+        ];
+        let (_, _, rows) = merge(&shards).unwrap();
+        let got: Vec<String> = rows.iter().map(|r| r.record[0].clone()).collect();
+        let want: Vec<String> = (0..10).map(|j| j.to_string()).collect();
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn shards_of_other_batches_missing_or_twice_are_refused() {
+        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 2, 10, "b")]).unwrap_err();
+        assert!(e.contains("different batches") && e.contains("runs"), "{e}");
+        let e = merge(&[shard(1, 3, 10, "a"), shard(3, 3, 10, "a")]).unwrap_err();
+        assert_eq!(e, "shard 2 of 3 missing");
+        let e = merge(&[shard(1, 2, 10, "a"), shard(1, 2, 10, "a")]).unwrap_err();
+        assert_eq!(e, "shard 1/2 is given twice");
+        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 3, 10, "a")]).unwrap_err();
+        assert!(e.contains("not one batch"), "{e}");
+        let mut short = shard(2, 2, 10, "a");
+        short.rows.pop();
+        let e = merge(&[shard(1, 2, 10, "a"), short]).unwrap_err();
+        assert_eq!(e, "cell 9 is in no shard");
+        let mut stray = shard(2, 2, 10, "a");
+        stray.rows[0].index = 0;
+        let e = merge(&[shard(1, 2, 10, "a"), stray]).unwrap_err();
+        assert!(e.contains("not one of its cells"), "{e}");
+    }
+}

@@ -1,0 +1,124 @@
+//! One fault-suite batch as `hsmc faults` and the Python module write it:
+//! its printed table, its CSV and JSON, and the [`FaultsContext`] a shard
+//! carries so that merged shards write what one run writes.
+
+use crate::suite::SuiteCell;
+use crate::suite_table::{legend, markdown_table};
+use hsmc_core::controllers::ControllerKind;
+use hsmc_core::reference::Scenario;
+use hsmc_sim::config::Config;
+use hsmc_sim::montecarlo::config_digest;
+use hsmc_sim::user_reference::ReferenceSource;
+use serde::{Deserialize, Serialize};
+
+/// What the fault suite's tables are written with, and what tells its
+/// batch from another.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FaultsContext {
+    pub scenario: String,
+    pub runs: usize,
+    pub seed: u64,
+    pub controllers: Vec<String>,
+    /// The printed table's first line.
+    pub heading: String,
+    /// The printed line of the set point's physical floor, if any.
+    pub floor: Option<String>,
+    /// The heat map's title.
+    pub title: String,
+    /// [`config_digest`] of the configuration flown.
+    pub digest: String,
+    /// The suite's rows, in order.
+    pub rows: Vec<String>,
+}
+
+/// The context of the suite `rows` over `controllers` on `scenario`.
+pub fn faults_context(
+    cfg: &Config,
+    scenario: Scenario,
+    preset: &str,
+    controllers: &[ControllerKind],
+    rows: &[&str],
+    (runs, seed): (usize, u64),
+) -> FaultsContext {
+    let last = seed.wrapping_add(runs as u64).wrapping_sub(1);
+    let reference = ReferenceSource::Scenario(scenario);
+    FaultsContext {
+        scenario: scenario.name().to_string(),
+        runs,
+        seed,
+        controllers: controllers.iter().map(|k| k.name().to_string()).collect(),
+        heading: format!(
+            "Fault suite on {} ({} s, preset {}, seeds {}..{}), % of seeds: {}",
+            scenario.name(),
+            cfg.simulation.durations.of(scenario),
+            preset,
+            seed,
+            last,
+            legend(),
+        ),
+        floor: crate::floor::configured_floor(cfg, &reference).map(|f| {
+            format!(
+                "Physical floor of the set point (docs/tuning.md): position RMSE >= {:.4} m (x, y >= {:.4} m, z >= {:.4} m each alone)",
+                f.position, f.axis[0], f.axis[2]
+            )
+        }),
+        title: format!("Fault suite, scenario {} ({} seeds)", scenario.name(), runs),
+        digest: config_digest(cfg),
+        rows: rows.iter().map(|r| r.to_string()).collect(),
+    }
+}
+
+impl FaultsContext {
+    /// What `hsmc faults` prints: the heading, the table, the floor.
+    pub fn printout(&self, cells: &[SuiteCell]) -> String {
+        let kinds: Vec<ControllerKind> = self
+            .controllers
+            .iter()
+            .filter_map(|n| ControllerKind::ALL.into_iter().find(|k| k.name() == n))
+            .collect();
+        let mut s = format!("{}\n\n{}", self.heading, markdown_table(cells, &kinds));
+        if let Some(f) = &self.floor {
+            s += &format!("\n\n{f}");
+        }
+        s
+    }
+
+    /// The output files' stem, `faults_{scenario}`.
+    pub fn stem(&self) -> String {
+        format!("faults_{}", self.scenario)
+    }
+}
+
+/// The fault-suite CSV of `cells`, as `hsmc faults` writes it.
+pub fn csv_text(cells: &[SuiteCell]) -> String {
+    let mut wr = csv::Writer::from_writer(Vec::new());
+    for c in cells {
+        wr.serialize(c).expect("a cell serialises");
+    }
+    String::from_utf8(wr.into_inner().expect("a CSV in memory cannot fail"))
+        .expect("the fields are UTF-8")
+}
+
+/// A cell's CSV fields (no header).
+pub fn record(c: &SuiteCell) -> Vec<String> {
+    let mut wr = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    wr.serialize(c).expect("a cell serialises");
+    let bytes = wr.into_inner().expect("a CSV in memory cannot fail");
+    let mut rd = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(bytes.as_slice());
+    rd.records()
+        .next()
+        .and_then(Result::ok)
+        .map(|r| r.iter().map(str::to_string).collect())
+        .unwrap_or_default()
+}
+
+/// The cell of [`record`]'s fields.
+pub fn from_record(fields: &[String]) -> Result<SuiteCell, String> {
+    csv::StringRecord::from(fields.to_vec())
+        .deserialize(None)
+        .map_err(|e| format!("a fault-suite row: {e}"))
+}
