@@ -3,7 +3,7 @@
 # C interface), the Python bindings against the CLI, then the sixth
 # controller through every front end. Needs cargo, a C compiler and python3
 # (with venv) and Debian's chromium with chromium-driver; fetches crates and
-# Python packages (numpy, scipy, pandas, matplotlib, selenium, maturin)
+# Python packages (numpy, scipy, pandas, matplotlib, selenium, dask, maturin)
 # from the package registries on first use. Everything builds in the `ci`
 # profile (Cargo.toml: release without LTO), which the example build shares.
 set -euo pipefail
@@ -14,12 +14,16 @@ cargo test --profile ci -p hsmc-core --features simd --test lanes
 # The Python module against the CLI the Rust tests built (target/ci/hsmc).
 python3 -m venv target/pyenv
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib selenium==4.51.0
+# Dask for hsmc.distributed's tests on a local two-process cluster (the
+# package's `distributed` extra); HSMC_REQUIRE_DASK makes them fail, not
+# skip, without it.
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check dask==2026.11.0 distributed==2026.11.0
 # RotorPy's multirotor for the rigid-body plant's comparison (it needs only
 # numpy and scipy; its other dependencies are for its own simulator).
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps rotorpy==3.0.0
 CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
     target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
-HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
+HSMC_BIN="$PWD/target/ci/hsmc" HSMC_REQUIRE_DASK=1 target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
 # The walk-through docs/python.md, block by block, as a notebook runs it.
 target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 # The converter of the published MATLAB figures (scripts/fig_to_csv.py) and

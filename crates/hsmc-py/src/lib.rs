@@ -110,26 +110,9 @@ pub(crate) fn setup(
         })
         .transpose()?;
     let plant = arguments::PlantChoice {
-        model: plant
-            .as_deref()
-            .map(|p| match p {
-                "paper" => Ok(PlantModel::Paper),
-                "rigid-body" => Ok(PlantModel::RigidBody),
-                other => Err(err(format!("plant: unknown '{other}' (paper, rigid-body)"))),
-            })
-            .transpose()?,
+        model: plant.as_deref().map(plant_model).transpose()?,
         airframe: None,
-        sensors: sensors
-            .as_deref()
-            .map(|s| match s {
-                "paper" => Ok(SensorSuite::Paper),
-                "mocap" => Ok(SensorSuite::Mocap),
-                "gps" => Ok(SensorSuite::Gps),
-                other => Err(err(format!(
-                    "sensors: unknown '{other}' (paper, mocap, gps)"
-                ))),
-            })
-            .transpose()?,
+        sensors: sensors.as_deref().map(sensor_suite).transpose()?,
         estimator: estimator
             .as_deref()
             .map(|e| match e {
@@ -151,6 +134,25 @@ pub(crate) fn setup(
         };
         err(format!("{name}: {e}"))
     })
+}
+
+pub(crate) fn plant_model(name: &str) -> PyResult<PlantModel> {
+    match name {
+        "paper" => Ok(PlantModel::Paper),
+        "rigid-body" => Ok(PlantModel::RigidBody),
+        other => Err(err(format!("plant: unknown '{other}' (paper, rigid-body)"))),
+    }
+}
+
+pub(crate) fn sensor_suite(name: &str) -> PyResult<SensorSuite> {
+    match name {
+        "paper" => Ok(SensorSuite::Paper),
+        "mocap" => Ok(SensorSuite::Mocap),
+        "gps" => Ok(SensorSuite::Gps),
+        other => Err(err(format!(
+            "sensors: unknown '{other}' (paper, mocap, gps)"
+        ))),
+    }
 }
 
 pub(crate) fn controller(name: &str) -> PyResult<ControllerKind> {

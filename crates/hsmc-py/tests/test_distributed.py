@@ -129,5 +129,47 @@ class OnTwoWorkers(unittest.TestCase):
                          "the killed worker's process is gone (a new one replaced it)")
 
 
+class StudyArguments(unittest.TestCase):
+    """Bad arguments of the studies: one line naming the argument."""
+
+    def test_each_bad_argument_is_named(self):
+        cases = [
+            (lambda: hsmc.faults("setpoint", runs=0), ValueError, "^runs: "),
+            (lambda: hsmc.faults("nowhere", runs=1), ValueError, "^scenario: unknown 'nowhere'"),
+            (lambda: hsmc.faults("setpoint", runs=1, shard=(3, 2)), ValueError, "^shard: "),
+            (lambda: hsmc.faults("setpoint", runs=1, shard=3), TypeError, "^shard: "),
+            (lambda: hsmc.leaderboard(runs=1, conditions="calm"), ValueError,
+             "^conditions: 'calm' is not a condition"),
+            (lambda: hsmc.leaderboard(runs=1, tuned="no/such.toml"), ValueError, "^tuned: cannot read"),
+            (lambda: hsmc.merge(["{}"]), ValueError, r"^shards\[0\]: not a shard file"),
+            (lambda: hsmc.merge([]), ValueError, "^shards: no shards given"),
+            (lambda: hsmc.evaluate("ihsmc", [1.0], seeds=[0]), ValueError, "^gains: needs"),
+            (lambda: hsmc.evaluate("ihsmc", {"k9": 1.0}, seeds=[0]), ValueError, "^gains: 'k9' is not a gain"),
+            (lambda: hsmc.evaluate("ihsmc", {}, seeds=[0], objective="speed"), ValueError, "^objective: unknown"),
+            (lambda: hsmc.evaluate("ihsmc", {}, seeds=[]), ValueError, "^seeds: none given"),
+            (lambda: hsmc.tune("ihsmc", seeds=[0, 2]), ValueError, "^seeds: must be consecutive"),
+            (lambda: hsmc.tune("ihsmc", budget=5), ValueError, "^budget: "),
+            (lambda: hd.montecarlo(None, "square", "ahsmc", task_runs=0), ValueError, "^task_runs: "),
+            (lambda: hd.faults(None, "square", tasks=0), ValueError, "^tasks: "),
+            (lambda: hd.montecarlo(None, "square", "ahsmc", runs=0), ValueError, "^runs: "),
+        ]
+        for call, kind, message in cases:
+            with self.subTest(message=message):
+                with self.assertRaisesRegex(kind, message) as cm:
+                    call()
+                self.assertNotIn("\n", str(cm.exception))
+
+    def test_the_search_space_names_the_gains_evaluate_takes(self):
+        space = hsmc.tune_space("ihsmc")
+        names = [g[0] for g in space]
+        self.assertEqual(len(names), len(set(names)))
+        for name, paper, lower, upper in space:
+            self.assertAlmostEqual(lower * upper, paper * paper, delta=1e-9 * paper * paper)
+        by_name = hsmc.evaluate("ihsmc", {names[0]: space[0][1] * 2}, scenarios="setpoint", seeds=[0])
+        in_order = [space[0][1] * 2] + [g[1] for g in space[1:]]
+        self.assertEqual(by_name, hsmc.evaluate("ihsmc", in_order, scenarios="setpoint", seeds=[0]))
+        self.assertNotEqual(by_name, hsmc.evaluate("ihsmc", {}, scenarios="setpoint", seeds=[0]))
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -68,7 +68,35 @@ pub fn faults_context(
     }
 }
 
+/// The fault suite's name in shard files.
+pub const STUDY: &str = "faults";
+
 impl FaultsContext {
+    /// Shard `part` of `total` cells, of its flown `cells` (from
+    /// [`suite_cells`](crate::suite::suite_cells)).
+    pub fn shard(
+        &self,
+        part: (usize, usize),
+        total: usize,
+        cells: &[(usize, SuiteCell)],
+    ) -> Result<crate::shard::Shard, serde_json::Error> {
+        Ok(crate::shard::Shard {
+            study: STUDY.into(),
+            batch: serde_json::to_value(self)?,
+            shard: part.0,
+            of: part.1,
+            cells: total,
+            rows: cells
+                .iter()
+                .map(|(index, c)| crate::shard::ShardRow {
+                    index: *index,
+                    record: record(c),
+                    note: None,
+                })
+                .collect(),
+        })
+    }
+
     /// What `hsmc faults` prints: the heading, the table, the floor.
     pub fn printout(&self, cells: &[SuiteCell]) -> String {
         let kinds: Vec<ControllerKind> = self
@@ -121,4 +149,70 @@ pub fn from_record(fields: &[String]) -> Result<SuiteCell, String> {
     csv::StringRecord::from(fields.to_vec())
         .deserialize(None)
         .map_err(|e| format!("a fault-suite row: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cell() -> SuiteCell {
+        SuiteCell {
+            scenario: "setpoint".into(),
+            fault: "wind".into(),
+            severity: "5 m/s, with \"quotes\", commas".into(),
+            controller: "ahsmc".into(),
+            seeds: 3,
+            held: 2.0 / 3.0,
+            degraded: 1.0 / 3.0,
+            lost: 0.0,
+            diverged: 0.0,
+            median_divergence_time: None,
+            median_rmse: 0.1 + 0.2,
+            median_rmse_fault_free: f64::NAN,
+            median_final_error: f64::INFINITY,
+            median_final_error_fault_free: 1e-300,
+            not_applicable: None,
+        }
+    }
+
+    /// A cell's row parses back to the same bits: NaN, infinity, None and
+    /// quoted text included.
+    #[test]
+    fn a_cell_survives_its_row_bit_for_bit() {
+        let mut c = cell();
+        let back = from_record(&record(&c)).unwrap();
+        assert_eq!(format!("{back:?}"), format!("{c:?}"));
+        assert_eq!(back.median_rmse.to_bits(), (0.1f64 + 0.2).to_bits());
+        assert!(back.median_rmse_fault_free.is_nan());
+        c.median_divergence_time = Some(1.25);
+        c.not_applicable = Some("needs the IMU EKF".into());
+        let back = from_record(&record(&c)).unwrap();
+        assert_eq!(back.median_divergence_time, Some(1.25));
+        assert_eq!(back.not_applicable.as_deref(), Some("needs the IMU EKF"));
+        assert!(from_record(&["x".to_string()]).is_err());
+    }
+
+    /// The printout is the heading, a blank line, the table, a blank line
+    /// and the floor, as `hsmc faults` prints it.
+    #[test]
+    fn the_printout_is_heading_table_and_floor() {
+        let ctx = FaultsContext {
+            scenario: "setpoint".into(),
+            runs: 3,
+            seed: 1,
+            controllers: vec!["ahsmc".into()],
+            heading: "HEADING".into(),
+            floor: Some("FLOOR".into()),
+            title: String::new(),
+            digest: String::new(),
+            rows: vec!["wind".into()],
+        };
+        let table = markdown_table(&[cell()], &[ControllerKind::Ahsmc]);
+        assert_eq!(
+            ctx.printout(&[cell()]),
+            format!("HEADING\n\n{table}\n\nFLOOR")
+        );
+        let bare = FaultsContext { floor: None, ..ctx };
+        assert_eq!(bare.printout(&[cell()]), format!("HEADING\n\n{table}"));
+    }
 }

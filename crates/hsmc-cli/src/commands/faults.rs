@@ -4,12 +4,11 @@ use super::*;
 use crate::args::*;
 use hsmc_report::heatmap::write_fault_heatmap;
 use hsmc_sim::fault_suite::suite_for;
-use hsmc_studies::shard::{self, in_shard, Shard, ShardRow};
+use hsmc_studies::shard::{self, in_shard};
 use hsmc_studies::suite::{suite_cells, SuiteCell};
-use hsmc_studies::suite_batch::{csv_text, faults_context, record, FaultsContext};
+use hsmc_studies::suite_batch::{csv_text, faults_context, FaultsContext};
 
-/// The name of `hsmc faults` in shard files.
-pub(crate) const STUDY: &str = "faults";
+pub(crate) use hsmc_studies::suite_batch::STUDY;
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
@@ -71,21 +70,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         .map_err(usage)?;
     bar.finish_and_clear();
     if let Some(path) = shard_file {
-        let s = Shard {
-            study: STUDY.into(),
-            batch: serde_json::to_value(&ctx)?,
-            shard: part.0,
-            of: part.1,
-            cells: total,
-            rows: cells
-                .iter()
-                .map(|(index, c)| ShardRow {
-                    index: *index,
-                    record: record(c),
-                    note: None,
-                })
-                .collect(),
-        };
+        let s = ctx.shard(part, total, &cells)?;
         out!(
             "fault-suite shard {}/{}: {} of {} cells, {}",
             part.0,

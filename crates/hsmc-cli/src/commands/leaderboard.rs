@@ -7,14 +7,14 @@ use hsmc_studies::leaderboard::prepared::{
     csv_text, json_text, prepare, Context as Batch, Options,
 };
 use hsmc_studies::leaderboard::{run_cells, run_leaderboard, Cell};
-use hsmc_studies::shard::{self, in_shard, Shard, ShardRow};
+use hsmc_studies::shard::{self, in_shard, ShardRow};
 
 /// Most seeds per cell (the scores of one cell are held in memory).
 const MAX_LEADERBOARD_RUNS: usize = 1_000_000;
 /// The seeds `hsmc tune` trains on by default.
 const TRAINING_SEEDS: std::ops::RangeInclusive<u64> = 0..=9;
-/// The stem of the output files.
-pub(crate) const STEM: &str = "leaderboard";
+/// The stem of the output files (the study's name in shard files).
+pub(crate) const STEM: &str = hsmc_studies::leaderboard::prepared::STUDY;
 
 pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     check_runs_jobs(a.runs, MAX_LEADERBOARD_RUNS, a.jobs)?;
@@ -63,21 +63,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             .install(|| run_cells(&req, &|j| in_shard(j, part), &|| bar.inc(1)))
             .map_err(usage)?;
         bar.finish_and_clear();
-        let s = Shard {
-            study: STEM.into(),
-            batch: serde_json::to_value(&prepared.context)?,
-            shard: part.0,
-            of: part.1,
-            cells: prepared.cell_count(),
-            rows: cells
-                .into_iter()
-                .map(|(index, c)| ShardRow {
-                    index,
-                    record: c.csv_record(),
-                    note: c.not_applicable,
-                })
-                .collect(),
-        };
+        let s = prepared.shard(part, cells)?;
         out!(
             "leaderboard shard {}/{}: {} of {} cells, {}",
             part.0,

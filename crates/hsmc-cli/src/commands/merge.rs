@@ -102,21 +102,7 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
 
 /// The runs of every CSV, checked to be one whole batch, in index order.
 fn merge_montecarlo(files: &[PathBuf], dir: &Path) -> Result<u8> {
-    let mut rows: Vec<RunSummary> = Vec::new();
-    for f in files {
-        let more = montecarlo::read_csv(f).map_err(usage)?;
-        if let (Some(first), Some(other)) = (rows.first(), more.first()) {
-            if first.batch() != other.batch() {
-                return Err(usage(format!(
-                    "{} is another batch than {} ({})",
-                    f.display(),
-                    files[0].display(),
-                    first.batch().differences(&other.batch())
-                )));
-            }
-        }
-        rows.extend(more);
-    }
+    let mut rows: Vec<RunSummary> = super::montecarlo::read_one_batch(files)?;
     rows.sort_by_key(|r| r.index);
     if let Some(w) = rows.windows(2).find(|w| w[0].index == w[1].index) {
         return Err(usage(format!(

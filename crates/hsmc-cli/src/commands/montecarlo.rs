@@ -127,22 +127,28 @@ fn partial_error(e: PartialError) -> anyhow::Error {
     }
 }
 
-pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
+/// The rows of Monte Carlo CSVs, refused if they are of different batches.
+pub(crate) fn read_one_batch(files: &[PathBuf]) -> Result<Vec<montecarlo::RunSummary>> {
     let mut rows: Vec<montecarlo::RunSummary> = Vec::new();
-    for f in &a.files {
+    for f in files {
         let more = montecarlo::read_csv(f).map_err(usage)?;
         if let (Some(first), Some(other)) = (rows.first(), more.first()) {
             if first.batch() != other.batch() {
                 return Err(usage(format!(
                     "{} is another batch than {} ({})",
                     f.display(),
-                    a.files[0].display(),
+                    files[0].display(),
                     first.batch().differences(&other.batch())
                 )));
             }
         }
         rows.extend(more);
     }
+    Ok(rows)
+}
+
+pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
+    let mut rows = read_one_batch(&a.files)?;
     rows.sort_by_key(|r| r.index);
     let before = rows.len();
     rows.dedup_by_key(|r| r.index);

@@ -22,13 +22,13 @@ import os
 
 import numpy as np
 
-from . import _run, _studies
+from . import _args, _run, _studies
 
-#: Runs per Monte Carlo task by default (about 4 s of one core on the
-#: setpoint scenario; docs/distributed.md).
-TASK_RUNS = 2000
+#: Runs per Monte Carlo task by default: about 1.2 s of one core on the
+#: set point, twenty times what a task costs to send (docs/distributed.md).
+TASK_RUNS = 500
 #: Shards of the fault suite and the leaderboard by default.
-TASKS = 16
+TASKS = 32
 
 
 def _text_of(config):
@@ -48,14 +48,17 @@ def _text_of(config):
 def _gather(client, fn, calls):
     """``fn(*args, **kwargs)`` for every (args, kwargs) of ``calls`` on
     ``client``, the results in order."""
-    futures = [client.submit(fn, *args, **kwargs) for args, kwargs in calls]
+    # A Dask client would otherwise hand a repeated call the results still
+    # held for an earlier one (the same arguments make the same key).
+    fresh = {"pure": False} if type(client).__module__.split(".")[0] == "distributed" else {}
+    futures = [client.submit(fn, *args, **kwargs, **fresh) for args, kwargs in calls]
     return [f.result() for f in futures]
 
 
-def _tasks(tasks, most):
-    if isinstance(tasks, bool) or not isinstance(tasks, int) or tasks < 1:
-        raise ValueError(f"tasks: must be a positive integer (got {tasks!r})")
-    return min(tasks, most)
+def _tasks(tasks):
+    """The shard count: a shard with no cells (more shards than cells) is
+    flown and merged as empty."""
+    return _args.integer(tasks, "tasks", 1, 1_000_000)
 
 
 def montecarlo(client, scenario, controller, runs=100, seed=1, preset="default", config=None,
@@ -63,8 +66,8 @@ def montecarlo(client, scenario, controller, runs=100, seed=1, preset="default",
     """``hsmc.montecarlo`` in tasks of ``task_runs`` runs (``start=`` of
     each part); the arrays equal the plain call's bit for bit. ``jobs`` is
     each task's threads (all of a worker's cores by default)."""
-    if isinstance(task_runs, bool) or not isinstance(task_runs, int) or task_runs < 1:
-        raise ValueError(f"task_runs: must be a positive integer (got {task_runs!r})")
+    runs = _args.integer(runs, "runs", 1, _run._native.MAX_RUNS)
+    task_runs = _args.integer(task_runs, "task_runs", 1, _run._native.MAX_RUNS)
     if kwargs.get("progress") is not None:
         raise ValueError("progress: not available on a cluster (Dask's dashboard shows the tasks)")
     kwargs.pop("progress", None)
@@ -82,10 +85,9 @@ def montecarlo(client, scenario, controller, runs=100, seed=1, preset="default",
 
 def faults(client, scenario, controller=None, runs=20, seed=1, preset="default", config=None, *,
            tasks=TASKS, **kwargs):
-    """``hsmc.faults`` in ``tasks`` shards (at most one per cell)."""
+    """``hsmc.faults`` in ``tasks`` shards."""
     config = None if config is None else _text_of(config)
-    cells = len(_studies._native.fault_rows()) * (1 if controller else len(_run._native.CONTROLLERS))
-    k = _tasks(tasks, cells)
+    k = _tasks(tasks)
     calls = [((scenario, controller, runs, seed, preset, config),
               dict(shard=(i, k), **kwargs)) for i in range(1, k + 1)]
     return _studies.merge(_gather(client, _studies.faults, calls))
@@ -96,7 +98,7 @@ def leaderboard(client, runs=100, seed=100, scenarios=_studies.SCENARIOS, condit
     """``hsmc.leaderboard`` in ``tasks`` shards."""
     # Sent as (text, name): the document still names the file.
     tuned = _studies._tuned(tuned)
-    k = _tasks(tasks, 1_000_000)
+    k = _tasks(tasks)
     calls = [((runs, seed, scenarios, conditions), dict(tuned=tuned, shard=(i, k), **kwargs))
              for i in range(1, k + 1)]
     return _studies.merge(_gather(client, _studies.leaderboard, calls))

@@ -590,6 +590,46 @@ mod tests {
     use hsmc_core::reference::RefSample;
     use hsmc_core::State;
 
+    /// A cell's CSV row parses back to the same cell, bit for bit: NaN
+    /// intervals, an overshoot or none, the reason it could not run.
+    #[test]
+    fn a_cell_survives_its_csv_row() {
+        let condition = &standard_conditions()[0];
+        let scores = [RunScore {
+            rmse: [0.1 + 0.2, 1e-300, 3.0, 0.25],
+            overshoot: Some(12.5),
+            amplitude: [0.97, f64::NAN],
+            fz_variation: 1.0 / 3.0,
+            fz_max: 31.0,
+            limit_share: 0.0,
+            ..Default::default()
+        }];
+        let mut c = cell(
+            Scenario::Square,
+            condition,
+            ControllerKind::Chsmc,
+            Gains::Tuned,
+            &scores,
+            7,
+        );
+        c.rank = 3;
+        for overshoot in [Some(12.5), None, Some(f64::NAN)] {
+            for note in [None, Some("no such fault here".to_string())] {
+                c.overshoot = overshoot;
+                c.not_applicable = note.clone();
+                let back = Cell::from_record(&c.csv_record(), note).unwrap();
+                assert_eq!(format!("{back:?}"), format!("{c:?}"));
+                assert_eq!(back.csv_record(), c.csv_record());
+            }
+        }
+        let mut short = c.csv_record();
+        short.pop();
+        assert!(Cell::from_record(&short, None).is_err());
+        let mut bad = c.csv_record();
+        bad[3] = "lucky".into();
+        assert!(Cell::from_record(&bad, None).unwrap_err().contains("gains"));
+    }
+
     /// Peak-to-peak over the second half only: an excursion before it does
     /// not count; the ratio is the flown extent over the reference's.
     #[test]

@@ -15,6 +15,9 @@ use hsmc_sim::montecarlo::config_digest;
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::{Deserialize, Serialize};
 
+/// The leaderboard's name in shard files.
+pub const STUDY: &str = "leaderboard";
+
 /// What a leaderboard is asked for. Errors name the option with `flag`
 /// before it (`"--"` for the command line, `""` for Python).
 pub struct Options<'a> {
@@ -198,6 +201,30 @@ impl Prepared {
             runs: self.context.runs,
             base_seed: self.context.seed,
         }
+    }
+
+    /// Shard `part` of this leaderboard, of its flown `cells` (from
+    /// [`run_cells`](super::run_cells)).
+    pub fn shard(
+        &self,
+        part: (usize, usize),
+        cells: Vec<(usize, Cell)>,
+    ) -> Result<crate::shard::Shard, serde_json::Error> {
+        Ok(crate::shard::Shard {
+            study: STUDY.into(),
+            batch: serde_json::to_value(&self.context)?,
+            shard: part.0,
+            of: part.1,
+            cells: self.cell_count(),
+            rows: cells
+                .into_iter()
+                .map(|(index, c)| crate::shard::ShardRow {
+                    index,
+                    record: c.csv_record(),
+                    note: c.not_applicable,
+                })
+                .collect(),
+        })
     }
 
     /// Cells in the whole batch.
