@@ -8,6 +8,7 @@ use crate::{controller, err, setup, Source};
 use hsmc_core::params::AirframeName;
 use hsmc_core::reference::Scenario;
 use hsmc_sim::config::{PlantModel, SensorSuite};
+use hsmc_studies::error::StudyError;
 use hsmc_studies::leaderboard::prepared::{self, prepare, Options};
 use hsmc_studies::leaderboard::{rank_cells, run_cells, Cell};
 use hsmc_studies::shard::{self, in_shard, Shard, ShardRow};
@@ -386,7 +387,7 @@ pub(crate) fn tune<'py>(
         None => in_pool(py, jobs, || tuning::tune(&req, &|_, _| {}))?.map_err(err)?,
         Some(f) => {
             let mut failure: Option<PyErr> = None;
-            let mut batch = |gains: &[Vec<f64>]| -> Result<Vec<Evaluation>, String> {
+            let mut batch = |gains: &[Vec<f64>]| -> Result<Vec<Evaluation>, StudyError> {
                 let call = || -> PyResult<Vec<Evaluation>> {
                     let out = f.call1((PyList::new(py, gains)?,))?;
                     out.try_iter()?
@@ -394,9 +395,9 @@ pub(crate) fn tune<'py>(
                         .collect::<PyResult<Vec<_>>>()
                 };
                 call().map_err(|e| {
-                    let msg = e.to_string();
+                    let why = StudyError::Evaluation(e.to_string());
                     failure = Some(e);
-                    msg
+                    why
                 })
             };
             match tuning::tune_batched(&req, &mut batch, &mut |_| {}) {

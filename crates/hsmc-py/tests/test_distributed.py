@@ -86,6 +86,12 @@ class OnTwoWorkers(unittest.TestCase):
             mine = hsmc.leaderboard(shard=(2, 2), **LB)
             merged = hsmc.merge([read(os.path.join(d, "s", "leaderboard.shard-1-of-2.json")), mine])
             self.assertEqual(merged, lb)
+            # And the module's shard files merge with the CLI's (for the figure).
+            with open(os.path.join(d, "s", "leaderboard.shard-2-of-2.json"), "w") as f:
+                f.write(mine)
+            cli("merge", "--out-dir", "m", "s", cwd=d)
+            self.assertEqual(lb["csv"], read(os.path.join(d, "m", "leaderboard.csv")))
+            self.assertTrue(os.path.exists(os.path.join(d, "m", "leaderboard.png")))
         self.assertEqual(lb["cells"][0]["controller"], "ahsmc")
         with self.assertRaisesRegex(ValueError, "shard 2 of 3 missing"):
             hsmc.merge([hsmc.faults("setpoint", "ahsmc", runs=2, shard=(i, 3)) for i in (1, 3)])

@@ -5,6 +5,7 @@
 //! draws them.
 
 pub mod bench;
+pub mod error;
 pub mod floor;
 pub mod leaderboard;
 pub mod published;

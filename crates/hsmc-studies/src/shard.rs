@@ -6,6 +6,7 @@
 //! number in Rust's shortest round-trip form), so the merged tables are
 //! those one run writes, byte for byte.
 
+use crate::error::StudyError;
 use serde::{Deserialize, Serialize};
 
 /// What a shard file holds.
@@ -49,26 +50,26 @@ pub fn file_name(stem: &str, (i, k): (usize, usize)) -> String {
 /// The rows of every cell of one batch, in index order, from all its
 /// shards; refused (one line) if the shards are of different studies or
 /// batches, if one is missing or given twice, or if a cell is missing.
-pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRow>), String> {
+pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRow>), StudyError> {
     let Some(first) = shards.first() else {
-        return Err("no shards given".into());
+        return refuse("no shards given".into());
     };
     let mut seen = vec![false; first.of];
     for s in shards {
         if s.study != first.study {
-            return Err(format!(
+            return refuse(format!(
                 "shard {}/{} is of {}, shard {}/{} of {}: not one batch",
                 s.shard, s.of, s.study, first.shard, first.of, first.study
             ));
         }
         if s.of != first.of || s.cells != first.cells {
-            return Err(format!(
+            return refuse(format!(
                 "shard {}/{} of {} cells and shard {}/{} of {} cells: not one batch",
                 s.shard, s.of, s.cells, first.shard, first.of, first.cells
             ));
         }
         if s.batch != first.batch {
-            return Err(format!(
+            return refuse(format!(
                 "shard {}/{} and shard {}/{} are of different batches ({})",
                 s.shard,
                 s.of,
@@ -78,10 +79,10 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
             ));
         }
         if s.shard == 0 || s.shard > s.of {
-            return Err(format!("shard {}/{}: not a shard number", s.shard, s.of));
+            return refuse(format!("shard {}/{}: not a shard number", s.shard, s.of));
         }
         if std::mem::replace(&mut seen[s.shard - 1], true) {
-            return Err(format!("shard {}/{} is given twice", s.shard, s.of));
+            return refuse(format!("shard {}/{} is given twice", s.shard, s.of));
         }
     }
     let missing: Vec<String> = (1..=first.of)
@@ -89,7 +90,7 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
         .map(|i| i.to_string())
         .collect();
     if !missing.is_empty() {
-        return Err(format!(
+        return refuse(format!(
             "shard {} of {} missing",
             missing.join(", "),
             first.of
@@ -99,7 +100,7 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
     for s in shards {
         for r in &s.rows {
             if r.index >= first.cells || !in_shard(r.index, (s.shard, s.of)) {
-                return Err(format!(
+                return refuse(format!(
                     "shard {}/{} holds cell {}, which is not one of its cells",
                     s.shard, s.of, r.index
                 ));
@@ -110,9 +111,13 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
     let rows: Vec<ShardRow> = rows
         .into_iter()
         .enumerate()
-        .map(|(i, r)| r.ok_or_else(|| format!("cell {i} is in no shard")))
+        .map(|(i, r)| r.ok_or_else(|| StudyError::Shards(format!("cell {i} is in no shard"))))
         .collect::<Result<_, _>>()?;
     Ok((first.study.clone(), first.batch.clone(), rows))
+}
+
+fn refuse<T>(why: String) -> Result<T, StudyError> {
+    Err(StudyError::Shards(why))
 }
 
 /// The top-level fields where two batches differ, as `name: a vs b`.
@@ -147,9 +152,9 @@ fn differences(a: &serde_json::Value, b: &serde_json::Value) -> String {
 }
 
 /// Parses a table field written with Rust's `Display` (NaN, inf included).
-pub fn parse_f64(s: &str, field: &str) -> Result<f64, String> {
+pub fn parse_f64(s: &str, field: &str) -> Result<f64, StudyError> {
     s.parse()
-        .map_err(|_| format!("{field}: '{s}' is not a number"))
+        .map_err(|_| StudyError::Row(format!("{field}: '{s}' is not a number")))
 }
 
 #[cfg(test)]
@@ -194,21 +199,33 @@ mod tests {
 
     #[test]
     fn shards_of_other_batches_missing_or_twice_are_refused() {
-        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 2, 10, "b")]).unwrap_err();
+        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 2, 10, "b")])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("different batches") && e.contains("runs"), "{e}");
-        let e = merge(&[shard(1, 3, 10, "a"), shard(3, 3, 10, "a")]).unwrap_err();
+        let e = merge(&[shard(1, 3, 10, "a"), shard(3, 3, 10, "a")])
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "shard 2 of 3 missing");
-        let e = merge(&[shard(1, 2, 10, "a"), shard(1, 2, 10, "a")]).unwrap_err();
+        let e = merge(&[shard(1, 2, 10, "a"), shard(1, 2, 10, "a")])
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "shard 1/2 is given twice");
-        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 3, 10, "a")]).unwrap_err();
+        let e = merge(&[shard(1, 2, 10, "a"), shard(2, 3, 10, "a")])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("not one batch"), "{e}");
         let mut short = shard(2, 2, 10, "a");
         short.rows.pop();
-        let e = merge(&[shard(1, 2, 10, "a"), short]).unwrap_err();
+        let e = merge(&[shard(1, 2, 10, "a"), short])
+            .unwrap_err()
+            .to_string();
         assert_eq!(e, "cell 9 is in no shard");
         let mut stray = shard(2, 2, 10, "a");
         stray.rows[0].index = 0;
-        let e = merge(&[shard(1, 2, 10, "a"), stray]).unwrap_err();
+        let e = merge(&[shard(1, 2, 10, "a"), stray])
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("not one of its cells"), "{e}");
     }
 }

@@ -145,10 +145,10 @@ pub fn record(c: &SuiteCell) -> Vec<String> {
 }
 
 /// The cell of [`record`]'s fields.
-pub fn from_record(fields: &[String]) -> Result<SuiteCell, String> {
+pub fn from_record(fields: &[String]) -> Result<SuiteCell, crate::error::StudyError> {
     csv::StringRecord::from(fields.to_vec())
         .deserialize(None)
-        .map_err(|e| format!("a fault-suite row: {e}"))
+        .map_err(|e| crate::error::StudyError::Row(format!("a fault-suite row: {e}")))
 }
 
 #[cfg(test)]

@@ -535,20 +535,24 @@ impl Cell {
 
     /// The cell of a CSV row of [`Cell::csv_record`] and the reason it
     /// could not run (which the CSV leaves out).
-    pub fn from_record(r: &[String], not_applicable: Option<String>) -> Result<Cell, String> {
+    pub fn from_record(
+        r: &[String],
+        not_applicable: Option<String>,
+    ) -> Result<Cell, crate::error::StudyError> {
+        use crate::error::StudyError::Row;
         if r.len() != CSV_HEADER.len() {
-            return Err(format!(
+            return Err(Row(format!(
                 "a leaderboard row has {} fields, not {}",
                 r.len(),
                 CSV_HEADER.len()
-            ));
+            )));
         }
         let num = |i: usize| crate::shard::parse_f64(&r[i], CSV_HEADER[i]);
         let count = |i: usize| {
             r[i].parse::<usize>()
-                .map_err(|_| format!("{}: '{}' is not a count", CSV_HEADER[i], r[i]))
+                .map_err(|_| Row(format!("{}: '{}' is not a count", CSV_HEADER[i], r[i])))
         };
-        let est = |i: usize| -> Result<Estimate, String> {
+        let est = |i: usize| -> Result<Estimate, crate::error::StudyError> {
             Ok(Estimate {
                 mean: num(i)?,
                 lo: num(i + 1)?,
@@ -558,7 +562,12 @@ impl Cell {
         let gains = [Gains::Paper, Gains::Tuned, Gains::PublishedModel]
             .into_iter()
             .find(|g| g.name() == r[3])
-            .ok_or_else(|| format!("gains: '{}' is not paper, tuned or published model", r[3]))?;
+            .ok_or_else(|| {
+                Row(format!(
+                    "gains: '{}' is not paper, tuned or published model",
+                    r[3]
+                ))
+            })?;
         Ok(Cell {
             scenario: r[0].clone(),
             condition: r[1].clone(),
@@ -627,7 +636,10 @@ mod tests {
         assert!(Cell::from_record(&short, None).is_err());
         let mut bad = c.csv_record();
         bad[3] = "lucky".into();
-        assert!(Cell::from_record(&bad, None).unwrap_err().contains("gains"));
+        assert!(Cell::from_record(&bad, None)
+            .unwrap_err()
+            .to_string()
+            .contains("gains"));
     }
 
     /// Peak-to-peak over the second half only: an excursion before it does

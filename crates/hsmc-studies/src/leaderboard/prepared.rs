@@ -5,6 +5,7 @@
 
 use super::report::{document, ConditionLabel};
 use super::{conditions_for, Cell, Condition, LeaderboardRequest, CSV_HEADER};
+use crate::error::StudyError;
 use crate::floor::{configured_floor, papers_setpoint_floor, SetpointFloor};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::params::AirframeName;
@@ -68,7 +69,7 @@ pub struct Context {
     pub digests: Vec<String>,
 }
 
-fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition>, String> {
+fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition>, StudyError> {
     let all = conditions_for(cfg);
     if list.trim() == "all" {
         return Ok(all);
@@ -77,13 +78,15 @@ fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition
     for name in list.split(',').map(str::trim) {
         let c = all.iter().find(|c| c.name == name).ok_or_else(|| {
             let names: Vec<&str> = all.iter().map(|c| c.name).collect();
-            format!(
+            StudyError::Options(format!(
                 "{flag}conditions: '{name}' is not a condition ({} or all)",
                 names.join(", ")
-            )
+            ))
         })?;
         if out.iter().any(|o| o.name == name) {
-            return Err(format!("{flag}conditions: '{name}' is given twice"));
+            return Err(StudyError::Options(format!(
+                "{flag}conditions: '{name}' is given twice"
+            )));
         }
         out.push(c.clone());
     }
@@ -91,7 +94,7 @@ fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition
 }
 
 /// The configurations, conditions and context of the leaderboard `o`.
-pub fn prepare(o: &Options) -> Result<Prepared, String> {
+pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     let flag = o.flag;
     let airframe = o.airframe.unwrap_or_default();
     let choice = PlantChoice {
@@ -101,7 +104,7 @@ pub fn prepare(o: &Options) -> Result<Prepared, String> {
         estimator: None,
     };
     let paper = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
-        .map_err(|e| format!("{flag}airframe/{flag}plant: {e}"))?
+        .map_err(|e| StudyError::Options(format!("{flag}airframe/{flag}plant: {e}")))?
         .cfg;
     let conditions = pick_conditions(o.conditions, &paper, flag)?;
     // The paper's vehicle on its own plant ranks the paper's five against
@@ -116,19 +119,15 @@ pub fn prepare(o: &Options) -> Result<Prepared, String> {
     let (tuned, tuned_name) = match o.tuned {
         Some((text, name)) => {
             let patch: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-                format!("{flag}tuned {name}: {}", e.message().trim())
+                StudyError::Options(format!("{flag}tuned {name}: {}", e.message().trim()))
             })?;
-            crate::tuned::gains_only(&patch, &format!("{flag}tuned {name}"))
-                .map_err(|e| e.to_string())?;
-            (
-                paper.overlay_toml(text, name).map_err(|e| e.to_string())?,
-                name.to_string(),
-            )
+            crate::tuned::gains_only(&patch, &format!("{flag}tuned {name}"))?;
+            (paper.overlay_toml(text, name)?, name.to_string())
         }
         None => {
             let (text, name) = crate::tuned::tuned_toml(airframe);
             (
-                paper.overlay_toml(text, name).map_err(|e| e.to_string())?,
+                paper.overlay_toml(text, name)?,
                 format!("{name} (built in)"),
             )
         }
@@ -240,20 +239,22 @@ impl Prepared {
 
 impl Context {
     /// The scenarios, by name.
-    pub fn scenarios(&self) -> Result<Vec<Scenario>, String> {
+    pub fn scenarios(&self) -> Result<Vec<Scenario>, StudyError> {
         self.scenarios
             .iter()
             .map(|n| {
                 Scenario::ALL
                     .into_iter()
                     .find(|s| s.name() == n)
-                    .ok_or_else(|| format!("scenario '{n}' is not one of the paper's"))
+                    .ok_or_else(|| {
+                        StudyError::Row(format!("scenario '{n}' is not one of the paper's"))
+                    })
             })
             .collect()
     }
 
     /// The markdown document of `cells` (ranked).
-    pub fn document(&self, cells: &[Cell]) -> Result<String, String> {
+    pub fn document(&self, cells: &[Cell]) -> Result<String, StudyError> {
         Ok(document(
             cells,
             &self.conditions,

@@ -14,11 +14,12 @@ use super::{
     check_objective, gains_of, no_worse, penalised, search_space, Evaluation, TuneRequest,
     TuneResult,
 };
+use crate::error::StudyError;
 use std::cell::RefCell;
 use std::collections::HashMap;
 
 /// Evaluates candidates (gains in [`search_space`] order), in order.
-pub type EvaluateBatch<'a> = dyn FnMut(&[Vec<f64>]) -> Result<Vec<Evaluation>, String> + 'a;
+pub type EvaluateBatch<'a> = dyn FnMut(&[Vec<f64>]) -> Result<Vec<Evaluation>, StudyError> + 'a;
 
 fn key(u: &[f64]) -> Vec<u64> {
     u.iter().map(|x| x.to_bits()).collect()
@@ -33,7 +34,11 @@ enum Replay {
 }
 
 /// One replay of the search with the costs of `known`.
-fn replay(req: &TuneRequest, dim: usize, known: &HashMap<Vec<u64>, f64>) -> Result<Replay, String> {
+fn replay(
+    req: &TuneRequest,
+    dim: usize,
+    known: &HashMap<Vec<u64>, f64>,
+) -> Result<Replay, StudyError> {
     let missing = RefCell::new(Vec::new());
     let history = RefCell::new(Vec::new());
     let objective = |u: &cmaes::DVector<f64>| -> f64 {
@@ -53,7 +58,7 @@ fn replay(req: &TuneRequest, dim: usize, known: &HashMap<Vec<u64>, f64>) -> Resu
         .seed(req.seed)
         .max_function_evals(req.budget)
         .build(objective)
-        .map_err(|e| format!("tune: cannot start CMA-ES: {e:?}"))?;
+        .map_err(|e| StudyError::Options(format!("tune: cannot start CMA-ES: {e:?}")))?;
     loop {
         let done = state.next();
         if !missing.borrow().is_empty() {
@@ -76,13 +81,13 @@ pub fn tune_batched(
     req: &TuneRequest,
     evaluate: &mut EvaluateBatch,
     tick: &mut dyn FnMut(usize),
-) -> Result<TuneResult, String> {
-    check_objective(req).map_err(|e| e.to_string())?;
+) -> Result<TuneResult, StudyError> {
+    check_objective(req)?;
     let space = search_space(req.base, req.kind);
-    let one = |evaluate: &mut EvaluateBatch, gains: Vec<f64>| -> Result<Evaluation, String> {
+    let one = |evaluate: &mut EvaluateBatch, gains: Vec<f64>| -> Result<Evaluation, StudyError> {
         evaluate(&[gains])?
             .pop()
-            .ok_or_else(|| "evaluate: returned no evaluation".to_string())
+            .ok_or_else(|| StudyError::Evaluation("evaluate: returned no evaluation".into()))
     };
     let initial: Vec<f64> = space.iter().map(|g| g.initial).collect();
     let before = one(evaluate, initial.clone())?;
@@ -96,11 +101,11 @@ pub fn tune_batched(
                 let gains: Vec<Vec<f64>> = candidates.iter().map(|(g, _)| g.clone()).collect();
                 let scored = evaluate(&gains)?;
                 if scored.len() != points.len() {
-                    return Err(format!(
+                    return Err(StudyError::Evaluation(format!(
                         "evaluate: returned {} evaluations for {} candidates",
                         scored.len(),
                         points.len()
-                    ));
+                    )));
                 }
                 for ((u, (_, outside)), e) in points.iter().zip(&candidates).zip(scored) {
                     known.insert(key(u), penalised(e.cost, *outside));
@@ -145,7 +150,7 @@ mod tests {
         };
         let sequential = tune(&req, &|_, _| {}).unwrap();
         let mut batches = Vec::new();
-        let mut local = |gains: &[Vec<f64>]| -> Result<Vec<Evaluation>, String> {
+        let mut local = |gains: &[Vec<f64>]| -> Result<Vec<Evaluation>, StudyError> {
             batches.push(gains.len());
             gains
                 .iter()
@@ -158,7 +163,7 @@ mod tests {
                         req.seeds,
                         req.objective,
                     )
-                    .map_err(|e| e.to_string())
+                    .map_err(StudyError::from)
                 })
                 .collect()
         };
