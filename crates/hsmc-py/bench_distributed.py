@@ -3,9 +3,11 @@ processes (one thread each) against the plain calls on the same two cores
 (BENCHMARKS.md, "On a Dask cluster").
 
 Run: target/pyenv/bin/python crates/hsmc-py/bench_distributed.py
-(needs the package's `distributed` extra).
+(needs the package's `distributed` extra); `--default-leaderboard` times
+only the default leaderboard (100 seeds per cell), plain and in 32 shards.
 """
 
+import argparse
 import json
 
 from dask.distributed import Client, LocalCluster
@@ -15,13 +17,25 @@ import hsmc.distributed as hd
 from bench import best
 
 
+def default_leaderboard(client):
+    plain = best(lambda: hsmc.leaderboard(), 1)
+    sharded = best(lambda: hd.leaderboard(client, tasks=32, jobs=1), 1)
+    print(f"default leaderboard: plain {plain:.1f} s, 32 shards {sharded:.1f} s "
+          f"({100 * (sharded / plain - 1):+.1f} %)")
+
+
 def main():
+    args = argparse.ArgumentParser()
+    args.add_argument("--default-leaderboard", action="store_true")
+    full = args.parse_args().default_leaderboard
     cpu = open("/proc/cpuinfo").read().split("model name")[1].split(":")[1].splitlines()[0].strip()
     print(f"cpu: {cpu}")
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=50) as cluster, Client(cluster) as client:
         # Warm the workers (the module imported, the first task's start-up).
         hd.montecarlo(client, "setpoint", "ahsmc", runs=4, task_runs=2, jobs=1)
+        if full:
+            return default_leaderboard(client)
         runs = 4000
         kw = dict(runs=runs, seed=1, perturb="mass=0.2")
         plain = best(lambda: hsmc.montecarlo("setpoint", "ahsmc", **kw), 3)
