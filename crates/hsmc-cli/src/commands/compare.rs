@@ -26,8 +26,7 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         _ => ControllerKind::ALL.to_vec(),
     };
     if let Some(d) = &a.out_dir {
-        std::fs::create_dir_all(d)
-            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+        create_out_dir(d)?;
         for &kind in &kinds {
             let (csv, json) = files(d, kind);
             declare(&mut set, &[("--out-dir", &csv), ("--out-dir", &json)])?;

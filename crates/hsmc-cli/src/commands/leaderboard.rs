@@ -90,10 +90,6 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     write_leaderboard(set, a.out_dir.as_deref(), &cells, &prepared.context)
 }
 
-pub(crate) fn create_out_dir(d: &Path) -> Result<()> {
-    std::fs::create_dir_all(d).with_context(|| format!("cannot create --out-dir {}", d.display()))
-}
-
 /// leaderboard.md, .csv, .json, .png and the floor file in `d`.
 pub(crate) fn output_files(d: &Path) -> [PathBuf; 5] {
     let [md, csv, json, png] = ["md", "csv", "json", "png"].map(|e| d.join(format!("{STEM}.{e}")));

@@ -59,7 +59,7 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
             csvs[0].display()
         )));
     }
-    super::leaderboard::create_out_dir(&a.out_dir)?;
+    create_out_dir(&a.out_dir)?;
     if !csvs.is_empty() {
         return merge_montecarlo(&csvs, &a.out_dir);
     }

@@ -44,6 +44,11 @@ use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use std::path::{Path, PathBuf};
 
+/// Creates `--out-dir` (and its parents) if missing.
+pub(crate) fn create_out_dir(d: &Path) -> Result<()> {
+    std::fs::create_dir_all(d).with_context(|| format!("cannot create --out-dir {}", d.display()))
+}
+
 /// The published-curve folder: the flag, or the first default that exists.
 pub(crate) fn reference_dir(flag: Option<&Path>) -> Result<Option<PathBuf>> {
     if let Some(d) = flag {

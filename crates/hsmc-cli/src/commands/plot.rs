@@ -18,8 +18,7 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     .reference
     .expect("a scenario was named");
     let name = reference.name();
-    std::fs::create_dir_all(&a.out_dir)
-        .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
+    create_out_dir(&a.out_dir)?;
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
     for f in scenario_figure_files("", name, a.format) {
         declare(&mut set, &[("--out-dir", &a.out_dir.join(f))])?;

@@ -16,8 +16,7 @@ pub(crate) fn cmd_report(a: &ReportArgs) -> Result<u8> {
             )));
         }
     }
-    std::fs::create_dir_all(&a.out_dir)
-        .with_context(|| format!("cannot create --out-dir {}", a.out_dir.display()))?;
+    create_out_dir(&a.out_dir)?;
     let mut set = OutputSet::new();
     if !a.from.is_empty() {
         let path = a.out_dir.join("report.html");

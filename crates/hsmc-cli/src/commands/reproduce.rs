@@ -12,8 +12,7 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
     let name = a.scenario.name();
     if let Some(d) = &a.out_dir {
-        std::fs::create_dir_all(d)
-            .with_context(|| format!("cannot create --out-dir {}", d.display()))?;
+        create_out_dir(d)?;
         let mut files: Vec<String> = ControllerKind::paper()
             .map(|k| format!("{name}_{}.csv", k.name()))
             .collect();

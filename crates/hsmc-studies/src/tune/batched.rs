@@ -11,8 +11,8 @@
 //! result and its history (in evaluation order) are those of `tune`.
 
 use super::{
-    check_objective, gains_of, no_worse, penalised, search_space, Evaluation, TuneRequest,
-    TuneResult,
+    best_point, check_objective, finish, gains_of, penalised, search, search_space, Evaluation,
+    TuneRequest, TuneResult,
 };
 use crate::error::StudyError;
 use std::cell::RefCell;
@@ -54,10 +54,7 @@ fn replay(
             }
         }
     };
-    let mut state = cmaes::CMAESOptions::new(vec![0.0; dim], 0.3)
-        .seed(req.seed)
-        .max_function_evals(req.budget)
-        .build(objective)
+    let mut state = search(req, dim, objective)
         .map_err(|e| StudyError::Options(format!("tune: cannot start CMA-ES: {e:?}")))?;
     loop {
         let done = state.next();
@@ -65,11 +62,7 @@ fn replay(
             return Ok(Replay::Needs(missing.take()));
         }
         if let Some(data) = done {
-            let best = data
-                .overall_best
-                .map(|b| b.point.iter().copied().collect())
-                .unwrap_or_else(|| vec![0.0; dim]);
-            return Ok(Replay::Done(best, history.take()));
+            return Ok(Replay::Done(best_point(data, dim), history.take()));
         }
     }
 }
@@ -114,16 +107,13 @@ pub fn tune_batched(
             }
         }
     };
-    let (found, _) = gains_of(&space, &best_u);
-    let found_score = one(evaluate, found.clone())?;
-    let (best, after) = no_worse((initial, before.clone()), (found, found_score));
-    Ok(TuneResult {
+    finish(
         space,
-        best,
-        before,
-        after,
+        (initial, before),
+        &best_u,
+        |gains| one(evaluate, gains.to_vec()),
         history,
-    })
+    )
 }
 
 #[cfg(test)]

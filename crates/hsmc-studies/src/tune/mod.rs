@@ -438,20 +438,51 @@ pub fn tune(
         tick(h.len(), cost);
         cost
     };
-    let mut state = cmaes::CMAESOptions::new(vec![0.0; dim], 0.3)
-        .seed(req.seed)
-        .max_function_evals(req.budget)
-        .build(objective)
+    let mut state = search(req, dim, objective)
         .map_err(|e| hsmc_sim::config::invalid("tune", format!("cannot start CMA-ES: {e:?}")))?;
     let results = state.run();
     if let Some(err) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(err);
     }
-    let best_u: Vec<f64> = results
-        .overall_best
+    finish(
+        space,
+        (initial, before),
+        &best_point(results, dim),
+        score,
+        history.into_inner().unwrap_or_else(|p| p.into_inner()),
+    )
+}
+
+/// The CMA-ES search of `req` over `dim` normalised gains: one place for
+/// its options, so that [`tune`] and [`tune_batched`] search alike.
+fn search<F: cmaes::ObjectiveFunction>(
+    req: &TuneRequest,
+    dim: usize,
+    objective: F,
+) -> Result<cmaes::CMAES<F>, cmaes::options::InvalidOptionsError> {
+    cmaes::CMAESOptions::new(vec![0.0; dim], 0.3)
+        .seed(req.seed)
+        .max_function_evals(req.budget)
+        .build(objective)
+}
+
+/// The best point the search found (the start if none).
+fn best_point(done: cmaes::TerminationData, dim: usize) -> Vec<f64> {
+    done.overall_best
         .map(|b| b.point.iter().copied().collect())
-        .unwrap_or_else(|| vec![0.0; dim]);
-    let (found, _) = gains_of(&space, &best_u);
+        .unwrap_or_else(|| vec![0.0; dim])
+}
+
+/// The result of a search that ended at `best_u`: its gains scored by
+/// `score`, or the start if they cost more.
+fn finish<E>(
+    space: Vec<Gain>,
+    (initial, before): (Vec<f64>, Evaluation),
+    best_u: &[f64],
+    mut score: impl FnMut(&[f64]) -> Result<Evaluation, E>,
+    history: Vec<f64>,
+) -> Result<TuneResult, E> {
+    let (found, _) = gains_of(&space, best_u);
     let found_score = score(&found)?;
     let (best, after) = no_worse((initial, before.clone()), (found, found_score));
     Ok(TuneResult {
@@ -459,7 +490,7 @@ pub fn tune(
         best,
         before,
         after,
-        history: history.into_inner().unwrap_or_else(|p| p.into_inner()),
+        history,
     })
 }
 
