@@ -136,6 +136,17 @@ pub(crate) fn setup(
     })
 }
 
+/// A pool of `jobs` threads (None: rayon's global pool, all cores).
+pub(crate) fn pool(jobs: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
+    jobs.map(|j| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(j)
+            .build()
+            .map_err(err)
+    })
+    .transpose()
+}
+
 pub(crate) fn plant_model(name: &str) -> PyResult<PlantModel> {
     match name {
         "paper" => Ok(PlantModel::Paper),

@@ -171,15 +171,7 @@ pub(crate) fn montecarlo<'py>(
     )
     .map_err(err)?;
     let perturbation = s.perturb.unwrap_or_default();
-    let pool = match jobs {
-        None => None,
-        Some(j) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(j)
-                .build()
-                .map_err(err)?,
-        ),
-    };
+    let pool = crate::pool(jobs)?;
     // Each run depends on its index only: the chunks' rows, and those of
     // a part of a batch (`start`), are those of one whole batch.
     let mut rows = Vec::with_capacity(runs);

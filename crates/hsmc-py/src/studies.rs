@@ -7,49 +7,35 @@
 use crate::{controller, err, setup, Source};
 use hsmc_core::params::AirframeName;
 use hsmc_core::reference::Scenario;
-use hsmc_sim::config::{PlantModel, SensorSuite};
 use hsmc_studies::error::StudyError;
 use hsmc_studies::leaderboard::prepared::{self, prepare, Options};
 use hsmc_studies::leaderboard::{rank_cells, run_cells, Cell};
-use hsmc_studies::shard::{self, in_shard, Shard, ShardRow};
+use hsmc_studies::shard::{self, in_shard, Shard};
 use hsmc_studies::suite::suite_cells;
 use hsmc_studies::suite_batch::{self, faults_context, FaultsContext};
 use hsmc_studies::tune::{self as tuning, Evaluation, Objective, TuneRequest};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-fn pool(jobs: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
-    jobs.map(|j| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(j)
-            .build()
-            .map_err(err)
-    })
-    .transpose()
-}
-
 fn in_pool<T: Send>(
     py: Python<'_>,
     jobs: Option<usize>,
     f: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    let p = pool(jobs)?;
+    let p = crate::pool(jobs)?;
     Ok(py.allow_threads(|| match &p {
         None => f(),
         Some(p) => p.install(f),
     }))
 }
 
-fn scenario(name: &str) -> PyResult<Scenario> {
+/// The scenario `name`; an error names the argument `what`.
+fn scenario(name: &str, what: &str) -> PyResult<Scenario> {
     Scenario::from_name(name).ok_or_else(|| {
         err(format!(
-            "scenarios: unknown '{name}' (setpoint, trajectory, square)"
+            "{what}: unknown '{name}' (setpoint, trajectory, square)"
         ))
     })
-}
-
-fn shard_text(s: &Shard) -> PyResult<String> {
-    Ok(prepared::json_text(s))
 }
 
 /// Shard `part` of `hsmc faults --scenario S [--controller C]`: the text
@@ -67,11 +53,7 @@ pub(crate) fn faults_shard(
     jobs: Option<usize>,
 ) -> PyResult<String> {
     let s = setup(&src, None, None)?;
-    let sc = self::scenario(scenario).map_err(|_| {
-        err(format!(
-            "scenario: unknown '{scenario}' (setpoint, trajectory, square)"
-        ))
-    })?;
+    let sc = self::scenario(scenario, "scenario")?;
     let kinds = match controller {
         Some(c) => vec![self::controller(c)?],
         None => hsmc_core::controllers::ControllerKind::ALL.to_vec(),
@@ -94,21 +76,10 @@ pub(crate) fn faults_shard(
         )
     })?
     .map_err(err)?;
-    shard_text(&Shard {
-        study: "faults".into(),
-        batch: serde_json::to_value(&ctx).map_err(err)?,
-        shard: part.0,
-        of: part.1,
-        cells: suite.len() * kinds.len(),
-        rows: cells
-            .iter()
-            .map(|(index, c)| ShardRow {
-                index: *index,
-                record: suite_batch::record(c),
-                note: None,
-            })
-            .collect(),
-    })
+    Ok(prepared::json_text(
+        &ctx.shard(part, suite.len() * kinds.len(), &cells)
+            .map_err(err)?,
+    ))
 }
 
 fn airframe(name: Option<&str>) -> PyResult<Option<AirframeName>> {
@@ -141,25 +112,10 @@ pub(crate) fn leaderboard_shard(
 ) -> PyResult<String> {
     let scenarios: Vec<Scenario> = scenarios
         .iter()
-        .map(|s| self::scenario(s))
+        .map(|s| self::scenario(s, "scenarios"))
         .collect::<PyResult<_>>()?;
-    let plant = plant
-        .map(|p| match p {
-            "paper" => Ok(PlantModel::Paper),
-            "rigid-body" => Ok(PlantModel::RigidBody),
-            other => Err(err(format!("plant: unknown '{other}' (paper, rigid-body)"))),
-        })
-        .transpose()?;
-    let sensors = sensors
-        .map(|s| match s {
-            "paper" => Ok(SensorSuite::Paper),
-            "mocap" => Ok(SensorSuite::Mocap),
-            "gps" => Ok(SensorSuite::Gps),
-            other => Err(err(format!(
-                "sensors: unknown '{other}' (paper, mocap, gps)"
-            ))),
-        })
-        .transpose()?;
+    let plant = plant.map(crate::plant_model).transpose()?;
+    let sensors = sensors.map(crate::sensor_suite).transpose()?;
     let p = prepare(&Options {
         runs,
         seed,
@@ -175,21 +131,7 @@ pub(crate) fn leaderboard_shard(
     let req = p.request();
     let cells =
         in_pool(py, jobs, || run_cells(&req, &|j| in_shard(j, part), &|| {}))?.map_err(err)?;
-    shard_text(&Shard {
-        study: "leaderboard".into(),
-        batch: serde_json::to_value(&p.context).map_err(err)?,
-        shard: part.0,
-        of: part.1,
-        cells: p.cell_count(),
-        rows: cells
-            .into_iter()
-            .map(|(index, c)| ShardRow {
-                index,
-                record: c.csv_record(),
-                note: c.not_applicable,
-            })
-            .collect(),
-    })
+    Ok(prepared::json_text(&p.shard(part, cells).map_err(err)?))
 }
 
 /// The shards (shard-file texts) of one batch merged: a dict with the
@@ -303,7 +245,7 @@ pub(crate) fn evaluate<'py>(
     let kind = self::controller(controller)?;
     let scenarios: Vec<Scenario> = scenarios
         .iter()
-        .map(|s| self::scenario(s))
+        .map(|s| self::scenario(s, "scenarios"))
         .collect::<PyResult<_>>()?;
     let objective = self::objective(objective)?;
     let base = setup(&src, None, None)?.cfg;
@@ -352,7 +294,7 @@ pub(crate) fn tune<'py>(
     let kind = self::controller(controller)?;
     let scenarios: Vec<Scenario> = scenarios
         .iter()
-        .map(|s| self::scenario(s))
+        .map(|s| self::scenario(s, "scenarios"))
         .collect::<PyResult<_>>()?;
     let base = setup(&src, None, None)?.cfg;
     let (Some(&first), Some(&last)) = (seeds.first(), seeds.last()) else {

@@ -60,6 +60,23 @@ def names(value, name):
     return out
 
 
+def is_path(value):
+    """Whether a configuration names a file: an ``os.PathLike``, or a
+    ``str`` with no newline and no ``=`` (TOML text has one or the other)."""
+    return isinstance(value, os.PathLike) or (
+        isinstance(value, str) and "\n" not in value and "=" not in value)
+
+
+def read_text(value, name):
+    """The text of the file ``value`` names (ValueError naming ``name``)."""
+    path = os.fspath(value)
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except OSError as e:
+        raise ValueError(f"{name}: cannot read {path}: {e.strerror}") from None
+
+
 def source(preset, config, faults=None, duration=None, airframe=None, plant=None,
            sensors=None, estimator=None):
     """The configuration as the native module takes it:
@@ -67,11 +84,10 @@ def source(preset, config, faults=None, duration=None, airframe=None, plant=None
     text(preset, "preset")
     if config is None:
         kind, body = "none", ""
-    elif isinstance(config, os.PathLike):
+    elif is_path(config):
         kind, body = "path", os.fspath(config)
     elif isinstance(config, str):
-        # TOML text has a newline or a `key = value`; a file name has neither.
-        kind, body = ("toml", config) if ("\n" in config or "=" in config) else ("path", config)
+        kind, body = "toml", config
     elif isinstance(config, dict):
         try:
             body = json.dumps(config, default=_plain, allow_nan=False)

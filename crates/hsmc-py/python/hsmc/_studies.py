@@ -81,13 +81,8 @@ def _tuned(tuned):
         return None
     if isinstance(tuned, tuple) and len(tuned) == 2:
         return (_args.text(tuned[0], "tuned"), _args.text(tuned[1], "tuned"))
-    if isinstance(tuned, os.PathLike) or (isinstance(tuned, str) and "\n" not in tuned and "=" not in tuned):
-        path = os.fspath(tuned)
-        try:
-            with open(path, encoding="utf-8") as f:
-                return (f.read(), path)
-        except OSError as e:
-            raise ValueError(f"tuned: cannot read {path}: {e.strerror}") from None
+    if _args.is_path(tuned):
+        return (_args.read_text(tuned, "tuned"), os.fspath(tuned))
     return (_args.text(tuned, "tuned"), "tuned gains (TOML text)")
 
 
@@ -197,7 +192,7 @@ def _vehicle(config, airframe, plant):
         v += f" --airframe {airframe}"
     if plant is not None:
         v += f" --plant {plant}"
-    if isinstance(config, (str, os.PathLike)) and not (isinstance(config, str) and ("\n" in config or "=" in config)):
+    if _args.is_path(config):
         v += f" --config {os.fspath(config)}"
     elif config is not None:
         v += " --config (a TOML text or dict)"

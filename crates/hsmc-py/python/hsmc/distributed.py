@@ -18,8 +18,6 @@ the workers need not share this machine's file system. docs/distributed.md
 says how to run on Slurm and Kubernetes and how to size the tasks.
 """
 
-import os
-
 import numpy as np
 
 from . import _args, _run, _studies
@@ -33,16 +31,7 @@ TASKS = 32
 
 def _text_of(config):
     """A configuration path as its TOML text; anything else as it is."""
-    if isinstance(config, os.PathLike) or (
-        isinstance(config, str) and "\n" not in config and "=" not in config
-    ):
-        path = os.fspath(config)
-        try:
-            with open(path, encoding="utf-8") as f:
-                return f.read()
-        except OSError as e:
-            raise ValueError(f"config: cannot read {path}: {e.strerror}") from None
-    return config
+    return _args.read_text(config, "config") if _args.is_path(config) else config
 
 
 def _gather(client, fn, calls):
@@ -72,7 +61,7 @@ def montecarlo(client, scenario, controller, runs=100, seed=1, preset="default",
         raise ValueError("progress: not available on a cluster (Dask's dashboard shows the tasks)")
     kwargs.pop("progress", None)
     kwargs.pop("start", None)
-    config = None if config is None else _text_of(config)
+    config = _text_of(config)
     calls = []
     for start in range(0, runs, task_runs):
         n = min(task_runs, runs - start)
@@ -86,7 +75,7 @@ def montecarlo(client, scenario, controller, runs=100, seed=1, preset="default",
 def faults(client, scenario, controller=None, runs=20, seed=1, preset="default", config=None, *,
            tasks=TASKS, **kwargs):
     """``hsmc.faults`` in ``tasks`` shards."""
-    config = None if config is None else _text_of(config)
+    config = _text_of(config)
     k = _tasks(tasks)
     calls = [((scenario, controller, runs, seed, preset, config),
               dict(shard=(i, k), **kwargs)) for i in range(1, k + 1)]
@@ -108,7 +97,7 @@ def evaluate_batch(client, controller, scenarios, seeds, objective, preset, conf
     """A callable that evaluates a list of candidates' gains on
     ``client``, one task per candidate (what ``tune`` hands each
     generation to)."""
-    config = None if config is None else _text_of(config)
+    config = _text_of(config)
 
     def batch(gains_list):
         calls = [((controller, list(g), scenarios, list(seeds), objective, preset, config), kwargs)
