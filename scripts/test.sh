@@ -4,10 +4,34 @@
 # controller through every front end. Needs cargo, a C compiler and python3
 # (with venv) and Debian's chromium with chromium-driver; fetches crates and
 # Python packages (numpy, scipy, pandas, matplotlib, selenium, dask, maturin)
-# from the package registries on first use. Everything builds in the `ci`
-# profile (Cargo.toml: release without LTO), which the example build shares.
+# from the package registries on first use; run as root, it installs
+# chromium and chromium-driver with apt-get when they are missing.
+# Everything builds in the `ci` profile (Cargo.toml: release without LTO),
+# which the example build shares.
+#
+# The tests that read data from outside the project (the published curves,
+# the PX4 log: ../shared, or the folder HSMC_SHARED_DIR names) are skipped
+# where it is not, and named at the end; HSMC_REQUIRE_SHARED=1 (CI) makes
+# them fail instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mkdir -p target
+export HSMC_SKIPPED_FILE="$PWD/target/skipped-shared.txt"
+rm -f "$HSMC_SKIPPED_FILE"
+skipped_summary() {
+    [ -s "$HSMC_SKIPPED_FILE" ] || return 0
+    n=$(wc -l < "$HSMC_SKIPPED_FILE")
+    echo "$n tests skipped: the data from outside the project is not here ($(cut -f2 "$HSMC_SKIPPED_FILE" | sort -u | paste -sd, -) under ${HSMC_SHARED_DIR:-../shared}); docs/reproduce.md says how to get it:"
+    cut -f1 "$HSMC_SKIPPED_FILE" | sed 's/^/  skipped: /'
+}
+trap skipped_summary EXIT
+if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+        export DEBIAN_FRONTEND=noninteractive
+        apt-get install -y -q chromium chromium-driver >/dev/null \
+            || { apt-get update -q >/dev/null && apt-get install -y -q chromium chromium-driver >/dev/null; }
+    fi
+fi
 cargo test --workspace --profile ci
 # The core in SIMD lanes (4 and 8): each lane bit-identical to the scalar run.
 cargo test --profile ci -p hsmc-core --features simd --test lanes
@@ -30,7 +54,7 @@ target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 # the interactive report in headless Chromium (Debian's chromium and
 # chromium-driver: .ci/run installs them).
 command -v chromium >/dev/null && command -v chromedriver >/dev/null \
-    || { echo "the report's browser test needs Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)" >&2; exit 1; }
+    || { echo "the report's browser test needs Debian's chromium and chromium-driver (as root: apt-get install chromium chromium-driver)" >&2; exit 1; }
 HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
 # A sixth controller behind a feature flies through every command (last:
 # it rebuilds target/ci/hsmc with the feature).

@@ -1,5 +1,6 @@
 """Tests of scripts/fig_to_csv.py on figures the tests write themselves."""
 
+import os
 import pathlib
 import sys
 import tempfile
@@ -12,7 +13,23 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
 import fig_to_csv  # noqa: E402
 
-SHARED_CURVES = ROOT.parent / "shared" / "reference" / "scenario1"
+SHARED = pathlib.Path(os.environ.get("HSMC_SHARED_DIR", ROOT.parent / "shared"))
+SHARED_CURVES = SHARED / "reference" / "scenario1"
+
+
+def shared_or_skip(test, path):
+    """The shared file `path`, or skip `test` where it is not (a user's
+    clone) and record it in HSMC_SKIPPED_FILE; with HSMC_REQUIRE_SHARED
+    set (CI) a missing file fails instead."""
+    if path.is_file():
+        return path
+    if os.environ.get("HSMC_REQUIRE_SHARED"):
+        test.fail(f"missing shared file {path} (HSMC_REQUIRE_SHARED is set)")
+    skipped = os.environ.get("HSMC_SKIPPED_FILE")
+    if skipped:
+        with open(skipped, "a") as f:
+            f.write(f"{test.id()}\treference/scenario1\n")
+    test.skipTest(f"missing shared file {path} (the published curves)")
 
 
 def node(kind, children=(), **props):
@@ -79,8 +96,7 @@ class FigToCsv(unittest.TestCase):
             fig_to_csv.csv_name("x.fig")
 
     def test_a_published_curve_survives_the_round_trip_byte_for_byte(self):
-        src = SHARED_CURVES / "setpoint_xuav.csv"
-        self.assertTrue(src.is_file(), f"missing shared file {src} (the published curves)")
+        src = shared_or_skip(self, SHARED_CURVES / "setpoint_xuav.csv")
         text = src.read_bytes().decode()
         rows = [r.split(",") for r in text.rstrip("\r\n").split("\r\n")]
         head, body = rows[0], np.array(rows[1:], dtype=float)

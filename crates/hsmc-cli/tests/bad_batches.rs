@@ -219,7 +219,9 @@ fn reproduce_checks_the_published_curves() {
         text(&o.stderr)
     );
     // 33, 34. A curve with a broken time column, and a short one.
-    let x = published("setpoint_xuav.csv");
+    let Some(x) = published("setpoint_xuav.csv", "reproduce_checks_the_published_curves") else {
+        return;
+    };
     let mut broken: Vec<String> = x.lines().map(str::to_string).collect();
     broken[10] = broken[10].replacen("0.0900", "0.0950", 1);
     let short: String = x.lines().take(900).map(|l| format!("{l}\n")).collect();

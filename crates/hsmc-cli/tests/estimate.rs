@@ -23,8 +23,11 @@ fn rms(stdout: &str) -> [f64; 3] {
 /// does not, tilts the pitch by that bias over g.
 #[test]
 fn sample_log_agrees_with_px4() {
-    let log =
-        hsmc_sim::shared::shared_path(hsmc_sim::shared::PX4_LOG).unwrap_or_else(|e| panic!("{e}"));
+    let Some(log) =
+        hsmc_sim::shared::shared_or_skip(hsmc_sim::shared::PX4_LOG, "sample_log_agrees_with_px4")
+    else {
+        return;
+    };
     let log = log.to_str().unwrap();
     let d = dir("estimate");
     let out = run_in(&d, &["estimate", "--ulog", log, "--out", "att.csv"]);
@@ -59,7 +62,7 @@ fn sample_log_agrees_with_px4() {
 fn bad_input_is_refused_with_the_flag_named() {
     let d = dir("estimate-bad");
     let out = run_in(&d, &["estimate", "--ulog", "missing.ulg"]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = text(&out.stderr);
     assert!(
         err.contains("--ulog") && err.contains("missing.ulg"),
@@ -68,7 +71,7 @@ fn bad_input_is_refused_with_the_flag_named() {
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     std::fs::write(d.join("not.ulg"), b"not a log at all").unwrap();
     let out = run_in(&d, &["estimate", "--ulog", "not.ulg"]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     assert!(
         text(&out.stderr).contains("--ulog"),
         "{}",
@@ -77,4 +80,60 @@ fn bad_input_is_refused_with_the_flag_named() {
     let out = run_in(&d, &["estimate", "--ulog", "not.ulg", "--mag-noise", "0"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(text(&out.stderr).contains("--mag-noise"));
+}
+
+/// An output onto the log (by name or through a link) is refused before
+/// anything is read, and the log stays; a folder is no log.
+#[test]
+fn the_log_is_never_an_output() {
+    let d = dir("estimate-onto-input");
+    std::fs::write(d.join("f.ulg"), b"ULog\x01\x12\x35 not really").unwrap();
+    #[cfg(unix)]
+    std::os::unix::fs::symlink("f.ulg", d.join("l.csv")).unwrap();
+    for out in ["f.ulg", "l.csv"] {
+        let o = run_in(&d, &["estimate", "--ulog", "f.ulg", "--out", out]);
+        assert_eq!(o.status.code(), Some(2), "{out}");
+        assert!(text(&o.stderr).contains("is the input --ulog"), "{}", text(&o.stderr));
+    }
+    assert_eq!(std::fs::read(d.join("f.ulg")).unwrap(), b"ULog\x01\x12\x35 not really");
+    let o = run_in(&d, &["estimate", "--ulog", "."]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("a folder"), "{}", text(&o.stderr));
+}
+
+/// A log without PX4 attitudes, or with most of them unusable, is refused
+/// (exit 2), never an RMS over nothing; an attitude out of order is left
+/// out and counted, not a reason to drop the rest.
+#[test]
+fn a_log_with_nothing_to_compare_is_refused() {
+    let Some(log) = hsmc_sim::shared::shared_or_skip(
+        hsmc_sim::shared::PX4_LOG,
+        "a_log_with_nothing_to_compare_is_refused",
+    ) else {
+        return;
+    };
+    let bytes = std::fs::read(&log).unwrap();
+    let d = dir("estimate-nothing");
+    // The topic's name in its format and subscription, renamed.
+    let renamed = replace_all(&bytes, b"vehicle_attitude", b"vehicle_attitudX");
+    std::fs::write(d.join("no_att.ulg"), renamed).unwrap();
+    let o = run_in(&d, &["estimate", "--ulog", "no_att.ulg"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+    let e = text(&o.stderr);
+    assert!(e.contains("no vehicle_attitude") && e.trim().lines().count() == 1, "{e}");
+    assert!(!text(&o.stdout).contains("RMS"));
+}
+
+fn replace_all(b: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
+    let mut out = b.to_vec();
+    let mut i = 0;
+    while i + from.len() <= out.len() {
+        if &out[i..i + from.len()] == from {
+            out[i..i + from.len()].copy_from_slice(to);
+            i += from.len();
+        } else {
+            i += 1;
+        }
+    }
+    out
 }

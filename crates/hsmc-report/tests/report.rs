@@ -10,7 +10,7 @@ use hsmc_report::signals::{by_key, SIGNALS};
 use hsmc_sim::runner::{run, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("hsmc-report-{}-{name}", std::process::id()));
@@ -142,12 +142,13 @@ fn reproduce_fails_a_run_that_stopped_early() {
 }
 
 /// The published scenario-1 curves, in the shared folder beside the checkout.
-fn published_dir() -> PathBuf {
-    hsmc_sim::shared::published_curves_dir()
+/// `None` where it is not (the test is then skipped and named).
+fn published_dir(test: &str) -> Option<PathBuf> {
+    hsmc_sim::shared::published_curves_or_skip(test)
 }
 
-fn rms_vs_published(rows: &[hsmc_sim::LogRow], key: &str, label: &str) -> f64 {
-    let p = PublishedCurves::load(&published_dir(), "setpoint", key)
+fn rms_vs_published(dir: &Path, rows: &[hsmc_sim::LogRow], key: &str, label: &str) -> f64 {
+    let p = PublishedCurves::load(dir, "setpoint", key)
         .unwrap()
         .unwrap();
     let col = &p.methods[label];
@@ -159,11 +160,11 @@ fn rms_vs_published(rows: &[hsmc_sim::LogRow], key: &str, label: &str) -> f64 {
     (sq / n as f64).sqrt()
 }
 
-fn replayed(kind: ControllerKind, patch: impl Fn(&mut Config)) -> RunResult {
+fn replayed(dir: &Path, kind: ControllerKind, patch: impl Fn(&mut Config)) -> RunResult {
     use hsmc_report::noise_recovery::recover;
     let cfg = Config::paper();
     let src = ReferenceSource::Scenario(Scenario::Setpoint);
-    let noise = recover(&published_dir(), &src, &cfg).unwrap().unwrap();
+    let noise = recover(dir, &src, &cfg).unwrap().unwrap();
     let mut c = cfg.resolve(kind, "setpoint").unwrap();
     patch(&mut c);
     use hsmc_sim::runner::{run_spec, spec_for, Log};
@@ -177,11 +178,11 @@ fn replayed(kind: ControllerKind, patch: impl Fn(&mut Config)) -> RunResult {
 
 /// RMS deviation of a replayed run from its published curve; a run that
 /// stopped early counts as infinitely far.
-fn replay_deviation(r: &RunResult, key: &str) -> f64 {
+fn replay_deviation(dir: &Path, r: &RunResult, key: &str) -> f64 {
     if r.divergence.is_some() {
         return f64::INFINITY;
     }
-    rms_vs_published(&r.rows, key, r.controller.label())
+    rms_vs_published(dir, &r.rows, key, r.controller.label())
 }
 
 /// With the published runs' own noise (recovered from the three HSMC
@@ -196,11 +197,15 @@ fn replay_deviation(r: &RunResult, key: &str) -> f64 {
 #[test]
 fn recovered_published_noise_reproduces_the_published_runs() {
     use hsmc_report::noise_recovery::recover;
+    let Some(dir) = published_dir("recovered_published_noise_reproduces_the_published_runs") else {
+        return;
+    };
+    let dir = dir.as_path();
     let cfg = Config::paper();
     let src = ReferenceSource::Scenario(Scenario::Setpoint);
-    let noise = recover(&published_dir(), &src, &cfg).unwrap().unwrap();
+    let noise = recover(dir, &src, &cfg).unwrap().unwrap();
     // One per published step but the last, which has no later estimate.
-    let published = PublishedCurves::load(&published_dir(), "setpoint", "xuav")
+    let published = PublishedCurves::load(dir, "setpoint", "xuav")
         .unwrap()
         .unwrap();
     assert_eq!(noise.samples.len(), published.t.len() - 1);
@@ -211,15 +216,15 @@ fn recovered_published_noise_reproduces_the_published_runs() {
         (ControllerKind::Ihsmc, 5e-3),
         (ControllerKind::Chsmc, 3e-3),
     ] {
-        let r = replayed(kind, |_| {});
+        let r = replayed(dir, kind, |_| {});
         for key in ["xuav", "yuav", "zuav"] {
-            let d = replay_deviation(&r, key);
+            let d = replay_deviation(dir, &r, key);
             assert!(d < bound, "{} {key}: {d}", kind.name());
         }
     }
-    let r = replayed(ControllerKind::Sosmc, |_| {});
-    assert!(replay_deviation(&r, "zuav") < 1e-3);
-    assert!(replay_deviation(&r, "psiuav") < 5e-4);
+    let r = replayed(dir, ControllerKind::Sosmc, |_| {});
+    assert!(replay_deviation(dir, &r, "zuav") < 1e-3);
+    assert!(replay_deviation(dir, &r, "psiuav") < 5e-4);
 }
 
 /// The replay tells settings apart that the seed-to-seed spread hides:
@@ -229,17 +234,21 @@ fn recovered_published_noise_reproduces_the_published_runs() {
 /// the run well past the bounds above.
 #[test]
 fn replay_rejects_the_alternatives_to_the_preset() {
+    let Some(dir) = published_dir("replay_rejects_the_alternatives_to_the_preset") else {
+        return;
+    };
+    let dir = dir.as_path();
     use hsmc_sim::config::FilterInput;
-    let pid = replayed(ControllerKind::Pid, |c| c.ekf.p0 = [0.0; 12]);
-    assert!(replay_deviation(&pid, "xuav") > 3e-3);
-    let pid = replayed(ControllerKind::Pid, |c| {
+    let pid = replayed(dir, ControllerKind::Pid, |c| c.ekf.p0 = [0.0; 12]);
+    assert!(replay_deviation(dir, &pid, "xuav") > 3e-3);
+    let pid = replayed(dir, ControllerKind::Pid, |c| {
         c.simulation.filter_input = FilterInput::Previous
     });
-    assert!(replay_deviation(&pid, "xuav") > 3e-3);
-    let so = replayed(ControllerKind::Sosmc, |c| {
+    assert!(replay_deviation(dir, &pid, "xuav") > 3e-3);
+    let so = replayed(dir, ControllerKind::Sosmc, |c| {
         std::mem::swap(&mut c.controllers.sosmc.eta, &mut c.controllers.sosmc.eps)
     });
-    assert!(replay_deviation(&so, "zuav") > 1e-2);
+    assert!(replay_deviation(dir, &so, "zuav") > 1e-2);
 }
 
 /// Per controller and axis, the replayed run's RMS deviation from the
@@ -250,6 +259,11 @@ fn replay_rejects_the_alternatives_to_the_preset() {
 /// to all axes and loose by up to 25x).
 #[test]
 fn replay_deviation_per_controller_and_axis_within_3x_of_measured() {
+    let Some(dir) = published_dir("replay_deviation_per_controller_and_axis_within_3x_of_measured")
+    else {
+        return;
+    };
+    let dir = dir.as_path();
     let measured: [(ControllerKind, [(&str, f64); 4]); 5] = [
         (
             ControllerKind::Pid,
@@ -298,9 +312,9 @@ fn replay_deviation_per_controller_and_axis_within_3x_of_measured() {
         ),
     ];
     for (kind, axes) in measured {
-        let r = replayed(kind, |_| {});
+        let r = replayed(dir, kind, |_| {});
         for (key, m) in axes {
-            let d = replay_deviation(&r, key);
+            let d = replay_deviation(dir, &r, key);
             assert!(d <= 3.0 * m, "{} {key}: {d:.3e} > 3 x {m:.3e}", kind.name());
         }
     }

@@ -1,8 +1,10 @@
 //! Data from outside the project (the published curves, a real PX4 log) is
 //! never committed: it lives in the `shared` folder beside the checkout
 //! (`../shared` from the workspace root), where every developer's checkout
-//! and CI have it. Tests and examples find it here; a missing file is an
-//! error that names the path, never a silent skip.
+//! and CI have it. A user's clone has none: the tests that need it are
+//! skipped there ([`shared_or_skip`]), each recorded in the file named by
+//! [`SKIPPED_FILE_VAR`] so that the test script names them at the end, and
+//! with [`REQUIRE_VAR`] set (CI) a missing file fails the test instead.
 
 use std::path::{Path, PathBuf};
 
@@ -38,6 +40,40 @@ pub fn shared_dir() -> PathBuf {
     root.parent().unwrap_or(root).join("shared")
 }
 
+/// Set (to anything) where the shared folder must be present (CI): a
+/// test that needs a missing file then fails instead of being skipped.
+pub const REQUIRE_VAR: &str = "HSMC_REQUIRE_SHARED";
+
+/// The file a skipped test appends its line to (the test script reads it).
+pub const SKIPPED_FILE_VAR: &str = "HSMC_SKIPPED_FILE";
+
+/// `rel` inside the shared folder for the test `test`: `Some` if it is
+/// there; if not, a panic naming the path where [`REQUIRE_VAR`] is set,
+/// else `None` after recording the skip (stderr, and a line
+/// `test<TAB>rel` in the file [`SKIPPED_FILE_VAR`] names).
+pub fn shared_or_skip(rel: &str, test: &str) -> Option<PathBuf> {
+    match shared_path(rel) {
+        Ok(p) => Some(p),
+        Err(e) if std::env::var_os(REQUIRE_VAR).is_some() => panic!("{e} ({REQUIRE_VAR} is set)"),
+        Err(e) => {
+            eprintln!("skipped {test}: {e}");
+            if let Some(f) = std::env::var_os(SKIPPED_FILE_VAR) {
+                use std::io::Write;
+                if let Ok(mut f) = std::fs::OpenOptions::new().append(true).create(true).open(f) {
+                    let _ = writeln!(f, "{test}\t{rel}");
+                }
+            }
+            None
+        }
+    }
+}
+
+/// The published curves' folder for `test`, or `None` (skipped: see
+/// [`shared_or_skip`]).
+pub fn published_curves_or_skip(test: &str) -> Option<PathBuf> {
+    shared_or_skip(PUBLISHED_CURVES, test)
+}
+
 /// `rel` inside the shared folder, if it exists there.
 pub fn shared_path(rel: &str) -> Result<PathBuf, MissingShared> {
     let path = shared_dir().join(rel);
@@ -49,7 +85,8 @@ pub fn shared_path(rel: &str) -> Result<PathBuf, MissingShared> {
 }
 
 /// The published scenario-1 curves' folder; panics naming the path when it
-/// is missing (for tests and examples, which need it).
+/// is missing (for examples, which need it; tests use
+/// [`published_curves_or_skip`]).
 pub fn published_curves_dir() -> PathBuf {
     shared_path(PUBLISHED_CURVES).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -81,10 +118,13 @@ mod tests {
             .starts_with(&format!("missing {}:", e.path.display())));
     }
 
-    /// CI and every checkout have the shared folder: its files must be there.
+    /// Where the shared folder is (CI, a developer's checkout), its files
+    /// are the ones the tests read.
     #[test]
     fn the_published_curves_and_the_px4_log_are_in_the_shared_folder() {
-        let curves = published_curves_dir();
+        let Some(curves) = published_curves_or_skip("the_published_curves_and_the_px4_log_are_in_the_shared_folder") else {
+            return;
+        };
         assert!(curves.join("setpoint_xuav.csv").is_file());
         assert!(shared_path(PX4_LOG).unwrap().is_file());
     }
@@ -112,12 +152,9 @@ mod tests {
     /// from outside is read from there, never copied into the project.
     #[test]
     fn no_file_in_the_repository_is_a_copy_of_a_shared_one() {
-        let shared = shared_dir();
-        assert!(
-            shared.is_dir(),
-            "missing {}: the shared folder",
-            shared.display()
-        );
+        let Some(shared) = shared_or_skip(".", "no_file_in_the_repository_is_a_copy_of_a_shared_one") else {
+            return;
+        };
         let mut theirs = Vec::new();
         files_under(&shared, &mut theirs);
         let sums: std::collections::HashMap<(u64, u64), &PathBuf> = theirs

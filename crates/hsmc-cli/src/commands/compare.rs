@@ -26,7 +26,7 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         _ => ControllerKind::ALL.to_vec(),
     };
     if let Some(d) = &a.out_dir {
-        create_out_dir(d)?;
+        own_out_dir(&mut set, d)?;
         for &kind in &kinds {
             let (csv, json) = files(d, kind);
             declare(&mut set, &[("--out-dir", &csv), ("--out-dir", &json)])?;

@@ -42,7 +42,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     };
     let files = a.out_dir.as_ref().map(|d| output_files(d, &ctx));
     if let Some(d) = &a.out_dir {
-        create_out_dir(d)?;
+        own_out_dir(&mut set, d)?;
         match &shard_file {
             Some(f) => declare(&mut set, &[("--out-dir", f)])?,
             None => {

@@ -56,7 +56,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let per_cell = (a.runs * prepared.cell_count()) as u64;
     if let (Some(part), Some(dir)) = (a.shard, &a.out_dir) {
         let path = dir.join(shard::file_name(STEM, part));
-        create_out_dir(dir)?;
+        own_out_dir(&mut set, dir)?;
         declare(&mut set, &[("--out-dir", &path)])?;
         let (bar, pool) = progress_and_pool(per_cell.div_ceil(part.1 as u64), a.jobs)?;
         let cells = pool
@@ -77,7 +77,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         return Ok(0);
     }
     if let Some(d) = &a.out_dir {
-        create_out_dir(d)?;
+        own_out_dir(&mut set, d)?;
         for p in output_files(d) {
             declare(&mut set, &[("--out-dir", &p)])?;
         }

@@ -59,9 +59,14 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
             csvs[0].display()
         )));
     }
-    create_out_dir(&a.out_dir)?;
+    // Every input, and every folder named, is refused as an output.
+    let mut set = OutputSet::new();
+    for p in a.shards.iter().chain(&csvs).chain(&jsons) {
+        set.input("(a shard)", p);
+    }
+    own_out_dir(&mut set, &a.out_dir)?;
     if !csvs.is_empty() {
-        return merge_montecarlo(&csvs, &a.out_dir);
+        return merge_montecarlo(set, &csvs, &a.out_dir);
     }
     let mut shards = Vec::new();
     for f in &jsons {
@@ -72,7 +77,6 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
         shards.push(s);
     }
     let (study, batch, rows) = shard::merge(&shards).map_err(usage)?;
-    let mut set = OutputSet::new();
     match study.as_str() {
         super::leaderboard::STEM => {
             let ctx: hsmc_studies::leaderboard::prepared::Context =
@@ -101,7 +105,7 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
 }
 
 /// The runs of every CSV, checked to be one whole batch, in index order.
-fn merge_montecarlo(files: &[PathBuf], dir: &Path) -> Result<u8> {
+fn merge_montecarlo(mut set: OutputSet, files: &[PathBuf], dir: &Path) -> Result<u8> {
     let mut rows: Vec<RunSummary> = super::montecarlo::read_one_batch(files)?;
     rows.sort_by_key(|r| r.index);
     if let Some(w) = rows.windows(2).find(|w| w[0].index == w[1].index) {
@@ -123,7 +127,6 @@ fn merge_montecarlo(files: &[PathBuf], dir: &Path) -> Result<u8> {
         )));
     }
     let path = dir.join(MONTECARLO_FILE);
-    let mut set = OutputSet::new();
     declare(&mut set, &[("--out-dir", &path)])?;
     set.write(&path, |w| {
         montecarlo::write_csv(w, &rows).map_err(std::io::Error::other)

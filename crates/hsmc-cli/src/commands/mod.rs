@@ -44,9 +44,10 @@ use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use std::path::{Path, PathBuf};
 
-/// Creates `--out-dir` (and its parents) if missing.
-pub(crate) fn create_out_dir(d: &Path) -> Result<()> {
-    std::fs::create_dir_all(d).with_context(|| format!("cannot create --out-dir {}", d.display()))
+/// Declares `--out-dir` in `set`: created at the first file written into
+/// it (never by a refused command), and no other command's meanwhile.
+pub(crate) fn own_out_dir(set: &mut OutputSet, d: &Path) -> Result<()> {
+    set.out_dir("--out-dir", d).map_err(set_error)
 }
 
 /// The published-curve folder: the flag, or the first default that exists.

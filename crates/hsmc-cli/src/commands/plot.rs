@@ -18,8 +18,11 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
     .reference
     .expect("a scenario was named");
     let name = reference.name();
-    create_out_dir(&a.out_dir)?;
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
+    if let Some(d) = &a.reference_dir {
+        set.input("--reference-dir", d);
+    }
+    own_out_dir(&mut set, &a.out_dir)?;
     for f in scenario_figure_files("", name, a.format) {
         declare(&mut set, &[("--out-dir", &a.out_dir.join(f))])?;
     }

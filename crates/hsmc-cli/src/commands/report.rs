@@ -16,8 +16,17 @@ pub(crate) fn cmd_report(a: &ReportArgs) -> Result<u8> {
             )));
         }
     }
-    create_out_dir(&a.out_dir)?;
     let mut set = OutputSet::new();
+    for d in &a.from {
+        set.input("--from", d);
+    }
+    for d in &a.include {
+        set.input("--include", d);
+    }
+    if let Some(d) = &dir {
+        set.input("--reference-dir", d);
+    }
+    own_out_dir(&mut set, &a.out_dir)?;
     if !a.from.is_empty() {
         let path = a.out_dir.join("report.html");
         declare(&mut set, &[("--out-dir", &path)])?;

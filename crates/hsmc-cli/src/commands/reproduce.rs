@@ -10,9 +10,12 @@ pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
     let cfg = load_config(Preset::Paper, a.config.as_deref())?;
     let dir = reference_dir(a.reference_dir.as_deref())?;
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
+    if let Some(d) = &dir {
+        set.input("--reference-dir", d);
+    }
     let name = a.scenario.name();
     if let Some(d) = &a.out_dir {
-        create_out_dir(d)?;
+        own_out_dir(&mut set, d)?;
         let mut files: Vec<String> = ControllerKind::paper()
             .map(|k| format!("{name}_{}.csv", k.name()))
             .collect();

@@ -177,7 +177,9 @@ pub fn mc_file(d: &Path, name: &str, controller: &str, runs: &str) -> String {
     std::fs::read_to_string(d.join(name)).unwrap()
 }
 
-pub fn published(name: &str) -> String {
-    let p = hsmc_sim::shared::published_curves_dir().join(name);
-    std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+/// A published curve for the test `test`, or `None` where the shared
+/// folder is not (the test is then skipped and named).
+pub fn published(name: &str, test: &str) -> Option<String> {
+    let p = hsmc_sim::shared::published_curves_or_skip(test)?.join(name);
+    Some(std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())))
 }

@@ -85,10 +85,17 @@ impl OutLock {
             // The holder before us may have removed the file after we
             // opened it: lock the file the path names now.
             if same_file(&file, &path) {
-                file.set_len(0).map_err(io)?;
-                file.rewind().map_err(io)?;
-                write!(file, "{}", std::process::id()).map_err(io)?;
-                file.flush().map_err(io)?;
+                let pid = (|| {
+                    file.set_len(0)?;
+                    file.rewind()?;
+                    write!(file, "{}", std::process::id())?;
+                    file.flush()
+                })();
+                if let Err(e) = pid {
+                    // A full disk: the lock file goes with the refusal.
+                    let _ = std::fs::remove_file(&path);
+                    return Err(io(e));
+                }
                 crate::output::set::track(&path);
                 return Ok(Self { file, path });
             }

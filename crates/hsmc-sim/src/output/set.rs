@@ -9,8 +9,19 @@
 //! a regular file (a device, a FIFO, `/dev/stdout`) is written directly,
 //! never renamed over.
 //!
+//! An input that is a folder (`--from`, a folder of shards) takes every
+//! file inside it with it: no output may be written there. A folder the
+//! command owns (`--out-dir`, [`OutputSet::out_dir`]) is created only when
+//! the first file is written into it, and removed again, if still empty,
+//! when the set is dropped uncommitted: a refused command creates nothing.
+//! While a command writes into it, it holds an advisory lock on the folder
+//! itself (no lock file), so a second command on the same `--out-dir` is
+//! refused at once.
+//!
 //! Temporary files still open are listed process-wide, so a signal handler
-//! can remove them ([`remove_temporaries`]).
+//! can remove them ([`remove_temporaries`]). Their names carry the process
+//! id (`.hsmc-PID-*.partial`), so the temporaries a killed process left
+//! behind are removed by the next command that writes into that folder.
 
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -106,12 +117,25 @@ struct Staged {
     flag: String,
 }
 
+/// A folder the command owns: created at the first write, locked while
+/// the command runs.
+struct OwnedFolder {
+    path: PathBuf,
+    lock: Option<std::fs::File>,
+}
+
 /// The declared outputs of one command, and what is written of them.
 #[derive(Default)]
 pub struct OutputSet {
     inputs: Vec<(String, Identity)>,
+    /// Input folders (canonical): nothing inside them is an output.
+    input_dirs: Vec<(String, PathBuf)>,
     planned: Vec<(Planned, Vec<Identity>)>,
     staged: Vec<Staged>,
+    owned: Vec<OwnedFolder>,
+    /// Folders this set created, outermost first.
+    created: Vec<PathBuf>,
+    committed: bool,
 }
 
 impl OutputSet {
@@ -120,10 +144,106 @@ impl OutputSet {
     }
 
     /// Records an input the outputs must not replace (`flag` names it in
-    /// the error).
+    /// the error); a folder stands for every file inside it.
     pub fn input(&mut self, flag: &str, path: &Path) -> &mut Self {
-        self.inputs.push((flag.to_string(), Identity::of(path)));
+        let id = Identity::of(path);
+        if path.is_dir() {
+            self.input_dirs.push((flag.to_string(), id.path.clone()));
+        }
+        self.inputs.push((flag.to_string(), id));
         self
+    }
+
+    /// Declares `dir` as a folder the command writes into (`--out-dir`):
+    /// it must be a folder or not exist yet (then the nearest existing
+    /// folder above it must take new files); it is created at the first
+    /// write, and no other command may write into it meanwhile.
+    pub fn out_dir(&mut self, flag: &str, dir: &Path) -> Result<(), SetError> {
+        let collides = |why: String| SetError::Collides {
+            flag: flag.to_string(),
+            path: dir.display().to_string(),
+            why,
+        };
+        let id = Identity::of(dir);
+        if let Some((in_flag, _)) = self.inputs.iter().find(|(_, i)| i.same(&id)) {
+            return Err(collides(format!(
+                "is the input {in_flag}: its files would be overwritten"
+            )));
+        }
+        if let Some((in_flag, d)) = self.input_dirs.iter().find(|(_, d)| id.path.starts_with(d)) {
+            return Err(collides(format!(
+                "is inside the input {in_flag} {}: its files would be overwritten",
+                d.display()
+            )));
+        }
+        let lock = match std::fs::metadata(dir) {
+            Ok(m) if m.is_dir() => Some(lock_folder(dir).map_err(|e| match e {
+                LockError::Busy => collides(
+                    "another hsmc command is writing into this folder; wait for it or choose another"
+                        .into(),
+                ),
+                LockError::Io(source) => SetError::Io {
+                    flag: flag.to_string(),
+                    path: dir.display().to_string(),
+                    source,
+                },
+            })?),
+            Ok(_) => return Err(collides("is not a folder".into())),
+            Err(_) => {
+                let above = existing_ancestor(dir);
+                if !above.is_dir() {
+                    return Err(collides(format!("{} is not a folder", above.display())));
+                }
+                probe_in(&above).map_err(|source| SetError::Io {
+                    flag: flag.to_string(),
+                    path: dir.display().to_string(),
+                    source,
+                })?;
+                None
+            }
+        };
+        self.owned.push(OwnedFolder {
+            path: dir.to_path_buf(),
+            lock,
+        });
+        Ok(())
+    }
+
+    /// The owned folder `path`'s folder is, or lies in, if any.
+    fn owner_of(&self, path: &Path) -> Option<usize> {
+        let f = folder(path);
+        self.owned.iter().position(|o| f.starts_with(&o.path))
+    }
+
+    /// Creates `path`'s folder if it is (inside) an owned folder that does
+    /// not exist yet, recording what it created, and locks it.
+    fn ensure_folder(&mut self, path: &Path) -> io::Result<()> {
+        let f = folder(path).to_path_buf();
+        if !f.exists() {
+            let mut missing = Vec::new();
+            let mut p = f.as_path();
+            while !p.as_os_str().is_empty() && !p.exists() {
+                missing.push(p.to_path_buf());
+                match p.parent() {
+                    Some(q) => p = q,
+                    None => break,
+                }
+            }
+            std::fs::create_dir_all(&f)?;
+            self.created.extend(missing.into_iter().rev());
+        }
+        if let Some(k) = self.owner_of(path) {
+            if self.owned[k].lock.is_none() {
+                let dir = self.owned[k].path.clone();
+                self.owned[k].lock = Some(lock_folder(&dir).map_err(|e| match e {
+                    LockError::Busy => io::Error::other(
+                        "another hsmc command is writing into this folder",
+                    ),
+                    LockError::Io(e) => e,
+                })?);
+            }
+        }
+        Ok(())
     }
 
     /// Declares an output and checks it now (see the module's text).
@@ -158,6 +278,16 @@ impl OutputSet {
                     "{what} is the input {in_flag}: it would be overwritten"
                 )));
             }
+            if let Some((in_flag, d)) = self
+                .input_dirs
+                .iter()
+                .find(|(_, d)| id.path.starts_with(d))
+            {
+                return Err(collides(format!(
+                    "{what} is inside the input {in_flag} {}: it could overwrite an input",
+                    d.display()
+                )));
+            }
             if let Some((p, _)) = self
                 .planned
                 .iter()
@@ -175,7 +305,8 @@ impl OutputSet {
             return Err(collides("is a directory".into()));
         }
         let direct = existing.is_some_and(|m| !m.is_file());
-        if !direct {
+        let pending = !folder(path).exists() && self.owner_of(path).is_some();
+        if !direct && !pending {
             probe(path).map_err(|source| SetError::Io {
                 flag: flag.to_string(),
                 path: path.display().to_string(),
@@ -238,6 +369,7 @@ impl OutputSet {
             let mut w = BufWriter::new(file);
             return f(&mut w).and_then(|_| w.flush()).map_err(io);
         }
+        self.ensure_folder(path).map_err(io)?;
         let temp = Temp::beside(path, "").map_err(io)?;
         {
             let file = std::fs::File::create(temp.path()).map_err(io)?;
@@ -270,6 +402,9 @@ impl OutputSet {
             .extension()
             .map(|e| format!(".{}", e.to_string_lossy()))
             .unwrap_or_default();
+        if !direct {
+            self.ensure_folder(path).map_err(io)?;
+        }
         let temp = Temp::beside(path, &ext).map_err(io)?;
         f(temp.path()).map_err(|e| {
             // Name the output, not its temporary file.
@@ -292,8 +427,10 @@ impl OutputSet {
     }
 
     /// Renames every written output over its target, in the order written.
-    pub fn commit(self) -> Result<(), SetError> {
-        for s in self.staged {
+    pub fn commit(mut self) -> Result<(), SetError> {
+        // Once a rename is done, the folders it went into stay.
+        self.committed = true;
+        for s in std::mem::take(&mut self.staged) {
             let target = s.target.clone();
             s.temp.persist(&target).map_err(|source| SetError::Io {
                 flag: s.flag.clone(),
@@ -305,13 +442,111 @@ impl OutputSet {
     }
 }
 
+impl Drop for OutputSet {
+    fn drop(&mut self) {
+        // The temporaries go first, then the folders this set created, if
+        // nothing else was put into them.
+        self.staged.clear();
+        if !self.committed {
+            for d in self.created.iter().rev() {
+                let _ = std::fs::remove_dir(d);
+            }
+        }
+        for o in &self.owned {
+            if let Some(l) = &o.lock {
+                let _ = l.unlock();
+            }
+        }
+    }
+}
+
+enum LockError {
+    Busy,
+    Io(io::Error),
+}
+
+/// An advisory lock on the folder itself (released when the handle is
+/// dropped or the process ends, however it ends).
+fn lock_folder(dir: &Path) -> Result<std::fs::File, LockError> {
+    let f = std::fs::File::open(dir).map_err(LockError::Io)?;
+    match f.try_lock() {
+        Ok(()) => Ok(f),
+        Err(std::fs::TryLockError::WouldBlock) => Err(LockError::Busy),
+        Err(std::fs::TryLockError::Error(e)) => Err(LockError::Io(e)),
+    }
+}
+
+/// The nearest folder above `p` (or `p`) that exists; `.` for a relative
+/// path none of whose parts exists.
+fn existing_ancestor(p: &Path) -> PathBuf {
+    let mut q = p;
+    loop {
+        if q.exists() {
+            return q.to_path_buf();
+        }
+        match q.parent() {
+            Some(r) if !r.as_os_str().is_empty() => q = r,
+            _ => return PathBuf::from("."),
+        }
+    }
+}
+
 /// Whether `path`'s folder takes a new file: a probe is created and removed.
 fn probe(path: &Path) -> io::Result<()> {
+    probe_in(folder(path))
+}
+
+fn probe_in(dir: &Path) -> io::Result<()> {
     tempfile::Builder::new()
-        .prefix(".hsmc-")
+        .prefix(&temp_prefix())
         .suffix(".probe")
-        .tempfile_in(folder(path))
+        .tempfile_in(dir)
         .map(drop)
+}
+
+/// `.hsmc-PID-`: the prefix of this process's temporary files.
+fn temp_prefix() -> String {
+    format!(".hsmc-{}-", std::process::id())
+}
+
+/// The process id in a temporary file's name `.hsmc-PID-*.partial*` or
+/// `.hsmc-PID-*.probe`.
+fn temp_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(".hsmc-")?;
+    if !(rest.contains(".partial") || rest.ends_with(".probe")) {
+        return None;
+    }
+    rest.split('-').next()?.parse().ok()
+}
+
+/// Removes the temporary files in `dir` of processes that no longer run
+/// (where /proc tells); once per folder and process.
+fn sweep_stale(dir: &Path) {
+    static SWEPT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let key = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+    {
+        let mut swept = SWEPT.lock().unwrap_or_else(|e| e.into_inner());
+        if swept.contains(&key) {
+            return;
+        }
+        swept.push(key);
+    }
+    let me = std::process::id();
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let Some(pid) = name.to_str().and_then(temp_owner) else {
+            continue;
+        };
+        if pid != me && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 fn folder(path: &Path) -> &Path {
@@ -358,8 +593,9 @@ struct Temp {
 impl Temp {
     fn beside(target: &Path, ext: &str) -> io::Result<Self> {
         let suffix = format!(".partial{ext}");
+        sweep_stale(folder(target));
         let file = tempfile::Builder::new()
-            .prefix(".hsmc-")
+            .prefix(&temp_prefix())
             .suffix(&suffix)
             .tempfile_in(folder(target))?;
         let path = file.into_temp_path();
