@@ -289,6 +289,10 @@ pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     if k == 0 || i == 0 || i > k {
         return Err(format!("{i}/{k}: need 1 <= I <= K"));
     }
+    let max = hsmc_studies::shard::MAX_SHARDS;
+    if k > max {
+        return Err(format!("{i}/{k}: at most {max} shards"));
+    }
     Ok((i, k))
 }
 

@@ -9,10 +9,11 @@ use hsmc_core::params::AirframeName;
 use hsmc_core::reference::Scenario;
 use hsmc_studies::error::StudyError;
 use hsmc_studies::leaderboard::prepared::{self, prepare, Options};
-use hsmc_studies::leaderboard::{rank_cells, run_cells, Cell};
+use hsmc_studies::leaderboard::run_cells;
+use hsmc_studies::merged::Merged;
 use hsmc_studies::shard::{self, in_shard, Shard};
 use hsmc_studies::suite::suite_cells;
-use hsmc_studies::suite_batch::{self, faults_context, FaultsContext};
+use hsmc_studies::suite_batch::{self, faults_context};
 use hsmc_studies::tune::{self as tuning, Evaluation, Objective, TuneRequest};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -62,6 +63,7 @@ pub(crate) fn faults_shard(
     let names: Vec<&str> = suite.iter().map(|e| e.name).collect();
     let preset = crate::preset(&src.0)?.to_string();
     let ctx = faults_context(&s.cfg, sc, &preset, &kinds, &names, (runs, seed));
+    shard::check_part(part, suite.len() * kinds.len()).map_err(|e| err(format!("part: {e}")))?;
     let reference = hsmc_sim::user_reference::ReferenceSource::Scenario(sc);
     let cfg = &s.cfg;
     let cells = in_pool(py, jobs, || {
@@ -128,6 +130,7 @@ pub(crate) fn leaderboard_shard(
         flag: "",
     })
     .map_err(err)?;
+    shard::check_part(part, p.cell_count()).map_err(|e| err(format!("part: {e}")))?;
     let req = p.request();
     let cells =
         in_pool(py, jobs, || run_cells(&req, &|j| in_shard(j, part), &|| {}))?.map_err(err)?;
@@ -147,34 +150,21 @@ pub(crate) fn merge<'py>(py: Python<'py>, texts: Vec<String>) -> PyResult<Bound<
                 .map_err(|e| err(format!("shards[{i}]: not a shard file ({e})")))
         })
         .collect::<PyResult<Vec<_>>>()?;
-    let (study, batch, rows) = shard::merge(&shards).map_err(|e| err(format!("shards: {e}")))?;
+    let merged = hsmc_studies::merged::merge(&shards).map_err(|e| err(format!("shards: {e}")))?;
     let d = PyDict::new(py);
-    d.set_item("study", &study)?;
-    match study.as_str() {
-        "leaderboard" => {
-            let ctx: prepared::Context = serde_json::from_value(batch).map_err(err)?;
-            let mut cells = rows
-                .into_iter()
-                .map(|r| Cell::from_record(&r.record, r.note))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(err)?;
-            rank_cells(&mut cells);
+    match merged {
+        Merged::Leaderboard(ctx, cells) => {
+            d.set_item("study", prepared::STUDY)?;
             d.set_item("csv", prepared::csv_text(&cells))?;
             d.set_item("json", prepared::json_text(&cells))?;
             d.set_item("text", ctx.document(&cells).map_err(err)?)?;
         }
-        "faults" => {
-            let ctx: FaultsContext = serde_json::from_value(batch).map_err(err)?;
-            let cells = rows
-                .iter()
-                .map(|r| suite_batch::from_record(&r.record))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(err)?;
+        Merged::Faults(ctx, cells) => {
+            d.set_item("study", suite_batch::STUDY)?;
             d.set_item("csv", suite_batch::csv_text(&cells))?;
             d.set_item("json", prepared::json_text(&cells))?;
             d.set_item("text", ctx.printout(&cells))?;
         }
-        other => return Err(err(format!("shards: of '{other}', not a study"))),
     }
     Ok(d)
 }

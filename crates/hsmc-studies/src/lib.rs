@@ -8,6 +8,7 @@ pub mod bench;
 pub mod error;
 pub mod floor;
 pub mod leaderboard;
+pub mod merged;
 pub mod published;
 pub mod shard;
 pub mod suite;

@@ -37,6 +37,37 @@ pub struct ShardRow {
     pub note: Option<String>,
 }
 
+/// At most this many shards of one batch (the CLI's `--shard I/K` and
+/// Python's `part` alike).
+pub const MAX_SHARDS: usize = 100_000;
+
+/// At most this many cells in one batch (more than any study has: the
+/// leaderboard on every fault of a real airframe is a few hundred).
+pub const MAX_CELLS: usize = 1_000_000;
+
+/// `(i, k)` as a shard of a batch of `cells` cells: `1 <= i <= k`,
+/// `k <= MAX_SHARDS` and no more shards than cells (a shard with no cell
+/// would be a task with nothing to do).
+pub fn check_part((i, k): (usize, usize), cells: usize) -> Result<(), StudyError> {
+    if k == 0 || i == 0 || i > k {
+        return refuse(format!("shard {i}/{k}: need 1 <= I <= K"));
+    }
+    if k > MAX_SHARDS {
+        return refuse(format!("shard {i}/{k}: at most {MAX_SHARDS} shards"));
+    }
+    if k > cells {
+        return refuse(format!(
+            "shard {i}/{k}: more shards than the batch's {cells} cells"
+        ));
+    }
+    Ok(())
+}
+
+/// The number of cells of shard `i` of `k` in a batch of `cells`.
+pub fn cells_in(cells: usize, (i, k): (usize, usize)) -> usize {
+    cells / k + usize::from(i - 1 < cells % k)
+}
+
 /// Whether cell `index` is in shard `i` (1-based) of `k`.
 pub fn in_shard(index: usize, (i, k): (usize, usize)) -> bool {
     index % k == i - 1
@@ -54,6 +85,14 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
     let Some(first) = shards.first() else {
         return refuse("no shards given".into());
     };
+    // The declared sizes are checked before anything is allocated by them.
+    if first.cells == 0 || first.cells > MAX_CELLS {
+        return refuse(format!(
+            "shard {}/{}: {} cells (a batch has 1..={MAX_CELLS})",
+            first.shard, first.of, first.cells
+        ));
+    }
+    check_part((first.shard.max(1), first.of), first.cells)?;
     let mut seen = vec![false; first.of];
     for s in shards {
         if s.study != first.study {
@@ -84,6 +123,15 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
         if std::mem::replace(&mut seen[s.shard - 1], true) {
             return refuse(format!("shard {}/{} is given twice", s.shard, s.of));
         }
+        let want = cells_in(s.cells, (s.shard, s.of));
+        if s.rows.len() != want {
+            return refuse(format!(
+                "shard {}/{} holds {} cells, not its {want}",
+                s.shard,
+                s.of,
+                s.rows.len()
+            ));
+        }
     }
     let missing: Vec<String> = (1..=first.of)
         .filter(|i| !seen[i - 1])
@@ -105,7 +153,12 @@ pub fn merge(shards: &[Shard]) -> Result<(String, serde_json::Value, Vec<ShardRo
                     s.shard, s.of, r.index
                 ));
             }
-            rows[r.index] = Some(r.clone());
+            if rows[r.index].replace(r.clone()).is_some() {
+                return refuse(format!(
+                    "shard {}/{} holds cell {} twice",
+                    s.shard, s.of, r.index
+                ));
+            }
         }
     }
     let rows: Vec<ShardRow> = rows
@@ -220,12 +273,39 @@ mod tests {
         let e = merge(&[shard(1, 2, 10, "a"), short])
             .unwrap_err()
             .to_string();
-        assert_eq!(e, "cell 9 is in no shard");
+        assert_eq!(e, "shard 2/2 holds 4 cells, not its 5");
+        let mut twice = shard(2, 2, 10, "a");
+        twice.rows[1].index = twice.rows[0].index;
+        let e = merge(&[shard(1, 2, 10, "a"), twice])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, "shard 2/2 holds cell 1 twice");
         let mut stray = shard(2, 2, 10, "a");
         stray.rows[0].index = 0;
         let e = merge(&[shard(1, 2, 10, "a"), stray])
             .unwrap_err()
             .to_string();
         assert!(e.contains("not one of its cells"), "{e}");
+    }
+
+    /// Sizes a file declares are checked before they size anything: a
+    /// shard count or a cell count past the caps, more shards than cells
+    /// (a shard of no cells).
+    #[test]
+    fn declared_sizes_are_bounded_before_allocation() {
+        let mut huge = shard(1, 2, 10, "a");
+        huge.of = usize::MAX;
+        let e = merge(&[huge]).unwrap_err().to_string();
+        assert!(e.contains("at most 100000 shards"), "{e}");
+        let mut many = shard(1, 2, 10, "a");
+        many.cells = 1_000_000_000_000;
+        let e = merge(&[many]).unwrap_err().to_string();
+        assert!(e.contains("cells (a batch has"), "{e}");
+        let e = merge(&[shard(1, 3, 2, "a")]).unwrap_err().to_string();
+        assert!(e.contains("more shards than the batch's 2 cells"), "{e}");
+        assert_eq!(cells_in(10, (1, 3)), 4);
+        assert_eq!(cells_in(10, (3, 3)), 3);
+        assert!(check_part((1, MAX_SHARDS + 1), usize::MAX).is_err());
+        assert!(check_part((2, 2), 2).is_ok());
     }
 }

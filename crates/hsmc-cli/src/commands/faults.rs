@@ -8,7 +8,6 @@ use hsmc_studies::shard::{self, in_shard};
 use hsmc_studies::suite::{suite_cells, SuiteCell};
 use hsmc_studies::suite_batch::{csv_text, faults_context, FaultsContext};
 
-pub(crate) use hsmc_studies::suite_batch::STUDY;
 
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
@@ -36,6 +35,10 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     );
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);
     let part = a.shard.unwrap_or((1, 1));
+    let total = suite.len() * controllers.len();
+    if a.shard.is_some() {
+        shard::check_part(part, total).map_err(|e| usage(format!("--{e}")))?;
+    }
     let shard_file = match (a.shard, &a.out_dir) {
         (Some(p), Some(d)) => Some(d.join(shard::file_name(&ctx.stem(), p))),
         _ => None,
@@ -53,7 +56,6 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
         }
     }
     let reference = ReferenceSource::Scenario(a.scenario);
-    let total = suite.len() * controllers.len();
     let (bar, pool) = progress_and_pool((total.div_ceil(part.1) * a.runs) as u64, a.jobs)?;
     let cells = pool
         .install(|| {
@@ -71,6 +73,9 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     bar.finish_and_clear();
     if let Some(path) = shard_file {
         let s = ctx.shard(part, total, &cells)?;
+        stage_json_pretty(&mut set, &path, &s)?;
+        set.commit().map_err(set_error)?;
+        // Said once the file is in place, never for a failed write.
         out!(
             "fault-suite shard {}/{}: {} of {} cells, {}",
             part.0,
@@ -79,8 +84,6 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
             total,
             path.display()
         );
-        stage_json_pretty(&mut set, &path, &s)?;
-        set.commit().map_err(set_error)?;
         return Ok(0);
     }
     let cells: Vec<SuiteCell> = cells.into_iter().map(|(_, c)| c).collect();

@@ -7,7 +7,7 @@ use hsmc_studies::leaderboard::prepared::{
     csv_text, json_text, prepare, Context as Batch, Options,
 };
 use hsmc_studies::leaderboard::{run_cells, run_leaderboard, Cell};
-use hsmc_studies::shard::{self, in_shard, ShardRow};
+use hsmc_studies::shard::{self, in_shard};
 
 /// Most seeds per cell (the scores of one cell are held in memory).
 const MAX_LEADERBOARD_RUNS: usize = 1_000_000;
@@ -55,6 +55,8 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let req = prepared.request();
     let per_cell = (a.runs * prepared.cell_count()) as u64;
     if let (Some(part), Some(dir)) = (a.shard, &a.out_dir) {
+        shard::check_part(part, prepared.cell_count())
+            .map_err(|e| usage(format!("--{e}")))?;
         let path = dir.join(shard::file_name(STEM, part));
         own_out_dir(&mut set, dir)?;
         declare(&mut set, &[("--out-dir", &path)])?;
@@ -64,6 +66,9 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             .map_err(usage)?;
         bar.finish_and_clear();
         let s = prepared.shard(part, cells)?;
+        stage_json_pretty(&mut set, &path, &s)?;
+        set.commit().map_err(set_error)?;
+        // Said once the file is in place, never for a failed write.
         out!(
             "leaderboard shard {}/{}: {} of {} cells, {}",
             part.0,
@@ -72,8 +77,6 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             s.cells,
             path.display()
         );
-        stage_json_pretty(&mut set, &path, &s)?;
-        set.commit().map_err(set_error)?;
         return Ok(0);
     }
     if let Some(d) = &a.out_dir {
@@ -133,13 +136,3 @@ pub(crate) fn write_leaderboard(
     Ok(0)
 }
 
-/// The ranked cells of merged shard rows.
-pub(crate) fn cells_of(rows: Vec<ShardRow>) -> Result<Vec<Cell>> {
-    let mut cells = rows
-        .into_iter()
-        .map(|r| Cell::from_record(&r.record, r.note))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(usage)?;
-    hsmc_studies::leaderboard::rank_cells(&mut cells);
-    Ok(cells)
-}

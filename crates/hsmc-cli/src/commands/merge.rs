@@ -3,8 +3,8 @@
 use super::*;
 use crate::args::*;
 use hsmc_sim::montecarlo::{self, RunSummary};
-use hsmc_studies::shard::{self, Shard};
-use hsmc_studies::suite_batch::{from_record, FaultsContext};
+use hsmc_studies::merged::{self, Merged};
+use hsmc_studies::shard::Shard;
 
 /// The merged Monte Carlo file's name.
 const MONTECARLO_FILE: &str = "montecarlo.csv";
@@ -76,31 +76,16 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
             .map_err(|e| usage(format!("{}: not a shard file ({e})", f.display())))?;
         shards.push(s);
     }
-    let (study, batch, rows) = shard::merge(&shards).map_err(usage)?;
-    match study.as_str() {
-        super::leaderboard::STEM => {
-            let ctx: hsmc_studies::leaderboard::prepared::Context =
-                serde_json::from_value(batch)
-                    .map_err(|e| usage(format!("leaderboard shard: {e}")))?;
+    match merged::merge(&shards).map_err(usage)? {
+        Merged::Leaderboard(ctx, cells) => {
             for p in super::leaderboard::output_files(&a.out_dir) {
                 declare(&mut set, &[("--out-dir", &p)])?;
             }
-            let cells = super::leaderboard::cells_of(rows)?;
             super::leaderboard::write_leaderboard(set, Some(&a.out_dir), &cells, &ctx)
         }
-        super::faults::STUDY => {
-            let ctx: FaultsContext = serde_json::from_value(batch)
-                .map_err(|e| usage(format!("fault-suite shard: {e}")))?;
-            let cells = rows
-                .iter()
-                .map(|r| from_record(&r.record))
-                .collect::<Result<Vec<_>, _>>()
-                .map_err(usage)?;
+        Merged::Faults(ctx, cells) => {
             super::faults::write_faults_declared(set, &a.out_dir, &cells, &ctx)
         }
-        other => Err(usage(format!(
-            "shards of '{other}': not a study hsmc merges"
-        ))),
     }
 }
 

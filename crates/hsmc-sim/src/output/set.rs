@@ -702,6 +702,87 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&partial).unwrap(), "x");
     }
 
+    /// A refused or failed command leaves no `--out-dir` behind; one that
+    /// commits leaves its files there.
+    #[test]
+    fn an_out_dir_appears_only_with_its_files() {
+        let d = tempfile::tempdir().unwrap();
+        let out = d.path().join("a/b");
+        let mut set = OutputSet::new();
+        set.out_dir("--out-dir", &out).unwrap();
+        set.output("--out-dir", &out.join("x.csv")).unwrap();
+        assert!(!out.exists(), "created before the first write");
+        set.write(&out.join("x.csv"), |w| w.write_all(b"x")).unwrap();
+        assert!(out.is_dir());
+        drop(set);
+        assert!(!d.path().join("a").exists(), "left behind uncommitted");
+        let mut set = OutputSet::new();
+        set.out_dir("--out-dir", &out).unwrap();
+        set.write(&out.join("x.csv"), |w| w.write_all(b"x")).unwrap();
+        set.commit().unwrap();
+        assert_eq!(std::fs::read(out.join("x.csv")).unwrap(), b"x");
+        // A file where the folder should be.
+        let f = d.path().join("file");
+        std::fs::write(&f, "").unwrap();
+        let e = OutputSet::new().out_dir("--out-dir", &f).unwrap_err();
+        assert!(e.is_usage() && e.to_string().contains("not a folder"), "{e}");
+    }
+
+    /// A second set on the same `--out-dir` is refused while the first
+    /// holds it, and takes it once the first is gone.
+    #[test]
+    fn one_command_at_a_time_writes_into_a_folder() {
+        let d = tempfile::tempdir().unwrap();
+        let mut first = OutputSet::new();
+        first.out_dir("--out-dir", d.path()).unwrap();
+        let e = OutputSet::new().out_dir("--out-dir", d.path()).unwrap_err();
+        assert!(e.is_usage() && e.to_string().contains("another hsmc command"), "{e}");
+        drop(first);
+        OutputSet::new().out_dir("--out-dir", d.path()).unwrap();
+    }
+
+    /// Nothing inside an input folder is an output: the folder itself as
+    /// `--out-dir`, a folder inside it, or a file in it.
+    #[test]
+    fn an_input_folder_takes_its_files_with_it() {
+        let d = tempfile::tempdir().unwrap();
+        let input = d.path().join("shards");
+        std::fs::create_dir(&input).unwrap();
+        let mut set = OutputSet::new();
+        set.input("(a shard)", &input);
+        for e in [
+            set.out_dir("--out-dir", &input).unwrap_err(),
+            set.out_dir("--out-dir", &input.join("sub")).unwrap_err(),
+            set.output("--out-dir", &input.join("m.csv")).unwrap_err(),
+        ] {
+            assert!(e.is_usage() && e.to_string().contains("(a shard)"), "{e}");
+        }
+        set.output("--out-dir", &d.path().join("m.csv")).unwrap();
+    }
+
+    /// The temporaries of a process that no longer runs are removed by the
+    /// next write into their folder; a live process's are left.
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn stale_temporaries_of_dead_processes_are_removed() {
+        let d = tempfile::tempdir().unwrap();
+        // Process ids above the kernel's pid_max (4194304) never run.
+        let dead = d.path().join(".hsmc-999999999-AbCd.partial.png");
+        let probe = d.path().join(".hsmc-999999998-x.probe");
+        let alive = d.path().join(format!(".hsmc-{}-keep.partial", std::process::id()));
+        let other = d.path().join(".hsmc-notes.txt");
+        for f in [&dead, &probe, &alive, &other] {
+            std::fs::write(f, "").unwrap();
+        }
+        let mut set = OutputSet::new();
+        set.write(&d.path().join("r.csv"), |w| w.write_all(b"r")).unwrap();
+        set.commit().unwrap();
+        assert!(!dead.exists() && !probe.exists());
+        assert!(alive.exists() && other.exists());
+        assert_eq!(temp_owner(".hsmc-12-ab.partial"), Some(12));
+        assert_eq!(temp_owner(".hsmc-12-ab.csv"), None);
+    }
+
     #[cfg(unix)]
     #[test]
     fn a_device_is_written_directly() {
