@@ -166,8 +166,7 @@ pub(crate) fn montecarlo<'py>(
     hsmc_sim::config::check_steps(
         &runner::duration_field(&reference),
         runner::duration_of(&resolved, &reference),
-        resolved.simulation.ts,
-        resolved.simulation.substeps,
+        &resolved,
     )
     .map_err(err)?;
     let perturbation = s.perturb.unwrap_or_default();

@@ -68,7 +68,7 @@ pub fn with_duration(
         ReferenceSource::Scenario(s) => *cfg.simulation.durations.of_mut(*s) = duration,
         ReferenceSource::Custom(_) => cfg.custom_reference.duration = duration,
     }
-    crate::config::check_steps(&field, duration, cfg.simulation.ts, cfg.simulation.substeps)?;
+    crate::config::check_steps(&field, duration, &cfg)?;
     Ok(cfg)
 }
 
@@ -84,12 +84,7 @@ pub fn duration_field(reference: &ReferenceSource) -> String {
 /// kept in memory ([`MAX_LOGGED_STEPS`]) and of any run ([`crate::config::MAX_STEPS`]).
 pub fn check_logged(cfg: &Config, reference: &ReferenceSource) -> Result<(), ConfigError> {
     let (duration, ts) = (duration_of(cfg, reference), cfg.simulation.ts);
-    crate::config::check_steps(
-        &duration_field(reference),
-        duration,
-        ts,
-        cfg.simulation.substeps,
-    )?;
+    crate::config::check_steps(&duration_field(reference), duration, cfg)?;
     let steps = duration / ts;
     if steps > MAX_LOGGED_STEPS {
         return Err(crate::config::invalid(

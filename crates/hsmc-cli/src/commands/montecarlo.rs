@@ -14,8 +14,7 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
     hsmc_sim::config::check_steps(
         &hsmc_sim::runner::duration_field(&reference),
         hsmc_sim::runner::duration_of(&resolved, &reference),
-        resolved.simulation.ts,
-        resolved.simulation.substeps,
+        &resolved,
     )
     .map_err(usage)?;
     let (i, k) = a.shard.unwrap_or((1, 1));

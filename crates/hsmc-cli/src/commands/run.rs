@@ -42,8 +42,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     check_steps(
         &duration_field(&reference),
         spec.duration,
-        ts,
-        resolved.simulation.substeps,
+        &resolved,
     )
     .map_err(usage)?;
     // The log streams to --out (through a temporary file renamed when the

@@ -84,6 +84,25 @@ impl SensorsConfig {
         ] {
             positive(name, v)?;
         }
+        // An aiding sensor faster than the IMU has nothing to be fused
+        // between (the estimator predicts once per IMU sample); a slower
+        // one is the rule.
+        for (name, v) in [
+            ("sensors.mocap.rate", self.mocap.rate),
+            ("sensors.gps.rate", self.gps.rate),
+            ("sensors.baro.rate", self.baro.rate),
+            ("sensors.mag.rate", self.mag.rate),
+        ] {
+            if v > i.rate {
+                return Err(invalid(
+                    name,
+                    format!("{v} Hz is faster than sensors.imu.rate = {} Hz: an aiding sensor may be at most as fast as the IMU", i.rate),
+                ));
+            }
+        }
+        for (k, v) in self.mag.field.iter().enumerate() {
+            finite(&format!("sensors.mag.field[{k}]"), *v)?;
+        }
         for (k, v) in e.imu_noise.iter().flatten().enumerate() {
             non_negative(&format!("estimator.imu_noise[{k}]"), *v)?;
         }
@@ -155,4 +174,52 @@ pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigErro
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::Config;
+
+    fn gps(extra: &str) -> Result<Config, String> {
+        let text = format!(
+            "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n\
+             [sensors]\nsuite = \"gps\"\n[estimator]\nkind = \"imu\"\n{extra}"
+        );
+        Config::default()
+            .overlay_toml(&text, "t.toml")
+            .map_err(|e| e.to_string())
+    }
+
+    /// Rates no sensor has: an aiding sensor faster than the IMU, a rate
+    /// that stalls a schedule (1e300 Hz), an IMU whose samples alone pass
+    /// the work cap; a magnetic field that is not a number.
+    #[test]
+    fn impossible_rates_and_fields_are_refused() {
+        assert!(gps("").is_ok());
+        for (extra, needle) in [
+            ("[sensors.gps]\nrate = 5000.0\n", "sensors.gps.rate"),
+            ("[sensors.gps]\nrate = 1e300\n", "sensors.gps.rate"),
+            ("[sensors.mag]\nrate = 1e300\n", "sensors.mag.rate"),
+            ("predict_period = 0.0\ndelayed_fusion = false\n[sensors.imu]\nrate = 1e8\n", "sensor samples"),
+            ("[sensors.mag]\nfield = [nan, 0.0, -0.43]\n", "sensors.mag.field[0]"),
+        ] {
+            let e = gps(extra).unwrap_err();
+            assert!(e.contains(needle), "{extra}: {e}");
+        }
+    }
+
+    /// The work of a step counts the plant's sub-steps and, with the IMU
+    /// estimator, each sensor's samples in one period.
+    #[test]
+    fn the_work_of_a_step_counts_every_sensor_sample() {
+        use crate::config::validate::work_per_step;
+        let paper = Config::default();
+        assert_eq!(work_per_step(&paper), f64::from(paper.simulation.substeps));
+        let c = gps("").unwrap();
+        let s = &c.sensors;
+        let want = f64::from(c.simulation.substeps)
+            + (s.imu.rate + s.gps.rate + s.baro.rate + s.mag.rate) * c.simulation.ts;
+        assert!((work_per_step(&c) - want).abs() < 1e-9, "{} vs {want}", work_per_step(&c));
+        assert!(work_per_step(&c) > f64::from(c.simulation.substeps) + 5.0);
+    }
 }

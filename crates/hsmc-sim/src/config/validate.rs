@@ -41,13 +41,37 @@ fn overlapping_lags(faults: &[crate::faults::FaultConfig]) -> Result<(), ConfigE
     Ok(())
 }
 
-/// Most plant evaluations in a run (control steps × sub-steps): 10⁸, about
-/// ten seconds of one core.
+/// Most units of work in a run: plant evaluations (control steps ×
+/// sub-steps) and sensor samples together, 10⁸, about ten seconds of one
+/// core.
 pub const MAX_PLANT_STEPS: f64 = 1e8;
 
-/// A run of `duration` at period `ts` has between 1 and [`MAX_STEPS`] steps,
-/// and at most [`MAX_PLANT_STEPS`] plant evaluations with `substeps` each.
-pub fn check_steps(field: &str, duration: f64, ts: f64, substeps: u32) -> Result<(), ConfigError> {
+/// The work of one control period of `cfg`: the plant's sub-steps and,
+/// with the IMU estimator, every sensor sample (the IMU's and each aiding
+/// sensor's), each of which the estimator processes. The one estimate of
+/// a run's cost: the CLI, C and Python all check it through
+/// [`check_steps`].
+pub fn work_per_step(cfg: &Config) -> f64 {
+    use crate::sensors::{EstimatorKind, SensorSuite};
+    let s = &cfg.simulation;
+    let mut w = f64::from(s.substeps);
+    if cfg.estimator.kind == EstimatorKind::Imu {
+        let se = &cfg.sensors;
+        let aiding = match se.suite {
+            SensorSuite::Paper => 0.0,
+            SensorSuite::Mocap => se.mocap.rate,
+            SensorSuite::Gps => se.gps.rate + se.baro.rate + se.mag.rate,
+        };
+        w += (se.imu.rate + aiding) * s.ts;
+    }
+    w
+}
+
+/// A run of `duration` of `cfg` has between 1 and [`MAX_STEPS`] control
+/// steps, and at most [`MAX_PLANT_STEPS`] units of work
+/// ([`work_per_step`] each).
+pub fn check_steps(field: &str, duration: f64, cfg: &Config) -> Result<(), ConfigError> {
+    let (ts, work) = (cfg.simulation.ts, work_per_step(cfg));
     if duration < ts {
         return Err(invalid(
             field,
@@ -63,12 +87,19 @@ pub fn check_steps(field: &str, duration: f64, ts: f64, substeps: u32) -> Result
             ),
         ));
     }
-    let evaluations = duration / ts * f64::from(substeps);
+    let evaluations = duration / ts * work;
     if evaluations > MAX_PLANT_STEPS {
+        let substeps = cfg.simulation.substeps;
+        let sensors = work - f64::from(substeps);
+        let what = if sensors > 0.0 {
+            format!("simulation.substeps = {substeps} and {sensors:.4e} sensor samples per step")
+        } else {
+            format!("simulation.substeps = {substeps}")
+        };
         return Err(invalid(
             field,
             format!(
-                "{duration} s at simulation.ts = {ts} s with simulation.substeps = {substeps} is {evaluations:.3e} plant evaluations, more than the cap of {MAX_PLANT_STEPS:e}"
+                "{duration} s at simulation.ts = {ts} s with {what} is {evaluations:.3e} plant evaluations and sensor samples, more than the cap of {MAX_PLANT_STEPS:e}"
             ),
         ));
     }
@@ -136,13 +167,6 @@ impl Config {
         positive("simulation.durations.setpoint", s.durations.setpoint)?;
         positive("simulation.durations.trajectory", s.durations.trajectory)?;
         positive("simulation.durations.square", s.durations.square)?;
-        for (name, d) in [
-            ("setpoint", s.durations.setpoint),
-            ("trajectory", s.durations.trajectory),
-            ("square", s.durations.square),
-        ] {
-            check_steps(&format!("simulation.durations.{name}"), d, s.ts, s.substeps)?;
-        }
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         non_negative("vehicle.gravity", v.gravity)?;
@@ -188,6 +212,14 @@ impl Config {
             self.plant.model == super::PlantModel::RigidBody,
         )?;
         super::sensors::faults_match_sensors(self)?;
+        // After the sensors: their rates are part of a step's work.
+        for (name, d) in [
+            ("setpoint", s.durations.setpoint),
+            ("trajectory", s.durations.trajectory),
+            ("square", s.durations.square),
+        ] {
+            check_steps(&format!("simulation.durations.{name}"), d, self)?;
+        }
         if self.plant.model == super::PlantModel::RigidBody {
             self.validate_rigid_body()?;
         } else if self.plant.tau_m.is_some() {
@@ -377,7 +409,7 @@ impl Config {
         let c = &self.custom_reference;
         non_negative("custom_reference.duration", c.duration)?;
         if c.duration > 0.0 {
-            check_steps("custom_reference.duration", c.duration, s.ts, s.substeps)?;
+            check_steps("custom_reference.duration", c.duration, self)?;
         }
         for (i, w) in c.waypoints.iter().enumerate() {
             each(&format!("custom_reference.waypoints[{i}]"), w, finite)?;
