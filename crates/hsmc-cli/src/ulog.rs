@@ -342,7 +342,10 @@ mod tests {
         };
         assert!(e.is::<crate::exit::UsageError>(), "{name}: {e}");
         let m = e.to_string();
-        assert!(m.contains("--ulog") && !m.contains('\n') && m.len() < 300, "{name}: {m}");
+        assert!(
+            m.contains("--ulog") && !m.contains('\n') && m.len() < 300,
+            "{name}: {m}"
+        );
         m
     }
 

@@ -93,9 +93,16 @@ fn the_log_is_never_an_output() {
     for out in ["f.ulg", "l.csv"] {
         let o = run_in(&d, &["estimate", "--ulog", "f.ulg", "--out", out]);
         assert_eq!(o.status.code(), Some(2), "{out}");
-        assert!(text(&o.stderr).contains("is the input --ulog"), "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("is the input --ulog"),
+            "{}",
+            text(&o.stderr)
+        );
     }
-    assert_eq!(std::fs::read(d.join("f.ulg")).unwrap(), b"ULog\x01\x12\x35 not really");
+    assert_eq!(
+        std::fs::read(d.join("f.ulg")).unwrap(),
+        b"ULog\x01\x12\x35 not really"
+    );
     let o = run_in(&d, &["estimate", "--ulog", "."]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("a folder"), "{}", text(&o.stderr));
@@ -120,7 +127,10 @@ fn a_log_with_nothing_to_compare_is_refused() {
     let o = run_in(&d, &["estimate", "--ulog", "no_att.ulg"]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
     let e = text(&o.stderr);
-    assert!(e.contains("no vehicle_attitude") && e.trim().lines().count() == 1, "{e}");
+    assert!(
+        e.contains("no vehicle_attitude") && e.trim().lines().count() == 1,
+        "{e}"
+    );
     assert!(!text(&o.stdout).contains("RMS"));
 }
 

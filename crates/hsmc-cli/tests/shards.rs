@@ -165,25 +165,57 @@ fn merged_fault_suite_and_montecarlo_shards_are_one_run() {
     let mut v: serde_json::Value = serde_json::from_str(&part1).unwrap();
     let edits: [(&str, &dyn Fn(&mut serde_json::Value), &str); 6] = [
         ("cells", &|v| v["cells"] = serde_json::json!(1e12), "cells"),
-        ("of", &|v| v["of"] = serde_json::json!(99999999999u64), "at most 100000 shards"),
-        ("nan", &|v| v["rows"][0]["record"][5] = "NaN".into(), "not fractions"),
-        ("controller", &|v| v["rows"][0]["record"][3] = "pid".into(), "cell 0: the row of"),
-        ("seeds", &|v| v["rows"][0]["record"][4] = "3".into(), "3 seeds"),
-        ("twice", &|v| v["rows"][1]["index"] = serde_json::json!(0), "cell 0 twice"),
+        (
+            "of",
+            &|v| v["of"] = serde_json::json!(99999999999u64),
+            "at most 100000 shards",
+        ),
+        (
+            "nan",
+            &|v| v["rows"][0]["record"][5] = "NaN".into(),
+            "not fractions",
+        ),
+        (
+            "controller",
+            &|v| v["rows"][0]["record"][3] = "pid".into(),
+            "cell 0: the row of",
+        ),
+        (
+            "seeds",
+            &|v| v["rows"][0]["record"][4] = "3".into(),
+            "3 seeds",
+        ),
+        (
+            "twice",
+            &|v| v["rows"][1]["index"] = serde_json::json!(0),
+            "cell 0 twice",
+        ),
     ];
     for (name, edit, needle) in edits {
         let mut e = v.clone();
         edit(&mut e);
         let f = format!("{name}.shard-1-of-2.json");
         std::fs::write(d.join(&f), e.to_string()).unwrap();
-        let o = run_in(&d, &["merge", "--out-dir", "m", &f, part2.to_str().unwrap()]);
+        let o = run_in(
+            &d,
+            &["merge", "--out-dir", "m", &f, part2.to_str().unwrap()],
+        );
         check_exit(name, &o, 2, &[needle]);
         assert!(text(&o.stderr).trim().lines().count() == 1, "{name}");
         assert!(!d.join("m").exists(), "{name}: an empty --out-dir");
     }
     v["rows"] = serde_json::json!([]);
     std::fs::write(d.join("none.shard-1-of-2.json"), v.to_string()).unwrap();
-    let o = run_in(&d, &["merge", "--out-dir", "m", "none.shard-1-of-2.json", part2.to_str().unwrap()]);
+    let o = run_in(
+        &d,
+        &[
+            "merge",
+            "--out-dir",
+            "m",
+            "none.shard-1-of-2.json",
+            part2.to_str().unwrap(),
+        ],
+    );
     check_exit("no rows", &o, 2, &["holds 0 cells"]);
 
     let mc = mc_args("setpoint", "ahsmc", &["--runs", "7"]);

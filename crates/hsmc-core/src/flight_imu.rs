@@ -6,7 +6,7 @@
 //! ```
 //! use hsmc_core::flight::FlightConfig;
 //! use hsmc_core::flight_imu::ImuFlightController;
-//! use hsmc_core::ins::{filter::ProcessNoise, Aid, Aiding, ImuSample, InsConfig, Nav};
+//! use hsmc_core::ins::{filter::ProcessNoise, Aid, Aiding, ImuLimits, ImuSample, InsConfig, Nav};
 //! use hsmc_core::reference::RefSample;
 //!
 //! let ins = InsConfig {
@@ -20,6 +20,7 @@
 //!     no_aid_timeout: 1.0,
 //!     declination: 0.0,
 //!     mag_heading_only: false,
+//!     imu: ImuLimits { gyro_range: 34.9, accel_range: 156.9, period: 0.002 },
 //! };
 //! let mut fc = ImuFlightController::new(&FlightConfig::default(), ins, Nav::default(), 0.0).unwrap();
 //! for k in 1..=5 {

@@ -19,8 +19,16 @@
 // An internal error (a bug): caught before it crossed into C.
 #define HSMC_INTERNAL_ERROR 3
 
-// A sample or measurement was refused (not finite, out of order, older
-// than the estimator's horizon, or its buffer full); it is counted.
+// A sample or measurement was refused, and counted in [`HsmcInsStats`]:
+// not finite; an IMU sample beyond the configured full scale
+// (`sensors.imu.gyro_range`, `accel_range`), not later than the previous,
+// less than half an IMU period after it or more than 4 periods (after a
+// refused late sample, the next one a period later is taken: a resync);
+// a measurement older than the estimator's horizon, its buffer full,
+// more than 1 s after the newest IMU sample, or one no sensor gives: a
+// σ ≤ 0, an attitude quaternion whose norm is more than 0.01 from 1, a
+// magnetometer reading weaker than 1e-6 (in its unit) or within 3° of
+// vertical at the current attitude. The estimate stays finite.
 #define HSMC_REFUSED 4
 
 // Arithmetic of the flight controller.
@@ -95,6 +103,13 @@ typedef struct HsmcInsStats {
   uint64_t rejected[6];
   uint64_t late;
   uint64_t refused;
+  // IMU samples beyond the full scale, and too soon or too late.
+  uint64_t imu_out_of_range;
+  uint64_t imu_timing;
+  // Gaps in the IMU samples the estimate went on after.
+  uint64_t imu_resyncs;
+  // Measurements no sensor gives, per kind (as `fused`).
+  uint64_t implausible[6];
 } HsmcInsStats;
 
 #ifdef __cplusplus

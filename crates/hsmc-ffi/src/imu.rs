@@ -11,8 +11,16 @@ use hsmc_core::State;
 use hsmc_sim::config::EstimatorKind;
 use std::ffi::c_char;
 
-/// A sample or measurement was refused (not finite, out of order, older
-/// than the estimator's horizon, or its buffer full); it is counted.
+/// A sample or measurement was refused, and counted in [`HsmcInsStats`]:
+/// not finite; an IMU sample beyond the configured full scale
+/// (`sensors.imu.gyro_range`, `accel_range`), not later than the previous,
+/// less than half an IMU period after it or more than 4 periods (after a
+/// refused late sample, the next one a period later is taken: a resync);
+/// a measurement older than the estimator's horizon, its buffer full,
+/// more than 1 s after the newest IMU sample, or one no sensor gives: a
+/// σ ≤ 0, an attitude quaternion whose norm is more than 0.01 from 1, a
+/// magnetometer reading weaker than 1e-6 (in its unit) or within 3° of
+/// vertical at the current attitude. The estimate stays finite.
 pub const HSMC_REFUSED: i32 = 4;
 
 /// The kinds of aiding measurement of [`hsmc_imu_fc_push_aiding`].
@@ -42,6 +50,13 @@ pub struct HsmcInsStats {
     pub rejected: [u64; 6],
     pub late: u64,
     pub refused: u64,
+    /// IMU samples beyond the full scale, and too soon or too late.
+    pub imu_out_of_range: u64,
+    pub imu_timing: u64,
+    /// Gaps in the IMU samples the estimate went on after.
+    pub imu_resyncs: u64,
+    /// Measurements no sensor gives, per kind (as `fused`).
+    pub implausible: [u64; 6],
 }
 
 /// A flight controller on the IMU EKF (opaque).
@@ -222,6 +237,10 @@ pub unsafe extern "C" fn hsmc_imu_fc_stats(
             rejected: s.rejected,
             late: s.late,
             refused: s.refused,
+            imu_out_of_range: s.imu_out_of_range,
+            imu_timing: s.imu_timing,
+            imu_resyncs: s.imu_resyncs,
+            implausible: s.implausible,
         };
         Ok(())
     })

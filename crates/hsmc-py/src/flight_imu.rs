@@ -144,6 +144,9 @@ impl ImuFlightController {
         let d = PyDict::new(py);
         d.set_item("imu_samples", s.imu_samples)?;
         d.set_item("imu_refused", s.imu_refused)?;
+        d.set_item("imu_out_of_range", s.imu_out_of_range)?;
+        d.set_item("imu_timing", s.imu_timing)?;
+        d.set_item("imu_resyncs", s.imu_resyncs)?;
         let kinds = [
             "position",
             "velocity",
@@ -161,6 +164,7 @@ impl ImuFlightController {
         };
         d.set_item("fused", per(&s.fused)?)?;
         d.set_item("rejected", per(&s.rejected)?)?;
+        d.set_item("implausible", per(&s.implausible)?)?;
         d.set_item("late", s.late)?;
         d.set_item("refused", s.refused)?;
         Ok(d)

@@ -55,6 +55,19 @@ class ImuFlight(unittest.TestCase):
         s = fc.stats
         self.assertEqual((s["imu_samples"], s["imu_refused"], s["late"]), (1000, 1, 1))
         self.assertEqual(s["fused"]["position"], 3 * 198)
+        # What no sensor gives: refused, counted per kind, the estimate finite.
+        self.assertFalse(fc.push_imu(2.002, [1e308, 0, 0], [0, 0, 9.81]))
+        self.assertFalse(fc.push_imu(1e300, [0, 0, 0], [0, 0, 9.81]))
+        self.assertTrue(fc.push_imu(2.002, [0, 0, 0], [0, 0, 9.81]))
+        self.assertFalse(fc.push_aiding("attitude", 1.99, [0, 0, 0, 0], 5e-3))
+        self.assertFalse(fc.push_aiding("position", 1.99, [0, 0, 1], [1e-3, -1e-3, 1e-3]))
+        self.assertFalse(fc.push_aiding("magnetometer", 1.99, [0, 0, -0.43], 0.05))
+        s = fc.stats
+        self.assertEqual((s["imu_samples"], s["imu_refused"], s["imu_out_of_range"],
+                          s["imu_timing"], s["imu_resyncs"]), (1001, 3, 1, 1, 0))
+        self.assertEqual(s["implausible"], {"position": 1, "velocity": 0, "attitude": 1,
+                                            "height": 0, "heading": 1, "fake_position": 0})
+        self.assertTrue(np.all(np.isfinite(fc.estimate)))
         with self.assertRaisesRegex(ValueError, "kind: unknown 'lidar'"):
             fc.push_aiding("lidar", 2.0, [0], [1])
         with self.assertRaisesRegex(ValueError, "estimator"):

@@ -32,6 +32,8 @@ pub fn replay_config(declination: f64, heading_only: bool) -> InsConfig {
         no_aid_timeout: 0.0,
         declination,
         mag_heading_only: heading_only,
+        // A log's IMU: its range and period are not in the log.
+        imu: hsmc_core::ins::ImuLimits::NONE,
     }
 }
 

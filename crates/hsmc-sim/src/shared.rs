@@ -59,7 +59,11 @@ pub fn shared_or_skip(rel: &str, test: &str) -> Option<PathBuf> {
             eprintln!("skipped {test}: {e}");
             if let Some(f) = std::env::var_os(SKIPPED_FILE_VAR) {
                 use std::io::Write;
-                if let Ok(mut f) = std::fs::OpenOptions::new().append(true).create(true).open(f) {
+                if let Ok(mut f) = std::fs::OpenOptions::new()
+                    .append(true)
+                    .create(true)
+                    .open(f)
+                {
                     let _ = writeln!(f, "{test}\t{rel}");
                 }
             }
@@ -122,7 +126,9 @@ mod tests {
     /// are the ones the tests read.
     #[test]
     fn the_published_curves_and_the_px4_log_are_in_the_shared_folder() {
-        let Some(curves) = published_curves_or_skip("the_published_curves_and_the_px4_log_are_in_the_shared_folder") else {
+        let Some(curves) = published_curves_or_skip(
+            "the_published_curves_and_the_px4_log_are_in_the_shared_folder",
+        ) else {
             return;
         };
         assert!(curves.join("setpoint_xuav.csv").is_file());
@@ -152,7 +158,9 @@ mod tests {
     /// from outside is read from there, never copied into the project.
     #[test]
     fn no_file_in_the_repository_is_a_copy_of_a_shared_one() {
-        let Some(shared) = shared_or_skip(".", "no_file_in_the_repository_is_a_copy_of_a_shared_one") else {
+        let Some(shared) =
+            shared_or_skip(".", "no_file_in_the_repository_is_a_copy_of_a_shared_one")
+        else {
             return;
         };
         let mut theirs = Vec::new();

@@ -88,14 +88,19 @@ fn check_suite_cell(ctx: &FaultsContext, i: usize, c: &SuiteCell) -> Result<(), 
         ));
     }
     let shares = [c.held, c.degraded, c.lost, c.diverged];
-    if shares.iter().any(|s| !(0.0..=1.0).contains(s)) || (shares.iter().sum::<f64>() - 1.0).abs() > 1e-9 {
+    if shares.iter().any(|s| !(0.0..=1.0).contains(s))
+        || (shares.iter().sum::<f64>() - 1.0).abs() > 1e-9
+    {
         return Err(row_error(
             i,
             format!("shares held, degraded, lost, diverged {shares:?}: not fractions summing to 1"),
         ));
     }
     if c.median_divergence_time.is_some_and(|t| !t.is_finite()) {
-        return Err(row_error(i, "a median divergence time that is not finite".into()));
+        return Err(row_error(
+            i,
+            "a median divergence time that is not finite".into(),
+        ));
     }
     Ok(())
 }

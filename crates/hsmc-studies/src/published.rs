@@ -184,7 +184,8 @@ mod tests {
     /// 100..=199 for scenarios 2 and 3 (to the table's 4 decimals).
     #[test]
     fn table_matches_its_sources() {
-        let Some(dir) = hsmc_sim::shared::published_curves_or_skip("table_matches_its_sources") else {
+        let Some(dir) = hsmc_sim::shared::published_curves_or_skip("table_matches_its_sources")
+        else {
             return;
         };
         let seeds: Vec<u64> = RESIMULATION_SEEDS.collect();

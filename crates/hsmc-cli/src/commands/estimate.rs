@@ -6,11 +6,11 @@ use crate::args::EstimateArgs;
 use crate::exit::usage;
 use crate::ulog;
 use anyhow::Result;
-use hsmc_sim::output::OutputSet;
-use std::io::Write;
 use hsmc_core::ins::nav::wrap_pi;
 use hsmc_core::rigid_body::{euler_state, RigidState};
+use hsmc_sim::output::OutputSet;
 use hsmc_sim::replay::{replay, replay_config};
+use std::io::Write;
 
 /// Roll, pitch and yaw (rad) of a quaternion (w, x, y, z).
 fn euler(q: &[f64; 4]) -> [f64; 3] {
@@ -223,7 +223,8 @@ mod tests {
     #[test]
     fn a_timestamp_out_of_order_costs_only_itself() {
         let ours: Vec<(f64, [f64; 4])> = (0..100).map(|i| (i as f64 * 0.1, LEVEL)).collect();
-        let mut px4: Vec<(f64, [f64; 4])> = (1..90).map(|i| (i as f64 * 0.1 + 0.05, LEVEL)).collect();
+        let mut px4: Vec<(f64, [f64; 4])> =
+            (1..90).map(|i| (i as f64 * 0.1 + 0.05, LEVEL)).collect();
         px4[10].0 = 1e9;
         px4[40].0 = 0.0;
         px4[60].1 = [f64::NAN, 0.0, 0.0, 0.0];
@@ -232,6 +233,9 @@ mod tests {
         assert_eq!((c.out_of_order, c.not_finite, c.before_start), (2, 2, 0));
         assert_eq!(c.rows.len(), 89 - 4);
         assert!(c.rows.windows(2).all(|w| w[0].0 < w[1].0));
-        assert!(c.rows.iter().all(|(_, o, p)| o.iter().chain(p).all(|v| v.abs() < 1e-12)));
+        assert!(c
+            .rows
+            .iter()
+            .all(|(_, o, p)| o.iter().chain(p).all(|v| v.abs() < 1e-12)));
     }
 }

@@ -8,7 +8,6 @@ use hsmc_studies::shard::{self, in_shard};
 use hsmc_studies::suite::{suite_cells, SuiteCell};
 use hsmc_studies::suite_batch::{csv_text, faults_context, FaultsContext};
 
-
 pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     check_runs_jobs(a.runs, hsmc_studies::suite::MAX_RUNS, a.jobs)?;
     last_seed(a.seed, a.runs)?;

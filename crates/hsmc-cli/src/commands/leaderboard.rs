@@ -55,8 +55,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let req = prepared.request();
     let per_cell = (a.runs * prepared.cell_count()) as u64;
     if let (Some(part), Some(dir)) = (a.shard, &a.out_dir) {
-        shard::check_part(part, prepared.cell_count())
-            .map_err(|e| usage(format!("--{e}")))?;
+        shard::check_part(part, prepared.cell_count()).map_err(|e| usage(format!("--{e}")))?;
         let path = dir.join(shard::file_name(STEM, part));
         own_out_dir(&mut set, dir)?;
         declare(&mut set, &[("--out-dir", &path)])?;
@@ -135,4 +134,3 @@ pub(crate) fn write_leaderboard(
     set.commit().map_err(set_error)?;
     Ok(0)
 }
-

@@ -39,12 +39,7 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         .seed(seed)
         .plant(plant)
         .noise_replay(noise.as_deref());
-    check_steps(
-        &duration_field(&reference),
-        spec.duration,
-        &resolved,
-    )
-    .map_err(usage)?;
+    check_steps(&duration_field(&reference), spec.duration, &resolved).map_err(usage)?;
     // The log streams to --out (through a temporary file renamed when the
     // run ends): memory does not grow with the duration.
     let r = match &a.out {

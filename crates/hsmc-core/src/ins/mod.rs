@@ -62,14 +62,64 @@ pub struct InsConfig {
     /// that a disturbed field cannot tilt the estimate; otherwise the
     /// exact row, through which the inclined field also informs the tilt.
     pub mag_heading_only: bool,
+    /// What no sample of the IMU can be: beyond its full scale, or off
+    /// its sample period.
+    pub imu: ImuLimits,
 }
+
+/// The limits of the IMU that feeds the estimator, against which each
+/// sample is checked ([`Ins::push_imu`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuLimits {
+    /// Full scale per axis (rad/s, m/s²): a component beyond it (by more
+    /// than a part in 10⁶) is refused; 0 checks nothing.
+    pub gyro_range: f64,
+    pub accel_range: f64,
+    /// The sample period (s): a sample less than half a period after the
+    /// previous one, or more than [`MAX_GAP_PERIODS`] periods after it,
+    /// is refused; 0 checks nothing. After a refused late sample, the next
+    /// one that follows it by a period is taken and the estimate goes on
+    /// from there (a real gap costs one sample; a single sample stamped far
+    /// in the future costs only itself).
+    pub period: f64,
+}
+
+impl ImuLimits {
+    /// No limits (a log replayed from an unknown IMU).
+    pub const NONE: ImuLimits = ImuLimits {
+        gyro_range: 0.0,
+        accel_range: 0.0,
+        period: 0.0,
+    };
+}
+
+/// Periods after the previous IMU sample beyond which a sample is late.
+pub const MAX_GAP_PERIODS: f64 = 4.0;
+
+/// The weakest magnetometer reading taken for a heading (the unit's: the
+/// Earth's field is 0.25-0.65 G, 25-65 µT).
+pub const MIN_FIELD: f64 = 1e-6;
+
+/// The smallest share of a magnetometer reading that must lie in the
+/// horizontal plane (sin 3°): a field closer to vertical gives no heading.
+pub const MIN_HORIZONTAL: f64 = 0.052;
+
+/// How far an attitude quaternion's norm may be from 1 (a normalised
+/// quaternion sent in single precision is within 1e-7).
+pub const QUATERNION_NORM_TOLERANCE: f64 = 0.01;
 
 /// What the estimator has done since it started.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct InsStats {
     pub imu_samples: u64,
-    /// IMU samples refused: not finite, or not later than the previous.
+    /// IMU samples refused, for any reason (the next two name some).
     pub imu_refused: u64,
+    /// IMU samples refused: a component beyond the full scale.
+    pub imu_out_of_range: u64,
+    /// IMU samples refused: too soon or too late after the previous one.
+    pub imu_timing: u64,
+    /// Times the estimate went on after a gap in the IMU samples.
+    pub imu_resyncs: u64,
     /// Components fused and rejected by their gate, per [`AidKind`].
     pub fused: [u64; AID_KINDS],
     pub rejected: [u64; AID_KINDS],
@@ -79,6 +129,10 @@ pub struct InsStats {
     pub late: u64,
     /// Measurements refused: not finite, or the buffer full.
     pub refused: u64,
+    /// Measurements refused as no sensor produces them, per [`AidKind`]:
+    /// σ ≤ 0, a quaternion whose norm is not 1, a magnetometer reading
+    /// too weak or too close to vertical for a heading.
+    pub implausible: [u64; AID_KINDS],
 }
 
 /// Why a sample or measurement was refused.
@@ -88,6 +142,12 @@ pub enum Refusal {
     OutOfOrder,
     TooLate,
     BufferFull,
+    /// Beyond the IMU's full scale.
+    OutOfRange,
+    /// Too soon or too late after the previous IMU sample.
+    BadTiming,
+    /// A measurement no sensor produces (see [`InsStats::implausible`]).
+    Implausible,
 }
 
 /// The running sums of the normalized innovations squared ν²/S.
@@ -123,6 +183,9 @@ pub struct Ins<const B: usize = 256, const M: usize = 32> {
     /// holds the vehicle.
     last_position: f64,
     hold: Vector3<f64>,
+    /// The time of the last sample refused as late, if the one after it
+    /// has not come yet.
+    gap_from: Option<f64>,
     stats: InsStats,
     nis: NisSum,
 }
@@ -156,6 +219,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
             last_gyro: nav.bg,
             last_position: t,
             hold: nav.p,
+            gap_from: None,
             stats: InsStats::default(),
             nis: NisSum::default(),
         }
@@ -183,13 +247,9 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// Takes the IMU sample `s` (its interval ends at `s.t`, after the
     /// previous sample's) and moves the horizon on, fusing what it reaches.
     pub fn push_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
-        if !s.is_finite() {
+        if let Err(r) = self.check_imu(s) {
             self.stats.imu_refused += 1;
-            return Err(Refusal::NotFinite);
-        }
-        if s.t <= self.t_imu {
-            self.stats.imu_refused += 1;
-            return Err(Refusal::OutOfOrder);
+            return Err(r);
         }
         let dt = s.t - self.t_imu;
         self.t_imu = s.t;
@@ -245,11 +305,84 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         refused
     }
 
+    /// Whether `s` is a sample the IMU can give after the previous one;
+    /// a late sample's successor moves the sample clock on (a resync).
+    fn check_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+        if !s.is_finite() {
+            return Err(Refusal::NotFinite);
+        }
+        let lim = self.cfg.imu;
+        let beyond = |v: &[f64; 3], range: f64| {
+            range > 0.0 && v.iter().any(|c| libm::fabs(*c) > range * (1.0 + 1e-6))
+        };
+        if beyond(&s.gyro, lim.gyro_range) || beyond(&s.accel, lim.accel_range) {
+            self.stats.imu_out_of_range += 1;
+            return Err(Refusal::OutOfRange);
+        }
+        if s.t <= self.t_imu {
+            return Err(Refusal::OutOfOrder);
+        }
+        if lim.period <= 0.0 {
+            return Ok(());
+        }
+        let in_step = |dt: f64| dt >= 0.5 * lim.period && dt <= MAX_GAP_PERIODS * lim.period;
+        let dt = s.t - self.t_imu;
+        if in_step(dt) {
+            self.gap_from = None;
+            return Ok(());
+        }
+        if dt > 0.0 && dt < 0.5 * lim.period {
+            self.stats.imu_timing += 1;
+            return Err(Refusal::BadTiming);
+        }
+        match self.gap_from {
+            Some(tl) if s.t > tl && in_step(s.t - tl) => {
+                // A real gap: go on from the refused sample's time, so the
+                // estimate does not integrate over the gap.
+                self.t_imu = tl;
+                self.gap_from = None;
+                self.stats.imu_resyncs += 1;
+                Ok(())
+            }
+            _ => {
+                self.gap_from = Some(s.t);
+                self.stats.imu_timing += 1;
+                Err(Refusal::BadTiming)
+            }
+        }
+    }
+
+    /// Whether `a` is a measurement a sensor can give: positive σ, a unit
+    /// quaternion, a magnetometer reading strong enough and far enough
+    /// from vertical (at the current attitude) for a heading.
+    fn plausible(&self, a: &Aid) -> bool {
+        let positive = |s: &[f64]| s.iter().all(|v| *v > 0.0);
+        match a {
+            Aid::Position { sigma, .. } | Aid::Velocity { sigma, .. } => positive(sigma),
+            Aid::Attitude { q, sigma } => {
+                let n = libm::sqrt(q.iter().map(|v| v * v).sum::<f64>());
+                *sigma > 0.0 && libm::fabs(n - 1.0) <= QUATERNION_NORM_TOLERANCE
+            }
+            Aid::Height { sigma, .. } => *sigma > 0.0,
+            Aid::Magnetometer { m, sigma } => {
+                let w = self.out.rotation() * Vector3::from(*m);
+                let n = w.norm();
+                *sigma > 0.0 && n > MIN_FIELD && libm::hypot(w.x, w.y) >= MIN_HORIZONTAL * n
+            }
+        }
+    }
+
     /// Fuses `a` at once (true) or buffers it (false), or refuses it.
     fn take_aiding(&mut self, a: &Aiding) -> Result<bool, Refusal> {
         if !a.t.is_finite() || !a.aid.is_finite() {
             self.stats.refused += 1;
             return Err(Refusal::NotFinite);
+        }
+        // A measurement more than a second after the newest IMU sample
+        // is from no clock the IMU shares.
+        if !self.plausible(&a.aid) || a.t > self.t_imu + 1.0 {
+            self.stats.implausible[a.aid.kind() as usize] += 1;
+            return Err(Refusal::Implausible);
         }
         if a.t < self.t_delayed - LATE_TOLERANCE {
             self.stats.late += 1;

@@ -24,6 +24,7 @@ fn config(horizon: f64) -> InsConfig {
         no_aid_timeout: 1.0,
         declination: 0.0,
         mag_heading_only: false,
+        imu: ImuLimits::NONE,
     }
 }
 
@@ -262,6 +263,85 @@ fn refuses_what_it_cannot_use_and_counts_it() {
     };
     assert_eq!(ins.push_aiding(&nan), Err(Refusal::NotFinite));
     assert_eq!(ins.stats().refused, 2);
+}
+
+/// What no sensor produces is refused and counted per kind, and the
+/// estimate stays finite: a reading beyond the IMU's full scale, a sample
+/// far in the future (costing only itself), one too soon; σ ≤ 0, a
+/// quaternion of zeros or 1e-300, a magnetometer reading of zero or
+/// straight down. A real gap costs one sample and is a resync.
+#[test]
+fn refuses_what_no_sensor_produces() {
+    let mut cfg = config(0.0);
+    cfg.imu = ImuLimits {
+        gyro_range: 34.9,
+        accel_range: 156.9,
+        period: 0.002,
+    };
+    let mut ins: Ins = Ins::new(cfg, Nav::default(), 0.0);
+    ins.push_imu(&hover(0.002)).unwrap();
+    let mut huge = hover(0.004);
+    huge.gyro[0] = 1e308;
+    assert_eq!(ins.push_imu(&huge), Err(Refusal::OutOfRange));
+    let mut hard = hover(0.004);
+    hard.accel[2] = -157.0;
+    assert_eq!(ins.push_imu(&hard), Err(Refusal::OutOfRange));
+    let mut full = hover(0.004);
+    full.gyro[2] = 34.9;
+    ins.push_imu(&full).unwrap();
+    assert_eq!(ins.push_imu(&hover(1e300)), Err(Refusal::BadTiming));
+    ins.push_imu(&hover(0.006)).unwrap();
+    assert_eq!(ins.push_imu(&hover(0.0065)), Err(Refusal::BadTiming));
+    ins.push_imu(&hover(0.008)).unwrap();
+    // A gap of 1 s: the first sample after it is refused, the next taken.
+    assert_eq!(ins.push_imu(&hover(1.008)), Err(Refusal::BadTiming));
+    ins.push_imu(&hover(1.010)).unwrap();
+    let st = *ins.stats();
+    assert_eq!(
+        (
+            st.imu_out_of_range,
+            st.imu_timing,
+            st.imu_resyncs,
+            st.imu_refused
+        ),
+        (2, 3, 1, 5)
+    );
+    assert!(ins.output().is_finite());
+    let att = |q: [f64; 4], sigma: f64| Aiding {
+        t: 1.01,
+        aid: Aid::Attitude { q, sigma },
+    };
+    let mag = |m: [f64; 3]| Aiding {
+        t: 1.01,
+        aid: Aid::Magnetometer { m, sigma: 0.05 },
+    };
+    let pos = |sigma: [f64; 3]| Aiding {
+        t: 1.01,
+        aid: Aid::Position { p: [0.0; 3], sigma },
+    };
+    for a in [
+        att([0.0; 4], 0.1),
+        att([1e-300, 0.0, 0.0, 0.0], 0.1),
+        att([1.0, 0.0, 0.0, 0.0], -0.1),
+        mag([0.0; 3]),
+        mag([0.0, 0.0, -0.43]),
+        pos([0.1, 0.0, 0.1]),
+        pos([0.1, -1.0, 0.1]),
+        Aiding {
+            t: 1e300,
+            aid: Aid::Height { z: 0.0, sigma: 0.1 },
+        },
+    ] {
+        assert_eq!(ins.push_aiding(&a), Err(Refusal::Implausible), "{a:?}");
+    }
+    let st = *ins.stats();
+    assert_eq!(st.implausible[AidKind::Attitude as usize], 3);
+    assert_eq!(st.implausible[AidKind::Heading as usize], 2);
+    assert_eq!(st.implausible[AidKind::Position as usize], 2);
+    assert_eq!(st.implausible[AidKind::Height as usize], 1);
+    ins.push_aiding(&att([1.0, 0.0, 0.0, 0.0], 0.1)).unwrap();
+    ins.push_aiding(&mag([0.2, 0.0, -0.4])).unwrap();
+    assert!(ins.output().is_finite());
 }
 
 /// A measurement's component fails its gate when ν² > gate² S, and the

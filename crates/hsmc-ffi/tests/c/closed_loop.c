@@ -147,10 +147,25 @@ static void imu_hover(void) {
     CHECK(hsmc_imu_fc_push_imu(fc, 1.0, gyro, accel) == HSMC_REFUSED, "an old sample is refused");
     CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, 0.5, p, sp) == HSMC_REFUSED, "a late fix is refused");
     CHECK(hsmc_imu_fc_push_aiding(fc, 9, 2.0, p, sp) == HSMC_INVALID_ARGUMENT, "an unknown kind");
+    /* What no sensor gives: refused, counted per kind, the estimate finite. */
+    const double spin[3] = {1e308, 0, 0}, zero_q[4] = {0, 0, 0, 0}, down[3] = {0, 0, -0.43};
+    const double neg[3] = {1e-3, -1e-3, 1e-3};
+    CHECK(hsmc_imu_fc_push_imu(fc, 2.002, spin, accel) == HSMC_REFUSED, "beyond full scale");
+    CHECK(hsmc_imu_fc_push_imu(fc, 1e300, gyro, accel) == HSMC_REFUSED, "a sample far ahead");
+    CHECK(hsmc_imu_fc_push_imu(fc, 2.002, gyro, accel) == HSMC_OK, "the next sample on time");
+    CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, 1.99, zero_q, &sq) == HSMC_REFUSED, "a zero quaternion");
+    CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, 1.99, p, neg) == HSMC_REFUSED, "sigma < 0");
+    CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Magnetometer, 1.99, down, &sq) == HSMC_REFUSED, "a vertical field");
     HsmcInsStats st;
     hsmc_imu_fc_stats(fc, &st);
-    CHECK(st.imu_samples == 1000 && st.imu_refused == 1 && st.late == 1, "counted: %llu %llu %llu",
+    CHECK(st.imu_samples == 1001 && st.imu_refused == 3 && st.late == 1, "counted: %llu %llu %llu",
           (unsigned long long)st.imu_samples, (unsigned long long)st.imu_refused, (unsigned long long)st.late);
+    CHECK(st.imu_out_of_range == 1 && st.imu_timing == 1 && st.imu_resyncs == 0, "IMU refusals by kind");
+    CHECK(st.implausible[HsmcAidKind_Attitude] == 1 && st.implausible[HsmcAidKind_Position] == 1
+              && st.implausible[4] == 1 && st.refused == 0,
+          "implausible by kind");
+    hsmc_imu_fc_estimate(fc, x);
+    CHECK(isfinite(x[0]) && fabs(x[2] - 1.0) < 1e-3, "still finite and holding: z %g", x[2]);
     hsmc_imu_fc_free(fc);
     CHECK(hsmc_imu_fc_new("se3", NULL, &fc) == HSMC_INVALID_CONFIG, "the paper's estimator is refused");
 }

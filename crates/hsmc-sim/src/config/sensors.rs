@@ -200,8 +200,14 @@ mod tests {
             ("[sensors.gps]\nrate = 5000.0\n", "sensors.gps.rate"),
             ("[sensors.gps]\nrate = 1e300\n", "sensors.gps.rate"),
             ("[sensors.mag]\nrate = 1e300\n", "sensors.mag.rate"),
-            ("predict_period = 0.0\ndelayed_fusion = false\n[sensors.imu]\nrate = 1e8\n", "sensor samples"),
-            ("[sensors.mag]\nfield = [nan, 0.0, -0.43]\n", "sensors.mag.field[0]"),
+            (
+                "predict_period = 0.0\ndelayed_fusion = false\n[sensors.imu]\nrate = 1e8\n",
+                "sensor samples",
+            ),
+            (
+                "[sensors.mag]\nfield = [nan, 0.0, -0.43]\n",
+                "sensors.mag.field[0]",
+            ),
         ] {
             let e = gps(extra).unwrap_err();
             assert!(e.contains(needle), "{extra}: {e}");
@@ -219,7 +225,11 @@ mod tests {
         let s = &c.sensors;
         let want = f64::from(c.simulation.substeps)
             + (s.imu.rate + s.gps.rate + s.baro.rate + s.mag.rate) * c.simulation.ts;
-        assert!((work_per_step(&c) - want).abs() < 1e-9, "{} vs {want}", work_per_step(&c));
+        assert!(
+            (work_per_step(&c) - want).abs() < 1e-9,
+            "{} vs {want}",
+            work_per_step(&c)
+        );
         assert!(work_per_step(&c) > f64::from(c.simulation.substeps) + 5.0);
     }
 }

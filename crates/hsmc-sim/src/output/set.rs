@@ -236,9 +236,9 @@ impl OutputSet {
             if self.owned[k].lock.is_none() {
                 let dir = self.owned[k].path.clone();
                 self.owned[k].lock = Some(lock_folder(&dir).map_err(|e| match e {
-                    LockError::Busy => io::Error::other(
-                        "another hsmc command is writing into this folder",
-                    ),
+                    LockError::Busy => {
+                        io::Error::other("another hsmc command is writing into this folder")
+                    }
                     LockError::Io(e) => e,
                 })?);
             }
@@ -278,10 +278,7 @@ impl OutputSet {
                     "{what} is the input {in_flag}: it would be overwritten"
                 )));
             }
-            if let Some((in_flag, d)) = self
-                .input_dirs
-                .iter()
-                .find(|(_, d)| id.path.starts_with(d))
+            if let Some((in_flag, d)) = self.input_dirs.iter().find(|(_, d)| id.path.starts_with(d))
             {
                 return Err(collides(format!(
                     "{what} is inside the input {in_flag} {}: it could overwrite an input",
@@ -712,20 +709,25 @@ mod tests {
         set.out_dir("--out-dir", &out).unwrap();
         set.output("--out-dir", &out.join("x.csv")).unwrap();
         assert!(!out.exists(), "created before the first write");
-        set.write(&out.join("x.csv"), |w| w.write_all(b"x")).unwrap();
+        set.write(&out.join("x.csv"), |w| w.write_all(b"x"))
+            .unwrap();
         assert!(out.is_dir());
         drop(set);
         assert!(!d.path().join("a").exists(), "left behind uncommitted");
         let mut set = OutputSet::new();
         set.out_dir("--out-dir", &out).unwrap();
-        set.write(&out.join("x.csv"), |w| w.write_all(b"x")).unwrap();
+        set.write(&out.join("x.csv"), |w| w.write_all(b"x"))
+            .unwrap();
         set.commit().unwrap();
         assert_eq!(std::fs::read(out.join("x.csv")).unwrap(), b"x");
         // A file where the folder should be.
         let f = d.path().join("file");
         std::fs::write(&f, "").unwrap();
         let e = OutputSet::new().out_dir("--out-dir", &f).unwrap_err();
-        assert!(e.is_usage() && e.to_string().contains("not a folder"), "{e}");
+        assert!(
+            e.is_usage() && e.to_string().contains("not a folder"),
+            "{e}"
+        );
     }
 
     /// A second set on the same `--out-dir` is refused while the first
@@ -736,7 +738,10 @@ mod tests {
         let mut first = OutputSet::new();
         first.out_dir("--out-dir", d.path()).unwrap();
         let e = OutputSet::new().out_dir("--out-dir", d.path()).unwrap_err();
-        assert!(e.is_usage() && e.to_string().contains("another hsmc command"), "{e}");
+        assert!(
+            e.is_usage() && e.to_string().contains("another hsmc command"),
+            "{e}"
+        );
         drop(first);
         OutputSet::new().out_dir("--out-dir", d.path()).unwrap();
     }
@@ -769,13 +774,16 @@ mod tests {
         // Process ids above the kernel's pid_max (4194304) never run.
         let dead = d.path().join(".hsmc-999999999-AbCd.partial.png");
         let probe = d.path().join(".hsmc-999999998-x.probe");
-        let alive = d.path().join(format!(".hsmc-{}-keep.partial", std::process::id()));
+        let alive = d
+            .path()
+            .join(format!(".hsmc-{}-keep.partial", std::process::id()));
         let other = d.path().join(".hsmc-notes.txt");
         for f in [&dead, &probe, &alive, &other] {
             std::fs::write(f, "").unwrap();
         }
         let mut set = OutputSet::new();
-        set.write(&d.path().join("r.csv"), |w| w.write_all(b"r")).unwrap();
+        set.write(&d.path().join("r.csv"), |w| w.write_all(b"r"))
+            .unwrap();
         set.commit().unwrap();
         assert!(!dead.exists() && !probe.exists());
         assert!(alive.exists() && other.exists());

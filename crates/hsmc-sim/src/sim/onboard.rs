@@ -62,6 +62,11 @@ pub fn ins_config(cfg: &Config) -> InsConfig {
         no_aid_timeout: e.no_aid_timeout,
         declination: s.mag.declination(),
         mag_heading_only: e.mag_heading_only,
+        imu: hsmc_core::ins::ImuLimits {
+            gyro_range: s.imu.gyro_range,
+            accel_range: s.imu.accel_range,
+            period: 1.0 / s.imu.rate,
+        },
     }
 }
 
