@@ -126,7 +126,7 @@ pub(crate) struct TuneArgs {
     pub(crate) scenarios: ScenarioList,
     #[arg(long, value_enum, default_value_t = hsmc_studies::tune::Objective::Target)]
     pub(crate) objective: hsmc_studies::tune::Objective,
-    /// Candidate evaluations (each flies every scenario and seed).
+    /// CMA-ES candidate evaluations, each flying every scenario and seed (the search ends with the generation that reaches it; the start and the best point are scored besides, so --budget 10 with 8 candidates a generation scores 16 + 2).
     #[arg(long, default_value_t = 240)]
     pub(crate) budget: usize,
     /// Training seeds A..B (inclusive).

@@ -45,18 +45,22 @@ pub(crate) fn preset(name: &str) -> PyResult<Preset> {
     Preset::from_name(name).ok_or_else(|| err(format!("preset: unknown '{name}' (default, paper)")))
 }
 
-fn overlay(base: Config, kind: &str, text: &str) -> PyResult<Config> {
+/// `base` with the configuration `text` of `kind` over it; `airframe=`,
+/// if given, wins over the configuration's own `[vehicle] airframe`.
+fn overlay(base: Config, kind: &str, text: &str, airframe: Option<&str>) -> PyResult<Config> {
     match kind {
         "none" => Ok(base),
-        "path" => base.overlay_file(Path::new(text)).map_err(err),
-        "toml" => base.overlay_toml(text, "config").map_err(err),
+        "path" => base
+            .overlay_file_as(Path::new(text), airframe)
+            .map_err(err),
+        "toml" => base.overlay_toml_as(text, "config", airframe).map_err(err),
         "json" => {
             // A dict, through JSON into TOML text: the same parser and
             // checks as a TOML string, so both give the same configuration.
             let table: toml::Table =
                 serde_json::from_str(text).map_err(|e| err(format!("config: {e}")))?;
             let toml = toml::to_string(&table).map_err(|e| err(format!("config: {e}")))?;
-            base.overlay_toml(&toml, "config").map_err(err)
+            base.overlay_toml_as(&toml, "config", airframe).map_err(err)
         }
         other => Err(err(format!("config: unknown source kind '{other}'"))),
     }
@@ -86,7 +90,7 @@ pub(crate) fn rigid_config(src: &Source) -> PyResult<Config> {
     let base = base_of(src)?
         .overlay_toml("[plant]\nmodel = \"rigid-body\"\n", "plant")
         .map_err(err)?;
-    overlay(base, &src.1, &src.2)
+    overlay(base, &src.1, &src.2, src.5.as_deref())
 }
 
 /// The configuration of `src`, the reference of `scenario` and the one
@@ -97,7 +101,7 @@ pub(crate) fn setup(
     perturb: Option<Perturbation>,
 ) -> PyResult<Setup> {
     let Source(_, kind, text, faults, duration, _, plant, sensors, estimator) = src;
-    let cfg = overlay(base_of(src)?, kind, text)?;
+    let cfg = overlay(base_of(src)?, kind, text, src.5.as_deref())?;
     let names: Vec<&str> = faults.iter().map(String::as_str).collect();
     let choice = scenario
         .map(|s| {
@@ -133,6 +137,57 @@ pub(crate) fn setup(
             Argument::Perturb => "perturb",
         };
         err(format!("{name}: {e}"))
+    })
+}
+
+/// Runs `f` without the GIL, on `jobs` threads (None: all cores), while
+/// this thread polls Python's signal handlers every 50 ms: on Ctrl-C the
+/// batch runner stops at its next group (`hsmc_sim::batch::cancel`), the
+/// work is dropped and KeyboardInterrupt raised here, within a second.
+/// Every call that can run long goes through here, so none can forget it;
+/// a signal pending when the work ends is raised before any result (or
+/// numpy array) is built.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    jobs: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::time::{Duration, Instant};
+    let pool = pool(jobs)?;
+    let done = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(|| {
+            let out = match &pool {
+                None => f(),
+                Some(p) => p.install(f),
+            };
+            done.store(true, Ordering::Release);
+            out
+        });
+        loop {
+            py.allow_threads(|| {
+                let t0 = Instant::now();
+                while !done.load(Ordering::Acquire) && t0.elapsed() < Duration::from_millis(50) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+            });
+            let finished = done.load(Ordering::Acquire);
+            if let Err(e) = py.check_signals() {
+                hsmc_sim::batch::cancel();
+                // The work may end in a panic on its incomplete outputs:
+                // discarded with them.
+                let _ = py.allow_threads(|| handle.join());
+                hsmc_sim::batch::clear_cancel();
+                return Err(e);
+            }
+            if finished {
+                return match py.allow_threads(|| handle.join()) {
+                    Ok(v) => Ok(v),
+                    Err(p) => std::panic::resume_unwind(p),
+                };
+            }
+        }
     })
 }
 

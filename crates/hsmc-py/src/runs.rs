@@ -76,9 +76,10 @@ pub(crate) fn run<'py>(
     let s = setup(&src, Some(scenario), perturbation(perturb)?)?;
     let kind = self::controller(controller)?;
     let reference = s.reference.expect("a scenario was named");
-    let result = py
-        .allow_threads(|| one_run(&s.cfg, &reference, kind, seed, s.perturb))
-        .map_err(err)?;
+    let result = crate::interruptible(py, None, || {
+        one_run(&s.cfg, &reference, kind, seed, s.perturb)
+    })?
+    .map_err(err)?;
     run_dict(py, &result)
 }
 
@@ -101,12 +102,12 @@ pub(crate) fn compare<'py>(
             .map(|n| self::controller(n))
             .collect::<PyResult<_>>()?,
     };
-    let results = py.allow_threads(|| {
+    let results = crate::interruptible(py, None, || {
         kinds
             .par_iter()
             .map(|&k| one_run(&s.cfg, &reference, k, seed, p))
             .collect::<Result<Vec<_>, _>>()
-    });
+    })?;
     let d = PyDict::new(py);
     for res in results.map_err(err)? {
         d.set_item(res.controller.name(), run_dict(py, &res)?)?;
@@ -170,7 +171,6 @@ pub(crate) fn montecarlo<'py>(
     )
     .map_err(err)?;
     let perturbation = s.perturb.unwrap_or_default();
-    let pool = crate::pool(jobs)?;
     // Each run depends on its index only: the chunks' rows, and those of
     // a part of a batch (`start`), are those of one whole batch.
     let mut rows = Vec::with_capacity(runs);
@@ -188,11 +188,7 @@ pub(crate) fn montecarlo<'py>(
                 &|| {},
             )
         };
-        rows.extend(py.allow_threads(|| match &pool {
-            None => batch(),
-            Some(p) => p.install(batch),
-        }));
-        py.check_signals()?;
+        rows.extend(crate::interruptible(py, jobs, batch)?);
         if let Some(f) = &progress {
             f.call1((n,))?;
         }

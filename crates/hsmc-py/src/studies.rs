@@ -23,11 +23,7 @@ fn in_pool<T: Send>(
     jobs: Option<usize>,
     f: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
-    let p = crate::pool(jobs)?;
-    Ok(py.allow_threads(|| match &p {
-        None => f(),
-        Some(p) => p.install(f),
-    }))
+    crate::interruptible(py, jobs, f)
 }
 
 /// The scenario `name`; an error names the argument `what`.

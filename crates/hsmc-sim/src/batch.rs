@@ -23,6 +23,26 @@ macro_rules! over_groups {
     }};
 }
 
+/// Set to stop every batch at its next group (a binding's Ctrl-C): the
+/// groups not started yet are skipped, so the outputs are incomplete and
+/// the caller, which asked for the stop, discards them.
+static CANCEL: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Stops every running batch at its next group ([`CANCEL`]).
+pub fn cancel() {
+    CANCEL.store(true, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Lets batches run again after [`cancel`].
+pub fn clear_cancel() {
+    CANCEL.store(false, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// Whether [`cancel`] was called and not cleared.
+pub fn cancelled() -> bool {
+    CANCEL.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// What a study keeps of one run, folded row by row.
 pub trait RunFold {
     type Out;
@@ -99,6 +119,9 @@ where
     let groups = groups(batches);
     let outs: Vec<Vec<F::Out>> = over_groups!(groups)
         .map(|&(b, start, end)| {
+            if cancelled() {
+                return Vec::new();
+            }
             let out = run_group(&batches[b], start, end);
             (start..end).for_each(|_| tick());
             out
@@ -138,6 +161,9 @@ where
     let batches = std::slice::from_ref(&batch);
     let groups = groups(batches);
     over_groups!(groups).for_each(|&(_, start, end)| {
+        if cancelled() {
+            return;
+        }
         for (i, o) in (start..end).zip(run_group(&batch, start, end)) {
             sink(i, o);
         }

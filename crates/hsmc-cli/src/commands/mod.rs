@@ -89,7 +89,9 @@ pub(crate) fn load_config_on(
     let base = hsmc_sim::arguments::with_airframe(preset.config(), airframe)
         .map_err(|e| usage(format!("--airframe: {e}")))?;
     match path {
-        Some(p) => base.overlay_file(p).map_err(usage),
+        Some(p) => base
+            .overlay_file_as(p, airframe.map(|a| a.name()))
+            .map_err(usage),
         None => Ok(base),
     }
 }

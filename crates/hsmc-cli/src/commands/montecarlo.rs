@@ -126,7 +126,9 @@ fn partial_error(e: PartialError) -> anyhow::Error {
     }
 }
 
-/// The rows of Monte Carlo CSVs, refused if they are of different batches.
+/// The rows of Monte Carlo CSVs, refused if they are of different batches
+/// or a row is not one a batch writes (its index past the batch, its seed
+/// not the base seed plus its index): what `mc-summary` and `merge` read.
 pub(crate) fn read_one_batch(files: &[PathBuf]) -> Result<Vec<montecarlo::RunSummary>> {
     let mut rows: Vec<montecarlo::RunSummary> = Vec::new();
     for f in files {
@@ -142,20 +144,6 @@ pub(crate) fn read_one_batch(files: &[PathBuf]) -> Result<Vec<montecarlo::RunSum
             }
         }
         rows.extend(more);
-    }
-    Ok(rows)
-}
-
-pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
-    let mut rows = read_one_batch(&a.files)?;
-    rows.sort_by_key(|r| r.index);
-    let before = rows.len();
-    rows.dedup_by_key(|r| r.index);
-    if rows.len() != before {
-        err!(
-            "warning: {} duplicate run indices dropped (overlapping shards?)",
-            before - rows.len()
-        );
     }
     if let Some(r) = rows
         .iter()
@@ -174,6 +162,20 @@ pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
             "run {} has seed {}, not base_seed {} + its index: not a row hsmc montecarlo writes",
             r.index, r.seed, r.base_seed
         )));
+    }
+    Ok(rows)
+}
+
+pub(crate) fn cmd_mc_summary(a: &McSummaryArgs) -> Result<u8> {
+    let mut rows = read_one_batch(&a.files)?;
+    rows.sort_by_key(|r| r.index);
+    let before = rows.len();
+    rows.dedup_by_key(|r| r.index);
+    if rows.len() != before {
+        err!(
+            "warning: {} duplicate run indices dropped (overlapping shards?)",
+            before - rows.len()
+        );
     }
     let batch = rows[0].batch_runs;
     if batch > rows.len() {

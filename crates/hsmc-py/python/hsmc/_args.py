@@ -36,6 +36,31 @@ def text(value, name):
     return value
 
 
+def flag(value, name):
+    """`value` as a bool: True or False (numpy's too), never a truthy string."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise TypeError(f"{name}: expected True or False (got {type(value).__name__})")
+
+
+def _finite_config(value, path="config"):
+    """Names the first entry of a configuration dict that TOML through JSON
+    cannot carry: a number that is not finite, an integer beyond 64 bits."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _finite_config(v, f"{path}.{k}" if path != "config" else f"config: {k}")
+    elif isinstance(value, (list, tuple, np.ndarray)):
+        for i, v in enumerate(value):
+            _finite_config(v, f"{path}[{i}]")
+    elif isinstance(value, (bool, np.bool_)):
+        return
+    elif isinstance(value, numbers.Integral):
+        if not -2**63 <= int(value) < 2**63:
+            raise ValueError(f"{path} = {int(value):.3e}: an integer beyond 64 bits")
+    elif isinstance(value, numbers.Real) and not np.isfinite(float(value)):
+        raise ValueError(f"{path} = {float(value)}: not a finite number")
+
+
 def _plain(value):
     """numpy scalars and arrays inside a configuration dict, as JSON takes them."""
     if isinstance(value, np.generic):
@@ -89,6 +114,7 @@ def source(preset, config, faults=None, duration=None, airframe=None, plant=None
     elif isinstance(config, str):
         kind, body = "toml", config
     elif isinstance(config, dict):
+        _finite_config(config)
         try:
             body = json.dumps(config, default=_plain, allow_nan=False)
         except ValueError as e:

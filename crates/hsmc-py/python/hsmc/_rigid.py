@@ -46,13 +46,14 @@ class RigidBody:
 
     def __init__(self, airframe="hummingbird", aero=True, config=None):
         airframe = _args.text(airframe, "airframe")
+        aero = _args.flag(aero, "aero")
         if config is None:
-            self._body = _native.RigidBody(airframe, bool(aero))
+            self._body = _native.RigidBody(airframe, aero)
         else:
             # The configuration's airframe: its [vehicle], [rotors] and
             # [plant] over the airframe's nominal values.
             src = _args.source("default", config, airframe=airframe)
-            self._body = _native.RigidBody.configured(src, bool(aero))
+            self._body = _native.RigidBody.configured(src, aero)
 
     def derivative(self, state, rotor_speed_cmd, wind=(0.0, 0.0, 0.0)):
         """The state's time derivative (17 floats) for the rotor speed

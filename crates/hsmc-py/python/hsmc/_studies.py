@@ -209,7 +209,9 @@ def tune(controller, scenarios=SCENARIOS, objective="target", budget=240, seeds=
     seeds : range or sequence of int
         The training seeds, consecutive (``--seeds A..B``).
     budget : int
-        Candidate evaluations (10 to 100000).
+        CMA-ES candidate evaluations (10 to 100000); the search ends with
+        the generation that reaches it, and the start and the best point
+        are scored besides (``len(history)`` counts them all).
 
     Returns
     -------

@@ -186,9 +186,26 @@ impl Config {
     /// Parses TOML text over this configuration (a preset): the text names
     /// only what it changes. Every controller/scenario patch is checked too.
     pub fn overlay_toml(&self, text: &str, file: &str) -> Result<Self, ConfigError> {
-        let patch = parse_patch(text, file)?;
+        self.overlay_toml_as(text, file, None)
+    }
+
+    /// [`Config::overlay_toml`] where a front end's flag names the
+    /// airframe (`--airframe`, Python's `airframe=`): the flag wins over
+    /// the text's own `[vehicle] airframe`, whose other values stay.
+    pub fn overlay_toml_as(
+        &self,
+        text: &str,
+        file: &str,
+        airframe: Option<&str>,
+    ) -> Result<Self, ConfigError> {
+        let mut patch = parse_patch(text, file)?;
         // Check names and types against the schema with the file's own spans.
         let _: Config = toml::from_str(text).map_err(|e| parse_error(&e, text, file))?;
+        if let (Some(a), Some(toml::Value::Table(v))) = (airframe, patch.get_mut("vehicle")) {
+            if v.contains_key("airframe") {
+                v.insert("airframe".into(), toml::Value::String(a.to_string()));
+            }
+        }
         self.overlay_table(&patch, file)
     }
 
@@ -226,6 +243,16 @@ impl Config {
 
     /// Reads a TOML file over this configuration (a preset).
     pub fn overlay_file(&self, path: &Path) -> Result<Self, ConfigError> {
+        self.overlay_file_as(path, None)
+    }
+
+    /// [`Config::overlay_file`], the flag's airframe winning
+    /// ([`Config::overlay_toml_as`]).
+    pub fn overlay_file_as(
+        &self,
+        path: &Path,
+        airframe: Option<&str>,
+    ) -> Result<Self, ConfigError> {
         let name = path.display().to_string();
         let io = |source| ConfigError::Io {
             file: name.clone(),
@@ -234,10 +261,60 @@ impl Config {
         let bytes = crate::files::read_capped(path).map_err(io)?;
         let text =
             String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
-        self.overlay_toml(&text, &name)
+        self.overlay_toml_as(&text, &name, airframe)
     }
 
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("the configuration is always representable as TOML")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::Config;
+    use hsmc_core::params::AirframeName;
+
+    /// A front end's airframe wins over the file's `[vehicle] airframe`,
+    /// and the file's other values stay; without a flag the file's holds.
+    #[test]
+    fn the_airframe_flag_wins_over_the_file() {
+        let file = "[vehicle]\nairframe = \"hummingbird\"\ngravity = 9.8\n";
+        let under =
+            crate::arguments::with_airframe(Config::default(), Some(AirframeName::Crazyflie))
+                .unwrap();
+        let flag = under
+            .overlay_toml_as(file, "f.toml", Some("crazyflie"))
+            .unwrap();
+        let crazyflie =
+            crate::arguments::with_airframe(Config::default(), Some(AirframeName::Crazyflie))
+                .unwrap();
+        assert_eq!(flag.vehicle.airframe, AirframeName::Crazyflie);
+        assert_eq!(flag.vehicle.mass, crazyflie.vehicle.mass);
+        assert_eq!(flag.vehicle.gravity, 9.8);
+        let file_only = Config::default().overlay_toml(file, "f.toml").unwrap();
+        assert_eq!(file_only.vehicle.airframe, AirframeName::Hummingbird);
+        assert!(file_only.vehicle.mass > 10.0 * crazyflie.vehicle.mass);
+    }
+
+    /// A rigid body whose rotors cannot hover it, or cannot let it
+    /// descend, is refused naming the rotors' limit.
+    #[test]
+    fn rotors_that_cannot_hover_the_rigid_body_are_refused() {
+        let base = "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n";
+        assert!(Config::default().overlay_toml(base, "t").is_ok());
+        for (rotors, field, why) in [
+            ("[rotors]\nw_max = 100.0\n", "rotors.w_max", "cannot lift"),
+            (
+                "[rotors]\nw_min = 1000.0\nw_max = 5000.0\n",
+                "rotors.w_min",
+                "cannot descend",
+            ),
+        ] {
+            let e = Config::default()
+                .overlay_toml(&format!("{base}{rotors}"), "t")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(field) && e.contains(why), "{e}");
+        }
     }
 }

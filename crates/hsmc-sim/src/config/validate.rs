@@ -444,10 +444,28 @@ impl Config {
                 ),
             ));
         }
-        if self.plant_airframe().allocation_inverse().is_none() {
+        let airframe = self.plant_airframe();
+        if airframe.allocation_inverse().is_none() {
             return Err(invalid(
                 "rotors",
                 format!("kt, kd and arm must be > 0 {rigid} (the mixer has no inverse)"),
+            ));
+        }
+        // The rigid body's rotors are always clamped to w_min..w_max: the
+        // hover speed must lie inside, or the vehicle cannot lift or
+        // cannot descend.
+        let hover = airframe.hover_speed();
+        let r = &self.rotors;
+        if !(hover < r.w_max) {
+            return Err(invalid(
+                "rotors.w_max",
+                format!("{} rad/s is not above the hover speed {hover:.4e} rad/s {rigid}: the rotors cannot lift the vehicle", r.w_max),
+            ));
+        }
+        if !(hover > r.w_min) {
+            return Err(invalid(
+                "rotors.w_min",
+                format!("{} rad/s is not below the hover speed {hover:.4e} rad/s {rigid}: the vehicle cannot descend", r.w_min),
             ));
         }
         let r = &self.rotors;

@@ -426,9 +426,8 @@ pub fn read_csv_rows(
                 return Err(err(
                     line,
                     format!(
-                        "row of another batch ({:?}, first row {:?})",
-                        r.batch(),
-                        first.batch()
+                        "a row of another batch than the first row's ({})",
+                        first.batch().differences(&r.batch())
                     ),
                 ));
             }

@@ -76,6 +76,8 @@ pub fn tune_batched(
     tick: &mut dyn FnMut(usize),
 ) -> Result<TuneResult, StudyError> {
     check_objective(req)?;
+    super::check_training(req.scenarios, req.seeds)?;
+    super::space::check_start(req.base, req.kind)?;
     let space = search_space(req.base, req.kind);
     let one = |evaluate: &mut EvaluateBatch, gains: Vec<f64>| -> Result<Evaluation, StudyError> {
         evaluate(&[gains])?

@@ -217,6 +217,28 @@ fn run_evaluation(
     }
 }
 
+/// Most training seeds of one evaluation (`--seeds A..B`, Python's
+/// `seeds=`).
+pub const MAX_SEEDS: usize = 10_000;
+
+/// At least one scenario, and 1..=[`MAX_SEEDS`] seeds: an evaluation of no
+/// run would score 0, the best cost there is.
+pub fn check_training(scenarios: &[Scenario], seeds: &[u64]) -> Result<(), ConfigError> {
+    if scenarios.is_empty() {
+        return Err(hsmc_sim::config::invalid(
+            "scenarios",
+            "none given (setpoint, trajectory, square)".into(),
+        ));
+    }
+    if seeds.is_empty() || seeds.len() > MAX_SEEDS {
+        return Err(hsmc_sim::config::invalid(
+            "seeds",
+            format!("need 1..={MAX_SEEDS} seeds (got {})", seeds.len()),
+        ));
+    }
+    Ok(())
+}
+
 /// Flies `cfg` (the preset with the candidate's patch) for `kind` on every
 /// scenario and seed, in parallel.
 pub fn evaluate(
@@ -226,6 +248,7 @@ pub fn evaluate(
     seeds: &[u64],
     objective: Objective,
 ) -> Result<Evaluation, ConfigError> {
+    check_training(scenarios, seeds)?;
     let resolved: Vec<(Scenario, Config, ReferenceSource)> = scenarios
         .iter()
         .map(|&s| {
@@ -281,7 +304,12 @@ pub fn evaluate(
         e.fz_variation += r.fz_variation / f;
     }
     if finished.is_empty() {
+        // No run finished: nothing measured (0 would read as perfect).
         e.objective = f64::NAN;
+        e.rmse = [f64::NAN; 4];
+        e.effort = f64::NAN;
+        e.limit_share = f64::NAN;
+        e.fz_variation = f64::NAN;
     }
     Ok(e)
 }
@@ -402,6 +430,8 @@ pub fn tune(
     tick: &(dyn Fn(usize, f64) + Sync),
 ) -> Result<TuneResult, ConfigError> {
     check_objective(req)?;
+    check_training(req.scenarios, req.seeds)?;
+    space::check_start(req.base, req.kind)?;
     let space = search_space(req.base, req.kind);
     let score = |gains: &[f64]| -> Result<Evaluation, ConfigError> {
         evaluate_gains(

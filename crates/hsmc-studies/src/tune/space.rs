@@ -46,6 +46,35 @@ impl Gain {
 /// gains); structural switches (PID structure, sign conventions) are not
 /// tuned.
 pub fn search_space(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
+    let mut v = all_gains(cfg, kind);
+    // A gain at 0 is a structural zero (a term switched off): not tuned.
+    v.retain(|g| g.initial > 0.0);
+    v
+}
+
+/// Every start gain is inside the search's box, which is multiplicative
+/// (10^±DECADES around the start): a negative or non-finite start has no
+/// box and is refused, naming the gain, rather than left out.
+pub fn check_start(
+    cfg: &Config,
+    kind: ControllerKind,
+) -> Result<(), hsmc_sim::config::ConfigError> {
+    match all_gains(cfg, kind)
+        .into_iter()
+        .find(|g| !(g.initial.is_finite() && g.initial >= 0.0))
+    {
+        Some(g) => Err(hsmc_sim::config::invalid(
+            &format!("controllers.{}", g.label()),
+            format!(
+                "the start gain {} is outside the search's bounds (a gain > 0, searched over 10^±{DECADES} of it; 0 leaves it untuned)",
+                g.initial
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+fn all_gains(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
     let current = toml::Table::try_from(cfg.controllers).unwrap_or_default();
     let current = &current;
     let section = |name: &'static str, list: &'static [TunableGain]| {
@@ -70,7 +99,6 @@ pub fn search_space(cfg: &Config, kind: ControllerKind) -> Vec<Gain> {
     if kind.is_hsmc() {
         v.extend(section("attitude", PdSmcGains::TUNABLE));
     }
-    v.retain(|g| g.initial > 0.0);
     v
 }
 
