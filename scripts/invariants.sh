@@ -69,14 +69,17 @@ fi
 
 if [ "$fail" -eq 0 ]; then echo "invariants: all hold"; fi
 # 9. Outputs are written through hsmc_sim::output::set (checked against
-#    the inputs, replaced as a set): no other file of the library or the
-#    CLI creates a file (test modules, after #[cfg(test)], aside; the
-#    partial and lock files of a batch are its own).
-for f in $(grep -rlE 'fs::write\(|File::create\(|\.create\(true\)' $library crates/hsmc-cli/src --include=*.rs); do
+#    the inputs, replaced as a set, folders created there): no other file
+#    of the library or the CLI creates a file or a folder (test modules,
+#    after #[cfg(test)], aside; the partial and lock files of a batch are
+#    its own; shared.rs appends a skipped test's name to the test script's
+#    list).
+creates='fs::write\(|File::create\(|\.create\(true\)|Writer::from_path\(|create_dir(_all)?\(|File::options\('
+for f in $(grep -rlE "$creates" $library crates/hsmc-cli/src --include=*.rs); do
     case "$f" in
-        crates/hsmc-sim/src/output/set.rs|crates/hsmc-sim/src/montecarlo/partial.rs) continue ;;
+        crates/hsmc-sim/src/output/set.rs|crates/hsmc-sim/src/montecarlo/partial.rs|crates/hsmc-sim/src/shared.rs) continue ;;
     esac
-    if sed '/#\[cfg(test)\]/,$d' "$f" | grep -nE 'fs::write\(|File::create\(|\.create\(true\)'; then
+    if sed '/#\[cfg(test)\]/,$d' "$f" | grep -nE "$creates"; then
         breach "$f creates a file outside the output set (above)"
     fi
 done

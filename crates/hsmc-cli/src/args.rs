@@ -113,7 +113,7 @@ pub(crate) struct LeaderboardArgs {
     #[arg(long)]
     pub(crate) jobs: Option<usize>,
     /// Fly only shard I of K of the cells (1-based, round robin), e.g. 3/8 for one task of a batch scheduler's array job; writes leaderboard.shard-I-of-K.json into --out-dir for `hsmc merge`.
-    #[arg(long, value_parser = parse_shard, requires = "out_dir")]
+    #[arg(long, value_parser = parse_study_shard, requires = "out_dir")]
     pub(crate) shard: Option<(usize, usize)>,
 }
 
@@ -126,7 +126,7 @@ pub(crate) struct TuneArgs {
     pub(crate) scenarios: ScenarioList,
     #[arg(long, value_enum, default_value_t = hsmc_studies::tune::Objective::Target)]
     pub(crate) objective: hsmc_studies::tune::Objective,
-    /// CMA-ES candidate evaluations, each flying every scenario and seed (the search ends with the generation that reaches it; the start and the best point are scored besides, so --budget 10 with 8 candidates a generation scores 16 + 2).
+    /// CMA-ES candidate evaluations, each flying every scenario and seed (the start and the best point found are scored besides: --budget 10 flies 12).
     #[arg(long, default_value_t = 240)]
     pub(crate) budget: usize,
     /// Training seeds A..B (inclusive).
@@ -225,7 +225,7 @@ pub(crate) struct FaultsArgs {
     #[arg(long)]
     pub(crate) jobs: Option<usize>,
     /// Fly only shard I of K of the cells (1-based, round robin), e.g. 3/8 for one task of a batch scheduler's array job; writes faults_SCENARIO.shard-I-of-K.json into --out-dir for `hsmc merge`.
-    #[arg(long, value_parser = parse_shard, requires = "out_dir")]
+    #[arg(long, value_parser = parse_study_shard, requires = "out_dir")]
     pub(crate) shard: Option<(usize, usize)>,
 }
 
@@ -289,6 +289,14 @@ pub(crate) fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     if k == 0 || i == 0 || i > k {
         return Err(format!("{i}/{k}: need 1 <= I <= K"));
     }
+    Ok((i, k))
+}
+
+/// A study's `--shard I/K` (the leaderboard, the fault suite): at most
+/// `MAX_SHARDS`, as their merge takes (a Monte Carlo batch's ranges of runs
+/// take any K).
+pub(crate) fn parse_study_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, k) = parse_shard(s)?;
     let max = hsmc_studies::shard::MAX_SHARDS;
     if k > max {
         return Err(format!("{i}/{k}: at most {max} shards"));

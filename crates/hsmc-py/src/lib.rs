@@ -251,6 +251,14 @@ fn fault_rows() -> Vec<&'static str> {
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // Work stopped by Ctrl-C may panic on its incomplete outputs in a
+    // worker thread; [`interruptible`] discards it, and it says nothing.
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !hsmc_sim::batch::cancelled() {
+            previous(info)
+        }
+    }));
     m.add_function(wrap_pyfunction!(runs::run, m)?)?;
     m.add_function(wrap_pyfunction!(runs::compare, m)?)?;
     m.add_function(wrap_pyfunction!(runs::montecarlo, m)?)?;

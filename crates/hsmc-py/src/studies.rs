@@ -59,7 +59,7 @@ pub(crate) fn faults_shard(
     let names: Vec<&str> = suite.iter().map(|e| e.name).collect();
     let preset = crate::preset(&src.0)?.to_string();
     let ctx = faults_context(&s.cfg, sc, &preset, &kinds, &names, (runs, seed));
-    shard::check_part(part, suite.len() * kinds.len()).map_err(|e| err(format!("part: {e}")))?;
+    shard::check_part(part, suite.len() * kinds.len()).map_err(|e| err(format!("shard: {e}")))?;
     let reference = hsmc_sim::user_reference::ReferenceSource::Scenario(sc);
     let cfg = &s.cfg;
     let cells = in_pool(py, jobs, || {
@@ -126,7 +126,7 @@ pub(crate) fn leaderboard_shard(
         flag: "",
     })
     .map_err(err)?;
-    shard::check_part(part, p.cell_count()).map_err(|e| err(format!("part: {e}")))?;
+    shard::check_part(part, p.cell_count()).map_err(|e| err(format!("shard: {e}")))?;
     let req = p.request();
     let cells =
         in_pool(py, jobs, || run_cells(&req, &|j| in_shard(j, part), &|| {}))?.map_err(err)?;

@@ -8,6 +8,7 @@ sets HSMC_REQUIRE_DASK=1, so that there a missing Dask fails instead of
 skipping."""
 
 import concurrent.futures
+import json
 import os
 import signal
 import tempfile
@@ -135,6 +136,16 @@ class OnTwoWorkers(unittest.TestCase):
                          "the killed worker's process is gone (a new one replaced it)")
 
 
+def _edited(**fields):
+    """A one-shard fault suite of one controller and one run, its fields
+    replaced."""
+    if not hasattr(_edited, "text"):
+        _edited.text = hsmc.faults("setpoint", "pid", runs=1, shard=(1, 1))
+    s = json.loads(_edited.text)
+    s.update(fields)
+    return json.dumps(s)
+
+
 class StudyArguments(unittest.TestCase):
     """Bad arguments of the studies: one line naming the argument."""
 
@@ -158,6 +169,21 @@ class StudyArguments(unittest.TestCase):
             (lambda: hd.montecarlo(None, "square", "ahsmc", task_runs=0), ValueError, "^task_runs: "),
             (lambda: hd.faults(None, "square", tasks=0), ValueError, "^tasks: "),
             (lambda: hd.montecarlo(None, "square", "ahsmc", runs=0), ValueError, "^runs: "),
+            # The CLI's caps, and nothing that scores an evaluation of no run.
+            (lambda: hsmc.evaluate("ihsmc", {}, seeds=range(10**7)), ValueError, "^seeds: at most 10000"),
+            (lambda: hsmc.evaluate("ihsmc", {}, scenarios="", seeds=[0]), ValueError, "^scenarios: none"),
+            (lambda: hsmc.tune("ihsmc", scenarios=[], seeds=[0]), ValueError, "^scenarios: none"),
+            (lambda: hsmc.faults("setpoint", runs=1, shard=(1, 10**6)), ValueError, "^shard: "),
+            (lambda: hsmc.faults("setpoint", "pid", runs=1, shard=(1, 17)), ValueError,
+             "^shard: shard 1/17: more shards than the batch's 16 cells"),
+            (lambda: hsmc.merge([_edited(cells=10**12)]), ValueError, "^shards: .*cells"),
+            (lambda: hsmc.merge([_edited(of=2**64 - 1)]), ValueError, "^shards: .*at most 100000 shards"),
+            (lambda: hsmc.merge([_edited(rows=[])]), ValueError, "^shards: .*holds 0 cells"),
+            (lambda: hsmc.RigidBody("crazyflie", aero="no"), TypeError, "^aero: "),
+            (lambda: hsmc.config(config={"vehicle": {"mass": float("nan")}}), ValueError,
+             r"^config: vehicle\.mass = nan: not a finite number"),
+            (lambda: hsmc.config(config={"simulation": {"substeps": 2**70}}), ValueError,
+             r"^config: simulation\.substeps = .*beyond 64 bits"),
         ]
         for call, kind, message in cases:
             with self.subTest(message=message):

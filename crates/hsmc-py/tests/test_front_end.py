@@ -11,9 +11,11 @@ import ctypes
 import doctest
 import math
 import os
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 import warnings
 
@@ -216,6 +218,40 @@ class Batches(unittest.TestCase):
         self.assertIn("KeyboardInterrupt", err)
         self.assertNotEqual(p.returncode, 0)
         self.assertLessEqual(len(out.split()), 1, f"chunks after SIGINT: {out.split()}")
+
+
+    def test_ctrl_c_stops_every_long_study_within_a_second(self):
+        # One child runs each long call in turn, printing its name first;
+        # SIGINT half a second into each must raise KeyboardInterrupt (never
+        # a PanicException) within a second, and the next call starts.
+        calls = {
+            "leaderboard": "hsmc.leaderboard(runs=1000, scenarios='setpoint', jobs=1)",
+            "faults": "hsmc.faults('setpoint', runs=10000, jobs=1)",
+            "evaluate": "hsmc.evaluate('pid', {}, seeds=range(10000), jobs=1)",
+            "tune": "hsmc.tune('pid', budget=100000, seeds=range(100), jobs=1)",
+        }
+        code = "import hsmc, signal, time\n"
+        code += "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        for name, call in calls.items():
+            code += (f"print('{name}', flush=True)\ntry:\n    {call}\n"
+                     f"    print('finished', flush=True)\nexcept KeyboardInterrupt:\n"
+                     f"    print('interrupted', flush=True)\n")
+        p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        try:
+            for name in calls:
+                self.assertEqual(p.stdout.readline().strip(), name)
+                time.sleep(0.5)
+                p.send_signal(signal.SIGINT)
+                sent = time.monotonic()
+                self.assertEqual(p.stdout.readline().strip(), "interrupted", name)
+                self.assertLess(time.monotonic() - sent, 1.0, name)
+            _, err = p.communicate(timeout=60)
+        finally:
+            p.kill()
+        self.assertEqual(p.returncode, 0, err)
+        self.assertNotIn("PanicException", err)
+        self.assertNotIn("panicked", err)
 
 
 class ReferenceAndPlant(unittest.TestCase):

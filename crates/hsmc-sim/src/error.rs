@@ -30,6 +30,28 @@ pub const MAX_MESSAGE: usize = 300;
 /// exponent form (`5e-324`, not 330 digits), a word longer than 80
 /// characters (a pasted file, a huge string) is cut with its length said,
 /// and the whole is cut at [`MAX_MESSAGE`] characters.
+/// `v` as Rust writes it, or in exponent form where that is longer than 24
+/// characters (1e-300 is 302 characters written out).
+pub fn short_number(v: f64) -> String {
+    let s = v.to_string();
+    if s.chars().count() > 24 {
+        format!("{v:e}")
+    } else {
+        s
+    }
+}
+
+/// `v` with `digits` decimals where that keeps its first significant
+/// digits (|v| in [1e-3, 1e9), or 0), else in exponent form with as many.
+pub fn fixed(v: f64, digits: usize) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-3..1e9).contains(&a) || !a.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        format!("{v:.digits$e}")
+    }
+}
+
 pub fn tidy_message(msg: &str) -> String {
     let words: Vec<String> = msg
         .split_whitespace()
@@ -63,6 +85,15 @@ pub fn tidy_message(msg: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_numbers_stay_short_and_keep_their_digits() {
+        assert_eq!(short_number(0.6), "0.6");
+        assert_eq!(short_number(1e-300), "1e-300");
+        assert_eq!(fixed(12.0, 4), "12.0000");
+        assert_eq!(fixed(1e-300, 4), "1.0000e-300");
+        assert_eq!(fixed(0.0, 2), "0.00");
+    }
 
     #[test]
     fn long_numbers_and_words_are_shortened_and_the_line_capped() {

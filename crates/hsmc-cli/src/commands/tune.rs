@@ -90,13 +90,14 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
     );
     out!("| gain | paper | tuned | search range |\n|---|---|---|---|");
     for (g, v) in r.space.iter().zip(&r.best) {
+        use hsmc_sim::error::{fixed, short_number};
         out!(
-            "| {} | {} | {:.6} | {:.4} .. {:.4} |",
+            "| {} | {} | {} | {} .. {} |",
             g.label(),
-            g.initial,
-            v,
-            g.lower(),
-            g.upper()
+            short_number(g.initial),
+            fixed(*v, 6),
+            fixed(g.lower(), 4),
+            fixed(g.upper(), 4)
         );
     }
     out!(

@@ -152,8 +152,12 @@ class ImuFlightController:
         """An IMU sample: the interval ending at ``t`` (s), its mean body
         rate (3, rad/s) and specific force (3, m/s²); ``clipped`` the
         accelerometer axes that reached their full scale in the interval.
-        False if refused (not finite, or not later than the last): counted
-        in ``stats``."""
+        False if refused, and counted in ``stats``: not finite, beyond the
+        configured full scale (``sensors.imu.gyro_range``, ``accel_range``;
+        ``imu_out_of_range``), not later than the last, less than half an
+        IMU period after it or more than 4 periods (``imu_timing``; the
+        sample a period after a refused late one is taken, ``imu_resyncs``).
+        The estimate stays finite."""
         flags = [bool(c) for c in _args.array(clipped, "clipped", 3)]
         return self._fc.push_imu(float(_args.number(t, "t")), _args.array(gyro, "gyro", 3),
                                  _args.array(accel, "accel", 3), flags)
@@ -162,8 +166,12 @@ class ImuFlightController:
         """A measurement taken at ``t`` (s): ``kind`` ``"position"`` (3 values,
         3 σ, m), ``"velocity"`` (3, 3), ``"attitude"`` (quaternion w, x, y, z,
         1 σ in rad), ``"height"`` (1, 1) or ``"magnetometer"`` (the field in
-        the body frame, 3, and the heading σ). False if refused (older than
-        the estimator's horizon, or not finite)."""
+        the body frame, 3, and the heading σ). False if refused: older than
+        the estimator's horizon (``late``), not finite (``refused``), or what
+        no sensor gives (``implausible`` per kind): σ ≤ 0, a quaternion whose
+        norm is more than 0.01 from 1, a magnetometer reading weaker than
+        1e-6 or within 3° of vertical, a time more than 1 s after the newest
+        IMU sample."""
         v = np.atleast_1d(np.asarray(values, dtype=np.float64))
         s = np.atleast_1d(np.asarray(sigma, dtype=np.float64))
         return self._fc.push_aiding(_args.text(kind, "kind"), float(_args.number(t, "t")),
@@ -187,7 +195,11 @@ class ImuFlightController:
 
     @property
     def stats(self):
-        """What the estimator took, fused, rejected and refused."""
+        """What the estimator took, fused, rejected and refused: counts
+        ``imu_samples``, ``imu_refused`` (all refused samples),
+        ``imu_out_of_range``, ``imu_timing``, ``imu_resyncs``, ``late``,
+        ``refused``, and per kind (position, velocity, attitude, height,
+        heading, fake_position) ``fused``, ``rejected`` and ``implausible``."""
         return self._fc.stats
 
 

@@ -18,7 +18,8 @@ def _shard(shard):
         i, k = shard
     except (TypeError, ValueError):
         raise TypeError(f"shard: expected a pair (i, k) (got {shard!r})") from None
-    k = _args.integer(k, "shard", 1, 1_000_000)
+    # The CLI's cap (hsmc_studies::shard::MAX_SHARDS).
+    k = _args.integer(k, "shard", 1, 100_000)
     i = _args.integer(i, "shard", 1, k)
     return (i, k)
 
@@ -146,7 +147,24 @@ def _gains(controller, gains, src):
     return list(_args.array(gains, "gains", len(space)))
 
 
+#: Most training seeds of one evaluation, as ``--seeds A..B``.
+MAX_SEEDS = 10_000
+
+
+def _scenarios(scenarios):
+    names = _args.names(scenarios, "scenarios")
+    if not names:
+        raise ValueError("scenarios: none given (setpoint, trajectory, square)")
+    return names
+
+
 def _seeds(seeds):
+    try:
+        n = len(seeds)
+    except TypeError:
+        n = None
+    if n is not None and n > MAX_SEEDS:
+        raise ValueError(f"seeds: at most {MAX_SEEDS} (got {n})")
     try:
         out = [_args.integer(s, "seeds") for s in seeds]
     except TypeError as e:
@@ -181,7 +199,7 @@ def evaluate(controller, gains, scenarios=SCENARIOS, seeds=range(10), objective=
     controller = _args.text(controller, "controller")
     src = _args.source(preset, config, None, None, airframe, plant, None, None)
     return _native.evaluate(controller, _gains(controller, gains, src),
-                            _args.names(scenarios, "scenarios"), _seeds(seeds),
+                            _scenarios(scenarios), _seeds(seeds),
                             _args.text(objective, "objective"), src, _jobs(jobs))
 
 
@@ -209,9 +227,8 @@ def tune(controller, scenarios=SCENARIOS, objective="target", budget=240, seeds=
     seeds : range or sequence of int
         The training seeds, consecutive (``--seeds A..B``).
     budget : int
-        CMA-ES candidate evaluations (10 to 100000); the search ends with
-        the generation that reaches it, and the start and the best point
-        are scored besides (``len(history)`` counts them all).
+        CMA-ES candidate evaluations (10 to 100000), ``len(history)``; the
+        start and the best point found are scored besides.
 
     Returns
     -------
@@ -224,7 +241,7 @@ def tune(controller, scenarios=SCENARIOS, objective="target", budget=240, seeds=
     controller = _args.text(controller, "controller")
     budget = _args.integer(budget, "budget", 10, 100_000)
     src = _args.source(preset, config, None, None, airframe, plant, None, None)
-    return _native.tune(controller, _args.names(scenarios, "scenarios"),
+    return _native.tune(controller, _scenarios(scenarios),
                         _args.text(objective, "objective"), budget, _seeds(seeds),
                         _args.integer(seed, "seed"), src, _vehicle(config, airframe, plant),
                         _evaluate_batch, _jobs(jobs))

@@ -279,15 +279,13 @@ mod tests {
     #[test]
     fn the_airframe_flag_wins_over_the_file() {
         let file = "[vehicle]\nairframe = \"hummingbird\"\ngravity = 9.8\n";
-        let under =
-            crate::arguments::with_airframe(Config::default(), Some(AirframeName::Crazyflie))
-                .unwrap();
-        let flag = under
+        // As a front end lays --airframe under the file.
+        let crazyflie = Config::default()
+            .overlay_toml("[vehicle]\nairframe = \"crazyflie\"\n", "airframe")
+            .unwrap();
+        let flag = crazyflie
             .overlay_toml_as(file, "f.toml", Some("crazyflie"))
             .unwrap();
-        let crazyflie =
-            crate::arguments::with_airframe(Config::default(), Some(AirframeName::Crazyflie))
-                .unwrap();
         assert_eq!(flag.vehicle.airframe, AirframeName::Crazyflie);
         assert_eq!(flag.vehicle.mass, crazyflie.vehicle.mass);
         assert_eq!(flag.vehicle.gravity, 9.8);

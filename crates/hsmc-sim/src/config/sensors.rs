@@ -180,14 +180,12 @@ pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigErro
 mod tests {
     use crate::config::Config;
 
-    fn gps(extra: &str) -> Result<Config, String> {
+    fn gps(extra: &str) -> Result<Config, crate::config::ConfigError> {
         let text = format!(
             "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n\
              [sensors]\nsuite = \"gps\"\n[estimator]\nkind = \"imu\"\n{extra}"
         );
-        Config::default()
-            .overlay_toml(&text, "t.toml")
-            .map_err(|e| e.to_string())
+        Config::default().overlay_toml(&text, "t.toml")
     }
 
     /// Rates no sensor has: an aiding sensor faster than the IMU, a rate
@@ -209,7 +207,7 @@ mod tests {
                 "sensors.mag.field[0]",
             ),
         ] {
-            let e = gps(extra).unwrap_err();
+            let e = gps(extra).unwrap_err().to_string();
             assert!(e.contains(needle), "{extra}: {e}");
         }
     }

@@ -470,7 +470,16 @@ pub fn tune(
     };
     let mut state = search(req, dim, objective)
         .map_err(|e| hsmc_sim::config::invalid("tune", format!("cannot start CMA-ES: {e:?}")))?;
-    let results = state.run();
+    // Generation by generation (as `run` does), so that a binding's
+    // Ctrl-C (`hsmc_sim::batch::cancel`) ends the search too.
+    let results = loop {
+        if let Some(done) = state.next() {
+            break done;
+        }
+        if hsmc_sim::batch::cancelled() {
+            return Err(hsmc_sim::config::invalid("tune", "cancelled".into()));
+        }
+    };
     if let Some(err) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(err);
     }
