@@ -50,9 +50,7 @@ pub(crate) fn preset(name: &str) -> PyResult<Preset> {
 fn overlay(base: Config, kind: &str, text: &str, airframe: Option<&str>) -> PyResult<Config> {
     match kind {
         "none" => Ok(base),
-        "path" => base
-            .overlay_file_as(Path::new(text), airframe)
-            .map_err(err),
+        "path" => base.overlay_file_as(Path::new(text), airframe).map_err(err),
         "toml" => base.overlay_toml_as(text, "config", airframe).map_err(err),
         "json" => {
             // A dict, through JSON into TOML text: the same parser and

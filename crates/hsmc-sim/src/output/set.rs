@@ -11,9 +11,10 @@
 //!
 //! An input that is a folder (`--from`, a folder of shards) takes every
 //! file inside it with it: no output may be written there. A folder the
-//! command owns (`--out-dir`, [`OutputSet::out_dir`]) is created only when
-//! the first file is written into it, and removed again, if still empty,
-//! when the set is dropped uncommitted: a refused command creates nothing.
+//! command owns (`--out-dir`, [`OutputSet::out_dir`]) is created when it is
+//! declared (after the command's own checks), and removed again, if still
+//! empty, when the set is dropped uncommitted or the process interrupted:
+//! a refused command leaves nothing.
 //! While a command writes into it, it holds an advisory lock on the folder
 //! itself (no lock file), so a second command on the same `--out-dir` is
 //! refused at once.
@@ -155,9 +156,9 @@ impl OutputSet {
     }
 
     /// Declares `dir` as a folder the command writes into (`--out-dir`):
-    /// it must be a folder or not exist yet (then the nearest existing
-    /// folder above it must take new files); it is created at the first
-    /// write, and no other command may write into it meanwhile.
+    /// it must be a folder or not exist yet (it is then created, and
+    /// removed again if the command fails); no other command may write
+    /// into it meanwhile.
     pub fn out_dir(&mut self, flag: &str, dir: &Path) -> Result<(), SetError> {
         let collides = |why: String| SetError::Collides {
             flag: flag.to_string(),
@@ -176,36 +177,62 @@ impl OutputSet {
                 d.display()
             )));
         }
-        let lock = match std::fs::metadata(dir) {
-            Ok(m) if m.is_dir() => Some(lock_folder(dir).map_err(|e| match e {
-                LockError::Busy => collides(
-                    "another hsmc command is writing into this folder; wait for it or choose another"
-                        .into(),
-                ),
-                LockError::Io(source) => SetError::Io {
-                    flag: flag.to_string(),
-                    path: dir.display().to_string(),
-                    source,
-                },
-            })?),
+        match std::fs::metadata(dir) {
+            Ok(m) if m.is_dir() => {}
             Ok(_) => return Err(collides("is not a folder".into())),
             Err(_) => {
                 let above = existing_ancestor(dir);
                 if !above.is_dir() {
                     return Err(collides(format!("{} is not a folder", above.display())));
                 }
-                probe_in(&above).map_err(|source| SetError::Io {
+                // Created now, so that it can be locked before the work;
+                // removed again if still empty when the set is dropped
+                // uncommitted or the process is interrupted.
+                self.create_missing(dir).map_err(|source| SetError::Io {
                     flag: flag.to_string(),
                     path: dir.display().to_string(),
                     source,
                 })?;
-                None
             }
-        };
+        }
+        let lock = Some(lock_folder(dir).map_err(|e| {
+            match e {
+            LockError::Busy => collides(
+                "another hsmc command is writing into this folder; wait for it or choose another"
+                    .into(),
+            ),
+            LockError::Io(source) => SetError::Io {
+                flag: flag.to_string(),
+                path: dir.display().to_string(),
+                source,
+            },
+        }
+        })?);
         self.owned.push(OwnedFolder {
             path: dir.to_path_buf(),
             lock,
         });
+        Ok(())
+    }
+
+    /// Creates `dir` and the folders above it that are missing, recording
+    /// each (outermost first) for removal if the command fails, and
+    /// listing them for the signal handler.
+    fn create_missing(&mut self, dir: &Path) -> io::Result<()> {
+        let mut missing = Vec::new();
+        let mut p = dir;
+        while !p.as_os_str().is_empty() && !p.exists() {
+            missing.push(p.to_path_buf());
+            match p.parent() {
+                Some(q) => p = q,
+                None => break,
+            }
+        }
+        std::fs::create_dir_all(dir)?;
+        for m in missing.into_iter().rev() {
+            track(&m);
+            self.created.push(m);
+        }
         Ok(())
     }
 
@@ -220,17 +247,7 @@ impl OutputSet {
     fn ensure_folder(&mut self, path: &Path) -> io::Result<()> {
         let f = folder(path).to_path_buf();
         if !f.exists() {
-            let mut missing = Vec::new();
-            let mut p = f.as_path();
-            while !p.as_os_str().is_empty() && !p.exists() {
-                missing.push(p.to_path_buf());
-                match p.parent() {
-                    Some(q) => p = q,
-                    None => break,
-                }
-            }
-            std::fs::create_dir_all(&f)?;
-            self.created.extend(missing.into_iter().rev());
+            self.create_missing(&f)?;
         }
         if let Some(k) = self.owner_of(path) {
             if self.owned[k].lock.is_none() {
@@ -444,10 +461,11 @@ impl Drop for OutputSet {
         // The temporaries go first, then the folders this set created, if
         // nothing else was put into them.
         self.staged.clear();
-        if !self.committed {
-            for d in self.created.iter().rev() {
+        for d in self.created.iter().rev() {
+            if !self.committed {
                 let _ = std::fs::remove_dir(d);
             }
+            untrack(d);
         }
         for o in &self.owned {
             if let Some(l) = &o.lock {
@@ -575,8 +593,14 @@ pub(crate) fn untrack(path: &Path) {
 pub fn remove_temporaries() -> usize {
     let mut l = live();
     let n = l.len();
-    for p in l.drain(..) {
+    // Files first, then the folders a command created (outermost last),
+    // each only if nothing else was put into it.
+    let list: Vec<PathBuf> = l.drain(..).collect();
+    for p in &list {
         let _ = std::fs::remove_file(p);
+    }
+    for p in list.iter().rev() {
+        let _ = std::fs::remove_dir(p);
     }
     n
 }
@@ -653,7 +677,7 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
         assert_eq!(std::fs::read_to_string(&b).unwrap(), "old b");
         assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 2);
-        assert!(live().is_empty());
+        assert!(!live().iter().any(|p| p.starts_with(d.path())));
         // Both written: both replaced at commit, not before.
         let mut set = OutputSet::new();
         set.write(&a, |w| w.write_all(b"new a")).unwrap();
@@ -699,8 +723,8 @@ mod tests {
         assert_eq!(std::fs::read_to_string(&partial).unwrap(), "x");
     }
 
-    /// A refused or failed command leaves no `--out-dir` behind; one that
-    /// commits leaves its files there.
+    /// A refused, failed or interrupted command leaves no `--out-dir`
+    /// behind; one that commits leaves its files there.
     #[test]
     fn an_out_dir_appears_only_with_its_files() {
         let d = tempfile::tempdir().unwrap();
@@ -708,12 +732,18 @@ mod tests {
         let mut set = OutputSet::new();
         set.out_dir("--out-dir", &out).unwrap();
         set.output("--out-dir", &out.join("x.csv")).unwrap();
-        assert!(!out.exists(), "created before the first write");
+        assert!(out.is_dir(), "created (and locked) when declared");
         set.write(&out.join("x.csv"), |w| w.write_all(b"x"))
             .unwrap();
-        assert!(out.is_dir());
         drop(set);
         assert!(!d.path().join("a").exists(), "left behind uncommitted");
+        // Listed for the signal handler while the command runs, and no
+        // longer once it is done.
+        let mut set = OutputSet::new();
+        set.out_dir("--out-dir", &out).unwrap();
+        assert!(live().contains(&out) && live().contains(&d.path().join("a")));
+        drop(set);
+        assert!(!live().iter().any(|p| p.starts_with(d.path())));
         let mut set = OutputSet::new();
         set.out_dir("--out-dir", &out).unwrap();
         set.write(&out.join("x.csv"), |w| w.write_all(b"x"))
