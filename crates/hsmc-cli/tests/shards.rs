@@ -163,7 +163,8 @@ fn merged_fault_suite_and_montecarlo_shards_are_one_run() {
     let part1 = std::fs::read_to_string(d.join("parts/faults_setpoint.shard-1-of-2.json")).unwrap();
     let part2 = d.join("parts/faults_setpoint.shard-2-of-2.json");
     let mut v: serde_json::Value = serde_json::from_str(&part1).unwrap();
-    let edits: [(&str, &dyn Fn(&mut serde_json::Value), &str); 6] = [
+    type Edit<'a> = (&'a str, &'a dyn Fn(&mut serde_json::Value), &'a str);
+    let edits: [Edit; 6] = [
         ("cells", &|v| v["cells"] = serde_json::json!(1e12), "cells"),
         (
             "of",

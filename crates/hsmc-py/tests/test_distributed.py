@@ -184,6 +184,12 @@ class StudyArguments(unittest.TestCase):
              r"^config: vehicle\.mass = nan: not a finite number"),
             (lambda: hsmc.config(config={"simulation": {"substeps": 2**70}}), ValueError,
              r"^config: simulation\.substeps = .*beyond 64 bits"),
+            # A dict's errors name its keys, never a line of a TOML text the
+            # caller did not write.
+            (lambda: hsmc.config(config={"vehicle": {"mass": "heavy"}}), ValueError,
+             r"^config: vehicle\.mass: invalid type"),
+            (lambda: hsmc.config(config={"vehicle": {"inertia": [1.0, 2.0]}}), ValueError,
+             r"^config: vehicle\.inertia: invalid length"),
         ]
         for call, kind, message in cases:
             with self.subTest(message=message):

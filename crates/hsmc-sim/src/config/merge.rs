@@ -62,8 +62,15 @@ pub(super) fn parse_patch(text: &str, file: &str) -> Result<toml::Table, ConfigE
 }
 
 fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
+    parse_error_at(e, text, file, true)
+}
+
+/// [`parse_error`], naming the line only where `lines` (a text the user
+/// wrote); else the field, found by [`locate`].
+fn parse_error_at(e: &toml::de::Error, text: &str, file: &str, lines: bool) -> ConfigError {
     let line = e
         .span()
+        .filter(|_| lines)
         .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
     let mut msg = e.message().replace('\n', " ");
     if line.is_none() {
@@ -198,9 +205,31 @@ impl Config {
         file: &str,
         airframe: Option<&str>,
     ) -> Result<Self, ConfigError> {
+        self.overlay_text(text, file, airframe, true)
+    }
+
+    /// [`Config::overlay_toml_as`] for a text the caller never wrote (a
+    /// Python dict turned into TOML): an error names the field, never a
+    /// line of that text.
+    pub fn overlay_generated(
+        &self,
+        text: &str,
+        file: &str,
+        airframe: Option<&str>,
+    ) -> Result<Self, ConfigError> {
+        self.overlay_text(text, file, airframe, false)
+    }
+
+    fn overlay_text(
+        &self,
+        text: &str,
+        file: &str,
+        airframe: Option<&str>,
+        lines: bool,
+    ) -> Result<Self, ConfigError> {
         let mut patch = parse_patch(text, file)?;
         // Check names and types against the schema with the file's own spans.
-        let _: Config = toml::from_str(text).map_err(|e| parse_error(&e, text, file))?;
+        let _: Config = toml::from_str(text).map_err(|e| parse_error_at(&e, text, file, lines))?;
         if let (Some(a), Some(toml::Value::Table(v))) = (airframe, patch.get_mut("vehicle")) {
             if v.contains_key("airframe") {
                 v.insert("airframe".into(), toml::Value::String(a.to_string()));

@@ -456,13 +456,13 @@ impl Config {
         // cannot descend.
         let hover = airframe.hover_speed();
         let r = &self.rotors;
-        if !(hover < r.w_max) {
+        if !hover.is_finite() || hover >= r.w_max {
             return Err(invalid(
                 "rotors.w_max",
                 format!("{} rad/s is not above the hover speed {hover:.4e} rad/s {rigid}: the rotors cannot lift the vehicle", r.w_max),
             ));
         }
-        if !(hover > r.w_min) {
+        if hover <= r.w_min {
             return Err(invalid(
                 "rotors.w_min",
                 format!("{} rad/s is not below the hover speed {hover:.4e} rad/s {rigid}: the vehicle cannot descend", r.w_min),
