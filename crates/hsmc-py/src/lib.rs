@@ -58,7 +58,8 @@ fn overlay(base: Config, kind: &str, text: &str, airframe: Option<&str>) -> PyRe
             let table: toml::Table =
                 serde_json::from_str(text).map_err(|e| err(format!("config: {e}")))?;
             let toml = toml::to_string(&table).map_err(|e| err(format!("config: {e}")))?;
-            base.overlay_generated(&toml, "config", airframe).map_err(err)
+            base.overlay_generated(&toml, "config", airframe)
+                .map_err(err)
         }
         other => Err(err(format!("config: unknown source kind '{other}'"))),
     }
