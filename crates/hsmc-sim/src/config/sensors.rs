@@ -84,6 +84,35 @@ impl SensorsConfig {
         ] {
             positive(name, v)?;
         }
+        // The estimator refuses a measurement of σ = 0 (no sensor is
+        // exact): each sensor the suite flies needs a noise above 0.
+        let exact = |name: &str| {
+            invalid(
+                name,
+                "must be > 0 for the sensors flown: the estimator refuses a measurement of σ = 0 (give a small σ, e.g. 1e-6)".into(),
+            )
+        };
+        let flown: Vec<(&str, f64)> = match self.suite {
+            SensorSuite::Mocap => vec![
+                ("sensors.mocap.position_noise", self.mocap.position_noise),
+                ("sensors.mocap.attitude_noise", self.mocap.attitude_noise),
+            ],
+            SensorSuite::Gps => {
+                let p = self.gps.position_noise;
+                vec![
+                    ("sensors.gps.position_noise[0]", p[0]),
+                    ("sensors.gps.position_noise[1]", p[1]),
+                    ("sensors.gps.position_noise[2]", p[2]),
+                    ("sensors.gps.velocity_noise", self.gps.velocity_noise),
+                    ("sensors.baro.noise", self.baro.noise),
+                    ("sensors.mag.noise", self.mag.noise),
+                ]
+            }
+            SensorSuite::Paper => Vec::new(),
+        };
+        if let Some((name, _)) = flown.iter().find(|(_, v)| *v <= 0.0) {
+            return Err(exact(name));
+        }
         // An aiding sensor faster than the IMU has nothing to be fused
         // between (the estimator predicts once per IMU sample); a slower
         // one is the rule.
@@ -190,7 +219,8 @@ mod tests {
 
     /// Rates no sensor has: an aiding sensor faster than the IMU, a rate
     /// that stalls a schedule (1e300 Hz), an IMU whose samples alone pass
-    /// the work cap; a magnetic field that is not a number.
+    /// the work cap; a magnetic field that is not a number; an exact
+    /// sensor (σ = 0, which the estimator refuses).
     #[test]
     fn impossible_rates_and_fields_are_refused() {
         assert!(gps("").is_ok());
@@ -206,6 +236,7 @@ mod tests {
                 "[sensors.mag]\nfield = [nan, 0.0, -0.43]\n",
                 "sensors.mag.field[0]",
             ),
+            ("[sensors.baro]\nnoise = 0.0\n", "sensors.baro.noise: must be > 0"),
         ] {
             let e = gps(extra).unwrap_err().to_string();
             assert!(e.contains(needle), "{extra}: {e}");
