@@ -105,6 +105,31 @@ fn merged_leaderboard_shards_are_the_one_run_leaderboard() {
         &["different batches", "runs: 2 vs 3"],
     );
     assert!(!d.join("m").join("leaderboard.csv").exists());
+    // Rows edited in a shard file: each refused, naming the cell.
+    let one: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join(s("1"))).unwrap()).unwrap();
+    for (name, field, value, needle) in [
+        ("controller", 2, "sosmc", "out of the batch's order"),
+        (
+            "unknown",
+            2,
+            "lucky",
+            "not a scenario, condition and controller",
+        ),
+        ("runs", 4, "3", "3 runs, where the batch flies 2"),
+        ("rmse", 9, "NaN", "position_rmse NaN"),
+    ] {
+        let mut e = one.clone();
+        e["rows"][0]["record"][field] = value.into();
+        let f = format!("{name}.shard-1-of-3.json");
+        std::fs::write(d.join(&f), e.to_string()).unwrap();
+        refused(
+            &d,
+            &["merge", "--out-dir", "m", &f, &s("2"), &s("3")],
+            2,
+            &[needle],
+        );
+    }
     refused(&d, &with(&["--shard", "1/3"]), 2, &["--out-dir"]);
     refused(
         &d,

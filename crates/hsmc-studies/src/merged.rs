@@ -123,36 +123,40 @@ fn check_leaderboard_cell(
             ),
         ));
     }
-    let same = |o: &Cell| {
-        o.scenario == c.scenario
-            && o.condition == c.condition
-            && o.controller == c.controller
-            && o.gains == c.gains
+    // Cells come in the order the batch flies them (scenario, condition,
+    // gains set, controller): each after the one before, which also makes
+    // a cell given twice, or out of place, a refusal.
+    let gains_rank = |g: Gains| match g {
+        Gains::Paper => 0,
+        Gains::Tuned => 1,
+        Gains::PublishedModel => 2,
     };
-    if before.iter().any(same) {
-        return Err(row_error(
-            i,
-            format!(
-                "{} / {} / {} with the {} gains is given twice",
-                c.scenario,
-                c.condition,
-                c.controller,
-                c.gains.name()
-            ),
-        ));
-    }
-    // Cells come scenario by scenario, condition by condition.
     let order = |o: &Cell| {
         (
             ctx.scenarios.iter().position(|s| *s == o.scenario),
             ctx.conditions.iter().position(|k| k.name == o.condition),
+            gains_rank(o.gains),
+            ctx.controllers.iter().position(|k| *k == o.controller),
         )
     };
-    if before.last().is_some_and(|p| order(p) > order(c)) {
-        return Err(row_error(
-            i,
-            format!("{} / {} out of the batch's order", c.scenario, c.condition),
-        ));
+    if let Some(p) = before.last() {
+        if order(p) >= order(c) {
+            let why = if order(p) == order(c) {
+                "is given twice"
+            } else {
+                "is out of the batch's order"
+            };
+            return Err(row_error(
+                i,
+                format!(
+                    "{} / {} / {} with the {} gains {why}",
+                    c.scenario,
+                    c.condition,
+                    c.controller,
+                    c.gains.name()
+                ),
+            ));
+        }
     }
     if c.not_applicable.is_some() {
         return Ok(());

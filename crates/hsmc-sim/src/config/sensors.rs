@@ -236,7 +236,10 @@ mod tests {
                 "[sensors.mag]\nfield = [nan, 0.0, -0.43]\n",
                 "sensors.mag.field[0]",
             ),
-            ("[sensors.baro]\nnoise = 0.0\n", "sensors.baro.noise: must be > 0"),
+            (
+                "[sensors.baro]\nnoise = 0.0\n",
+                "sensors.baro.noise: must be > 0",
+            ),
         ] {
             let e = gps(extra).unwrap_err().to_string();
             assert!(e.contains(needle), "{extra}: {e}");
