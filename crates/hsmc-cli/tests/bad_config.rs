@@ -296,3 +296,51 @@ fn flags_are_checked() {
         &["--runs"],
     );
 }
+
+/// `--airframe` wins over the file's `[vehicle] airframe`, as `--help`
+/// says: a Hummingbird file flown with `--airframe crazyflie` commands a
+/// Crazyflie's thrust at the set point's first step (under 1 N, where the
+/// Hummingbird commands 47 N).
+#[test]
+fn the_airframe_flag_wins_over_the_file() {
+    let d = dir("flag_wins");
+    std::fs::write(d.join("hb.toml"), "[vehicle]\nairframe = \"hummingbird\"\n").unwrap();
+    let fz = |airframe: &[&str], out: &str| -> f64 {
+        let mut args = vec![
+            "run",
+            "--scenario",
+            "setpoint",
+            "--controller",
+            "se3",
+            "--plant",
+            "rigid-body",
+            "--config",
+            "hb.toml",
+            "--duration",
+            "0.05",
+            "--out",
+            out,
+        ];
+        args.extend_from_slice(airframe);
+        let o = run_in(&d, &args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let csv = std::fs::read_to_string(d.join(out)).unwrap();
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let j = head.iter().position(|h| *h == "fz").unwrap();
+        lines
+            .next()
+            .unwrap()
+            .split(',')
+            .nth(j)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    let crazyflie = fz(&["--airframe", "crazyflie"], "cf.csv");
+    let hummingbird = fz(&[], "hb.csv");
+    assert!(
+        crazyflie < 1.0 && hummingbird > 3.0,
+        "{crazyflie} {hummingbird}"
+    );
+}
