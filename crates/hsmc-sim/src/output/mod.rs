@@ -9,6 +9,7 @@ pub mod json;
 pub mod markdown;
 pub mod noise;
 pub mod set;
+mod temp;
 
 pub use self::csv::{csv_header, csv_header_for, csv_line, csv_values, write_csv};
 pub use atomic::write_atomic;

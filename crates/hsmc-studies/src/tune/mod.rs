@@ -18,7 +18,10 @@ use hsmc_sim::user_reference::ReferenceSource;
 use serde::Serialize;
 
 mod batched;
+mod checks;
 mod space;
+use checks::check_objective;
+pub use checks::{check_training, MAX_SEEDS};
 pub mod text;
 pub use batched::{tune_batched, EvaluateBatch};
 pub use space::{patch, search_space, Gain};
@@ -217,28 +220,6 @@ fn run_evaluation(
     }
 }
 
-/// Most training seeds of one evaluation (`--seeds A..B`, Python's
-/// `seeds=`).
-pub const MAX_SEEDS: usize = 10_000;
-
-/// At least one scenario, and 1..=[`MAX_SEEDS`] seeds: an evaluation of no
-/// run would score 0, the best cost there is.
-pub fn check_training(scenarios: &[Scenario], seeds: &[u64]) -> Result<(), ConfigError> {
-    if scenarios.is_empty() {
-        return Err(hsmc_sim::config::invalid(
-            "scenarios",
-            "none given (setpoint, trajectory, square)".into(),
-        ));
-    }
-    if seeds.is_empty() || seeds.len() > MAX_SEEDS {
-        return Err(hsmc_sim::config::invalid(
-            "seeds",
-            format!("need 1..={MAX_SEEDS} seeds (got {})", seeds.len()),
-        ));
-    }
-    Ok(())
-}
-
 /// Flies `cfg` (the preset with the candidate's patch) for `kind` on every
 /// scenario and seed, in parallel.
 pub fn evaluate(
@@ -401,25 +382,6 @@ fn gains_of(space: &[Gain], u: &[f64]) -> (Vec<f64>, f64) {
         })
         .collect();
     (g, out)
-}
-
-/// Refuses the target objective for a controller without published RMSE.
-fn check_objective(req: &TuneRequest) -> Result<(), ConfigError> {
-    if req.objective == Objective::Target
-        && req
-            .scenarios
-            .iter()
-            .any(|&s| crate::published::target_rmse(s, req.kind).is_none())
-    {
-        return Err(hsmc_sim::config::invalid(
-            "objective",
-            format!(
-                "target needs the paper's published RMSE, which {} does not have (use rmse, itae or effort-weighted)",
-                req.kind.name()
-            ),
-        ));
-    }
-    Ok(())
 }
 
 /// Runs CMA-ES over the gains of `req.kind`; `tick` is called after each
