@@ -5,7 +5,7 @@
 # paper's vehicle), budget 240, training seeds 0..9 (each drawing its own
 # flight: [fleet]), search seed 1 (the PID from configs/<airframe>/start-pid.toml,
 # its paper gains scaled by mass and inertia); and configs/<airframe>/tuned.toml, all
-# six in one file (a link to crates/hsmc-studies/configs/<airframe>/tuned.toml,
+# six in one file (a link to crates/hsmc-sim/configs/<airframe>/tuned.toml,
 # which `hsmc leaderboard --airframe A` builds in).
 # HSMC names the binary (default: a release build of this checkout).
 set -euo pipefail
@@ -24,7 +24,7 @@ for a in crazyflie hummingbird; do
     if [ -f "configs/$a/start-$c.toml" ]; then
       start=(--config "configs/$a/start-$c.toml")
     fi
-    "$HSMC" tune --controller "$c" --airframe "$a" --plant rigid-body \
+    "$HSMC" tune --controller "$c" --airframe "$a" --gains paper --plant rigid-body \
       --objective effort-weighted "${start[@]}" --out "configs/$a/tuned-$c.toml"
   done
   {

@@ -4,13 +4,13 @@
 # (crates/hsmc-core/src/controllers/example_pd.rs), builds the whole
 # workspace and flies through every command of the CLI, the C interface
 # (its program flies every name the library lists) and the Python module.
-# Builds in the `ci` profile, as scripts/test.sh does; each check fails the
+# Builds in the `release` profile, as scripts/test.sh does; each check fails the
 # script if `example` is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo check --release --workspace --all-targets --features hsmc-core/example-controller
-cargo build --profile ci -p hsmc-cli --features example-controller
-hsmc="$PWD/target/ci/hsmc"
+cargo build --release -p hsmc-cli --features example-controller
+hsmc="$PWD/target/release/hsmc"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 expect() { # expect FILE PATTERN: FILE holds PATTERN
@@ -30,12 +30,12 @@ expect "$out/tuned.toml" "per_controller.example.controllers.example"
 "$hsmc" leaderboard --runs 2 --scenarios setpoint --airframe hummingbird --plant rigid-body --out-dir "$out/lb" > /dev/null
 expect "$out/lb/leaderboard.md" "Example-PD"
 test -s "$out/lb/leaderboard.png"
-cargo test --profile ci -p hsmc-ffi --features example-controller --test c_closed_loop \
+cargo test --release -p hsmc-ffi --features example-controller --test c_closed_loop \
     -- --nocapture > "$out/c.txt" 2>&1 || { cat "$out/c.txt"; exit 1; }
 expect "$out/c.txt" "^example: final position error"
 python3 -m venv target/pyenv
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy
-CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci --features example-controller" \
+MATURIN_PEP517_ARGS="--features example-controller" \
     target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./crates/hsmc-py
 target/pyenv/bin/python - > "$out/py.txt" <<'PY'
 import numpy as np

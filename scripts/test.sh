@@ -6,8 +6,9 @@
 # Python packages (numpy, scipy, pandas, matplotlib, selenium, dask, maturin)
 # from the package registries on first use; run as root, it installs
 # chromium and chromium-driver with apt-get when they are missing.
-# Everything builds in the `ci` profile (Cargo.toml: release without LTO),
-# which the example build shares.
+# Everything builds in the `release` profile into `target/`, as the
+# README's main command, maturin and the C library do: no crate is
+# compiled twice (crates/workspace-hack keeps the features the same).
 #
 # The tests that read data from outside the project (the published curves,
 # the PX4 log: ../shared, or the folder HSMC_SHARED_DIR names) are skipped
@@ -32,10 +33,10 @@ if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; the
             || { apt-get update -q >/dev/null && apt-get install -y -q chromium chromium-driver >/dev/null; }
     fi
 fi
-cargo test --workspace --profile ci
-# The core in SIMD lanes (4 and 8): each lane bit-identical to the scalar run.
-cargo test --profile ci -p hsmc-core --features simd --test lanes
-# The Python module against the CLI the Rust tests built (target/ci/hsmc).
+# The workspace's tests, the core's SIMD lanes among them (hsmc-sim asks
+# for hsmc-core's `simd`). The Python module is tested from Python below.
+cargo test --workspace --exclude hsmc-py --release
+# The Python module against the CLI the Rust tests built (target/release/hsmc).
 python3 -m venv target/pyenv
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check numpy scipy pandas matplotlib selenium==4.51.0
 # Dask for hsmc.distributed's tests on a local two-process cluster (the
@@ -45,9 +46,8 @@ target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check dask=
 # RotorPy's multirotor for the rigid-body plant's comparison (it needs only
 # numpy and scipy; its other dependencies are for its own simulator).
 target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps rotorpy==3.0.0
-CARGO_TARGET_DIR="$PWD/target/py" MATURIN_PEP517_ARGS="--profile ci" \
-    target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
-HSMC_BIN="$PWD/target/ci/hsmc" HSMC_REQUIRE_DASK=1 target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
+target/pyenv/bin/python -m pip install --quiet --disable-pip-version-check ./crates/hsmc-py
+HSMC_BIN="$PWD/target/release/hsmc" HSMC_REQUIRE_DASK=1 target/pyenv/bin/python -m unittest discover -s crates/hsmc-py/tests -v
 # The walk-through docs/python.md, block by block, as a notebook runs it.
 target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 # The converter of the published MATLAB figures (scripts/fig_to_csv.py) and
@@ -55,7 +55,7 @@ target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 # chromium-driver: .ci/run installs them).
 command -v chromium >/dev/null && command -v chromedriver >/dev/null \
     || { echo "the report's browser test needs Debian's chromium and chromium-driver (as root: apt-get install chromium chromium-driver)" >&2; exit 1; }
-HSMC_BIN="$PWD/target/ci/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
+HSMC_BIN="$PWD/target/release/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
 # A sixth controller behind a feature flies through every command (last:
-# it rebuilds target/ci/hsmc with the feature).
+# it rebuilds target/release/hsmc with the feature).
 scripts/example_controller.sh

@@ -102,7 +102,7 @@ class ReportInBrowser(unittest.TestCase):
         (t / "tune").mkdir()
         hsmc("tune", "--controller", "pid", "--budget", "10", "--seeds", "1..1",
              "--scenarios", "setpoint", "--out", "tune/pid.toml", cwd=t)
-        ref = ROOT.parent / "shared" / "reference" / "scenario1"
+        ref = pathlib.Path(os.environ.get("HSMC_SHARED_DIR", ROOT.parent / "shared")) / "reference" / "scenario1"
         args = ["report", "--out-dir", "page"]
         for d in ["set", "traj", "lb", "faults", "mc", "tune"]:
             args += ["--from", d]

@@ -91,16 +91,16 @@ pub(crate) struct LeaderboardArgs {
     /// Comma-separated scenarios.
     #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
     pub(crate) scenarios: ScenarioList,
-    /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all.
-    #[arg(long, default_value = "all")]
-    pub(crate) conditions: String,
+    /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all [default: all on the paper's vehicle, nominal on a real airframe, whose faults the paper vehicle's rows do not fit].
+    #[arg(long)]
+    pub(crate) conditions: Option<String>,
     /// TOML file of the tuned gains [default: the built-in configs/tuned.toml, or configs/<airframe>/tuned.toml].
     #[arg(long)]
     pub(crate) tuned: Option<PathBuf>,
     /// Rank on this airframe (paper, crazyflie, hummingbird), as `run --airframe`; a real airframe ranks all six controllers with its own tuned gains.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
-    /// Rank on this plant (paper, rigid-body), as `run --plant`.
+    /// Rank on this plant (paper, rigid-body), as `run --plant` [default: paper; rigid-body on a real airframe].
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
     /// Rank with these sensors (paper, mocap, gps), as `run --sensors`.
@@ -146,6 +146,9 @@ pub(crate) struct TuneArgs {
     /// The airframe to tune for (paper, crazyflie, hummingbird), as `run --airframe`.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
+    /// The gains to start from, as `run --gains` (configs/regenerate-airframes.sh starts from the paper's).
+    #[arg(long, value_enum)]
+    pub(crate) gains: Option<hsmc_sim::config::GainsSource>,
     /// The plant to tune on (paper, rigid-body), as `run --plant`.
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
@@ -212,6 +215,9 @@ pub(crate) struct FaultsArgs {
     /// The airframe (paper, crazyflie, hummingbird), as `run --airframe`.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
+    /// The gains (airframe, paper), as `run --gains`.
+    #[arg(long, value_enum)]
+    pub(crate) gains: Option<hsmc_sim::config::GainsSource>,
     /// The plant (paper, rigid-body), as `run --plant`.
     #[arg(long, value_enum)]
     pub(crate) plant: Option<PlantModel>,
@@ -398,6 +404,11 @@ pub(crate) struct Common {
     /// values replace the configuration's.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
+    /// The gains: airframe (a real airframe's tuned ones,
+    /// configs/<airframe>/tuned-<controller>.toml; the paper vehicle's are
+    /// the paper's) or paper (the published ones, RotorPy's for SE3).
+    #[arg(long, value_enum)]
+    pub(crate) gains: Option<hsmc_sim::config::GainsSource>,
     /// The sensors: paper (the whole state measured, C = I; the default of
     /// [sensors] suite), mocap (IMU and motion capture) or gps (IMU, GPS,
     /// barometer, magnetometer); mocap and gps fly the IMU EKF and need

@@ -418,13 +418,25 @@ fn leaderboard_writes_its_tables_with_the_floor_and_figure() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let md = std::fs::read_to_string(d.join("leaderboard.md")).unwrap();
+    // The terminal has the summary, one ranked table per scenario, and
+    // where the document and the figure are; the document the rest.
+    let out = String::from_utf8_lossy(&o.stdout);
+    let png_path = d.join("leaderboard.png");
+    for needle in [
+        "Position RMSE (airframe paper, paper plant, paper sensors, paper EKF), seeds 100..101",
+        "setpoint — nominal:",
+        "| rank | controller (gains) | position RMSE (m) [95 % CI] | diverged | ranks over the 2 conditions: best–worst (median) |",
+        &format!("the figure: {}", png_path.display()),
+    ] {
+        assert!(out.contains(needle), "no '{needle}' in\n{out}");
+    }
+    // Ten ranked entries and five unranked published-model rows.
     assert_eq!(
-        md,
-        String::from_utf8_lossy(&o.stdout)
-            .trim_end_matches('\n')
-            .to_string()
-            + "\n"
+        out.lines().filter(|l| l.starts_with("| ")).count(),
+        1 + 15,
+        "{out}"
     );
+    assert!(!out.contains("minimum-time manoeuvre"), "{out}");
     for needle in [
         "physical floor",
         "minimum-time manoeuvre",

@@ -45,7 +45,11 @@ fn merged_leaderboard_shards_are_the_one_run_leaderboard() {
         assert!(line.contains(&format!("{n} of 25 cells")), "{line}");
     }
     let merged = ok(&d, &["merge", "--out-dir", "merged", "parts"]);
-    assert_eq!(merged, printed, "the merge prints what one run prints");
+    assert_eq!(
+        merged.replace("merged/", "one/"),
+        printed,
+        "the merge prints what one run prints (but for the folder it wrote)"
+    );
     same_files(
         &d.join("one"),
         &d.join("merged"),

@@ -79,7 +79,7 @@ fn base_of(src: &Source) -> PyResult<Config> {
             })
         })
         .transpose()?;
-    arguments::with_airframe(preset(&src.0)?.config(), airframe)
+    arguments::with_airframe(preset(&src.0)?.config(), airframe, None)
         .map_err(|e| err(format!("airframe: {e}")))
 }
 

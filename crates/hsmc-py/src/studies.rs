@@ -100,7 +100,7 @@ pub(crate) fn leaderboard_shard(
     runs: usize,
     seed: u64,
     scenarios: Vec<String>,
-    conditions: &str,
+    conditions: Option<&str>,
     airframe: Option<&str>,
     plant: Option<&str>,
     sensors: Option<&str>,

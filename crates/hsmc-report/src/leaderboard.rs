@@ -1,7 +1,9 @@
 //! The leaderboard figure: a panel per condition (rows) and scenario
 //! (columns) with the position RMSE of each controller with the paper's
 //! gains (grey) and tuned (blue), its 95 % bootstrap interval as an error
-//! bar.
+//! bar, and the runs that diverged marked in red (a hatched bar where none
+//! finished). At most [`MAX_PANELS`] panels a page: more conditions go to
+//! further pages.
 
 use crate::plot::{register_font, PlotError, FONT};
 use hsmc_core::controllers::ControllerKind;
@@ -9,8 +11,71 @@ use hsmc_studies::leaderboard::{Cell, Gains};
 use plotters::prelude::*;
 use std::path::Path;
 
-/// `setpoint_floor`: the bound on the set point's position RMSE, drawn as
-/// a red line on its nominal panel.
+/// Most panels on one page of the figure.
+pub const MAX_PANELS: usize = 12;
+
+/// The conditions of `cells` in order, split into the figure's pages
+/// (each page holds every scenario of its conditions).
+pub fn pages(cells: &[Cell]) -> Vec<Vec<String>> {
+    let mut scenarios: Vec<&str> = Vec::new();
+    let mut conditions: Vec<String> = Vec::new();
+    for c in cells {
+        if !scenarios.contains(&c.scenario.as_str()) {
+            scenarios.push(&c.scenario);
+        }
+        if !conditions.contains(&c.condition) {
+            conditions.push(c.condition.clone());
+        }
+    }
+    let per_page = (MAX_PANELS / scenarios.len().max(1)).max(1);
+    conditions
+        .chunks(per_page)
+        .map(<[String]>::to_vec)
+        .collect()
+}
+
+/// The number of pages of `conditions` conditions on `scenarios`
+/// scenarios (as [`pages`] splits them), before any cell is flown.
+pub fn page_count(scenarios: usize, conditions: usize) -> usize {
+    conditions
+        .div_ceil((MAX_PANELS / scenarios.max(1)).max(1))
+        .max(1)
+}
+
+/// Page `i` (0-based) of the figure `stem.png`: `stem.png`, then
+/// `stem-2.png`, `stem-3.png`, ...
+pub fn page_path(dir: &Path, stem: &str, i: usize) -> std::path::PathBuf {
+    match i {
+        0 => dir.join(format!("{stem}.png")),
+        _ => dir.join(format!("{stem}-{}.png", i + 1)),
+    }
+}
+
+/// Writes page `i` (0-based, of [`pages`]) of the figure to `path`; its
+/// title says which page it is.
+pub fn write_leaderboard_page(
+    path: &Path,
+    title: &str,
+    cells: &[Cell],
+    setpoint_floor: Option<f64>,
+    i: usize,
+) -> Result<(), PlotError> {
+    let pages = pages(cells);
+    let conditions = pages.get(i).map(Vec::as_slice).unwrap_or_default();
+    let on_page: Vec<Cell> = cells
+        .iter()
+        .filter(|c| conditions.contains(&c.condition))
+        .cloned()
+        .collect();
+    let title = match pages.len() {
+        1 => title.to_string(),
+        n => format!("{title}, page {} of {n}", i + 1),
+    };
+    write_leaderboard_figure(path, &title, &on_page, setpoint_floor)
+}
+
+/// One page: `setpoint_floor` is the bound on the set point's position
+/// RMSE, drawn as a red line on its nominal panel.
 pub fn write_leaderboard_figure(
     path: &Path,
     title: &str,
@@ -66,8 +131,13 @@ pub fn write_leaderboard_figure(
             .filter(|v| v.is_finite())
             .fold(0.0, f64::max)
             * 1.4;
+        let lost: usize = here.iter().map(|c| c.diverged).sum();
+        let caption = match lost {
+            0 => format!("{scenario}, {condition}"),
+            n => format!("{scenario}, {condition} (red: runs diverged, {n} in all)"),
+        };
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{scenario}, {condition}"), (FONT, 18))
+            .caption(caption, (FONT, 18))
             .margin(10)
             .x_label_area_size(40)
             .y_label_area_size(60)
@@ -122,6 +192,42 @@ pub fn write_leaderboard_figure(
                     ]
                 }))
                 .map_err(|e| err(e.to_string()))?;
+            // Runs that diverged or lost track: a hatched red bar to the
+            // top where none finished (its RMSE is not a number, and an
+            // empty slot would read as zero), the count above the bar
+            // where some did.
+            let top = hi.max(1e-3);
+            let red = RGBColor(200, 40, 40);
+            for (x, c) in pts.iter().filter(|(_, c)| c.diverged > 0) {
+                let none_finished = !c.position_rmse.mean.is_finite();
+                let at = if none_finished {
+                    chart
+                        .draw_series(std::iter::once(Rectangle::new(
+                            [(x - 0.15, 0.0), (x + 0.15, top * 0.6)],
+                            red.stroke_width(2),
+                        )))
+                        .map_err(|e| err(e.to_string()))?;
+                    chart
+                        .draw_series((1..10).map(|k| {
+                            let y = top * 0.6 * k as f64 / 10.0;
+                            PathElement::new(
+                                vec![(x - 0.15, y - top * 0.06), (x + 0.15, y + top * 0.02)],
+                                red,
+                            )
+                        }))
+                        .map_err(|e| err(e.to_string()))?;
+                    top * 0.6
+                } else {
+                    c.position_rmse.hi.max(c.position_rmse.mean)
+                };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{}/{}", c.diverged, c.runs),
+                        (x - 0.17, at + top * 0.07),
+                        (FONT, 14).into_font().color(&red),
+                    )))
+                    .map_err(|e| err(e.to_string()))?;
+            }
         }
         if let (Some(f), "setpoint", "nominal") = (setpoint_floor, *scenario, *condition) {
             chart

@@ -73,6 +73,8 @@ pub struct PlotError {
 pub struct Series<'a> {
     pub kind: ControllerKind,
     pub rows: &'a [LogRow],
+    /// What it flew (the legend names it).
+    pub world: &'a hsmc_sim::config::World,
 }
 
 impl<'a> Series<'a> {
@@ -82,6 +84,7 @@ impl<'a> Series<'a> {
             .map(|(k, r)| Series {
                 kind: *k,
                 rows: &r[0].rows,
+                world: &r[0].world,
             })
             .collect()
     }
@@ -221,7 +224,7 @@ fn draw_signal<DB: DrawingBackend>(
         }
         legend.push(("published (dashed)".into(), RGBColor(90, 90, 90), true));
     }
-    draw_legend(&legend_area, &legend).map_err(e)?;
+    draw_legend(&legend_area, &legend, runs.first().map(|r| r.world)).map_err(e)?;
     root.present().map_err(e)?;
     Ok(())
 }
@@ -240,9 +243,12 @@ fn format_tick(v: f64, span: f64) -> String {
     }
 }
 
+/// The legend, and under it the world of the runs (airframe, plant,
+/// sensors, estimator, gains), one item a line.
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     items: &[(String, RGBColor, bool)],
+    world: Option<&hsmc_sim::config::World>,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let x0 = 10;
     let mut y = 60;
@@ -266,6 +272,27 @@ fn draw_legend<DB: DrawingBackend>(
             (FONT, 17).into_font().color(&BLACK),
         ))?;
         y += 30;
+    }
+    if let Some(w) = world {
+        y += 10;
+        let gains = match w.gains.as_str() {
+            "paper" => "paper gains".to_string(),
+            _ => "tuned gains".to_string(),
+        };
+        for line in [
+            format!("airframe {}", w.airframe),
+            format!("{} plant", w.plant),
+            format!("{} sensors", w.sensors),
+            w.estimator.clone(),
+            gains,
+        ] {
+            area.draw(&Text::new(
+                line,
+                (x0, y),
+                (FONT, 15).into_font().color(&RGBColor(80, 80, 80)),
+            ))?;
+            y += 22;
+        }
     }
     Ok(())
 }
@@ -298,6 +325,19 @@ pub fn plot_signal(
         ),
     };
     res.map_err(|d| d.in_file(file))
+}
+
+/// Most points of one 3D path: with every 0.01 s step, each segment is
+/// shorter than a pixel and the rasterised line breaks up; a few hundred
+/// points per path keep it one continuous stroke.
+const PATH_POINTS: usize = 600;
+
+/// The rows a 3D path is drawn through: every k-th, and the last.
+fn path_points(rows: &[LogRow]) -> impl Iterator<Item = &LogRow> {
+    let k = rows.len().div_ceil(PATH_POINTS).max(1);
+    rows.iter()
+        .step_by(k)
+        .chain(rows.last().filter(|_| !(rows.len() - 1).is_multiple_of(k)))
 }
 
 fn draw_3d<DB: DrawingBackend>(
@@ -343,8 +383,8 @@ fn draw_3d<DB: DrawingBackend>(
         let pos = |r: &LogRow| (r.reference.pos[0], r.reference.pos[2], r.reference.pos[1]);
         chart
             .draw_series(LineSeries::new(
-                first.rows.iter().map(pos),
-                BLACK.stroke_width(1),
+                path_points(first.rows).map(pos),
+                BLACK.stroke_width(2),
             ))
             .map_err(e)?;
         // Every point the reference holds (a set point, the square's
@@ -365,15 +405,13 @@ fn draw_3d<DB: DrawingBackend>(
         let c = color_of(r.kind);
         chart
             .draw_series(LineSeries::new(
-                r.rows
-                    .iter()
-                    .map(|x| (x.x[idx::X], x.x[idx::Z], x.x[idx::Y])),
-                c.stroke_width(1),
+                path_points(r.rows).map(|x| (x.x[idx::X], x.x[idx::Z], x.x[idx::Y])),
+                c.stroke_width(3),
             ))
             .map_err(e)?;
         legend.push((r.kind.label().to_string(), c, false));
     }
-    draw_legend(&legend_area, &legend).map_err(e)?;
+    draw_legend(&legend_area, &legend, runs.first().map(|r| r.world)).map_err(e)?;
     root.present().map_err(e)?;
     Ok(())
 }

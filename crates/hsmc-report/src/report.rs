@@ -114,15 +114,17 @@ fn replayed_section(cfg: &Config, dir: &Path, s: Scenario) -> Result<Option<Stri
     Ok(Some(t))
 }
 
+/// The runs of `kinds` on `s`, one per seed.
 fn run_set(
     cfg: &Config,
     s: Scenario,
     seeds: &[u64],
+    kinds: &[ControllerKind],
 ) -> Result<Vec<(ControllerKind, Vec<RunResult>)>, ReportError> {
     let src = ReferenceSource::Scenario(s);
-    // The paper's controllers: the report sets them beside its figures.
-    ControllerKind::paper()
-        .map(|k| {
+    kinds
+        .iter()
+        .map(|&k| {
             let rs = seeds
                 .iter()
                 .map(|&sd| run(cfg, &src, k, sd).map_err(ReportError::from))
@@ -286,10 +288,22 @@ pub fn build_report(
             } else {
                 vec![seed]
             };
-            let runs = run_set(&cfg, s, &seeds)?;
+            // As `hsmc compare`: every controller of the table on the
+            // default preset, the paper's on the published model's.
+            let kinds: Vec<ControllerKind> = if preset == "paper" {
+                ControllerKind::paper().collect()
+            } else {
+                ControllerKind::ALL.to_vec()
+            };
+            let runs = run_set(&cfg, s, &seeds, &kinds)?;
             let first: Vec<(ControllerKind, RunResult)> =
                 runs.iter().map(|(k, r)| (*k, clone_run(&r[0]))).collect();
-            let mut html = metrics_table(&first);
+            let mut html = format!(
+                "<p>Preset {preset}, seed {}; {}.</p>\n{}",
+                seeds[0],
+                crate::page::esc(&cfg.world().to_string()),
+                metrics_table(&first)
+            );
             let reference = ReferenceSource::Scenario(s);
             if let Some(f) = hsmc_studies::floor::configured_floor(&cfg, &reference) {
                 let _ = writeln!(
@@ -318,6 +332,9 @@ pub fn build_report(
             let curves = overlay
                 .filter(|d| crate::published::has_curves(d, s.name()))
                 .map(|d| (d, s.name()));
+            if curves.is_some() {
+                html.push_str("<p>The published curves are dashed, in a darker shade of their controller's colour.</p>\n");
+            }
             let title = format!("{} · {preset}", s.name());
             views.push(crate::page::flights::view(
                 &format!("{}-{preset}", s.name()),
@@ -334,7 +351,10 @@ pub fn build_report(
         title: "Scenarios".into(),
         views,
     }];
-    let mut controllers: Vec<String> = ControllerKind::paper().map(|k| k.name().into()).collect();
+    let mut controllers: Vec<String> = ControllerKind::ALL
+        .iter()
+        .map(|k| k.name().into())
+        .collect();
     crate::page::from_dir::add_dirs(&mut tabs, &mut controllers, include, published)?;
     if deviations.is_empty() {
         deviations =
@@ -356,7 +376,7 @@ pub fn build_report(
     let mut page = Page {
         title: "hsmc: HSMC-EKF reproduction and corrections".into(),
         intro: format!(
-            "<p>Seed {seed}. <b>default</b> = the corrected model, <b>paper</b> = the published Simulink model's settings (docs/deviations.md §3); the published curves are dashed, in a darker shade of their controller's colour.</p>"
+            "<p>Seed {seed}. <b>default</b> = the corrected model, <b>paper</b> = the published Simulink model's settings (docs/deviations.md §3).</p>"
         ),
         controllers: Vec::new(),
         tabs,
@@ -418,5 +438,6 @@ fn clone_run(r: &RunResult) -> RunResult {
         rows: Vec::new(),
         divergence: r.divergence.clone(),
         metrics: r.metrics.clone(),
+        world: r.world.clone(),
     }
 }

@@ -5,7 +5,7 @@
 //! (`--fault`, `faults=`); [`ArgumentError::argument`] says which one an
 //! error is about.
 
-use crate::config::{Config, ConfigError, EstimatorKind, PlantModel, SensorSuite};
+use crate::config::{Config, ConfigError, EstimatorKind, GainsSource, PlantModel, SensorSuite};
 use crate::fault_suite::{with_rows, UnknownRow};
 use crate::perturb::Perturbation;
 use crate::runner::with_duration;
@@ -129,22 +129,28 @@ impl PlantChoice {
     }
 }
 
-/// `base` (a preset) as the airframe `airframe` with its nominal values,
-/// for a configuration file to go over: what a front end's `--airframe`
-/// does, so that the file's own `[vehicle]`, `[rotors]` and `[fleet]`
-/// values stay.
+/// `base` (a preset) as the airframe `airframe` with its nominal values
+/// and the gains of `gains` (a real airframe flies its tuned gains unless
+/// told `paper`), for a configuration file to go over: what a front end's
+/// `--airframe` and `--gains` do, so that the file's own `[vehicle]`,
+/// `[rotors]`, `[fleet]` and gains stay.
 pub fn with_airframe(
     base: Config,
     airframe: Option<AirframeName>,
+    gains: Option<GainsSource>,
 ) -> Result<Config, ArgumentError> {
-    match airframe {
-        None => Ok(base),
-        Some(a) => {
-            let text = format!("[vehicle]\nairframe = \"{}\"\n", a.name());
-            base.overlay_toml(&text, "airframe")
-                .map_err(ArgumentError::Airframe)
-        }
+    let mut text = String::new();
+    if let Some(g) = gains {
+        text += &format!("gains = \"{}\"\n", g.name());
     }
+    if let Some(a) = airframe {
+        text += &format!("[vehicle]\nairframe = \"{}\"\n", a.name());
+    }
+    if text.is_empty() {
+        return Ok(base);
+    }
+    base.overlay_toml(&text, "airframe")
+        .map_err(ArgumentError::Airframe)
 }
 
 /// The TOML that names a sensor suite and an estimator (in one overlay:
@@ -181,7 +187,7 @@ pub fn setup(
     let cfg = match plant.airframe {
         None => cfg,
         Some(_) => {
-            airframed = with_airframe(cfg.clone(), plant.airframe)?;
+            airframed = with_airframe(cfg.clone(), plant.airframe, None)?;
             &airframed
         }
     };
@@ -360,7 +366,7 @@ mod tests {
         assert_eq!(paper.rotors, base().rotors);
         assert!(paper.fleet.is_none());
         // A front end lays --airframe under its configuration file.
-        let under = with_airframe(base(), Some(AirframeName::Crazyflie))
+        let under = with_airframe(base(), Some(AirframeName::Crazyflie), None)
             .unwrap()
             .overlay_toml("[vehicle]\nmass = 0.031\n[fleet]\nturbulence = 0.0\n", "f")
             .unwrap();

@@ -18,6 +18,8 @@ pub struct RunResult {
     pub rows: Vec<LogRow>,
     pub divergence: Option<Divergence>,
     pub metrics: Option<Metrics>,
+    /// The airframe, plant, sensors, estimator and gains it flew.
+    pub world: crate::config::World,
 }
 
 /// Simulated duration for a reference under a configuration.
@@ -153,6 +155,7 @@ pub fn run_spec(spec: &RunSpec<'_, ReferenceSource>, log: Log<'_>) -> RunResult 
         rows,
         divergence: res.err(),
         metrics,
+        world: spec.config.world(),
     }
 }
 

@@ -48,12 +48,13 @@ pub fn faults_context(
         seed,
         controllers: controllers.iter().map(|k| k.name().to_string()).collect(),
         heading: format!(
-            "Fault suite on {} ({} s, preset {}, seeds {}..{}), % of seeds: {}",
+            "Fault suite on {} ({} s, preset {}, seeds {}..{}; {}), % of seeds: {}",
             scenario.name(),
             cfg.simulation.durations.of(scenario),
             preset,
             seed,
             last,
+            cfg.world(),
             legend(),
         ),
         floor: crate::floor::configured_floor(cfg, &reference).map(|f| {
@@ -62,7 +63,12 @@ pub fn faults_context(
                 f.position, f.axis[0], f.axis[2]
             )
         }),
-        title: format!("Fault suite, scenario {} ({} seeds)", scenario.name(), runs),
+        title: format!(
+            "Fault suite, scenario {} ({} seeds; {})",
+            scenario.name(),
+            runs,
+            cfg.world()
+        ),
         digest: config_digest(cfg),
         rows: rows.iter().map(|r| r.to_string()).collect(),
     }

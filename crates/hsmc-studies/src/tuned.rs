@@ -9,19 +9,12 @@ pub const TUNED_TOML: &str = include_str!("../configs/tuned.toml");
 
 /// The built-in tuned gains of the controllers on `airframe`: the paper's
 /// vehicle's ([`TUNED_TOML`], on the paper's plant), or a real airframe's
-/// on the rigid-body plant (`configs/<airframe>/tuned.toml`, written by
-/// `configs/regenerate-airframes.sh`), with the name to show for them.
+/// on the rigid-body plant ([`hsmc_sim::config::airframe_tuned`]), with the name to show for them.
 pub fn tuned_toml(airframe: AirframeName) -> (&'static str, &'static str) {
     match airframe {
         AirframeName::Paper => (TUNED_TOML, "configs/tuned.toml"),
-        AirframeName::Crazyflie => (
-            include_str!("../configs/crazyflie/tuned.toml"),
-            "configs/crazyflie/tuned.toml",
-        ),
-        AirframeName::Hummingbird => (
-            include_str!("../configs/hummingbird/tuned.toml"),
-            "configs/hummingbird/tuned.toml",
-        ),
+        a => hsmc_sim::config::airframe_tuned(a)
+            .expect("every real airframe has its tuned gains built in"),
     }
 }
 

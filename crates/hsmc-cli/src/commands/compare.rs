@@ -33,11 +33,12 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         }
     }
     out!(
-        "Scenario {} ({} s, seed {}, preset {}), {} controllers:\n",
+        "Scenario {} ({} s, seed {}, preset {}; {}), {} controllers:\n",
         reference.name(),
         hsmc_sim::runner::duration_of(&cfg, &reference),
         a.common.seed,
         a.common.preset,
+        cfg.world(),
         if kinds.len() == ControllerKind::ALL.len() {
             "all"
         } else {

@@ -14,6 +14,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     let cfg = load_plant(
         a.preset,
         a.airframe,
+        a.gains,
         a.plant,
         a.sensors,
         a.config.as_deref(),

@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::args::*;
-use hsmc_report::leaderboard::write_leaderboard_figure;
+use hsmc_report::leaderboard::{page_count, page_path, write_leaderboard_page};
 use hsmc_studies::leaderboard::prepared::{
     csv_text, json_text, prepare, Context as Batch, Options,
 };
@@ -39,7 +39,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         runs: a.runs,
         seed: a.seed,
         scenarios: &a.scenarios.0,
-        conditions: &a.conditions,
+        conditions: a.conditions.as_deref(),
         airframe: a.airframe,
         plant: a.plant,
         sensors: a.sensors,
@@ -80,7 +80,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     }
     if let Some(d) = &a.out_dir {
         own_out_dir(&mut set, d)?;
-        for p in output_files(d) {
+        for p in output_files(d, &prepared.context) {
             declare(&mut set, &[("--out-dir", &p)])?;
         }
     }
@@ -92,20 +92,20 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     write_leaderboard(set, a.out_dir.as_deref(), &cells, &prepared.context)
 }
 
-/// leaderboard.md, .csv, .json, .png and the floor file in `d`.
-pub(crate) fn output_files(d: &Path) -> [PathBuf; 5] {
-    let [md, csv, json, png] = ["md", "csv", "json", "png"].map(|e| d.join(format!("{STEM}.{e}")));
-    [
-        md,
-        csv,
-        json,
-        png,
-        d.join(hsmc_report::page::from_dir::FLOOR_FILE),
-    ]
+/// leaderboard.md, .csv, .json, the floor file and the figure's pages
+/// (leaderboard.png, leaderboard-2.png, ...) in `d`.
+pub(crate) fn output_files(d: &Path, ctx: &Batch) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = ["md", "csv", "json"]
+        .map(|e| d.join(format!("{STEM}.{e}")))
+        .into();
+    files.push(d.join(hsmc_report::page::from_dir::FLOOR_FILE));
+    let pages = page_count(ctx.scenarios.len(), ctx.conditions.len());
+    files.extend((0..pages).map(|i| page_path(d, STEM, i)));
+    files
 }
 
-/// Prints the document of `cells` (ranked) and writes the files into
-/// `dir`: what one run and the merge of its shards both do.
+/// Prints the summary of `cells` (ranked) and writes the document and the
+/// files into `dir`: what one run and the merge of its shards both do.
 pub(crate) fn write_leaderboard(
     mut set: OutputSet,
     dir: Option<&Path>,
@@ -113,11 +113,13 @@ pub(crate) fn write_leaderboard(
     ctx: &Batch,
 ) -> Result<u8> {
     let doc = ctx.document(cells).map_err(usage)?;
-    out!("{doc}");
+    out!("{}", ctx.summary(cells).map_err(usage)?.trim_end());
     let Some(d) = dir else {
+        out!("\n(--out-dir writes the whole document: every condition, each axis, the floor, the figure)");
         return Ok(0);
     };
-    let [md, csv_path, json_path, png, floor_path] = output_files(d);
+    let files = output_files(d, ctx);
+    let [md, csv_path, json_path, floor_path] = [0, 1, 2, 3].map(|i| files[i].clone());
     set.write(&md, |w| w.write_all(doc.as_bytes()))
         .map_err(set_error)?;
     set.write(&csv_path, |w| w.write_all(csv_text(cells).as_bytes()))
@@ -127,10 +129,22 @@ pub(crate) fn write_leaderboard(
     // The set point's floor, for `hsmc report --from`.
     let floor = hsmc_report::page::tables::Floor::from(&ctx.floor);
     stage_json_pretty(&mut set, &floor_path, &floor)?;
-    set.write_path(&png, |p| {
-        write_leaderboard_figure(p, &ctx.title, cells, Some(ctx.floor.position))
-    })
-    .map_err(set_error)?;
+    let pages = &files[4..];
+    for (i, page) in pages.iter().enumerate() {
+        set.write_path(page, |p| {
+            write_leaderboard_page(p, &ctx.title, cells, Some(ctx.floor.position), i)
+        })
+        .map_err(set_error)?;
+    }
     set.commit().map_err(set_error)?;
+    out!(
+        "\nThe whole document: {}; the figure: {}",
+        md.display(),
+        pages
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     Ok(0)
 }

@@ -77,17 +77,18 @@ pub(crate) const NO_PUBLISHED_CURVES: &str = "no published curves (no --referenc
     scripts/fig_to_csv.py (docs/reproduce.md)";
 
 pub(crate) fn load_config(preset: Preset, path: Option<&Path>) -> Result<Config> {
-    load_config_on(preset, None, path)
+    load_config_on(preset, None, None, path)
 }
 
-/// [`load_config`] with `--airframe` laid under the file.
+/// [`load_config`] with `--airframe` and `--gains` laid under the file.
 pub(crate) fn load_config_on(
     preset: Preset,
     airframe: Option<hsmc_core::params::AirframeName>,
+    gains: Option<hsmc_sim::config::GainsSource>,
     path: Option<&Path>,
 ) -> Result<Config> {
-    let base = hsmc_sim::arguments::with_airframe(preset.config(), airframe)
-        .map_err(|e| usage(format!("--airframe: {e}")))?;
+    let base = hsmc_sim::arguments::with_airframe(preset.config(), airframe, gains)
+        .map_err(|e| usage(format!("--airframe/--gains: {e}")))?;
     match path {
         Some(p) => base
             .overlay_file_as(p, airframe.map(|a| a.name()))
@@ -101,6 +102,7 @@ pub(crate) fn load_config_on(
 pub(crate) fn load_plant(
     preset: Preset,
     airframe: Option<hsmc_core::params::AirframeName>,
+    gains: Option<hsmc_sim::config::GainsSource>,
     plant: Option<hsmc_sim::config::PlantModel>,
     sensors: Option<hsmc_sim::config::SensorSuite>,
     path: Option<&Path>,
@@ -109,7 +111,7 @@ pub(crate) fn load_plant(
         sensors,
         ..hsmc_sim::arguments::PlantChoice::model_opt(plant)
     };
-    let cfg = load_config_on(preset, airframe, path)?;
+    let cfg = load_config_on(preset, airframe, gains, path)?;
     hsmc_sim::arguments::setup(&cfg, choice, &[], None, None, None)
         .map(|s| s.cfg)
         .map_err(|e| {
@@ -129,7 +131,7 @@ pub(crate) fn load_common(
     perturb: Option<Perturbation>,
 ) -> Result<(Config, ReferenceSource, Option<Perturbation>)> {
     use hsmc_sim::arguments::{setup, Argument, PlantChoice};
-    let cfg = load_config_on(c.preset, c.airframe, c.config.as_deref())?;
+    let cfg = load_config_on(c.preset, c.airframe, c.gains, c.config.as_deref())?;
     let names: Vec<&str> = c.fault.iter().map(String::as_str).collect();
     let plant = PlantChoice {
         model: c.plant,

@@ -96,9 +96,11 @@ pub(crate) fn cmd_montecarlo(a: &McArgs) -> Result<u8> {
         }
     };
     out!(
-        "{} on {}: runs {}..{} of {} (shard {i}/{k}), base seed {}, {:.2} s ({:.0} runs/s){}\n",
+        "{} on {} ({}, preset {}): runs {}..{} of {} (shard {i}/{k}), base seed {}, {:.2} s ({:.0} runs/s){}\n",
         a.controller.name(),
         reference.name(),
+        cfg.world(),
+        a.common.preset,
         range.start,
         range.end,
         a.runs,

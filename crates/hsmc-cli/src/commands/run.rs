@@ -71,6 +71,14 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
     };
     stage_run(&mut set, &r, None, a.metrics.as_deref())?;
     set.commit().map_err(set_error)?;
+    out!(
+        "Scenario {} ({} s, seed {}, preset {}; {}):\n",
+        reference.name(),
+        spec.duration,
+        a.common.seed,
+        a.common.preset,
+        r.world
+    );
     out!("{TABLE_HEAD}\n{}", table_row(&r));
     if let Some(row) = hsmc_studies::floor::floor_row(&cfg, &reference) {
         out!("{row}");

@@ -20,7 +20,14 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         .out
         .as_ref()
         .map(|p| p.with_extension(hsmc_report::page::from_dir::CONVERGENCE_EXT));
-    let base = load_plant(a.preset, a.airframe, a.plant, None, a.config.as_deref())?;
+    let base = load_plant(
+        a.preset,
+        a.airframe,
+        a.gains,
+        a.plant,
+        None,
+        a.config.as_deref(),
+    )?;
     let mut set = output_set(a.config.as_deref(), &base, &[]);
     if let (Some(out), Some(fig)) = (&a.out, &figure) {
         // Checked before a long search (an existing file is left as it is

@@ -87,7 +87,7 @@ def _tuned(tuned):
     return (_args.text(tuned, "tuned"), "tuned gains (TOML text)")
 
 
-def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions="all", *, airframe=None,
+def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions=None, *, airframe=None,
                 plant=None, sensors=None, tuned=None, jobs=None, shard=None):
     """The leaderboard, as ``hsmc leaderboard``: every controller with the
     paper's gains and with its tuned gains on the seeds ``seed .. seed +
@@ -99,7 +99,8 @@ def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions="all", *, ai
     scenarios : str or list of str
     conditions : str or list of str
         Condition names (``"nominal"`` and the rows of the fault suite) or
-        ``"all"``.
+        ``"all"``; by default all on the paper's vehicle and the nominal one
+        on a real airframe (on its rigid body unless ``plant`` says otherwise).
     tuned : path, TOML text or (TOML text, name), optional
         The tuned gains (the built-in ones by default), as ``--tuned``; the
         document names the path (or ``name``).
@@ -119,7 +120,7 @@ def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions="all", *, ai
     runs = _args.integer(runs, "runs", 1, 1_000_000)
     seed = _args.integer(seed, "seed")
     names = _args.names(scenarios, "scenarios")
-    conds = ",".join(_args.names(conditions, "conditions"))
+    conds = None if conditions is None else ",".join(_args.names(conditions, "conditions"))
     text = _native.leaderboard_shard(
         runs, seed, names, conds,
         None if airframe is None else _args.text(airframe, "airframe"),

@@ -120,7 +120,8 @@ fn locate(patch: &toml::Table) -> Option<String> {
 }
 
 /// A patch that names another airframe (`[vehicle] airframe`) lays that
-/// airframe's nominal `[vehicle]`, `[rotors]` and `[fleet]` under itself, so that the
+/// airframe's nominal `[vehicle]`, `[rotors]`, `[fleet]` and plant model
+/// (a real airframe's rigid body) under itself, so that the
 /// values it sets beside the name override the airframe's. A name the
 /// schema does not know is left for it to refuse.
 fn airframe_layer(
@@ -158,6 +159,16 @@ fn airframe_layer(
         };
         r.insert("desaturation".into(), desaturation.into());
     }
+    // A real airframe is a rigid body (RotorPy's), and its tuned gains
+    // are the rigid body's: it flies one unless the patch names the plant
+    // (`model = "paper"` flies the 12-state model with its parameters).
+    let model = match name {
+        hsmc_core::params::AirframeName::Paper => "paper",
+        _ => "rigid-body",
+    };
+    let mut plant = toml::Table::new();
+    plant.insert("model".into(), model.into());
+    t.insert("plant".into(), toml::Value::Table(plant));
     // The fleet variation of a real airframe; none for the paper's.
     let fleet = match name {
         hsmc_core::params::AirframeName::Paper => super::FleetConfig::default(),
@@ -243,6 +254,7 @@ impl Config {
     pub fn overlay_table(&self, patch: &toml::Table, file: &str) -> Result<Self, ConfigError> {
         let mut base = to_table(self)?;
         airframe_layer(self, &mut base, patch)?;
+        super::gains::gains_layer(self, &mut base, patch)?;
         merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
             .try_into()

@@ -6,14 +6,18 @@
 //! per-controller and per-scenario patches), `validate.rs` checks ranges and
 //! [`presets`] holds the `default` and `paper` presets and the corrections.
 
+mod gains;
 mod merge;
 pub mod presets;
 mod sensors;
 mod validate;
+mod world;
 pub use validate::{check_steps, MAX_PLANT_STEPS, MAX_STEPS};
 pub(crate) use validate::{finite, non_negative, positive};
 
+pub use gains::{airframe_tuned, GainsSource};
 pub use presets::{corrections, Correction, Preset};
+pub use world::World;
 
 pub use crate::error::{invalid, ConfigError};
 use crate::faults::FaultConfig;
@@ -31,6 +35,11 @@ use std::collections::BTreeMap;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
+    /// The gains the controllers fly: a real airframe's tuned ones
+    /// (`airframe`, the default) or the paper's (`paper`). First: TOML
+    /// writes plain values before tables.
+    #[serde(skip_serializing_if = "GainsSource::is_default")]
+    pub gains: GainsSource,
     pub simulation: SimulationConfig,
     pub vehicle: VehicleParams,
     pub rotors: RotorParams,

@@ -16,6 +16,8 @@ pub struct RunReport {
     /// Divergence message, or null when the run finished.
     pub diverged: Option<String>,
     pub metrics: Option<Metrics>,
+    /// The airframe, plant, sensors, estimator and gains it flew.
+    pub world: crate::config::World,
 }
 
 impl RunReport {
@@ -29,6 +31,7 @@ impl RunReport {
             duration: r.duration,
             diverged: r.divergence.as_ref().map(|d| d.to_string()),
             metrics: r.metrics.clone(),
+            world: r.world.clone(),
         }
     }
 }

@@ -25,8 +25,10 @@ pub struct Options<'a> {
     pub runs: usize,
     pub seed: u64,
     pub scenarios: &'a [Scenario],
-    /// Condition names, comma-separated, or `all`.
-    pub conditions: &'a str,
+    /// Condition names, comma-separated, or `all`; None: every condition
+    /// on the paper's vehicle, the nominal one on a real airframe (the
+    /// fault rows are the paper vehicle's, in its units).
+    pub conditions: Option<&'a str>,
     pub airframe: Option<AirframeName>,
     pub plant: Option<PlantModel>,
     pub sensors: Option<SensorSuite>,
@@ -97,16 +99,30 @@ fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition
 pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     let flag = o.flag;
     let airframe = o.airframe.unwrap_or_default();
+    // A real airframe flies its rigid body unless told otherwise.
+    let model = o
+        .plant
+        .or((!airframe.is_paper()).then_some(PlantModel::RigidBody));
     let choice = PlantChoice {
-        model: o.plant,
+        model,
         airframe: o.airframe,
         sensors: o.sensors,
         estimator: None,
     };
-    let paper = hsmc_sim::arguments::setup(&Config::default(), choice, &[], None, None, None)
+    // The "paper" entries fly the published gains on every airframe.
+    let published_gains = Config {
+        gains: hsmc_sim::config::GainsSource::Paper,
+        ..Config::default()
+    };
+    let paper = hsmc_sim::arguments::setup(&published_gains, choice, &[], None, None, None)
         .map_err(|e| StudyError::Options(format!("{flag}airframe/{flag}plant: {e}")))?
         .cfg;
-    let conditions = pick_conditions(o.conditions, &paper, flag)?;
+    let list = o.conditions.unwrap_or(if airframe.is_paper() {
+        "all"
+    } else {
+        "nominal"
+    });
+    let conditions = pick_conditions(list, &paper, flag)?;
     // The paper's vehicle on its own plant ranks the paper's five against
     // their published model; anything else ranks every controller alone.
     let on_paper = airframe.is_paper() && paper.plant.model.is_paper();
@@ -150,10 +166,12 @@ pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     });
     let floor = configured_floor(&paper, &ReferenceSource::Scenario(Scenario::Setpoint))
         .unwrap_or_else(|| papers_setpoint_floor(&paper.vehicle));
-    let on = match &vehicle {
-        Some((v, _)) => format!(" ({})", v.trim().replace("--", "").replace("  ", " ")),
-        None => String::new(),
-    };
+    // The world both entries fly (each with its own gains).
+    let w = paper.world();
+    let on = format!(
+        " (airframe {}, {} plant, {} sensors, {})",
+        w.airframe, w.plant, w.sensors, w.estimator
+    );
     let what = match conditions.as_slice() {
         [only] => format!(", {}", only.name),
         _ => String::new(),
@@ -251,6 +269,16 @@ impl Context {
                     })
             })
             .collect()
+    }
+
+    /// The terminal's summary of `cells` (ranked): one table per scenario.
+    pub fn summary(&self, cells: &[Cell]) -> Result<String, StudyError> {
+        Ok(super::report::summary(
+            cells,
+            &self.conditions,
+            &self.scenarios()?,
+            &self.title,
+        ))
     }
 
     /// The markdown document of `cells` (ranked).

@@ -301,6 +301,77 @@ pub fn conditions_matrix(cells: &[Cell], scenario: Scenario, conditions: &[&str]
     out
 }
 
+/// What the terminal shows: the title, then per scenario one table of the
+/// entries ranked on the first condition (the nominal one where flown),
+/// with their means and 95 % intervals and, over several conditions, the
+/// range of their ranks. The document holds the rest.
+pub fn summary(
+    cells: &[Cell],
+    conditions: &[ConditionLabel],
+    scenarios: &[Scenario],
+    title: &str,
+) -> String {
+    let names: Vec<&str> = conditions.iter().map(|c| c.name.as_str()).collect();
+    let Some(first) = names.iter().find(|n| **n == "nominal").or(names.first()) else {
+        return title.to_string();
+    };
+    let mut out = format!("{title}\n");
+    let several = names.len() > 1;
+    for &s in scenarios {
+        out += &format!(
+            "\n{} — {first}:\n\n| rank | controller (gains) | position RMSE (m) [95 % CI] | diverged |",
+            s.name()
+        );
+        if several {
+            out += &format!(
+                " ranks over the {} conditions: best–worst (median) |",
+                names.len()
+            );
+        }
+        out += if several {
+            "\n|---|---|---|---|---|"
+        } else {
+            "\n|---|---|---|---|"
+        };
+        for c in group(cells, s.name(), first) {
+            let rank = if c.rank > 0 {
+                c.rank.to_string()
+            } else {
+                "-".into()
+            };
+            let rmse = match &c.not_applicable {
+                Some(why) => format!("n/a: {why}"),
+                None => est(&c.position_rmse, 3),
+            };
+            out += &format!(
+                "\n| {rank} | {} | {rmse} | {} of {} |",
+                label(c),
+                c.diverged,
+                c.runs
+            );
+            if several {
+                let mut ranks: Vec<usize> = cells
+                    .iter()
+                    .filter(|o| {
+                        o.scenario == c.scenario
+                            && o.controller == c.controller
+                            && o.gains == c.gains
+                            && o.rank > 0
+                    })
+                    .map(|o| o.rank)
+                    .collect();
+                ranks.sort_unstable();
+                out += &match (ranks.first(), ranks.last()) {
+                    (Some(lo), Some(hi)) => format!(" {lo}–{hi} ({}) |", ranks[ranks.len() / 2]),
+                    _ => " - |".to_string(),
+                };
+            }
+        }
+        out += "\n";
+    }
+    out
+}
+
 /// A condition as the document names it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ConditionLabel {
