@@ -159,8 +159,12 @@ pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
         } else {
             "Every controller of the table is ranked (SE3 with RotorPy's gains as its \"paper\" ones); each seed also draws its flight ([fleet]: initial pose, parameters, turbulence)."
         };
+        let sensors = match paper.sensors.suite {
+            SensorSuite::Paper => String::new(),
+            s => format!(" --sensors {}", s.name()),
+        };
         (
-            format!(" --airframe {} --plant {plant}", airframe.name()),
+            format!(" --airframe {} --plant {plant}{sensors}", airframe.name()),
             note.to_string(),
         )
     });
@@ -285,6 +289,7 @@ impl Context {
     pub fn document(&self, cells: &[Cell]) -> Result<String, StudyError> {
         Ok(document(
             cells,
+            &self.title,
             &self.conditions,
             &self.scenarios()?,
             (self.runs, self.seed),
