@@ -29,16 +29,17 @@ fn fly(cfg: &Config, kind: ControllerKind, s: Scenario, seed: u64) -> RunResult 
     run(cfg, &ReferenceSource::Scenario(s), kind, seed).unwrap()
 }
 
-/// With the gains of `configs/<airframe>/tuned.toml` every controller flies
-/// every scenario on the Crazyflie and the Hummingbird and ends within 1 m
-/// of its reference: the fleet's light turbulence (gusts of about 1 m/s
-/// RMS) keeps a vehicle decimetres off (0.1-0.6 m at seed 100), a lost
-/// one drifts metres.
+/// Out of the box (the gains of `configs/<airframe>/tuned.toml`, laid
+/// under every configuration that names the airframe) every controller
+/// flies every scenario on the Crazyflie and the Hummingbird and ends
+/// within 1 m of its reference: the fleet's light turbulence (gusts of
+/// about 1 m/s RMS) keeps a vehicle decimetres off (0.1-0.6 m at seed
+/// 100), a lost one drifts metres. With the paper's gains the Crazyflie's
+/// PID and SE3 diverge.
 #[test]
 fn every_controller_flies_every_scenario_on_both_airframes() {
     for a in [AirframeName::Crazyflie, AirframeName::Hummingbird] {
-        let (text, name) = tuned_toml(a);
-        let cfg = on(a).overlay_toml(text, name).unwrap();
+        let cfg = on(a);
         for s in Scenario::ALL {
             for kind in ControllerKind::ALL {
                 let r = fly(&cfg, kind, s, 100);
@@ -149,4 +150,40 @@ fn the_fleet_turbulence_blows_through_the_airspeed() {
     assert!(gusty > 1.0 && gusty < 5.0, "{gusty}");
     cfg.fleet.turbulence = 0.0;
     assert!(wind_rms(&cfg) < 1e-12);
+}
+
+/// A real airframe's leaderboard flies its rigid body and the nominal
+/// condition by default, its "paper" entries with the published gains and
+/// its "tuned" ones with the airframe's.
+#[test]
+fn a_real_airframes_leaderboard_defaults_to_its_rigid_body() {
+    use hsmc_studies::leaderboard::prepared::{prepare, Options};
+    let p = prepare(&Options {
+        runs: 2,
+        seed: 100,
+        scenarios: &[Scenario::Setpoint],
+        conditions: None,
+        airframe: Some(AirframeName::Crazyflie),
+        plant: None,
+        sensors: None,
+        tuned: None,
+        flag: "--",
+    })
+    .unwrap();
+    assert_eq!(p.paper.plant.model, PlantModel::RigidBody);
+    let names: Vec<&str> = p.conditions.iter().map(|c| c.name).collect();
+    assert_eq!(names, ["nominal"]);
+    let se3 = ControllerKind::from_name("se3").unwrap();
+    let gains = |c: &Config| c.resolve(se3, "setpoint").unwrap().controllers.se3;
+    assert_eq!(gains(&p.paper), gains(&Config::default()));
+    let (text, name) = tuned_toml(AirframeName::Crazyflie);
+    assert_eq!(
+        gains(&p.tuned),
+        gains(
+            &on(AirframeName::Crazyflie)
+                .overlay_toml(text, name)
+                .unwrap()
+        )
+    );
+    assert_ne!(gains(&p.tuned), gains(&p.paper));
 }

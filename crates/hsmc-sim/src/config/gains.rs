@@ -4,7 +4,6 @@
 //! changes the airframe or the choice, so every front end (a flag, a
 //! file's `[vehicle] airframe`, Python's `airframe=`) gets the same.
 
-use super::merge::merge;
 use super::{invalid, Config, ConfigError};
 use hsmc_core::params::AirframeName;
 use serde::{Deserialize, Serialize};
@@ -73,19 +72,22 @@ impl Config {
     }
 }
 
-/// Lays the gains of the airframe and the choice `patch` leaves under it,
-/// in place of those of `current`'s (when either changes).
+/// What a patch changes in the gains laid under a configuration: the
+/// values of the gains laid before to take out, and those to lay under
+/// the patch instead.
+#[derive(Default)]
+pub(super) struct GainsLayer {
+    pub(super) remove: Option<toml::Table>,
+    pub(super) lay: Option<toml::Table>,
+}
+
+/// The gains of `airframe` (the one the patch leaves) and of the choice
+/// `patch` leaves, in place of those of `current` (when either changes).
 pub(super) fn gains_layer(
     current: &Config,
-    base: &mut toml::Table,
+    airframe: AirframeName,
     patch: &toml::Table,
-) -> Result<(), ConfigError> {
-    let airframe = patch
-        .get("vehicle")
-        .and_then(|v| v.get("airframe"))
-        .and_then(|n| n.as_str())
-        .and_then(AirframeName::from_name)
-        .unwrap_or(current.vehicle.airframe);
+) -> Result<GainsLayer, ConfigError> {
     let source = match patch.get("gains").and_then(|g| g.as_str()) {
         Some("paper") => GainsSource::Paper,
         Some("airframe") => GainsSource::Airframe,
@@ -95,15 +97,12 @@ pub(super) fn gains_layer(
     let before = laid(current.vehicle.airframe, current.gains);
     let after = laid(airframe, source);
     if before.map(|b| b.1) == after.map(|a| a.1) {
-        return Ok(());
+        return Ok(GainsLayer::default());
     }
-    if let Some((text, name)) = before {
-        remove(base, &parse(text, name)?);
-    }
-    if let Some((text, name)) = after {
-        merge(base, &parse(text, name)?);
-    }
-    Ok(())
+    Ok(GainsLayer {
+        remove: before.map(|(text, name)| parse(text, name)).transpose()?,
+        lay: after.map(|(text, name)| parse(text, name)).transpose()?,
+    })
 }
 
 fn parse(text: &str, name: &str) -> Result<toml::Table, ConfigError> {
@@ -113,7 +112,7 @@ fn parse(text: &str, name: &str) -> Result<toml::Table, ConfigError> {
 
 /// Removes from `base` every value `laid` sets (and the tables it leaves
 /// empty).
-fn remove(base: &mut toml::Table, laid: &toml::Table) {
+pub(super) fn remove(base: &mut toml::Table, laid: &toml::Table) {
     for (k, v) in laid {
         if let (Some(toml::Value::Table(b)), toml::Value::Table(l)) = (base.get_mut(k), v) {
             remove(b, l);
@@ -123,5 +122,58 @@ fn remove(base: &mut toml::Table, laid: &toml::Table) {
         } else {
             base.remove(k);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsmc_core::controllers::ControllerKind;
+
+    fn se3(cfg: &Config) -> hsmc_core::controllers::se3::Se3Gains {
+        let kind = ControllerKind::from_name("se3").unwrap();
+        cfg.resolve(kind, "setpoint").unwrap().controllers.se3
+    }
+
+    #[test]
+    fn a_real_airframe_flies_its_tuned_gains_unless_told_paper() {
+        let paper = Config::default();
+        let cf = paper
+            .overlay_toml("[vehicle]\nairframe = \"crazyflie\"\n", "f")
+            .unwrap();
+        // configs/crazyflie/tuned-se3.toml, and the rigid body it was tuned on.
+        assert_eq!(se3(&cf).kp_att, 321.0294500989733);
+        assert_eq!(cf.plant.model, super::super::PlantModel::RigidBody);
+        let published = cf.overlay_toml("gains = \"paper\"\n", "f").unwrap();
+        assert!(published.per_controller.is_empty());
+        assert_eq!(se3(&published), se3(&paper));
+        // A gain the patch sets beside the airframe wins over the tuned one.
+        let own = paper
+            .overlay_toml(
+                "[vehicle]\nairframe = \"crazyflie\"\n[per_controller.se3.controllers.se3]\nkp_att = 1.0\n",
+                "f",
+            )
+            .unwrap();
+        assert_eq!(
+            (se3(&own).kp_att, se3(&own).kd_att),
+            (1.0, 110.58571612803894)
+        );
+        // Back on the paper's vehicle: its paper gains and plant again.
+        let back = cf
+            .overlay_toml("[vehicle]\nairframe = \"paper\"\n", "f")
+            .unwrap();
+        assert!(back.per_controller.is_empty());
+        assert_eq!(back.plant.model, super::super::PlantModel::Paper);
+        // Another airframe's tuned gains replace the first one's.
+        let hb = cf
+            .overlay_toml("[vehicle]\nairframe = \"hummingbird\"\n", "f")
+            .unwrap();
+        let (text, _) = airframe_tuned(AirframeName::Hummingbird).unwrap();
+        let want: toml::Table = text.parse().unwrap();
+        let kp = want["per_controller"]["se3"]["controllers"]["se3"]["kp_att"]
+            .as_float()
+            .unwrap();
+        assert_eq!(se3(&hb).kp_att, kp);
+        assert_ne!(kp, se3(&cf).kp_att);
     }
 }

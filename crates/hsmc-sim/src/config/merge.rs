@@ -119,6 +119,16 @@ fn locate(patch: &toml::Table) -> Option<String> {
     walk(&mut Vec::new(), patch)
 }
 
+/// The airframe a patch names (`[vehicle] airframe`), if the schema knows
+/// it (any other name is left for the schema to refuse).
+fn patch_airframe(patch: &toml::Table) -> Option<hsmc_core::params::AirframeName> {
+    patch
+        .get("vehicle")
+        .and_then(|v| v.get("airframe"))
+        .and_then(|n| n.as_str())
+        .and_then(hsmc_core::params::AirframeName::from_name)
+}
+
 /// A patch that names another airframe (`[vehicle] airframe`) lays that
 /// airframe's nominal `[vehicle]`, `[rotors]`, `[fleet]` and plant model
 /// (a real airframe's rigid body) under itself, so that the
@@ -129,12 +139,7 @@ fn airframe_layer(
     base: &mut toml::Table,
     patch: &toml::Table,
 ) -> Result<(), ConfigError> {
-    let name = patch
-        .get("vehicle")
-        .and_then(|v| v.get("airframe"))
-        .and_then(|n| n.as_str())
-        .and_then(hsmc_core::params::AirframeName::from_name);
-    let Some(name) = name.filter(|n| *n != current.vehicle.airframe) else {
+    let Some(name) = patch_airframe(patch).filter(|n| *n != current.vehicle.airframe) else {
         return Ok(());
     };
     let (vehicle, rotors) = hsmc_core::rigid_body::airframes::nominal(name);
@@ -254,7 +259,14 @@ impl Config {
     pub fn overlay_table(&self, patch: &toml::Table, file: &str) -> Result<Self, ConfigError> {
         let mut base = to_table(self)?;
         airframe_layer(self, &mut base, patch)?;
-        super::gains::gains_layer(self, &mut base, patch)?;
+        let airframe = patch_airframe(patch).unwrap_or(self.vehicle.airframe);
+        let gains = super::gains::gains_layer(self, airframe, patch)?;
+        if let Some(old) = &gains.remove {
+            super::gains::remove(&mut base, old);
+        }
+        if let Some(new) = &gains.lay {
+            merge(&mut base, new);
+        }
         merge(&mut base, patch);
         let cfg: Config = toml::Value::Table(base)
             .try_into()

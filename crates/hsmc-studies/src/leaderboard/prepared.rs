@@ -287,16 +287,18 @@ impl Context {
 
     /// The markdown document of `cells` (ranked).
     pub fn document(&self, cells: &[Cell]) -> Result<String, StudyError> {
-        Ok(document(
+        let d = document(
             cells,
-            &self.title,
             &self.conditions,
             &self.scenarios()?,
             (self.runs, self.seed),
             &self.tuned,
             &self.floor,
             self.vehicle.as_ref().map(|(v, n)| (v.as_str(), n.as_str())),
-        ))
+        );
+        // The title names the world the entries flew in.
+        let heading = "# Leaderboard\n\n";
+        Ok(d.replacen(heading, &format!("{heading}{}.\n\n", self.title), 1))
     }
 }
 

@@ -393,7 +393,6 @@ impl ConditionLabel {
 /// from.
 pub fn document(
     cells: &[Cell],
-    title: &str,
     conditions: &[ConditionLabel],
     scenarios: &[Scenario],
     (runs, seed): (usize, u64),
@@ -419,7 +418,7 @@ pub fn document(
     let last = seed + runs as u64 - 1;
     let scen: Vec<&str> = scenarios.iter().map(|s| s.name()).collect();
     let mut d = format!(
-        "# Leaderboard\n\n{title}.\n\n`hsmc leaderboard --runs {} --seed {} --scenarios {} --conditions {}{flags}` (tuned gains: {tuned}).\n\nEvery controller with the paper's gains (default preset) and with its tuned gains, seeds {}..{} (the tuning trained on 0..9). Per cell: the mean over the runs that finished with a 95 % percentile-bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), the runs that diverged or lost track, and a rank among the {entries} entries of the scenario and condition: 1 + the number of entries that beat it, where A beats B if A's divergence share is lower with disjoint 95 % Wilson intervals or, the divergence intervals overlapping, A's position-RMSE interval lies wholly below B's (overlapping intervals tie).\n",
+        "# Leaderboard\n\n`hsmc leaderboard --runs {} --seed {} --scenarios {} --conditions {}{flags}` (tuned gains: {tuned}).\n\nEvery controller with the paper's gains (default preset) and with its tuned gains, seeds {}..{} (the tuning trained on 0..9). Per cell: the mean over the runs that finished with a 95 % percentile-bootstrap interval ({BOOTSTRAP_RESAMPLES} resamples), the runs that diverged or lost track, and a rank among the {entries} entries of the scenario and condition: 1 + the number of entries that beat it, where A beats B if A's divergence share is lower with disjoint 95 % Wilson intervals or, the divergence intervals overlapping, A's position-RMSE interval lies wholly below B's (overlapping intervals tie).\n",
         runs,
         seed,
         scen.join(","),
