@@ -322,9 +322,7 @@ fn the_airframe_flag_wins_over_the_file() {
             out,
         ];
         args.extend_from_slice(airframe);
-        let o = run_in(&d, &args);
-        assert!(o.status.success(), "{}", text(&o.stderr));
-        let csv = std::fs::read_to_string(d.join(out)).unwrap();
+        let csv = written(&d, &args, out);
         let mut lines = csv.lines();
         let head: Vec<&str> = lines.next().unwrap().split(',').collect();
         let j = head.iter().position(|h| *h == "fz").unwrap();

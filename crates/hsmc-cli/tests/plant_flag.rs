@@ -21,9 +21,7 @@ fn the_flag_equals_the_configuration_key() {
             out,
         ];
         args.extend_from_slice(extra);
-        let o = run_in(&d, &args);
-        assert!(o.status.success(), "{extra:?}: {}", text(&o.stderr));
-        std::fs::read_to_string(d.join(out)).unwrap()
+        written(&d, &args, out)
     };
     let by_flag = fly(&["--plant", "rigid-body"], "a.csv");
     assert_eq!(by_flag, fly(&["--config", "rigid.toml"], "b.csv"));
@@ -88,9 +86,7 @@ fn the_airframe_flag_lies_under_the_configuration_file() {
             out,
         ];
         args.extend_from_slice(extra);
-        let o = run_in(&d, &args);
-        assert!(o.status.success(), "{extra:?}: {}", text(&o.stderr));
-        std::fs::read_to_string(d.join(out)).unwrap()
+        written(&d, &args, out)
     };
     let by_flag = fly(&["--airframe", "crazyflie"], "a.csv");
     assert_eq!(by_flag, fly(&["--config", "cf.toml"], "b.csv"));

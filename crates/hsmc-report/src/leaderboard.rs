@@ -27,19 +27,21 @@ pub fn pages(cells: &[Cell]) -> Vec<Vec<String>> {
             conditions.push(c.condition.clone());
         }
     }
-    let per_page = (MAX_PANELS / scenarios.len().max(1)).max(1);
     conditions
-        .chunks(per_page)
+        .chunks(conditions_per_page(scenarios.len()))
         .map(<[String]>::to_vec)
         .collect()
+}
+
+/// The conditions one page holds: a row of `scenarios` panels each.
+fn conditions_per_page(scenarios: usize) -> usize {
+    (MAX_PANELS / scenarios.max(1)).max(1)
 }
 
 /// The number of pages of `conditions` conditions on `scenarios`
 /// scenarios (as [`pages`] splits them), before any cell is flown.
 pub fn page_count(scenarios: usize, conditions: usize) -> usize {
-    conditions
-        .div_ceil((MAX_PANELS / scenarios.max(1)).max(1))
-        .max(1)
+    conditions.div_ceil(conditions_per_page(scenarios)).max(1)
 }
 
 /// Page `i` (0-based) of the figure `stem.png`: `stem.png`, then

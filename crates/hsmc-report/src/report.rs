@@ -10,6 +10,7 @@ use crate::reproduce::{self, Deviation};
 use crate::ReportError;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::reference::Scenario;
+use hsmc_sim::config::Preset;
 use hsmc_sim::metrics::Metrics;
 use hsmc_sim::runner::{run, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
@@ -279,7 +280,8 @@ pub fn build_report(
     let mut views = Vec::new();
     let mut deviations = String::new();
     for s in Scenario::ALL {
-        for (preset, cfg) in [("default", Config::default()), ("paper", Config::paper())] {
+        for p in Preset::ALL {
+            let (preset, cfg) = (p.name(), p.config());
             let seeds: Vec<u64> = if preset == "paper" {
                 reproduce::SPREAD_SEEDS
                     .iter()
@@ -288,14 +290,7 @@ pub fn build_report(
             } else {
                 vec![seed]
             };
-            // As `hsmc compare`: every controller of the table on the
-            // default preset, the paper's on the published model's.
-            let kinds: Vec<ControllerKind> = if preset == "paper" {
-                ControllerKind::paper().collect()
-            } else {
-                ControllerKind::ALL.to_vec()
-            };
-            let runs = run_set(&cfg, s, &seeds, &kinds)?;
+            let runs = run_set(&cfg, s, &seeds, &p.controllers())?;
             let first: Vec<(ControllerKind, RunResult)> =
                 runs.iter().map(|(k, r)| (*k, clone_run(&r[0]))).collect();
             let mut html = format!(

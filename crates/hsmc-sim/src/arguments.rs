@@ -195,11 +195,7 @@ pub fn setup(
     let cfg = match plant.model {
         None => cfg,
         Some(m) => {
-            let name = match m {
-                PlantModel::Paper => "paper",
-                PlantModel::RigidBody => "rigid-body",
-            };
-            let text = format!("[plant]\nmodel = \"{name}\"\n");
+            let text = format!("[plant]\nmodel = \"{}\"\n", m.name());
             with_plant = cfg
                 .overlay_toml(&text, "plant")
                 .map_err(ArgumentError::Plant)?;

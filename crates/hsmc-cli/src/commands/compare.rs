@@ -19,12 +19,7 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
             d.join(format!("{stem}.json")),
         )
     };
-    // The paper preset is how the published figures were made: it flies
-    // the paper's controllers only.
-    let kinds: Vec<ControllerKind> = match a.common.preset {
-        Preset::Paper => ControllerKind::paper().collect(),
-        _ => ControllerKind::ALL.to_vec(),
-    };
+    let kinds = a.common.preset.controllers();
     if let Some(d) = &a.out_dir {
         own_out_dir(&mut set, d)?;
         for &kind in &kinds {

@@ -29,6 +29,14 @@ pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// Runs `args` in `d`, which must succeed, and reads the file `out` (a
+/// path under `d`) it wrote.
+pub fn written(d: &Path, args: &[&str], out: &str) -> String {
+    let o = run_in(d, args);
+    assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+    std::fs::read_to_string(d.join(out)).unwrap()
+}
+
 /// The files of `d` and their contents (to check nothing was destroyed).
 pub fn snapshot(d: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut v: Vec<_> = std::fs::read_dir(d)

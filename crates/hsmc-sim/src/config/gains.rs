@@ -88,12 +88,11 @@ pub(super) fn gains_layer(
     airframe: AirframeName,
     patch: &toml::Table,
 ) -> Result<GainsLayer, ConfigError> {
-    let source = match patch.get("gains").and_then(|g| g.as_str()) {
-        Some("paper") => GainsSource::Paper,
-        Some("airframe") => GainsSource::Airframe,
-        // Anything else is left for the schema to refuse.
-        _ => current.gains,
-    };
+    // A value the schema does not take is left for it to refuse.
+    let source = patch
+        .get("gains")
+        .and_then(|g| g.clone().try_into::<GainsSource>().ok())
+        .unwrap_or(current.gains);
     let before = laid(current.vehicle.airframe, current.gains);
     let after = laid(airframe, source);
     if before.map(|b| b.1) == after.map(|a| a.1) {

@@ -129,6 +129,14 @@ impl PlantModel {
     pub fn is_paper(&self) -> bool {
         *self == PlantModel::Paper
     }
+
+    /// The name `[plant] model` and `--plant` take.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantModel::Paper => "paper",
+            PlantModel::RigidBody => "rigid-body",
+        }
+    }
 }
 
 impl PlantConfig {

@@ -38,6 +38,17 @@ impl Preset {
             Preset::Paper => paper().clone(),
         }
     }
+
+    /// The controllers a comparison on this preset flies: every entry of
+    /// the table on the default preset; the paper's five on the paper
+    /// preset, which is how the published figures were made.
+    pub fn controllers(self) -> Vec<hsmc_core::controllers::ControllerKind> {
+        use hsmc_core::controllers::ControllerKind;
+        match self {
+            Preset::Default => ControllerKind::ALL.to_vec(),
+            Preset::Paper => ControllerKind::paper().collect(),
+        }
+    }
 }
 
 impl std::fmt::Display for Preset {

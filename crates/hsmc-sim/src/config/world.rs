@@ -2,7 +2,7 @@
 //! the plant, the sensors, the estimator and the gains (the preset and the
 //! seed are the command's, and each heading adds them).
 
-use super::{Config, EstimatorKind, PlantModel};
+use super::{Config, EstimatorKind};
 use serde::{Deserialize, Serialize};
 
 /// The world a run flies in (the metadata of its JSON, the headings of
@@ -15,15 +15,6 @@ pub struct World {
     pub estimator: String,
     /// "paper" or the tuned gains' file (configs/<airframe>/tuned.toml).
     pub gains: String,
-}
-
-impl PlantModel {
-    pub fn name(self) -> &'static str {
-        match self {
-            PlantModel::Paper => "paper",
-            PlantModel::RigidBody => "rigid-body",
-        }
-    }
 }
 
 impl Config {
@@ -43,15 +34,23 @@ impl Config {
     }
 }
 
+impl World {
+    /// Everything but the gains: "airframe crazyflie, rigid-body plant, gps
+    /// sensors, IMU EKF" (what a leaderboard's paper and tuned entries
+    /// share).
+    pub fn vehicle(&self) -> String {
+        format!(
+            "airframe {}, {} plant, {} sensors, {}",
+            self.airframe, self.plant, self.sensors, self.estimator
+        )
+    }
+}
+
 impl std::fmt::Display for World {
     /// "airframe crazyflie, rigid-body plant, gps sensors, IMU EKF, tuned
     /// gains (configs/crazyflie/tuned.toml)".
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "airframe {}, {} plant, {} sensors, {}, ",
-            self.airframe, self.plant, self.sensors, self.estimator
-        )?;
+        write!(f, "{}, ", self.vehicle())?;
         match self.gains.as_str() {
             "paper" => write!(f, "paper gains"),
             file => write!(f, "tuned gains ({file})"),

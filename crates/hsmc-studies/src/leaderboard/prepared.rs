@@ -149,11 +149,7 @@ pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
         }
     };
     let vehicle = (!on_paper).then(|| {
-        let plant = if paper.plant.model.is_paper() {
-            "paper"
-        } else {
-            "rigid-body"
-        };
+        let plant = paper.plant.model.name();
         let note = if airframe.is_paper() {
             "The paper's five with the paper vehicle's tuned gains."
         } else {
@@ -171,11 +167,7 @@ pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     let floor = configured_floor(&paper, &ReferenceSource::Scenario(Scenario::Setpoint))
         .unwrap_or_else(|| papers_setpoint_floor(&paper.vehicle));
     // The world both entries fly (each with its own gains).
-    let w = paper.world();
-    let on = format!(
-        " (airframe {}, {} plant, {} sensors, {})",
-        w.airframe, w.plant, w.sensors, w.estimator
-    );
+    let on = format!(" ({})", paper.world().vehicle());
     let what = match conditions.as_slice() {
         [only] => format!(", {}", only.name),
         _ => String::new(),
