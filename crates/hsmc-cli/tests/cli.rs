@@ -496,3 +496,35 @@ fn montecarlo_in_lanes_equals_no_simd_byte_for_byte() {
         assert_eq!(files[0], files[1], "{preset}: lanes and --no-simd differ");
     }
 }
+
+/// A leaderboard with fewer pages than the one before it in the same
+/// folder removes the pages past its last: no figure of another batch is
+/// left beside its own.
+#[test]
+fn a_smaller_leaderboard_retires_the_pages_past_its_last() {
+    let d = tmp("leaderboard_pages");
+    let lb = |conditions: &str| {
+        let o = hsmc(&[
+            "leaderboard",
+            "--runs",
+            "1",
+            "--scenarios",
+            "setpoint",
+            "--conditions",
+            conditions,
+            "--out-dir",
+            d.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    // 17 conditions on one scenario: 12 panels, then 5.
+    lb("all");
+    assert!(d.join("leaderboard.png").exists() && d.join("leaderboard-2.png").exists());
+    assert!(!d.join("leaderboard-3.png").exists());
+    lb("nominal,wind");
+    assert!(d.join("leaderboard.png").exists());
+    assert!(
+        !d.join("leaderboard-2.png").exists(),
+        "the stale page stays"
+    );
+}

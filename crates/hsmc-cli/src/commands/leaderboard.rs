@@ -80,9 +80,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     }
     if let Some(d) = &a.out_dir {
         own_out_dir(&mut set, d)?;
-        for p in output_files(d, &prepared.context) {
-            declare(&mut set, &[("--out-dir", &p)])?;
-        }
+        declare_outputs(&mut set, d, &prepared.context)?;
     }
     let (bar, pool) = progress_and_pool(per_cell, a.jobs)?;
     let cells = pool
@@ -90,6 +88,22 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
         .map_err(usage)?;
     bar.finish_and_clear();
     write_leaderboard(set, a.out_dir.as_deref(), &cells, &prepared.context)
+}
+
+/// Declares the files of [`output_files`] in `d`, and retires the figure's
+/// pages an earlier leaderboard with more conditions left there.
+pub(crate) fn declare_outputs(set: &mut OutputSet, d: &Path, ctx: &Batch) -> Result<()> {
+    let files = output_files(d, ctx);
+    for p in &files {
+        declare(set, &[("--out-dir", p)])?;
+    }
+    let mut i = files.len() - 4;
+    while page_path(d, STEM, i).exists() {
+        set.retire("--out-dir", &page_path(d, STEM, i))
+            .map_err(set_error)?;
+        i += 1;
+    }
+    Ok(())
 }
 
 /// leaderboard.md, .csv, .json, the floor file and the figure's pages

@@ -78,9 +78,7 @@ pub(crate) fn cmd_merge(a: &MergeArgs) -> Result<u8> {
     }
     match merged::merge(&shards).map_err(usage)? {
         Merged::Leaderboard(ctx, cells) => {
-            for p in super::leaderboard::output_files(&a.out_dir, &ctx) {
-                declare(&mut set, &[("--out-dir", &p)])?;
-            }
+            super::leaderboard::declare_outputs(&mut set, &a.out_dir, &ctx)?;
             super::leaderboard::write_leaderboard(set, Some(&a.out_dir), &cells, &ctx)
         }
         Merged::Faults(ctx, cells) => {

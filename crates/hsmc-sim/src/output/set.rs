@@ -136,6 +136,8 @@ pub struct OutputSet {
     planned: Vec<(Planned, Vec<Identity>)>,
     staged: Vec<Staged>,
     owned: Vec<OwnedFolder>,
+    /// Outputs of an earlier run this one does not write, removed at commit.
+    retired: Vec<(String, PathBuf)>,
     /// Folders this set created, outermost first.
     created: Vec<PathBuf>,
     committed: bool,
@@ -249,6 +251,16 @@ impl OutputSet {
         if !f.exists() {
             self.create_missing(&f)?;
         }
+        Ok(())
+    }
+
+    /// Declares an output an earlier run wrote and this one does not (a
+    /// figure's page past this run's last): checked as [`OutputSet::output`],
+    /// and removed, if it is there, when the set commits, so that no file
+    /// of another batch is left beside this one's.
+    pub fn retire(&mut self, flag: &str, path: &Path) -> Result<(), SetError> {
+        self.output(flag, path)?;
+        self.retired.push((flag.to_string(), path.to_path_buf()));
         Ok(())
     }
 
@@ -440,6 +452,18 @@ impl OutputSet {
                 path: target.display().to_string(),
                 source,
             })?;
+        }
+        for (flag, path) in std::mem::take(&mut self.retired) {
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != io::ErrorKind::NotFound => {
+                    return Err(SetError::Io {
+                        flag,
+                        path: path.display().to_string(),
+                        source: e,
+                    })
+                }
+                _ => {}
+            }
         }
         Ok(())
     }
