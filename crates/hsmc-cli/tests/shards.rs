@@ -262,12 +262,39 @@ fn merged_fault_suite_and_montecarlo_shards_are_one_run() {
         std::fs::read(d.join("mc.csv")).unwrap(),
         std::fs::read(d.join("mc/montecarlo.csv")).unwrap()
     );
-    refused(
-        &d,
-        &["merge", "--out-dir", "m", "a.csv", "c.csv"],
-        2,
-        &["run 2 of the batch of 7 runs", "none of the files"],
-    );
+    // Every set of shards short of the whole batch is refused, whichever
+    // shard is missing (the first, a middle one or the last), and so is
+    // every set beyond it (a shard twice, a shard of another split).
+    let mut half = mc.clone();
+    half.extend(["--shard", "2/2", "--out", "half.csv"]);
+    ok(&d, &half);
+    let short: [(&[&str], &str); 6] = [
+        (&["a.csv"], "runs 2..7 of the batch"),
+        (&["b.csv"], "run 0 of the batch of 7 runs"),
+        (&["c.csv"], "run 0 of the batch of 7 runs"),
+        (&["a.csv", "b.csv"], "runs 4..7 of the batch"),
+        (&["a.csv", "c.csv"], "run 2 of the batch of 7 runs"),
+        (&["b.csv", "c.csv"], "run 0 of the batch of 7 runs"),
+    ];
+    let beyond: [(&[&str], &str); 2] = [
+        (
+            &["a.csv", "b.csv", "c.csv", "b.csv"],
+            "run 2 is in two of the files",
+        ),
+        (
+            &["a.csv", "b.csv", "c.csv", "half.csv"],
+            "is in two of the files",
+        ),
+    ];
+    for (files, needle) in short.iter().chain(&beyond) {
+        let args: Vec<&str> = ["merge", "--out-dir", "m"]
+            .iter()
+            .chain(*files)
+            .copied()
+            .collect();
+        refused(&d, &args, 2, &[needle]);
+        assert!(!d.join("m").exists(), "{files:?}: nothing written");
+    }
     refused(
         &d,
         &["merge", "--out-dir", "m", "a.csv", "parts"],

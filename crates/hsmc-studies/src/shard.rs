@@ -288,6 +288,48 @@ mod tests {
         assert!(e.contains("not one of its cells"), "{e}");
     }
 
+    /// Every set of shards short of the whole batch (any shard missing:
+    /// the first, a middle one, the last) and every set beyond it (a shard
+    /// twice, a shard of another split) is refused; only the whole merges.
+    #[test]
+    fn only_the_whole_set_of_shards_merges() {
+        for k in 1..=4 {
+            for mask in 1u32..(1 << k) {
+                let set: Vec<Shard> = (1..=k)
+                    .filter(|i| mask & (1 << (i - 1)) != 0)
+                    .map(|i| shard(i, k, 10, "a"))
+                    .collect();
+                let whole = mask == (1 << k) - 1;
+                let got = merge(&set);
+                assert_eq!(got.is_ok(), whole, "k = {k}, shards {mask:b}");
+                if !whole {
+                    let e = got.unwrap_err().to_string();
+                    let first_missing = (1..=k).find(|i| mask & (1 << (i - 1)) == 0).unwrap();
+                    assert!(
+                        e.starts_with(&format!("shard {first_missing}"))
+                            && e.ends_with(&format!("of {k} missing")),
+                        "{e}"
+                    );
+                    continue;
+                }
+                let (_, _, rows) = got.unwrap();
+                assert_eq!(rows.len(), 10);
+                let mut again = set.clone();
+                again.push(shard(k, k, 10, "a"));
+                assert!(merge(&again)
+                    .unwrap_err()
+                    .to_string()
+                    .contains("given twice"));
+                let mut other = set.clone();
+                other.push(shard(1, k + 1, 10, "a"));
+                assert!(merge(&other)
+                    .unwrap_err()
+                    .to_string()
+                    .contains("not one batch"));
+            }
+        }
+    }
+
     /// Sizes a file declares are checked before they size anything: a
     /// shard count or a cell count past the caps, more shards than cells
     /// (a shard of no cells).
