@@ -17,6 +17,19 @@
 #   metrics      hsmc-sim src/metrics.rs       lib, hsmc-studies tests/golden.rs
 #   flight       hsmc-core src/flight.rs   lib, tests/flight_api.rs
 #   ffi          hsmc-ffi                  all its tests (the C program too)
+#   rigid-body   hsmc-core src/rigid_body/     lib and tests of hsmc-core
+#   ins          hsmc-core src/ins/            lib and tests of hsmc-core
+#   flight-imu   hsmc-core src/flight_imu.rs   lib and tests of hsmc-core
+#   mixer        hsmc-core src/mixer.rs        lib and tests of hsmc-core
+#   se3          hsmc-core src/controllers/se3.rs  lib and tests of hsmc-core
+#   onboard      hsmc-sim src/sim/onboard.rs   lib, tests/rigid_body.rs, tests/ekf_consistency.rs
+#   sensors      hsmc-sim src/sensors/         lib, tests/rigid_body.rs, tests/ekf_consistency.rs
+#   fleet        hsmc-sim src/fleet.rs         lib, tests/rigid_body.rs
+#   shard        hsmc-studies src/shard.rs, src/merged.rs  lib, hsmc-cli tests/shards.rs
+#   page         hsmc-report src/page/         lib, tests/page.rs
+#   ulog         hsmc-cli src/ulog.rs          bin, tests/estimate.rs
+# The hsmc-core groups run hsmc-core's own tests only: the flight tests
+# of hsmc-sim catch more, but a module's own tests should pin its values.
 # Results in mutants.out/GROUP/mutants.out/ (caught.txt, missed.txt,
 # unviable.txt, timeout.txt, outcomes.json). After a fix, `scripts/mutants.sh GROUP -- --iterate`
 # retries only the mutants that were missed. Installs cargo-mutants from
@@ -30,7 +43,11 @@ command -v cargo-mutants >/dev/null || cargo install --locked cargo-mutants
 # The copy cargo-mutants builds in is elsewhere: name the shared folder.
 HSMC_SHARED_DIR="$(cd .. && pwd)/shared"
 export HSMC_SHARED_DIR
-common=(--profile mutants --copy-vcs true --output "mutants.out/$group")
+# cargo-mutants' replacements of a returned nalgebra vector or matrix
+# (`Vector3::new()`, `::from(0.0)`, `::from_iter([1.0])`) do not build or
+# panic on their length: left out, as unviable noise that costs a build each.
+common=(--profile mutants --copy-vcs true --output "mutants.out/$group"
+  --exclude-re '(Vector|Matrix|Quaternion|Unit)[A-Za-z0-9]*(<[^>]*>)?::(new|from|from_iter)\((\)|\[?-?[01]\.0\]?\))')
 # The test targets go to every cargo call (-C), so that a mutant's build
 # compiles only the test binaries that run.
 tests() { for t in "$@"; do printf -- '--cargo-arg=%s\n' "$t"; done; }
@@ -46,8 +63,19 @@ case "$group" in
   metrics)     args=(-p hsmc-sim --test-package hsmc-sim --test-package hsmc-studies -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden) $skip_slow) ;;
   flight)      args=(-p hsmc-core -f crates/hsmc-core/src/flight.rs $(tests --lib --test=flight_api)) ;;
   ffi)         args=(-p hsmc-ffi) ;;
+  rigid-body)  args=(-p hsmc-core -f 'crates/hsmc-core/src/rigid_body/*.rs') ;;
+  ins)         args=(-p hsmc-core -f 'crates/hsmc-core/src/ins/*.rs') ;;
+  flight-imu)  args=(-p hsmc-core -f crates/hsmc-core/src/flight_imu.rs) ;;
+  mixer)       args=(-p hsmc-core -f crates/hsmc-core/src/mixer.rs) ;;
+  se3)         args=(-p hsmc-core -f crates/hsmc-core/src/controllers/se3.rs) ;;
+  onboard)     args=(-p hsmc-sim -f crates/hsmc-sim/src/sim/onboard.rs $(tests --lib --test=rigid_body --test=ekf_consistency)) ;;
+  sensors)     args=(-p hsmc-sim -f 'crates/hsmc-sim/src/sensors/*.rs' $(tests --lib --test=rigid_body --test=ekf_consistency)) ;;
+  fleet)       args=(-p hsmc-sim -f crates/hsmc-sim/src/fleet.rs $(tests --lib --test=rigid_body)) ;;
+  shard)       args=(-p hsmc-studies --test-package hsmc-studies --test-package hsmc-cli -f crates/hsmc-studies/src/shard.rs -f crates/hsmc-studies/src/merged.rs $(tests --lib --test=shards)) ;;
+  page)        args=(-p hsmc-report -f 'crates/hsmc-report/src/page/*.rs' $(tests --lib --test=page)) ;;
+  ulog)        args=(-p hsmc-cli -f crates/hsmc-cli/src/ulog.rs $(tests --bins --test=estimate)) ;;
   all)         args=(-p hsmc-core -p hsmc-sim -p hsmc-studies -p hsmc-ffi) ;;
-  *) echo "usage: scripts/mutants.sh faults|suite|leaderboard|tune|floor|metrics|flight|ffi|all [-- FLAGS]" >&2; exit 2 ;;
+  *) echo "usage: scripts/mutants.sh GROUP|all [-- FLAGS] (groups: see the top of this script)" >&2; exit 2 ;;
 esac
 mkdir -p "mutants.out/$group"
 exec cargo mutants "${common[@]}" "${args[@]}" "$@"
