@@ -190,6 +190,94 @@ mod tests {
         assert!(FleetConfig::default().with_turbulence(&[]).is_empty());
     }
 
+    /// Each quantity is uniform on its own half-width: over 6000 draws of
+    /// a fleet whose half-widths all differ (so a swapped field shows), its
+    /// mean is 0 (within 4 standard errors), its variance half²/3 (within
+    /// 5 %: the sample variance's relative standard error here is 1.3 %),
+    /// it reaches 99 % of its half-width and never passes it, and no two
+    /// quantities are correlated (|r| < 0.06, 4.6 standard errors).
+    #[test]
+    fn draws_are_uniform_on_their_own_half_widths_and_independent() {
+        let f = FleetConfig {
+            position: 0.3,
+            attitude: 0.07,
+            mass: 0.05,
+            inertia: 0.11,
+            k_eta: 0.13,
+            tau_m: 0.17,
+            turbulence: 0.0,
+        };
+        let half = [
+            0.3, 0.3, 0.3, 0.07, 0.07, 0.07, 0.05, 0.11, 0.11, 0.11, 0.13, 0.17,
+        ];
+        let n = 6000;
+        let draws: Vec<[f64; 12]> = (0..n as u64)
+            .map(|seed| {
+                let d = f.draw(seed);
+                let p = d.pose;
+                let i = d.inertia;
+                [
+                    p[0],
+                    p[1],
+                    p[2],
+                    p[3],
+                    p[4],
+                    p[5],
+                    d.mass - 1.0,
+                    i[0] - 1.0,
+                    i[1] - 1.0,
+                    i[2] - 1.0,
+                    d.k_eta - 1.0,
+                    d.tau_m - 1.0,
+                ]
+            })
+            .collect();
+        let mean = |k: usize| draws.iter().map(|d| d[k]).sum::<f64>() / n as f64;
+        for (k, h) in half.iter().enumerate() {
+            let m = mean(k);
+            let var = draws.iter().map(|d| (d[k] - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+            let want = h * h / 3.0;
+            assert!(
+                m.abs() < 4.0 * (want / n as f64).sqrt(),
+                "quantity {k}: mean {m}"
+            );
+            assert!(
+                (var / want - 1.0).abs() < 0.05,
+                "quantity {k}: variance {var}, want {want}"
+            );
+            let top = draws.iter().map(|d| d[k].abs()).fold(0.0, f64::max);
+            assert!(
+                top < *h && top > 0.99 * h,
+                "quantity {k}: |max| {top}, half-width {h}"
+            );
+            for j in 0..k {
+                let mj = mean(j);
+                let cov = draws.iter().map(|d| (d[k] - m) * (d[j] - mj)).sum::<f64>() / n as f64;
+                let r = cov / (want * half[j] * half[j] / 3.0).sqrt();
+                assert!(r.abs() < 0.06, "quantities {j} and {k}: correlation {r}");
+            }
+        }
+    }
+
+    /// The real airframes' fleet, value by value (docs/real-vehicle.md).
+    #[test]
+    fn the_real_airframe_fleet_is_the_documented_one() {
+        let f = FleetConfig::REAL_AIRFRAME;
+        assert_eq!(
+            [
+                f.position,
+                f.attitude.to_degrees(),
+                f.mass,
+                f.inertia,
+                f.k_eta,
+                f.tau_m,
+                f.turbulence
+            ],
+            [0.5, 5.0, 0.05, 0.1, 0.05, 0.2, 7.7]
+        );
+        assert!(!f.is_none() && FleetConfig::default().is_none());
+    }
+
     #[test]
     fn a_draw_scales_the_vehicle_and_the_rotors() {
         let d = FleetDraw {

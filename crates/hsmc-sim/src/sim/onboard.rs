@@ -160,3 +160,126 @@ impl Onboard {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hsmc_core::ins::filter::block;
+
+    /// Every setting of `[estimator]` and `[sensors]` the estimator takes,
+    /// each given a value of its own, lands in its own field of the
+    /// estimator's settings (and the initial covariance), through the TOML
+    /// a user writes.
+    #[test]
+    fn each_setting_feeds_its_own_estimator_quantity() {
+        let text = r#"
+[plant]
+model = "rigid-body"
+[estimator]
+kind = "imu"
+delayed_fusion = true
+predict_period = 0.004
+no_aid_noise = 7.5
+no_aid_timeout = 2.5
+initial_sigma = [0.31, 0.27, 0.043]
+mag_heading_only = true
+[estimator.gates]
+position = 4.1
+velocity = 4.2
+attitude = 4.3
+height = 4.4
+heading = 2.9
+[sensors]
+suite = "gps"
+[sensors.imu]
+rate = 400.0
+gyro_noise = 1.1e-3
+accel_noise = 2.2e-2
+gyro_bias_walk = 3.3e-5
+accel_bias_walk = 4.4e-4
+gyro_turn_on = 0.017
+accel_turn_on = 0.061
+gyro_range = 30.5
+accel_range = 150.5
+[sensors.gps]
+delay = 0.13
+[sensors.baro]
+delay = 0.05
+[sensors.mag]
+delay = 0.07
+field = [0.2, 0.1, -0.4]
+"#;
+        let cfg = Config::from_toml_str(text, "test.toml").unwrap();
+        let c = ins_config(&cfg);
+        let n = c.noise;
+        assert_eq!(
+            [n.gyro, n.accel, n.gyro_bias, n.accel_bias],
+            [1.1e-3, 2.2e-2, 3.3e-5, 4.4e-4]
+        );
+        assert_eq!(c.initial_sigma, [0.31, 0.27, 0.043, 0.017, 0.061]);
+        assert_eq!(c.gravity, cfg.vehicle.gravity);
+        // The longest of the GPS, barometer and magnetometer delays.
+        assert_eq!(c.horizon, 0.13);
+        assert_eq!(c.predict_period, 0.004);
+        let mut gates = [0.0; AID_KINDS];
+        gates[AidKind::Position as usize] = 4.1;
+        gates[AidKind::Velocity as usize] = 4.2;
+        gates[AidKind::Attitude as usize] = 4.3;
+        gates[AidKind::Height as usize] = 4.4;
+        gates[AidKind::Heading as usize] = 2.9;
+        gates[AidKind::FakePosition as usize] = 4.1;
+        assert_eq!(c.gates, gates);
+        assert_eq!((c.no_aid_sigma, c.no_aid_timeout), (7.5, 2.5));
+        assert_eq!(c.declination, 0.1f64.atan2(0.2));
+        assert!(c.mag_heading_only);
+        let l = c.imu;
+        assert_eq!(
+            [l.gyro_range, l.accel_range, l.period],
+            [30.5, 150.5, 1.0 / 400.0]
+        );
+
+        // The filter's own IMU noise overrides the sensor's.
+        let own = text.replace(
+            "kind = \"imu\"",
+            "kind = \"imu\"\nimu_noise = [5e-3, 6e-2, 7e-5, 8e-4]",
+        );
+        let mut cfg2 = Config::from_toml_str(&own, "test.toml").unwrap();
+        let n = ins_config(&cfg2).noise;
+        assert_eq!(
+            [n.gyro, n.accel, n.gyro_bias, n.accel_bias],
+            [5e-3, 6e-2, 7e-5, 8e-4]
+        );
+        // Without delayed fusion there is no horizon; the barometer's or
+        // the magnetometer's delay, when longest, sets it.
+        cfg2.estimator.delayed_fusion = false;
+        assert_eq!(ins_config(&cfg2).horizon, 0.0);
+        cfg2.estimator.delayed_fusion = true;
+        cfg2.sensors.gps.delay = 0.01;
+        assert_eq!(ins_config(&cfg2).horizon, 0.07);
+        cfg2.sensors.baro.delay = 0.09;
+        assert_eq!(ins_config(&cfg2).horizon, 0.09);
+        // Motion capture: its delay; the paper suite: no pseudo-measurement.
+        cfg2.sensors.suite = crate::sensors::SensorSuite::Mocap;
+        cfg2.sensors.mocap.delay = 0.025;
+        assert_eq!(ins_config(&cfg2).horizon, 0.025);
+        assert_eq!(ins_config(&cfg2).no_aid_sigma, 7.5);
+        cfg2.sensors.suite = crate::sensors::SensorSuite::Paper;
+        assert_eq!(ins_config(&cfg2).no_aid_sigma, 0.0);
+
+        // The initial covariance: σ² of position, velocity, attitude and
+        // the two biases on its diagonal, nothing off it.
+        let onboard = Onboard::new(&cfg, 3, &State::zeros());
+        let (_, p, _) = onboard.ins.delayed();
+        let sig = [0.31, 0.27, 0.043, 0.017, 0.061];
+        for (b, at) in [block::P, block::V, block::TH, block::BG, block::BA]
+            .into_iter()
+            .enumerate()
+        {
+            for i in 0..3 {
+                assert_eq!(p[(at + i, at + i)], sig[b] * sig[b], "block {b}, axis {i}");
+            }
+        }
+        assert_eq!(p.iter().filter(|v| **v != 0.0).count(), 15);
+        assert_eq!(onboard.imu_dt, 1.0 / 400.0);
+    }
+}
