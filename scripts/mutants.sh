@@ -17,11 +17,11 @@
 #   metrics      hsmc-sim src/metrics.rs       lib, hsmc-studies tests/golden.rs
 #   flight       hsmc-core src/flight.rs   lib, tests/flight_api.rs
 #   ffi          hsmc-ffi                  all its tests (the C program too)
-#   rigid-body   hsmc-core src/rigid_body/     lib and tests of hsmc-core
-#   ins          hsmc-core src/ins/            lib and tests of hsmc-core
-#   flight-imu   hsmc-core src/flight_imu.rs   lib and tests of hsmc-core
-#   mixer        hsmc-core src/mixer.rs        lib and tests of hsmc-core
-#   se3          hsmc-core src/controllers/se3.rs  lib and tests of hsmc-core
+#   rigid-body   hsmc-core src/rigid_body/     lib and tests of hsmc-core but lanes.rs
+#   ins          hsmc-core src/ins/            the same
+#   flight-imu   hsmc-core src/flight_imu.rs   the same
+#   mixer        hsmc-core src/mixer.rs        the same
+#   se3          hsmc-core src/controllers/se3.rs  the same
 #   onboard      hsmc-sim src/sim/onboard.rs   lib, tests/rigid_body.rs, tests/ekf_consistency.rs
 #   sensors      hsmc-sim src/sensors/         lib, tests/rigid_body.rs, tests/ekf_consistency.rs
 #   fleet        hsmc-sim src/fleet.rs         lib, tests/rigid_body.rs
@@ -54,6 +54,10 @@ tests() { for t in "$@"; do printf -- '--cargo-arg=%s\n' "$t"; done; }
 # The published table's test re-simulates 1000 runs (30 s at this profile)
 # and checks none of these modules.
 skip_slow=$(for t in -- --skip published::; do printf -- '--cargo-test-arg=%s\n' "$t"; done)
+# hsmc-core's tests but the SIMD lanes' (they recompile every generic
+# function at three lane widths for each mutant, and test the lanes equal
+# to scalar runs, not values).
+core_tests=$(tests --lib --test=flight_api --test=flight_imu --test=moving_yaw --test=stack --test=equations_doc)
 case "$group" in
   faults)      args=(-p hsmc-sim --test-package hsmc-sim --test-package hsmc-studies -f 'crates/hsmc-sim/src/faults/*.rs' $(tests --lib --test=faults --test=golden) $skip_slow) ;;
   suite)       args=(-p hsmc-studies -f crates/hsmc-studies/src/suite.rs $(tests --lib --test=golden) $skip_slow) ;;
@@ -63,11 +67,11 @@ case "$group" in
   metrics)     args=(-p hsmc-sim --test-package hsmc-sim --test-package hsmc-studies -f crates/hsmc-sim/src/metrics.rs $(tests --lib --test=golden) $skip_slow) ;;
   flight)      args=(-p hsmc-core -f crates/hsmc-core/src/flight.rs $(tests --lib --test=flight_api)) ;;
   ffi)         args=(-p hsmc-ffi) ;;
-  rigid-body)  args=(-p hsmc-core -f 'crates/hsmc-core/src/rigid_body/*.rs') ;;
-  ins)         args=(-p hsmc-core -f 'crates/hsmc-core/src/ins/*.rs') ;;
-  flight-imu)  args=(-p hsmc-core -f crates/hsmc-core/src/flight_imu.rs) ;;
-  mixer)       args=(-p hsmc-core -f crates/hsmc-core/src/mixer.rs) ;;
-  se3)         args=(-p hsmc-core -f crates/hsmc-core/src/controllers/se3.rs) ;;
+  rigid-body)  args=(-p hsmc-core -f 'crates/hsmc-core/src/rigid_body/*.rs' $core_tests) ;;
+  ins)         args=(-p hsmc-core -f 'crates/hsmc-core/src/ins/*.rs' $core_tests) ;;
+  flight-imu)  args=(-p hsmc-core -f crates/hsmc-core/src/flight_imu.rs $core_tests) ;;
+  mixer)       args=(-p hsmc-core -f crates/hsmc-core/src/mixer.rs $core_tests) ;;
+  se3)         args=(-p hsmc-core -f crates/hsmc-core/src/controllers/se3.rs $core_tests) ;;
   onboard)     args=(-p hsmc-sim -f crates/hsmc-sim/src/sim/onboard.rs $(tests --lib --test=rigid_body --test=ekf_consistency)) ;;
   sensors)     args=(-p hsmc-sim -f 'crates/hsmc-sim/src/sensors/*.rs' $(tests --lib --test=rigid_body --test=ekf_consistency)) ;;
   fleet)       args=(-p hsmc-sim -f crates/hsmc-sim/src/fleet.rs $(tests --lib --test=rigid_body)) ;;

@@ -256,6 +256,14 @@ int32_t hsmc_imu_fc_estimate(const struct HsmcImuFlightController *fc, double *o
 // `fc` from [`hsmc_imu_fc_new`]; `out` valid.
 int32_t hsmc_imu_fc_stats(const struct HsmcImuFlightController *fc, struct HsmcInsStats *out);
 
+// The flight loop's counters into `*out`: `steps`, `invalid_reference`
+// and `invalid_commands` (the estimator's own counts are in
+// [`hsmc_imu_fc_stats`]; the paper filter's counters stay 0 here).
+//
+// # Safety
+// `fc` from [`hsmc_imu_fc_new`]; `out` valid.
+int32_t hsmc_imu_fc_counters(const struct HsmcImuFlightController *fc, struct HsmcCounters *out);
+
 // Frees an IMU flight controller (NULL is ignored).
 //
 // # Safety

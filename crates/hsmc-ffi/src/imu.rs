@@ -4,7 +4,7 @@
 use super::{
     array, array_mut, command, controller_config, get, get_ref, guard, invalid, reference,
 };
-use super::{Error, HsmcCommand, HsmcReference, HSMC_INVALID_CONFIG};
+use super::{counters, Error, HsmcCommand, HsmcCounters, HsmcReference, HSMC_INVALID_CONFIG};
 use hsmc_core::flight_imu::ImuFlightController;
 use hsmc_core::ins::{Aid, Aiding, ImuSample, Nav, Refusal};
 use hsmc_core::State;
@@ -242,6 +242,23 @@ pub unsafe extern "C" fn hsmc_imu_fc_stats(
             imu_resyncs: s.imu_resyncs,
             implausible: s.implausible,
         };
+        Ok(())
+    })
+}
+
+/// The flight loop's counters into `*out`: `steps`, `invalid_reference`
+/// and `invalid_commands` (the estimator's own counts are in
+/// [`hsmc_imu_fc_stats`]; the paper filter's counters stay 0 here).
+///
+/// # Safety
+/// `fc` from [`hsmc_imu_fc_new`]; `out` valid.
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_imu_fc_counters(
+    fc: *const HsmcImuFlightController,
+    out: *mut HsmcCounters,
+) -> i32 {
+    guard(|| {
+        *get(out, "out")? = counters(get_ref(fc, "fc")?.0.counters());
         Ok(())
     })
 }

@@ -197,15 +197,23 @@ impl FlightController {
             Inner::F64(c) => *c.counters(),
             Inner::F32(c) => *c.counters(),
         };
-        let d = PyDict::new(py);
-        d.set_item("steps", c.steps)?;
-        d.set_item("skipped_channels", c.skipped_channels)?;
-        d.set_item("gate_rejections", c.gate_rejections)?;
-        d.set_item("filter_errors", c.filter_errors)?;
-        d.set_item("estimate_restored", c.estimate_restored)?;
-        d.set_item("invalid_dt", c.invalid_dt)?;
-        d.set_item("invalid_reference", c.invalid_reference)?;
-        d.set_item("invalid_commands", c.invalid_commands)?;
-        Ok(d)
+        counters_dict(py, &c)
     }
+}
+
+/// A flight loop's counters as a dict (both flight controllers' `counters`).
+pub(crate) fn counters_dict<'py>(
+    py: Python<'py>,
+    c: &hsmc_core::flight::Counters,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", c.steps)?;
+    d.set_item("skipped_channels", c.skipped_channels)?;
+    d.set_item("gate_rejections", c.gate_rejections)?;
+    d.set_item("filter_errors", c.filter_errors)?;
+    d.set_item("estimate_restored", c.estimate_restored)?;
+    d.set_item("invalid_dt", c.invalid_dt)?;
+    d.set_item("invalid_reference", c.invalid_reference)?;
+    d.set_item("invalid_commands", c.invalid_commands)?;
+    Ok(d)
 }

@@ -138,6 +138,13 @@ impl ImuFlightController {
         PyArray1::from_vec(py, self.inner.estimate().iter().copied().collect())
     }
 
+    /// The flight loop's counters (`steps`, `invalid_reference`,
+    /// `invalid_commands`; the paper filter's stay 0 here).
+    #[getter]
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        crate::flight::counters_dict(py, self.inner.counters())
+    }
+
     #[getter]
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.stats();

@@ -54,7 +54,29 @@ class ImuFlight(unittest.TestCase):
         self.assertFalse(fc.push_aiding("position", 0.5, [0, 0, 1], [1e-3] * 3))
         s = fc.stats
         self.assertEqual((s["imu_samples"], s["imu_refused"], s["late"]), (1000, 1, 1))
-        self.assertEqual(s["fused"]["position"], 3 * 198)
+        # Fused and rejected per kind, component by component: 198 position
+        # and 198 attitude fixes of 3 components each, nothing else.
+        none = dict.fromkeys(["position", "velocity", "attitude", "height", "heading",
+                              "fake_position"], 0)
+        self.assertEqual(s["fused"], {**none, "position": 3 * 198, "attitude": 3 * 198})
+        self.assertEqual(s["rejected"], none)
+        self.assertEqual(s["refused"], 0)
+        # The loop's own counters: 198 periods, then a non-finite reference
+        # (the last finite one flown instead) and a yaw reference so far off
+        # that its rotor speeds overflow (the last command applied again).
+        self.assertEqual(fc.counters, {"steps": 198, "skipped_channels": 0, "gate_rejections": 0,
+                                       "filter_errors": 0, "estimate_restored": 0,
+                                       "invalid_dt": 0, "invalid_reference": 0,
+                                       "invalid_commands": 0})
+        held = fc.control([0, 0, 1, 0])
+        same = fc.control([0, float("nan"), 1, 0])
+        self.assertEqual(same["fz"], held["fz"])
+        np.testing.assert_array_equal(same["torque"], held["torque"])
+        far = fc.control([0, 0, 1, 1e308], velocity=[0, 0, 0, -1e308])
+        self.assertEqual(far["fz"], held["fz"])
+        np.testing.assert_array_equal(far["rotor_speed"], held["rotor_speed"])
+        c = fc.counters
+        self.assertEqual((c["steps"], c["invalid_reference"], c["invalid_commands"]), (201, 1, 1))
         # What no sensor gives: refused, counted per kind, the estimate finite.
         self.assertFalse(fc.push_imu(2.002, [1e308, 0, 0], [0, 0, 9.81]))
         self.assertFalse(fc.push_imu(1e300, [0, 0, 0], [0, 0, 9.81]))
@@ -68,6 +90,13 @@ class ImuFlight(unittest.TestCase):
         self.assertEqual(s["implausible"], {"position": 1, "velocity": 0, "attitude": 1,
                                             "height": 0, "heading": 1, "fake_position": 0})
         self.assertTrue(np.all(np.isfinite(fc.estimate)))
+        # A fix 1 m off on every axis (1000 σ) is rejected, 3 components.
+        self.assertTrue(fc.push_aiding("position", 1.995, [1, -1, 2], [1e-3] * 3))
+        for k in range(1, 21):
+            self.assertTrue(fc.push_imu(2.002 + 0.002 * k, [0, 0, 0], [0, 0, 9.81]))
+        s = fc.stats
+        self.assertEqual(s["rejected"], {**none, "position": 3})
+        self.assertEqual(s["fused"], {**none, "position": 3 * 198, "attitude": 3 * 198})
         with self.assertRaisesRegex(ValueError, "kind: unknown 'lidar'"):
             fc.push_aiding("lidar", 2.0, [0], [1])
         with self.assertRaisesRegex(ValueError, "estimator"):

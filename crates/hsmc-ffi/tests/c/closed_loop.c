@@ -164,6 +164,48 @@ static void imu_hover(void) {
     CHECK(st.implausible[HsmcAidKind_Attitude] == 1 && st.implausible[HsmcAidKind_Position] == 1
               && st.implausible[4] == 1 && st.refused == 0,
           "implausible by kind");
+    /* Fused and rejected per kind (position, velocity, attitude, height,
+     * heading, constant-position pseudo-measurement), component by
+     * component: 198 position fixes of 3 components and as many attitude
+     * fixes of 3 (k = 15, 20, ..., 1000, each taken 20 ms before it came,
+     * the horizon, so fused as it comes); nothing else. */
+    const uint64_t fused[6] = {3 * 198, 0, 3 * 198, 0, 0, 0};
+    for (int i = 0; i < 6; i++) {
+        CHECK(st.fused[i] == fused[i] && st.rejected[i] == 0, "kind %d: fused %llu (want %llu), rejected %llu", i,
+              (unsigned long long)st.fused[i], (unsigned long long)fused[i], (unsigned long long)st.rejected[i]);
+    }
+    /* A fix 1 m off on every axis (1000 sigma) is rejected by the gate,
+     * its three components counted, nothing more fused. */
+    const double off[3] = {1, -1, 2};
+    CHECK(hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, 1.995, off, sp) == HSMC_OK, "an outlier is taken");
+    for (int k = 1; k <= 20; k++) bad |= hsmc_imu_fc_push_imu(fc, 2.002 + 0.002 * k, gyro, accel);
+    HsmcInsStats after;
+    hsmc_imu_fc_stats(fc, &after);
+    CHECK(after.rejected[HsmcAidKind_Position] == 3 && after.fused[HsmcAidKind_Position] == 3 * 198
+              && after.fused[HsmcAidKind_Attitude] == 3 * 198 && after.imu_samples == 1021 && bad == HSMC_OK,
+          "the outlier rejected: rejected %llu, fused %llu/%llu",
+          (unsigned long long)after.rejected[0], (unsigned long long)after.fused[0], (unsigned long long)after.fused[2]);
+    /* The loop's own counters: 198 control periods; a non-finite
+     * reference is counted and replaced by the last finite one (the same
+     * command as for it); a yaw reference so far off that the rotor speeds
+     * it needs overflow is counted and the last command applied again. */
+    HsmcCounters c;
+    hsmc_imu_fc_counters(fc, &c);
+    CHECK(c.steps == 198 && c.invalid_reference == 0 && c.invalid_commands == 0, "counters: %llu steps",
+          (unsigned long long)c.steps);
+    HsmcCommand held, nan_cmd, far_cmd;
+    hsmc_imu_fc_control(fc, &r, &held);
+    HsmcReference nan_r = {{0, NAN, 1, 0}, {0}, {0}, {0}};
+    hsmc_imu_fc_control(fc, &nan_r, &nan_cmd);
+    HsmcReference far_r = {{0, 0, 1, 1e308}, {0, 0, 0, -1e308}, {0}, {0}};
+    hsmc_imu_fc_control(fc, &far_r, &far_cmd);
+    hsmc_imu_fc_counters(fc, &c);
+    CHECK(c.steps == 201 && c.invalid_reference == 1 && c.invalid_commands == 1 && c.skipped_channels == 0
+              && c.gate_rejections == 0,
+          "counters: %llu steps, %llu invalid references, %llu invalid commands", (unsigned long long)c.steps,
+          (unsigned long long)c.invalid_reference, (unsigned long long)c.invalid_commands);
+    CHECK(nan_cmd.fz == held.fz && nan_cmd.torque[2] == held.torque[2], "the last finite reference flown");
+    CHECK(far_cmd.fz == nan_cmd.fz && far_cmd.rotor_speed[0] == nan_cmd.rotor_speed[0], "the last command again");
     hsmc_imu_fc_estimate(fc, x);
     CHECK(isfinite(x[0]) && fabs(x[2] - 1.0) < 1e-3, "still finite and holding: z %g", x[2]);
     hsmc_imu_fc_free(fc);

@@ -202,6 +202,14 @@ class ImuFlightController:
         heading, fake_position) ``fused``, ``rejected`` and ``implausible``."""
         return self._fc.stats
 
+    @property
+    def counters(self):
+        """The flight loop's counts: ``steps`` (control periods),
+        ``invalid_reference`` (a non-finite reference, the last finite one
+        flown instead), ``invalid_commands`` (a non-finite command, the last
+        one applied again); the paper filter's counts stay 0 here."""
+        return self._fc.counters
+
 
 class Plant:
     """The simulator's plant (its integrator, sub-steps, disturbances and
