@@ -3,10 +3,11 @@
 //! seeds, delayed fusion against fusing on arrival, and the gates'
 //! false-alarm rate.
 
-use super::onboard::Onboard;
+use super::onboard::{Onboard, OnboardReport};
 use super::rigid::RigidPlant;
 use crate::config::Config;
 use crate::sensors::Truth;
+use hsmc_core::estimator::UpdateStatus;
 use hsmc_core::ins::nav::{quat_conj, quat_log, quat_mul};
 use hsmc_core::ins::AidKind;
 use hsmc_core::model::Disturbance;
@@ -55,9 +56,14 @@ fn rocking(cfg: &Config, t: f64) -> Input {
 }
 
 /// Flies `seconds` of the rocking wrench with flight `seed`'s sensors,
-/// calling `each` after every period with the onboard estimator and the
-/// truth so far.
-fn fly(cfg: &Config, seed: u64, seconds: f64, mut each: impl FnMut(&Onboard, &[Truth])) -> Flight {
+/// calling `each` after every period with the onboard estimator, the
+/// truth so far and the period's report.
+fn fly(
+    cfg: &Config,
+    seed: u64,
+    seconds: f64,
+    mut each: impl FnMut(&Onboard, &[Truth], &OnboardReport),
+) -> Flight {
     let ts = cfg.simulation.ts;
     let mut x0 = State::zeros();
     x0[2] = 1.0;
@@ -73,8 +79,8 @@ fn fly(cfg: &Config, seed: u64, seconds: f64, mut each: impl FnMut(&Onboard, &[T
         plant.advance(&u, &Vector3::zeros(), &Disturbance::default(), ts);
         let samples = plant.imu_truth(0);
         truth.extend_from_slice(samples);
-        onboard.period(samples);
-        each(&onboard, &truth);
+        let report = onboard.period(samples);
+        each(&onboard, &truth, &report);
     }
     Flight { onboard, truth }
 }
@@ -124,7 +130,7 @@ fn noise_free_estimate_equals_the_truth() {
     for suite in ["mocap", "gps"] {
         let cfg = config(suite, NOISE_FREE);
         let mut worst = (0.0f64, 0.0f64);
-        fly(&cfg, 1, 10.0, |o, truth| {
+        fly(&cfg, 1, 10.0, |o, truth, _| {
             let x = truth.last().unwrap();
             let out = o.ins.output();
             worst.0 = worst.0.max((x.p - out.p).norm());
@@ -145,7 +151,7 @@ fn strapdown_of_a_noise_free_imu_reproduces_the_trajectory() {
         .replace("[sensors.mocap]\n", "[sensors.mocap]\nrate = 1e-3\n")
         .replace("[estimator]\n", "[estimator]\nno_aid_noise = 0\n");
     let cfg = config("mocap", &extra);
-    let f = fly(&cfg, 1, 10.0, |_, _| {});
+    let f = fly(&cfg, 1, 10.0, |_, _, _| {});
     let x = f.truth.last().unwrap();
     let out = f.onboard.ins.output();
     // No fix (the first would be at 1000 s): 10 s of pure integration
@@ -165,7 +171,7 @@ fn strapdown_of_a_noise_free_imu_reproduces_the_trajectory() {
 fn biases_converge() {
     let extra = "[sensors.imu]\ngyro_turn_on = 0.02\naccel_turn_on = 0.2\n";
     let cfg = config("mocap", extra);
-    let f = fly(&cfg, 3, 30.0, |_, _| {});
+    let f = fly(&cfg, 3, 30.0, |_, _, _| {});
     let (nav, p, _) = f.onboard.ins.delayed();
     let (bg, ba) = f.onboard.imu.bias;
     for i in 0..3 {
@@ -195,10 +201,18 @@ fn nees_and_nis_are_consistent_over_seeds() {
         let seeds = 100;
         let (mut nees_sum, mut n_nees) = (0.0, 0.0);
         let (mut nis_sum, mut n_nis) = (0.0, 0.0);
+        let mut early_sum = 0.0;
         for seed in 0..seeds {
             // One NEES per flight, at its end (flights are independent;
-            // the samples of one flight are not).
-            let f = fly(&cfg, seed, 5.0, |_, _| {});
+            // the samples of one flight are not), and one early, at 0.5 s,
+            // while the initial σ still shapes the covariance.
+            let mut k = 0;
+            let f = fly(&cfg, seed, 5.0, |o, truth, _| {
+                k += 1;
+                if k == 50 {
+                    early_sum += nees(o, truth);
+                }
+            });
             nees_sum += nees(&f.onboard, &f.truth);
             n_nees += 1.0;
             let nis = f.onboard.nis_total;
@@ -210,6 +224,16 @@ fn nees_and_nis_are_consistent_over_seeds() {
         assert!(
             lo <= m && m <= hi,
             "{suite}: mean NEES {m:.2} outside [{lo:.2}, {hi:.2}]"
+        );
+        // Early, the flights start on the truth (no initial error is drawn
+        // but the biases), so an initial σ set too small shows as an NEES
+        // above the band. Motion capture has shrunk the covariance to the
+        // error by 0.5 s (14.9 measured); GPS has not (8.8: pessimistic,
+        // the start being exact), so only its upper bound applies.
+        let m = early_sum / n_nees;
+        assert!(
+            m <= hi && (suite == "gps" || lo <= m),
+            "{suite}: mean NEES at 0.5 s {m:.2} outside [{lo:.2}, {hi:.2}]"
         );
         let (lo, hi) = band(1.0, n_nis);
         let m = nis_sum / n_nis;
@@ -226,7 +250,7 @@ fn output_rms(cfg: &Config, seeds: std::ops::Range<u64>) -> (f64, f64) {
     let (mut sp, mut sv, mut n) = (0.0, 0.0, 0.0);
     for seed in seeds {
         let mut k = 0;
-        fly(cfg, seed, 6.0, |o, truth| {
+        fly(cfg, seed, 6.0, |o, truth, _| {
             k += 1;
             if k > 100 {
                 let x = truth.last().unwrap();
@@ -291,7 +315,7 @@ fn gates_reject_at_their_false_alarm_rate() {
         );
         let (mut fused, mut rejected) = (0u64, 0u64);
         for seed in 0..80 {
-            let f = fly(&cfg, seed, 5.0, |_, _| {});
+            let f = fly(&cfg, seed, 5.0, |_, _, _| {});
             let st = f.onboard.ins.stats();
             fused += st.fused[kind as usize];
             rejected += st.rejected[kind as usize];
@@ -370,7 +394,7 @@ fn imu_flight_controller_flies_on_the_simulators_estimate() {
 fn onboard_sensor_faults_act_and_are_handled() {
     // A 0.05 rad/s step on the gyro's z at 2 s: the bias estimate follows.
     let step = "[[faults]]\nkind = \"gyro_bias\"\nvalue = [0.0, 0.0, 0.05]\nstart = 2.0\n";
-    let f = fly(&config("mocap", step), 2, 12.0, |_, _| {});
+    let f = fly(&config("mocap", step), 2, 12.0, |_, _, _| {});
     let (nav, _, _) = f.onboard.ins.delayed();
     let want = f.onboard.imu.bias.0.z + 0.05;
     assert!(
@@ -382,7 +406,7 @@ fn onboard_sensor_faults_act_and_are_handled() {
     let glitch = "[[faults]]\nkind = \"gps_glitch\"\noffset = [20.0, 0.0, 0.0]\nstart = 2.0\nduration = 1.0\n";
     let worst = |cfg: &Config| {
         let mut w = 0.0f64;
-        let f = fly(cfg, 2, 5.0, |o, truth| {
+        let f = fly(cfg, 2, 5.0, |o, truth, _| {
             w = w.max((truth.last().unwrap().p - o.ins.output().p).norm());
         });
         (
@@ -405,7 +429,7 @@ fn onboard_sensor_faults_act_and_are_handled() {
     let out = "[[faults]]\nkind = \"mocap_dropout\"\nstart = 1.0\nduration = 2.0\n";
     let mut fused_during = None;
     let mut k = 0;
-    let f = fly(&config("mocap", out), 2, 5.0, |o, _| {
+    let f = fly(&config("mocap", out), 2, 5.0, |o, _, _| {
         k += 1;
         let n = o.ins.stats().fused[AidKind::Position as usize];
         if k == 120 {
@@ -445,5 +469,57 @@ fn faults_need_their_sensors() {
     for (text, needle) in cases {
         let e = base.overlay_toml(text, "f").unwrap_err().to_string();
         assert!(e.contains("faults[0]") && e.contains(needle), "{e}");
+    }
+}
+
+/// What a period reports: updated when it fused a measurement, predicted
+/// when none came, rejected when the gate refused one; its NIS is the mean
+/// over the period's fused components (what the running sum gained over
+/// what the count gained).
+#[test]
+fn each_period_reports_what_it_fused() {
+    for (extra, fused_status, every) in [
+        // Motion capture at 100 Hz: a fix each 10 ms period.
+        ("", UpdateStatus::Updated, 1),
+        // At 50 Hz: a fix every other period.
+        ("[sensors.mocap]\nrate = 50.0\n", UpdateStatus::Updated, 2),
+        // A gate of a thousandth of σ refuses every fix.
+        (
+            "[estimator.gates]\nposition = 1e-3\nattitude = 1e-3\n",
+            UpdateStatus::Rejected,
+            1,
+        ),
+    ] {
+        let cfg = config("mocap", extra);
+        let mut statuses = Vec::new();
+        let mut last = (0.0, 0u32);
+        fly(&cfg, 4, 1.0, |o, _, r| {
+            statuses.push(r.status);
+            let (sum, count) = (o.nis_total.sum, o.nis_total.count);
+            let want = if count > last.1 {
+                (sum - last.0) / (count - last.1) as f64
+            } else {
+                0.0
+            };
+            assert!(
+                (r.nis - want).abs() <= 1e-12 * want.max(1.0),
+                "{extra}: nis {} want {want}",
+                r.nis
+            );
+            last = (sum, count);
+        });
+        let first = statuses
+            .iter()
+            .position(|s| *s != UpdateStatus::Predicted)
+            .unwrap();
+        assert!(first <= 3, "{extra}: first fusion in period {first}");
+        for (k, s) in statuses.iter().enumerate().skip(first) {
+            let want = if (k - first) % every == 0 {
+                fused_status
+            } else {
+                UpdateStatus::Predicted
+            };
+            assert_eq!(*s, want, "{extra}: period {k}");
+        }
     }
 }
