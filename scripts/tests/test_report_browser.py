@@ -350,3 +350,74 @@ class ReportInBrowser(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+# A name a user chose (a controller of their own in a Monte Carlo CSV, a
+# scenario, a fault and its severity in a suite's table, a divergence
+# reason in a run's summary) that would run script if it reached the page
+# as HTML.
+HOSTILE = "<img src=x onerror=window.pwned=1>&amp;"
+
+
+class HostileNamesInBrowser(unittest.TestCase):
+    """Every view shows user-chosen names as text: nothing they hold runs,
+    and the reader sees them as written."""
+
+    @classmethod
+    def setUpClass(cls):
+        t = cls.tmp = pathlib.Path(tempfile.mkdtemp(prefix="hsmc-report-hostile-"))
+        hsmc("compare", "--scenario", "setpoint", "--out-dir", "set", cwd=t)
+        hsmc("faults", "--scenario", "setpoint", "--runs", "2", "--out-dir", "faults", cwd=t)
+        (t / "mc").mkdir()
+        hsmc("montecarlo", "--scenario", "setpoint", "--controller", "pid", "--runs", "3",
+             "--out", "mc/pid.csv", cwd=t)
+
+        def rewrite(path, edit):
+            rows = read_csv(path)
+            for r in rows:
+                edit(r)
+            with open(path, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=list(rows[0]))
+                w.writeheader()
+                w.writerows(rows)
+
+        def mc(r):
+            r["controller"], r["scenario"] = HOSTILE + "c", HOSTILE + "s"
+
+        def fault(r):
+            if r["fault"] == "wind":
+                r["fault"], r["severity"] = HOSTILE + "f", HOSTILE + "v"
+
+        rewrite(t / "mc" / "pid.csv", mc)
+        rewrite(t / "faults" / "faults_setpoint.csv", fault)
+        summary = t / "set" / "setpoint_pid.json"
+        j = json.loads(summary.read_text())
+        j["diverged"] = HOSTILE + "d"
+        summary.write_text(json.dumps(j))
+        hsmc("report", "--out-dir", "page", "--from", "set", "--from", "mc", "--from", "faults", cwd=t)
+        cls.driver = browser()
+        cls.driver.get((t / "page" / "report.html").as_uri())
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.driver.quit()
+
+    def test_hostile_names_are_text_in_every_view(self):
+        js = self.driver.execute_script
+        tabs = js("return window.hsmc.data.tabs.map(t => t.id)")
+        self.assertEqual(set(tabs), {"flights", "faults", "montecarlo"}, tabs)
+        seen = ""
+        for tab in tabs:
+            views = js("const t = window.hsmc.data.tabs.find(t => t.id === arguments[0]);"
+                       "return t.views ? t.views.map(v => v.id) : [null]", tab)
+            for view in views:
+                js("window.hsmc.showTab(arguments[0], arguments[1])", tab, view)
+                time.sleep(0.2)
+                seen += js("return document.body.innerText")
+                self.assertIsNone(js("return window.pwned === undefined ? null : window.pwned"),
+                                  f"{tab}/{view}: a name ran as script")
+                self.assertEqual(js("return document.querySelectorAll('img[src=\"x\"]').length"), 0,
+                                 f"{tab}/{view}: a name became an element")
+        # Each name is shown as written, entity and all.
+        for suffix in "csfvd":
+            self.assertIn(HOSTILE + suffix, seen, f"the name ending in {suffix!r} is not shown")
