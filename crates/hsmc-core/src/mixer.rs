@@ -244,4 +244,113 @@ mod tests {
         let clamped = apply_actuators(&v, &r, &Input::new(80.0, 0.0, 0.0, 0.0));
         assert!(clamped.thrust_clamped);
     }
+
+    /// Yaw-first desaturation against a brute-force oracle: for commands
+    /// in both layouts that saturate, with a lower speed limit that binds,
+    /// the applied yaw term is the commanded one moved into the interval
+    /// where every square lies in [w_min², w_max²] (found by scanning), or
+    /// zero where that interval is empty; roll, pitch and thrust are kept
+    /// before the clamp.
+    #[test]
+    fn yaw_first_keeps_the_feasible_yaw_closest_to_the_command() {
+        for layout in [RotorLayout::Plus, RotorLayout::X] {
+            let r = RotorParams {
+                limits: true,
+                w_min: 300.0,
+                desaturation: Desaturation::YawFirst,
+                layout,
+                ..RotorParams::default()
+            };
+            let (lo, hi) = (r.w_min * r.w_min, r.w_max * r.w_max);
+            let mut checked = 0;
+            for (fz, c1, c2, c3) in [
+                (10.0, 0.0, 0.0, 0.2),
+                (10.0, 0.0, 0.0, -0.2),
+                (4.0, 0.3, 0.0, 0.15),
+                (30.0, -0.2, 0.4, -0.3),
+                (25.0, 0.1, -0.1, 0.5),
+                (5.0, 0.05, 0.05, -0.4),
+                (33.0, 0.0, 0.0, 0.3),
+            ] {
+                let u = Input::new(fz, c1, c2, c3);
+                let got = yaw_within_limits(&r, &u, lo, hi);
+                let mut no_yaw = u;
+                no_yaw[3] = 0.0;
+                let base = rotor_squares_from_wrench(&r, &no_yaw);
+                let with = |y: f64| -> [f64; 4] {
+                    let mut v = u;
+                    v[3] = y;
+                    rotor_squares_from_wrench(&r, &v)
+                };
+                let inside = |y: f64| with(y).iter().all(|s| *s >= lo - 1e-6 && *s <= hi + 1e-6);
+                // The feasible yaw torques, by a scan of 200001 points.
+                let span = 2.0;
+                let (first, last) = (0..=200_000)
+                    .map(|k| -span + 2.0 * span * k as f64 / 200_000.0)
+                    .filter(|y| inside(*y))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+                        (a.min(y), b.max(y))
+                    });
+                let any = first <= last;
+                let want = if any { c3.clamp(first, last) } else { 0.0 };
+                let y_got = wrench_from_rotor_squares(&r, &got)[3];
+                assert!(
+                    (y_got - want).abs() <= 2.0 * 2.0 * span / 200_000.0,
+                    "{layout:?} {u:?}: yaw {y_got}, oracle {want}"
+                );
+                let kept = wrench_from_rotor_squares(&r, &got);
+                let b = wrench_from_rotor_squares(&r, &base);
+                for i in 0..3 {
+                    assert!((kept[i] - b[i]).abs() <= 1e-9 * (1.0 + b[i].abs()));
+                }
+                checked += usize::from(any && want != c3);
+            }
+            // Some commands moved to an end of a non-empty interval.
+            assert!(
+                checked >= 3,
+                "{layout:?}: only {checked} commands desaturated"
+            );
+        }
+    }
+
+    /// The saturation flag is set whichever rotors leave their range, one,
+    /// two or all four; a command that needs a negative square reports a
+    /// negative speed of that magnitude (limits off).
+    #[test]
+    fn saturation_is_flagged_for_any_number_of_rotors() {
+        let v = VehicleParams::default();
+        let r = RotorParams::default();
+        let hi = r.w_max * r.w_max;
+        let hover = v.hover_thrust();
+        // Pitch: rotors 1 and 3 of the "+" differ by C2/(2 l kt).
+        let lk = r.arm * r.kt;
+        for (u, outside) in [
+            (Input::new(hover, 0.0, 0.0, 0.0), 0),
+            (Input::new(hover, 0.0, 2.0 * lk * (hi + 1e4), 0.0), 2),
+            (Input::new(45.0, 0.0, 0.0, 0.0), 4),
+        ] {
+            let w2 = rotor_squares_from_wrench(&r, &u);
+            let n = w2
+                .iter()
+                .filter(|s| **s > hi || **s < r.w_min * r.w_min)
+                .count();
+            assert_eq!(n, outside, "{u:?}: {w2:?}");
+            assert_eq!(
+                apply_actuators(&v, &r, &u).rotor_saturated,
+                outside > 0,
+                "{u:?}"
+            );
+        }
+        // One rotor alone past the top.
+        let mut w2 = [1e5; 4];
+        w2[2] = hi + 1e3;
+        let one = wrench_from_rotor_squares(&r, &w2);
+        assert!(apply_actuators(&v, &r, &one).rotor_saturated);
+        // A negative square: its speed is -sqrt(-s).
+        let out = apply_actuators(&v, &r, &Input::new(5.0, 0.0, 1.0, 0.0));
+        let w2 = rotor_squares_from_wrench(&r, &Input::new(5.0, 0.0, 1.0, 0.0));
+        let neg = (0..4).find(|i| w2[*i] < 0.0).expect("a negative square");
+        assert_relative_eq!(out.w[neg], -(-w2[neg]).sqrt(), max_relative = 1e-12);
+        assert!(out.rotor_saturated);
+    }
 }

@@ -259,6 +259,29 @@ mod tests {
         }
     }
 
+    /// The draw of seed 1, pinned: every published real-airframe batch
+    /// flies these values, so a change to the stream, the order of the
+    /// draws or their sign changes results (re-pin only on purpose).
+    #[test]
+    fn the_draw_of_a_seed_is_pinned() {
+        let d = FleetConfig::REAL_AIRFRAME.draw(1);
+        let want = FleetDraw {
+            pose: [
+                -0.0349959814456815,
+                0.2435940879377836,
+                0.37183993478624866,
+                0.03600008806747301,
+                0.04346558083654446,
+                -0.03203251593918199,
+            ],
+            mass: 0.9723283122214844,
+            inertia: [0.9959894164817147, 0.9102071524068944, 0.9897278552295081],
+            k_eta: 0.9776086598615865,
+            tau_m: 0.8745548321580673,
+        };
+        assert_eq!(d, want);
+    }
+
     /// The real airframes' fleet, value by value (docs/real-vehicle.md).
     #[test]
     fn the_real_airframe_fleet_is_the_documented_one() {

@@ -330,4 +330,26 @@ mod tests {
         assert_relative_eq!(e[1], -0.2, epsilon = 1e-14);
         assert_relative_eq!(e[2], 1.1, epsilon = 1e-14);
     }
+
+    /// Every entry of R(φ, θ, ψ) equals nalgebra's ZYX rotation
+    /// (`Rotation3::from_euler_angles(roll, pitch, yaw)` = Rz Ry Rx), and R
+    /// is orthonormal, over angles in every quadrant.
+    #[test]
+    fn rotation_is_nalgebras_zyx_rotation_entry_by_entry() {
+        for (phi, theta, psi) in [
+            (0.3, -0.2, 1.1),
+            (-1.2, 0.7, -2.5),
+            (2.9, -1.3, 0.4),
+            (0.05, 1.4, 3.0),
+        ] {
+            let r = rotation_zyx(phi, theta, psi);
+            let want = nalgebra::Rotation3::from_euler_angles(phi, theta, psi);
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert_relative_eq!(r[(i, j)], want[(i, j)], epsilon = 1e-15);
+                }
+            }
+            assert_relative_eq!(r.transpose() * r, Matrix3::identity(), epsilon = 1e-14);
+        }
+    }
 }
