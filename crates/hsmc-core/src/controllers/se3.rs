@@ -352,4 +352,34 @@ mod tests {
             assert_relative_eq!(r.transpose() * r, Matrix3::identity(), epsilon = 1e-14);
         }
     }
+
+    /// The tilt limit at 30° on an error along both axes: the force leans
+    /// exactly 30°, along the error's horizontal direction; far above the
+    /// reference (the force would point down) the vertical part is held at
+    /// its floor, a tenth of the weight, and the thrust is that floor.
+    #[test]
+    fn the_tilt_limit_holds_any_angle_and_direction_and_the_floor() {
+        let v = VehicleParams::default();
+        let g = Se3Gains {
+            max_tilt: 30f64.to_radians(),
+            ..Se3Gains::default()
+        };
+        let mut x = State::zeros();
+        x[idx::X] = -9.0;
+        x[idx::Y] = 5.0;
+        let r = RefSample::hold([0.0; 4]);
+        let (u, att) = se3_wrench(&g, &v, &x, &r);
+        let rd = rotation_zyx(att[0], att[1], att[2]);
+        let b3 = rd.column(2);
+        assert_relative_eq!(b3[2].acos(), 30f64.to_radians(), epsilon = 1e-12);
+        // Along (9, −5) of the error, pulled towards the reference.
+        assert_relative_eq!(b3[1] / b3[0], -5.0 / 9.0, max_relative = 1e-12);
+        assert!(b3[0] > 0.0);
+        assert_relative_eq!(u[0], v.mass * v.gravity, max_relative = 1e-12);
+        let mut high = State::zeros();
+        high[idx::Z] = 10.0;
+        let (u, att) = se3_wrench(&g, &v, &high, &r);
+        assert_relative_eq!(u[0], 0.1 * v.mass * v.gravity, max_relative = 1e-12);
+        assert!(att[0].abs() < 1e-15 && att[1].abs() < 1e-15, "{att:?}");
+    }
 }
