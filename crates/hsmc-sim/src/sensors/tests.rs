@@ -235,3 +235,127 @@ fn mocap_dropout_and_gps_glitch_faults() {
     // Taken at 0.1..0.8 s and arrived 0.11 s later within the 1 s.
     assert_eq!(positions, 8);
 }
+
+/// Mean and sample standard deviation.
+fn moments(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (
+        m,
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt(),
+    )
+}
+
+/// Each aiding sensor's noise setting is the spread of its readings about
+/// a still truth and the σ it reports, axis by axis, each setting given a
+/// value of its own (so a swapped field shows): over 5000 readings each,
+/// the sample σ within 5 % (its relative standard error is 1 %), the mean
+/// within 4 standard errors of the truth; the baro without drift.
+#[test]
+fn aiding_noise_settings_set_each_readings_spread_and_reported_sigma() {
+    let mut cfg = SensorsConfig {
+        suite: SensorSuite::Gps,
+        ..SensorsConfig::default()
+    };
+    cfg.gps.rate = 50.0;
+    cfg.gps.position_noise = [0.3, 0.5, 0.9];
+    cfg.gps.velocity_noise = 0.2;
+    cfg.baro.noise = 0.4;
+    cfg.baro.drift = 0.0;
+    cfg.mag.noise = 0.02;
+    cfg.mag.field = [0.3, 0.1, -0.4];
+    let mut aiding = AidingSensors::new(&cfg, true, 5);
+    let (mut pos, mut vel, mut z, mut mag) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for k in 1..=50_000 {
+        let t = k as f64 * 0.002;
+        aiding.observe(&still(t), 0.002);
+        while let Some(a) = aiding.arrived(t) {
+            match a.aid {
+                Aid::Position { p, sigma } => {
+                    assert_eq!(sigma, [0.3, 0.5, 0.9]);
+                    pos.push(p);
+                }
+                Aid::Velocity { v, sigma } => {
+                    assert_eq!(sigma, [0.2; 3]);
+                    vel.push(v);
+                }
+                Aid::Height { z: h, sigma } => {
+                    assert_eq!(sigma, 0.4);
+                    z.push(h);
+                }
+                Aid::Magnetometer { m, sigma } => {
+                    assert_eq!(sigma, 0.02 / 0.1f64.hypot(0.3));
+                    mag.push(m);
+                }
+                Aid::Attitude { .. } => panic!("GPS suite gives no attitude"),
+            }
+        }
+    }
+    let check = |what: &str, v: Vec<f64>, truth: f64, sigma: f64| {
+        assert!(v.len() >= 4900, "{what}: {} readings", v.len());
+        let (m, s) = moments(&v);
+        assert!((s / sigma - 1.0).abs() < 0.05, "{what}: σ {s}, set {sigma}");
+        assert!(
+            (m - truth).abs() < 4.0 * sigma / (v.len() as f64).sqrt(),
+            "{what}: mean {m}, truth {truth}"
+        );
+    };
+    for i in 0..3 {
+        check(
+            "gps position",
+            pos.iter().map(|p| p[i]).collect(),
+            0.0,
+            cfg.gps.position_noise[i],
+        );
+        check("gps velocity", vel.iter().map(|v| v[i]).collect(), 0.0, 0.2);
+        check(
+            "magnetometer",
+            mag.iter().map(|m| m[i]).collect(),
+            cfg.mag.field[i],
+            0.02,
+        );
+    }
+    check("baro", z, 0.0, 0.4);
+
+    // Motion capture: position σ per axis, and the attitude's rotation
+    // vector σ per axis.
+    let mut cfg = SensorsConfig {
+        suite: SensorSuite::Mocap,
+        ..SensorsConfig::default()
+    };
+    cfg.mocap.position_noise = 0.004;
+    cfg.mocap.attitude_noise = 0.03;
+    let mut aiding = AidingSensors::new(&cfg, true, 6);
+    let (mut pos, mut att) = (Vec::new(), Vec::new());
+    for k in 1..=25_000 {
+        let t = k as f64 * 0.002;
+        aiding.observe(&still(t), 0.002);
+        while let Some(a) = aiding.arrived(t) {
+            match a.aid {
+                Aid::Position { p, sigma } => {
+                    assert_eq!(sigma, [0.004; 3]);
+                    pos.push(p);
+                }
+                Aid::Attitude { q, sigma } => {
+                    assert_eq!(sigma, 0.03);
+                    att.push(hsmc_core::ins::nav::quat_log(&q));
+                }
+                _ => panic!("motion capture gives position and attitude only"),
+            }
+        }
+    }
+    for i in 0..3 {
+        check(
+            "mocap position",
+            pos.iter().map(|p| p[i]).collect(),
+            0.0,
+            0.004,
+        );
+        check(
+            "mocap attitude",
+            att.iter().map(|a| a[i]).collect(),
+            0.0,
+            0.03,
+        );
+    }
+}
