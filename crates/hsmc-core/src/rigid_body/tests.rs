@@ -468,3 +468,26 @@ fn f32_follows_f64() {
     }
     assert!((x.pos - s.pos).norm() > 0.5, "it moved");
 }
+
+/// Sub-steps: the fewest that keep each at most `max_substep` long (a
+/// period a hair over a whole multiple, from rounding, needs no extra
+/// one), at least one.
+#[test]
+fn substeps_keep_each_within_the_longest() {
+    assert_eq!(substeps_for(0.01, 0.001), 10);
+    assert_eq!(substeps_for(0.01, 0.003), 4);
+    assert_eq!(substeps_for(0.01 + 1e-15, 0.001), 10);
+    assert_eq!(substeps_for(0.002, 0.01), 1);
+    assert_eq!(substeps_for(0.0105, 0.001), 11);
+}
+
+/// An airframe with no motor time constant has no motor lag (the speeds
+/// follow the command at once) rather than a division by zero.
+#[test]
+fn no_motor_time_constant_means_no_motor_lag() {
+    let mut a = hummingbird();
+    a.tau_m = 0.0;
+    let c = a.cast::<f64>();
+    assert!(!c.motor_lag);
+    assert!(hummingbird().cast::<f64>().motor_lag);
+}

@@ -359,3 +359,149 @@ fn aiding_noise_settings_set_each_readings_spread_and_reported_sigma() {
         );
     }
 }
+
+/// Faults of one kind acting together add (two gyro bias steps, two GPS
+/// glitches), the tightest of two accelerometer cuts wins, and each acts
+/// only inside its window.
+#[test]
+fn faults_acting_together_add_and_act_in_their_windows() {
+    use crate::faults::{Fault, FaultConfig};
+    let at = |fault, start, duration| FaultConfig {
+        fault,
+        start,
+        duration,
+    };
+    let faults = [
+        at(
+            Fault::GyroBias {
+                value: [0.1, 0.0, -0.05],
+            },
+            1.0,
+            2.0,
+        ),
+        at(
+            Fault::GyroBias {
+                value: [0.0, 0.2, 0.01],
+            },
+            2.0,
+            0.0,
+        ),
+        at(
+            Fault::GpsGlitch {
+                offset: [1.0, 0.0, 0.0],
+            },
+            0.0,
+            0.0,
+        ),
+        at(
+            Fault::GpsGlitch {
+                offset: [0.5, -2.0, 0.0],
+            },
+            0.0,
+            0.0,
+        ),
+        at(Fault::AccelSaturation { range: 30.0 }, 0.0, 0.0),
+        at(Fault::AccelSaturation { range: 12.0 }, 0.0, 0.0),
+    ];
+    let s = ImuFaultState::at(&faults, 2.5);
+    assert!(
+        (s.gyro_bias - Vector3::new(0.1, 0.2, -0.04)).norm() < 1e-15,
+        "{:?}",
+        s.gyro_bias
+    );
+    assert_eq!(s.gps_offset, Vector3::new(1.5, -2.0, 0.0));
+    assert_eq!(s.accel_range, Some(12.0));
+    assert!(!s.mocap_out);
+    assert_eq!(ImuFaultState::at(&faults, 0.5).gyro_bias, Vector3::zeros());
+    assert_eq!(
+        ImuFaultState::at(&faults, 3.5).gyro_bias,
+        Vector3::new(0.0, 0.2, 0.01)
+    );
+}
+
+/// An accelerometer without a full scale of its own (range 0) is cut by a
+/// saturation fault all the same, and flags the axis.
+#[test]
+fn a_cut_applies_to_an_accelerometer_without_a_full_scale() {
+    let mut cfg = noise_free();
+    cfg.accel_range = 0.0;
+    let mut imu = Imu::new(&cfg, 1);
+    let cut = ImuFaultState {
+        accel_range: Some(8.0),
+        ..ImuFaultState::default()
+    };
+    let s = imu.sample_faulty(&still(0.002), &cut);
+    assert_eq!(
+        (s.accel, s.clipped),
+        ([0.0, 0.0, 8.0], [false, false, true])
+    );
+    let s = imu.sample(&still(0.004));
+    assert_eq!((s.accel, s.clipped), ([0.0, 0.0, 9.81], [false; 3]));
+}
+
+/// The barometer's drift walks as its density says: over 400 flights its
+/// spread after 100 s is drift·√100 (within 12 %: the relative standard
+/// error of a σ from 400 draws is 3.5 %), its mean 0.
+#[test]
+fn baro_drift_spreads_with_the_square_root_of_time() {
+    let mut cfg = SensorsConfig {
+        suite: SensorSuite::Gps,
+        ..SensorsConfig::default()
+    };
+    cfg.baro.noise = 1e-9;
+    cfg.baro.drift = 0.01;
+    cfg.baro.rate = 1.0;
+    let ends: Vec<f64> = (0..400)
+        .map(|seed| {
+            let mut aiding = AidingSensors::new(&cfg, true, seed);
+            let mut last = f64::NAN;
+            for k in 1..=10_000 {
+                let t = k as f64 * 0.01;
+                aiding.observe(&still(t), 0.01);
+                while let Some(a) = aiding.arrived(t) {
+                    if let Aid::Height { z, .. } = a.aid {
+                        last = z;
+                    }
+                }
+            }
+            last
+        })
+        .collect();
+    let (m, s) = moments(&ends);
+    let want = 0.01 * 100f64.sqrt();
+    assert!((s / want - 1.0).abs() < 0.12, "spread {s}, want {want}");
+    assert!(m.abs() < 4.0 * want / 20.0, "mean {m}");
+}
+
+/// The first samples of a flight's IMU are pinned for seed 1 (the default
+/// IMU: white noise, bias walk and turn-on bias drawn from the seed's
+/// stream): a change of stream, order or sign of any draw changes every
+/// published onboard-sensor run (re-pin only on purpose).
+#[test]
+fn the_imu_readings_of_a_seed_are_pinned() {
+    let mut imu = Imu::new(&ImuConfig::default(), 1);
+    let s: Vec<ImuSample> = (1..=2)
+        .map(|k| imu.sample(&still(k as f64 * 0.002)))
+        .collect();
+    let want = [
+        (
+            [
+                0.007948964911527134,
+                0.02240272619474938,
+                -0.01456194454083863,
+            ],
+            [0.21974438215519326, -0.7810928014476823, 8.578314070652153],
+        ),
+        (
+            [
+                -0.04560033717006419,
+                -0.03193271977813816,
+                0.0024771406644131166,
+            ],
+            [1.0840653906375142, -0.8502838435864418, 11.210985314401626],
+        ),
+    ];
+    for (got, (gyro, accel)) in s.iter().zip(want) {
+        assert_eq!((got.gyro, got.accel), (gyro, accel));
+    }
+}
