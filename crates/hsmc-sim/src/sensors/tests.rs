@@ -505,3 +505,77 @@ fn the_imu_readings_of_a_seed_are_pinned() {
         assert_eq!((got.gyro, got.accel), (gyro, accel));
     }
 }
+
+/// The first reading of each aiding sensor of seed 1, pinned (GPS
+/// position and velocity, baro, magnetometer; then motion capture), over
+/// a truth away from zero: the noise drawn, its sign and the truth it is
+/// added to (re-pin only on purpose).
+#[test]
+fn the_aiding_readings_of_a_seed_are_pinned() {
+    let moving = |t: f64| Truth {
+        p: Vector3::new(1.0, 2.0, 3.0),
+        v: Vector3::new(0.1, 0.2, 0.3),
+        ..still(t)
+    };
+    let mut got = Vec::new();
+    for suite in [SensorSuite::Gps, SensorSuite::Mocap] {
+        let cfg = SensorsConfig {
+            suite,
+            ..SensorsConfig::default()
+        };
+        let mut aiding = AidingSensors::new(&cfg, true, 1);
+        let mut seen = std::collections::BTreeSet::new();
+        for k in 1..=200 {
+            let t = k as f64 * 0.002;
+            aiding.observe(&moving(t), 0.002);
+            while let Some(a) = aiding.arrived(t) {
+                let (kind, v): (&str, Vec<f64>) = match a.aid {
+                    Aid::Position { p, .. } => ("position", p.to_vec()),
+                    Aid::Velocity { v, .. } => ("velocity", v.to_vec()),
+                    Aid::Height { z, .. } => ("height", vec![z]),
+                    Aid::Magnetometer { m, .. } => ("magnetometer", m.to_vec()),
+                    Aid::Attitude { q, .. } => ("attitude", q.to_vec()),
+                };
+                if seen.insert(kind) {
+                    got.push((kind, v));
+                }
+            }
+        }
+    }
+    let want: [(&str, &[f64]); 6] = [
+        ("height", &[2.8662856298516393]),
+        (
+            "magnetometer",
+            &[
+                0.20464604277505868,
+                -0.002093981697063043,
+                -0.429451582238526,
+            ],
+        ),
+        (
+            "position",
+            &[0.5893755772256857, 1.886204611207199, 4.296483464969575],
+        ),
+        (
+            "velocity",
+            &[0.27082365649042023, 0.10683166849922415, 0.6233813041316706],
+        ),
+        (
+            "position",
+            &[1.0002954432604976, 2.000071883659068, 2.999923391275778],
+        ),
+        (
+            "attitude",
+            &[
+                0.9999937214104317,
+                0.003462024528378444,
+                -0.0003586896124831093,
+                -0.0006654830144674322,
+            ],
+        ),
+    ];
+    assert_eq!(got.len(), want.len());
+    for ((kind, v), (k, w)) in got.iter().zip(want) {
+        assert_eq!((*kind, v.as_slice()), (k, w));
+    }
+}
