@@ -482,3 +482,5 @@ pub const LATE_TOLERANCE: f64 = 1e-9;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod value_tests;
