@@ -335,3 +335,74 @@ fn the_down_sampler_combines_a_constant_turn_exactly() {
     let x = sample(0.002, w.into(), f.into());
     assert_eq!(one.add(&x, 0.002), Some((x, 0.002)));
 }
+
+/// Only a late sample starts a resync: a sample too soon is refused and
+/// forgotten, so a later one beyond the gap limit from the last taken
+/// sample is refused too (it is 3.9 periods after the too-soon one, which
+/// would count as a step had that one been kept).
+#[test]
+fn a_sample_too_soon_starts_no_resync() {
+    let mut cfg = config(0.0);
+    cfg.imu = ImuLimits {
+        gyro_range: 0.0,
+        accel_range: 0.0,
+        period: 0.002,
+    };
+    let mut ins: Ins = Ins::new(cfg, Nav::default(), 0.0);
+    ins.push_imu(&hover(0.002)).unwrap();
+    assert_eq!(
+        ins.push_imu(&hover(0.002 + 0.0006)),
+        Err(Refusal::BadTiming)
+    );
+    assert_eq!(
+        ins.push_imu(&hover(0.002 + 0.0084)),
+        Err(Refusal::BadTiming)
+    );
+    assert_eq!(ins.stats().imu_resyncs, 0);
+    // The late one does: the next sample a period after it is taken.
+    ins.push_imu(&hover(0.002 + 0.0084 + 0.002)).unwrap();
+    assert_eq!(ins.stats().imu_resyncs, 1);
+    assert_eq!(ins.stats().imu_timing, 2);
+}
+
+/// A magnetometer reading is refused within 3° of the vertical and taken
+/// beyond, whatever the field's unit (0.45 gauss or 45 µT).
+#[test]
+fn a_field_near_vertical_is_refused_in_any_unit() {
+    for n in [0.45, 45.0] {
+        for (deg, taken) in [(2.0, false), (4.0, true), (60.0, true)] {
+            let a: f64 = f64::to_radians(deg);
+            let m = [n * a.sin(), 0.0, -n * a.cos()];
+            let mut ins: Ins = Ins::new(config(0.0), Nav::default(), 0.0);
+            let got = ins.push_aiding(&Aiding {
+                t: 0.0,
+                aid: Aid::Magnetometer { m, sigma: 0.05 },
+            });
+            assert_eq!(got.is_ok(), taken, "{n} at {deg}°: {got:?}");
+        }
+    }
+}
+
+/// The gyro bias is estimated with its sign: a still body whose gyro reads
+/// 0.02 rad/s on z, held by attitude fixes, learns b_g,z → 0.02.
+#[test]
+fn a_gyro_bias_is_learnt_with_its_sign() {
+    let mut ins: Ins = Ins::new(config(0.0), Nav::default(), 0.0);
+    for k in 1..=5000 {
+        let t = k as f64 * 0.002;
+        ins.push_imu(&sample(t, [0.0, 0.0, 0.02], [0.0, 0.0, G]))
+            .unwrap();
+        if k % 5 == 0 {
+            let att = Aiding {
+                t,
+                aid: Aid::Attitude {
+                    q: [1.0, 0.0, 0.0, 0.0],
+                    sigma: 0.002,
+                },
+            };
+            ins.push_aiding(&att).unwrap();
+        }
+    }
+    let bg = ins.output().bg;
+    assert!((bg.z - 0.02).abs() < 2e-3 && bg.x.abs() < 1e-3, "{bg:?}");
+}
