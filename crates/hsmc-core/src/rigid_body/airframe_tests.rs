@@ -82,3 +82,30 @@ fn yaw_first_keeps_thrust_roll_and_pitch() {
         assert_eq!(apply_actuators(&v, &r, &small).u, small);
     }
 }
+
+/// The real airframes' thrust range by hand from RotorPy's values (k_η and
+/// the speed range: Crazyflie 2.3e-8 N/(rad/s)², 0..2500 rad/s; Hummingbird
+/// 5.57e-6, 0..1500): 4 k_η ω² at each end.
+#[test]
+fn the_thrust_range_is_four_rotors_at_each_speed_limit() {
+    use super::airframes::nominal;
+    use crate::params::AirframeName;
+    let (cf, _) = nominal(AirframeName::Crazyflie);
+    assert_eq!(cf.fz_min, 0.0);
+    assert!((cf.fz_max - 0.575).abs() < 1e-12, "{}", cf.fz_max);
+    let (hb, _) = nominal(AirframeName::Hummingbird);
+    assert_eq!(hb.fz_min, 0.0);
+    assert!((hb.fz_max - 50.13).abs() < 1e-9, "{}", hb.fz_max);
+}
+
+/// The paper's vehicle as a rigid body has none of the real airframes'
+/// aerodynamics or motor lag, term by term.
+#[test]
+fn the_paper_rigid_body_has_no_aerodynamics_and_no_motor_lag() {
+    use super::airframes::paper_plus;
+    use crate::params::{RotorParams, VehicleParams};
+    let a = paper_plus(&VehicleParams::default(), &RotorParams::default());
+    assert_eq!([a.k_d, a.k_z, a.k_h, a.k_flap, a.tau_m], [0.0; 5]);
+    assert_eq!(a.c_d, nalgebra::Vector3::zeros());
+    assert!(!a.motor_lag && !a.aero);
+}
