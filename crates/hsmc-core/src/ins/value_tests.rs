@@ -406,3 +406,40 @@ fn a_gyro_bias_is_learnt_with_its_sign() {
     let bg = ins.output().bg;
     assert!((bg.z - 0.02).abs() < 2e-3 && bg.x.abs() < 1e-3, "{bg:?}");
 }
+
+/// The quaternion helpers against their closed forms: Exp(r) =
+/// (cos ½θ, sin ½θ r/θ) on both sides of the small-angle series' switch,
+/// the conjugate inverting, and angles wrapped to (−π, π].
+#[test]
+fn quaternion_helpers_match_their_closed_forms() {
+    use super::nav::{quat_conj, quat_mul, wrap_pi};
+    for r in [
+        Vector3::<f64>::new(0.004, -0.003, 0.005),
+        Vector3::new(0.006, 0.007, -0.002),
+        Vector3::new(0.3, -1.2, 0.8),
+    ] {
+        let th: f64 = r.norm();
+        let (s, c) = (0.5 * th).sin_cos();
+        let want = [c, s * r.x / th, s * r.y / th, s * r.z / th];
+        let got = quat_exp(&r);
+        for i in 0..4 {
+            assert_relative_eq!(got[i], want[i], epsilon = 1e-16);
+        }
+        assert_eq!(quat_conj(&got), [got[0], -got[1], -got[2], -got[3]]);
+        let one = quat_mul(&got, &quat_conj(&got));
+        assert_relative_eq!(one[0], 1.0, epsilon = 1e-15);
+        assert!(one[1..].iter().all(|v| v.abs() < 1e-16), "{one:?}");
+    }
+    use core::f64::consts::PI;
+    for (a, want) in [
+        (0.5, 0.5),
+        (1.5 * PI, -0.5 * PI),
+        (-1.5 * PI, 0.5 * PI),
+        (PI, PI),
+        (-PI, PI),
+        (7.0, 7.0 - 2.0 * PI),
+        (-20.0, -20.0 + 6.0 * PI),
+    ] {
+        assert_relative_eq!(wrap_pi(a), want, epsilon = 1e-12);
+    }
+}
