@@ -338,3 +338,5 @@ impl MagConfig {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod value_tests;
