@@ -341,11 +341,19 @@ mod tests {
                 "{u:?}"
             );
         }
-        // One rotor alone past the top.
-        let mut w2 = [1e5; 4];
-        w2[2] = hi + 1e3;
-        let one = wrench_from_rotor_squares(&r, &w2);
-        assert!(apply_actuators(&v, &r, &one).rotor_saturated);
+        // One rotor alone past the top, and every pair of two.
+        for i in 0..4 {
+            for j in i..4 {
+                let mut w2 = [1e5; 4];
+                w2[i] = hi + 1e3;
+                w2[j] = hi + 1e3;
+                let u = wrench_from_rotor_squares(&r, &w2);
+                assert!(
+                    apply_actuators(&v, &r, &u).rotor_saturated,
+                    "rotors {i} and {j}"
+                );
+            }
+        }
         // A negative square: its speed is -sqrt(-s).
         let out = apply_actuators(&v, &r, &Input::new(5.0, 0.0, 1.0, 0.0));
         let w2 = rotor_squares_from_wrench(&r, &Input::new(5.0, 0.0, 1.0, 0.0));
