@@ -382,4 +382,20 @@ mod tests {
         assert_relative_eq!(u[0], 0.1 * v.mass * v.gravity, max_relative = 1e-12);
         assert!(att[0].abs() < 1e-15 && att[1].abs() < 1e-15, "{att:?}");
     }
+
+    /// The reference velocity by hand: level and at rest on the reference
+    /// point, which moves at 1 m/s along x: e_v = (−1, 0, 0), so F = m (k_v,x,
+    /// 0, g), thrust m g and R_d pitched forward by atan2(k_v,x, g).
+    #[test]
+    fn a_moving_reference_pitches_towards_its_velocity() {
+        let v = VehicleParams::default();
+        let g = Se3Gains::default();
+        let x = State::zeros();
+        let mut r = RefSample::hold([0.0; 4]);
+        r.vel[0] = 1.0;
+        let (u, att) = se3_wrench(&g, &v, &x, &r);
+        assert_relative_eq!(u[0], v.mass * v.gravity, max_relative = 1e-14);
+        assert_relative_eq!(att[1], g.kd_pos[0].atan2(v.gravity), epsilon = 1e-12);
+        assert!(att[0].abs() < 1e-15, "{att:?}");
+    }
 }
