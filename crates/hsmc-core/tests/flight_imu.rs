@@ -91,8 +91,10 @@ fn each_bad_estimator_setting_is_refused_by_name() {
     c.gates = [f64::MIN_POSITIVE; 6];
     assert!(ImuFlightController::new(&FlightConfig::default(), c, nav(), -5.0).is_ok());
     // The controller's own checks come first (the paper loop's).
-    let mut cfg = FlightConfig::default();
-    cfg.ts = 0.0;
+    let cfg = FlightConfig {
+        ts: 0.0,
+        ..FlightConfig::default()
+    };
     assert_eq!(
         ImuFlightController::new(&cfg, ins(), nav(), 0.0).err(),
         Some(FlightError::Period(0.0))

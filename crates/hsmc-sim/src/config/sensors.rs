@@ -264,4 +264,24 @@ mod tests {
         );
         assert!(work_per_step(&c) > f64::from(c.simulation.substeps) + 5.0);
     }
+
+    /// `[sensors]` and `[estimator]` are left out of the written TOML while
+    /// they are the paper's (so a paper configuration reads as it always did
+    /// and its batch digest stays), and written once anything in them differs.
+    #[test]
+    fn sensor_and_estimator_sections_are_written_only_when_set() {
+        let plain = toml::to_string(&Config::default()).unwrap();
+        assert!(
+            !plain.contains("[sensors") && !plain.contains("[estimator"),
+            "{plain}"
+        );
+        let mut cfg = Config::default();
+        cfg.sensors.mag.noise = 0.02;
+        let text = toml::to_string(&cfg).unwrap();
+        assert!(text.contains("[sensors") && !text.contains("[estimator"));
+        let mut cfg = Config::default();
+        cfg.estimator.no_aid_timeout = 2.0;
+        let text = toml::to_string(&cfg).unwrap();
+        assert!(text.contains("[estimator") && !text.contains("[sensors"));
+    }
 }

@@ -347,23 +347,3 @@ fn the_aiding_readings_of_a_seed_are_pinned() {
         assert_eq!((*kind, v.as_slice()), (k, w));
     }
 }
-
-/// `[sensors]` and `[estimator]` are left out of the written TOML while
-/// they are the paper's (so a paper configuration reads as it always did
-/// and its batch digest stays), and written once anything in them differs.
-#[test]
-fn sensor_and_estimator_sections_are_written_only_when_set() {
-    let plain = toml::to_string(&crate::config::Config::default()).unwrap();
-    assert!(
-        !plain.contains("[sensors") && !plain.contains("[estimator"),
-        "{plain}"
-    );
-    let mut cfg = crate::config::Config::default();
-    cfg.sensors.mag.noise = 0.02;
-    let text = toml::to_string(&cfg).unwrap();
-    assert!(text.contains("[sensors") && !text.contains("[estimator"));
-    let mut cfg = crate::config::Config::default();
-    cfg.estimator.no_aid_timeout = 2.0;
-    let text = toml::to_string(&cfg).unwrap();
-    assert!(text.contains("[estimator") && !text.contains("[sensors"));
-}
