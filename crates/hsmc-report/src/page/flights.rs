@@ -458,4 +458,30 @@ mod tests {
         assert_eq!(p.held, vec![[1.0, 2.0, 3.0]]);
         assert_eq!(p.lines.len(), 2);
     }
+
+    /// A run on another grid is interpolated linearly onto the view's, NaN
+    /// outside its span; a run of one sample gives its value at its own
+    /// time only; a run on the same grid is taken as it is, padded with NaN.
+    #[test]
+    fn runs_are_put_on_the_views_grid_by_hand() {
+        let grid = [0.0, 0.5, 1.0, 1.5, 2.0, 2.5];
+        let got = on_grid(&grid, &[0.0, 1.0, 2.0], &[0.0, 10.0, 40.0]);
+        let want = [0.0, 5.0, 10.0, 25.0, 40.0, f64::NAN];
+        for (g, w) in got.iter().zip(want) {
+            assert!(g == &w || (g.is_nan() && w.is_nan()), "{got:?}");
+        }
+        let late = on_grid(&grid, &[0.75, 1.75], &[1.0, 3.0]);
+        assert!(
+            late[0].is_nan() && late[1].is_nan() && late[5].is_nan(),
+            "{late:?}"
+        );
+        assert_eq!((late[2], late[3]), (1.5, 2.5));
+        assert!(late[4].is_nan(), "{late:?}");
+        let one = on_grid(&grid, &[1.0], &[7.0]);
+        assert_eq!(one[2], 7.0);
+        assert!(one.iter().enumerate().all(|(k, v)| k == 2 || v.is_nan()));
+        let same = on_grid(&grid[..4], &grid[..3], &[1.0, 2.0, 3.0]);
+        assert_eq!(&same[..3], &[1.0, 2.0, 3.0]);
+        assert!(same[3].is_nan());
+    }
 }
