@@ -443,3 +443,138 @@ fn quaternion_helpers_match_their_closed_forms() {
         assert_relative_eq!(wrap_pi(a), want, epsilon = 1e-12);
     }
 }
+
+/// A σ of zero is no sensor's, for every kind; a measurement taken exactly
+/// 1 s after the newest sample is still taken (more than 1 s is not).
+#[test]
+fn zero_sigma_is_implausible_and_one_second_ahead_is_taken() {
+    let zero = [
+        Aid::Position {
+            p: [0.0; 3],
+            sigma: [0.1, 0.0, 0.1],
+        },
+        Aid::Velocity {
+            v: [0.0; 3],
+            sigma: [0.0, 0.1, 0.1],
+        },
+        Aid::Attitude {
+            q: [1.0, 0.0, 0.0, 0.0],
+            sigma: 0.0,
+        },
+        Aid::Height { z: 0.0, sigma: 0.0 },
+        Aid::Magnetometer {
+            m: [0.2, 0.0, -0.4],
+            sigma: 0.0,
+        },
+    ];
+    for aid in zero {
+        let mut ins: Ins = Ins::new(config(0.0), Nav::default(), 0.0);
+        assert_eq!(
+            ins.push_aiding(&Aiding { t: 0.0, aid }),
+            Err(Refusal::Implausible),
+            "{aid:?}"
+        );
+    }
+    let mut ins: Ins = Ins::new(config(0.5), Nav::default(), 0.0);
+    ins.push_imu(&hover(0.25)).unwrap();
+    assert_eq!(ins.push_aiding(&fix(1.25, [0.0; 3], 0.1)), Ok(()));
+    assert_eq!(
+        ins.push_aiding(&fix(1.25 + 1e-9, [0.0; 3], 0.1)),
+        Err(Refusal::Implausible)
+    );
+}
+
+/// The navigation solution of an Euler state keeps its position and
+/// velocity.
+#[test]
+fn from_euler_keeps_position_and_velocity() {
+    let mut e = crate::State::zeros();
+    for (i, v) in [(0, 1.0), (1, -2.0), (2, 3.0), (6, 0.4), (7, -0.5), (8, 0.6)] {
+        e[i] = v;
+    }
+    let n = Nav::from_euler(&e);
+    assert_eq!(
+        (n.p, n.v),
+        (Vector3::new(1.0, -2.0, 3.0), Vector3::new(0.4, -0.5, 0.6))
+    );
+}
+
+/// The accelerometer bias is learnt with its sign: a still body whose
+/// accelerometer reads 0.3 m/s² too much on z, held by position fixes,
+/// learns b_a,z → 0.3.
+#[test]
+fn an_accelerometer_bias_is_learnt_with_its_sign() {
+    let mut ins: Ins = Ins::new(config(0.0), Nav::default(), 0.0);
+    for k in 1..=5000 {
+        let t = k as f64 * 0.002;
+        ins.push_imu(&sample(t, [0.0; 3], [0.0, 0.0, G + 0.3]))
+            .unwrap();
+        if k % 5 == 0 {
+            ins.push_aiding(&fix(t, [0.0; 3], 0.01)).unwrap();
+        }
+    }
+    let ba = ins.output().ba;
+    assert!((ba.z - 0.3).abs() < 0.03 && ba.x.abs() < 0.01, "{ba:?}");
+}
+
+/// After a fusion the output is the delayed state carried through the
+/// buffered samples in the order they came (a turning body, so the order
+/// shows), and with a buffer shorter than the horizon a fix fused on the
+/// early run moves the output at once.
+#[test]
+fn the_output_is_the_delayed_state_through_the_buffer_in_order() {
+    let turning = |k: usize| {
+        let t = k as f64 * 0.002;
+        sample(
+            t,
+            [0.5 * (k as f64 * 0.3).sin(), 0.2, -0.4 + 0.01 * k as f64],
+            [0.3, -0.2, G],
+        )
+    };
+    let mut ins: Ins = Ins::new(config(0.02), Nav::default(), 0.0);
+    for k in 1..=30 {
+        ins.push_imu(&turning(k)).unwrap();
+    }
+    // Taken at 41 ms: buffered now (the horizon is at 40 ms), fused by the
+    // next sample (42 ms).
+    ins.push_aiding(&fix(0.041, [0.01, 0.0, 0.0], 0.1)).unwrap();
+    assert_eq!(ins.stats().fused[AidKind::Position as usize], 0);
+    ins.push_imu(&turning(31)).unwrap();
+    assert_eq!(ins.stats().fused[AidKind::Position as usize], 3);
+    let (nav, _, t) = ins.delayed();
+    let mut want = *nav;
+    let first = (t / 0.002).round() as usize + 1;
+    for k in first..=31 {
+        let s = turning(k);
+        let w = Vector3::from(s.gyro) - want.bg;
+        let f = Vector3::from(s.accel) - want.ba;
+        want.propagate(&w, &f, 0.002, G);
+    }
+    assert!(first < 31, "samples buffered");
+    assert_relative_eq!(ins.output().p, want.p, epsilon = 1e-12);
+    assert_relative_eq!(
+        quat_log(&ins.output().q),
+        quat_log(&want.q),
+        epsilon = 1e-12
+    );
+
+    let run = |with_fix: bool| {
+        let mut ins: Ins<4, 32> = Ins::new(config(0.05), Nav::default(), 0.0);
+        for k in 1..=4 {
+            ins.push_imu(&hover(k as f64 * 0.002)).unwrap();
+        }
+        if with_fix {
+            ins.push_aiding(&fix(0.003, [0.2, 0.0, 0.0], 0.1)).unwrap();
+        }
+        for k in 5..=6 {
+            ins.push_imu(&hover(k as f64 * 0.002)).unwrap();
+        }
+        ins.output().p.x
+    };
+    assert!(
+        run(true) > run(false) + 0.05,
+        "{} vs {}",
+        run(true),
+        run(false)
+    );
+}
