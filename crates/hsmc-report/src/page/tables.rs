@@ -308,4 +308,46 @@ mod tests {
         flat.insert("a".to_string(), vec![2.0; 5]);
         assert!(histogram(&flat, "mass").is_none(), "nothing varies");
     }
+
+    /// Each Monte Carlo column's unit, by hand.
+    #[test]
+    fn each_column_has_its_unit() {
+        for (m, u) in [
+            ("rmse_psi", "rad"),
+            ("final_psi", "rad"),
+            ("rmse_x", "m"),
+            ("final_z", "m"),
+            ("max_abs_s", "m/s"),
+            ("diverged_at", "s"),
+            ("mass", "kg"),
+            ("ixx", "kg·m²"),
+            ("izz", "kg·m²"),
+            ("drag_y", "N·s/m"),
+            ("seed", ""),
+        ] {
+            assert_eq!(unit_of(m), u, "{m}");
+        }
+    }
+
+    /// Bins by hand: 10 values 0..=9 (the square-root rule's 3 kept at its
+    /// floor of 10) give ten bins of 0.9 from 0 to 9, one value each, the
+    /// top one in the last bin; two controllers share them.
+    #[test]
+    fn histogram_bins_by_hand() {
+        let mut v = BTreeMap::new();
+        v.insert("a".to_string(), (0..10).map(f64::from).collect::<Vec<_>>());
+        v.insert("b".to_string(), vec![4.5, f64::NAN, 9.0]);
+        let h = histogram(&v, "rmse_x").unwrap();
+        assert_eq!(h.edges.len(), 11);
+        assert!(
+            (h.edges[1] - 0.9).abs() < 1e-12 && h.edges[10] == 9.0,
+            "{:?}",
+            h.edges
+        );
+        let counts: BTreeMap<_, _> = h.counts.into_iter().collect();
+        assert_eq!(counts["a"], vec![1; 10]);
+        assert_eq!(counts["b"], vec![0, 0, 0, 0, 0, 1, 0, 0, 0, 1]);
+        let flat = BTreeMap::from([("a".to_string(), vec![2.0, 2.0])]);
+        assert!(histogram(&flat, "rmse_x").is_none());
+    }
 }
