@@ -329,18 +329,18 @@ mod tests {
         }
     }
 
-    /// Bins by hand: 10 values 0..=9 (the square-root rule's 3 kept at its
-    /// floor of 10) give ten bins of 0.9 from 0 to 9, one value each, the
+    /// Bins by hand: 10 values 1..=10 (the square-root rule's 3 kept at its
+    /// floor of 10) give ten bins of 0.9 from 1 to 10, one value each, the
     /// top one in the last bin; two controllers share them.
     #[test]
     fn histogram_bins_by_hand() {
         let mut v = BTreeMap::new();
-        v.insert("a".to_string(), (0..10).map(f64::from).collect::<Vec<_>>());
-        v.insert("b".to_string(), vec![4.5, f64::NAN, 9.0]);
+        v.insert("a".to_string(), (1..=10).map(f64::from).collect::<Vec<_>>());
+        v.insert("b".to_string(), vec![5.5, f64::NAN, 10.0]);
         let h = histogram(&v, "rmse_x").unwrap();
         assert_eq!(h.edges.len(), 11);
         assert!(
-            (h.edges[1] - 0.9).abs() < 1e-12 && h.edges[10] == 9.0,
+            (h.edges[1] - 1.9).abs() < 1e-12 && (h.edges[10] - 10.0).abs() < 1e-12,
             "{:?}",
             h.edges
         );
