@@ -5,9 +5,9 @@ use crate::rigid_body::rotation;
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, SMatrix};
 
-const G: f64 = 9.81;
+pub(super) const G: f64 = 9.81;
 
-fn config(horizon: f64) -> InsConfig {
+pub(super) fn config(horizon: f64) -> InsConfig {
     InsConfig {
         noise: ProcessNoise {
             gyro: 1e-3,

@@ -4,35 +4,14 @@
 //! measurement's timeout, the covariance reset and the down-sampler.
 
 use super::downsample::Downsampler;
-use super::filter::{reset, skew, Cov, ProcessNoise};
+use super::filter::{reset, skew, Cov};
 use super::nav::{quat_exp, quat_log};
 use super::*;
 use crate::rigid_body::rotation;
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, SMatrix};
 
-const G: f64 = 9.81;
-
-fn config(horizon: f64) -> InsConfig {
-    InsConfig {
-        noise: ProcessNoise {
-            gyro: 1e-3,
-            accel: 2e-2,
-            gyro_bias: 1e-4,
-            accel_bias: 1e-3,
-        },
-        initial_sigma: [0.1, 0.1, 0.05, 0.01, 0.1],
-        gravity: G,
-        horizon,
-        predict_period: 0.0,
-        gates: [1e3; AID_KINDS],
-        no_aid_sigma: 0.0,
-        no_aid_timeout: 1.0,
-        declination: 0.0,
-        mag_heading_only: false,
-        imu: ImuLimits::NONE,
-    }
-}
+use super::tests::{config, G};
 
 fn sample(t: f64, gyro: [f64; 3], accel: [f64; 3]) -> ImuSample {
     ImuSample {
