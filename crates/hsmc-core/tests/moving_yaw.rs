@@ -95,12 +95,15 @@ const WITH: [(&str, f64, f64); 6] = [
 
 #[test]
 fn every_controller_follows_a_moving_yaw_with_its_feed_forward() {
-    assert_eq!(
-        WITH.map(|w| w.0),
-        ControllerKind::NAMES,
-        "one row per controller"
-    );
-    for (kind, (name, ramp, sine)) in ControllerKind::ALL.into_iter().zip(WITH) {
+    // One row per controller of the table; the `example-controller`
+    // feature's demonstration entry is checked by scripts/example_controller.sh.
+    let table: Vec<&str> = ControllerKind::NAMES
+        .into_iter()
+        .filter(|n| *n != "example")
+        .collect();
+    assert_eq!(WITH.map(|w| w.0).to_vec(), table, "one row per controller");
+    for (name, ramp, sine) in WITH {
+        let kind = ControllerKind::from_name(name).unwrap();
         for (yaw, want) in [(Yaw::Ramp(0.4), ramp), (Yaw::Sine(0.8, 1.5), sine)] {
             let (with, pos) = fly(kind, yaw, true, 12.0);
             let (without, _) = fly(kind, yaw, false, 12.0);
