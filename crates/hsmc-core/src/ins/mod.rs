@@ -481,6 +481,8 @@ impl<const B: usize, const M: usize> Ins<B, M> {
 pub const LATE_TOLERANCE: f64 = 1e-9;
 
 #[cfg(test)]
+mod nav_tests;
+#[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod value_tests;
