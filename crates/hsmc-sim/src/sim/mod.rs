@@ -16,6 +16,8 @@ mod divergence;
 pub mod lanes;
 pub mod onboard;
 #[cfg(test)]
+mod onboard_period_tests;
+#[cfg(test)]
 mod onboard_tests;
 mod rigid;
 mod run;

@@ -7,7 +7,6 @@ use super::onboard::{Onboard, OnboardReport};
 use super::rigid::RigidPlant;
 use crate::config::Config;
 use crate::sensors::Truth;
-use hsmc_core::estimator::UpdateStatus;
 use hsmc_core::ins::nav::{quat_conj, quat_log, quat_mul};
 use hsmc_core::ins::AidKind;
 use hsmc_core::model::Disturbance;
@@ -17,7 +16,7 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 /// The Hummingbird on the rigid body with `suite`'s sensors and `extra`
 /// TOML over them.
-fn config(suite: &str, extra: &str) -> Config {
+pub(super) fn config(suite: &str, extra: &str) -> Config {
     let text = format!(
         "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n\
          [sensors]\nsuite = \"{suite}\"\n[estimator]\nkind = \"imu\"\n"
@@ -36,7 +35,7 @@ const NOISE_FREE: &str = "[sensors.imu]\ngyro_noise = 0\naccel_noise = 0\ngyro_b
 
 /// What one flight recorded: every IMU interval's truth, and the IMU's
 /// biases at the end of each control period.
-struct Flight {
+pub(super) struct Flight {
     onboard: Onboard,
     truth: Vec<Truth>,
 }
@@ -58,7 +57,7 @@ fn rocking(cfg: &Config, t: f64) -> Input {
 /// Flies `seconds` of the rocking wrench with flight `seed`'s sensors,
 /// calling `each` after every period with the onboard estimator, the
 /// truth so far and the period's report.
-fn fly(
+pub(super) fn fly(
     cfg: &Config,
     seed: u64,
     seconds: f64,
@@ -469,57 +468,5 @@ fn faults_need_their_sensors() {
     for (text, needle) in cases {
         let e = base.overlay_toml(text, "f").unwrap_err().to_string();
         assert!(e.contains("faults[0]") && e.contains(needle), "{e}");
-    }
-}
-
-/// What a period reports: updated when it fused a measurement, predicted
-/// when none came, rejected when the gate refused one; its NIS is the mean
-/// over the period's fused components (what the running sum gained over
-/// what the count gained).
-#[test]
-fn each_period_reports_what_it_fused() {
-    for (extra, fused_status, every) in [
-        // Motion capture at 100 Hz: a fix each 10 ms period.
-        ("", UpdateStatus::Updated, 1),
-        // At 50 Hz: a fix every other period.
-        ("[sensors.mocap]\nrate = 50.0\n", UpdateStatus::Updated, 2),
-        // A gate of a thousandth of σ refuses every fix.
-        (
-            "[estimator.gates]\nposition = 1e-3\nattitude = 1e-3\n",
-            UpdateStatus::Rejected,
-            1,
-        ),
-    ] {
-        let cfg = config("mocap", extra);
-        let mut statuses = Vec::new();
-        let mut last = (0.0, 0u32);
-        fly(&cfg, 4, 1.0, |o, _, r| {
-            statuses.push(r.status);
-            let (sum, count) = (o.nis_total.sum, o.nis_total.count);
-            let want = if count > last.1 {
-                (sum - last.0) / (count - last.1) as f64
-            } else {
-                0.0
-            };
-            assert!(
-                (r.nis - want).abs() <= 1e-12 * want.max(1.0),
-                "{extra}: nis {} want {want}",
-                r.nis
-            );
-            last = (sum, count);
-        });
-        let first = statuses
-            .iter()
-            .position(|s| *s != UpdateStatus::Predicted)
-            .unwrap();
-        assert!(first <= 3, "{extra}: first fusion in period {first}");
-        for (k, s) in statuses.iter().enumerate().skip(first) {
-            let want = if (k - first) % every == 0 {
-                fused_status
-            } else {
-                UpdateStatus::Predicted
-            };
-            assert_eq!(*s, want, "{extra}: period {k}");
-        }
     }
 }
