@@ -190,7 +190,9 @@ static void imu_hover(void) {
      * command as for it); a yaw reference so far off that the rotor speeds
      * it needs overflow is counted and the last command applied again. */
     HsmcCounters c;
-    hsmc_imu_fc_counters(fc, &c);
+    CHECK(hsmc_imu_fc_counters(NULL, &c) == HSMC_INVALID_ARGUMENT, "counters of no controller");
+    CHECK(hsmc_imu_fc_counters(fc, NULL) == HSMC_INVALID_ARGUMENT, "counters into nowhere");
+    CHECK(hsmc_imu_fc_counters(fc, &c) == HSMC_OK, "counters");
     CHECK(c.steps == 198 && c.invalid_reference == 0 && c.invalid_commands == 0, "counters: %llu steps",
           (unsigned long long)c.steps);
     HsmcCommand held, nan_cmd, far_cmd;
