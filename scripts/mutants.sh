@@ -32,7 +32,8 @@
 # of hsmc-sim catch more, but a module's own tests should pin its values.
 # Results in mutants.out/GROUP/mutants.out/ (caught.txt, missed.txt,
 # unviable.txt, timeout.txt, outcomes.json). After a fix, `scripts/mutants.sh GROUP -- --iterate`
-# retries only the mutants that were missed. Installs cargo-mutants from
+# skips the mutants already caught (with `--shard` it then samples anew
+# from the rest, mostly mutants not yet run). Installs cargo-mutants from
 # the crate registry if it is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
