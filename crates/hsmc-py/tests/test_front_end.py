@@ -314,9 +314,12 @@ class ReferenceAndPlant(unittest.TestCase):
 
 
     def test_a_python_loop_of_plant_and_flight_controller_is_hsmc_run(self):
-        # The second case's plant differs from the model ([plant] keys).
+        # The second case's plant differs from the model ([plant] keys);
+        # the third is the rigid body ([plant] model).
         mismatch = {"plant": {"mass": 2.1, "drag": [0.3, 0.3, 0.3]}}
-        for controller, scenario, config in [("pid", "trajectory", None), ("ahsmc", "square", mismatch)]:
+        rigid = {"plant": {"model": "rigid-body"}}
+        for controller, scenario, config in [("pid", "trajectory", None), ("ahsmc", "square", mismatch),
+                                             ("chsmc", "square", rigid)]:
             plant, fc = hsmc.Plant(seed=3, config=config), hsmc.FlightController(controller)
             x, fz = [plant.state.copy()], []
             for k in range(800):

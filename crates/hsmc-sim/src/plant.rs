@@ -1,9 +1,12 @@
 //! The simulator's plant on its own, stepped by a flight controller outside
 //! the simulator (software in the loop): what the C interface's
-//! `hsmc_plant_*` and Python's `hsmc.Plant` hold.
+//! `hsmc_plant_*` and Python's `hsmc.Plant` hold. `[plant] model` picks
+//! the paper's 12-state plant or the rigid body, as in `hsmc run`.
 
-use crate::config::Config;
+use crate::config::{Config, PlantModel};
 use crate::noise::NoiseSources;
+use crate::sim::rigid::RigidPlant;
+use hsmc_core::nalgebra::Vector3;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::{Input, State};
 
@@ -16,13 +19,18 @@ pub enum PlantError {
     Diverged,
 }
 
-/// The plant of a configuration (its `[plant]` overrides of `[vehicle]`,
-/// the integrator and sub-steps of `[simulation]`) from its initial state,
-/// with the measurement noise and disturbances of one seed.
+/// The plant of a configuration (its `[plant]` model and overrides of
+/// `[vehicle]`, the integrator and sub-steps of `[simulation]`) from its
+/// initial state, with the measurement noise and disturbances of one seed.
+/// Wind and the fault rows are the simulator's, not the plant's: they are
+/// not applied here.
 pub struct SilPlant {
     cfg: Config,
     vehicle: VehicleParams,
+    /// The 12 Euler quantities (of the rigid body, if it is one).
     x: State,
+    /// `[plant] model = "rigid-body"`: the quaternion body with its rotors.
+    rigid: Option<RigidPlant<f64>>,
     noise: NoiseSources<'static>,
 }
 
@@ -31,10 +39,13 @@ impl SilPlant {
         let noise = NoiseSources::new(&cfg.noise, seed);
         let x = State::from(cfg.initial.state);
         let vehicle = cfg.plant_vehicle();
+        let rigid = (cfg.plant.model == PlantModel::RigidBody)
+            .then(|| RigidPlant::new(&cfg, |_| cfg.airframe_for(&vehicle), &x));
         Self {
             cfg,
             vehicle,
             x,
+            rigid,
             noise,
         }
     }
@@ -51,11 +62,18 @@ impl SilPlant {
             return Err(PlantError::NotFinite);
         }
         let d = self.noise.disturbance();
-        let next = self
-            .cfg
-            .simulation
-            .plant()
-            .advance(&self.x, u, &self.vehicle, &d);
+        let sim = &self.cfg.simulation;
+        let next = match &mut self.rigid {
+            None => sim.plant().advance(&self.x, u, &self.vehicle, &d),
+            Some(body) => {
+                let before = body.snapshot();
+                let next = body.advance(u, &Vector3::zeros(), &d, sim.ts);
+                if !next.iter().all(|v| v.is_finite()) {
+                    body.restore(before);
+                }
+                next
+            }
+        };
         // A finite but huge command (1e308) overflows the state: the
         // simulator calls this a divergence; the plant keeps its last state.
         if !next.iter().all(|v| v.is_finite()) {

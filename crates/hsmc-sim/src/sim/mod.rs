@@ -19,7 +19,7 @@ pub mod onboard;
 mod onboard_period_tests;
 #[cfg(test)]
 mod onboard_tests;
-mod rigid;
+pub(crate) mod rigid;
 mod run;
 mod stages;
 

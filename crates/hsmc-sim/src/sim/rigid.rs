@@ -130,6 +130,16 @@ impl<L: Lanes> RigidPlant<L> {
         euler_state(&self.state)
     }
 
+    /// The body's state, for [`Self::restore`].
+    pub(crate) fn snapshot(&self) -> RigidState<L> {
+        self.state
+    }
+
+    /// Back to a state [`Self::snapshot`] took.
+    pub(crate) fn restore(&mut self, s: RigidState<L>) {
+        self.state = s;
+    }
+
     fn clamp_ground(&mut self) {
         clamp_ground(&mut self.state, self.ground);
     }
