@@ -67,7 +67,6 @@ if cargo tree -p hsmc-ffi -e normal --prefix none 2>/dev/null | grep -E '^(rayon
     breach "hsmc-ffi depends on the studies' machinery (above)"
 fi
 
-if [ "$fail" -eq 0 ]; then echo "invariants: all hold"; fi
 # 9. Outputs are written through hsmc_sim::output::set (checked against
 #    the inputs, replaced as a set, folders created there): no other file
 #    of the library or the CLI creates a file or a folder (test modules,
@@ -84,4 +83,5 @@ for f in $(grep -rlE "$creates" $library crates/hsmc-cli/src --include=*.rs); do
     fi
 done
 
+if [ "$fail" -eq 0 ]; then echo "invariants: all hold"; fi
 exit "$fail"

@@ -1,7 +1,7 @@
 //! The C header and the Python docstrings list the controllers by hand
 //! (comments): both must name exactly the controller table's
 //! entries, in its order. They document the default build, so the check
-//! is left out with the `example-controller` feature's sixth entry.
+//! is left out with the `example-controller` feature's extra entry.
 #![cfg(not(feature = "example-controller"))]
 
 use hsmc_core::controllers::ControllerKind;

@@ -1,8 +1,8 @@
 //! A small extra controller, added the way docs/architecture.md says: this
 //! file (gains, law, checks) plus one entry in a controller table. With the
-//! `example-controller` feature it is the table's sixth entry, `example`,
-//! in every command and binding; the test here builds a table with the five
-//! controllers and this one, and flies it.
+//! `example-controller` feature it is the table's last entry, `example`,
+//! in every command and binding; the test here builds a table with the
+//! production controllers and this one, and flies it.
 //!
 //! The law: a PD on altitude through the thrust, `z̈ = -kp e5 - kd e6 + z̈_r`
 //! (so its surface `s = (kp/kd) e5 + e6` has `ṡ = -(kp/kd) s`), with the

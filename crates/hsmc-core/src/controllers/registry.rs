@@ -293,7 +293,7 @@ use super::{ahsmc, chsmc, ihsmc, pid, se3, sosmc};
 #[cfg(not(feature = "example-controller"))]
 paper_controllers! {}
 
-// With the `example-controller` feature: a sixth controller, to show that
+// With the `example-controller` feature: one more controller, to show that
 // one file and one entry make a controller of every command and binding.
 #[cfg(feature = "example-controller")]
 paper_controllers! {
