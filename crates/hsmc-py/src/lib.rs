@@ -276,6 +276,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<rigid::RigidBody>()?;
     m.add_class::<plant::Plant>()?;
     m.add("CONTROLLERS", ControllerKind::NAMES.to_vec())?;
+    m.add(
+        "AIRFRAMES",
+        hsmc_core::rigid_body::airframes::NAMES.to_vec(),
+    )?;
     m.add("MAX_RUNS", hsmc_sim::montecarlo::MAX_RUNS)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -50,6 +50,29 @@ fn diagonal(i: [f64; 3]) -> (Matrix3<f64>, Matrix3<f64>) {
 const CRAZYFLIE_ARM: f64 = 0.043;
 const HUMMINGBIRD_ARM: f64 = 0.17;
 
+/// A real airframe: its RotorPy parameters and its arm length d (m), which
+/// the X layout's rotor positions are built from.
+struct RealAirframe {
+    build: fn() -> Airframe,
+    arm: f64,
+}
+
+/// The real airframe `name`, None for the paper's vehicle: the one place
+/// that lists them (exhaustive, so a new airframe must say its own).
+fn real(name: AirframeName) -> Option<RealAirframe> {
+    match name {
+        AirframeName::Paper => None,
+        AirframeName::Crazyflie => Some(RealAirframe {
+            build: crazyflie,
+            arm: CRAZYFLIE_ARM,
+        }),
+        AirframeName::Hummingbird => Some(RealAirframe {
+            build: hummingbird,
+            arm: HUMMINGBIRD_ARM,
+        }),
+    }
+}
+
 /// Bitcraze Crazyflie 2.x as RotorPy gives it (`crazyflie_params.py`).
 /// RotorPy's own notes: k_η is "inferred from 14.5 g thrust at 2500 rad/s"
 /// and the rotor drag is "mostly made up"; the rotor coefficients cite
@@ -153,18 +176,17 @@ pub fn with_params(base: Airframe, vehicle: &VehicleParams, rotors: &RotorParams
 
 /// The airframe `name` flies with its own parameters.
 pub fn of(name: AirframeName) -> Airframe {
-    match name {
-        AirframeName::Paper => paper_plus(&VehicleParams::default(), &RotorParams::default()),
-        AirframeName::Crazyflie => crazyflie(),
-        AirframeName::Hummingbird => hummingbird(),
+    match real(name) {
+        None => paper_plus(&VehicleParams::default(), &RotorParams::default()),
+        Some(r) => (r.build)(),
     }
 }
 
 /// The airframe `name` with the configured parameters ([`with_params`]).
 pub fn configured(name: AirframeName, vehicle: &VehicleParams, rotors: &RotorParams) -> Airframe {
-    match name {
-        AirframeName::Paper => paper_plus(vehicle, rotors),
-        _ => with_params(of(name), vehicle, rotors),
+    match real(name) {
+        None => paper_plus(vehicle, rotors),
+        Some(r) => with_params((r.build)(), vehicle, rotors),
     }
 }
 
@@ -174,14 +196,11 @@ pub fn configured(name: AirframeName, vehicle: &VehicleParams, rotors: &RotorPar
 /// (its drag is the aerodynamics'), its rotor limits on with the yaw given
 /// up first.
 pub fn nominal(name: AirframeName) -> (VehicleParams, RotorParams) {
-    if name == AirframeName::Paper {
+    let Some(entry) = real(name) else {
         return (VehicleParams::default(), RotorParams::default());
-    }
-    let a = of(name);
-    let d = match name {
-        AirframeName::Crazyflie => CRAZYFLIE_ARM,
-        _ => HUMMINGBIRD_ARM,
     };
+    let a = (entry.build)();
+    let d = entry.arm;
     let vehicle = VehicleParams {
         mass: a.mass,
         gravity: a.gravity,
@@ -204,8 +223,16 @@ pub fn nominal(name: AirframeName) -> (VehicleParams, RotorParams) {
     (vehicle, rotors)
 }
 
-/// The airframe names [`by_name`] knows.
-pub const NAMES: [&str; 3] = ["paper", "crazyflie", "hummingbird"];
+/// The airframe names [`by_name`] knows, in [`AirframeName::ALL`]'s order.
+pub const NAMES: [&str; AirframeName::ALL.len()] = {
+    let mut names = [""; AirframeName::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = AirframeName::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// An airframe by name: `paper` ([`paper_plus`] of the paper's vehicle and
 /// rotors), `crazyflie`, `hummingbird`.

@@ -2,8 +2,8 @@
 
 from . import _args, _native
 
-#: The airframes ``RigidBody`` knows.
-AIRFRAMES = ["paper", "crazyflie", "hummingbird"]
+#: The airframes ``RigidBody`` knows (the core's list).
+AIRFRAMES = list(_native.AIRFRAMES)
 
 
 class RigidBody:
