@@ -200,6 +200,29 @@ impl<T: Real, const Q: usize> Estimator<T, Q> {
     }
 }
 
+/// The paper EKF's stage of a [`crate::period::period`]: `step` filters
+/// where the estimator's order puts it.
+pub struct Filtered<'a, T: Real, const Q: usize, S> {
+    pub estimator: &'a mut Estimator<T, Q>,
+    pub step: &'a mut S,
+}
+
+impl<T: Real, const Q: usize, S: FilterStep<T>> crate::period::EstimatorStage<T>
+    for Filtered<'_, T, Q, S>
+{
+    type Error = S::Error;
+
+    #[inline(always)]
+    fn estimate(&mut self) -> Result<State<T>, S::Error> {
+        self.estimator.before_control(self.step)
+    }
+
+    #[inline(always)]
+    fn applied(&mut self, u: &Input<T>) -> Result<(), S::Error> {
+        self.estimator.after_control(u, self.step)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

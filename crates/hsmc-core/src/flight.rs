@@ -29,10 +29,11 @@ use crate::controllers::{
 };
 use crate::ekf::{ChannelMask, Ekf, EkfConfig, ALL_CHANNELS};
 pub use crate::estimator::UpdateStatus;
-use crate::estimator::{Estimator, FilterInput, FilterStep};
+use crate::estimator::{Estimator, FilterInput, FilterStep, Filtered};
 use crate::math::all_finite;
 use crate::mixer::{apply_actuators, ActuatorOutput};
 use crate::params::{RotorParams, VehicleParams};
+use crate::period::{period, Actuators, LastFiniteReference, ReplaceNonFinite};
 use crate::real::Real;
 use crate::reference::RefSample;
 use crate::{Input, State};
@@ -174,11 +175,11 @@ pub struct FlightController<T: Real = f64> {
     /// delay: it predicts with the last applied input.
     estimator: Estimator<T, 1>,
     controller: AnyController<T>,
-    vehicle: VehicleParams<T>,
-    rotors: RotorParams<T>,
+    limits: Actuators<T>,
     ekf_config: EkfConfig,
     gate: Option<[T; 13]>,
-    last_reference: RefSample<T>,
+    reference: LastFiniteReference<T>,
+    guard: ReplaceNonFinite<T>,
     output: ControlOutput<T>,
     actuators: ActuatorOutput<T>,
     nis: T,
@@ -203,11 +204,11 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         Ok(Self {
             estimator: initial_estimator(&vehicle, &cfg.ekf, &initial_estimate, gate),
             controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
-            vehicle,
-            rotors,
+            limits: Actuators { vehicle, rotors },
             ekf_config: cfg.ekf,
             gate,
-            last_reference: RefSample::default(),
+            reference: LastFiniteReference::default(),
+            guard: ReplaceNonFinite::new(),
             output: ControlOutput::default(),
             actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
             nis: T::zero(),
@@ -220,11 +221,13 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     /// memories, last outputs, counters.
     pub fn reset(&mut self) {
         let x0 = *self.estimator.initial();
-        self.estimator = initial_estimator(&self.vehicle, &self.ekf_config, &x0, self.gate);
+        let vehicle = self.limits.vehicle;
+        self.estimator = initial_estimator(&vehicle, &self.ekf_config, &x0, self.gate);
         self.controller.reset();
-        self.last_reference = RefSample::default();
+        self.reference = LastFiniteReference::default();
+        self.guard = ReplaceNonFinite::new();
         self.output = ControlOutput::default();
-        self.actuators = apply_actuators(&self.vehicle, &self.rotors, &Input::zeros());
+        self.actuators = self.limits.apply(&Input::zeros());
         self.nis = T::zero();
         self.status = UpdateStatus::Updated;
         self.counters = Counters::default();
@@ -235,13 +238,7 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
     /// apply the thrust and rotor limits.
     pub fn step(&mut self, y: &Measurement<T>, r: &RefSample<T>, dt: T) -> Command<T> {
         self.counters.steps += 1;
-        let r = if reference_finite(r) {
-            self.last_reference = *r;
-            *r
-        } else {
-            self.counters.invalid_reference += 1;
-            self.last_reference
-        };
+        let r = self.reference.pass(r);
         let mut step = GuardedFilter {
             dt,
             y,
@@ -250,24 +247,24 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
             status: self.status,
             rejected: false,
         };
-        let Ok(x) = self.estimator.before_control(&mut step);
-        let out = self.controller.update(&x, &r);
-        let mut act = apply_actuators(&self.vehicle, &self.rotors, &out.u);
-        // A finite but absurd estimate (e.g. an ungated measurement of
-        // 1e200 m) can overflow the command or the rotor speeds.
-        if !(all_finite(act.u.as_slice()) && all_finite(&act.w)) {
-            step.counters.invalid_commands += 1;
-            let hover = Input::new(self.vehicle.hover_thrust(), T::zero(), T::zero(), T::zero());
-            let last = self.estimator.last_input().copied();
-            act = apply_actuators(&self.vehicle, &self.rotors, &last.unwrap_or(hover));
-        }
-        // The correct order keeps the input here (no filtering).
-        let Ok(()) = self.estimator.after_control(&act.u, &mut step);
+        let mut stage = Filtered {
+            estimator: &mut self.estimator,
+            step: &mut step,
+        };
+        let Ok(p) = period(
+            &mut stage,
+            &mut self.controller,
+            &mut self.guard,
+            &self.limits,
+            &r,
+        );
         let rejected = step.rejected;
         (self.nis, self.status) = (step.nis, step.status);
-        self.output = out;
-        self.actuators = act;
-        Command::of(&act, rejected)
+        self.counters.invalid_reference = self.reference.replaced;
+        self.counters.invalid_commands = self.guard.replaced;
+        self.output = p.control;
+        self.actuators = p.actuators;
+        Command::of(&p.actuators, rejected)
     }
 
     /// The a posteriori estimate of the last step (the one the controller used).
@@ -401,10 +398,6 @@ fn initial_estimator<T: Real>(
     let mut ekf = Ekf::new(*vehicle, cfg, *x0);
     ekf.set_gate(gate);
     Estimator::new(ekf, FilterInput::Previous, 0)
-}
-
-fn reference_finite<T: Real>(r: &RefSample<T>) -> bool {
-    all_finite(&r.pos) && all_finite(&r.vel) && all_finite(&r.acc) && all_finite(&r.jerk)
 }
 
 fn check_parameters(cfg: &FlightConfig) -> Result<(), FlightError> {

@@ -6,7 +6,7 @@
 //! ```
 //! use hsmc_core::flight::FlightConfig;
 //! use hsmc_core::flight_imu::ImuFlightController;
-//! use hsmc_core::ins::{filter::ProcessNoise, Aid, Aiding, ImuLimits, ImuSample, InsConfig, Nav};
+//! use hsmc_core::ins::{filter::ProcessNoise, Aid, Aiding, Gates, ImuLimits, ImuSample, InsConfig, Nav};
 //! use hsmc_core::reference::RefSample;
 //!
 //! let ins = InsConfig {
@@ -15,7 +15,7 @@
 //!     gravity: 9.81,
 //!     horizon: 0.02,
 //!     predict_period: 0.01,
-//!     gates: [5.0; 6],
+//!     gates: Gates::all(5.0),
 //!     no_aid_sigma: 10.0,
 //!     no_aid_timeout: 1.0,
 //!     declination: 0.0,
@@ -38,12 +38,11 @@
 //! one and a non-finite command by the last applied one (hover before),
 //! each counted in [`Counters`].
 
-use crate::controllers::{AnyController, ControlOutput, Controller};
+use crate::controllers::{AnyController, ControlOutput};
 use crate::flight::{Command, Counters, FlightConfig, FlightError};
 use crate::ins::{Aiding, ImuSample, Ins, InsConfig, InsStats, Nav, Refusal};
-use crate::math::all_finite;
-use crate::mixer::{apply_actuators, ActuatorOutput};
-use crate::params::{RotorParams, VehicleParams};
+use crate::mixer::ActuatorOutput;
+use crate::period::{period, Actuators, LastFiniteReference, ReplaceNonFinite};
 use crate::reference::RefSample;
 use crate::{Input, State};
 
@@ -52,10 +51,9 @@ use crate::{Input, State};
 pub struct ImuFlightController {
     ins: Ins,
     controller: AnyController<f64>,
-    vehicle: VehicleParams,
-    rotors: RotorParams,
-    last_reference: RefSample,
-    last_input: Option<Input>,
+    limits: Actuators,
+    reference: LastFiniteReference,
+    guard: ReplaceNonFinite,
     output: ControlOutput<f64>,
     actuators: ActuatorOutput<f64>,
     counters: Counters,
@@ -80,24 +78,25 @@ impl ImuFlightController {
                 "ins.initial_sigma",
                 ins.initial_sigma.iter().all(|s| s.is_finite() && *s > 0.0),
             ),
-            ("ins.gates", ins.gates.iter().all(|g| *g > 0.0)),
+            ("ins.gates", ins.gates.values().iter().all(|g| *g > 0.0)),
             ("t0", t0.is_finite()),
             ("nav", nav.is_finite()),
         ];
         if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
             return Err(FlightError::Parameter(name));
         }
-        let vehicle = cfg.vehicle;
-        let rotors = cfg.rotors;
+        let limits = Actuators {
+            vehicle: cfg.vehicle,
+            rotors: cfg.rotors,
+        };
         Ok(Self {
             ins: Ins::new(ins, nav, t0),
-            controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, cfg.ts),
-            vehicle,
-            rotors,
-            last_reference: RefSample::default(),
-            last_input: None,
+            controller: AnyController::new(cfg.controller, &cfg.gains, &cfg.vehicle, cfg.ts),
+            limits,
+            reference: LastFiniteReference::default(),
+            guard: ReplaceNonFinite::new(),
             output: ControlOutput::default(),
-            actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
+            actuators: limits.apply(&Input::zeros()),
             counters: Counters::default(),
         })
     }
@@ -122,33 +121,19 @@ impl ImuFlightController {
     /// One control period on the current estimate: the command to apply.
     pub fn control(&mut self, r: &RefSample) -> Command<f64> {
         self.counters.steps += 1;
-        let r = if all_finite(&r.pos)
-            && all_finite(&r.vel)
-            && all_finite(&r.acc)
-            && all_finite(&r.jerk)
-        {
-            self.last_reference = *r;
-            *r
-        } else {
-            self.counters.invalid_reference += 1;
-            self.last_reference
-        };
-        let x = self.ins.estimate();
-        let out = self.controller.update(&x, &r);
-        let mut act = apply_actuators(&self.vehicle, &self.rotors, &out.u);
-        if !(all_finite(act.u.as_slice()) && all_finite(&act.w)) {
-            self.counters.invalid_commands += 1;
-            let hover = Input::new(self.vehicle.hover_thrust(), 0.0, 0.0, 0.0);
-            act = apply_actuators(
-                &self.vehicle,
-                &self.rotors,
-                &self.last_input.unwrap_or(hover),
-            );
-        }
-        self.last_input = Some(act.u);
-        self.output = out;
-        self.actuators = act;
-        Command::of(&act, false)
+        let r = self.reference.pass(r);
+        let Ok(p) = period(
+            &mut self.ins,
+            &mut self.controller,
+            &mut self.guard,
+            &self.limits,
+            &r,
+        );
+        self.counters.invalid_reference = self.reference.replaced;
+        self.counters.invalid_commands = self.guard.replaced;
+        self.output = p.control;
+        self.actuators = p.actuators;
+        Command::of(&p.actuators, false)
     }
 
     /// The 12 Euler quantities the controller takes, at the newest sample.

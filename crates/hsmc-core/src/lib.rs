@@ -54,6 +54,7 @@ pub mod math;
 pub mod mixer;
 pub mod model;
 pub mod params;
+pub mod period;
 pub mod real;
 pub mod reference;
 pub mod rigid_body;

@@ -6,7 +6,7 @@
 use hsmc_core::flight::{Counters, FlightConfig, FlightError};
 use hsmc_core::flight_imu::ImuFlightController;
 use hsmc_core::ins::filter::ProcessNoise;
-use hsmc_core::ins::{Aid, Aiding, ImuLimits, ImuSample, InsConfig, Nav, Refusal};
+use hsmc_core::ins::{Aid, Aiding, Gates, ImuLimits, ImuSample, InsConfig, Nav, Refusal};
 use hsmc_core::reference::RefSample;
 use nalgebra::Vector3;
 
@@ -22,7 +22,7 @@ fn ins() -> InsConfig {
         gravity: 9.81,
         horizon: 0.02,
         predict_period: 0.01,
-        gates: [5.0; 6],
+        gates: Gates::all(5.0),
         no_aid_sigma: 10.0,
         no_aid_timeout: 1.0,
         declination: 0.0,
@@ -72,8 +72,8 @@ fn each_bad_estimator_setting_is_refused_by_name() {
         ("ins.initial_sigma", |c, _, _| {
             c.initial_sigma[2] = f64::INFINITY
         }),
-        ("ins.gates", |c, _, _| c.gates[5] = 0.0),
-        ("ins.gates", |c, _, _| c.gates[0] = f64::NAN),
+        ("ins.gates", |c, _, _| c.gates.fake_position = 0.0),
+        ("ins.gates", |c, _, _| c.gates.position = f64::NAN),
         ("t0", |_, _, t| *t = f64::NAN),
         ("nav", |_, n, _| n.v.y = f64::INFINITY),
     ];
@@ -88,7 +88,7 @@ fn each_bad_estimator_setting_is_refused_by_name() {
     let mut c = ins();
     c.horizon = 0.0;
     c.predict_period = 0.0;
-    c.gates = [f64::MIN_POSITIVE; 6];
+    c.gates = Gates::all(f64::MIN_POSITIVE);
     assert!(ImuFlightController::new(&FlightConfig::default(), c, nav(), -5.0).is_ok());
     // The controller's own checks come first (the paper loop's).
     let cfg = FlightConfig {

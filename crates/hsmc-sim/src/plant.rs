@@ -3,10 +3,9 @@
 //! `hsmc_plant_*` and Python's `hsmc.Plant` hold. `[plant] model` picks
 //! the paper's 12-state plant or the rigid body, as in `hsmc run`.
 
-use crate::config::{Config, PlantModel};
+use crate::config::Config;
 use crate::noise::NoiseSources;
-use crate::sim::rigid::RigidPlant;
-use hsmc_core::nalgebra::Vector3;
+use crate::sim::plant::{PlantInput, SimPlant};
 use hsmc_core::params::VehicleParams;
 use hsmc_core::{Input, State};
 
@@ -29,8 +28,7 @@ pub struct SilPlant {
     vehicle: VehicleParams,
     /// The 12 Euler quantities (of the rigid body, if it is one).
     x: State,
-    /// `[plant] model = "rigid-body"`: the quaternion body with its rotors.
-    rigid: Option<RigidPlant<f64>>,
+    plant: SimPlant<f64>,
     noise: NoiseSources<'static>,
 }
 
@@ -39,13 +37,12 @@ impl SilPlant {
         let noise = NoiseSources::new(&cfg.noise, seed);
         let x = State::from(cfg.initial.state);
         let vehicle = cfg.plant_vehicle();
-        let rigid = (cfg.plant.model == PlantModel::RigidBody)
-            .then(|| RigidPlant::new(&cfg, |_| cfg.airframe_for(&vehicle), &x));
+        let plant = SimPlant::new(&cfg, |_| cfg.airframe_for(&vehicle), &x);
         Self {
             cfg,
             vehicle,
             x,
-            rigid,
+            plant,
             noise,
         }
     }
@@ -62,21 +59,20 @@ impl SilPlant {
             return Err(PlantError::NotFinite);
         }
         let d = self.noise.disturbance();
-        let sim = &self.cfg.simulation;
-        let next = match &mut self.rigid {
-            None => sim.plant().advance(&self.x, u, &self.vehicle, &d),
-            Some(body) => {
-                let before = body.snapshot();
-                let next = body.advance(u, &Vector3::zeros(), &d, sim.ts);
-                if !next.iter().all(|v| v.is_finite()) {
-                    body.restore(before);
-                }
-                next
-            }
+        let before = self.plant.snapshot();
+        let input = PlantInput {
+            x: &self.x,
+            u,
+            params: &self.vehicle,
+            dist: &d,
+            wind: &[[0.0; 3]],
+            ts: self.cfg.simulation.ts,
         };
+        let next = self.plant.advance(&input);
         // A finite but huge command (1e308) overflows the state: the
         // simulator calls this a divergence; the plant keeps its last state.
         if !next.iter().all(|v| v.is_finite()) {
+            self.plant.restore(before);
             return Err(PlantError::Diverged);
         }
         self.x = next;

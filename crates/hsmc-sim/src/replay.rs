@@ -4,7 +4,7 @@
 //! frames first: world x, y, z up; body x forward, y left, z up.
 
 use hsmc_core::ins::filter::ProcessNoise;
-use hsmc_core::ins::{Aid, Aiding, ImuSample, Ins, InsConfig, InsStats, Nav, AID_KINDS};
+use hsmc_core::ins::{Aid, Aiding, Gates, ImuSample, Ins, InsConfig, InsStats, Nav};
 
 /// The settings of a replay without position aiding. Sources: the IMU
 /// noise is PX4 EKF2's (`EKF2_GYR_NOISE` 0.015 rad/s, `EKF2_ACC_NOISE`
@@ -14,8 +14,10 @@ use hsmc_core::ins::{Aid, Aiding, ImuSample, Ins, InsConfig, InsStats, Nav, AID_
 /// `EKF2_ABIAS_INIT` 0.2 m/s², the magnetometer gate `EKF2_MAG_GATE` 3σ;
 /// the constant-position σ is ours (docs/sensors.md).
 pub fn replay_config(declination: f64, heading_only: bool) -> InsConfig {
-    let mut gates = [5.0; AID_KINDS];
-    gates[hsmc_core::ins::AidKind::Heading as usize] = 3.0;
+    let gates = Gates {
+        heading: 3.0,
+        ..Gates::all(5.0)
+    };
     InsConfig {
         noise: ProcessNoise {
             gyro: 1.5e-3,

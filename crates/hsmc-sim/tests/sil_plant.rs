@@ -22,7 +22,11 @@ fn sil_loop(cfg: &Config, kind: ControllerKind, seed: u64, steps: usize) -> Vec<
     let mut plant = SilPlant::new(resolved, seed);
     let mut x = vec![(*plant.state()).into()];
     for row in &rows[..steps] {
-        let cmd = fc.step(&Measurement::full(plant.measure()), &row.reference, plant.ts());
+        let cmd = fc.step(
+            &Measurement::full(plant.measure()),
+            &row.reference,
+            plant.ts(),
+        );
         let u = hsmc_core::Input::new(cmd.fz, cmd.torque[0], cmd.torque[1], cmd.torque[2]);
         plant.step(&u).unwrap();
         x.push((*plant.state()).into());
@@ -52,7 +56,10 @@ fn the_rigid_body_model_is_flown_as_hsmc_run_flies_it() {
         let apart = (0..3)
             .map(|i| (sil[steps][i] - other[steps][i]).abs())
             .fold(0.0, f64::max);
-        assert!(apart > 1e-4, "{kind:?}: the rigid body flew the paper plant ({apart} m)");
+        assert!(
+            apart > 1e-4,
+            "{kind:?}: the rigid body flew the paper plant ({apart} m)"
+        );
     }
 }
 
@@ -62,7 +69,10 @@ fn the_paper_model_is_flown_as_hsmc_run_flies_it() {
     cfg.plant.drag = Some([0.3; 3]);
     let steps = 400;
     let kind = ControllerKind::Chsmc;
-    assert_eq!(sil_loop(&cfg, kind, 2, steps), run_states(&cfg, kind, 2, steps));
+    assert_eq!(
+        sil_loop(&cfg, kind, 2, steps),
+        run_states(&cfg, kind, 2, steps)
+    );
 }
 
 /// The paper plant integrates any thrust (1e308 overflows it: refused,
@@ -73,7 +83,10 @@ fn a_huge_command_saturates_the_rigid_body_and_overflows_the_paper_plant() {
     let huge = hsmc_core::Input::new(1e308, 1e308, 1e308, 1e308);
     let mut paper = SilPlant::new(Config::default(), 1);
     let before = *paper.state();
-    assert_eq!(paper.step(&huge), Err(hsmc_sim::plant::PlantError::Diverged));
+    assert_eq!(
+        paper.step(&huge),
+        Err(hsmc_sim::plant::PlantError::Diverged)
+    );
     assert_eq!(*paper.state(), before);
     let mut cfg = Config::default();
     cfg.plant.model = PlantModel::RigidBody;
@@ -86,6 +99,12 @@ fn a_huge_command_saturates_the_rigid_body_and_overflows_the_paper_plant() {
     assert!(body.state().iter().all(|v| v.is_finite()));
     // Climbing at full thrust: above the hover thrust's climb rate.
     let mut hover = SilPlant::new(cfg, 1);
-    hover.step(&hsmc_core::Input::new(19.2276, 0.0, 0.0, 0.0)).unwrap();
-    assert!(body.state()[8] > hover.state()[8] + 0.01, "{:?}", body.state());
+    hover
+        .step(&hsmc_core::Input::new(19.2276, 0.0, 0.0, 0.0))
+        .unwrap();
+    assert!(
+        body.state()[8] > hover.state()[8] + 0.01,
+        "{:?}",
+        body.state()
+    );
 }

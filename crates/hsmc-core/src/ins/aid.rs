@@ -16,6 +16,57 @@ pub enum AidKind {
 /// How many [`AidKind`]s there are.
 pub const AID_KINDS: usize = 6;
 
+/// The innovation gate of each [`AidKind`] (σ): a component is fused when
+/// ν²/(gate² S) ≤ 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gates {
+    pub position: f64,
+    pub velocity: f64,
+    pub attitude: f64,
+    pub height: f64,
+    pub heading: f64,
+    /// The constant-position pseudo-measurement's.
+    pub fake_position: f64,
+}
+
+impl Gates {
+    /// Every kind's gate `g`.
+    pub const fn all(g: f64) -> Self {
+        Self {
+            position: g,
+            velocity: g,
+            attitude: g,
+            height: g,
+            heading: g,
+            fake_position: g,
+        }
+    }
+
+    /// The gate of `kind`.
+    pub fn of(&self, kind: AidKind) -> f64 {
+        match kind {
+            AidKind::Position => self.position,
+            AidKind::Velocity => self.velocity,
+            AidKind::Attitude => self.attitude,
+            AidKind::Height => self.height,
+            AidKind::Heading => self.heading,
+            AidKind::FakePosition => self.fake_position,
+        }
+    }
+
+    /// Every gate, in [`AidKind`] order.
+    pub fn values(&self) -> [f64; AID_KINDS] {
+        [
+            self.position,
+            self.velocity,
+            self.attitude,
+            self.height,
+            self.heading,
+            self.fake_position,
+        ]
+    }
+}
+
 /// One aiding measurement, at the time it was taken.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Aid {

@@ -25,7 +25,7 @@ pub mod imu;
 mod limits;
 pub mod nav;
 
-pub use aid::{Aid, AidKind, Aiding, AID_KINDS};
+pub use aid::{Aid, AidKind, Aiding, Gates, AID_KINDS};
 use filter::{block, scalar_update, unit, Cov, Err15, ProcessNoise};
 pub use limits::{
     ImuLimits, MAX_GAP_PERIODS, MIN_FIELD, MIN_HORIZONTAL, QUATERNION_NORM_TOLERANCE,
@@ -50,9 +50,8 @@ pub struct InsConfig {
     /// The filter's prediction period (s): IMU samples are combined over it
     /// ([`downsample`]); 0 predicts with every sample.
     pub predict_period: f64,
-    /// Innovation gate per [`AidKind`] (σ): a component is fused when
-    /// ν²/(gate² S) ≤ 1.
-    pub gates: [f64; AID_KINDS],
+    /// Innovation gate per [`AidKind`] (σ).
+    pub gates: Gates,
     /// σ of the constant-position pseudo-measurement (m), fused at each
     /// delayed step while no position has been fused for `no_aid_timeout`
     /// seconds; 0 turns it off.
@@ -453,7 +452,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// one measurement one after another, each through its gate, then
     /// injects the error estimate into the nominal state.
     fn fuse_rows(&mut self, rows: &[(Err15, f64, f64)], kind: AidKind) {
-        let gate = self.cfg.gates[kind as usize];
+        let gate = self.cfg.gates.of(kind);
         let mut dx = Err15::zeros();
         for (h, nu, sigma) in rows {
             let s = scalar_update(&mut self.p, &mut dx, h, *nu, sigma * sigma, gate);
@@ -479,6 +478,23 @@ impl<const B: usize, const M: usize> Ins<B, M> {
 /// How far before the horizon a measurement may have been taken and still
 /// be fused (s): rounding in the callers' clocks, not real lateness.
 pub const LATE_TOLERANCE: f64 = 1e-9;
+
+/// The IMU EKF's stage of a [`crate::period::period`]: the samples and
+/// measurements were fused as they arrived, the estimate is the newest
+/// sample's; the applied input is not an input of a strapdown filter.
+impl<const B: usize, const M: usize> crate::period::EstimatorStage<f64> for Ins<B, M> {
+    type Error = core::convert::Infallible;
+
+    #[inline(always)]
+    fn estimate(&mut self) -> Result<crate::State, Self::Error> {
+        Ok(Ins::estimate(self))
+    }
+
+    #[inline(always)]
+    fn applied(&mut self, _u: &crate::Input) -> Result<(), Self::Error> {
+        Ok(())
+    }
+}
 
 #[cfg(test)]
 mod nav_tests;

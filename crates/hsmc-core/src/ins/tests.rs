@@ -19,7 +19,7 @@ pub(super) fn config(horizon: f64) -> InsConfig {
         gravity: G,
         horizon,
         predict_period: 0.0,
-        gates: [1e3; AID_KINDS],
+        gates: Gates::all(1e3),
         no_aid_sigma: 0.0,
         no_aid_timeout: 1.0,
         declination: 0.0,
@@ -349,7 +349,7 @@ fn refuses_what_no_sensor_produces() {
 #[test]
 fn gate_rejects_the_component_beyond_it() {
     let mut cfg = config(0.0);
-    cfg.gates[AidKind::Position as usize] = 3.0;
+    cfg.gates.position = 3.0;
     // S = 0.1² + 0.05² per axis: 3σ = 0.335 m.
     let mut ins: Ins = Ins::new(cfg, Nav::default(), 0.0);
     ins.push_aiding(&Aiding {

@@ -13,12 +13,14 @@
 //! [`hsmc_core::estimator::Estimator`] only.
 
 mod divergence;
+mod estimation;
 pub mod lanes;
 pub mod onboard;
 #[cfg(test)]
 mod onboard_period_tests;
 #[cfg(test)]
 mod onboard_tests;
+pub(crate) mod plant;
 pub(crate) mod rigid;
 mod run;
 mod stages;

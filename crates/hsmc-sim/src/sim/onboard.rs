@@ -9,7 +9,7 @@ use crate::faults::FaultConfig;
 use crate::sensors::{AidingSensors, Imu, ImuFaultState, Truth};
 use hsmc_core::estimator::UpdateStatus;
 use hsmc_core::ins::filter::ProcessNoise;
-use hsmc_core::ins::{AidKind, Ins, InsConfig, Nav, NisSum, AID_KINDS};
+use hsmc_core::ins::{Gates, Ins, InsConfig, Nav, NisSum};
 use hsmc_core::State;
 
 /// The estimator settings `cfg` gives: the IMU noise it flies with, the
@@ -19,13 +19,15 @@ pub fn ins_config(cfg: &Config) -> InsConfig {
     let s = &cfg.sensors;
     let e = &cfg.estimator;
     let g = &e.gates;
-    let mut gates = [0.0; AID_KINDS];
-    gates[AidKind::Position as usize] = g.position;
-    gates[AidKind::Velocity as usize] = g.velocity;
-    gates[AidKind::Attitude as usize] = g.attitude;
-    gates[AidKind::Height as usize] = g.height;
-    gates[AidKind::Heading as usize] = g.heading;
-    gates[AidKind::FakePosition as usize] = g.position;
+    let gates = Gates {
+        position: g.position,
+        velocity: g.velocity,
+        attitude: g.attitude,
+        height: g.height,
+        heading: g.heading,
+        // The pseudo-measurement stands for a position.
+        fake_position: g.position,
+    };
     let has_position = s.suite != crate::sensors::SensorSuite::Paper;
     InsConfig {
         noise: {
@@ -221,13 +223,14 @@ field = [0.2, 0.1, -0.4]
         // The longest of the GPS, barometer and magnetometer delays.
         assert_eq!(c.horizon, 0.13);
         assert_eq!(c.predict_period, 0.004);
-        let mut gates = [0.0; AID_KINDS];
-        gates[AidKind::Position as usize] = 4.1;
-        gates[AidKind::Velocity as usize] = 4.2;
-        gates[AidKind::Attitude as usize] = 4.3;
-        gates[AidKind::Height as usize] = 4.4;
-        gates[AidKind::Heading as usize] = 2.9;
-        gates[AidKind::FakePosition as usize] = 4.1;
+        let gates = Gates {
+            position: 4.1,
+            velocity: 4.2,
+            attitude: 4.3,
+            height: 4.4,
+            heading: 2.9,
+            fake_position: 4.1,
+        };
         assert_eq!(c.gates, gates);
         assert_eq!((c.no_aid_sigma, c.no_aid_timeout), (7.5, 2.5));
         assert_eq!(c.declination, 0.1f64.atan2(0.2));

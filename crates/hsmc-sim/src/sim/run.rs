@@ -5,11 +5,12 @@
 //! rows stay per lane in f64.
 
 use super::divergence::{runaway, state_limits, Divergence, DivergenceKind};
-use super::onboard::{Onboard, OnboardReport};
-use super::rigid::RigidPlant;
+use super::estimation::{Estimation, EstimationPeriod};
+use super::onboard::Onboard;
+use super::plant::{PlantInput, SimPlant};
 use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
-use crate::config::{DivergenceConfig, EstimatorKind, PlantModel};
+use crate::config::{DivergenceConfig, EstimatorKind};
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::fleet::FleetDraw;
 use crate::noise::NoiseSources;
@@ -17,13 +18,14 @@ use hsmc_core::controllers::{AnyController, ControlOutput, Controller};
 use hsmc_core::ekf::{ChannelMask, Ekf, EkfError};
 use hsmc_core::estimator::{Estimator, FilterStep, UpdateStatus, MAX_ESTIMATE_DELAY};
 use hsmc_core::math::all_finite;
-use hsmc_core::mixer::apply_actuators;
-use hsmc_core::model::{Disturbance, PlantStep};
-use hsmc_core::nalgebra::Vector3;
+use hsmc_core::mixer::ActuatorOutput;
+use hsmc_core::model::Disturbance;
 use hsmc_core::params::VehicleParams;
+use hsmc_core::period::{period, Actuators, CommandGuard, ControlLaw};
 use hsmc_core::real::{lane_of, pack, Lanes};
 use hsmc_core::reference::{RefSample, Reference};
 use hsmc_core::{Input, State};
+use std::marker::PhantomData;
 
 /// The widest lane type the loop runs in.
 pub(super) const MAX_LANES: usize = 8;
@@ -47,20 +49,7 @@ pub(super) trait Stages<L: Lanes> {
         step: &mut F,
     ) -> Result<(), F::Error>;
     fn control(c: &mut AnyController<L>, x: &State<L>, r: &RefSample<L>) -> ControlOutput<L>;
-    fn advance(
-        plant: &PlantStep,
-        x: &State<L>,
-        u: &Input<L>,
-        params: &VehicleParams<L>,
-        dist: &Disturbance<L>,
-    ) -> State<L>;
-    fn advance_rigid(
-        plant: &mut RigidPlant<L>,
-        u: &Input<L>,
-        wind: &Vector3<L>,
-        dist: &Disturbance<L>,
-        ts: L,
-    ) -> State<L>;
+    fn advance(plant: &mut SimPlant<L>, a: &PlantInput<'_, L>) -> State<L>;
 }
 
 /// The stages inlined into the loop.
@@ -87,26 +76,52 @@ impl<L: Lanes> Stages<L> for Inlined {
         c.update(x, r)
     }
     #[inline(always)]
-    fn advance(
-        plant: &PlantStep,
-        x: &State<L>,
-        u: &Input<L>,
-        params: &VehicleParams<L>,
-        dist: &Disturbance<L>,
-    ) -> State<L> {
-        plant.advance(x, u, params, dist)
+    fn advance(plant: &mut SimPlant<L>, a: &PlantInput<'_, L>) -> State<L> {
+        plant.advance_rigid_out_of_line(a)
     }
-    // Out of line: inlined, the rigid body's RK4 made the scalar loop of
-    // the paper plant 4.6 % slower (callgrind), though it never runs there.
-    #[inline(never)]
-    fn advance_rigid(
-        plant: &mut RigidPlant<L>,
-        u: &Input<L>,
-        wind: &Vector3<L>,
-        dist: &Disturbance<L>,
-        ts: L,
-    ) -> State<L> {
-        plant.advance(u, wind, dist, ts)
+}
+
+/// The controller of a lanes loop through its out-of-line stage.
+struct LawOf<'a, L: Lanes, S>(&'a mut AnyController<L>, PhantomData<S>);
+
+impl<L: Lanes, S: Stages<L>> ControlLaw<L> for LawOf<'_, L, S> {
+    #[inline(always)]
+    fn control(&mut self, x: &State<L>, r: &RefSample<L>) -> ControlOutput<L> {
+        S::control(self.0, x, r)
+    }
+}
+
+/// The simulator's guard: a command that is not finite stops the run,
+/// naming the controller and the lanes it came out of.
+struct StopOnNonFinite {
+    controller: &'static str,
+    t: f64,
+}
+
+impl<L: Lanes> CommandGuard<L> for StopOnNonFinite {
+    type Error = Stop;
+
+    #[inline(always)]
+    fn check(
+        &mut self,
+        out: &ControlOutput<L>,
+        act: ActuatorOutput<L>,
+        _limits: &Actuators<L>,
+    ) -> Result<ActuatorOutput<L>, Stop> {
+        if !all_finite(out.u.as_slice()) {
+            check(L::WIDTH, |l| {
+                let u = lane_of(&out.u, l);
+                if all_finite(u.as_slice()) {
+                    return Ok(());
+                }
+                let kind = DivergenceKind::NonFiniteCommand {
+                    controller: self.controller,
+                    command: [u[0], u[1], u[2], u[3]],
+                };
+                Err(Divergence::at(self.t, kind))
+            })?;
+        }
+        Ok(act)
     }
 }
 
@@ -264,7 +279,6 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     let first = specs[0];
     let cfg = first.config;
     let sim = &cfg.simulation;
-    let plant = sim.plant();
     let ts = sim.ts;
     let lanes = L::WIDTH;
     // Capped for safety; the configuration's validation rejects longer runs.
@@ -300,7 +314,21 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     }
     let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, pack(|l| x0_hat[l]));
     ekf.set_gate(gate_thresholds(cfg.ekf.gate_probability).map(|th| th.map(L::lit)));
-    let mut est = LoopEstimator::<L>::new(ekf, sim.filter_input, sim.estimate_delay as usize);
+    // The IMU EKF per lane instead of the paper's EKF (validation asks for
+    // the rigid body).
+    let mut estimation = match cfg.estimator.kind {
+        EstimatorKind::Paper => Estimation::Paper(LoopEstimator::<L>::new(
+            ekf,
+            sim.filter_input,
+            sim.estimate_delay as usize,
+        )),
+        EstimatorKind::Imu => Estimation::Imu {
+            lanes: (0..lanes)
+                .map(|l| Onboard::new(cfg, specs[l.min(specs.len() - 1)].seed, &x0_hat[l]))
+                .collect(),
+            last: [None; MAX_LANES],
+        },
+    };
     let mut report = FilterReport {
         nis: L::zero(),
         status: [UpdateStatus::Updated; MAX_LANES],
@@ -312,29 +340,16 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
         L::lit(ts),
     );
     let plant_params = VehicleParams::<L>::from_lanes(|l| io[l].plant);
-    let rotors = cfg.rotors.cast::<L>();
+    let limits = Actuators {
+        vehicle: plant_params,
+        rotors: cfg.rotors.cast::<L>(),
+    };
     let mut x: State<L> = pack(|l| State::from(fleet[l.min(lanes - 1)].offset(&cfg.initial.state)));
-    let mut rigid = (cfg.plant.model == PlantModel::RigidBody).then(|| {
+    let mut plant = {
         let l = |l: usize| l.min(lanes - 1);
         let airframe = |i: usize| fleet[l(i)].airframe(cfg.airframe_for(&io[l(i)].plant));
-        let plant = RigidPlant::<L>::new(cfg, airframe, &x);
-        match cfg.estimator.kind {
-            EstimatorKind::Paper => plant,
-            EstimatorKind::Imu => {
-                let per_period = (cfg.sensors.imu.rate * ts).round() as usize;
-                plant.with_imu(per_period, cfg.sensors.imu.lever_arm)
-            }
-        }
-    });
-    // The IMU EKF per lane instead of the paper's EKF (validation asks for
-    // the rigid body).
-    let mut onboard: Vec<Onboard> = match cfg.estimator.kind {
-        EstimatorKind::Paper => Vec::new(),
-        EstimatorKind::Imu => (0..lanes)
-            .map(|l| Onboard::new(cfg, specs[l.min(specs.len() - 1)].seed, &x0_hat[l]))
-            .collect(),
+        SimPlant::<L>::new(cfg, airframe, &x)
     };
-    let mut onboard_out = [None::<OnboardReport>; MAX_LANES];
     let mut references = ReferenceSeen::new(first.reference, sim.reference_derivatives, ts);
     let mut y = [State::zeros(); MAX_LANES];
     let mut masks = [0 as ChannelMask; MAX_LANES];
@@ -358,54 +373,40 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
             t,
             report: &mut report,
         };
-        let x_ctrl = if onboard.is_empty() {
-            S::before_control(&mut est, &mut step)?
-        } else {
-            for (l, o) in onboard.iter_mut().enumerate() {
-                let truth = rigid.as_ref().map_or(&[][..], |p| p.imu_truth(l));
-                let rep = o.period(truth);
-                if let Err(d) = estimate_finite(&rep.estimate, "update", t) {
-                    return Err(Stop::Diverged(vec![(l, d)]));
-                }
-                onboard_out[l] = Some(rep);
-            }
-            pack(|l| onboard_out[l].map_or(x0_hat[l], |r| r.estimate))
+        let mut stage = EstimationPeriod::<L, _, S> {
+            estimation: &mut estimation,
+            step: &mut step,
+            plant: &plant,
+            x0: &x0_hat,
+            t,
+            stages: PhantomData,
         };
-        let out = S::control(&mut controller, &x_ctrl, &r.cast::<L>());
-        if !all_finite(out.u.as_slice()) {
-            check(lanes, |l| {
-                let u = lane_of(&out.u, l);
-                if all_finite(u.as_slice()) {
-                    return Ok(());
-                }
-                let kind = DivergenceKind::NonFiniteCommand {
-                    controller: first.controller.name(),
-                    command: [u[0], u[1], u[2], u[3]],
-                };
-                Err(Divergence::at(t, kind))
-            })?;
-        }
-        let act = apply_actuators(&plant_params, &rotors, &out.u);
-        for (l, p) in produced[..lanes].iter_mut().enumerate() {
-            *p = if io[l].actuator_faults.is_empty() {
+        let mut guard = StopOnNonFinite {
+            controller: first.controller.name(),
+            t,
+        };
+        let law = &mut LawOf::<L, S>(&mut controller, PhantomData);
+        let p = period(&mut stage, law, &mut guard, &limits, &r.cast::<L>())?;
+        let (out, act) = (&p.control, &p.actuators);
+        for (l, produced) in produced[..lanes].iter_mut().enumerate() {
+            *produced = if io[l].actuator_faults.is_empty() {
                 lane_of(&act.u, l)
             } else {
                 let w = act.w.each_ref().map(|v| v.lane(l));
                 io[l].actuator_faults.apply(t, &w, &cfg.rotors)
             };
         }
-        if onboard.is_empty() {
-            S::after_control(&mut est, &act.u, &mut step)?;
-        }
         for l in 0..lanes {
             let lane = |v: &L| v.lane(l);
             let x_l = lane_of(&x, l);
+            let paper = (report.nis.lane(l), report.status[l]);
+            let e = estimation.log(l, paper, &x_l, first.nees, &x0_hat[l]);
             deliver(
                 l,
                 &LogRow {
                     t,
                     x: x_l,
-                    x_hat: onboard_out[l].map_or_else(|| lane_of(&est.ekf.x, l), |r| r.estimate),
+                    x_hat: e.x_hat,
                     y: y[l],
                     reference: r,
                     attitude_ref: out.attitude_ref.each_ref().map(lane),
@@ -418,14 +419,10 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                     n_surfaces: out.surfaces.len,
                     s_top: out.top.as_ref().map(lane),
                     lyapunov: out.lyapunov.as_ref().map(lane),
-                    nis: onboard_out[l].map_or_else(|| report.nis.lane(l), |r| r.nis),
-                    nees: if first.nees && onboard.is_empty() {
-                        est.ekf.lane(l).nees(&x_l)
-                    } else {
-                        None
-                    },
-                    ekf_status: onboard_out[l].map_or(report.status[l], |r| r.status),
-                    rigid: rigid.as_ref().map(|p| p.log(l)),
+                    nis: e.nis,
+                    nees: e.nees,
+                    ekf_status: e.status,
+                    rigid: plant.log(l),
                 },
             );
         }
@@ -438,20 +435,22 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
         let mut dist = [Disturbance::default(); MAX_LANES];
         let mut wind = [[0.0; 3]; MAX_LANES];
         for ((d, w), io) in dist.iter_mut().zip(wind.iter_mut()).zip(io.iter_mut()) {
-            (*d, *w) = io.disturbance(t, ts, rigid.is_some());
+            (*d, *w) = io.disturbance(t, ts, plant.takes_airspeed());
         }
         let dist_l = Disturbance {
             force: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].force[i])),
             torque: [0, 1, 2].map(|i| L::from_lanes(|l| dist[l].torque[i])),
         };
         let u_l: Input<L> = pack(|l| produced[l]);
-        x = match &mut rigid {
-            None => S::advance(&plant, &x, &u_l, &plant_params, &dist_l),
-            Some(p) => {
-                let wind_l = Vector3::from_fn(|i, _| L::from_lanes(|l| wind[l][i]));
-                S::advance_rigid(p, &u_l, &wind_l, &dist_l, L::lit(ts))
-            }
+        let input = PlantInput {
+            x: &x,
+            u: &u_l,
+            params: &plant_params,
+            dist: &dist_l,
+            wind: &wind,
+            ts: L::lit(ts),
         };
+        x = S::advance(&mut plant, &input);
         if runaway_any(&x, &cfg.divergence) {
             check(lanes, |l| match runaway(&lane_of(&x, l), &cfg.divergence) {
                 Some(kind) => Err(Divergence::at(t + ts, kind)),

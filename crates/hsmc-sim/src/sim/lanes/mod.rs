@@ -23,12 +23,9 @@ use hsmc_core::reference::Reference;
 use std::sync::atomic::{AtomicBool, Ordering};
 #[cfg(target_arch = "x86_64")]
 use {
-    super::rigid::RigidPlant,
+    super::plant::{PlantInput, SimPlant},
     hsmc_core::controllers::{AnyController, ControlOutput, Controller},
     hsmc_core::estimator::FilterStep,
-    hsmc_core::model::{Disturbance, PlantStep},
-    hsmc_core::nalgebra::Vector3,
-    hsmc_core::params::VehicleParams,
     hsmc_core::reference::RefSample,
     hsmc_core::{Input, State},
 };
@@ -237,49 +234,17 @@ macro_rules! stages_for {
             }
 
             #[inline(always)]
-            fn advance(
-                plant: &PlantStep,
-                x: &State<$lanes>,
-                u: &Input<$lanes>,
-                params: &VehicleParams<$lanes>,
-                dist: &Disturbance<$lanes>,
-            ) -> State<$lanes> {
+            fn advance(plant: &mut SimPlant<$lanes>, a: &PlantInput<'_, $lanes>) -> State<$lanes> {
                 #[inline(never)]
                 #[target_feature(enable = $features)]
                 fn stage(
-                    plant: &PlantStep,
-                    x: &State<$lanes>,
-                    u: &Input<$lanes>,
-                    params: &VehicleParams<$lanes>,
-                    dist: &Disturbance<$lanes>,
+                    plant: &mut SimPlant<$lanes>,
+                    a: &PlantInput<'_, $lanes>,
                 ) -> State<$lanes> {
-                    plant.advance(x, u, params, dist)
+                    plant.advance(a)
                 }
                 // SAFETY: as above.
-                unsafe { stage(plant, x, u, params, dist) }
-            }
-
-            #[inline(always)]
-            fn advance_rigid(
-                plant: &mut RigidPlant<$lanes>,
-                u: &Input<$lanes>,
-                wind: &Vector3<$lanes>,
-                dist: &Disturbance<$lanes>,
-                ts: $lanes,
-            ) -> State<$lanes> {
-                #[inline(never)]
-                #[target_feature(enable = $features)]
-                fn stage(
-                    plant: &mut RigidPlant<$lanes>,
-                    u: &Input<$lanes>,
-                    wind: &Vector3<$lanes>,
-                    dist: &Disturbance<$lanes>,
-                    ts: $lanes,
-                ) -> State<$lanes> {
-                    plant.advance(u, wind, dist, ts)
-                }
-                // SAFETY: as above.
-                unsafe { stage(plant, u, wind, dist, ts) }
+                unsafe { stage(plant, a) }
             }
         }
     };
