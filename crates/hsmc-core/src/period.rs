@@ -174,3 +174,127 @@ impl<T: Real> LastFiniteReference<T> {
         self.last
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::convert::Infallible;
+
+    /// Records what the sequence hands it.
+    #[derive(Default)]
+    struct Recorder {
+        estimate: State,
+        applied: Option<Input>,
+        calls: [u8; 2],
+    }
+
+    impl EstimatorStage<f64> for Recorder {
+        type Error = Infallible;
+        fn estimate(&mut self) -> Result<State, Infallible> {
+            self.calls[0] += 1;
+            Ok(self.estimate)
+        }
+        fn applied(&mut self, u: &Input) -> Result<(), Infallible> {
+            self.calls[1] += 1;
+            self.applied = Some(*u);
+            Ok(())
+        }
+    }
+
+    /// A law whose command is the estimate's first four components plus
+    /// the reference's x.
+    struct Echo(Option<State>);
+
+    impl ControlLaw<f64> for Echo {
+        fn control(&mut self, x: &State, r: &RefSample) -> ControlOutput<f64> {
+            self.0 = Some(*x);
+            ControlOutput {
+                u: Input::new(x[0] + r.pos[0], x[1], x[2], x[3]),
+                ..ControlOutput::default()
+            }
+        }
+    }
+
+    fn limits() -> Actuators {
+        Actuators {
+            vehicle: VehicleParams::default(),
+            rotors: RotorParams::default(),
+        }
+    }
+
+    #[test]
+    fn the_law_flies_the_estimate_and_the_estimator_gets_the_limited_command() {
+        let mut x = State::zeros();
+        x[0] = 50.0; // above fz_max: the limits clamp it
+        x[1] = 0.01;
+        let mut est = Recorder {
+            estimate: x,
+            ..Recorder::default()
+        };
+        let mut law = Echo(None);
+        let mut guard = ReplaceNonFinite::new();
+        let r = RefSample::hold([3.0, 0.0, 1.0, 0.0]);
+        let p = period(&mut est, &mut law, &mut guard, &limits(), &r).unwrap();
+        assert_eq!(law.0, Some(x));
+        assert_eq!(p.estimate, x);
+        assert_eq!(p.control.u[0], 53.0);
+        let fz_max = VehicleParams::default().fz_max;
+        assert_eq!(p.actuators.u[0], fz_max);
+        assert!(p.actuators.thrust_clamped);
+        assert_eq!(est.applied, Some(p.actuators.u));
+        assert_eq!(est.calls, [1, 1]);
+        assert_eq!(guard.replaced, 0);
+    }
+
+    #[test]
+    fn a_non_finite_command_is_replaced_by_hover_then_by_the_last_applied() {
+        let lim = limits();
+        let mut guard = ReplaceNonFinite::new();
+        let r = RefSample::default();
+        let fly = |x0: f64, guard: &mut ReplaceNonFinite| {
+            let mut est = Recorder {
+                estimate: State::from_element(x0),
+                ..Recorder::default()
+            };
+            let p = period(&mut est, &mut Echo(None), guard, &lim, &r).unwrap();
+            assert_eq!(est.applied, Some(p.actuators.u));
+            p.actuators.u
+        };
+        let hover = VehicleParams::default().hover_thrust();
+        assert_eq!(fly(f64::NAN, &mut guard), Input::new(hover, 0.0, 0.0, 0.0));
+        assert_eq!(guard.replaced, 1);
+        let good = fly(0.001, &mut guard);
+        assert_eq!(good, Input::new(0.001, 0.001, 0.001, 0.001));
+        // An infinite torque: the rotor speeds are not finite either.
+        assert_eq!(fly(f64::INFINITY, &mut guard), good);
+        assert_eq!(guard.replaced, 2);
+    }
+
+    #[test]
+    fn a_non_finite_reference_is_replaced_by_the_last_finite_one() {
+        let mut refs = LastFiniteReference::default();
+        assert_eq!(
+            refs.pass(&RefSample::hold([f64::NAN, 0.0, 0.0, 0.0])),
+            RefSample::default()
+        );
+        let good = RefSample::hold([1.0, 2.0, 3.0, 0.5]);
+        assert_eq!(refs.pass(&good), good);
+        for bad in [
+            RefSample {
+                vel: [f64::INFINITY; 4],
+                ..good
+            },
+            RefSample {
+                acc: [0.0, f64::NAN, 0.0, 0.0],
+                ..good
+            },
+            RefSample {
+                jerk: [0.0, 0.0, 0.0, f64::NAN],
+                ..good
+            },
+        ] {
+            assert_eq!(refs.pass(&bad), good);
+        }
+        assert_eq!(refs.replaced, 4);
+    }
+}
