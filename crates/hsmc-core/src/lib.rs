@@ -55,6 +55,7 @@ pub mod mixer;
 pub mod model;
 pub mod params;
 pub mod period;
+pub mod quat;
 pub mod real;
 pub mod reference;
 pub mod rigid_body;

@@ -5,8 +5,8 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::idx;
 use hsmc_core::params::AirframeName;
+use hsmc_core::quat::rotation;
 use hsmc_core::reference::Scenario;
-use hsmc_core::rigid_body::rotation;
 use hsmc_sim::arguments::{setup, PlantChoice};
 use hsmc_sim::config::PlantModel;
 use hsmc_sim::runner::{run, RunResult};

@@ -6,7 +6,7 @@ use crate::args::EstimateArgs;
 use crate::exit::usage;
 use crate::ulog;
 use anyhow::Result;
-use hsmc_core::ins::nav::wrap_pi;
+use hsmc_core::quat::wrap_pi;
 use hsmc_core::rigid_body::{euler_state, RigidState};
 use hsmc_sim::output::OutputSet;
 use hsmc_sim::replay::{replay, replay_config};

@@ -12,7 +12,8 @@ use super::gains::{check, check_each, GainError, Rule, Validate};
 use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Tunable, TunableGain};
 use crate::math::sin_cos;
 use crate::params::VehicleParams;
-use crate::real::{clamp, select, Real};
+use crate::quat::{body_rates, euler_of, rotation_zyx};
+use crate::real::{select, Real};
 use crate::reference::RefSample;
 use crate::{idx, Input, State};
 use nalgebra::{Matrix3, Vector3};
@@ -72,38 +73,6 @@ impl Tunable for Se3Gains {
     ];
 }
 
-/// The rotation body-to-world of ZYX Euler angles, `Rz(ψ) Ry(θ) Rx(φ)`.
-pub fn rotation_zyx<T: Real>(phi: T, theta: T, psi: T) -> Matrix3<T> {
-    let (sf, cf) = sin_cos(phi);
-    let (st, ct) = sin_cos(theta);
-    let (sp, cp) = sin_cos(psi);
-    Matrix3::new(
-        cp * ct,
-        cp * st * sf - sp * cf,
-        cp * st * cf + sp * sf,
-        sp * ct,
-        sp * st * sf + cp * cf,
-        sp * st * cf - cp * sf,
-        -st,
-        ct * sf,
-        ct * cf,
-    )
-}
-
-/// Body rates Ω from ZYX Euler angles and their rates:
-/// `p = φ̇ − ψ̇ sin θ`, `q = θ̇ cos φ + ψ̇ cos θ sin φ`,
-/// `r = −θ̇ sin φ + ψ̇ cos θ cos φ`.
-pub fn body_rates<T: Real>(phi: T, theta: T, rates: [T; 3]) -> Vector3<T> {
-    let (sf, cf) = sin_cos(phi);
-    let (st, ct) = sin_cos(theta);
-    let [fd, td, pd] = rates;
-    Vector3::new(
-        fd - pd * st,
-        td * cf + pd * ct * sf,
-        -td * sf + pd * ct * cf,
-    )
-}
-
 /// The unit vector along `v`; `v` itself if its norm is below 1e-12 (a
 /// degenerate direction Lee et al. leave undefined).
 fn unit<T: Real>(v: Vector3<T>) -> Vector3<T> {
@@ -130,16 +99,6 @@ fn tilt_limited<T: Real>(f: Vector3<T>, max_tilt: f64, floor: T) -> Vector3<T> {
 /// vee of a skew-symmetric matrix: `S = [s]×` → s.
 fn vee<T: Real>(s: &Matrix3<T>) -> Vector3<T> {
     Vector3::new(-s[(1, 2)], s[(0, 2)], -s[(0, 1)])
-}
-
-/// ZYX Euler angles (φ, θ, ψ) of a rotation.
-fn euler_of<T: Real>(r: &Matrix3<T>) -> [T; 3] {
-    let one = T::one();
-    [
-        r[(2, 1)].atan2(r[(2, 2)]),
-        (-clamp(r[(2, 0)], -one, one)).asin(),
-        r[(1, 0)].atan2(r[(0, 0)]),
-    ]
 }
 
 /// One step of Lee et al.'s law (their eqs. (15), (16) with RotorPy's

@@ -5,8 +5,9 @@
 //! velocity change is each sample's specific force rotated into the frame
 //! at the period's start (the sculling of a turning body included).
 
-use super::nav::{quat_exp, quat_log, quat_mul, ImuSample};
-use crate::rigid_body::rotation;
+use super::nav::ImuSample;
+use crate::quat::rotation;
+use crate::quat::{quat_exp, quat_log, quat_mul};
 use nalgebra::Vector3;
 
 /// Most samples one prediction period combines.

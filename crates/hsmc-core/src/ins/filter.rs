@@ -9,8 +9,8 @@
 //! δṗ = δv, δv̇ = −R̂[f]× δθ − R̂ δb_a − R̂ n_a, δθ̇ = −[ω]× δθ − δb_g − n_g,
 //! δḃ_g = n_bg, δḃ_a = n_ba.
 
-use super::nav::quat_exp;
-use crate::rigid_body::rotation;
+use crate::quat::quat_exp;
+use crate::quat::rotation;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The 15 × 15 error covariance.

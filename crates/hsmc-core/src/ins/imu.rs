@@ -2,7 +2,8 @@
 //! fixed to the body at `lever` from the centre of mass read, before
 //! their noise.
 
-use crate::rigid_body::{rotation, RigidState};
+use crate::quat::rotation;
+use crate::rigid_body::RigidState;
 use nalgebra::Vector3;
 
 /// The body rate Ω and the specific force at `lever` (body frame, m) of

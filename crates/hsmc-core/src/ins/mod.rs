@@ -25,13 +25,13 @@ pub mod imu;
 mod limits;
 pub mod nav;
 
+use crate::quat::{quat_conj, quat_log, quat_mul, wrap_pi};
 pub use aid::{Aid, AidKind, Aiding, Gates, AID_KINDS};
 use filter::{block, scalar_update, unit, Cov, Err15, ProcessNoise};
 pub use limits::{
     ImuLimits, MAX_GAP_PERIODS, MIN_FIELD, MIN_HORIZONTAL, QUATERNION_NORM_TOLERANCE,
 };
 use nalgebra::Vector3;
-use nav::{quat_conj, quat_log, quat_mul, wrap_pi};
 pub use nav::{ImuSample, Nav};
 
 /// The estimator's settings.

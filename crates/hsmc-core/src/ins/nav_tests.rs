@@ -2,10 +2,10 @@
 //! helpers and the down-sampler's combined sample.
 
 use super::downsample::Downsampler;
-use super::nav::quat_exp;
 use super::value_tests::sample;
 use super::*;
-use crate::rigid_body::rotation;
+use crate::quat::quat_exp;
+use crate::quat::rotation;
 use approx::assert_relative_eq;
 
 /// Samples of a constant rate and specific force combined over 10 ms: out
@@ -54,7 +54,7 @@ fn the_down_sampler_combines_a_constant_turn_exactly() {
 /// the conjugate inverting, and angles wrapped to (−π, π].
 #[test]
 fn quaternion_helpers_match_their_closed_forms() {
-    use super::nav::{quat_conj, quat_mul, wrap_pi};
+    use crate::quat::{quat_conj, quat_mul, wrap_pi};
     for r in [
         Vector3::<f64>::new(0.004, -0.003, 0.005),
         Vector3::new(0.006, 0.007, -0.002),

@@ -1,7 +1,7 @@
 use super::filter::{propagate, skew, Cov, ProcessNoise, CLIPPED_ACCEL_SIGMA};
-use super::nav::{quat_exp, quat_log, quat_mul, wrap_pi, yaw_of};
 use super::*;
-use crate::rigid_body::rotation;
+use crate::quat::rotation;
+use crate::quat::{quat_exp, quat_log, quat_mul, wrap_pi, yaw_of};
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, SMatrix};
 

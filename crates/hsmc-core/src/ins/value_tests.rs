@@ -4,9 +4,9 @@
 //! measurement's timeout, the covariance reset and the down-sampler.
 
 use super::filter::{reset, skew, Cov};
-use super::nav::quat_log;
 use super::*;
-use crate::rigid_body::rotation;
+use crate::quat::quat_log;
+use crate::quat::rotation;
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, SMatrix};
 

@@ -11,6 +11,7 @@
 //! no allocation, `no_std`.
 
 use crate::model::Disturbance;
+use crate::quat::{euler_state_of, from_euler_angles, quaternion_rate, rotation};
 use crate::real::{clamp, Real};
 use crate::{idx, Input, State};
 use nalgebra::{Matrix3, Matrix4, Vector3};
@@ -232,39 +233,6 @@ impl<T: Real, const N: usize> RigidState<T, N> {
     }
 }
 
-/// The body-to-world rotation matrix R(q) of a unit quaternion (w, x, y, z).
-#[inline(always)]
-pub fn rotation<T: Real>(q: &[T; 4]) -> Matrix3<T> {
-    let [w, x, y, z] = *q;
-    let two = T::lit(2.0);
-    let one = T::lit(1.0);
-    Matrix3::new(
-        one - two * (y * y + z * z),
-        two * (x * y - w * z),
-        two * (x * z + w * y),
-        two * (x * y + w * z),
-        one - two * (x * x + z * z),
-        two * (y * z - w * x),
-        two * (x * z - w * y),
-        two * (y * z + w * x),
-        one - two * (x * x + y * y),
-    )
-}
-
-/// q̇ = ½ q ⊗ (0, Ω) for body rates Ω.
-#[inline(always)]
-pub fn quaternion_rate<T: Real>(q: &[T; 4], omega: &Vector3<T>) -> [T; 4] {
-    let [w, x, y, z] = *q;
-    let (p, qr, r) = (omega[0], omega[1], omega[2]);
-    let h = T::lit(0.5);
-    [
-        -h * (x * p + y * qr + z * r),
-        h * (w * p + y * r - z * qr),
-        h * (w * qr + z * p - x * r),
-        h * (w * r + x * qr - y * p),
-    ]
-}
-
 /// The force and moment on the body, in the body frame, of rotors at
 /// `rotors` (rad/s) with body rates `omega` and body airspeed `v_air`:
 /// RotorPy's `compute_body_wrench`. Thrust T_i = k_η ω_i² along body z; with
@@ -404,33 +372,10 @@ pub fn step_with<T: Real, const N: usize>(
     x
 }
 
-/// The 12 Euler quantities the controllers and the EKF see: position,
-/// ZYX roll, pitch and yaw of `q`, velocity, and the Euler angle rates of
-/// the body rates, [φ̇, θ̇, ψ̇] = W(φ, θ) Ω.
+/// The 12 Euler quantities of the body's state ([`crate::quat::euler_state_of`]).
 #[inline(always)]
 pub fn euler_state<T: Real, const N: usize>(s: &RigidState<T, N>) -> State<T> {
-    let [w, x, y, z] = s.q;
-    let one = T::lit(1.0);
-    let two = T::lit(2.0);
-    let phi = (two * (w * x + y * z)).atan2(one - two * (x * x + y * y));
-    let sin_theta = clamp(two * (w * y - z * x), -one, one);
-    let theta = sin_theta.asin();
-    let psi = (two * (w * z + x * y)).atan2(one - two * (y * y + z * z));
-    let (sf, cf) = phi.sin_cos();
-    let ct = theta.cos();
-    let (p, q, r) = (s.omega[0], s.omega[1], s.omega[2]);
-    let mut e = State::<T>::zeros();
-    for i in 0..3 {
-        e[idx::X + i] = s.pos[i];
-        e[idx::XD + i] = s.vel[i];
-    }
-    e[idx::PHI] = phi;
-    e[idx::THETA] = theta;
-    e[idx::PSI] = psi;
-    e[idx::PHID] = p + (sf * q + cf * r) * sin_theta / ct;
-    e[idx::THETAD] = cf * q - sf * r;
-    e[idx::PSID] = (sf * q + cf * r) / ct;
-    e
+    euler_state_of(&s.pos, &s.vel, &s.q, &s.omega)
 }
 
 /// The rigid-body state of the 12 Euler quantities `e` (the inverse of
@@ -438,16 +383,7 @@ pub fn euler_state<T: Real, const N: usize>(s: &RigidState<T, N>) -> State<T> {
 /// quaternion and the body rates Ω = W(φ, θ)⁻¹ [φ̇, θ̇, ψ̇].
 #[inline(always)]
 pub fn from_euler<T: Real, const N: usize>(e: &State<T>, rotor_speed: T) -> RigidState<T, N> {
-    let h = T::lit(0.5);
-    let (sf, cf) = (e[idx::PHI] * h).sin_cos();
-    let (st, ct) = (e[idx::THETA] * h).sin_cos();
-    let (ss, cs) = (e[idx::PSI] * h).sin_cos();
-    let q = [
-        cf * ct * cs + sf * st * ss,
-        sf * ct * cs - cf * st * ss,
-        cf * st * cs + sf * ct * ss,
-        cf * ct * ss - sf * st * cs,
-    ];
+    let q = from_euler_angles(e[idx::PHI], e[idx::THETA], e[idx::PSI]);
     let (sphi, cphi) = e[idx::PHI].sin_cos();
     let (sth, cth) = e[idx::THETA].sin_cos();
     let (pd, td, yd) = (e[idx::PHID], e[idx::THETAD], e[idx::PSID]);

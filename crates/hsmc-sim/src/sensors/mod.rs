@@ -7,10 +7,10 @@ mod config;
 pub use config::*;
 
 use crate::noise::stream;
-use hsmc_core::ins::nav::{quat_exp, quat_mul};
 use hsmc_core::ins::{Aid, Aiding, ImuSample};
 use hsmc_core::nalgebra::Vector3;
-use hsmc_core::rigid_body::rotation;
+use hsmc_core::quat::rotation;
+use hsmc_core::quat::{quat_exp, quat_mul};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;

@@ -106,7 +106,7 @@ fn aiding_noise_settings_set_each_readings_spread_and_reported_sigma() {
                 }
                 Aid::Attitude { q, sigma } => {
                     assert_eq!(sigma, 0.03);
-                    att.push(hsmc_core::ins::nav::quat_log(&q));
+                    att.push(hsmc_core::quat::quat_log(&q));
                 }
                 _ => panic!("motion capture gives position and attitude only"),
             }

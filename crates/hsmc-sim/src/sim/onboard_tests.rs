@@ -7,10 +7,10 @@ use super::onboard::{Onboard, OnboardReport};
 use super::rigid::RigidPlant;
 use crate::config::Config;
 use crate::sensors::Truth;
-use hsmc_core::ins::nav::{quat_conj, quat_log, quat_mul};
 use hsmc_core::ins::AidKind;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{SVector, Vector3};
+use hsmc_core::quat::{quat_conj, quat_log, quat_mul};
 use hsmc_core::{Input, State};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 

@@ -10,10 +10,10 @@ use crate::sensors::Truth;
 use hsmc_core::ins::imu::ideal_imu;
 use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::{Matrix4, Vector3};
+use hsmc_core::quat::rotation;
 use hsmc_core::real::{select, Lanes};
 use hsmc_core::rigid_body::{
-    derivative_with, euler_state, from_euler, rotation, rotor_speed_commands, step_with, Airframe,
-    RigidState,
+    derivative_with, euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
 };
 use hsmc_core::{Input, State};
 

@@ -1,0 +1,202 @@
+//! Attitude, written once: unit quaternions (w, x, y, z, body to world,
+//! Hamilton product; world z up, body x forward, y left, z up), rotation
+//! matrices and ZYX Euler angles, and the 12 Euler quantities of a pose.
+//! The rigid body, the IMU EKF and SE3 all take them from here.
+
+use crate::math::sin_cos;
+use crate::real::{clamp, Real};
+use crate::{idx, State};
+use nalgebra::{Matrix3, Vector3};
+
+/// The body-to-world rotation matrix R(q) of a unit quaternion (w, x, y, z).
+#[inline(always)]
+pub fn rotation<T: Real>(q: &[T; 4]) -> Matrix3<T> {
+    let [w, x, y, z] = *q;
+    let two = T::lit(2.0);
+    let one = T::lit(1.0);
+    Matrix3::new(
+        one - two * (y * y + z * z),
+        two * (x * y - w * z),
+        two * (x * z + w * y),
+        two * (x * y + w * z),
+        one - two * (x * x + z * z),
+        two * (y * z - w * x),
+        two * (x * z - w * y),
+        two * (y * z + w * x),
+        one - two * (x * x + y * y),
+    )
+}
+
+/// q̇ = ½ q ⊗ (0, Ω) for body rates Ω.
+#[inline(always)]
+pub fn quaternion_rate<T: Real>(q: &[T; 4], omega: &Vector3<T>) -> [T; 4] {
+    let [w, x, y, z] = *q;
+    let (p, qr, r) = (omega[0], omega[1], omega[2]);
+    let h = T::lit(0.5);
+    [
+        -h * (x * p + y * qr + z * r),
+        h * (w * p + y * r - z * qr),
+        h * (w * qr + z * p - x * r),
+        h * (w * r + x * qr - y * p),
+    ]
+}
+
+/// The unit quaternion (w, x, y, z) of ZYX Euler angles, `Rz(ψ) Ry(θ) Rx(φ)`.
+#[inline(always)]
+pub fn from_euler_angles<T: Real>(phi: T, theta: T, psi: T) -> [T; 4] {
+    let h = T::lit(0.5);
+    let (sf, cf) = (phi * h).sin_cos();
+    let (st, ct) = (theta * h).sin_cos();
+    let (ss, cs) = (psi * h).sin_cos();
+    [
+        cf * ct * cs + sf * st * ss,
+        sf * ct * cs - cf * st * ss,
+        cf * st * cs + sf * ct * ss,
+        cf * ct * ss - sf * st * cs,
+    ]
+}
+
+/// The 12 Euler quantities the controllers and the EKF see of a position,
+/// velocity, attitude `q` and body rate `omega`: position, ZYX roll, pitch
+/// and yaw of `q`, velocity, and the Euler angle rates of the body rates,
+/// [φ̇, θ̇, ψ̇] = W(φ, θ) Ω.
+#[inline(always)]
+pub fn euler_state_of<T: Real>(
+    pos: &Vector3<T>,
+    vel: &Vector3<T>,
+    q: &[T; 4],
+    omega: &Vector3<T>,
+) -> State<T> {
+    let [w, x, y, z] = *q;
+    let one = T::lit(1.0);
+    let two = T::lit(2.0);
+    let phi = (two * (w * x + y * z)).atan2(one - two * (x * x + y * y));
+    let sin_theta = clamp(two * (w * y - z * x), -one, one);
+    let theta = sin_theta.asin();
+    let psi = (two * (w * z + x * y)).atan2(one - two * (y * y + z * z));
+    let (sf, cf) = phi.sin_cos();
+    let ct = theta.cos();
+    let (p, q, r) = (omega[0], omega[1], omega[2]);
+    let mut e = State::<T>::zeros();
+    for i in 0..3 {
+        e[idx::X + i] = pos[i];
+        e[idx::XD + i] = vel[i];
+    }
+    e[idx::PHI] = phi;
+    e[idx::THETA] = theta;
+    e[idx::PSI] = psi;
+    e[idx::PHID] = p + (sf * q + cf * r) * sin_theta / ct;
+    e[idx::THETAD] = cf * q - sf * r;
+    e[idx::PSID] = (sf * q + cf * r) / ct;
+    e
+}
+
+/// The rotation body-to-world of ZYX Euler angles, `Rz(ψ) Ry(θ) Rx(φ)`.
+pub fn rotation_zyx<T: Real>(phi: T, theta: T, psi: T) -> Matrix3<T> {
+    let (sf, cf) = sin_cos(phi);
+    let (st, ct) = sin_cos(theta);
+    let (sp, cp) = sin_cos(psi);
+    Matrix3::new(
+        cp * ct,
+        cp * st * sf - sp * cf,
+        cp * st * cf + sp * sf,
+        sp * ct,
+        sp * st * sf + cp * cf,
+        sp * st * cf - cp * sf,
+        -st,
+        ct * sf,
+        ct * cf,
+    )
+}
+
+/// Body rates Ω from ZYX Euler angles and their rates:
+/// `p = φ̇ − ψ̇ sin θ`, `q = θ̇ cos φ + ψ̇ cos θ sin φ`,
+/// `r = −θ̇ sin φ + ψ̇ cos θ cos φ`.
+pub fn body_rates<T: Real>(phi: T, theta: T, rates: [T; 3]) -> Vector3<T> {
+    let (sf, cf) = sin_cos(phi);
+    let (st, ct) = sin_cos(theta);
+    let [fd, td, pd] = rates;
+    Vector3::new(
+        fd - pd * st,
+        td * cf + pd * ct * sf,
+        -td * sf + pd * ct * cf,
+    )
+}
+
+/// ZYX Euler angles (φ, θ, ψ) of a rotation.
+pub fn euler_of<T: Real>(r: &Matrix3<T>) -> [T; 3] {
+    let one = T::one();
+    [
+        r[(2, 1)].atan2(r[(2, 2)]),
+        (-clamp(r[(2, 0)], -one, one)).asin(),
+        r[(1, 0)].atan2(r[(0, 0)]),
+    ]
+}
+
+/// The Hamilton product a ⊗ b.
+pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+    let [aw, ax, ay, az] = *a;
+    let [bw, bx, by, bz] = *b;
+    [
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    ]
+}
+
+/// The conjugate (the inverse of a unit quaternion).
+pub fn quat_conj(q: &[f64; 4]) -> [f64; 4] {
+    [q[0], -q[1], -q[2], -q[3]]
+}
+
+/// The unit quaternion of the rotation vector `r` (axis × angle).
+pub fn quat_exp(r: &Vector3<f64>) -> [f64; 4] {
+    let a2 = r.norm_squared();
+    if a2 < 1e-4 {
+        // Below 0.01 rad (an IMU interval's turn) the series to the
+        // fourth order is exact to rounding: the next terms are under 1e-17.
+        let x = 0.25 * a2;
+        let c = 1.0 - x * (0.5 - x / 24.0);
+        let k = 0.5 * (1.0 - x * (1.0 / 6.0 - x / 120.0));
+        return [c, k * r.x, k * r.y, k * r.z];
+    }
+    let angle = libm::sqrt(a2);
+    let (s, c) = libm::sincos(0.5 * angle);
+    let k = s / angle;
+    [c, k * r.x, k * r.y, k * r.z]
+}
+
+/// The rotation vector of a unit quaternion, the shorter way round.
+pub fn quat_log(q: &[f64; 4]) -> Vector3<f64> {
+    let q = if q[0] < 0.0 { q.map(|c| -c) } else { *q };
+    let v = Vector3::new(q[1], q[2], q[3]);
+    let s = v.norm();
+    if s < 1e-12 {
+        return v * 2.0;
+    }
+    let angle = 2.0 * libm::atan2(s, q[0]);
+    v * (angle / s)
+}
+
+/// `q` scaled to unit norm.
+pub fn normalized(q: [f64; 4]) -> [f64; 4] {
+    let n = libm::sqrt(q.iter().map(|c| c * c).sum::<f64>());
+    q.map(|c| c / n)
+}
+
+/// The ZYX yaw of the rotation `r` (rad).
+pub fn yaw_of(r: &Matrix3<f64>) -> f64 {
+    libm::atan2(r[(1, 0)], r[(0, 0)])
+}
+
+/// The angle `a` wrapped to (−π, π].
+pub fn wrap_pi(a: f64) -> f64 {
+    let two_pi = 2.0 * core::f64::consts::PI;
+    let w = a - two_pi * libm::floor((a + core::f64::consts::PI) / two_pi);
+    if w <= -core::f64::consts::PI {
+        w + two_pi
+    } else {
+        w
+    }
+}
