@@ -367,7 +367,8 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         let timeout = self.cfg.no_aid_timeout;
         if self.cfg.no_aid_sigma > 0.0 && self.t_delayed - self.last_position >= timeout {
             let s = self.cfg.no_aid_sigma;
-            self.fuse_position(self.hold, [s; 3], AidKind::FakePosition);
+            let rows = aid::position::rows(&self.nav, &self.hold.into(), &[s; 3]);
+            self.fuse_rows(rows.as_slice(), AidKind::FakePosition);
             fused = true;
         }
         fused
@@ -385,67 +386,14 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     }
 
     fn fuse(&mut self, aid: &Aid) {
-        match *aid {
-            Aid::Position { p, sigma } => {
-                self.fuse_position(Vector3::from(p), sigma, AidKind::Position);
-                self.last_position = self.t_delayed;
-                self.hold = self.nav.p;
-            }
-            Aid::Velocity { v, sigma } => {
-                let nu = Vector3::from(v) - self.nav.v;
-                self.fuse_axes(block::V, &nu, &sigma, AidKind::Velocity);
-            }
-            Aid::Attitude { q, sigma } => {
-                let nu = quat_log(&quat_mul(&quat_conj(&self.nav.q), &q));
-                self.fuse_axes(block::TH, &nu, &[sigma; 3], AidKind::Attitude);
-            }
-            Aid::Height { z, sigma } => {
-                let nu = Vector3::new(0.0, 0.0, z - self.nav.p.z);
-                self.fuse_rows(&[(unit(block::P + 2), nu.z, sigma)], AidKind::Height);
-            }
-            Aid::Magnetometer { m, sigma } => {
-                // The heading of the field levelled by the estimate,
-                // w = R̂ m: ν = declination − atan2(w_y, w_x). Its row is the
-                // exact derivative along R = R̂ Exp(δθ): w moves by
-                // −R̂[m]× δθ, so a tilt error moves the heading too (the
-                // field's vertical part tips into the horizontal).
-                let r = self.nav.rotation();
-                let mb = Vector3::from(m);
-                let w = r * mb;
-                let n = w.x * w.x + w.y * w.y;
-                if n <= 0.0 {
-                    return;
-                }
-                let nu = wrap_pi(self.cfg.declination - libm::atan2(w.y, w.x));
-                // The row at the prediction: the field at the declination,
-                // with the measurement's own horizontal and vertical size.
-                let (sd, cd) = libm::sincos(self.cfg.declination);
-                let hm = libm::sqrt(n);
-                let wp = Vector3::new(hm * cd, hm * sd, w.z);
-                let daz = Vector3::new(-wp.y / n, wp.x / n, 0.0);
-                let row = if self.cfg.mag_heading_only {
-                    // e_zᵀ R̂: the world-z part of the body-frame error.
-                    r.row(2).into_owned()
-                } else {
-                    -(daz.transpose() * r * filter::skew(&(r.transpose() * wp)))
-                };
-                let mut h = Err15::zeros();
-                for i in 0..3 {
-                    h[block::TH + i] = row[i];
-                }
-                self.fuse_rows(&[(h, nu, sigma)], AidKind::Heading);
-            }
+        let rows = aid.rows(&self.nav, self.cfg.declination, self.cfg.mag_heading_only);
+        if rows.len > 0 {
+            self.fuse_rows(rows.as_slice(), aid.kind());
         }
-    }
-
-    fn fuse_position(&mut self, p: Vector3<f64>, sigma: [f64; 3], kind: AidKind) {
-        let nu = p - self.nav.p;
-        self.fuse_axes(block::P, &nu, &sigma, kind);
-    }
-
-    fn fuse_axes(&mut self, offset: usize, nu: &Vector3<f64>, sigma: &[f64; 3], kind: AidKind) {
-        let rows = [0, 1, 2].map(|i| (unit(offset + i), nu[i], sigma[i]));
-        self.fuse_rows(&rows, kind);
+        if let Aid::Position { .. } = aid {
+            self.last_position = self.t_delayed;
+            self.hold = self.nav.p;
+        }
     }
 
     /// Fuses the components (row, innovation at the nominal state, σ) of

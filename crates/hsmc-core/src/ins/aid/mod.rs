@@ -1,5 +1,17 @@
 //! The aiding measurements the estimator fuses: their kinds, values and
-//! the time each was taken.
+//! the time each was taken, and one file per measurement model (its
+//! innovation and its row of the error state's Jacobian).
+
+mod attitude;
+mod heading;
+mod height;
+#[cfg(test)]
+mod jacobian_tests;
+pub(super) mod position;
+mod velocity;
+
+use super::filter::Err15;
+use super::nav::Nav;
 
 /// The aiding measurement kinds, each with its own gate and counters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,6 +106,22 @@ impl Aid {
         }
     }
 
+    /// The rows the filter fuses of this measurement at the nominal state
+    /// `nav`: for each scalar component, its row of ∂h/∂δx, its innovation
+    /// z − h(x̂) and its σ. `declination` and `heading_only` are the
+    /// magnetometer's settings.
+    pub(super) fn rows(&self, nav: &Nav, declination: f64, heading_only: bool) -> Rows {
+        match self {
+            Aid::Position { p, sigma } => position::rows(nav, p, sigma),
+            Aid::Velocity { v, sigma } => velocity::rows(nav, v, sigma),
+            Aid::Attitude { q, sigma } => attitude::rows(nav, q, *sigma),
+            Aid::Height { z, sigma } => height::rows(nav, *z, *sigma),
+            Aid::Magnetometer { m, sigma } => {
+                heading::rows(nav, m, *sigma, declination, heading_only)
+            }
+        }
+    }
+
     pub(super) fn is_finite(&self) -> bool {
         let ok = |v: &[f64]| v.iter().all(|c| c.is_finite());
         match self {
@@ -111,4 +139,42 @@ impl Aid {
 pub struct Aiding {
     pub t: f64,
     pub aid: Aid,
+}
+
+/// The scalar components of one measurement, fused one after another:
+/// (row of ∂h/∂δx, innovation, σ); the first `len` are used.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Rows {
+    pub(super) rows: [(Err15, f64, f64); 3],
+    pub(super) len: usize,
+}
+
+impl Rows {
+    pub(super) fn as_slice(&self) -> &[(Err15, f64, f64)] {
+        &self.rows[..self.len]
+    }
+
+    /// No component (a measurement that says nothing here).
+    fn none() -> Self {
+        Self {
+            rows: [(Err15::zeros(), 0.0, 0.0); 3],
+            len: 0,
+        }
+    }
+
+    /// One component.
+    fn one(h: Err15, nu: f64, sigma: f64) -> Self {
+        let mut r = Self::none();
+        r.rows[0] = (h, nu, sigma);
+        r.len = 1;
+        r
+    }
+
+    /// Three components along the error state's axes `offset..offset + 3`.
+    fn axes(offset: usize, nu: &nalgebra::Vector3<f64>, sigma: &[f64; 3]) -> Self {
+        Self {
+            rows: [0, 1, 2].map(|i| (super::filter::unit(offset + i), nu[i], sigma[i])),
+            len: 3,
+        }
+    }
 }
