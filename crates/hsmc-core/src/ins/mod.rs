@@ -25,9 +25,9 @@ pub mod imu;
 mod limits;
 pub mod nav;
 
-use crate::quat::{quat_conj, quat_log, quat_mul, wrap_pi};
+use crate::quat::wrap_pi;
 pub use aid::{Aid, AidKind, Aiding, Gates, AID_KINDS};
-use filter::{block, scalar_update, unit, Cov, Err15, ProcessNoise};
+use filter::{block, scalar_update, Cov, Err15, ProcessNoise};
 pub use limits::{
     ImuLimits, MAX_GAP_PERIODS, MIN_FIELD, MIN_HORIZONTAL, QUATERNION_NORM_TOLERANCE,
 };
