@@ -5,6 +5,7 @@
 use super::decimate::{keep_extrema, keep_extrema_capped};
 use super::{f32_base64, Controller};
 use crate::published::PublishedCurves;
+use crate::signals::SIGNALS;
 use crate::ReportError;
 use hsmc_sim::LogRow;
 use serde::Serialize;
@@ -90,6 +91,7 @@ impl RunTable {
 
 /// One chart: a CSV column per controller, with its reference column and
 /// the published figure of the same signal, if any.
+#[derive(Clone, Copy)]
 pub struct ChartSpec {
     pub column: &'static str,
     pub title: &'static str,
@@ -116,60 +118,40 @@ const fn chart(
     }
 }
 
-/// The paper's 16 figures (crate::signals::SIGNALS, same order), then the
-/// top sliding surface, its Lyapunov value and the EKF's normalised
-/// innovation squared.
-pub const CHARTS: [ChartSpec; 19] = [
-    chart("x", "x tracking", "x (m)", Some("x_ref"), Some("xuav")),
-    chart("y", "y tracking", "y (m)", Some("y_ref"), Some("yuav")),
-    chart("z", "z tracking", "z (m)", Some("z_ref"), Some("zuav")),
-    chart("x_hat", "estimated x", "x̂ (m)", None, Some("xhuav")),
-    chart("y_hat", "estimated y", "ŷ (m)", None, Some("yhuav")),
-    chart("z_hat", "estimated z", "ẑ (m)", None, Some("zhuav")),
-    chart("phi", "roll", "φ (rad)", None, Some("phiuav")),
-    chart("theta", "pitch", "θ (rad)", None, Some("thetauav")),
-    chart("psi", "yaw", "ψ (rad)", Some("psi_ref"), Some("psiuav")),
-    chart(
-        "phi_hat",
-        "estimated roll",
-        "φ̂ (rad)",
-        None,
-        Some("phihuav"),
-    ),
-    chart(
-        "theta_hat",
-        "estimated pitch",
-        "θ̂ (rad)",
-        None,
-        Some("thetahuav"),
-    ),
-    chart("psi_hat", "estimated yaw", "ψ̂ (rad)", None, Some("psihuav")),
-    chart("fz", "total thrust Fz", "Fz (N)", None, Some("fzuav")),
-    chart("c1", "roll torque C1", "C1 (N·m)", None, Some("c1uav")),
-    chart("c2", "pitch torque C2", "C2 (N·m)", None, Some("c2uav")),
-    chart("c3", "yaw torque C3", "C3 (N·m)", None, Some("c3uav")),
-    chart(
+/// The paper's 16 figures ([`SIGNALS`], in its order), then the top
+/// sliding surface, its Lyapunov value and the EKF's normalised innovation
+/// squared.
+pub const CHARTS: [ChartSpec; SIGNALS.len() + 3] = {
+    let mut charts = [chart("", "", "", None, None); SIGNALS.len() + 3];
+    let mut i = 0;
+    while i < SIGNALS.len() {
+        let s = &SIGNALS[i];
+        charts[i] = chart(s.column, s.title, s.axis, s.reference_column, Some(s.key));
+        i += 1;
+    }
+    charts[i] = chart(
         "s_top",
         "top sliding surface (HSMCs)",
         "s (m/s)",
         None,
         None,
-    ),
-    chart(
+    );
+    charts[i + 1] = chart(
         "lyapunov",
         "Lyapunov value V = s²/2 (HSMCs)",
         "V (m²/s²)",
         None,
         None,
-    ),
-    chart(
+    );
+    charts[i + 2] = chart(
         "nis",
         "EKF normalised innovation squared",
         "NIS (–)",
         None,
         None,
-    ),
-];
+    );
+    charts
+};
 
 /// One view of the flights tab.
 #[derive(Serialize, Debug)]
@@ -403,7 +385,6 @@ pub fn view(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::signals::SIGNALS;
     use hsmc_core::controllers::ControllerKind;
     use hsmc_core::reference::Scenario;
     use hsmc_sim::user_reference::ReferenceSource;
