@@ -164,7 +164,7 @@ fn batch_dir(name: &str) -> PathBuf {
         d.join("faults_setpoint.csv"),
         "scenario,fault,severity,controller,seeds,held,degraded,lost,diverged,median_divergence_time,median_rmse,median_rmse_fault_free,median_final_error,median_final_error_fault_free,not_applicable\n\
          setpoint,wind,5 m/s,ahsmc,4,0.25,0.25,0.5,0.0,,8.1,7.9,2.0,0.04,\n\
-         setpoint,wind,5 m/s,se3,4,0,0,0,0,,,,,,no attitude loop\n",
+         setpoint,wind,5 m/s,se3,4,0,0,0,0,,NaN,NaN,NaN,NaN,no attitude loop\n",
     )
     .unwrap();
     let head = "scenario,controller,preset,base_seed,batch_runs,perturb,config,index,seed,rmse_x,diverged,diverged_at,mass\n";

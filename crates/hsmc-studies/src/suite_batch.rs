@@ -133,6 +133,22 @@ pub fn csv_text(cells: &[SuiteCell]) -> String {
         .expect("the fields are UTF-8")
 }
 
+/// The cells of a fault-suite CSV ([`csv_text`]'s format), read by its
+/// column names; an error names the line.
+pub fn read_csv(bytes: &[u8]) -> Result<Vec<SuiteCell>, crate::error::StudyError> {
+    let row = |e: String| crate::error::StudyError::Row(e);
+    let mut rdr = csv::Reader::from_reader(bytes);
+    let headers = rdr.headers().map_err(|e| row(e.to_string()))?.clone();
+    rdr.records()
+        .enumerate()
+        .map(|(n, rec)| {
+            let line = n + 2;
+            rec.and_then(|r| r.deserialize(Some(&headers)))
+                .map_err(|e| row(format!("line {line}: {e}")))
+        })
+        .collect()
+}
+
 /// A cell's CSV fields (no header).
 pub fn record(c: &SuiteCell) -> Vec<String> {
     let mut wr = csv::WriterBuilder::new()
@@ -196,6 +212,21 @@ mod tests {
         assert_eq!(back.median_divergence_time, Some(1.25));
         assert_eq!(back.not_applicable.as_deref(), Some("needs the IMU EKF"));
         assert!(from_record(&["x".to_string()]).is_err());
+    }
+
+    /// What the writer writes, the reader reads back, bit for bit; a
+    /// short row is refused by its line.
+    #[test]
+    fn the_csv_reads_back_what_it_wrote() {
+        let mut c = cell();
+        c.not_applicable = Some("needs the IMU EKF".into());
+        let text = csv_text(&[cell(), c.clone()]);
+        let back = read_csv(text.as_bytes()).unwrap();
+        assert_eq!(format!("{back:?}"), format!("{:?}", [cell(), c]));
+        let e = read_csv(b"scenario,fault\nsetpoint,wind\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 2"), "{e}");
     }
 
     /// The printout is the heading, a blank line, the table, a blank line

@@ -25,7 +25,8 @@ impl From<&hsmc_studies::floor::SetpointFloor> for Floor {
     }
 }
 
-/// One row of `faults_{scenario}.csv`.
+/// What the page shows of one row of `faults_{scenario}.csv` (a value
+/// that is not finite as `null`).
 #[derive(Serialize, Deserialize, Clone, Debug)]
 pub struct FaultCell {
     pub fault: String,
@@ -59,26 +60,34 @@ fn read(path: &Path) -> Result<Vec<u8>, ReportError> {
     hsmc_sim::files::read_capped(path).map_err(|e| input_error(path, e))
 }
 
-/// Reads a `faults_{scenario}.csv` written by `hsmc faults`.
+/// Reads a `faults_{scenario}.csv` written by `hsmc faults`, with the
+/// fault suite's own reader (`hsmc_studies::suite_batch::read_csv`).
 pub fn read_fault_suite(path: &Path) -> Result<FaultSuite, ReportError> {
     let bytes = read(path)?;
-    let mut rdr = csv::Reader::from_reader(bytes.as_slice());
-    // By the file's own column names: its other columns are not shown.
-    let headers = rdr.headers().map_err(|e| input_error(path, e))?.clone();
-    let mut scenario = String::new();
-    let mut cells = Vec::new();
-    for (n, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
-        scenario = rec.get(0).unwrap_or("").to_string();
-        let cell: FaultCell = rec
-            .deserialize(Some(&headers))
-            .map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
-        cells.push(cell);
-    }
-    if cells.is_empty() {
+    let cells = hsmc_studies::suite_batch::read_csv(&bytes).map_err(|e| input_error(path, e))?;
+    let Some(last) = cells.last() else {
         return Err(input_error(path, "no rows"));
-    }
-    Ok(FaultSuite { scenario, cells })
+    };
+    let finite = |v: f64| v.is_finite().then_some(v);
+    Ok(FaultSuite {
+        scenario: last.scenario.clone(),
+        cells: cells
+            .iter()
+            .map(|c| FaultCell {
+                fault: c.fault.clone(),
+                severity: c.severity.clone(),
+                controller: c.controller.clone(),
+                seeds: c.seeds as u32,
+                held: c.held,
+                degraded: c.degraded,
+                lost: c.lost,
+                diverged: c.diverged,
+                median_rmse: finite(c.median_rmse),
+                median_rmse_fault_free: finite(c.median_rmse_fault_free),
+                not_applicable: c.not_applicable.clone(),
+            })
+            .collect(),
+    })
 }
 
 /// One metric's histogram, controllers overlaid on shared bins.
