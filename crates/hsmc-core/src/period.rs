@@ -268,6 +268,12 @@ mod tests {
         // An infinite torque: the rotor speeds are not finite either.
         assert_eq!(fly(f64::INFINITY, &mut guard), good);
         assert_eq!(guard.replaced, 2);
+        // A finite command whose rotor speeds overflow is replaced too.
+        let mut est = Recorder::default();
+        est.estimate[1] = 1e308;
+        let p = period(&mut est, &mut Echo(None), &mut guard, &lim, &r).unwrap();
+        assert_eq!(p.actuators.u, good);
+        assert_eq!(guard.replaced, 3);
     }
 
     #[test]
