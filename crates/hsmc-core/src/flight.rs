@@ -31,7 +31,7 @@ use crate::ekf::{ChannelMask, Ekf, EkfConfig, ALL_CHANNELS};
 pub use crate::estimator::UpdateStatus;
 use crate::estimator::{Estimator, FilterInput, FilterStep, Filtered};
 use crate::math::all_finite;
-use crate::mixer::{apply_actuators, ActuatorOutput};
+use crate::mixer::ActuatorOutput;
 use crate::params::{RotorParams, VehicleParams};
 use crate::period::{period, Actuators, LastFiniteReference, ReplaceNonFinite};
 use crate::real::Real;
@@ -200,17 +200,20 @@ impl<T: Real + SimdValue<SimdBool = bool>> FlightController<T> {
         let vehicle = cfg.vehicle.cast::<T>();
         let initial_estimate = State::from(cfg.initial_estimate.map(T::lit));
         let gate = cfg.gate.map(|g| g.map(T::lit));
-        let rotors = cfg.rotors.cast::<T>();
+        let limits = Actuators {
+            vehicle,
+            rotors: cfg.rotors.cast::<T>(),
+        };
         Ok(Self {
             estimator: initial_estimator(&vehicle, &cfg.ekf, &initial_estimate, gate),
             controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
-            limits: Actuators { vehicle, rotors },
+            limits,
             ekf_config: cfg.ekf,
             gate,
             reference: LastFiniteReference::default(),
             guard: ReplaceNonFinite::new(),
             output: ControlOutput::default(),
-            actuators: apply_actuators(&vehicle, &rotors, &Input::zeros()),
+            actuators: limits.apply(&Input::zeros()),
             nis: T::zero(),
             status: UpdateStatus::Updated,
             counters: Counters::default(),

@@ -27,7 +27,7 @@ impl From<&hsmc_studies::floor::SetpointFloor> for Floor {
 
 /// What the page shows of one row of `faults_{scenario}.csv` (a value
 /// that is not finite as `null`).
-#[derive(Serialize, Deserialize, Clone, Debug)]
+#[derive(Serialize, Clone, Debug)]
 pub struct FaultCell {
     pub fault: String,
     pub severity: String,

@@ -111,8 +111,8 @@ impl<L: Lanes> SimPlant<L> {
     #[inline(always)]
     pub(crate) fn advance_rigid_out_of_line(&mut self, a: &PlantInput<'_, L>) -> State<L> {
         match self {
-            SimPlant::Paper(p) => p.advance(a.x, a.u, a.params, a.dist),
             SimPlant::Rigid(body) => rigid_out_of_line(body, a),
+            paper => paper.advance(a),
         }
     }
 }
