@@ -43,27 +43,34 @@ use crate::flight::{Command, Counters, FlightConfig, FlightError};
 use crate::ins::{Aiding, ImuSample, Ins, InsConfig, InsStats, Nav, Refusal};
 use crate::mixer::ActuatorOutput;
 use crate::period::{period, Actuators, LastFiniteReference, ReplaceNonFinite};
+use crate::real::ScalarReal;
 use crate::reference::RefSample;
 use crate::{Input, State};
 
-/// The IMU EKF, a controller and the actuator limits (f64).
+/// The IMU EKF, a controller and the actuator limits, computing in `T`
+/// (f64, or a flight computer's f32; the samples' times stay f64).
 #[derive(Clone, Debug)]
-pub struct ImuFlightController {
-    ins: Ins,
-    controller: AnyController<f64>,
-    limits: Actuators,
-    reference: LastFiniteReference,
-    guard: ReplaceNonFinite,
-    output: ControlOutput<f64>,
-    actuators: ActuatorOutput<f64>,
+pub struct ImuFlightController<T: ScalarReal = f64> {
+    ins: Ins<256, 32, T>,
+    controller: AnyController<T>,
+    limits: Actuators<T>,
+    reference: LastFiniteReference<T>,
+    guard: ReplaceNonFinite<T>,
+    output: ControlOutput<T>,
+    actuators: ActuatorOutput<T>,
     counters: Counters,
 }
 
-impl ImuFlightController {
+impl<T: ScalarReal> ImuFlightController<T> {
     /// `cfg`'s controller, vehicle and rotors (its EKF settings are the
     /// paper filter's and unused here) over the estimator `ins` starting
     /// at `nav` at time `t0`.
-    pub fn new(cfg: &FlightConfig, ins: InsConfig, nav: Nav, t0: f64) -> Result<Self, FlightError> {
+    pub fn new(
+        cfg: &FlightConfig,
+        ins: InsConfig,
+        nav: Nav<T>,
+        t0: f64,
+    ) -> Result<Self, FlightError> {
         // The paper-EKF controller's checks cover the controller, the
         // gains, the period and the vehicle.
         crate::flight::FlightController::<f64>::new(cfg)?;
@@ -85,13 +92,14 @@ impl ImuFlightController {
         if let Some((name, _)) = checks.iter().find(|(_, ok)| !ok) {
             return Err(FlightError::Parameter(name));
         }
+        let vehicle = cfg.vehicle.cast::<T>();
         let limits = Actuators {
-            vehicle: cfg.vehicle,
-            rotors: cfg.rotors,
+            vehicle,
+            rotors: cfg.rotors.cast::<T>(),
         };
         Ok(Self {
             ins: Ins::new(ins, nav, t0),
-            controller: AnyController::new(cfg.controller, &cfg.gains, &cfg.vehicle, cfg.ts),
+            controller: AnyController::new(cfg.controller, &cfg.gains, &vehicle, T::lit(cfg.ts)),
             limits,
             reference: LastFiniteReference::default(),
             guard: ReplaceNonFinite::new(),
@@ -102,24 +110,24 @@ impl ImuFlightController {
     }
 
     /// An IMU sample, as it arrives (later than the previous one).
-    pub fn push_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+    pub fn push_imu(&mut self, s: &ImuSample<T>) -> Result<(), Refusal> {
         self.ins.push_imu(s)
     }
 
     /// An aiding measurement stamped with the time it was taken: fused at
     /// that time if it is within the estimator's horizon, refused if older.
-    pub fn push_aiding(&mut self, a: &Aiding) -> Result<(), Refusal> {
+    pub fn push_aiding(&mut self, a: &Aiding<T>) -> Result<(), Refusal> {
         self.ins.push_aiding(a)
     }
 
     /// Several measurements that arrived together (the output is carried
     /// forward once); how many were refused.
-    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding>) -> usize {
+    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding<T>>) -> usize {
         self.ins.push_aidings(aids)
     }
 
     /// One control period on the current estimate: the command to apply.
-    pub fn control(&mut self, r: &RefSample) -> Command<f64> {
+    pub fn control(&mut self, r: &RefSample<T>) -> Command<T> {
         self.counters.steps += 1;
         let r = self.reference.pass(r);
         let Ok(p) = period(
@@ -137,10 +145,10 @@ impl ImuFlightController {
     }
 
     /// The 12 Euler quantities the controller takes, at the newest sample.
-    pub fn estimate(&self) -> State {
+    pub fn estimate(&self) -> State<T> {
         self.ins.estimate()
     }
-    pub fn ins(&self) -> &Ins {
+    pub fn ins(&self) -> &Ins<256, 32, T> {
         &self.ins
     }
     pub fn stats(&self) -> &InsStats {
@@ -149,7 +157,7 @@ impl ImuFlightController {
     pub fn counters(&self) -> &Counters {
         &self.counters
     }
-    pub fn output(&self) -> &ControlOutput<f64> {
+    pub fn output(&self) -> &ControlOutput<T> {
         &self.output
     }
 }

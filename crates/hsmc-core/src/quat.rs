@@ -4,7 +4,7 @@
 //! The rigid body, the IMU EKF and SE3 all take them from here.
 
 use crate::math::sin_cos;
-use crate::real::{clamp, Real};
+use crate::real::{clamp, Real, ScalarReal};
 use crate::{idx, State};
 use nalgebra::{Matrix3, Vector3};
 
@@ -134,7 +134,8 @@ pub fn euler_of<T: Real>(r: &Matrix3<T>) -> [T; 3] {
 }
 
 /// The Hamilton product a ⊗ b.
-pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
+#[inline]
+pub fn quat_mul<T: Real>(a: &[T; 4], b: &[T; 4]) -> [T; 4] {
     let [aw, ax, ay, az] = *a;
     let [bw, bx, by, bz] = *b;
     [
@@ -146,55 +147,58 @@ pub fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
 }
 
 /// The conjugate (the inverse of a unit quaternion).
-pub fn quat_conj(q: &[f64; 4]) -> [f64; 4] {
+#[inline]
+pub fn quat_conj<T: Real>(q: &[T; 4]) -> [T; 4] {
     [q[0], -q[1], -q[2], -q[3]]
 }
 
 /// The unit quaternion of the rotation vector `r` (axis × angle).
-pub fn quat_exp(r: &Vector3<f64>) -> [f64; 4] {
+pub fn quat_exp<T: ScalarReal>(r: &Vector3<T>) -> [T; 4] {
+    let lit = T::lit;
     let a2 = r.norm_squared();
-    if a2 < 1e-4 {
+    if a2 < lit(1e-4) {
         // Below 0.01 rad (an IMU interval's turn) the series to the
         // fourth order is exact to rounding: the next terms are under 1e-17.
-        let x = 0.25 * a2;
-        let c = 1.0 - x * (0.5 - x / 24.0);
-        let k = 0.5 * (1.0 - x * (1.0 / 6.0 - x / 120.0));
+        let x = lit(0.25) * a2;
+        let c = lit(1.0) - x * (lit(0.5) - x / lit(24.0));
+        let k = lit(0.5) * (lit(1.0) - x * (lit(1.0) / lit(6.0) - x / lit(120.0)));
         return [c, k * r.x, k * r.y, k * r.z];
     }
-    let angle = libm::sqrt(a2);
-    let (s, c) = libm::sincos(0.5 * angle);
+    let angle = a2.sqrt();
+    let (s, c) = (lit(0.5) * angle).sin_cos();
     let k = s / angle;
     [c, k * r.x, k * r.y, k * r.z]
 }
 
 /// The rotation vector of a unit quaternion, the shorter way round.
-pub fn quat_log(q: &[f64; 4]) -> Vector3<f64> {
-    let q = if q[0] < 0.0 { q.map(|c| -c) } else { *q };
+pub fn quat_log<T: ScalarReal>(q: &[T; 4]) -> Vector3<T> {
+    let q = if q[0] < T::zero() { q.map(|c| -c) } else { *q };
     let v = Vector3::new(q[1], q[2], q[3]);
     let s = v.norm();
-    if s < 1e-12 {
-        return v * 2.0;
+    if s < T::lit(1e-12) {
+        return v * T::lit(2.0);
     }
-    let angle = 2.0 * libm::atan2(s, q[0]);
+    let angle = T::lit(2.0) * s.atan2(q[0]);
     v * (angle / s)
 }
 
 /// `q` scaled to unit norm.
-pub fn normalized(q: [f64; 4]) -> [f64; 4] {
-    let n = libm::sqrt(q.iter().map(|c| c * c).sum::<f64>());
+pub fn normalized<T: Real>(q: [T; 4]) -> [T; 4] {
+    let n = q.iter().fold(T::zero(), |a, c| a + *c * *c).sqrt();
     q.map(|c| c / n)
 }
 
 /// The ZYX yaw of the rotation `r` (rad).
-pub fn yaw_of(r: &Matrix3<f64>) -> f64 {
-    libm::atan2(r[(1, 0)], r[(0, 0)])
+pub fn yaw_of<T: Real>(r: &Matrix3<T>) -> T {
+    r[(1, 0)].atan2(r[(0, 0)])
 }
 
 /// The angle `a` wrapped to (−π, π].
-pub fn wrap_pi(a: f64) -> f64 {
-    let two_pi = 2.0 * core::f64::consts::PI;
-    let w = a - two_pi * libm::floor((a + core::f64::consts::PI) / two_pi);
-    if w <= -core::f64::consts::PI {
+pub fn wrap_pi<T: ScalarReal>(a: T) -> T {
+    let pi = T::lit(core::f64::consts::PI);
+    let two_pi = T::lit(2.0 * core::f64::consts::PI);
+    let w = a - two_pi * ((a + pi) / two_pi).floor();
+    if w <= -pi {
         w + two_pi
     } else {
         w

@@ -62,6 +62,28 @@ pub trait Real:
     ) -> Option<nalgebra::SMatrix<Self, M, M>>;
 }
 
+/// A float of one lane (f64 or f32): what code that compares and branches
+/// on its values needs (the IMU EKF's gates, series cut-offs and angle
+/// wrapping), which a SIMD lane type cannot give.
+pub trait ScalarReal: Real<SimdBool = bool> + PartialOrd {
+    /// The largest integer not above `self` (libm's).
+    fn floor(self) -> Self;
+}
+
+impl ScalarReal for f64 {
+    #[inline(always)]
+    fn floor(self) -> Self {
+        libm::floor(self)
+    }
+}
+
+impl ScalarReal for f32 {
+    #[inline(always)]
+    fn floor(self) -> Self {
+        libm::floorf(self)
+    }
+}
+
 /// `if m { a() } else { b() }` per lane, for a float or a vector or matrix
 /// of them: the one place where the step path branches on float data. A
 /// scalar evaluates only the branch it takes.

@@ -11,12 +11,13 @@
 
 use crate::quat::quat_exp;
 use crate::quat::rotation;
+use crate::real::ScalarReal;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// The 15 × 15 error covariance.
-pub type Cov = SMatrix<f64, 15, 15>;
+pub type Cov<T = f64> = SMatrix<T, 15, 15>;
 /// An error-state vector, or one measurement's row of H.
-pub type Err15 = SVector<f64, 15>;
+pub type Err15<T = f64> = SVector<T, 15>;
 
 /// Offsets of the error-state blocks.
 pub mod block {
@@ -28,8 +29,9 @@ pub mod block {
 }
 
 /// The cross-product matrix [a]×.
-pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
+pub fn skew<T: ScalarReal>(a: &Vector3<T>) -> Matrix3<T> {
+    let o = T::zero();
+    Matrix3::new(o, -a.z, a.y, a.z, o, -a.x, -a.y, a.x, o)
 }
 
 /// The process noise of one IMU interval: white-noise densities of the
@@ -56,12 +58,12 @@ pub const CLIPPED_ACCEL_SIGMA: f64 = 4.9;
 /// (CLIPPED_ACCEL_SIGMA dt)² instead, in the body frame, as EKF2 does.
 /// Φ's blocks are applied one by one (it has 7 non-identity 3 × 3 blocks
 /// of 25), a tenth of the work of the dense product.
-pub fn propagate(
-    p: &mut Cov,
-    q: &[f64; 4],
-    omega: &Vector3<f64>,
-    f: &Vector3<f64>,
-    dt: f64,
+pub fn propagate<T: ScalarReal>(
+    p: &mut Cov<T>,
+    q: &[T; 4],
+    omega: &Vector3<T>,
+    f: &Vector3<T>,
+    dt: T,
     n: &ProcessNoise,
     clipped: &[bool; 3],
 ) {
@@ -71,7 +73,7 @@ pub fn propagate(
     let m_vba = -r * dt;
     let phi_th = rotation(&quat_exp(&(omega * dt))).transpose();
     // A = Φ P, row blocks (the bias rows are unchanged).
-    let rows = |p: &Cov, i: usize| p.fixed_rows::<3>(i).into_owned();
+    let rows = |p: &Cov<T>, i: usize| p.fixed_rows::<3>(i).into_owned();
     let (pp, pv, pth, pbg, pba) = (
         rows(p, P),
         rows(p, V),
@@ -85,7 +87,7 @@ pub fn propagate(
     p.fixed_rows_mut::<3>(TH)
         .copy_from(&(phi_th * pth - pbg * dt));
     // P' = A Φᵀ, column blocks.
-    let cols = |p: &Cov, i: usize| p.fixed_columns::<3>(i).into_owned();
+    let cols = |p: &Cov<T>, i: usize| p.fixed_columns::<3>(i).into_owned();
     let (cp, cv, cth, cbg, cba) = (
         cols(p, P),
         cols(p, V),
@@ -104,10 +106,11 @@ pub fn propagate(
         (BG, n.gyro_bias),
         (BA, n.accel_bias),
     ] {
+        let density = T::lit(density);
         if offset == V && clipped.iter().any(|&c| c) {
             let body = Matrix3::from_diagonal(&Vector3::from_fn(|i, _| {
                 if clipped[i] {
-                    let s = CLIPPED_ACCEL_SIGMA * dt;
+                    let s = T::lit(CLIPPED_ACCEL_SIGMA) * dt;
                     s * s
                 } else {
                     density * density * dt
@@ -127,13 +130,13 @@ pub fn propagate(
 
 /// What one scalar update did.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Scalar {
+pub struct Scalar<T = f64> {
     /// Innovation ν (after the components already fused of the same
     /// measurement) and its variance S = H P Hᵀ + R.
-    pub innovation: f64,
-    pub variance: f64,
+    pub innovation: T,
+    pub variance: T,
     /// PX4's test ratio ν²/(gate² S); fused if at most 1.
-    pub test_ratio: f64,
+    pub test_ratio: T,
     pub fused: bool,
 }
 
@@ -143,10 +146,17 @@ pub struct Scalar {
 /// enters the innovation as ν − h·dx, and if the gate passes, `dx` and `p`
 /// are updated (P ← P − K (P h)ᵀ, then symmetrised). A variance S that is
 /// not positive fuses nothing.
-pub fn scalar_update(p: &mut Cov, dx: &mut Err15, h: &Err15, nu: f64, r: f64, gate: f64) -> Scalar {
+pub fn scalar_update<T: ScalarReal>(
+    p: &mut Cov<T>,
+    dx: &mut Err15<T>,
+    h: &Err15<T>,
+    nu: T,
+    r: T,
+    gate: T,
+) -> Scalar<T> {
     // P h: a column of P for the unit rows most measurements have.
-    let unit = (h.iter().filter(|&&v| v != 0.0).count() == 1)
-        .then(|| h.iter().position(|&v| v == 1.0))
+    let unit = (h.iter().filter(|&&v| v != T::zero()).count() == 1)
+        .then(|| h.iter().position(|&v| v == T::one()))
         .flatten();
     let ph = match unit {
         Some(i) => p.column(i).into_owned(),
@@ -155,13 +165,13 @@ pub fn scalar_update(p: &mut Cov, dx: &mut Err15, h: &Err15, nu: f64, r: f64, ga
     let s = h.dot(&ph) + r;
     let innovation = nu - h.dot(dx);
     let test_ratio = innovation * innovation / (gate * gate * s);
-    let fused = s > 0.0 && s.is_finite() && test_ratio <= 1.0;
+    let fused = s > T::zero() && s.finite() && test_ratio <= T::one();
     if fused {
-        let inv = 1.0 / s;
+        let inv = T::one() / s;
         *dx += ph * (innovation * inv);
         // P − (P h)(P h)ᵀ/S on the lower triangle, mirrored: the result
         // stays exactly symmetric.
-        p.syger(-inv, &ph, &ph, 1.0);
+        p.syger(-inv, &ph, &ph, T::one());
         p.fill_upper_triangle_with_lower_triangle();
     }
     Scalar {
@@ -173,9 +183,9 @@ pub fn scalar_update(p: &mut Cov, dx: &mut Err15, h: &Err15, nu: f64, r: f64, ga
 }
 
 /// The unit row of the error state's component `i`.
-pub fn unit(i: usize) -> Err15 {
+pub fn unit<T: ScalarReal>(i: usize) -> Err15<T> {
     let mut h = Err15::zeros();
-    h[i] = 1.0;
+    h[i] = T::one();
     h
 }
 
@@ -183,8 +193,8 @@ pub fn unit(i: usize) -> Err15 {
 /// nominal attitude: the error is now about the new attitude,
 /// δθ⁺ = G δθ with G = I − [½ dth]× (Solà 2017, eq. 287), so the
 /// attitude rows and columns become G P Gᵀ.
-pub fn reset(p: &mut Cov, dth: &Vector3<f64>) {
-    let g = Matrix3::identity() - skew(&(dth * 0.5));
+pub fn reset<T: ScalarReal>(p: &mut Cov<T>, dth: &Vector3<T>) {
+    let g = Matrix3::identity() - skew(&(dth * T::lit(0.5)));
     let rows = g * p.fixed_rows::<3>(block::TH);
     p.fixed_rows_mut::<3>(block::TH).copy_from(&rows);
     let cols = p.fixed_columns::<3>(block::TH) * g.transpose();

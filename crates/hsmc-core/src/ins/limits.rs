@@ -3,6 +3,7 @@
 //! measurement ([`Ins::push_imu`], [`Ins::push_aiding`]).
 
 use super::{Aid, ImuSample, Ins, Refusal};
+use crate::real::ScalarReal;
 use nalgebra::Vector3;
 
 /// The limits of the IMU that feeds the estimator, against which each
@@ -46,16 +47,18 @@ pub const MIN_HORIZONTAL: f64 = 0.052;
 /// quaternion sent in single precision is within 1e-7).
 pub const QUATERNION_NORM_TOLERANCE: f64 = 0.01;
 
-impl<const B: usize, const M: usize> Ins<B, M> {
+impl<const B: usize, const M: usize, T: ScalarReal> Ins<B, M, T> {
     /// Whether `s` is a sample the IMU can give after the previous one;
     /// a late sample's successor moves the sample clock on (a resync).
-    pub(super) fn check_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+    pub(super) fn check_imu(&mut self, s: &ImuSample<T>) -> Result<(), Refusal> {
         if !s.is_finite() {
             return Err(Refusal::NotFinite);
         }
         let lim = self.cfg.imu;
-        let beyond = |v: &[f64; 3], range: f64| {
-            range > 0.0 && v.iter().any(|c| libm::fabs(*c) > range * (1.0 + 1e-6))
+        let beyond = |v: &[T; 3], range: f64| {
+            range > 0.0
+                && v.iter()
+                    .any(|c| libm::fabs(c.to_f64()) > range * (1.0 + 1e-6))
         };
         if beyond(&s.gyro, lim.gyro_range) || beyond(&s.accel, lim.accel_range) {
             self.stats.imu_out_of_range += 1;
@@ -97,19 +100,22 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// Whether `a` is a measurement a sensor can give: positive σ, a unit
     /// quaternion, a magnetometer reading strong enough and far enough
     /// from vertical (at the current attitude) for a heading.
-    pub(super) fn plausible(&self, a: &Aid) -> bool {
-        let positive = |s: &[f64]| s.iter().all(|v| *v > 0.0);
+    pub(super) fn plausible(&self, a: &Aid<T>) -> bool {
+        let positive = |s: &[T]| s.iter().all(|v| *v > T::zero());
         match a {
             Aid::Position { sigma, .. } | Aid::Velocity { sigma, .. } => positive(sigma),
             Aid::Attitude { q, sigma } => {
-                let n = libm::sqrt(q.iter().map(|v| v * v).sum::<f64>());
-                *sigma > 0.0 && libm::fabs(n - 1.0) <= QUATERNION_NORM_TOLERANCE
+                let n = q.iter().fold(T::zero(), |a, v| a + *v * *v).sqrt();
+                *sigma > T::zero()
+                    && libm::fabs((n - T::one()).to_f64()) <= QUATERNION_NORM_TOLERANCE
             }
-            Aid::Height { sigma, .. } => *sigma > 0.0,
+            Aid::Height { sigma, .. } => *sigma > T::zero(),
             Aid::Magnetometer { m, sigma } => {
                 let w = self.out.rotation() * Vector3::from(*m);
-                let n = w.norm();
-                *sigma > 0.0 && n > MIN_FIELD && libm::hypot(w.x, w.y) >= MIN_HORIZONTAL * n
+                let n = w.norm().to_f64();
+                *sigma > T::zero()
+                    && n > MIN_FIELD
+                    && libm::hypot(w.x.to_f64(), w.y.to_f64()) >= MIN_HORIZONTAL * n
             }
         }
     }

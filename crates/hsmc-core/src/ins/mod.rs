@@ -26,6 +26,7 @@ mod limits;
 pub mod nav;
 
 use crate::quat::wrap_pi;
+use crate::real::ScalarReal;
 pub use aid::{Aid, AidKind, Aiding, Gates, AID_KINDS};
 use filter::{block, scalar_update, Cov, Err15, ProcessNoise};
 pub use limits::{
@@ -120,31 +121,34 @@ pub struct NisSum {
 }
 
 /// The estimator with room for `B` buffered IMU samples and `M` pending
-/// measurements.
+/// measurements, computing in `T` (f64, or a flight computer's f32). The
+/// settings, the times and the statistics stay f64: the settings are
+/// rounded to `T` where they enter the arithmetic, and a time's f64 is
+/// what EKF2's integer microseconds are.
 #[derive(Clone, Debug)]
-pub struct Ins<const B: usize = 256, const M: usize = 32> {
+pub struct Ins<const B: usize = 256, const M: usize = 32, T = f64> {
     cfg: InsConfig,
     /// The state and covariance at the delayed horizon `t_delayed`.
-    nav: Nav,
-    p: Cov,
+    nav: Nav<T>,
+    p: Cov<T>,
     t_delayed: f64,
     /// IMU samples newer than the horizon, with their intervals.
-    imu: [(ImuSample, f64); B],
+    imu: [(ImuSample<T>, f64); B],
     imu_head: usize,
     imu_len: usize,
     t_imu: f64,
     /// Measurements not yet fused, sorted by time.
-    aids: [Aiding; M],
+    aids: [Aiding<T>; M],
     aids_len: usize,
     /// The samples being combined into the next prediction.
-    down: downsample::Downsampler,
+    down: downsample::Downsampler<T>,
     /// The state at the newest IMU sample, and that sample's gyro.
-    out: Nav,
-    last_gyro: Vector3<f64>,
+    out: Nav<T>,
+    last_gyro: Vector3<T>,
     /// When a position was last fused, and where the pseudo-measurement
     /// holds the vehicle.
     last_position: f64,
-    hold: Vector3<f64>,
+    hold: Vector3<T>,
     /// The time of the last sample refused as late, if the one after it
     /// has not come yet.
     gap_from: Option<f64>,
@@ -152,14 +156,14 @@ pub struct Ins<const B: usize = 256, const M: usize = 32> {
     nis: NisSum,
 }
 
-impl<const B: usize, const M: usize> Ins<B, M> {
+impl<const B: usize, const M: usize, T: ScalarReal> Ins<B, M, T> {
     /// The estimator at `nav` at time `t`, with the configured initial σ.
-    pub fn new(cfg: InsConfig, nav: Nav, t: f64) -> Self {
+    pub fn new(cfg: InsConfig, nav: Nav<T>, t: f64) -> Self {
         const { assert!(B > 0 && M > 0) };
         let mut p = Cov::zeros();
         for (b, s) in cfg.initial_sigma.iter().enumerate() {
             for i in 0..3 {
-                p[(3 * b + i, 3 * b + i)] = s * s;
+                p[(3 * b + i, 3 * b + i)] = T::lit(s * s);
             }
         }
         Self {
@@ -173,7 +177,10 @@ impl<const B: usize, const M: usize> Ins<B, M> {
             t_imu: t,
             aids: [Aiding {
                 t: 0.0,
-                aid: Aid::Height { z: 0.0, sigma: 1.0 },
+                aid: Aid::Height {
+                    z: T::zero(),
+                    sigma: T::one(),
+                },
             }; M],
             aids_len: 0,
             down: downsample::Downsampler::new(cfg.predict_period),
@@ -197,18 +204,18 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         let mut e = crate::State::zeros();
         e[crate::idx::PHI] = roll;
         e[crate::idx::THETA] = pitch;
-        let mut nav = Nav::from_euler(&e);
+        let mut nav = Nav::<f64>::from_euler(&e);
         if let Some(m) = mag {
             let w = nav.rotation() * Vector3::from(*m);
             e[crate::idx::PSI] = wrap_pi(cfg.declination - libm::atan2(w.y, w.x));
             nav = Nav::from_euler(&e);
         }
-        Self::new(cfg, nav, t)
+        Self::new(cfg, nav.cast(), t)
     }
 
     /// Takes the IMU sample `s` (its interval ends at `s.t`, after the
     /// previous sample's) and moves the horizon on, fusing what it reaches.
-    pub fn push_imu(&mut self, s: &ImuSample) -> Result<(), Refusal> {
+    pub fn push_imu(&mut self, s: &ImuSample<T>) -> Result<(), Refusal> {
         if let Err(r) = self.check_imu(s) {
             self.stats.imu_refused += 1;
             return Err(r);
@@ -217,7 +224,8 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         self.t_imu = s.t;
         self.stats.imu_samples += 1;
         let (omega, f) = self.corrected(s, &self.out);
-        self.out.propagate(&omega, &f, dt, self.cfg.gravity);
+        self.out
+            .propagate(&omega, &f, T::lit(dt), T::lit(self.cfg.gravity));
         self.last_gyro = Vector3::from(s.gyro);
         let mut fused = false;
         let Some(combined) = self.down.add(s, dt) else {
@@ -243,7 +251,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// Takes a measurement: fused when the horizon reaches its time, at
     /// once if the horizon is there already; refused if it was taken
     /// before the horizon.
-    pub fn push_aiding(&mut self, a: &Aiding) -> Result<(), Refusal> {
+    pub fn push_aiding(&mut self, a: &Aiding<T>) -> Result<(), Refusal> {
         let r = self.take_aiding(a);
         if r == Ok(true) {
             self.repropagate();
@@ -253,7 +261,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
 
     /// [`Self::push_aiding`] for several measurements, the output carried
     /// forward once after all of them; the refusals (in the statistics too).
-    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding>) -> usize {
+    pub fn push_aidings<'a>(&mut self, aids: impl IntoIterator<Item = &'a Aiding<T>>) -> usize {
         let (mut fused, mut refused) = (false, 0);
         for a in aids {
             match self.take_aiding(a) {
@@ -268,7 +276,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     }
 
     /// Fuses `a` at once (true) or buffers it (false), or refuses it.
-    fn take_aiding(&mut self, a: &Aiding) -> Result<bool, Refusal> {
+    fn take_aiding(&mut self, a: &Aiding<T>) -> Result<bool, Refusal> {
         if !a.t.is_finite() || !a.aid.is_finite() {
             self.stats.refused += 1;
             return Err(Refusal::NotFinite);
@@ -303,17 +311,17 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     }
 
     /// The 12 Euler quantities the controllers take, at the newest sample.
-    pub fn estimate(&self) -> crate::State {
+    pub fn estimate(&self) -> crate::State<T> {
         self.out.euler_state(&(self.last_gyro - self.out.bg))
     }
 
     /// The state at the newest IMU sample.
-    pub fn output(&self) -> &Nav {
+    pub fn output(&self) -> &Nav<T> {
         &self.out
     }
 
     /// The state and covariance at the delayed horizon, and its time.
-    pub fn delayed(&self) -> (&Nav, &Cov, f64) {
+    pub fn delayed(&self) -> (&Nav<T>, &Cov<T>, f64) {
         (&self.nav, &self.p, self.t_delayed)
     }
 
@@ -327,7 +335,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     }
 
     /// The sample's rate and specific force without the estimated biases.
-    fn corrected(&self, s: &ImuSample, nav: &Nav) -> (Vector3<f64>, Vector3<f64>) {
+    fn corrected(&self, s: &ImuSample<T>, nav: &Nav<T>) -> (Vector3<T>, Vector3<T>) {
         (
             Vector3::from(s.gyro) - nav.bg,
             Vector3::from(s.accel) - nav.ba,
@@ -346,11 +354,12 @@ impl<const B: usize, const M: usize> Ins<B, M> {
             &self.nav.q,
             &omega,
             &f,
-            dt,
+            T::lit(dt),
             &self.cfg.noise,
             &s.clipped,
         );
-        self.nav.propagate(&omega, &f, dt, self.cfg.gravity);
+        self.nav
+            .propagate(&omega, &f, T::lit(dt), T::lit(self.cfg.gravity));
         self.t_delayed = s.t;
         let mut fused = false;
         let mut n = 0;
@@ -366,7 +375,7 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         self.aids_len -= n;
         let timeout = self.cfg.no_aid_timeout;
         if self.cfg.no_aid_sigma > 0.0 && self.t_delayed - self.last_position >= timeout {
-            let s = self.cfg.no_aid_sigma;
+            let s = T::lit(self.cfg.no_aid_sigma);
             let rows = aid::position::rows(&self.nav, &self.hold.into(), &[s; 3]);
             self.fuse_rows(rows.as_slice(), AidKind::FakePosition);
             fused = true;
@@ -380,13 +389,14 @@ impl<const B: usize, const M: usize> Ins<B, M> {
         let buffered = (0..self.imu_len).map(|k| self.imu[(self.imu_head + k) % B]);
         for (s, dt) in buffered.chain(self.down.pending().iter().copied()) {
             let (w, f) = self.corrected(&s, &out);
-            out.propagate(&w, &f, dt, self.cfg.gravity);
+            out.propagate(&w, &f, T::lit(dt), T::lit(self.cfg.gravity));
         }
         self.out = out;
     }
 
-    fn fuse(&mut self, aid: &Aid) {
-        let rows = aid.rows(&self.nav, self.cfg.declination, self.cfg.mag_heading_only);
+    fn fuse(&mut self, aid: &Aid<T>) {
+        let declination = T::lit(self.cfg.declination);
+        let rows = aid.rows(&self.nav, declination, self.cfg.mag_heading_only);
         if rows.len > 0 {
             self.fuse_rows(rows.as_slice(), aid.kind());
         }
@@ -399,12 +409,12 @@ impl<const B: usize, const M: usize> Ins<B, M> {
     /// Fuses the components (row, innovation at the nominal state, σ) of
     /// one measurement one after another, each through its gate, then
     /// injects the error estimate into the nominal state.
-    fn fuse_rows(&mut self, rows: &[(Err15, f64, f64)], kind: AidKind) {
-        let gate = self.cfg.gates.of(kind);
+    fn fuse_rows(&mut self, rows: &[(Err15<T>, T, T)], kind: AidKind) {
+        let gate = T::lit(self.cfg.gates.of(kind));
         let mut dx = Err15::zeros();
         for (h, nu, sigma) in rows {
-            let s = scalar_update(&mut self.p, &mut dx, h, *nu, sigma * sigma, gate);
-            let nis = s.innovation * s.innovation / s.variance;
+            let s = scalar_update(&mut self.p, &mut dx, h, *nu, *sigma * *sigma, gate);
+            let nis = (s.innovation * s.innovation / s.variance).to_f64();
             self.stats.nis[kind as usize] += nis;
             self.nis.sum += nis;
             self.nis.count += 1;
@@ -430,16 +440,18 @@ pub const LATE_TOLERANCE: f64 = 1e-9;
 /// The IMU EKF's stage of a [`crate::period::period`]: the samples and
 /// measurements were fused as they arrived, the estimate is the newest
 /// sample's; the applied input is not an input of a strapdown filter.
-impl<const B: usize, const M: usize> crate::period::EstimatorStage<f64> for Ins<B, M> {
+impl<const B: usize, const M: usize, T: ScalarReal> crate::period::EstimatorStage<T>
+    for Ins<B, M, T>
+{
     type Error = core::convert::Infallible;
 
     #[inline(always)]
-    fn estimate(&mut self) -> Result<crate::State, Self::Error> {
+    fn estimate(&mut self) -> Result<crate::State<T>, Self::Error> {
         Ok(Ins::estimate(self))
     }
 
     #[inline(always)]
-    fn applied(&mut self, _u: &crate::Input) -> Result<(), Self::Error> {
+    fn applied(&mut self, _u: &crate::Input<T>) -> Result<(), Self::Error> {
         Ok(())
     }
 }

@@ -17,6 +17,8 @@ mod estimation;
 pub mod lanes;
 pub mod onboard;
 #[cfg(test)]
+mod onboard_f32_tests;
+#[cfg(test)]
 mod onboard_period_tests;
 #[cfg(test)]
 mod onboard_tests;

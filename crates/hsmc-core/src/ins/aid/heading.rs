@@ -6,6 +6,7 @@ use super::Rows;
 use crate::ins::filter::{self, block, Err15};
 use crate::ins::nav::Nav;
 use crate::quat::wrap_pi;
+use crate::real::ScalarReal;
 use nalgebra::Vector3;
 
 /// ν = declination − atan2(w_y, w_x) with w = R̂ m; no row when the field
@@ -16,25 +17,25 @@ use nalgebra::Vector3;
 /// own horizontal and vertical size. `heading_only` keeps the world-z part
 /// of the body-frame error only (PX4's heading fusion), so that a
 /// disturbed field cannot tilt the estimate.
-pub(super) fn rows(
-    nav: &Nav,
-    m: &[f64; 3],
-    sigma: f64,
-    declination: f64,
+pub(super) fn rows<T: ScalarReal>(
+    nav: &Nav<T>,
+    m: &[T; 3],
+    sigma: T,
+    declination: T,
     heading_only: bool,
-) -> Rows {
+) -> Rows<T> {
     let r = nav.rotation();
     let mb = Vector3::from(*m);
     let w = r * mb;
     let n = w.x * w.x + w.y * w.y;
-    if n <= 0.0 {
+    if n <= T::zero() {
         return Rows::none();
     }
-    let nu = wrap_pi(declination - libm::atan2(w.y, w.x));
-    let (sd, cd) = libm::sincos(declination);
-    let hm = libm::sqrt(n);
+    let nu = wrap_pi(declination - w.y.atan2(w.x));
+    let (sd, cd) = declination.sin_cos();
+    let hm = n.sqrt();
     let wp = Vector3::new(hm * cd, hm * sd, w.z);
-    let daz = Vector3::new(-wp.y / n, wp.x / n, 0.0);
+    let daz = Vector3::new(-wp.y / n, wp.x / n, T::zero());
     let row = if heading_only {
         // e_zᵀ R̂: the world-z part of the body-frame error.
         r.row(2).into_owned()

@@ -21,7 +21,7 @@ fn nav() -> Nav {
     }
 }
 
-fn rows(aid: &Aid, nav: &Nav, declination: f64, heading_only: bool) -> Rows {
+fn rows(aid: &Aid, nav: &Nav, declination: f64, heading_only: bool) -> Rows<f64> {
     aid.rows(nav, declination, heading_only)
 }
 

@@ -12,6 +12,7 @@ mod velocity;
 
 use super::filter::Err15;
 use super::nav::Nav;
+use crate::real::ScalarReal;
 
 /// The aiding measurement kinds, each with its own gate and counters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -81,21 +82,21 @@ impl Gates {
 
 /// One aiding measurement, at the time it was taken.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Aid {
+pub enum Aid<T = f64> {
     /// World position (m) with its per-axis σ (m).
-    Position { p: [f64; 3], sigma: [f64; 3] },
+    Position { p: [T; 3], sigma: [T; 3] },
     /// World velocity (m/s) with its per-axis σ.
-    Velocity { v: [f64; 3], sigma: [f64; 3] },
+    Velocity { v: [T; 3], sigma: [T; 3] },
     /// Attitude (w, x, y, z), body to world, with its per-axis σ (rad).
-    Attitude { q: [f64; 4], sigma: f64 },
+    Attitude { q: [T; 4], sigma: T },
     /// Height (m) with its σ.
-    Height { z: f64, sigma: f64 },
+    Height { z: T, sigma: T },
     /// The magnetic field in the body frame (any unit), fused as a heading
     /// (PX4's `EKF2_MAG_TYPE` heading) with its σ (rad).
-    Magnetometer { m: [f64; 3], sigma: f64 },
+    Magnetometer { m: [T; 3], sigma: T },
 }
 
-impl Aid {
+impl<T: ScalarReal> Aid<T> {
     pub fn kind(&self) -> AidKind {
         match self {
             Aid::Position { .. } => AidKind::Position,
@@ -110,7 +111,7 @@ impl Aid {
     /// `nav`: for each scalar component, its row of ∂h/∂δx, its innovation
     /// z − h(x̂) and its σ. `declination` and `heading_only` are the
     /// magnetometer's settings.
-    pub(super) fn rows(&self, nav: &Nav, declination: f64, heading_only: bool) -> Rows {
+    pub(super) fn rows(&self, nav: &Nav<T>, declination: T, heading_only: bool) -> Rows<T> {
         match self {
             Aid::Position { p, sigma } => position::rows(nav, p, sigma),
             Aid::Velocity { v, sigma } => velocity::rows(nav, v, sigma),
@@ -123,47 +124,84 @@ impl Aid {
     }
 
     pub(super) fn is_finite(&self) -> bool {
-        let ok = |v: &[f64]| v.iter().all(|c| c.is_finite());
+        let ok = |v: &[T]| v.iter().all(|c| c.finite());
         match self {
             Aid::Position { p, sigma } => ok(p) && ok(sigma),
             Aid::Velocity { v, sigma } => ok(v) && ok(sigma),
-            Aid::Attitude { q, sigma } => ok(q) && sigma.is_finite(),
-            Aid::Height { z, sigma } => z.is_finite() && sigma.is_finite(),
-            Aid::Magnetometer { m, sigma } => ok(m) && sigma.is_finite(),
+            Aid::Attitude { q, sigma } => ok(q) && sigma.finite(),
+            Aid::Height { z, sigma } => z.finite() && sigma.finite(),
+            Aid::Magnetometer { m, sigma } => ok(m) && sigma.finite(),
+        }
+    }
+
+    /// The measurement rounded to `U` (an f32 filter's input).
+    pub fn cast<U: ScalarReal>(&self) -> Aid<U> {
+        let c = |v: &T| U::lit(v.to_f64());
+        match self {
+            Aid::Position { p, sigma } => Aid::Position {
+                p: p.each_ref().map(c),
+                sigma: sigma.each_ref().map(c),
+            },
+            Aid::Velocity { v, sigma } => Aid::Velocity {
+                v: v.each_ref().map(c),
+                sigma: sigma.each_ref().map(c),
+            },
+            Aid::Attitude { q, sigma } => Aid::Attitude {
+                q: q.each_ref().map(c),
+                sigma: c(sigma),
+            },
+            Aid::Height { z, sigma } => Aid::Height {
+                z: c(z),
+                sigma: c(sigma),
+            },
+            Aid::Magnetometer { m, sigma } => Aid::Magnetometer {
+                m: m.each_ref().map(c),
+                sigma: c(sigma),
+            },
         }
     }
 }
 
 /// A measurement with the time it was taken (its time of validity).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aiding {
+pub struct Aiding<T = f64> {
     pub t: f64,
-    pub aid: Aid,
+    pub aid: Aid<T>,
+}
+
+impl<T: ScalarReal> Aiding<T> {
+    /// The measurement rounded to `U`, its time kept.
+    pub fn cast<U: ScalarReal>(&self) -> Aiding<U> {
+        Aiding {
+            t: self.t,
+            aid: self.aid.cast(),
+        }
+    }
 }
 
 /// The scalar components of one measurement, fused one after another:
 /// (row of ∂h/∂δx, innovation, σ); the first `len` are used.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Rows {
-    pub(super) rows: [(Err15, f64, f64); 3],
+pub(super) struct Rows<T> {
+    pub(super) rows: [(Err15<T>, T, T); 3],
     pub(super) len: usize,
 }
 
-impl Rows {
-    pub(super) fn as_slice(&self) -> &[(Err15, f64, f64)] {
+impl<T: ScalarReal> Rows<T> {
+    pub(super) fn as_slice(&self) -> &[(Err15<T>, T, T)] {
         &self.rows[..self.len]
     }
 
     /// No component (a measurement that says nothing here).
     fn none() -> Self {
         Self {
-            rows: [(Err15::zeros(), 0.0, 0.0); 3],
+            rows: [(Err15::zeros(), T::zero(), T::zero()); 3],
             len: 0,
         }
     }
 
     /// One component.
-    fn one(h: Err15, nu: f64, sigma: f64) -> Self {
+    fn one(h: Err15<T>, nu: T, sigma: T) -> Self {
         let mut r = Self::none();
         r.rows[0] = (h, nu, sigma);
         r.len = 1;
@@ -171,7 +209,7 @@ impl Rows {
     }
 
     /// Three components along the error state's axes `offset..offset + 3`.
-    fn axes(offset: usize, nu: &nalgebra::Vector3<f64>, sigma: &[f64; 3]) -> Self {
+    fn axes(offset: usize, nu: &nalgebra::Vector3<T>, sigma: &[T; 3]) -> Self {
         Self {
             rows: [0, 1, 2].map(|i| (super::filter::unit(offset + i), nu[i], sigma[i])),
             len: 3,

@@ -3,10 +3,11 @@
 use super::Rows;
 use crate::ins::filter::block;
 use crate::ins::nav::Nav;
+use crate::real::ScalarReal;
 use nalgebra::Vector3;
 
 /// ν = p_m − p̂ per axis; the rows pick δp.
-pub(in crate::ins) fn rows(nav: &Nav, p: &[f64; 3], sigma: &[f64; 3]) -> Rows {
+pub(in crate::ins) fn rows<T: ScalarReal>(nav: &Nav<T>, p: &[T; 3], sigma: &[T; 3]) -> Rows<T> {
     let nu = Vector3::from(*p) - nav.p;
     Rows::axes(block::P, &nu, sigma)
 }
