@@ -57,6 +57,13 @@ if grep -rnE 'ControllerKind::(Ahsmc|Ihsmc|Chsmc|Pid|Sosmc) *=>' $library --incl
     breach "a match over the controllers outside the table (above)"
 fi
 
+# 6b. One list of sensors and suites: no match over the IMU EKF's suites
+#    outside the sensor table (hsmc-sim/src/sensors/table.rs).
+if grep -rnE 'SensorSuite::(Mocap|Gps)[A-Za-z]* *=>' $library --include=*.rs \
+    | grep -v 'crates/hsmc-sim/src/sensors/table.rs'; then
+    breach "a match over the sensor suites outside the table (above)"
+fi
+
 # 7. No two modules of a crate import each other, directly or round a
 #    longer cycle (scripts/module_cycles.py lists the imports).
 python3 scripts/module_cycles.py > /dev/null || { python3 scripts/module_cycles.py | grep cycle: >&2; breach "modules that import each other (above)"; }

@@ -58,4 +58,4 @@ command -v chromium >/dev/null && command -v chromedriver >/dev/null \
 HSMC_BIN="$PWD/target/release/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
 # A sixth controller behind a feature flies through every command (last:
 # it rebuilds target/release/hsmc with the feature).
-scripts/example_controller.sh
+scripts/example_entries.sh

@@ -132,6 +132,14 @@ size_t hsmc_last_error(char *buf, size_t len);
 // `buf` is null or points to `len` writable bytes.
 size_t hsmc_controller_name(size_t index, char *buf, size_t len);
 
+// Copies the name of the sensor table's suite `index` (from 0: "paper",
+// then the IMU EKF's suites, for `[sensors] suite`) into `buf` as
+// `hsmc_controller_name` does and returns its length; 0 past the end.
+//
+// # Safety
+// `buf` is null or points to `len` writable bytes.
+size_t hsmc_sensor_suite_name(size_t index, char *buf, size_t len);
+
 // Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
 // "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 // preset with the TOML text `config` merged over it (NULL for none), in

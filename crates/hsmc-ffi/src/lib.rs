@@ -263,6 +263,25 @@ pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, le
     }
 }
 
+/// Copies the name of the sensor table's suite `index` (from 0: "paper",
+/// then the IMU EKF's suites, for `[sensors] suite`) into `buf` as
+/// `hsmc_controller_name` does and returns its length; 0 past the end.
+///
+/// # Safety
+/// `buf` is null or points to `len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_sensor_suite_name(
+    index: usize,
+    buf: *mut c_char,
+    len: usize,
+) -> usize {
+    match hsmc_sim::config::SensorSuite::NAMES.get(index) {
+        // SAFETY: as this function's contract.
+        Some(name) => unsafe { copy_out(name, buf, len) },
+        None => 0,
+    }
+}
+
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
 /// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 /// preset with the TOML text `config` merged over it (NULL for none), in

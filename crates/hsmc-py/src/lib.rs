@@ -210,14 +210,12 @@ pub(crate) fn plant_model(name: &str) -> PyResult<PlantModel> {
 }
 
 pub(crate) fn sensor_suite(name: &str) -> PyResult<SensorSuite> {
-    match name {
-        "paper" => Ok(SensorSuite::Paper),
-        "mocap" => Ok(SensorSuite::Mocap),
-        "gps" => Ok(SensorSuite::Gps),
-        other => Err(err(format!(
-            "sensors: unknown '{other}' (paper, mocap, gps)"
-        ))),
-    }
+    SensorSuite::from_name(name).ok_or_else(|| {
+        err(format!(
+            "sensors: unknown '{name}' ({})",
+            SensorSuite::NAMES.join(", ")
+        ))
+    })
 }
 
 pub(crate) fn controller(name: &str) -> PyResult<ControllerKind> {

@@ -22,6 +22,39 @@ pub fn invalid(field: &str, msg: String) -> ConfigError {
     }
 }
 
+/// `v` is finite and above 0, or the error names `field`.
+pub(crate) fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a finite number > 0 (got {v})"),
+        ))
+    }
+}
+
+/// `v` is finite and at least 0.
+pub(crate) fn non_negative(field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(
+            field,
+            format!("must be a finite number >= 0 (got {v})"),
+        ))
+    }
+}
+
+/// `v` is finite.
+pub(crate) fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, format!("must be finite (got {v})")))
+    }
+}
+
 /// Most characters of a one-line error message.
 pub const MAX_MESSAGE: usize = 300;
 

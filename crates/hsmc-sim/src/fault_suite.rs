@@ -7,7 +7,7 @@
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
 use crate::perturb::Perturbation;
-use crate::sensors::{EstimatorKind, SensorSuite};
+use crate::sensors::{AidingKind, EstimatorKind, SensorSuite};
 use hsmc_core::ekf::MeasurementModel;
 
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
@@ -273,10 +273,22 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
     v
 }
 
-/// The IMU EKF's sensor faults of `suite`, at stated severities.
+/// The IMU EKF's sensor faults of `suite`, at stated severities: the
+/// IMU's, then each of its aiding sensors'.
 pub fn onboard_rows(suite: SensorSuite) -> Vec<SuiteEntry> {
+    if suite == SensorSuite::Paper {
+        return Vec::new();
+    }
+    let mut v = imu_rows();
+    for k in suite.sensors() {
+        v.extend(sensor_rows(*k));
+    }
+    v
+}
+
+fn imu_rows() -> Vec<SuiteEntry> {
     let fault = FaultConfig::new;
-    let mut v = vec![
+    vec![
         SuiteEntry::new(
             "gyro_bias",
             "gyro bias step of 0.05 rad/s on every axis from t = 2 s",
@@ -287,9 +299,14 @@ pub fn onboard_rows(suite: SensorSuite) -> Vec<SuiteEntry> {
             "accelerometer full scale cut to 1.2 g (11.8 m/s²) from t = 2 s",
             vec![fault(Fault::AccelSaturation { range: 11.8 }, 2.0, 0.0)],
         ),
-    ];
-    match suite {
-        SensorSuite::Gps => v.push(SuiteEntry::new(
+    ]
+}
+
+/// The faults of the aiding sensor `k` (a sensor may have none).
+fn sensor_rows(k: AidingKind) -> Vec<SuiteEntry> {
+    let fault = FaultConfig::new;
+    match k {
+        AidingKind::Gps => vec![SuiteEntry::new(
             "gps_glitch",
             "GPS position 10 m off along x for 2 s from t = 5 s",
             vec![fault(
@@ -299,15 +316,14 @@ pub fn onboard_rows(suite: SensorSuite) -> Vec<SuiteEntry> {
                 5.0,
                 2.0,
             )],
-        )),
-        SensorSuite::Mocap => v.push(SuiteEntry::new(
+        )],
+        AidingKind::Mocap => vec![SuiteEntry::new(
             "mocap_dropout",
             "no motion-capture fix for 1 s from t = 5 s",
             vec![fault(Fault::MocapDropout {}, 5.0, 1.0)],
-        )),
-        SensorSuite::Paper => v.clear(),
+        )],
+        _ => Vec::new(),
     }
-    v
 }
 
 /// The suite `cfg`'s sensors fly: the standard rows on the paper's
@@ -331,15 +347,11 @@ pub fn suite_for(cfg: &Config) -> Vec<SuiteEntry> {
 }
 
 /// Every row `--fault` can name: the standard suite's, then the IMU EKF's
-/// sensor faults of both suites.
+/// sensor faults (the IMU's, then each aiding sensor's).
 fn all_rows() -> Vec<SuiteEntry> {
     let mut suite = standard_suite();
-    suite.extend(onboard_rows(SensorSuite::Gps));
-    suite.extend(
-        onboard_rows(SensorSuite::Mocap)
-            .into_iter()
-            .filter(|e| e.name == "mocap_dropout"),
-    );
+    suite.extend(imu_rows());
+    suite.extend(AidingKind::ALL.into_iter().flat_map(sensor_rows));
     suite
 }
 

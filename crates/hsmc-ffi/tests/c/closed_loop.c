@@ -247,6 +247,47 @@ static double imu_clipped_error(uint8_t clipping) {
     return worst;
 }
 
+/* Every suite of the library's sensor table but the paper's makes an IMU
+ * flight controller from its settings (its horizon is the suite's longest
+ * delay), which holds the hover on the samples and fixes of imu_hover. */
+static void imu_suites(void) {
+    char suite[32], toml[512];
+    size_t n = 0;
+    for (size_t i = 1; hsmc_sensor_suite_name(i, suite, sizeof suite) > 0; i++, n++) {
+        snprintf(toml, sizeof toml,
+                 "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
+                 "[sensors]\nsuite = \"%s\"\n[estimator]\nkind = \"imu\"\n"
+                 "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n", suite);
+        HsmcImuFlightController *fc = NULL;
+        char msg[256];
+        if (hsmc_imu_fc_new("se3", toml, &fc) != HSMC_OK) {
+            hsmc_last_error(msg, sizeof msg);
+            CHECK(0, "suite %s: %s", suite, msg);
+            continue;
+        }
+        const double gyro[3] = {0, 0, 0}, accel[3] = {0, 0, 9.81};
+        const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, q[4] = {1, 0, 0, 0}, sq = 5e-3;
+        HsmcReference r = {{0, 0, 1, 0}, {0}, {0}, {0}};
+        HsmcCommand cmd;
+        int bad = 0;
+        for (int k = 1; k <= 1000; k++) {
+            double t = k * 0.002;
+            bad |= hsmc_imu_fc_push_imu(fc, t, gyro, accel);
+            if (k % 5 == 0 && k > 100) {
+                bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.01, p, sp);
+                bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.01, q, &sq);
+                bad |= hsmc_imu_fc_control(fc, &r, &cmd);
+            }
+        }
+        double x[12];
+        hsmc_imu_fc_estimate(fc, x);
+        printf("imu suite %s: z %.4f m\n", suite, x[2]);
+        CHECK(bad == HSMC_OK && fabs(x[2] - 1.0) < 1e-3, "suite %s holds the pose: %d, z %g", suite, bad, x[2]);
+        hsmc_imu_fc_free(fc);
+    }
+    CHECK(n >= 2, "the table lists %zu IMU suites", n);
+}
+
 static void imu_clipping(void) {
     double z = imu_clipped_error(4), none = imu_clipped_error(0), x = imu_clipped_error(1);
     printf("imu clipping: worst height error %.5f m flagged on z, %.5f unflagged, %.5f on x\n", z, none, x);
@@ -276,6 +317,7 @@ int main(void) {
     CHECK(e >= 0 && e < 0.5, "ihsmc tracks the circle: %g m", e);
     bad_input();
     imu_hover();
+    imu_suites();
     imu_clipping();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;

@@ -12,8 +12,8 @@ pub mod presets;
 mod sensors;
 mod validate;
 mod world;
+pub(crate) use crate::error::{finite, non_negative, positive};
 pub use validate::{check_steps, MAX_PLANT_STEPS, MAX_STEPS};
-pub(crate) use validate::{finite, non_negative, positive};
 
 pub use gains::{airframe_tuned, GainsSource};
 pub use presets::{corrections, Correction, Preset};

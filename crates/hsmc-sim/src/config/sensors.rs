@@ -1,7 +1,9 @@
 //! Range checks of `[sensors]` and `[estimator]`.
 
 use super::{finite, invalid, non_negative, positive, ConfigError};
-use crate::sensors::{EstimatorConfig, EstimatorKind, SensorSuite, SensorsConfig, IMU_BUFFER};
+use crate::sensors::{
+    AidingKind, EstimatorConfig, EstimatorKind, SensorSuite, SensorsConfig, IMU_BUFFER,
+};
 
 impl SensorsConfig {
     /// Checks the sensors and the estimator `e` for a control period `ts`
@@ -49,32 +51,29 @@ impl SensorsConfig {
             ("sensors.imu.accel_range", i.accel_range),
             ("sensors.imu.gyro_lsb", i.gyro_lsb),
             ("sensors.imu.accel_lsb", i.accel_lsb),
-            ("sensors.mocap.delay", self.mocap.delay),
-            ("sensors.mocap.position_noise", self.mocap.position_noise),
-            ("sensors.mocap.attitude_noise", self.mocap.attitude_noise),
-            ("sensors.gps.delay", self.gps.delay),
-            ("sensors.gps.velocity_noise", self.gps.velocity_noise),
-            ("sensors.baro.delay", self.baro.delay),
-            ("sensors.baro.noise", self.baro.noise),
-            ("sensors.baro.drift", self.baro.drift),
-            ("sensors.mag.delay", self.mag.delay),
-            ("sensors.mag.noise", self.mag.noise),
-            ("estimator.no_aid_noise", e.no_aid_noise),
-            ("estimator.predict_period", e.predict_period),
         ] {
             non_negative(name, v)?;
         }
         for (k, v) in i.lever_arm.iter().enumerate() {
             finite(&format!("sensors.imu.lever_arm[{k}]"), *v)?;
         }
-        for (k, v) in self.gps.position_noise.iter().enumerate() {
-            non_negative(&format!("sensors.gps.position_noise[{k}]"), *v)?;
+        for k in AidingKind::ALL {
+            let section = format!("sensors.{}", k.section());
+            let sensor = self.sensor(k);
+            sensor.validate(&section, self.suite.flies(k))?;
+            // An aiding sensor faster than the IMU has nothing to be fused
+            // between (the estimator predicts once per IMU sample); a
+            // slower one is the rule.
+            if sensor.rate() > i.rate {
+                return Err(invalid(
+                    &format!("{section}.rate"),
+                    format!("{} Hz is faster than sensors.imu.rate = {} Hz: an aiding sensor may be at most as fast as the IMU", sensor.rate(), i.rate),
+                ));
+            }
         }
+        non_negative("estimator.no_aid_noise", e.no_aid_noise)?;
+        non_negative("estimator.predict_period", e.predict_period)?;
         for (name, v) in [
-            ("sensors.mocap.rate", self.mocap.rate),
-            ("sensors.gps.rate", self.gps.rate),
-            ("sensors.baro.rate", self.baro.rate),
-            ("sensors.mag.rate", self.mag.rate),
             ("estimator.no_aid_timeout", e.no_aid_timeout),
             ("estimator.gates.position", e.gates.position),
             ("estimator.gates.velocity", e.gates.velocity),
@@ -84,65 +83,11 @@ impl SensorsConfig {
         ] {
             positive(name, v)?;
         }
-        // The estimator refuses a measurement of σ = 0 (no sensor is
-        // exact): each sensor the suite flies needs a noise above 0.
-        let exact = |name: &str| {
-            invalid(
-                name,
-                "must be > 0 for the sensors flown: the estimator refuses a measurement of σ = 0 (give a small σ, e.g. 1e-6)".into(),
-            )
-        };
-        let flown: Vec<(&str, f64)> = match self.suite {
-            SensorSuite::Mocap => vec![
-                ("sensors.mocap.position_noise", self.mocap.position_noise),
-                ("sensors.mocap.attitude_noise", self.mocap.attitude_noise),
-            ],
-            SensorSuite::Gps => {
-                let p = self.gps.position_noise;
-                vec![
-                    ("sensors.gps.position_noise[0]", p[0]),
-                    ("sensors.gps.position_noise[1]", p[1]),
-                    ("sensors.gps.position_noise[2]", p[2]),
-                    ("sensors.gps.velocity_noise", self.gps.velocity_noise),
-                    ("sensors.baro.noise", self.baro.noise),
-                    ("sensors.mag.noise", self.mag.noise),
-                ]
-            }
-            SensorSuite::Paper => Vec::new(),
-        };
-        if let Some((name, _)) = flown.iter().find(|(_, v)| *v <= 0.0) {
-            return Err(exact(name));
-        }
-        // An aiding sensor faster than the IMU has nothing to be fused
-        // between (the estimator predicts once per IMU sample); a slower
-        // one is the rule.
-        for (name, v) in [
-            ("sensors.mocap.rate", self.mocap.rate),
-            ("sensors.gps.rate", self.gps.rate),
-            ("sensors.baro.rate", self.baro.rate),
-            ("sensors.mag.rate", self.mag.rate),
-        ] {
-            if v > i.rate {
-                return Err(invalid(
-                    name,
-                    format!("{v} Hz is faster than sensors.imu.rate = {} Hz: an aiding sensor may be at most as fast as the IMU", i.rate),
-                ));
-            }
-        }
-        for (k, v) in self.mag.field.iter().enumerate() {
-            finite(&format!("sensors.mag.field[{k}]"), *v)?;
-        }
         for (k, v) in e.imu_noise.iter().flatten().enumerate() {
             non_negative(&format!("estimator.imu_noise[{k}]"), *v)?;
         }
         for (k, v) in e.initial_sigma.iter().enumerate() {
             positive(&format!("estimator.initial_sigma[{k}]"), *v)?;
-        }
-        if self.suite == SensorSuite::Gps && self.mag.field[0].hypot(self.mag.field[1]) <= 0.0 {
-            return Err(invalid(
-                "sensors.mag.field",
-                "needs a horizontal component: a vertical field gives no heading".into(),
-            ));
         }
         let combined = e.predict_period * i.rate;
         if combined > hsmc_core::ins::downsample::MAX_COMBINED as f64 {
@@ -172,8 +117,8 @@ pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigErro
         let k = f.kind();
         let field = format!("faults[{i}]");
         let needs = match k {
-            FaultKind::GpsGlitch => Some(SensorSuite::Gps),
-            FaultKind::MocapDropout => Some(SensorSuite::Mocap),
+            FaultKind::GpsGlitch => Some(AidingKind::Gps),
+            FaultKind::MocapDropout => Some(AidingKind::Mocap),
             _ => None,
         };
         if is_sensor(k) && imu {
@@ -191,13 +136,13 @@ pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigErro
                 ),
             ));
         }
-        if let Some(s) = needs.filter(|s| *s != cfg.sensors.suite) {
+        if let Some(s) = needs.filter(|s| !cfg.sensors.suite.flies(*s)) {
             return Err(invalid(
                 &field,
                 format!(
-                    "a {} fault needs sensors.suite = \"{}\"",
+                    "a {} fault needs sensors.suite = {}",
                     k.name(),
-                    s.name()
+                    SensorSuite::flying(s)
                 ),
             ));
         }

@@ -1,6 +1,6 @@
 //! Range checks of every field; the first problem names the field.
 
-use super::{invalid, Config, ConfigError, FilterInput};
+use super::{finite, invalid, non_negative, positive, Config, ConfigError, FilterInput};
 use crate::faults::Fault;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::{EkfImplementation, EkfVariant, MeasurementModel};
@@ -52,17 +52,12 @@ pub const MAX_PLANT_STEPS: f64 = 1e8;
 /// a run's cost: the CLI, C and Python all check it through
 /// [`check_steps`].
 pub fn work_per_step(cfg: &Config) -> f64 {
-    use crate::sensors::{EstimatorKind, SensorSuite};
+    use crate::sensors::EstimatorKind;
     let s = &cfg.simulation;
     let mut w = f64::from(s.substeps);
     if cfg.estimator.kind == EstimatorKind::Imu {
         let se = &cfg.sensors;
-        let aiding = match se.suite {
-            SensorSuite::Paper => 0.0,
-            SensorSuite::Mocap => se.mocap.rate,
-            SensorSuite::Gps => se.gps.rate + se.baro.rate + se.mag.rate,
-        };
-        w += (se.imu.rate + aiding) * s.ts;
+        w += (se.imu.rate + se.aiding_rate()) * s.ts;
     }
     w
 }
@@ -104,36 +99,6 @@ pub fn check_steps(field: &str, duration: f64, cfg: &Config) -> Result<(), Confi
         ));
     }
     Ok(())
-}
-
-pub(crate) fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            format!("must be a finite number > 0 (got {v})"),
-        ))
-    }
-}
-
-pub(crate) fn non_negative(field: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(invalid(
-            field,
-            format!("must be a finite number >= 0 (got {v})"),
-        ))
-    }
-}
-
-pub(crate) fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, format!("must be finite (got {v})")))
-    }
 }
 
 fn each(

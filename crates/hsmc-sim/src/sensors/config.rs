@@ -2,37 +2,12 @@
 //! estimator that reads them. Defaults and their sources are in
 //! docs/sensors.md.
 
+use super::SensorsConfig;
 use serde::{Deserialize, Serialize};
 
 /// The most IMU samples the estimator buffers (`hsmc_core::ins::Ins`'s
 /// default): the horizon times the IMU rate stays below it.
 pub const IMU_BUFFER: usize = 256;
-
-/// `sensors.suite`: which sensors fly.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum SensorSuite {
-    /// The paper's measurement of the whole state (C = I, `[ekf]` and
-    /// `[noise]`).
-    #[default]
-    Paper,
-    /// IMU and motion capture (position and attitude): the lab.
-    Mocap,
-    /// IMU, GPS (position and velocity), barometer and magnetometer:
-    /// outdoors.
-    Gps,
-}
-
-impl SensorSuite {
-    pub fn name(self) -> &'static str {
-        match self {
-            SensorSuite::Paper => "paper",
-            SensorSuite::Mocap => "mocap",
-            SensorSuite::Gps => "gps",
-        }
-    }
-}
 
 /// `estimator.kind`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -55,17 +30,6 @@ impl EstimatorKind {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields, default)]
-pub struct SensorsConfig {
-    pub suite: SensorSuite,
-    pub imu: ImuConfig,
-    pub mocap: MocapConfig,
-    pub gps: GpsConfig,
-    pub baro: BaroConfig,
-    pub mag: MagConfig,
-}
-
 impl SensorsConfig {
     pub fn is_default(&self) -> bool {
         *self == Self::default()
@@ -73,11 +37,14 @@ impl SensorsConfig {
 
     /// The longest delay of the suite's aiding sensors (s).
     pub fn longest_delay(&self) -> f64 {
-        match self.suite {
-            SensorSuite::Paper => 0.0,
-            SensorSuite::Mocap => self.mocap.delay,
-            SensorSuite::Gps => self.gps.delay.max(self.baro.delay).max(self.mag.delay),
-        }
+        let each = self.suite.sensors().iter().map(|k| self.sensor(*k).delay());
+        each.fold(0.0, f64::max)
+    }
+
+    /// The measurements per second of the suite's aiding sensors together.
+    pub fn aiding_rate(&self) -> f64 {
+        let each = self.suite.sensors().iter().map(|k| self.sensor(*k).rate());
+        each.fold(0.0, |a, r| a + r)
     }
 }
 
@@ -124,98 +91,6 @@ impl Default for ImuConfig {
             gyro_lsb: 0.0,
             accel_lsb: 0.0,
             lever_arm: [0.0; 3],
-        }
-    }
-}
-
-/// `[sensors.mocap]`: position and attitude.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MocapConfig {
-    pub rate: f64,
-    /// From the time a pose is taken to when the estimator has it (s).
-    pub delay: f64,
-    /// σ per axis (m, rad).
-    pub position_noise: f64,
-    pub attitude_noise: f64,
-}
-
-impl Default for MocapConfig {
-    fn default() -> Self {
-        Self {
-            rate: 100.0,
-            delay: 0.02,
-            position_noise: 1e-3,
-            attitude_noise: 5e-3,
-        }
-    }
-}
-
-/// `[sensors.gps]`: position and velocity.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GpsConfig {
-    pub rate: f64,
-    pub delay: f64,
-    /// σ of x, y, z (m) and of each velocity axis (m/s).
-    pub position_noise: [f64; 3],
-    pub velocity_noise: f64,
-}
-
-impl Default for GpsConfig {
-    fn default() -> Self {
-        Self {
-            rate: 10.0,
-            delay: 0.11,
-            position_noise: [0.5, 0.5, 0.75],
-            velocity_noise: 0.3,
-        }
-    }
-}
-
-/// `[sensors.baro]`: height, with a slow random-walk drift.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct BaroConfig {
-    pub rate: f64,
-    pub delay: f64,
-    /// σ (m).
-    pub noise: f64,
-    /// Drift density (m/√s).
-    pub drift: f64,
-}
-
-impl Default for BaroConfig {
-    fn default() -> Self {
-        Self {
-            rate: 50.0,
-            delay: 0.0,
-            noise: 0.5,
-            drift: 0.005,
-        }
-    }
-}
-
-/// `[sensors.mag]`: the earth's field in the body frame.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MagConfig {
-    pub rate: f64,
-    pub delay: f64,
-    /// σ per axis (gauss).
-    pub noise: f64,
-    /// The field in the world frame (gauss): its azimuth is the estimator's
-    /// declination.
-    pub field: [f64; 3],
-}
-
-impl Default for MagConfig {
-    fn default() -> Self {
-        Self {
-            rate: 50.0,
-            delay: 0.0,
-            noise: 0.01,
-            field: [0.21, 0.0, -0.43],
         }
     }
 }

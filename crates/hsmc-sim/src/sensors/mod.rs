@@ -3,18 +3,31 @@
 //! aiding sensors (motion capture, GPS, barometer, magnetometer), each at
 //! its rate and delay. Each flight draws from streams of its own seed.
 
+mod aiding;
+mod baro;
 mod config;
+mod gps;
+mod mag;
+mod mocap;
+#[cfg(feature = "example-sensor")]
+mod range;
+mod table;
+pub use aiding::{AidingSensor, AidingSensors, Draws};
+pub use baro::BaroConfig;
 pub use config::*;
+pub use gps::GpsConfig;
+pub use mag::MagConfig;
+pub use mocap::MocapConfig;
+#[cfg(feature = "example-sensor")]
+pub use range::RangeConfig;
+pub use table::{AidingKind, SensorSuite, SensorsConfig};
 
 use crate::noise::stream;
-use hsmc_core::ins::{Aid, Aiding, ImuSample};
+use hsmc_core::ins::ImuSample;
 use hsmc_core::nalgebra::Vector3;
-use hsmc_core::quat::rotation;
-use hsmc_core::quat::{quat_exp, quat_mul};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use std::collections::VecDeque;
 
 const IMU_STREAM: u64 = 8;
 const AIDING_STREAM: u64 = 9;
@@ -150,189 +163,6 @@ impl Imu {
             accel: finish(accel, accel_range, self.lsb.1),
             clipped,
         }
-    }
-}
-
-/// One aiding sensor's schedule: its next sample time and period.
-#[derive(Clone, Copy, Debug)]
-struct Schedule {
-    next: f64,
-    period: f64,
-    delay: f64,
-}
-
-impl Schedule {
-    /// The first sample one period after the start: the samples then fall
-    /// on the estimator's prediction ticks wherever the rates divide.
-    fn new(rate: f64, delay: f64) -> Self {
-        Self {
-            next: 1.0 / rate,
-            period: 1.0 / rate,
-            delay,
-        }
-    }
-
-    /// Whether a sample is due at `t` (and the next scheduled).
-    fn due(&mut self, t: f64) -> bool {
-        if t + 1e-9 < self.next {
-            return false;
-        }
-        while self.next <= t + 1e-9 {
-            self.next += self.period;
-        }
-        true
-    }
-}
-
-/// The aiding sensors of a suite, with the measurements on their way.
-pub struct AidingSensors {
-    cfg: SensorsConfig,
-    schedules: Vec<(Schedule, Kind)>,
-    rng: ChaCha8Rng,
-    baro_drift: f64,
-    /// Measurements taken and not yet arrived: (arrival, measurement).
-    in_flight: VecDeque<(f64, Aiding)>,
-    /// Stamp each measurement with its arrival instead of its time.
-    stamp_arrival: bool,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kind {
-    Mocap,
-    Gps,
-    Baro,
-    Mag,
-}
-
-impl AidingSensors {
-    pub fn new(cfg: &SensorsConfig, delayed_fusion: bool, seed: u64) -> Self {
-        let s = |rate, delay, k| (Schedule::new(rate, delay), k);
-        let schedules = match cfg.suite {
-            SensorSuite::Paper => vec![],
-            SensorSuite::Mocap => vec![s(cfg.mocap.rate, cfg.mocap.delay, Kind::Mocap)],
-            SensorSuite::Gps => vec![
-                s(cfg.gps.rate, cfg.gps.delay, Kind::Gps),
-                s(cfg.baro.rate, cfg.baro.delay, Kind::Baro),
-                s(cfg.mag.rate, cfg.mag.delay, Kind::Mag),
-            ],
-        };
-        Self {
-            cfg: cfg.clone(),
-            schedules,
-            rng: stream(seed, AIDING_STREAM),
-            baro_drift: 0.0,
-            in_flight: VecDeque::new(),
-            stamp_arrival: !delayed_fusion,
-        }
-    }
-
-    /// Takes the measurements due at `x.t` of the true motion `x`.
-    pub fn observe(&mut self, x: &Truth, dt: f64) {
-        self.observe_faulty(x, dt, &ImuFaultState::default())
-    }
-
-    /// [`Self::observe`] with the faults `f` acting.
-    pub fn observe_faulty(&mut self, x: &Truth, dt: f64, f: &ImuFaultState) {
-        let Self {
-            cfg: c,
-            schedules,
-            rng: r,
-            baro_drift,
-            in_flight,
-            stamp_arrival,
-        } = self;
-        *baro_drift += c.baro.drift * dt.sqrt() * normal(r);
-        for (sched, kind) in schedules.iter_mut() {
-            if !sched.due(x.t) {
-                continue;
-            }
-            let mut out = |aid: Aid| {
-                let arrival = x.t + sched.delay;
-                let t = if *stamp_arrival { arrival } else { x.t };
-                in_flight.push_back((arrival, Aiding { t, aid }));
-            };
-            match kind {
-                Kind::Mocap => {
-                    let m = &c.mocap;
-                    let p = x.p + normal3(r) * m.position_noise;
-                    let q = quat_mul(&x.q, &quat_exp(&(normal3(r) * m.attitude_noise)));
-                    // A dropped fix still draws its noise, so that the
-                    // later fixes are those of the fault-free flight.
-                    if !f.mocap_out {
-                        out(Aid::Position {
-                            p: p.into(),
-                            sigma: [m.position_noise; 3],
-                        });
-                        out(Aid::Attitude {
-                            q,
-                            sigma: m.attitude_noise,
-                        });
-                    }
-                }
-                Kind::Gps => {
-                    let g = &c.gps;
-                    let n = normal3(r);
-                    let p =
-                        x.p + f.gps_offset + Vector3::from_fn(|i, _| n[i] * g.position_noise[i]);
-                    out(Aid::Position {
-                        p: p.into(),
-                        sigma: g.position_noise,
-                    });
-                    let v = x.v + normal3(r) * g.velocity_noise;
-                    out(Aid::Velocity {
-                        v: v.into(),
-                        sigma: [g.velocity_noise; 3],
-                    });
-                }
-                Kind::Baro => {
-                    let z = x.p.z + *baro_drift + normal(r) * c.baro.noise;
-                    out(Aid::Height {
-                        z,
-                        sigma: c.baro.noise,
-                    });
-                }
-                Kind::Mag => {
-                    let field = Vector3::from(c.mag.field);
-                    let m = rotation(&x.q).transpose() * field + normal3(r) * c.mag.noise;
-                    out(Aid::Magnetometer {
-                        m: m.into(),
-                        sigma: c.mag.heading_sigma(),
-                    });
-                }
-            }
-        }
-        // Delays differ between sensors: keep the queue in arrival order.
-        in_flight
-            .make_contiguous()
-            .sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
-
-    /// The next measurement that has arrived by `t`.
-    pub fn arrived(&mut self, t: f64) -> Option<Aiding> {
-        match self.in_flight.front() {
-            Some((arrival, _)) if *arrival <= t + 1e-9 => {
-                self.in_flight.pop_front().map(|(_, a)| a)
-            }
-            _ => None,
-        }
-    }
-}
-
-impl MagConfig {
-    /// The heading σ a field measurement gives (rad): the noise over the
-    /// horizontal field.
-    pub fn heading_sigma(&self) -> f64 {
-        let h = self.field[0].hypot(self.field[1]);
-        if h > 0.0 {
-            self.noise / h
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    /// The field's azimuth from the world x axis (rad).
-    pub fn declination(&self) -> f64 {
-        self.field[1].atan2(self.field[0])
     }
 }
 

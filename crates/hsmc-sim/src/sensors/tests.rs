@@ -1,4 +1,5 @@
 use super::*;
+use hsmc_core::ins::{Aid, Aiding};
 
 pub(super) fn still(t: f64) -> Truth {
     Truth {

@@ -4,6 +4,7 @@
 
 use super::tests::{noise_free, still};
 use super::*;
+use hsmc_core::ins::Aid;
 /// Mean and sample standard deviation.
 fn moments(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;

@@ -53,14 +53,14 @@ impl Gains {
 #[derive(Clone, Debug)]
 pub struct Condition {
     pub name: &'static str,
-    pub severity: &'static str,
+    pub severity: String,
     pub entry: Option<SuiteEntry>,
 }
 
 /// The nominal case, then the pose-only EKF and the ±30 % perturbation,
 /// then the other rows of the fault suite in its order.
 pub fn standard_conditions() -> Vec<Condition> {
-    conditions_of(standard_suite(), PAPER_NOMINAL)
+    conditions_of(standard_suite(), PAPER_NOMINAL.to_string())
 }
 
 const PAPER_NOMINAL: &str = "no fault, the paper's plant and full-state measurement";
@@ -70,18 +70,18 @@ const PAPER_NOMINAL: &str = "no fault, the paper's plant and full-state measurem
 /// measurement's.
 pub fn conditions_for(cfg: &hsmc_sim::config::Config) -> Vec<Condition> {
     use hsmc_sim::config::SensorSuite;
-    let nominal = match (cfg.plant.model.is_paper(), cfg.sensors.suite) {
-        (true, _) => PAPER_NOMINAL,
-        (false, SensorSuite::Paper) => "no fault, the rigid body and the full-state measurement",
-        (false, SensorSuite::Mocap) => "no fault, the rigid body, an IMU and motion capture",
-        (false, SensorSuite::Gps) => {
-            "no fault, the rigid body, an IMU, GPS, barometer and magnetometer"
+    let suite = cfg.sensors.suite;
+    let nominal = match (cfg.plant.model.is_paper(), suite) {
+        (true, _) => PAPER_NOMINAL.to_string(),
+        (false, SensorSuite::Paper) => {
+            format!("no fault, the rigid body and {}", suite.described())
         }
+        (false, _) => format!("no fault, the rigid body, {}", suite.described()),
     };
     conditions_of(suite_for(cfg), nominal)
 }
 
-fn conditions_of(mut suite: Vec<SuiteEntry>, nominal: &'static str) -> Vec<Condition> {
+fn conditions_of(mut suite: Vec<SuiteEntry>, nominal: String) -> Vec<Condition> {
     let mut v = vec![Condition {
         name: "nominal",
         severity: nominal,
@@ -92,14 +92,14 @@ fn conditions_of(mut suite: Vec<SuiteEntry>, nominal: &'static str) -> Vec<Condi
             let e = suite.remove(i);
             v.push(Condition {
                 name: e.name,
-                severity: e.severity,
+                severity: e.severity.to_string(),
                 entry: Some(e),
             });
         }
     }
     v.extend(suite.into_iter().map(|e| Condition {
         name: e.name,
-        severity: e.severity,
+        severity: e.severity.to_string(),
         entry: Some(e),
     }));
     v
