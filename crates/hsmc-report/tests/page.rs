@@ -167,22 +167,51 @@ fn batch_dir(name: &str) -> PathBuf {
          setpoint,wind,5 m/s,se3,4,0,0,0,0,,NaN,NaN,NaN,NaN,no attitude loop\n",
     )
     .unwrap();
-    let head = "scenario,controller,preset,base_seed,batch_runs,perturb,config,index,seed,rmse_x,diverged,diverged_at,mass\n";
-    let mut a = String::from(head);
-    for i in 0..50 {
-        a += &format!(
-            "setpoint,ahsmc,default,1,50,,c,{i},{},{},false,,{}\n",
-            i + 1,
-            4.0 + i as f64 * 0.01,
-            1.9 + (i % 5) as f64 * 0.01
-        );
-    }
-    std::fs::write(d.join("a.csv"), a).unwrap();
-    std::fs::write(
-        d.join("b.csv"),
-        format!("{head}setpoint,pid,default,1,1,,c,0,1,3.0,true,2.5,1.96\n"),
-    )
-    .unwrap();
+    // The Monte Carlo CSVs through their writer: 50 AHSMC runs and one
+    // diverged PID run.
+    let run = |controller: &str, runs, i: usize, rmse_x, diverged, mass| {
+        hsmc_sim::montecarlo::RunSummary {
+            scenario: "setpoint".into(),
+            controller: controller.into(),
+            preset: "default".into(),
+            base_seed: 1,
+            batch_runs: runs,
+            perturb: String::new(),
+            config: "c".into(),
+            index: i,
+            seed: i as u64 + 1,
+            rmse_x,
+            rmse_y: 0.1,
+            rmse_z: 0.1,
+            rmse_psi: 0.01,
+            final_x: 0.0,
+            final_y: 0.0,
+            final_z: 0.0,
+            final_psi: 0.0,
+            max_abs_s: None,
+            diverged,
+            diverged_at: diverged.then_some(2.5),
+            mass,
+            ixx: 0.00149,
+            iyy: 0.00153,
+            izz: 0.00532,
+            drag_x: 0.00055670,
+            drag_y: 0.00055670,
+            drag_z: 0.0006354,
+        }
+    };
+    let write = |name: &str, rows: &[hsmc_sim::montecarlo::RunSummary]| {
+        let f = std::fs::File::create(d.join(name)).unwrap();
+        hsmc_sim::montecarlo::write_csv(f, rows).unwrap();
+    };
+    let a: Vec<_> = (0..50)
+        .map(|i| {
+            let mass = 1.9 + (i % 5) as f64 * 0.01;
+            run("ahsmc", 50, i, 4.0 + i as f64 * 0.01, false, mass)
+        })
+        .collect();
+    write("a.csv", &a);
+    write("b.csv", &[run("pid", 1, 0, 3.0, true, 1.96)]);
     std::fs::write(
         d.join("pid.convergence.csv"),
         "evaluation,cost,best\n1,5.5,5.5\n2,inf,5.5\n3,2.25,2.25\n",

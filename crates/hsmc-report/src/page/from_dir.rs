@@ -3,7 +3,7 @@
 //! tables and a `leaderboard`.
 
 use super::flights::{view, RunTable};
-use super::tables::{read_fault_suite, read_montecarlo, Floor, MONTECARLO_HEAD};
+use super::tables::{input_error, read_fault_suite, read_montecarlo, Floor, MONTECARLO_HEAD};
 use super::{esc, Controller, Tab};
 use crate::ReportError;
 use std::collections::BTreeMap;
@@ -16,13 +16,6 @@ pub const CONVERGENCE_EXT: &str = "convergence.csv";
 
 /// The floor file `hsmc leaderboard` writes beside leaderboard.json.
 pub const FLOOR_FILE: &str = "leaderboard_floor.json";
-
-fn input_error(path: &Path, msg: impl std::fmt::Display) -> ReportError {
-    ReportError::Input {
-        path: path.to_path_buf(),
-        msg: msg.to_string(),
-    }
-}
 
 fn read_json(path: &Path) -> Result<serde_json::Value, ReportError> {
     let bytes = hsmc_sim::files::read_capped(path).map_err(|e| input_error(path, e))?;

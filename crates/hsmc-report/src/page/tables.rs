@@ -49,7 +49,8 @@ pub struct FaultSuite {
     pub cells: Vec<FaultCell>,
 }
 
-fn input_error(path: &Path, msg: impl std::fmt::Display) -> ReportError {
+/// An input file the page cannot use, naming it.
+pub(super) fn input_error(path: &Path, msg: impl std::fmt::Display) -> ReportError {
     ReportError::Input {
         path: path.to_path_buf(),
         msg: msg.to_string(),
@@ -112,20 +113,6 @@ pub struct HistogramGroup {
 /// The first columns of a `hsmc montecarlo` CSV.
 pub const MONTECARLO_HEAD: &str = "scenario,controller,preset,base_seed";
 
-/// Columns of a Monte Carlo CSV that are not distributions.
-const NOT_METRICS: [&str; 10] = [
-    "scenario",
-    "controller",
-    "preset",
-    "base_seed",
-    "batch_runs",
-    "perturb",
-    "config",
-    "index",
-    "seed",
-    "diverged",
-];
-
 /// Bins for `n` values: the square-root rule, kept between 10 and 40.
 fn bins_for(n: usize) -> usize {
     ((n as f64).sqrt().round() as usize).clamp(10, 40)
@@ -160,77 +147,33 @@ pub fn histogram(values: &BTreeMap<String, Vec<f64>>, metric: &str) -> Option<Hi
     })
 }
 
-/// A Monte Carlo column's unit, for its histogram's axis.
-fn unit_of(metric: &str) -> &'static str {
-    match metric {
-        "rmse_psi" | "final_psi" => "rad",
-        m if m.starts_with("rmse_") || m.starts_with("final_") => "m",
-        "max_abs_s" => "m/s",
-        "diverged_at" => "s",
-        "mass" => "kg",
-        "ixx" | "iyy" | "izz" => "kg·m²",
-        m if m.starts_with("drag_") => "N·s/m",
-        _ => "",
-    }
-}
-
 /// Reads `hsmc montecarlo` CSVs (one per controller, or shards): per
 /// scenario, a histogram of every metric that varies between runs, the
 /// controllers overlaid on shared bins.
 pub fn read_montecarlo(paths: &[std::path::PathBuf]) -> Result<Vec<HistogramGroup>, ReportError> {
-    // Per scenario: the metrics in order, metric -> controller -> values,
-    // and the runs.
-    type Values = BTreeMap<String, BTreeMap<String, Vec<f64>>>;
-    type Batch = (Vec<String>, Values, BTreeMap<String, (usize, usize)>);
+    use hsmc_sim::montecarlo::{read_csv, METRICS};
+    // Per scenario: metric -> controller -> values, and the runs.
+    type Values = BTreeMap<&'static str, BTreeMap<String, Vec<f64>>>;
+    type Batch = (Values, BTreeMap<String, (usize, usize)>);
     let mut by_scenario: BTreeMap<String, Batch> = BTreeMap::new();
     let mut names = Vec::new();
     for path in paths {
-        let bytes = read(path)?;
-        let mut rdr = csv::Reader::from_reader(bytes.as_slice());
-        let header: Vec<String> = rdr
-            .headers()
-            .map_err(|e| input_error(path, e))?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        let col = |n: &str| header.iter().position(|h| h == n);
-        let (Some(ci), Some(di), Some(si)) = (col("controller"), col("diverged"), col("scenario"))
-        else {
-            return Err(input_error(path, "not a hsmc montecarlo CSV"));
-        };
-        let metrics: Vec<usize> = (0..header.len())
-            .filter(|i| !NOT_METRICS.contains(&header[*i].as_str()))
-            .collect();
-        for (n, rec) in rdr.records().enumerate() {
-            let rec = rec.map_err(|e| input_error(path, format!("line {}: {e}", n + 2)))?;
-            let c = rec.get(ci).unwrap_or("").to_string();
-            let (order, values, runs) = by_scenario
-                .entry(rec.get(si).unwrap_or("").to_string())
-                .or_default();
-            let e = runs.entry(c.clone()).or_default();
+        let rows = read_csv(path).map_err(|e| {
+            let at = e.line.map_or(String::new(), |l| format!("line {l}: "));
+            input_error(path, format!("{at}{}", e.msg))
+        })?;
+        for r in rows {
+            let (values, runs) = by_scenario.entry(r.scenario.clone()).or_default();
+            let e = runs.entry(r.controller.clone()).or_default();
             e.0 += 1;
-            e.1 += usize::from(rec.get(di) == Some("true"));
-            for &m in &metrics {
-                let v = rec.get(m).unwrap_or("").trim();
-                let v: f64 = if v.is_empty() {
-                    f64::NAN
-                } else {
-                    v.parse().map_err(|_| {
-                        input_error(
-                            path,
-                            format!("line {}: column {} is not a number", n + 2, header[m]),
-                        )
-                    })?
-                };
-                if !order.contains(&header[m]) {
-                    order.push(header[m].clone());
-                }
+            e.1 += usize::from(r.diverged);
+            for (metric, _, get) in METRICS {
                 values
-                    .entry(header[m].clone())
+                    .entry(metric)
                     .or_default()
-                    .entry(c.clone())
+                    .entry(r.controller.clone())
                     .or_default()
-                    .push(v);
+                    .push(get(&r).unwrap_or(f64::NAN));
             }
         }
         names.push(
@@ -240,17 +183,14 @@ pub fn read_montecarlo(paths: &[std::path::PathBuf]) -> Result<Vec<HistogramGrou
     }
     Ok(by_scenario
         .into_iter()
-        .map(|(scenario, (order, values, runs))| HistogramGroup {
+        .map(|(scenario, (values, runs))| HistogramGroup {
             title: format!("{scenario} ({})", names.join(", ")),
             runs,
-            histograms: order
+            histograms: METRICS
                 .iter()
-                .filter_map(|m| {
+                .filter_map(|(m, unit, _)| {
                     let mut h = histogram(&values[m], m)?;
-                    let unit = unit_of(m);
-                    if !unit.is_empty() {
-                        h.metric = format!("{m} ({unit})");
-                    }
+                    h.metric = format!("{m} ({unit})");
                     Some(h)
                 })
                 .collect(),
@@ -316,26 +256,6 @@ mod tests {
         let mut flat = BTreeMap::new();
         flat.insert("a".to_string(), vec![2.0; 5]);
         assert!(histogram(&flat, "mass").is_none(), "nothing varies");
-    }
-
-    /// Each Monte Carlo column's unit, by hand.
-    #[test]
-    fn each_column_has_its_unit() {
-        for (m, u) in [
-            ("rmse_psi", "rad"),
-            ("final_psi", "rad"),
-            ("rmse_x", "m"),
-            ("final_z", "m"),
-            ("max_abs_s", "m/s"),
-            ("diverged_at", "s"),
-            ("mass", "kg"),
-            ("ixx", "kg·m²"),
-            ("izz", "kg·m²"),
-            ("drag_y", "N·s/m"),
-            ("seed", ""),
-        ] {
-            assert_eq!(unit_of(m), u, "{m}");
-        }
     }
 
     /// Bins by hand: 10 values 1..=10 (the square-root rule's 3 kept at its

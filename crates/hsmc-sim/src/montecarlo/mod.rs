@@ -130,6 +130,33 @@ impl RunSummary {
     }
 }
 
+/// A column of [`RunSummary`] that measures the run: its name, its unit
+/// and its value (None: empty in the CSV).
+pub type Metric = (&'static str, &'static str, fn(&RunSummary) -> Option<f64>);
+
+/// The measures of a run, in the CSV's column order: its errors, its
+/// divergence time and the plant it flew. What a report draws the
+/// distribution of; the other columns name the batch and the run.
+pub const METRICS: [Metric; 17] = [
+    ("rmse_x", "m", |r| Some(r.rmse_x)),
+    ("rmse_y", "m", |r| Some(r.rmse_y)),
+    ("rmse_z", "m", |r| Some(r.rmse_z)),
+    ("rmse_psi", "rad", |r| Some(r.rmse_psi)),
+    ("final_x", "m", |r| Some(r.final_x)),
+    ("final_y", "m", |r| Some(r.final_y)),
+    ("final_z", "m", |r| Some(r.final_z)),
+    ("final_psi", "rad", |r| Some(r.final_psi)),
+    ("max_abs_s", "m/s", |r| r.max_abs_s),
+    ("diverged_at", "s", |r| r.diverged_at),
+    ("mass", "kg", |r| Some(r.mass)),
+    ("ixx", "kg·m²", |r| Some(r.ixx)),
+    ("iyy", "kg·m²", |r| Some(r.iyy)),
+    ("izz", "kg·m²", |r| Some(r.izz)),
+    ("drag_x", "N·s/m", |r| Some(r.drag_x)),
+    ("drag_y", "N·s/m", |r| Some(r.drag_y)),
+    ("drag_z", "N·s/m", |r| Some(r.drag_z)),
+];
+
 /// One run of a batch: its index, seed and plant (None: the nominal
 /// vehicle).
 #[derive(Clone, Copy, Debug)]
@@ -460,4 +487,67 @@ pub fn read_csv_rows(
         return Err(err(None, "no runs (empty or header only)".into()));
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod metric_tests {
+    use super::*;
+
+    /// Each metric is the CSV column of its name, in the CSV's order, with
+    /// its unit: a row of distinct values written and read back gives each
+    /// metric its own column's value.
+    #[test]
+    fn each_metric_is_its_column_with_its_unit() {
+        let r = RunSummary {
+            scenario: "square".into(),
+            controller: "pid".into(),
+            preset: "default".into(),
+            base_seed: 1,
+            batch_runs: 1,
+            perturb: String::new(),
+            config: String::new(),
+            index: 0,
+            seed: 1,
+            rmse_x: 1.0,
+            rmse_y: 2.0,
+            rmse_z: 3.0,
+            rmse_psi: 4.0,
+            final_x: 5.0,
+            final_y: 6.0,
+            final_z: 7.0,
+            final_psi: 8.0,
+            max_abs_s: Some(9.0),
+            diverged: true,
+            diverged_at: Some(10.0),
+            mass: 11.0,
+            ixx: 12.0,
+            iyy: 13.0,
+            izz: 14.0,
+            drag_x: 15.0,
+            drag_y: 16.0,
+            drag_z: 17.0,
+        };
+        let mut csv = Vec::new();
+        write_csv(&mut csv, std::slice::from_ref(&r)).unwrap();
+        let text = String::from_utf8(csv).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let values: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let mut last = 0;
+        for (k, (name, _, get)) in METRICS.iter().enumerate() {
+            let col = header.iter().position(|h| h == name).unwrap();
+            assert!(col > last || k == 0, "{name} out of the CSV's order");
+            last = col;
+            assert_eq!(get(&r), Some(values[col].parse().unwrap()), "{name}");
+            assert_eq!(get(&r), Some((k + 1) as f64), "{name}");
+        }
+        let units: Vec<&str> = METRICS.iter().map(|m| m.1).collect();
+        assert_eq!(
+            units,
+            [
+                "m", "m", "m", "rad", "m", "m", "m", "rad", "m/s", "s", "kg", "kg·m²", "kg·m²",
+                "kg·m²", "N·s/m", "N·s/m", "N·s/m"
+            ]
+        );
+    }
 }
