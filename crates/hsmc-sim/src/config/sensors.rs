@@ -61,13 +61,14 @@ impl SensorsConfig {
             let section = format!("sensors.{}", k.section());
             let sensor = self.sensor(k);
             sensor.validate(&section, self.suite.flies(k))?;
+            let (rate, _) = sensor.schedule();
             // An aiding sensor faster than the IMU has nothing to be fused
             // between (the estimator predicts once per IMU sample); a
             // slower one is the rule.
-            if sensor.rate() > i.rate {
+            if rate > i.rate {
                 return Err(invalid(
                     &format!("{section}.rate"),
-                    format!("{} Hz is faster than sensors.imu.rate = {} Hz: an aiding sensor may be at most as fast as the IMU", sensor.rate(), i.rate),
+                    format!("{rate} Hz is faster than sensors.imu.rate = {} Hz: an aiding sensor may be at most as fast as the IMU", i.rate),
                 ));
             }
         }

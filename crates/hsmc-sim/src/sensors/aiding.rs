@@ -2,7 +2,7 @@
 //! delay, with the measurements on their way to the estimator.
 
 use super::{normal, normal3, ImuFaultState, SensorsConfig, Truth, AIDING_STREAM};
-use crate::error::ConfigError;
+use crate::error::{non_negative, positive, ConfigError};
 use crate::noise::stream;
 use hsmc_core::ins::{Aid, Aiding};
 use hsmc_core::nalgebra::Vector3;
@@ -12,10 +12,9 @@ use std::collections::VecDeque;
 /// One aiding sensor: its settings (a section of `[sensors]`) and how it
 /// measures. Each entry of the sensor table implements it.
 pub trait AidingSensor {
-    /// Measurements per second.
-    fn rate(&self) -> f64;
-    /// From the time a measurement is taken to when the estimator has it (s).
-    fn delay(&self) -> f64;
+    /// Measurements per second, and the time from taking a measurement to
+    /// when the estimator has it (s).
+    fn schedule(&self) -> (f64, f64);
     /// Checks the settings, named under `section` (`sensors.<name>`);
     /// `flown`: the suite flies the sensor, so that each of its noises must
     /// be above 0 (the estimator refuses a measurement of σ = 0).
@@ -51,11 +50,23 @@ impl Draws {
     }
 }
 
-/// `must be > 0 for the sensors flown`: each noise of a flown sensor.
-pub(crate) fn flown_noises(flown: bool, noises: &[(&str, f64)]) -> Result<(), ConfigError> {
+/// The checks every aiding sensor's settings have, named under `section`:
+/// its delay and each of its `noises` (name, σ) at least 0, its rate
+/// above 0, and, if it flies, each noise above 0.
+pub(crate) fn check_schedule_and_noises(
+    section: &str,
+    (rate, delay): (f64, f64),
+    noises: &[(&str, f64)],
+    flown: bool,
+) -> Result<(), ConfigError> {
+    non_negative(&format!("{section}.delay"), delay)?;
+    for (name, v) in noises {
+        non_negative(&format!("{section}.{name}"), *v)?;
+    }
+    positive(&format!("{section}.rate"), rate)?;
     match noises.iter().find(|(_, v)| flown && *v <= 0.0) {
         Some((name, _)) => Err(crate::error::invalid(
-            name,
+            &format!("{section}.{name}"),
             "must be > 0 for the sensors flown: the estimator refuses a measurement of σ = 0 (give a small σ, e.g. 1e-6)".into(),
         )),
         None => Ok(()),
@@ -111,8 +122,8 @@ impl AidingSensors {
             .sensors()
             .iter()
             .map(|&k| {
-                let s = cfg.sensor(k);
-                (Schedule::new(s.rate(), s.delay()), k)
+                let (rate, delay) = cfg.sensor(k).schedule();
+                (Schedule::new(rate, delay), k)
             })
             .collect();
         Self {

@@ -1,8 +1,8 @@
 //! The barometer: height, with a slow random-walk drift.
 
-use super::aiding::{flown_noises, AidingSensor, Draws};
+use super::aiding::{check_schedule_and_noises, AidingSensor, Draws};
 use super::{ImuFaultState, Truth};
-use crate::error::{non_negative, positive, ConfigError};
+use crate::error::{non_negative, ConfigError};
 use hsmc_core::ins::Aid;
 use serde::{Deserialize, Serialize};
 
@@ -30,21 +30,13 @@ impl Default for BaroConfig {
 }
 
 impl AidingSensor for BaroConfig {
-    fn rate(&self) -> f64 {
-        self.rate
-    }
-
-    fn delay(&self) -> f64 {
-        self.delay
+    fn schedule(&self) -> (f64, f64) {
+        (self.rate, self.delay)
     }
 
     fn validate(&self, s: &str, flown: bool) -> Result<(), ConfigError> {
-        let noise = [(format!("{s}.noise"), self.noise)];
-        non_negative(&format!("{s}.delay"), self.delay)?;
-        non_negative(&noise[0].0, self.noise)?;
-        non_negative(&format!("{s}.drift"), self.drift)?;
-        positive(&format!("{s}.rate"), self.rate)?;
-        flown_noises(flown, &[(noise[0].0.as_str(), self.noise)])
+        check_schedule_and_noises(s, self.schedule(), &[("noise", self.noise)], flown)?;
+        non_negative(&format!("{s}.drift"), self.drift)
     }
 
     fn measure(&self, x: &Truth, d: &mut Draws, _: &ImuFaultState, out: &mut dyn FnMut(Aid)) {

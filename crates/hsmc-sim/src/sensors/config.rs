@@ -37,13 +37,21 @@ impl SensorsConfig {
 
     /// The longest delay of the suite's aiding sensors (s).
     pub fn longest_delay(&self) -> f64 {
-        let each = self.suite.sensors().iter().map(|k| self.sensor(*k).delay());
+        let each = self
+            .suite
+            .sensors()
+            .iter()
+            .map(|k| self.sensor(*k).schedule().1);
         each.fold(0.0, f64::max)
     }
 
     /// The measurements per second of the suite's aiding sensors together.
     pub fn aiding_rate(&self) -> f64 {
-        let each = self.suite.sensors().iter().map(|k| self.sensor(*k).rate());
+        let each = self
+            .suite
+            .sensors()
+            .iter()
+            .map(|k| self.sensor(*k).schedule().0);
         each.fold(0.0, |a, r| a + r)
     }
 }

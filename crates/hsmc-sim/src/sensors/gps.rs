@@ -1,8 +1,8 @@
 //! GPS: position and velocity.
 
-use super::aiding::{flown_noises, AidingSensor, Draws};
+use super::aiding::{check_schedule_and_noises, AidingSensor, Draws};
 use super::{ImuFaultState, Truth};
-use crate::error::{non_negative, positive, ConfigError};
+use crate::error::ConfigError;
 use hsmc_core::ins::Aid;
 use hsmc_core::nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -30,28 +30,19 @@ impl Default for GpsConfig {
 }
 
 impl AidingSensor for GpsConfig {
-    fn rate(&self) -> f64 {
-        self.rate
-    }
-
-    fn delay(&self) -> f64 {
-        self.delay
+    fn schedule(&self) -> (f64, f64) {
+        (self.rate, self.delay)
     }
 
     fn validate(&self, s: &str, flown: bool) -> Result<(), ConfigError> {
         let p = self.position_noise;
         let noises = [
-            (format!("{s}.position_noise[0]"), p[0]),
-            (format!("{s}.position_noise[1]"), p[1]),
-            (format!("{s}.position_noise[2]"), p[2]),
-            (format!("{s}.velocity_noise"), self.velocity_noise),
+            ("position_noise[0]", p[0]),
+            ("position_noise[1]", p[1]),
+            ("position_noise[2]", p[2]),
+            ("velocity_noise", self.velocity_noise),
         ];
-        non_negative(&format!("{s}.delay"), self.delay)?;
-        for (name, v) in &noises {
-            non_negative(name, *v)?;
-        }
-        positive(&format!("{s}.rate"), self.rate)?;
-        flown_noises(flown, &noises.each_ref().map(|(n, v)| (n.as_str(), *v)))
+        check_schedule_and_noises(s, self.schedule(), &noises, flown)
     }
 
     fn measure(&self, x: &Truth, d: &mut Draws, f: &ImuFaultState, out: &mut dyn FnMut(Aid)) {

@@ -1,9 +1,9 @@
 //! The magnetometer: the earth's field in the body frame, fused as a
 //! heading.
 
-use super::aiding::{flown_noises, AidingSensor, Draws};
+use super::aiding::{check_schedule_and_noises, AidingSensor, Draws};
 use super::{ImuFaultState, Truth};
-use crate::error::{finite, invalid, non_negative, positive, ConfigError};
+use crate::error::{finite, invalid, ConfigError};
 use hsmc_core::ins::Aid;
 use hsmc_core::nalgebra::Vector3;
 use hsmc_core::quat::rotation;
@@ -52,20 +52,12 @@ impl MagConfig {
 }
 
 impl AidingSensor for MagConfig {
-    fn rate(&self) -> f64 {
-        self.rate
-    }
-
-    fn delay(&self) -> f64 {
-        self.delay
+    fn schedule(&self) -> (f64, f64) {
+        (self.rate, self.delay)
     }
 
     fn validate(&self, s: &str, flown: bool) -> Result<(), ConfigError> {
-        let noise = format!("{s}.noise");
-        non_negative(&format!("{s}.delay"), self.delay)?;
-        non_negative(&noise, self.noise)?;
-        positive(&format!("{s}.rate"), self.rate)?;
-        flown_noises(flown, &[(noise.as_str(), self.noise)])?;
+        check_schedule_and_noises(s, self.schedule(), &[("noise", self.noise)], flown)?;
         for (k, v) in self.field.iter().enumerate() {
             finite(&format!("{s}.field[{k}]"), *v)?;
         }

@@ -1,9 +1,9 @@
 //! Motion capture: position and attitude, as a lab's camera system gives
 //! them.
 
-use super::aiding::{flown_noises, AidingSensor, Draws};
+use super::aiding::{check_schedule_and_noises, AidingSensor, Draws};
 use super::{ImuFaultState, Truth};
-use crate::error::{non_negative, positive, ConfigError};
+use crate::error::ConfigError;
 use hsmc_core::ins::Aid;
 use hsmc_core::quat::{quat_exp, quat_mul};
 use serde::{Deserialize, Serialize};
@@ -32,25 +32,16 @@ impl Default for MocapConfig {
 }
 
 impl AidingSensor for MocapConfig {
-    fn rate(&self) -> f64 {
-        self.rate
-    }
-
-    fn delay(&self) -> f64 {
-        self.delay
+    fn schedule(&self) -> (f64, f64) {
+        (self.rate, self.delay)
     }
 
     fn validate(&self, s: &str, flown: bool) -> Result<(), ConfigError> {
         let noises = [
-            (format!("{s}.position_noise"), self.position_noise),
-            (format!("{s}.attitude_noise"), self.attitude_noise),
+            ("position_noise", self.position_noise),
+            ("attitude_noise", self.attitude_noise),
         ];
-        non_negative(&format!("{s}.delay"), self.delay)?;
-        for (name, v) in &noises {
-            non_negative(name, *v)?;
-        }
-        positive(&format!("{s}.rate"), self.rate)?;
-        flown_noises(flown, &noises.each_ref().map(|(n, v)| (n.as_str(), *v)))
+        check_schedule_and_noises(s, self.schedule(), &noises, flown)
     }
 
     fn measure(&self, x: &Truth, d: &mut Draws, f: &ImuFaultState, out: &mut dyn FnMut(Aid)) {

@@ -3,7 +3,7 @@
 //! those of a Garmin LIDAR-Lite v3 (datasheet: 40 m range, ±2.5 cm above
 //! 1 m); PX4 fuses such a sensor as a height aid (EKF2's `EKF2_RNG_*`).
 
-use super::aiding::{flown_noises, AidingSensor, Draws};
+use super::aiding::{check_schedule_and_noises, AidingSensor, Draws};
 use super::{ImuFaultState, Truth};
 use crate::error::{invalid, non_negative, positive, ConfigError};
 use hsmc_core::ins::Aid;
@@ -39,21 +39,14 @@ impl Default for RangeConfig {
 }
 
 impl AidingSensor for RangeConfig {
-    fn rate(&self) -> f64 {
-        self.rate
-    }
-
-    fn delay(&self) -> f64 {
-        self.delay
+    fn schedule(&self) -> (f64, f64) {
+        (self.rate, self.delay)
     }
 
     fn validate(&self, s: &str, flown: bool) -> Result<(), ConfigError> {
-        let noise = format!("{s}.noise");
-        non_negative(&format!("{s}.delay"), self.delay)?;
-        non_negative(&noise, self.noise)?;
+        check_schedule_and_noises(s, self.schedule(), &[("noise", self.noise)], flown)?;
         non_negative(&format!("{s}.min_range"), self.min_range)?;
         positive(&format!("{s}.max_range"), self.max_range)?;
-        positive(&format!("{s}.rate"), self.rate)?;
         if !(self.max_tilt > 0.0 && self.max_tilt < core::f64::consts::FRAC_PI_2) {
             return Err(invalid(
                 &format!("{s}.max_tilt"),
@@ -66,7 +59,7 @@ impl AidingSensor for RangeConfig {
                 format!("must be below max_range = {} m", self.max_range),
             ));
         }
-        flown_noises(flown, &[(noise.as_str(), self.noise)])
+        Ok(())
     }
 
     /// The range r = z / cos(tilt) with its noise, turned into a height
