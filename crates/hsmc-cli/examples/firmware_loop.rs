@@ -20,7 +20,7 @@ use hsmc_core::{Input, Real, State};
 use hsmc_sim::config::presets::Preset;
 use hsmc_sim::noise::NoiseSources;
 use hsmc_sim::output::{csv_header, csv_line};
-use hsmc_sim::LogRow;
+use hsmc_sim::{LogRow, PlantLog};
 use std::io::Write;
 
 fn main() {
@@ -139,7 +139,7 @@ fn fly<T: Real + SimdValue<SimdBool = bool>>(a: &Args) -> Result<Vec<LogRow>, St
             nis: fc.nis().to_f64(),
             nees: None,
             ekf_status: fc.update_status(),
-            rigid: None,
+            plant: PlantLog::NONE,
         });
         if k == steps {
             break;

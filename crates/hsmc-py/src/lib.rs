@@ -202,11 +202,10 @@ pub(crate) fn pool(jobs: Option<usize>) -> PyResult<Option<rayon::ThreadPool>> {
 }
 
 pub(crate) fn plant_model(name: &str) -> PyResult<PlantModel> {
-    match name {
-        "paper" => Ok(PlantModel::Paper),
-        "rigid-body" => Ok(PlantModel::RigidBody),
-        other => Err(err(format!("plant: unknown '{other}' (paper, rigid-body)"))),
-    }
+    PlantModel::from_name(name).ok_or_else(|| {
+        let names: Vec<_> = PlantModel::ALL.iter().map(|m| m.name()).collect();
+        err(format!("plant: unknown '{name}' ({})", names.join(", ")))
+    })
 }
 
 pub(crate) fn sensor_suite(name: &str) -> PyResult<SensorSuite> {

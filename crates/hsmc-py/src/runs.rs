@@ -5,7 +5,7 @@ use crate::{controller, err, setup, Source};
 use hsmc_core::controllers::ControllerKind;
 use hsmc_sim::config::Config;
 use hsmc_sim::montecarlo::{run_batch, Perturbation, RunSummary};
-use hsmc_sim::output::{csv_header, csv_values};
+use hsmc_sim::output::{csv_header_for, csv_values};
 use hsmc_sim::runner::{self, check_logged, run_spec, spec_for, Log, RunResult};
 use hsmc_sim::user_reference::ReferenceSource;
 use numpy::PyArray1;
@@ -17,7 +17,7 @@ use rayon::prelude::*;
 /// (the JSON of `hsmc run --metrics`), the divergence message or None,
 /// the controller, the scenario and the seed.
 fn run_dict<'py>(py: Python<'py>, r: &RunResult) -> PyResult<Bound<'py, PyDict>> {
-    let header = csv_header();
+    let header = csv_header_for(r.rows.first().map_or(&[], |row| row.plant.columns()));
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(r.rows.len()); header.len()];
     let mut values = Vec::with_capacity(header.len());
     for row in &r.rows {
@@ -244,8 +244,11 @@ fn summary_dict<'py>(py: Python<'py>, rows: &[RunSummary]) -> PyResult<Bound<'py
     Ok(d)
 }
 
-/// The CSV column names of a run, in order.
+/// The CSV column names of a run on `plant`, in order.
 #[pyfunction]
-pub(crate) fn columns() -> Vec<String> {
-    csv_header()
+#[pyo3(signature = (plant = "paper"))]
+pub(crate) fn columns(plant: &str) -> PyResult<Vec<String>> {
+    Ok(csv_header_for(hsmc_sim::sim::log_columns(
+        crate::plant_model(plant)?,
+    )))
 }

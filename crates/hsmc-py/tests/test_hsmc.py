@@ -25,12 +25,16 @@ def same(a, b):
 class RunMatchesTheCli(unittest.TestCase):
     def test_every_column_equals_the_csv_to_the_last_digit(self):
         with tempfile.TemporaryDirectory() as d:
-            for scenario, controller in [("square", "chsmc"), ("setpoint", "pid"), ("2", "sosmc")]:
-                cli("run", "--scenario", scenario, "--controller", controller,
+            # The rigid body's own columns (quaternion, rotors, airspeed)
+            # come last, in Python as in the CSV.
+            for scenario, controller, plant in [("square", "chsmc", "paper"), ("setpoint", "pid", "paper"),
+                                                ("2", "sosmc", "paper"), ("square", "se3", "rigid-body")]:
+                cli("run", "--scenario", scenario, "--controller", controller, "--plant", plant,
                     "--seed", "5", "--out", "run.csv", "--metrics", "m.json", cwd=d)
                 header, rows = read_csv(os.path.join(d, "run.csv"))
-                r = hsmc.run(scenario, controller, seed=5)
-                self.assertEqual(header, hsmc.columns())
+                r = hsmc.run(scenario, controller, seed=5, plant=plant)
+                self.assertEqual(header, hsmc.columns(plant))
+                self.assertEqual("qw" in header, plant == "rigid-body")
                 for j, name in enumerate(header):
                     col = r[name]
                     self.assertEqual(col.dtype, np.float64)

@@ -25,4 +25,4 @@ pub mod user_reference;
 
 pub use config::Config;
 pub use runner::{run, run_spec, Log, RunResult};
-pub use sim::{Divergence, LogRow, RunSpec};
+pub use sim::{Divergence, LogRow, PlantLog, RunSpec};

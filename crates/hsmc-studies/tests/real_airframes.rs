@@ -10,6 +10,7 @@ use hsmc_core::reference::Scenario;
 use hsmc_sim::arguments::{setup, PlantChoice};
 use hsmc_sim::config::PlantModel;
 use hsmc_sim::runner::{run, RunResult};
+use hsmc_sim::sim::log_columns;
 use hsmc_sim::user_reference::ReferenceSource;
 use hsmc_sim::Config;
 use hsmc_studies::tuned::tuned_toml;
@@ -92,6 +93,24 @@ fn a_seed_draws_its_own_flight() {
 /// The rigid body's columns: a unit quaternion whose ZYX angles are the
 /// logged Euler state, the airspeed Rᵀ v (no wind on the paper's vehicle)
 /// and rotor speeds that lag their commands.
+/// The rigid body's own logged quantities, read by column name.
+struct RigidColumns {
+    q: [f64; 4],
+    rotors: [f64; 4],
+    airspeed: [f64; 3],
+}
+
+impl RigidColumns {
+    fn of(row: &hsmc_sim::LogRow) -> Self {
+        let get = |name: &str| row.plant.get(name).expect(name);
+        Self {
+            q: ["qw", "qx", "qy", "qz"].map(get),
+            rotors: ["rotor1", "rotor2", "rotor3", "rotor4"].map(get),
+            airspeed: ["airspeed_x", "airspeed_y", "airspeed_z"].map(get),
+        }
+    }
+}
+
 #[test]
 fn the_rigid_log_is_consistent_with_the_state() {
     let mut cfg = on(AirframeName::Paper);
@@ -99,7 +118,8 @@ fn the_rigid_log_is_consistent_with_the_state() {
     let r = fly(&cfg, ControllerKind::Ahsmc, Scenario::Square, 1);
     let mut lagged = 0.0f64;
     for row in &r.rows {
-        let g = row.rigid.expect("a rigid-body row");
+        assert_eq!(row.plant.columns(), log_columns(PlantModel::RigidBody));
+        let g = RigidColumns::of(row);
         let n: f64 = g.q.iter().map(|c| c * c).sum::<f64>().sqrt();
         assert!((n - 1.0).abs() < 1e-12);
         let rot = rotation(&g.q);
@@ -123,7 +143,7 @@ fn the_rigid_log_is_consistent_with_the_state() {
         Scenario::Square,
         1,
     );
-    assert!(paper.rows.iter().all(|r| r.rigid.is_none()));
+    assert!(paper.rows.iter().all(|r| r.plant.columns().is_empty()));
 }
 
 /// The fleet's turbulence reaches the rigid body through its airspeed:
@@ -135,7 +155,7 @@ fn the_fleet_turbulence_blows_through_the_airspeed() {
         let r = fly(cfg, ControllerKind::Se3, Scenario::Square, 7);
         let mut sum = 0.0;
         for row in &r.rows {
-            let g = row.rigid.unwrap();
+            let g = RigidColumns::of(row);
             let v =
                 hsmc_core::nalgebra::Vector3::new(row.x[idx::XD], row.x[idx::YD], row.x[idx::ZD]);
             let air = rotation(&g.q).transpose() * v;

@@ -47,8 +47,8 @@ pub(crate) fn cmd_run(a: &RunArgs) -> Result<u8> {
         Some(path) => {
             let mut result = None;
             set.write(path, |w| {
-                let rigid = resolved.plant.model == hsmc_sim::config::PlantModel::RigidBody;
-                writeln!(w, "{}", csv_header_for(rigid).join(","))?;
+                let plant = hsmc_sim::sim::log_columns(resolved.plant.model);
+                writeln!(w, "{}", csv_header_for(plant).join(","))?;
                 let mut line = String::with_capacity(1024);
                 let mut failed: Option<std::io::Error> = None;
                 let r = run_spec(

@@ -55,9 +55,10 @@ FAULT_ROWS = list(_native.fault_rows())
 MAX_RUNS = _native.MAX_RUNS
 
 
-def columns():
-    """The CSV column names of a run, in order (the keys of a ``RunResult``)."""
-    return list(_native.columns())
+def columns(plant="paper"):
+    """The CSV column names of a run on ``plant`` ("paper" or "rigid-body",
+    whose own columns come last), in order (the keys of a ``RunResult``)."""
+    return list(_native.columns(plant))
 
 
 __all__ = [

@@ -21,7 +21,8 @@ pub struct RunTable {
 impl RunTable {
     /// From a run in memory: the same columns and values as its CSV.
     pub fn from_rows(controller: Controller, rows: &[LogRow]) -> Self {
-        let header = hsmc_sim::output::csv_header();
+        let plant = rows.first().map_or(&[][..], |r| r.plant.columns());
+        let header = hsmc_sim::output::csv_header_for(plant);
         let mut cols = vec![Vec::with_capacity(rows.len()); header.len()];
         let mut vals = Vec::new();
         for r in rows {

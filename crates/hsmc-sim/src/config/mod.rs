@@ -130,6 +130,14 @@ impl PlantModel {
         *self == PlantModel::Paper
     }
 
+    /// Every plant, in the order of the docs.
+    pub const ALL: [PlantModel; 2] = [PlantModel::Paper, PlantModel::RigidBody];
+
+    /// The plant named `name` ([`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
     /// The name `[plant] model` and `--plant` take.
     pub fn name(self) -> &'static str {
         match self {

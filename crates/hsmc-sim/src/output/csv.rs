@@ -6,27 +6,11 @@ use hsmc_core::idx;
 use std::io::Write;
 use std::path::Path;
 
-/// The rigid body's columns, after the others (rigid-body plant only).
-pub const RIGID_COLUMNS: [&str; 11] = [
-    "qw",
-    "qx",
-    "qy",
-    "qz",
-    "rotor1",
-    "rotor2",
-    "rotor3",
-    "rotor4",
-    "airspeed_x",
-    "airspeed_y",
-    "airspeed_z",
-];
-
-/// CSV column names, in order, with the rigid body's if `rigid`.
-pub fn csv_header_for(rigid: bool) -> Vec<String> {
+/// CSV column names, in order, with the plant's own `plant` columns
+/// ([`crate::sim::log_columns`]) last.
+pub fn csv_header_for(plant: &[&str]) -> Vec<String> {
     let mut h = csv_header();
-    if rigid {
-        h.extend(RIGID_COLUMNS.iter().map(|s| s.to_string()));
-    }
+    h.extend(plant.iter().map(|s| s.to_string()));
     h
 }
 
@@ -102,15 +86,14 @@ pub fn csv_line(row: &LogRow, line: &mut String) {
     }
     push_f(line, row.nis);
     let _ = write!(line, ",{}", row.ekf_status.code());
-    if let Some(r) = &row.rigid {
-        for v in r.q.iter().chain(&r.rotors).chain(&r.airspeed) {
-            push_f(line, *v);
-        }
+    for v in row.plant.values() {
+        push_f(line, *v);
     }
 }
 
-/// The values of [`csv_line`] as numbers, one per [`csv_header`] column
-/// (NaN for an empty cell): what `hsmc.run` returns to Python.
+/// The values of [`csv_line`] as numbers, one per [`csv_header_for`]
+/// column of the row's plant (NaN for an empty cell): what `hsmc.run`
+/// returns to Python.
 pub fn csv_values(row: &LogRow, out: &mut Vec<f64>) {
     out.clear();
     out.push(row.t);
@@ -132,6 +115,7 @@ pub fn csv_values(row: &LogRow, out: &mut Vec<f64>) {
     }
     out.push(row.nis);
     out.push(f64::from(row.ekf_status.code()));
+    out.extend(row.plant.values());
 }
 
 /// Writes the whole log as CSV (atomically: [`write_atomic`]).
@@ -141,8 +125,8 @@ pub fn write_csv(path: &Path, rows: &[LogRow]) -> std::io::Result<()> {
 
 /// Writes the whole log as CSV to `f`.
 pub fn write_csv_to(f: &mut dyn Write, rows: &[LogRow]) -> std::io::Result<()> {
-    let rigid = rows.first().is_some_and(|r| r.rigid.is_some());
-    writeln!(f, "{}", csv_header_for(rigid).join(","))?;
+    let plant = rows.first().map_or(&[][..], |r| r.plant.columns());
+    writeln!(f, "{}", csv_header_for(plant).join(","))?;
     let mut line = String::with_capacity(1024);
     for r in rows {
         csv_line(r, &mut line);

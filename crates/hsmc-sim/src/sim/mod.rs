@@ -28,6 +28,7 @@ mod run;
 mod stages;
 
 pub use divergence::{Divergence, DivergenceKind};
+pub use plant::log_columns;
 pub use stages::gate_thresholds;
 
 pub use hsmc_core::estimator::UpdateStatus;
@@ -73,20 +74,53 @@ pub struct LogRow {
     pub nees: Option<f64>,
     /// What the EKF did with this step's measurement.
     pub ekf_status: UpdateStatus,
-    /// The rigid body's own quantities (rigid-body plant only).
-    pub rigid: Option<RigidLog>,
+    /// What the plant logs beyond the 12 Euler quantities (its own
+    /// columns: none for the paper plant).
+    pub plant: PlantLog,
 }
 
-/// What the rigid-body plant logs beyond the 12 Euler quantities.
+/// A plant's own logged quantities: the names of its columns (after the
+/// others in the CSV, [`log_columns`]) and
+/// their values this step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RigidLog {
-    /// Unit quaternion body-to-world (w, x, y, z).
-    pub q: [f64; 4],
-    /// Rotor speeds the motors reached (rad/s).
-    pub rotors: [f64; 4],
-    /// Body-frame airspeed Rᵀ(v − wind) (m/s), with the wind held over the
-    /// period that ended here.
-    pub airspeed: [f64; 3],
+pub struct PlantLog {
+    columns: &'static [&'static str],
+    values: [f64; PlantLog::CAPACITY],
+}
+
+impl PlantLog {
+    /// The most columns a plant logs.
+    pub const CAPACITY: usize = 16;
+
+    /// No columns (the paper plant).
+    pub const NONE: Self = Self {
+        columns: &[],
+        values: [0.0; Self::CAPACITY],
+    };
+
+    /// `values`, one per name of `columns`.
+    pub fn new(columns: &'static [&'static str], values: &[f64]) -> Self {
+        assert!(columns.len() == values.len() && values.len() <= Self::CAPACITY);
+        let mut v = [0.0; Self::CAPACITY];
+        v[..values.len()].copy_from_slice(values);
+        Self { columns, values: v }
+    }
+
+    /// The names of the columns, in order.
+    pub fn columns(&self) -> &'static [&'static str] {
+        self.columns
+    }
+
+    /// The values, one per column.
+    pub fn values(&self) -> &[f64] {
+        &self.values[..self.columns.len()]
+    }
+
+    /// The value of column `name`, if the plant logs it.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let i = self.columns.iter().position(|c| *c == name)?;
+        Some(self.values[i])
+    }
 }
 
 impl LogRow {
@@ -113,7 +147,7 @@ impl LogRow {
             nis: 0.0,
             nees: None,
             ekf_status: Default::default(),
-            rigid: None,
+            plant: PlantLog::NONE,
         }
     }
 }

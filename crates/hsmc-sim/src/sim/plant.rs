@@ -3,7 +3,7 @@
 //! its own ([`crate::plant::SilPlant`]) advance the same way.
 
 use super::rigid::RigidPlant;
-use super::RigidLog;
+use super::PlantLog;
 use crate::config::{Config, EstimatorKind, PlantModel};
 use crate::sensors::Truth;
 use hsmc_core::model::{Disturbance, PlantStep};
@@ -12,6 +12,15 @@ use hsmc_core::params::VehicleParams;
 use hsmc_core::real::Lanes;
 use hsmc_core::rigid_body::{Airframe, RigidState};
 use hsmc_core::{Input, State};
+
+/// The plant's own log columns, after the others in the CSV
+/// ([`PlantLog`]): none for the paper plant.
+pub fn log_columns(model: PlantModel) -> &'static [&'static str] {
+    match model {
+        PlantModel::Paper => &[],
+        PlantModel::RigidBody => &super::rigid::LOG_COLUMNS,
+    }
+}
 
 /// The plant a run flies.
 pub(crate) enum SimPlant<L: Lanes> {
@@ -72,11 +81,12 @@ impl<L: Lanes> SimPlant<L> {
         }
     }
 
-    /// Lane `l`'s quantities beyond the 12 Euler ones (the rigid body's).
-    pub(crate) fn log(&self, l: usize) -> Option<RigidLog> {
+    /// Lane `l`'s quantities beyond the 12 Euler ones, in the columns of
+    /// [`log_columns`].
+    pub(crate) fn log(&self, l: usize) -> PlantLog {
         match self {
-            SimPlant::Paper(_) => None,
-            SimPlant::Rigid(body) => Some(body.log(l)),
+            SimPlant::Paper(_) => PlantLog::NONE,
+            SimPlant::Rigid(body) => body.log(l),
         }
     }
 

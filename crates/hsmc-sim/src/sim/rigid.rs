@@ -4,7 +4,7 @@
 //! the wind through the airspeed, and the loop sees the 12 Euler
 //! quantities.
 
-use super::RigidLog;
+use super::PlantLog;
 use crate::config::Config;
 use crate::sensors::Truth;
 use hsmc_core::ins::imu::ideal_imu;
@@ -16,6 +16,23 @@ use hsmc_core::rigid_body::{
     derivative_with, euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
 };
 use hsmc_core::{Input, State};
+
+/// The rigid body's log columns: the unit quaternion body-to-world (w, x,
+/// y, z), the rotor speeds the motors reached (rad/s) and the body-frame
+/// airspeed Rᵀ(v − wind) (m/s, the wind held over the period that ended).
+pub const LOG_COLUMNS: [&str; 11] = [
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+    "rotor1",
+    "rotor2",
+    "rotor3",
+    "rotor4",
+    "airspeed_x",
+    "airspeed_y",
+    "airspeed_z",
+];
 
 pub(crate) struct RigidPlant<L: Lanes> {
     airframe: Airframe<L>,
@@ -187,17 +204,20 @@ impl<L: Lanes> RigidPlant<L> {
         tap.count += n as u64;
     }
 
-    /// Lane `l`'s quaternion, rotor speeds and body airspeed.
-    pub(crate) fn log(&self, l: usize) -> RigidLog {
+    /// Lane `l`'s quaternion, rotor speeds and body airspeed, in the
+    /// columns of [`LOG_COLUMNS`].
+    pub(crate) fn log(&self, l: usize) -> PlantLog {
         let s = &self.state;
         let lane = |v: &Vector3<L>| Vector3::new(v.x.lane(l), v.y.lane(l), v.z.lane(l));
         let q = s.q.map(|c| c.lane(l));
         let r = rotation(&q);
         let air = r.transpose() * (lane(&s.vel) - lane(&self.wind));
-        RigidLog {
-            q,
-            rotors: s.rotors.map(|w| w.lane(l)),
-            airspeed: [air.x, air.y, air.z],
-        }
+        let w = s.rotors.map(|w| w.lane(l));
+        PlantLog::new(
+            &LOG_COLUMNS,
+            &[
+                q[0], q[1], q[2], q[3], w[0], w[1], w[2], w[3], air.x, air.y, air.z,
+            ],
+        )
     }
 }

@@ -422,7 +422,7 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
                     nis: e.nis,
                     nees: e.nees,
                     ekf_status: e.status,
-                    rigid: plant.log(l),
+                    plant: plant.log(l),
                 },
             );
         }
