@@ -51,7 +51,7 @@ for f in $(grep -rlE 'FilterInput::(Previous|Current)' $library --include=*.rs);
 done
 
 # 6. One list of controllers: no match over ControllerKind's variants
-#    outside the core's table (a sixth entry would not compile there).
+#    outside the core's table (a new entry would not compile there).
 if grep -rnE 'ControllerKind::(Ahsmc|Ihsmc|Chsmc|Pid|Sosmc) *=>' $library --include=*.rs \
     | grep -v 'crates/hsmc-core/src/controllers/registry.rs'; then
     breach "a match over the controllers outside the table (above)"
@@ -62,6 +62,13 @@ fi
 if grep -rnE 'SensorSuite::(Mocap|Gps)[A-Za-z]* *=>' $library --include=*.rs \
     | grep -v 'crates/hsmc-sim/src/sensors/table.rs'; then
     breach "a match over the sensor suites outside the table (above)"
+fi
+
+# 6c. One list of airframes: no match over the real airframes outside the
+#    airframe table (hsmc-core/src/rigid_body/airframes.rs).
+if grep -rnE 'AirframeName::(Crazyflie|Hummingbird)[A-Za-z]* *=>' $library --include=*.rs \
+    | grep -v 'crates/hsmc-core/src/rigid_body/airframes.rs'; then
+    breach "a match over the airframes outside the table (above)"
 fi
 
 # 7. No two modules of a crate import each other, directly or round a

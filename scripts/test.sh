@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's tests: Rust (unit, integration, the C program against the
-# C interface), the Python bindings against the CLI, then the sixth
-# controller through every front end. Needs cargo, a C compiler and python3
+# C interface), the Python bindings against the CLI, then the tables'
+# example entries (a controller, an aiding sensor, an airframe) through
+# every front end. Needs cargo, a C compiler and python3
 # (with venv) and Debian's chromium with chromium-driver; fetches crates and
 # Python packages (numpy, scipy, pandas, matplotlib, selenium, dask, maturin)
 # from the package registries on first use; run as root, it installs
@@ -56,6 +57,6 @@ target/pyenv/bin/python scripts/python_doc.py --out target/python-doc
 command -v chromium >/dev/null && command -v chromedriver >/dev/null \
     || { echo "the report's browser test needs Debian's chromium and chromium-driver (as root: apt-get install chromium chromium-driver)" >&2; exit 1; }
 HSMC_BIN="$PWD/target/release/hsmc" target/pyenv/bin/python -m unittest discover -s scripts/tests -v
-# A sixth controller behind a feature flies through every command (last:
-# it rebuilds target/release/hsmc with the feature).
+# The example entries behind their features fly through every command
+# (last: it rebuilds target/release/hsmc with the features).
 scripts/example_entries.sh

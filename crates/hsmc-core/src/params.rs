@@ -34,33 +34,69 @@ pub struct VehicleParams<T = f64> {
     pub airframe: AirframeName,
 }
 
-/// `[vehicle] airframe`: which airframe the vehicle is.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
-pub enum AirframeName {
-    /// The paper's 1.96 kg vehicle, rotors in the "+" layout.
-    #[default]
-    Paper,
-    /// Bitcraze Crazyflie 2.x (30 g), X layout.
-    Crazyflie,
-    /// AscTec Hummingbird (0.5 kg), X layout.
-    Hummingbird,
+/// The airframe table, every airframe once: its variant of
+/// [`AirframeName`], the name `[vehicle] airframe`, `--airframe` and
+/// Python's `airframe=` take, and for a real airframe (not the paper's
+/// vehicle, which is built from the configuration) its builder and arm
+/// length in [`crate::rigid_body::airframes`] and the airframe whose tuned
+/// gains it flies. `airframe_table!(m)` hands the table to the macro `m`:
+/// here it makes [`AirframeName`], in `rigid_body/airframes.rs` the one
+/// map from a name to its airframe (the builders resolve there).
+macro_rules! airframe_table {
+    ($then:ident) => {
+        $then! {
+            /// The paper's 1.96 kg vehicle, rotors in the "+" layout.
+            Paper = "paper";
+            /// Bitcraze Crazyflie 2.x (30 g), X layout.
+            Crazyflie = "crazyflie" => crazyflie, CRAZYFLIE_ARM, Crazyflie;
+            /// AscTec Hummingbird (0.5 kg), X layout.
+            Hummingbird = "hummingbird" => hummingbird, HUMMINGBIRD_ARM, Hummingbird;
+            #[cfg(feature = "example-airframe")]
+            /// The Hummingbird with a 150 g payload at its centre (the
+            /// table's example entry), flying the Hummingbird's gains.
+            HummingbirdPayload = "hummingbird-payload"
+                => example::hummingbird_payload, HUMMINGBIRD_ARM, Hummingbird;
+        }
+    };
+}
+pub(crate) use airframe_table;
+
+/// Makes [`AirframeName`] from the airframe table.
+macro_rules! airframe_names {
+    ($($(#[cfg($c:meta)])? $(#[doc = $d:literal])* $v:ident = $name:literal
+        $(=> $build:path, $arm:ident, $tuned:ident)?;)*) => {
+        /// `[vehicle] airframe`: which airframe the vehicle is.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+        #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+        pub enum AirframeName {
+            $($(#[cfg($c)])? $(#[doc = $d])* #[cfg_attr(feature = "serde", serde(rename = $name))] $v,)*
+        }
+
+        impl AirframeName {
+            /// Every airframe, in the table's order.
+            pub const ALL: &'static [AirframeName] = &[$($(#[cfg($c)])? Self::$v,)*];
+
+            /// The name `[vehicle] airframe` and `--airframe` take.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($(#[cfg($c)])? Self::$v => $name,)*
+                }
+            }
+        }
+    };
+}
+
+airframe_table!(airframe_names);
+
+impl Default for AirframeName {
+    fn default() -> Self {
+        Self::Paper
+    }
 }
 
 impl AirframeName {
-    pub const ALL: [AirframeName; 3] = [Self::Paper, Self::Crazyflie, Self::Hummingbird];
-
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::Crazyflie => "crazyflie",
-            Self::Hummingbird => "hummingbird",
-        }
-    }
-
     pub fn from_name(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|a| a.name() == s)
+        Self::ALL.iter().copied().find(|a| a.name() == s)
     }
 
     pub fn is_paper(&self) -> bool {

@@ -140,6 +140,14 @@ size_t hsmc_controller_name(size_t index, char *buf, size_t len);
 // `buf` is null or points to `len` writable bytes.
 size_t hsmc_sensor_suite_name(size_t index, char *buf, size_t len);
 
+// Copies the name of the airframe table's entry `index` (from 0: "paper",
+// then the real airframes, for `[vehicle] airframe`) into `buf` as
+// `hsmc_controller_name` does and returns its length; 0 past the end.
+//
+// # Safety
+// `buf` is null or points to `len` writable bytes.
+size_t hsmc_airframe_name(size_t index, char *buf, size_t len);
+
 // Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
 // "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 // preset with the TOML text `config` merged over it (NULL for none), in

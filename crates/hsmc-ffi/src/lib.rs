@@ -282,6 +282,21 @@ pub unsafe extern "C" fn hsmc_sensor_suite_name(
     }
 }
 
+/// Copies the name of the airframe table's entry `index` (from 0: "paper",
+/// then the real airframes, for `[vehicle] airframe`) into `buf` as
+/// `hsmc_controller_name` does and returns its length; 0 past the end.
+///
+/// # Safety
+/// `buf` is null or points to `len` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_airframe_name(index: usize, buf: *mut c_char, len: usize) -> usize {
+    match hsmc_core::rigid_body::airframes::NAMES.get(index) {
+        // SAFETY: as this function's contract.
+        Some(name) => unsafe { copy_out(name, buf, len) },
+        None => 0,
+    }
+}
+
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
 /// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
 /// preset with the TOML text `config` merged over it (NULL for none), in

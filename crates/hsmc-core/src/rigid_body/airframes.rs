@@ -7,7 +7,8 @@
 
 use super::Airframe;
 use crate::params::{
-    AirframeName, Desaturation, RotorLayout, RotorParams, VehicleParams, X_DIAG as DIAG,
+    airframe_table, AirframeName, Desaturation, RotorLayout, RotorParams, VehicleParams,
+    X_DIAG as DIAG,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -50,26 +51,48 @@ fn diagonal(i: [f64; 3]) -> (Matrix3<f64>, Matrix3<f64>) {
 const CRAZYFLIE_ARM: f64 = 0.043;
 const HUMMINGBIRD_ARM: f64 = 0.17;
 
-/// A real airframe: its RotorPy parameters and its arm length d (m), which
-/// the X layout's rotor positions are built from.
+#[cfg(feature = "example-airframe")]
+mod example;
+
+/// A real airframe: its RotorPy parameters, its arm length d (m), which
+/// the X layout's rotor positions are built from, and the airframe whose
+/// tuned gains it flies (`hsmc-sim/configs/<name>/`; itself for RotorPy's).
 struct RealAirframe {
     build: fn() -> Airframe,
     arm: f64,
+    tuned_as: AirframeName,
 }
 
-/// The real airframe `name`, None for the paper's vehicle: the one place
-/// that lists them (exhaustive, so a new airframe must say its own).
-fn real(name: AirframeName) -> Option<RealAirframe> {
-    match name {
-        AirframeName::Paper => None,
-        AirframeName::Crazyflie => Some(RealAirframe {
-            build: crazyflie,
-            arm: CRAZYFLIE_ARM,
-        }),
-        AirframeName::Hummingbird => Some(RealAirframe {
-            build: hummingbird,
-            arm: HUMMINGBIRD_ARM,
-        }),
+/// The real airframe `name`, None for the paper's vehicle: the airframe
+/// table's map (`crate::params::airframe_table`).
+macro_rules! airframe_real {
+    ($($(#[cfg($c:meta)])? $(#[doc = $d:literal])* $v:ident = $name:literal
+        $(=> $build:path, $arm:ident, $tuned:ident)?;)*) => {
+        fn real(name: AirframeName) -> Option<RealAirframe> {
+            match name {
+                $($(#[cfg($c)])? AirframeName::$v => airframe_real!(@entry $($build, $arm, $tuned)?),)*
+            }
+        }
+    };
+    (@entry) => {
+        None
+    };
+    (@entry $build:path, $arm:ident, $tuned:ident) => {
+        Some(RealAirframe {
+            build: $build,
+            arm: $arm,
+            tuned_as: AirframeName::$tuned,
+        })
+    };
+}
+
+airframe_table!(airframe_real);
+
+impl AirframeName {
+    /// The airframe whose tuned gains this one flies (itself for a real
+    /// airframe of its own), None for the paper's vehicle.
+    pub fn tuned_as(self) -> Option<AirframeName> {
+        real(self).map(|r| r.tuned_as)
     }
 }
 

@@ -17,15 +17,16 @@ static int failures = 0;
         }                                                 \
     } while (0)
 
-/* Flies `controller` for `seconds` towards `scenario`'s reference; returns
- * the final position error (m), or -1 on an API error. */
-static double fly(const char *controller, enum HsmcPrecision precision,
-                  const char *scenario, double seconds) {
+/* Flies `controller` for `seconds` towards `scenario`'s reference, plant
+ * and flight controller both on the TOML text `config` (NULL for the
+ * defaults); returns the final position error (m), or -1 on an API error. */
+static double fly_on(const char *config, const char *controller, enum HsmcPrecision precision,
+                     const char *scenario, double seconds) {
     HsmcFlightController *fc = NULL;
     HsmcPlant *plant = NULL;
     char msg[256];
-    if (hsmc_fc_new(controller, NULL, precision, &fc) != HSMC_OK ||
-        hsmc_plant_new(NULL, 1, &plant) != HSMC_OK) {
+    if (hsmc_fc_new(controller, config, precision, &fc) != HSMC_OK ||
+        hsmc_plant_new(config, 1, &plant) != HSMC_OK) {
         hsmc_last_error(msg, sizeof msg);
         fprintf(stderr, "setup: %s\n", msg);
         return -1;
@@ -50,6 +51,25 @@ static double fly(const char *controller, enum HsmcPrecision precision,
     hsmc_fc_free(fc);
     hsmc_plant_free(plant);
     return sqrt(err);
+}
+
+static double fly(const char *controller, enum HsmcPrecision precision,
+                  const char *scenario, double seconds) {
+    return fly_on(NULL, controller, precision, scenario, seconds);
+}
+
+/* Every airframe of the library's table (a real one is a rigid body
+ * flying its tuned gains) holds the square's first set point with SE3. */
+static void airframes(void) {
+    char name[32], toml[128];
+    size_t n = 0;
+    for (size_t i = 0; hsmc_airframe_name(i, name, sizeof name) > 0; i++, n++) {
+        snprintf(toml, sizeof toml, "[vehicle]\nairframe = \"%s\"\n", name);
+        double e = fly_on(toml, "se3", HsmcPrecision_F64, "square", 9.99);
+        printf("airframe %s: final position error %.4f m\n", name, e);
+        CHECK(e >= 0 && e < 0.05, "%s reaches (3, 3, 3): %g m", name, e);
+    }
+    CHECK(n >= 3, "the table lists %zu airframes", n);
 }
 
 static void bad_input(void) {
@@ -109,35 +129,47 @@ static void bad_input(void) {
     hsmc_fc_free(NULL);
 }
 
-/* The IMU flight controller holding a hover from synthetic samples: the
- * IMU reads gravity at 500 Hz, motion capture the pose (0, 0, 1) at 100 Hz,
- * 20 ms late; refused input is counted. */
-static void imu_hover(void) {
-    const char *toml =
-        "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
-        "[sensors]\nsuite = \"mocap\"\n[estimator]\nkind = \"imu\"\n"
-        "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n";
+/* An IMU flight controller on `suite`'s settings holding a hover from
+ * synthetic samples: the IMU reads gravity at 500 Hz, a fix gives the pose
+ * (0, 0, 1) at 100 Hz, 20 ms late (within every suite's horizon); what the
+ * calls returned is or-ed into *bad. NULL if it could not be made. */
+static HsmcImuFlightController *hover_on(const char *suite, HsmcCommand *cmd, int *bad) {
+    char toml[512], msg[256];
+    snprintf(toml, sizeof toml,
+             "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
+             "[sensors]\nsuite = \"%s\"\n[estimator]\nkind = \"imu\"\n"
+             "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n", suite);
     HsmcImuFlightController *fc = NULL;
-    char msg[256];
     if (hsmc_imu_fc_new("se3", toml, &fc) != HSMC_OK) {
         hsmc_last_error(msg, sizeof msg);
-        CHECK(0, "imu setup: %s", msg);
-        return;
+        CHECK(0, "imu setup on %s: %s", suite, msg);
+        return NULL;
     }
-    const double g = 9.81, gyro[3] = {0, 0, 0}, accel[3] = {0, 0, g};
+    const double gyro[3] = {0, 0, 0}, accel[3] = {0, 0, 9.81};
     const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, q[4] = {1, 0, 0, 0}, sq = 5e-3;
     HsmcReference r = {{0, 0, 1, 0}, {0}, {0}, {0}};
-    HsmcCommand cmd;
-    int bad = 0;
+    *bad = 0;
     for (int k = 1; k <= 1000; k++) {
         double t = k * 0.002;
-        bad |= hsmc_imu_fc_push_imu(fc, t, gyro, accel);
+        *bad |= hsmc_imu_fc_push_imu(fc, t, gyro, accel);
         if (k % 5 == 0 && k > 10) {
-            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.02, p, sp);
-            bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.02, q, &sq);
-            bad |= hsmc_imu_fc_control(fc, &r, &cmd);
+            *bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.02, p, sp);
+            *bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.02, q, &sq);
+            *bad |= hsmc_imu_fc_control(fc, &r, cmd);
         }
     }
+    return fc;
+}
+
+/* The hover on motion capture; refused input is counted. */
+static void imu_hover(void) {
+    HsmcCommand cmd;
+    int bad;
+    HsmcImuFlightController *fc = hover_on("mocap", &cmd, &bad);
+    if (!fc) return;
+    const double g = 9.81, gyro[3] = {0, 0, 0}, accel[3] = {0, 0, g};
+    const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, sq = 5e-3;
+    HsmcReference r = {{0, 0, 1, 0}, {0}, {0}, {0}};
     CHECK(bad == HSMC_OK, "every sample and fix taken: %d", bad);
     double x[12];
     hsmc_imu_fc_estimate(fc, x);
@@ -251,34 +283,13 @@ static double imu_clipped_error(uint8_t clipping) {
  * flight controller from its settings (its horizon is the suite's longest
  * delay), which holds the hover on the samples and fixes of imu_hover. */
 static void imu_suites(void) {
-    char suite[32], toml[512];
+    char suite[32];
     size_t n = 0;
     for (size_t i = 1; hsmc_sensor_suite_name(i, suite, sizeof suite) > 0; i++, n++) {
-        snprintf(toml, sizeof toml,
-                 "[vehicle]\nairframe = \"hummingbird\"\n[plant]\nmodel = \"rigid-body\"\n"
-                 "[sensors]\nsuite = \"%s\"\n[estimator]\nkind = \"imu\"\n"
-                 "[initial]\nestimate = [0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n", suite);
-        HsmcImuFlightController *fc = NULL;
-        char msg[256];
-        if (hsmc_imu_fc_new("se3", toml, &fc) != HSMC_OK) {
-            hsmc_last_error(msg, sizeof msg);
-            CHECK(0, "suite %s: %s", suite, msg);
-            continue;
-        }
-        const double gyro[3] = {0, 0, 0}, accel[3] = {0, 0, 9.81};
-        const double p[3] = {0, 0, 1}, sp[3] = {1e-3, 1e-3, 1e-3}, q[4] = {1, 0, 0, 0}, sq = 5e-3;
-        HsmcReference r = {{0, 0, 1, 0}, {0}, {0}, {0}};
         HsmcCommand cmd;
-        int bad = 0;
-        for (int k = 1; k <= 1000; k++) {
-            double t = k * 0.002;
-            bad |= hsmc_imu_fc_push_imu(fc, t, gyro, accel);
-            if (k % 5 == 0 && k > 100) {
-                bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Position, t - 0.01, p, sp);
-                bad |= hsmc_imu_fc_push_aiding(fc, HsmcAidKind_Attitude, t - 0.01, q, &sq);
-                bad |= hsmc_imu_fc_control(fc, &r, &cmd);
-            }
-        }
+        int bad;
+        HsmcImuFlightController *fc = hover_on(suite, &cmd, &bad);
+        if (!fc) continue;
         double x[12];
         hsmc_imu_fc_estimate(fc, x);
         printf("imu suite %s: z %.4f m\n", suite, x[2]);
@@ -319,6 +330,7 @@ int main(void) {
     imu_hover();
     imu_suites();
     imu_clipping();
+    airframes();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;
 }

@@ -35,21 +35,29 @@ impl GainsSource {
     }
 }
 
-/// The tuned gains of a real airframe, built in (the repository's
-/// `configs/<airframe>/tuned.toml` links to these files, which
-/// `configs/regenerate-airframes.sh` writes), with the name to show.
+/// The tuned gains built in, by the airframe they were tuned on (the
+/// repository's `configs/<airframe>/tuned.toml` links to these files,
+/// which `configs/regenerate-airframes.sh` writes), with the name to show.
+const TUNED: [(AirframeName, &str, &str); 2] = [
+    (
+        AirframeName::Crazyflie,
+        include_str!("../../configs/crazyflie/tuned.toml"),
+        "configs/crazyflie/tuned.toml",
+    ),
+    (
+        AirframeName::Hummingbird,
+        include_str!("../../configs/hummingbird/tuned.toml"),
+        "configs/hummingbird/tuned.toml",
+    ),
+];
+
+/// The tuned gains a real airframe flies (those of
+/// [`AirframeName::tuned_as`]), with the name to show; None for the
+/// paper's vehicle.
 pub fn airframe_tuned(airframe: AirframeName) -> Option<(&'static str, &'static str)> {
-    match airframe {
-        AirframeName::Paper => None,
-        AirframeName::Crazyflie => Some((
-            include_str!("../../configs/crazyflie/tuned.toml"),
-            "configs/crazyflie/tuned.toml",
-        )),
-        AirframeName::Hummingbird => Some((
-            include_str!("../../configs/hummingbird/tuned.toml"),
-            "configs/hummingbird/tuned.toml",
-        )),
-    }
+    let tuned_on = airframe.tuned_as()?;
+    let (_, text, name) = TUNED.iter().find(|(a, ..)| *a == tuned_on)?;
+    Some((text, name))
 }
 
 /// The built-in gains a configuration on `airframe` with `source` has
@@ -174,5 +182,19 @@ mod tests {
             .unwrap();
         assert_eq!(se3(&hb).kp_att, kp);
         assert_ne!(kp, se3(&cf).kp_att);
+    }
+
+    /// Every real airframe of the table flies tuned gains, each set its
+    /// own airframe's (a new airframe without a `tuned_as` entry here
+    /// would fly the paper's gains on a vehicle they were not made for).
+    #[test]
+    fn every_real_airframe_has_tuned_gains() {
+        for &a in AirframeName::ALL {
+            assert_eq!(airframe_tuned(a).is_some(), !a.is_paper(), "{}", a.name());
+        }
+        for (a, _, name) in TUNED {
+            assert_eq!(name, format!("configs/{}/tuned.toml", a.name()));
+            assert_eq!(a.tuned_as(), Some(a));
+        }
     }
 }

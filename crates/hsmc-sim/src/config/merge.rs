@@ -1,7 +1,7 @@
 //! Reading and layering configurations: TOML text or files over a preset,
 //! and the per-scenario and per-controller patches of one run.
 
-use super::{invalid, Config, ConfigError};
+use super::{invalid, Config, ConfigError, PlantModel};
 use hsmc_core::controllers::ControllerKind;
 use std::path::Path;
 
@@ -167,17 +167,19 @@ fn airframe_layer(
     // A real airframe is a rigid body (RotorPy's), and its tuned gains
     // are the rigid body's: it flies one unless the patch names the plant
     // (`model = "paper"` flies the 12-state model with its parameters).
-    let model = match name {
-        hsmc_core::params::AirframeName::Paper => "paper",
-        _ => "rigid-body",
+    let model = if name.is_paper() {
+        PlantModel::Paper
+    } else {
+        PlantModel::RigidBody
     };
     let mut plant = toml::Table::new();
-    plant.insert("model".into(), model.into());
+    plant.insert("model".into(), model.name().into());
     t.insert("plant".into(), toml::Value::Table(plant));
     // The fleet variation of a real airframe; none for the paper's.
-    let fleet = match name {
-        hsmc_core::params::AirframeName::Paper => super::FleetConfig::default(),
-        _ => super::FleetConfig::REAL_AIRFRAME,
+    let fleet = if name.is_paper() {
+        super::FleetConfig::default()
+    } else {
+        super::FleetConfig::REAL_AIRFRAME
     };
     match toml::Value::try_from(fleet) {
         Ok(f) => t.insert("fleet".into(), f),
