@@ -253,8 +253,9 @@
       if (!groups.has(k)) groups.set(k, []);
       groups.get(k).push(c);
     }
-    const num = [['rank', 0], ['runs', 0], ['diverged', 0], ['position_rmse.mean', 3], ['position_rmse.lo', 3], ['position_rmse.hi', 3], ['rmse.0.mean', 3], ['rmse.1.mean', 3], ['rmse.2.mean', 3], ['rmse.3.mean', 3], ['overshoot', 2], ['limit_share', 3]];
-    const heads = ['rank', 'runs', 'diverged', 'position RMSE (m)', 'low (m)', 'high (m)', 'RMSE x (m)', 'RMSE y (m)', 'RMSE z (m)', 'RMSE ψ (rad)', 'overshoot (%)', 'time at a limit (share)'];
+    // The cell's numbers and their headings: hsmc_studies::leaderboard::CELL_COLUMNS.
+    const num = tab.columns.map((c) => [c.path, c.digits]);
+    const heads = tab.columns.map((c) => c.head);
     for (const [k, rows] of groups) {
       const floor = tab.floor && rows[0].scenario === 'setpoint' ? tab.floor.position : null;
       const ok = rows.filter((c) => c.position_rmse && c.not_applicable == null).map((c) => c.position_rmse);

@@ -191,6 +191,7 @@ pub fn tabs_from_dir(
                 id: "leaderboard".into(),
                 title: "Leaderboard".into(),
                 cells,
+                columns: &hsmc_studies::leaderboard::CELL_COLUMNS,
                 floor,
             },
         );

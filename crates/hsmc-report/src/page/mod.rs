@@ -82,6 +82,8 @@ pub enum Tab {
         id: String,
         title: String,
         cells: Box<serde_json::value::RawValue>,
+        /// The numbers of a cell the table shows (the studies' list).
+        columns: &'static [hsmc_studies::leaderboard::CellColumn],
         floor: Option<tables::Floor>,
     },
     /// Fault-suite tables (one per scenario), shown as a heat map.

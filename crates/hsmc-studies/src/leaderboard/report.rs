@@ -504,6 +504,31 @@ mod tests {
         }
     }
 
+    /// Every column the page shows is a number (or null: no overshoot) of
+    /// the cell's JSON, at the path the column names.
+    #[test]
+    fn every_cell_column_is_a_number_of_the_json() {
+        let mut c = cell("nominal", "ahsmc", 2, (1.0, 2.0));
+        c.overshoot = Some(4.5);
+        c.rmse[3].mean = 0.25;
+        let json = serde_json::to_value(&c).unwrap();
+        let mut seen = Vec::new();
+        for col in super::super::CELL_COLUMNS {
+            let mut v = &json;
+            for part in col.path.split('.') {
+                v = match part.parse::<usize>() {
+                    Ok(i) => &v[i],
+                    Err(_) => &v[part],
+                };
+            }
+            seen.push(v.as_f64().unwrap_or_else(|| panic!("{}: {v}", col.path)));
+        }
+        assert_eq!(
+            seen,
+            [2.0, 10.0, 0.0, 1.5, 1.0, 2.0, 1.5, 1.5, 1.5, 0.25, 4.5, 0.0]
+        );
+    }
+
     /// Ahead where the best HSMC's interval lies below the best baseline's,
     /// tied where they overlap, behind where it lies above.
     #[test]
