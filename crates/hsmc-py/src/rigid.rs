@@ -3,6 +3,7 @@
 //! w x y z, body rates, rotor speeds; 17 values for four rotors).
 
 use crate::err;
+use hsmc_core::model::Disturbance;
 use hsmc_core::nalgebra::Vector3;
 use hsmc_core::rigid_body::{self, airframes, Airframe, RigidState};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -104,7 +105,7 @@ impl RigidBody {
         let (s, cmd, wind) = inputs(&state, &cmd, &wind)?;
         Ok(array_of(
             py,
-            &rigid_body::derivative(&self.0, &s, &cmd, &wind),
+            &rigid_body::derivative(&self.0, &s, &cmd, &wind, &Disturbance::default()),
         ))
     }
 
@@ -127,7 +128,9 @@ impl RigidBody {
                 MAX_SUBSTEPS as f64 * MAX_SUBSTEP
             )));
         }
-        let next = py.allow_threads(|| rigid_body::step(&self.0, &s, &cmd, &wind, dt, n));
+        let next = py.allow_threads(|| {
+            rigid_body::step(&self.0, &s, &cmd, &wind, &Disturbance::default(), dt, n)
+        });
         if !next
             .q
             .iter()

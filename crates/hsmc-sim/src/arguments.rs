@@ -340,7 +340,7 @@ mod tests {
             (r.kt, r.kd, r.arm, r.w_max, r.limits),
             (2.3e-8, 7.8e-10, 0.043, 2500.0, true)
         );
-        assert_eq!(s.cfg.plant_airframe().tau_m, 0.072);
+        assert_eq!(s.cfg.plant_airframe().tau_m(), 0.072);
         assert_eq!(s.cfg.fleet, crate::fleet::FleetConfig::REAL_AIRFRAME);
         assert!(s.cfg.plant_airframe().aero);
         let own = base()

@@ -146,11 +146,9 @@ impl FleetDraw {
 
     /// The rigid body with this flight's rotor constant and motor lag.
     pub fn airframe(&self, a: Airframe) -> Airframe {
-        Airframe {
-            k_eta: a.k_eta * self.k_eta,
-            tau_m: a.tau_m * self.tau_m,
-            ..a
-        }
+        let mut b = a.with_tau_m(a.tau_m() * self.tau_m);
+        b.k_eta = a.k_eta * self.k_eta;
+        b
     }
 }
 
@@ -314,7 +312,7 @@ mod tests {
         assert_eq!(v.mass, 1.96 * 1.04);
         assert_eq!(v.inertia, [0.00149 * 0.9, 0.00153 * 1.1, 0.00532 * 0.95]);
         let a = d.airframe(hsmc_core::rigid_body::airframes::crazyflie());
-        assert_eq!((a.k_eta, a.tau_m), (2.3e-8 * 0.97, 0.072 * 1.2));
+        assert_eq!((a.k_eta, a.tau_m()), (2.3e-8 * 0.97, 0.072 * 1.2));
         let s = d.offset(&[0.0; 12]);
         assert_eq!(s[idx::Z], 0.3);
         assert_eq!(s[idx::PSI], 0.03);

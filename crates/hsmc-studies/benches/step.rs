@@ -123,7 +123,15 @@ fn plant(c: &mut Criterion) {
     c.bench_function("rigid_body_period_rk4_10", |b| {
         b.iter(|| {
             k += 1;
-            s = rigid_body::step(&a, black_box(&s), &cmds[k % 2], &wind, 0.01, 10);
+            s = rigid_body::step(
+                &a,
+                black_box(&s),
+                &cmds[k % 2],
+                &wind,
+                &Disturbance::default(),
+                0.01,
+                10,
+            );
             black_box(&s);
         })
     });

@@ -20,9 +20,10 @@ pub mod airframes;
 
 /// An airframe of `N` rotors, all thrusting along body z.
 ///
-/// `inertia_inv` must be the inverse of `inertia` and `motor_lag` whether
-/// `tau_m > 0`; [`Airframe::cast`] and the airframes of
-/// [`airframes`] set both.
+/// The inertia and the motor time constant are private, each with what is
+/// derived from it (the inverse, whether the motors lag): outside this
+/// module they change only through [`Airframe::with_inertia`] and
+/// [`Airframe::with_tau_m`], which keep the two together.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Airframe<T: Real = f64, const N: usize = 4> {
     /// Mass m (kg).
@@ -30,9 +31,9 @@ pub struct Airframe<T: Real = f64, const N: usize = 4> {
     /// Gravity g (m/s²).
     pub gravity: T,
     /// Inertia tensor about the centre of mass in the body frame (kg·m²).
-    pub inertia: Matrix3<T>,
+    inertia: Matrix3<T>,
     /// Its inverse.
-    pub inertia_inv: Matrix3<T>,
+    inertia_inv: Matrix3<T>,
     /// Rotor hub positions r_i from the centre of mass, body frame (m).
     pub rotor_pos: [Vector3<T>; N],
     /// Spin directions d_i = ±1: the sign of rotor i's yaw torque.
@@ -55,14 +56,37 @@ pub struct Airframe<T: Real = f64, const N: usize = 4> {
     /// airspeed (N·s/m); zero for RotorPy's airframes.
     pub linear_drag: Vector3<T>,
     /// Motor time constant τ_m (s).
-    pub tau_m: T,
+    tau_m: T,
     /// `tau_m > 0`; without lag a rotor takes its clamped command at once.
-    pub motor_lag: bool,
+    motor_lag: bool,
     /// Rotor speed range (rad/s) the motors clamp their command to.
     pub omega_min: T,
     pub omega_max: T,
     /// The aerodynamic terms (parasitic and rotor drag, flapping, lift).
     pub aero: bool,
+}
+
+impl<T: Real, const N: usize> Airframe<T, N> {
+    /// Inertia tensor about the centre of mass in the body frame (kg·m²).
+    pub fn inertia(&self) -> &Matrix3<T> {
+        &self.inertia
+    }
+
+    /// The inverse of [`Self::inertia`].
+    pub fn inertia_inv(&self) -> &Matrix3<T> {
+        &self.inertia_inv
+    }
+
+    /// Motor time constant τ_m (s).
+    pub fn tau_m(&self) -> T {
+        self.tau_m
+    }
+
+    /// Whether the motors lag (τ_m > 0); without lag a rotor takes its
+    /// clamped command at once.
+    pub fn motor_lag(&self) -> bool {
+        self.motor_lag
+    }
 }
 
 impl<const N: usize> Airframe<f64, N> {
@@ -71,6 +95,13 @@ impl<const N: usize> Airframe<f64, N> {
         self.inertia_inv = j.try_inverse()?;
         self.inertia = j;
         Some(self)
+    }
+
+    /// The airframe with motor time constant `tau_m` (s; 0 for no lag).
+    pub fn with_tau_m(mut self, tau_m: f64) -> Self {
+        self.tau_m = tau_m;
+        self.motor_lag = tau_m > 0.0;
+        self
     }
 
     /// The same airframe in another float type.
@@ -273,23 +304,14 @@ pub fn body_wrench<T: Real, const N: usize>(
 }
 
 /// The time derivative of `s` with rotor commands `cmd` (rad/s, clamped to
-/// the motors' range) and the world-frame wind `wind` (m/s): RotorPy's
-/// `_s_dot_fn` without the ground. v̇ = (R F − K_lin (v − w))/m − g e_z,
-/// Ω̇ = J⁻¹(M − Ω × JΩ), q̇ = ½ q ⊗ (0, Ω), ω̇_i = (ω_cmd,i − ω_i)/τ_m.
+/// the motors' range), the world-frame wind `wind` (m/s) and an external
+/// force (world frame, N) and torque (body frame, N·m) `ext`, as the paper
+/// plant adds its disturbance (`Disturbance::default()` for none):
+/// RotorPy's `_s_dot_fn` without the ground. v̇ = (R F − K_lin (v − w) +
+/// F_ext)/m − g e_z, Ω̇ = J⁻¹(M + M_ext − Ω × JΩ), q̇ = ½ q ⊗ (0, Ω),
+/// ω̇_i = (ω_cmd,i − ω_i)/τ_m.
 #[inline(always)]
 pub fn derivative<T: Real, const N: usize>(
-    a: &Airframe<T, N>,
-    s: &RigidState<T, N>,
-    cmd: &[T; N],
-    wind: &Vector3<T>,
-) -> RigidState<T, N> {
-    derivative_with(a, s, cmd, wind, &Disturbance::default())
-}
-
-/// [`derivative`] with an external force (world frame, N) and torque (body
-/// frame, N·m) added, as the paper plant adds its disturbance.
-#[inline(always)]
-pub fn derivative_with<T: Real, const N: usize>(
     a: &Airframe<T, N>,
     s: &RigidState<T, N>,
     cmd: &[T; N],
@@ -327,24 +349,12 @@ pub fn substeps_for(dt: f64, max_substep: f64) -> usize {
     libm::ceil(dt / max_substep - 1e-9).max(1.0) as usize
 }
 
-/// One period `dt` with `cmd` and `wind` held: `substeps` classical RK4
-/// steps, the quaternion renormalised after each. Without motor lag the
-/// rotors take their clamped command at the start of the period.
+/// One period `dt` with `cmd`, `wind` and `ext` held ([`derivative`]):
+/// `substeps` classical RK4 steps, the quaternion renormalised after each.
+/// Without motor lag the rotors take their clamped command at the start of
+/// the period.
 #[inline(always)]
 pub fn step<T: Real, const N: usize>(
-    a: &Airframe<T, N>,
-    s: &RigidState<T, N>,
-    cmd: &[T; N],
-    wind: &Vector3<T>,
-    dt: T,
-    substeps: usize,
-) -> RigidState<T, N> {
-    step_with(a, s, cmd, wind, &Disturbance::default(), dt, substeps)
-}
-
-/// [`step`] with the external force and torque of [`derivative_with`] held.
-#[inline(always)]
-pub fn step_with<T: Real, const N: usize>(
     a: &Airframe<T, N>,
     s: &RigidState<T, N>,
     cmd: &[T; N],
@@ -362,10 +372,10 @@ pub fn step_with<T: Real, const N: usize>(
     let sixth = h / T::lit(6.0);
     let two = T::lit(2.0);
     for _ in 0..substeps {
-        let k1 = derivative_with(a, &x, cmd, wind, ext);
-        let k2 = derivative_with(a, &x.plus(half, &k1), cmd, wind, ext);
-        let k3 = derivative_with(a, &x.plus(half, &k2), cmd, wind, ext);
-        let k4 = derivative_with(a, &x.plus(h, &k3), cmd, wind, ext);
+        let k1 = derivative(a, &x, cmd, wind, ext);
+        let k2 = derivative(a, &x.plus(half, &k1), cmd, wind, ext);
+        let k3 = derivative(a, &x.plus(half, &k2), cmd, wind, ext);
+        let k4 = derivative(a, &x.plus(h, &k3), cmd, wind, ext);
         let sum = k1.plus(two, &k2).plus(two, &k3).plus(T::lit(1.0), &k4);
         x = x.plus(sixth, &sum).normalized();
     }

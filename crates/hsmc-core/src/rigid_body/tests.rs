@@ -5,6 +5,19 @@ use crate::params::{RotorParams, VehicleParams};
 use crate::{Input, State};
 use std::vec::Vec;
 
+/// One period without wind or an external force.
+fn calm(a: &Airframe, s: &RigidState, cmd: &[f64; 4], dt: f64, substeps: usize) -> RigidState {
+    step(
+        a,
+        s,
+        cmd,
+        &Vector3::zeros(),
+        &Disturbance::default(),
+        dt,
+        substeps,
+    )
+}
+
 fn paper() -> Airframe {
     paper_plus(&VehicleParams::default(), &RotorParams::default())
 }
@@ -42,11 +55,17 @@ fn hover_is_an_equilibrium() {
     for a in [crazyflie(), hummingbird(), paper()] {
         let h = a.hover_speed();
         let s = RigidState::at_rest(Vector3::new(0.0, 0.0, 1.0), h);
-        let d = derivative(&a, &s, &[h; 4], &Vector3::zeros());
+        let d = derivative(&a, &s, &[h; 4], &Vector3::zeros(), &Disturbance::default());
         assert!(max_abs(&d) < 1e-12, "{d:?}");
         // Off hover it is not: 1 % more speed climbs at 2.01 % of g.
         let faster = RigidState::at_rest(s.pos, 1.01 * h);
-        let up = derivative(&a, &faster, &[1.01 * h; 4], &Vector3::zeros());
+        let up = derivative(
+            &a,
+            &faster,
+            &[1.01 * h; 4],
+            &Vector3::zeros(),
+            &Disturbance::default(),
+        );
         assert!(
             (up.vel[2] / a.gravity - 0.0201).abs() < 1e-9,
             "{}",
@@ -137,9 +156,15 @@ fn rk4_is_fourth_order() {
     let s = moving(&a);
     let cmd = [480.0, 430.0, 520.0, 450.0];
     let wind = Vector3::new(1.0, 0.5, 0.0);
-    let fine = step(&a, &s, &cmd, &wind, 0.02, 1024);
-    let e1 = diff(&step(&a, &s, &cmd, &wind, 0.02, 16), &fine);
-    let e2 = diff(&step(&a, &s, &cmd, &wind, 0.02, 32), &fine);
+    let fine = step(&a, &s, &cmd, &wind, &Disturbance::default(), 0.02, 1024);
+    let e1 = diff(
+        &step(&a, &s, &cmd, &wind, &Disturbance::default(), 0.02, 16),
+        &fine,
+    );
+    let e2 = diff(
+        &step(&a, &s, &cmd, &wind, &Disturbance::default(), 0.02, 32),
+        &fine,
+    );
     // Halving the step divides the error by 2⁴ = 16 (sub-steps of 1.25 and
     // 0.625 ms, inside the motors' 5 ms time constant; the renormalisation
     // leaves the ratio within 12..20).
@@ -152,7 +177,7 @@ fn the_quaternion_stays_unit() {
     let mut s = moving(&a);
     let cmd = [520.0, 430.0, 480.0, 450.0]; // tumbles
     for _ in 0..1000 {
-        s = step(&a, &s, &cmd, &Vector3::zeros(), 0.01, 10);
+        s = calm(&a, &s, &cmd, 0.01, 10);
         let [w, x, y, z] = s.q;
         assert!(((w * w + x * x + y * y + z * z).sqrt() - 1.0).abs() < 1e-12);
     }
@@ -177,7 +202,7 @@ fn torque_free_motion_keeps_energy_and_momentum() {
     let momentum = |s: &RigidState| rotation(&s.q) * (a.inertia * s.omega);
     let (e0, l0) = (energy(&s), momentum(&s));
     for _ in 0..1000 {
-        s = step(&a, &s, &[0.0; 4], &Vector3::zeros(), 0.01, 10);
+        s = calm(&a, &s, &[0.0; 4], 0.01, 10);
     }
     // 10 s at 1 ms sub-steps: RK4's drift, far above rounding.
     assert!((energy(&s) - e0).abs() < 1e-10 * e0, "{} {e0}", energy(&s));
@@ -195,12 +220,12 @@ fn a_motor_step_reaches_63_percent_at_tau() {
     let cmd = [1000.0, 1000.0, 1000.0, 1000.0];
     // 72 steps of 1 ms: τ_m.
     for _ in 0..72 {
-        s = step(&a, &s, &cmd, &Vector3::zeros(), 0.001, 1);
+        s = calm(&a, &s, &cmd, 0.001, 1);
     }
     let want = 1000.0 * (1.0 - (-1.0f64).exp());
     assert!((s.rotors[0] - want).abs() < 1e-6, "{} {want}", s.rotors[0]);
     // The command is clamped to the motors' range.
-    let s = step(&a, &s, &[9000.0; 4], &Vector3::zeros(), 10.0, 10_000);
+    let s = calm(&a, &s, &[9000.0; 4], 10.0, 10_000);
     assert!((s.rotors[0] - 2500.0).abs() < 1e-6);
 }
 
@@ -214,7 +239,7 @@ fn a_constant_wind_gives_the_analytic_drift() {
     let wind = Vector3::new(3.0, -2.0, 0.0);
     let mut s = RigidState::at_rest(Vector3::zeros(), h);
     for _ in 0..200 {
-        s = step(&a, &s, &[h; 4], &wind, 0.01, 10);
+        s = step(&a, &s, &[h; 4], &wind, &Disturbance::default(), 0.01, 10);
     }
     for (i, k) in [(0, 0.5), (1, 0.25)] {
         let want = wind[i] * (1.0 - (-k * 2.0 / a.mass).exp());
@@ -304,11 +329,12 @@ fn the_lanes_give_each_lanes_scalar_bits() {
         &lanes,
         &cmd.map(F64x4::lit),
         &wind.map(F64x4::lit),
+        &Disturbance::default(),
         F64x4::lit(0.01),
         10,
     );
     for (l, s) in states.iter().enumerate() {
-        let want = step(&a, s, &cmd, &wind, 0.01, 10);
+        let want = step(&a, s, &cmd, &wind, &Disturbance::default(), 0.01, 10);
         for i in 0..3 {
             assert_eq!(out.pos[i].lane(l).to_bits(), want.pos[i].to_bits());
             assert_eq!(out.omega[i].lane(l).to_bits(), want.omega[i].to_bits());
@@ -333,7 +359,7 @@ fn the_paper_airframe_differs_from_the_paper_plant_by_the_euler_kinematics() {
     let w = [700.0, 760.0, 720.0, 790.0];
     let u = wrench_from_rotor_squares(&rp, &w.map(|x| x * x));
     let euler_rate = |s: &RigidState| {
-        let d = derivative(&a, s, &w, &Vector3::zeros());
+        let d = derivative(&a, s, &w, &Vector3::zeros(), &Disturbance::default());
         let h = 1e-6;
         let (ahead, behind) = (euler_state(&s.plus(h, &d)), euler_state(&s.plus(-h, &d)));
         (ahead - behind) / (2.0 * h)
@@ -442,12 +468,13 @@ fn f32_follows_f64() {
     let wind = Vector3::new(1.0, 0.5, 0.0);
     let (mut x, mut y) = (s, s32);
     for _ in 0..100 {
-        x = step(&a, &x, &cmd, &wind, 0.01, 10);
+        x = step(&a, &x, &cmd, &wind, &Disturbance::default(), 0.01, 10);
         y = step(
             &a32,
             &y,
             &cmd.map(|v| v as f32),
             &wind.map(|v| v as f32),
+            &Disturbance::default(),
             0.01,
             10,
         );
@@ -485,9 +512,8 @@ fn substeps_keep_each_within_the_longest() {
 /// follow the command at once) rather than a division by zero.
 #[test]
 fn no_motor_time_constant_means_no_motor_lag() {
-    let mut a = hummingbird();
-    a.tau_m = 0.0;
-    let c = a.cast::<f64>();
-    assert!(!c.motor_lag);
-    assert!(hummingbird().cast::<f64>().motor_lag);
+    let a = hummingbird().with_tau_m(0.0);
+    assert!(!a.motor_lag() && !a.cast::<f32>().motor_lag());
+    assert!(hummingbird().cast::<f64>().motor_lag());
+    assert!(a.with_tau_m(0.02).motor_lag());
 }

@@ -182,8 +182,7 @@ impl Config {
         let mut a =
             hsmc_core::rigid_body::airframes::configured(self.vehicle.airframe, v, &self.rotors);
         if let Some(t) = self.plant.tau_m {
-            a.tau_m = t;
-            a.motor_lag = t > 0.0;
+            a = a.with_tau_m(t);
         }
         if let Some(on) = self.plant.aero {
             a.aero = on;

@@ -44,7 +44,7 @@ pub(super) struct Flight {
 /// mean torques, so the attitude stays within about ±0.1 rad).
 fn rocking(cfg: &Config, t: f64) -> Input {
     let a = cfg.plant_airframe();
-    let j = a.inertia;
+    let j = *a.inertia();
     let w = 2.0;
     Input::new(
         a.mass * a.gravity * (1.0 + 0.05 * (1.3 * t).sin()),

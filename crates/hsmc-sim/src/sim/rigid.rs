@@ -13,7 +13,7 @@ use hsmc_core::nalgebra::{Matrix4, Vector3};
 use hsmc_core::quat::rotation;
 use hsmc_core::real::{select, Lanes};
 use hsmc_core::rigid_body::{
-    derivative_with, euler_state, from_euler, rotor_speed_commands, step_with, Airframe, RigidState,
+    derivative, euler_state, from_euler, rotor_speed_commands, step, Airframe, RigidState,
 };
 use hsmc_core::{Input, State};
 
@@ -134,7 +134,7 @@ impl<L: Lanes> RigidPlant<L> {
             self.advance_sampled(&cmd, wind, ext, ts);
             return euler_state(&self.state);
         }
-        self.state = step_with(
+        self.state = step(
             &self.airframe,
             &self.state,
             &cmd,
@@ -176,11 +176,11 @@ impl<L: Lanes> RigidPlant<L> {
         }
         let a = &self.airframe;
         for j in 0..n {
-            let start = derivative_with(a, &self.state, cmd, wind, ext);
+            let start = derivative(a, &self.state, cmd, wind, ext);
             let before = self.state;
-            self.state = step_with(a, &self.state, cmd, wind, ext, dt, substeps);
+            self.state = step(a, &self.state, cmd, wind, ext, dt, substeps);
             clamp_ground(&mut self.state, self.ground);
-            let end = derivative_with(a, &self.state, cmd, wind, ext);
+            let end = derivative(a, &self.state, cmd, wind, ext);
             for (l, lane) in tap.truth.iter_mut().enumerate() {
                 let g = a.gravity.lane(l);
                 let (w0, f0) = ideal_imu(
