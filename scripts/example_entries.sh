@@ -62,11 +62,11 @@ expect "$out/bad.txt" "sensors.range.max_tilt"
 payload=(--airframe hummingbird-payload)
 "$hsmc" run --scenario square --controller se3 "${payload[@]}" --out "$out/payload.csv" > "$out/payload.txt"
 expect "$out/payload.txt" "hummingbird-payload"
-expect "$out/payload.txt" "| SE3 |.*| ok |"
+expect "$out/payload.txt" "| SE3-EKF |.*| ok |"
 "$hsmc" montecarlo --scenario setpoint --controller ahsmc --runs 4 "${payload[@]}" --out "$out/payload_mc.csv" > /dev/null
 expect "$out/payload_mc.csv" "^setpoint,ahsmc,"
 "$hsmc" faults --scenario setpoint --runs 2 "${payload[@]}" --out-dir "$out/payload_faults" > "$out/payload_faults.txt"
-expect "$out/payload_faults.txt" "| SE3 |"
+expect "$out/payload_faults.txt" "| SE3-EKF |"
 "$hsmc" leaderboard --runs 2 --scenarios setpoint "${payload[@]}" --out-dir "$out/payload_lb" > /dev/null
 expect "$out/payload_lb/leaderboard.md" "hummingbird-payload"
 cargo test --release -p hsmc-ffi --features example-controller,example-sensor,example-airframe --test c_closed_loop \

@@ -114,8 +114,9 @@ class FlagsOfTheCli(unittest.TestCase):
                 "--seed", "2", "--out-dir", ".", cwd=d)
             with open(os.path.join(d, "faults_square.csv"), newline="") as f:
                 suite = {r["fault"]: float(r["median_rmse"]) for r in csv.DictReader(f)}
-            # The paper measurement's suite, then the onboard sensors' rows.
-            onboard = ["gyro_bias", "accel_saturation", "gps_glitch", "mocap_dropout"]
+            # The paper measurement's suite, then the onboard sensors' rows:
+            # the IMU's, then each aiding sensor's in the sensor table's order.
+            onboard = ["gyro_bias", "accel_saturation", "mocap_dropout", "gps_glitch"]
             self.assertEqual(hsmc.FAULT_ROWS[-4:], onboard)
             self.assertEqual(sorted(suite), sorted(hsmc.FAULT_ROWS[:-4]))
             with self.assertRaisesRegex(ValueError, "gyro_bias.*IMU EKF"):
