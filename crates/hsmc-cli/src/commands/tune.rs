@@ -3,7 +3,6 @@
 use super::*;
 use crate::args::*;
 use hsmc_report::convergence::write_convergence;
-use hsmc_sim::config::PlantModel;
 use hsmc_studies::tune::{self, TuneRequest};
 
 pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
@@ -66,10 +65,7 @@ pub(crate) fn cmd_tune(a: &TuneArgs) -> Result<u8> {
         vehicle.push_str(&format!(" --airframe {}", af.name()));
     }
     if let Some(p) = a.plant {
-        vehicle.push_str(match p {
-            PlantModel::Paper => " --plant paper",
-            PlantModel::RigidBody => " --plant rigid-body",
-        });
+        vehicle.push_str(&format!(" --plant {}", p.name()));
     }
     if let Some(c) = &a.config {
         vehicle.push_str(&format!(" --config {}", c.display()));
