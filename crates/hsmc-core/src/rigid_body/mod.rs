@@ -413,4 +413,6 @@ pub fn from_euler<T: Real, const N: usize>(e: &State<T>, rotor_speed: T) -> Rigi
 #[cfg(test)]
 mod airframe_tests;
 #[cfg(test)]
+mod precision_tests;
+#[cfg(test)]
 mod tests;
