@@ -247,6 +247,19 @@ pub unsafe extern "C" fn hsmc_last_error(buf: *mut c_char, len: usize) -> usize 
     LAST_ERROR.with(|e| unsafe { copy_out(&e.borrow(), buf, len) })
 }
 
+/// Copies `names[index]` into `buf` ([`copy_out`]) and returns its length;
+/// 0 past the end: what each table's name function gives C.
+///
+/// # Safety
+/// As [`copy_out`].
+unsafe fn copy_name(names: &[&str], index: usize, buf: *mut c_char, len: usize) -> usize {
+    match names.get(index) {
+        // SAFETY: as this function's contract.
+        Some(name) => unsafe { copy_out(name, buf, len) },
+        None => 0,
+    }
+}
+
 /// Copies the name of the controller table's entry `index` (from 0, in
 /// the table's order) into `buf` as `hsmc_last_error` does and returns its
 /// length; 0 past the table's end. A program that flies every controller
@@ -256,11 +269,8 @@ pub unsafe extern "C" fn hsmc_last_error(buf: *mut c_char, len: usize) -> usize 
 /// `buf` is null or points to `len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, len: usize) -> usize {
-    match ControllerKind::NAMES.get(index) {
-        // SAFETY: as this function's contract.
-        Some(name) => unsafe { copy_out(name, buf, len) },
-        None => 0,
-    }
+    // SAFETY: as this function's contract.
+    unsafe { copy_name(&ControllerKind::NAMES, index, buf, len) }
 }
 
 /// Copies the name of the sensor table's suite `index` (from 0: "paper",
@@ -275,11 +285,8 @@ pub unsafe extern "C" fn hsmc_sensor_suite_name(
     buf: *mut c_char,
     len: usize,
 ) -> usize {
-    match hsmc_sim::config::SensorSuite::NAMES.get(index) {
-        // SAFETY: as this function's contract.
-        Some(name) => unsafe { copy_out(name, buf, len) },
-        None => 0,
-    }
+    // SAFETY: as this function's contract.
+    unsafe { copy_name(&hsmc_sim::config::SensorSuite::NAMES, index, buf, len) }
 }
 
 /// Copies the name of the airframe table's entry `index` (from 0: "paper",
@@ -290,11 +297,8 @@ pub unsafe extern "C" fn hsmc_sensor_suite_name(
 /// `buf` is null or points to `len` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn hsmc_airframe_name(index: usize, buf: *mut c_char, len: usize) -> usize {
-    match hsmc_core::rigid_body::airframes::NAMES.get(index) {
-        // SAFETY: as this function's contract.
-        Some(name) => unsafe { copy_out(name, buf, len) },
-        None => 0,
-    }
+    // SAFETY: as this function's contract.
+    unsafe { copy_name(&hsmc_core::rigid_body::airframes::NAMES, index, buf, len) }
 }
 
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
