@@ -2,6 +2,9 @@
 //! its printed table, its CSV and JSON, and the [`FaultsContext`] a shard
 //! carries so that merged shards write what one run writes.
 
+use crate::error::StudyError;
+use crate::merged::{row_error, Merged};
+use crate::shard::ShardRow;
 use crate::suite::SuiteCell;
 use crate::suite_table::{legend, markdown_table};
 use hsmc_core::controllers::ControllerKind;
@@ -171,6 +174,71 @@ pub fn from_record(fields: &[String]) -> Result<SuiteCell, crate::error::StudyEr
     csv::StringRecord::from(fields.to_vec())
         .deserialize(None)
         .map_err(|e| crate::error::StudyError::Row(format!("a fault-suite row: {e}")))
+}
+
+/// The fault suite's [`crate::merged::MergeRows`]: its context, and each
+/// row checked against the cell its index names.
+pub(crate) fn merge_rows(
+    batch: serde_json::Value,
+    rows: Vec<ShardRow>,
+) -> Result<Merged, StudyError> {
+    let ctx: FaultsContext = serde_json::from_value(batch)
+        .map_err(|e| StudyError::Row(format!("fault-suite shard: {e}")))?;
+    let want = ctx.rows.len() * ctx.controllers.len();
+    if rows.len() != want {
+        return Err(StudyError::Shards(format!(
+            "{} cells, but the suite of {} rows and {} controllers has {want}",
+            rows.len(),
+            ctx.rows.len(),
+            ctx.controllers.len()
+        )));
+    }
+    let mut cells = Vec::with_capacity(rows.len());
+    for r in rows {
+        let c = from_record(&r.record).map_err(|e| row_error(r.index, e.to_string()))?;
+        check_cell(&ctx, r.index, &c)?;
+        cells.push(c);
+    }
+    Ok(Merged::Faults(ctx, cells))
+}
+
+fn check_cell(ctx: &FaultsContext, i: usize, c: &SuiteCell) -> Result<(), StudyError> {
+    let n = ctx.controllers.len();
+    let (fault, controller) = (&ctx.rows[i / n], &ctx.controllers[i % n]);
+    if c.scenario != ctx.scenario || &c.fault != fault || &c.controller != controller {
+        return Err(row_error(
+            i,
+            format!(
+                "the row of {} / {} / {}, where the batch has {} / {fault} / {controller}",
+                c.scenario, c.fault, c.controller, ctx.scenario
+            ),
+        ));
+    }
+    if c.not_applicable.is_some() {
+        return Ok(());
+    }
+    if c.seeds != ctx.runs {
+        return Err(row_error(
+            i,
+            format!("{} seeds, where the batch flies {}", c.seeds, ctx.runs),
+        ));
+    }
+    let shares = [c.held, c.degraded, c.lost, c.diverged];
+    if shares.iter().any(|s| !(0.0..=1.0).contains(s))
+        || (shares.iter().sum::<f64>() - 1.0).abs() > 1e-9
+    {
+        return Err(row_error(
+            i,
+            format!("shares held, degraded, lost, diverged {shares:?}: not fractions summing to 1"),
+        ));
+    }
+    if c.median_divergence_time.is_some_and(|t| !t.is_finite()) {
+        return Err(row_error(
+            i,
+            "a median divergence time that is not finite".into(),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

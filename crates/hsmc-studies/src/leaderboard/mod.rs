@@ -6,6 +6,7 @@
 //! ties.
 
 mod columns;
+pub(crate) mod merge;
 pub mod prepared;
 pub mod report;
 mod row;
