@@ -118,10 +118,13 @@ pub(crate) fn setup(
         sensors: sensors.as_deref().map(sensor_suite).transpose()?,
         estimator: estimator
             .as_deref()
-            .map(|e| match e {
-                "paper" => Ok(EstimatorKind::Paper),
-                "imu" => Ok(EstimatorKind::Imu),
-                other => Err(err(format!("estimator: unknown '{other}' (paper, imu)"))),
+            .map(|e| {
+                EstimatorKind::from_name(e).ok_or_else(|| {
+                    err(format!(
+                        "estimator: unknown '{e}' ({})",
+                        EstimatorKind::names()
+                    ))
+                })
             })
             .transpose()?,
     };

@@ -156,11 +156,7 @@ pub fn with_airframe(
 /// The TOML that names a sensor suite and an estimator (in one overlay:
 /// each alone may be refused by the other's current value).
 fn sensors_toml(sensors: Option<SensorSuite>, estimator: Option<EstimatorKind>) -> Option<String> {
-    let estimator = estimator.or(match sensors {
-        Some(SensorSuite::Paper) => Some(EstimatorKind::Paper),
-        Some(_) => Some(EstimatorKind::Imu),
-        None => None,
-    });
+    let estimator = estimator.or(sensors.map(EstimatorKind::for_suite));
     let mut text = String::new();
     if let Some(s) = sensors {
         text += &format!("[sensors]\nsuite = \"{}\"\n", s.name());

@@ -7,7 +7,7 @@
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
 use crate::perturb::Perturbation;
-use crate::sensors::{AidingKind, EstimatorKind, SensorSuite};
+use crate::sensors::{AidingKind, SensorSuite};
 use hsmc_core::ekf::MeasurementModel;
 
 /// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
@@ -331,7 +331,7 @@ fn sensor_rows(k: AidingKind) -> Vec<SuiteEntry> {
 /// measurement (wind, torques, rotors, mismatch) and the IMU EKF's own
 /// sensor faults.
 pub fn suite_for(cfg: &Config) -> Vec<SuiteEntry> {
-    if cfg.estimator.kind == EstimatorKind::Paper {
+    if !cfg.estimator.kind.onboard() {
         return standard_suite();
     }
     let mut v: Vec<SuiteEntry> = standard_suite()

@@ -164,14 +164,9 @@ fn airframe_layer(
         };
         r.insert("desaturation".into(), desaturation.into());
     }
-    // A real airframe is a rigid body (RotorPy's), and its tuned gains
-    // are the rigid body's: it flies one unless the patch names the plant
-    // (`model = "paper"` flies the 12-state model with its parameters).
-    let model = if name.is_paper() {
-        PlantModel::Paper
-    } else {
-        PlantModel::RigidBody
-    };
+    // Unless the patch names the plant (`model = "paper"` flies the
+    // 12-state model with a real airframe's parameters).
+    let model = PlantModel::for_airframe(name);
     let mut plant = toml::Table::new();
     plant.insert("model".into(), model.name().into());
     t.insert("plant".into(), toml::Value::Table(plant));

@@ -125,24 +125,74 @@ pub enum PlantModel {
     RigidBody,
 }
 
+/// One plant of the table: what the configuration's checks and the front
+/// ends ask of it. How it flies is its variant of `sim/plant.rs`'s
+/// `SimPlant`, with its log columns there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PlantEntry {
+    pub model: PlantModel,
+    /// The name `[plant] model` and `--plant` take.
+    pub name: &'static str,
+    /// Whether it flies rotors of its own: motors (`plant.tau_m`), rotor
+    /// aerodynamics (`plant.aero`), an IMU of the specific force, and the
+    /// rigid body's integration checks. A plant without them takes its
+    /// wrench at once.
+    pub rotors: bool,
+}
+
+/// The plant table, in the order of [`PlantModel`]'s variants.
+pub const PLANTS: [PlantEntry; 2] = [
+    PlantEntry {
+        model: PlantModel::Paper,
+        name: "paper",
+        rotors: false,
+    },
+    PlantEntry {
+        model: PlantModel::RigidBody,
+        name: "rigid-body",
+        rotors: true,
+    },
+];
+
 impl PlantModel {
     pub fn is_paper(&self) -> bool {
         *self == PlantModel::Paper
     }
 
     /// Every plant, in the order of the docs.
-    pub const ALL: [PlantModel; 2] = [PlantModel::Paper, PlantModel::RigidBody];
+    pub const ALL: [PlantModel; PLANTS.len()] = {
+        let mut all = [PlantModel::Paper; PLANTS.len()];
+        let mut i = 0;
+        while i < PLANTS.len() {
+            all[i] = PLANTS[i].model;
+            i += 1;
+        }
+        all
+    };
+
+    /// Its entry of [`PLANTS`].
+    pub fn entry(self) -> &'static PlantEntry {
+        &PLANTS[self as usize]
+    }
 
     /// The plant named `name` ([`Self::name`]).
     pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == name)
+        PLANTS.iter().find(|p| p.name == name).map(|p| p.model)
     }
 
     /// The name `[plant] model` and `--plant` take.
     pub fn name(self) -> &'static str {
-        match self {
-            PlantModel::Paper => "paper",
-            PlantModel::RigidBody => "rigid-body",
+        self.entry().name
+    }
+
+    /// The plant the airframe `a` flies unless told otherwise: a real
+    /// airframe is a rigid body (RotorPy's), and its tuned gains are the
+    /// rigid body's; the paper's airframe is the paper's 12-state plant.
+    pub fn for_airframe(a: hsmc_core::params::AirframeName) -> Self {
+        if a.is_paper() {
+            PlantModel::Paper
+        } else {
+            PlantModel::RigidBody
         }
     }
 }
@@ -384,6 +434,40 @@ mod tests {
             .overlay_toml(&p.to_toml(), "paper")
             .unwrap();
         assert_eq!(p, back);
+    }
+
+    #[test]
+    fn each_plant_finds_its_own_entry_and_name() {
+        for (i, p) in PLANTS.iter().enumerate() {
+            assert_eq!(
+                p.model as usize, i,
+                "{}: out of the variants' order",
+                p.name
+            );
+            assert_eq!(PlantModel::ALL[i], p.model);
+            assert_eq!(p.model.entry(), p);
+            assert_eq!(PlantModel::from_name(p.name), Some(p.model));
+            // The serialised name is the table's.
+            let mut c = Config::default();
+            c.plant.model = p.model;
+            let back = Config::from_toml_str(&c.to_toml(), "plant").unwrap();
+            assert_eq!(back.plant.model, p.model);
+            if !p.model.is_paper() {
+                assert!(c.to_toml().contains(&format!("model = \"{}\"", p.name)));
+            }
+        }
+        assert_eq!(PlantModel::from_name("paper-plant"), None);
+        // Only the rigid body has rotors of its own.
+        let rotors: Vec<_> = PLANTS.iter().map(|p| p.rotors).collect();
+        assert_eq!(rotors, [false, true]);
+        for &a in hsmc_core::params::AirframeName::ALL.iter() {
+            let want = if a.is_paper() {
+                PlantModel::Paper
+            } else {
+                PlantModel::RigidBody
+            };
+            assert_eq!(PlantModel::for_airframe(a), want, "{}", a.name());
+        }
     }
 
     #[test]

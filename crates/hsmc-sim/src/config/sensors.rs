@@ -9,18 +9,20 @@ impl SensorsConfig {
     /// Checks the sensors and the estimator `e` for a control period `ts`
     /// on a plant that is (`rigid`) or is not the rigid body.
     pub fn validate(&self, e: &EstimatorConfig, ts: f64, rigid: bool) -> Result<(), ConfigError> {
-        match (self.suite, e.kind) {
-            (SensorSuite::Paper, EstimatorKind::Paper) => return Ok(()),
-            (SensorSuite::Paper, EstimatorKind::Imu) => {
+        let (name, onboard) = (e.kind.name(), e.kind.onboard());
+        match (self.suite, onboard) {
+            (SensorSuite::Paper, false) => return Ok(()),
+            (SensorSuite::Paper, true) => {
                 return Err(invalid(
                     "estimator.kind",
-                    "\"imu\" needs sensors.suite = \"mocap\" or \"gps\" (--sensors): the paper's suite has no IMU".into(),
+                    format!("\"{name}\" needs sensors.suite = \"mocap\" or \"gps\" (--sensors): the paper's suite has no IMU"),
                 ))
             }
-            (s, EstimatorKind::Paper) => {
+            (s, false) => {
+                let want = EstimatorKind::for_suite(s).name();
                 return Err(invalid(
                     "sensors.suite",
-                    format!("\"{}\" needs estimator.kind = \"imu\" (--estimator imu): the paper's EKF measures the whole state", s.name()),
+                    format!("\"{}\" needs estimator.kind = \"{want}\" (--estimator {want}): the {} measures the whole state", s.name(), e.kind.entry().label),
                 ))
             }
             _ => {}
@@ -28,7 +30,7 @@ impl SensorsConfig {
         if !rigid {
             return Err(invalid(
                 "estimator.kind",
-                "\"imu\" needs plant.model = \"rigid-body\" (--plant rigid-body): the IMU reads the rigid body's specific force".into(),
+                format!("\"{name}\" needs plant.model = \"rigid-body\" (--plant rigid-body): the IMU reads the rigid body's specific force"),
             ));
         }
         let i = &self.imu;
@@ -113,7 +115,7 @@ impl SensorsConfig {
 /// motion capture.
 pub(super) fn faults_match_sensors(cfg: &super::Config) -> Result<(), ConfigError> {
     use crate::faults::{is_onboard, is_sensor, FaultKind};
-    let imu = cfg.estimator.kind == EstimatorKind::Imu;
+    let imu = cfg.estimator.kind.onboard();
     for (i, f) in cfg.faults.iter().enumerate() {
         let k = f.kind();
         let field = format!("faults[{i}]");

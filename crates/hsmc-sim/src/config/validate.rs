@@ -52,10 +52,9 @@ pub const MAX_PLANT_STEPS: f64 = 1e8;
 /// a run's cost: the CLI, C and Python all check it through
 /// [`check_steps`].
 pub fn work_per_step(cfg: &Config) -> f64 {
-    use crate::sensors::EstimatorKind;
     let s = &cfg.simulation;
     let mut w = f64::from(s.substeps);
-    if cfg.estimator.kind == EstimatorKind::Imu {
+    if cfg.estimator.kind.onboard() {
         let se = &cfg.sensors;
         w += (se.imu.rate + se.aiding_rate()) * s.ts;
     }
@@ -171,11 +170,8 @@ impl Config {
                 ));
             }
         }
-        self.sensors.validate(
-            &self.estimator,
-            s.ts,
-            self.plant.model == super::PlantModel::RigidBody,
-        )?;
+        self.sensors
+            .validate(&self.estimator, s.ts, self.plant.model.entry().rotors)?;
         super::sensors::faults_match_sensors(self)?;
         // After the sensors: their rates are part of a step's work.
         for (name, d) in [
@@ -185,7 +181,7 @@ impl Config {
         ] {
             check_steps(&format!("simulation.durations.{name}"), d, self)?;
         }
-        if self.plant.model == super::PlantModel::RigidBody {
+        if self.plant.model.entry().rotors {
             self.validate_rigid_body()?;
         } else if self.plant.tau_m.is_some() {
             return Err(invalid(

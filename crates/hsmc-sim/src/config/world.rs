@@ -2,7 +2,7 @@
 //! the plant, the sensors, the estimator and the gains (the preset and the
 //! seed are the command's, and each heading adds them).
 
-use super::{Config, EstimatorKind};
+use super::Config;
 use serde::{Deserialize, Serialize};
 
 /// The world a run flies in (the metadata of its JSON, the headings of
@@ -24,11 +24,7 @@ impl Config {
             airframe: self.vehicle.airframe.name().to_string(),
             plant: self.plant.model.name().to_string(),
             sensors: self.sensors.suite.name().to_string(),
-            estimator: match self.estimator.kind {
-                EstimatorKind::Paper => "paper EKF",
-                EstimatorKind::Imu => "IMU EKF",
-            }
-            .to_string(),
+            estimator: self.estimator.kind.entry().label.to_string(),
             gains: self.gains_name().to_string(),
         }
     }

@@ -21,12 +21,66 @@ pub enum EstimatorKind {
     Imu,
 }
 
+/// One estimator of the table: what the configuration's checks, the
+/// outputs and the front ends ask of it. Its filter is built in
+/// `sim/estimation.rs`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EstimatorEntry {
+    pub kind: EstimatorKind,
+    /// The name `estimator.kind` and `--estimator` take.
+    pub name: &'static str,
+    /// The name an output's world gives it.
+    pub label: &'static str,
+    /// Whether it reads the onboard sensors (the rigid body's IMU and the
+    /// suite's aiding sensors) rather than the paper's C = I measurement
+    /// of the whole state.
+    pub onboard: bool,
+}
+
+/// The estimator table, in the order of [`EstimatorKind`]'s variants.
+pub const ESTIMATORS: [EstimatorEntry; 2] = [
+    EstimatorEntry {
+        kind: EstimatorKind::Paper,
+        name: "paper",
+        label: "paper EKF",
+        onboard: false,
+    },
+    EstimatorEntry {
+        kind: EstimatorKind::Imu,
+        name: "imu",
+        label: "IMU EKF",
+        onboard: true,
+    },
+];
+
 impl EstimatorKind {
+    /// Its entry of [`ESTIMATORS`].
+    pub fn entry(self) -> &'static EstimatorEntry {
+        &ESTIMATORS[self as usize]
+    }
     pub fn name(self) -> &'static str {
-        match self {
-            EstimatorKind::Paper => "paper",
-            EstimatorKind::Imu => "imu",
-        }
+        self.entry().name
+    }
+    /// The estimator named `name` ([`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        ESTIMATORS.iter().find(|e| e.name == name).map(|e| e.kind)
+    }
+    /// Every estimator's name, comma-separated (for an error message).
+    pub fn names() -> String {
+        let names: Vec<&str> = ESTIMATORS.iter().map(|e| e.name).collect();
+        names.join(", ")
+    }
+    /// Whether it reads the onboard sensors ([`EstimatorEntry::onboard`]).
+    pub fn onboard(self) -> bool {
+        self.entry().onboard
+    }
+    /// The estimator that reads `suite`: the paper's suite is the paper's
+    /// measurement, the others are onboard sensors (the first onboard
+    /// estimator of the table).
+    pub fn for_suite(suite: super::SensorSuite) -> Self {
+        let onboard = suite != super::SensorSuite::Paper;
+        let first = ESTIMATORS.iter().find(|e| e.onboard == onboard);
+        first.map_or(Self::default(), |e| e.kind)
     }
 }
 
@@ -175,6 +229,37 @@ impl Default for GatesConfig {
             attitude: 5.0,
             height: 5.0,
             heading: 3.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::SensorSuite;
+
+    #[test]
+    fn each_estimator_finds_its_own_entry_and_name() {
+        for (i, e) in ESTIMATORS.iter().enumerate() {
+            assert_eq!(e.kind as usize, i, "{}: out of the variants' order", e.name);
+            assert_eq!(e.kind.entry(), e);
+            assert_eq!(EstimatorKind::from_name(e.name), Some(e.kind));
+            // The serialised name is the table's.
+            let toml = toml::to_string(&EstimatorConfig {
+                kind: e.kind,
+                ..EstimatorConfig::default()
+            })
+            .unwrap();
+            assert!(toml.contains(&format!("kind = \"{}\"", e.name)), "{toml}");
+        }
+        assert_eq!(EstimatorKind::from_name("ekf2"), None);
+        assert_eq!(EstimatorKind::names(), "paper, imu");
+        assert_eq!(
+            EstimatorKind::for_suite(SensorSuite::Paper),
+            EstimatorKind::Paper
+        );
+        for s in &SensorSuite::ALL[1..] {
+            assert_eq!(EstimatorKind::for_suite(*s), EstimatorKind::Imu);
         }
     }
 }

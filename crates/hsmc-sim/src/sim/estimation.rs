@@ -6,6 +6,8 @@ use super::onboard::{Onboard, OnboardReport};
 use super::plant::SimPlant;
 use super::run::{LoopEstimator, Stages, Stop, MAX_LANES};
 use super::stages::estimate_finite;
+use crate::config::{Config, EstimatorKind};
+use hsmc_core::ekf::Ekf;
 use hsmc_core::estimator::{FilterStep, UpdateStatus};
 use hsmc_core::period::EstimatorStage;
 use hsmc_core::real::{lane_of, pack, Lanes};
@@ -25,6 +27,35 @@ pub(super) enum Estimation<L: Lanes> {
         lanes: Vec<Onboard>,
         last: [Option<OnboardReport>; MAX_LANES],
     },
+}
+
+impl<L: Lanes> Estimation<L> {
+    /// The estimator of `cfg` for `lanes` lanes: the paper's EKF `ekf`
+    /// over all of them, or an IMU EKF per lane from its first estimate
+    /// `x0_hat[l]` with its sensors' noise from `seed(l)` (validation asks
+    /// for the rigid body).
+    pub(super) fn new(
+        cfg: &Config,
+        ekf: Ekf<L>,
+        lanes: usize,
+        seed: impl Fn(usize) -> u64,
+        x0_hat: &[State; MAX_LANES],
+    ) -> Self {
+        let sim = &cfg.simulation;
+        match cfg.estimator.kind {
+            EstimatorKind::Paper => Estimation::Paper(LoopEstimator::<L>::new(
+                ekf,
+                sim.filter_input,
+                sim.estimate_delay as usize,
+            )),
+            EstimatorKind::Imu => Estimation::Imu {
+                lanes: (0..lanes)
+                    .map(|l| Onboard::new(cfg, seed(l), &x0_hat[l]))
+                    .collect(),
+                last: [None; MAX_LANES],
+            },
+        }
+    }
 }
 
 /// What a lane's log row shows of the estimator.

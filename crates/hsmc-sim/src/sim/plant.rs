@@ -4,7 +4,7 @@
 
 use super::rigid::RigidPlant;
 use super::PlantLog;
-use crate::config::{Config, EstimatorKind, PlantModel};
+use crate::config::{Config, PlantModel};
 use crate::sensors::Truth;
 use hsmc_core::model::{Disturbance, PlantStep};
 use hsmc_core::nalgebra::Vector3;
@@ -56,12 +56,11 @@ impl<L: Lanes> SimPlant<L> {
             PlantModel::Paper => SimPlant::Paper(cfg.simulation.plant()),
             PlantModel::RigidBody => {
                 let body = RigidPlant::<L>::new(cfg, of, x0);
-                SimPlant::Rigid(match cfg.estimator.kind {
-                    EstimatorKind::Paper => body,
-                    EstimatorKind::Imu => {
-                        let per_period = (cfg.sensors.imu.rate * cfg.simulation.ts).round();
-                        body.with_imu(per_period as usize, cfg.sensors.imu.lever_arm)
-                    }
+                SimPlant::Rigid(if cfg.estimator.kind.onboard() {
+                    let per_period = (cfg.sensors.imu.rate * cfg.simulation.ts).round();
+                    body.with_imu(per_period as usize, cfg.sensors.imu.lever_arm)
+                } else {
+                    body
                 })
             }
         }

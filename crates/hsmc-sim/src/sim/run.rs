@@ -6,11 +6,10 @@
 
 use super::divergence::{runaway, state_limits, Divergence, DivergenceKind};
 use super::estimation::{Estimation, EstimationPeriod};
-use super::onboard::Onboard;
 use super::plant::{PlantInput, SimPlant};
 use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
-use crate::config::{DivergenceConfig, EstimatorKind};
+use crate::config::DivergenceConfig;
 use crate::faults::{ActuatorFaults, SensorFaults, Wind};
 use crate::fleet::FleetDraw;
 use crate::noise::NoiseSources;
@@ -314,21 +313,8 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     }
     let mut ekf = Ekf::new(vehicle.cast::<L>(), &cfg.ekf, pack(|l| x0_hat[l]));
     ekf.set_gate(gate_thresholds(cfg.ekf.gate_probability).map(|th| th.map(L::lit)));
-    // The IMU EKF per lane instead of the paper's EKF (validation asks for
-    // the rigid body).
-    let mut estimation = match cfg.estimator.kind {
-        EstimatorKind::Paper => Estimation::Paper(LoopEstimator::<L>::new(
-            ekf,
-            sim.filter_input,
-            sim.estimate_delay as usize,
-        )),
-        EstimatorKind::Imu => Estimation::Imu {
-            lanes: (0..lanes)
-                .map(|l| Onboard::new(cfg, specs[l.min(specs.len() - 1)].seed, &x0_hat[l]))
-                .collect(),
-            last: [None; MAX_LANES],
-        },
-    };
+    let seed = |l: usize| specs[l.min(specs.len() - 1)].seed;
+    let mut estimation = Estimation::new(cfg, ekf, lanes, seed, &x0_hat);
     let mut report = FilterReport {
         nis: L::zero(),
         status: [UpdateStatus::Updated; MAX_LANES],

@@ -99,10 +99,11 @@ fn pick_conditions(list: &str, cfg: &Config, flag: &str) -> Result<Vec<Condition
 pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     let flag = o.flag;
     let airframe = o.airframe.unwrap_or_default();
-    // A real airframe flies its rigid body unless told otherwise.
+    // A real airframe flies its own plant unless told otherwise; the
+    // paper's keeps the configuration's.
     let model = o
         .plant
-        .or((!airframe.is_paper()).then_some(PlantModel::RigidBody));
+        .or((!airframe.is_paper()).then(|| PlantModel::for_airframe(airframe)));
     let choice = PlantChoice {
         model,
         airframe: o.airframe,
