@@ -21,3 +21,10 @@ pub enum StudyError {
     #[error(transparent)]
     Config(#[from] ConfigError),
 }
+
+impl StudyError {
+    /// The merged row of cell `index` refused, for `why`.
+    pub fn cell(index: usize, why: String) -> Self {
+        StudyError::Row(format!("cell {index}: {why}"))
+    }
+}

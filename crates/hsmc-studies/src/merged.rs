@@ -21,18 +21,18 @@ pub enum Merged {
 /// rows, in index order, into its cells.
 pub type MergeRows = fn(serde_json::Value, Vec<ShardRow>) -> Result<Merged, StudyError>;
 
-/// The studies that shard: the name a shard carries, and its merge.
+/// The studies that shard: the name a shard carries, and its merge (each
+/// study's own, beside its batch).
 pub const MERGING: [(&str, MergeRows); 2] = [
-    (
-        crate::leaderboard::prepared::STUDY,
-        crate::leaderboard::merge::merge_rows,
-    ),
-    (suite_batch::STUDY, suite_batch::merge_rows),
+    (crate::leaderboard::prepared::STUDY, |batch, rows| {
+        let (ctx, cells) = crate::leaderboard::merge::merge_rows(batch, rows)?;
+        Ok(Merged::Leaderboard(ctx, cells))
+    }),
+    (suite_batch::STUDY, |batch, rows| {
+        let (ctx, cells) = suite_batch::merge_rows(batch, rows)?;
+        Ok(Merged::Faults(ctx, cells))
+    }),
 ];
-
-pub(crate) fn row_error(index: usize, why: String) -> StudyError {
-    StudyError::Row(format!("cell {index}: {why}"))
-}
 
 /// The cells of `shards`, refused (one line) if the shards are not one
 /// whole batch ([`shard::merge`]) or a row is not the cell its index names.

@@ -3,7 +3,6 @@
 //! carries so that merged shards write what one run writes.
 
 use crate::error::StudyError;
-use crate::merged::{row_error, Merged};
 use crate::shard::ShardRow;
 use crate::suite::SuiteCell;
 use crate::suite_table::{legend, markdown_table};
@@ -176,12 +175,12 @@ pub fn from_record(fields: &[String]) -> Result<SuiteCell, crate::error::StudyEr
         .map_err(|e| crate::error::StudyError::Row(format!("a fault-suite row: {e}")))
 }
 
-/// The fault suite's [`crate::merged::MergeRows`]: its context, and each
-/// row checked against the cell its index names.
+/// The fault suite's merge ([`crate::merged::MERGING`]): its context, and
+/// its cells, each checked against the cell its index names.
 pub(crate) fn merge_rows(
     batch: serde_json::Value,
     rows: Vec<ShardRow>,
-) -> Result<Merged, StudyError> {
+) -> Result<(FaultsContext, Vec<SuiteCell>), StudyError> {
     let ctx: FaultsContext = serde_json::from_value(batch)
         .map_err(|e| StudyError::Row(format!("fault-suite shard: {e}")))?;
     let want = ctx.rows.len() * ctx.controllers.len();
@@ -195,18 +194,18 @@ pub(crate) fn merge_rows(
     }
     let mut cells = Vec::with_capacity(rows.len());
     for r in rows {
-        let c = from_record(&r.record).map_err(|e| row_error(r.index, e.to_string()))?;
+        let c = from_record(&r.record).map_err(|e| StudyError::cell(r.index, e.to_string()))?;
         check_cell(&ctx, r.index, &c)?;
         cells.push(c);
     }
-    Ok(Merged::Faults(ctx, cells))
+    Ok((ctx, cells))
 }
 
 fn check_cell(ctx: &FaultsContext, i: usize, c: &SuiteCell) -> Result<(), StudyError> {
     let n = ctx.controllers.len();
     let (fault, controller) = (&ctx.rows[i / n], &ctx.controllers[i % n]);
     if c.scenario != ctx.scenario || &c.fault != fault || &c.controller != controller {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!(
                 "the row of {} / {} / {}, where the batch has {} / {fault} / {controller}",
@@ -218,7 +217,7 @@ fn check_cell(ctx: &FaultsContext, i: usize, c: &SuiteCell) -> Result<(), StudyE
         return Ok(());
     }
     if c.seeds != ctx.runs {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!("{} seeds, where the batch flies {}", c.seeds, ctx.runs),
         ));
@@ -227,13 +226,13 @@ fn check_cell(ctx: &FaultsContext, i: usize, c: &SuiteCell) -> Result<(), StudyE
     if shares.iter().any(|s| !(0.0..=1.0).contains(s))
         || (shares.iter().sum::<f64>() - 1.0).abs() > 1e-9
     {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!("shares held, degraded, lost, diverged {shares:?}: not fractions summing to 1"),
         ));
     }
     if c.median_divergence_time.is_some_and(|t| !t.is_finite()) {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             "a median divergence time that is not finite".into(),
         ));

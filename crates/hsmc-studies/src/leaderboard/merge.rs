@@ -5,25 +5,25 @@
 use super::prepared::Context;
 use super::{rank_cells, Cell, Gains};
 use crate::error::StudyError;
-use crate::merged::{row_error, Merged};
 use crate::shard::ShardRow;
 
-/// The leaderboard's [`crate::merged::MergeRows`].
+/// The leaderboard's merge ([`crate::merged::MERGING`]): its context and
+/// its cells, ranked.
 pub(crate) fn merge_rows(
     batch: serde_json::Value,
     rows: Vec<ShardRow>,
-) -> Result<Merged, StudyError> {
+) -> Result<(Context, Vec<Cell>), StudyError> {
     let ctx: Context = serde_json::from_value(batch)
         .map_err(|e| StudyError::Row(format!("leaderboard shard: {e}")))?;
     let mut cells = Vec::with_capacity(rows.len());
     for r in rows {
-        let c =
-            Cell::from_record(&r.record, r.note).map_err(|e| row_error(r.index, e.to_string()))?;
+        let c = Cell::from_record(&r.record, r.note)
+            .map_err(|e| StudyError::cell(r.index, e.to_string()))?;
         check_cell(&ctx, r.index, &c, &cells)?;
         cells.push(c);
     }
     rank_cells(&mut cells);
-    Ok(Merged::Leaderboard(ctx, cells))
+    Ok((ctx, cells))
 }
 
 fn check_cell(ctx: &Context, i: usize, c: &Cell, before: &[Cell]) -> Result<(), StudyError> {
@@ -31,7 +31,7 @@ fn check_cell(ctx: &Context, i: usize, c: &Cell, before: &[Cell]) -> Result<(), 
         && ctx.conditions.iter().any(|k| k.name == c.condition)
         && ctx.controllers.contains(&c.controller);
     if !known {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!(
                 "{} / {} / {}: not a scenario, condition and controller of the batch",
@@ -62,7 +62,7 @@ fn check_cell(ctx: &Context, i: usize, c: &Cell, before: &[Cell]) -> Result<(), 
             } else {
                 "is out of the batch's order"
             };
-            return Err(row_error(
+            return Err(StudyError::cell(
                 i,
                 format!(
                     "{} / {} / {} with the {} gains {why}",
@@ -78,19 +78,19 @@ fn check_cell(ctx: &Context, i: usize, c: &Cell, before: &[Cell]) -> Result<(), 
         return Ok(());
     }
     if c.gains != Gains::PublishedModel && c.runs != ctx.runs {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!("{} runs, where the batch flies {}", c.runs, ctx.runs),
         ));
     }
     if c.diverged > c.runs {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!("{} of {} runs diverged", c.diverged, c.runs),
         ));
     }
     if c.diverged < c.runs && !c.position_rmse.mean.is_finite() {
-        return Err(row_error(
+        return Err(StudyError::cell(
             i,
             format!(
                 "position_rmse {} over {} runs that did not diverge: not a finite number",
