@@ -1,0 +1,110 @@
+//! The paper's loop in f32: the 12-state plant (RK4, 10 sub-steps), the
+//! C = I measurement with 1 mm of noise on every component, and the
+//! paper EKF, gated, with AHSMC and the paper's gains: `hsmc run`'s
+//! default configuration (which has no disturbances).
+
+use crate::noise::Gauss;
+use crate::{Flight, Period, Probe, Stop, TS};
+use hsmc_core::flight::{FlightConfig, FlightController, Measurement};
+use hsmc_core::model::{Disturbance, Integrator, PlantStep};
+use hsmc_core::params::VehicleParams;
+use hsmc_core::{Input, State};
+
+/// σ of each measured component (`[noise] measurement_std`'s default).
+pub const MEASUREMENT_STD: f32 = 1e-3;
+
+/// The paper EKF's innovation gate by degrees of freedom: the χ²
+/// quantiles of `[ekf] gate_probability = 0.9999` that the simulator
+/// computes (`hsmc_sim::sim::gate_thresholds`, with `statrs`, which needs
+/// `std`), written out; the tests check them against it.
+pub const GATE: [f64; 13] = [
+    f64::INFINITY,
+    15.136705226099373,
+    18.420680743953596,
+    21.107513465386106,
+    23.51274244442174,
+    25.744831959055865,
+    27.856341235206926,
+    29.877503908373797,
+    31.827628001261665,
+    33.7199484389636,
+    35.56401394195168,
+    37.36698643799599,
+    39.13440388112733,
+];
+
+/// `hsmc run`'s flight loop: AHSMC with the paper's gains over the paper
+/// EKF, gated.
+pub fn paper_flight_config() -> FlightConfig {
+    FlightConfig {
+        gate: Some(GATE),
+        ..FlightConfig::default()
+    }
+}
+
+/// The plant's integration (`[simulation]`'s defaults).
+pub fn paper_plant() -> PlantStep {
+    PlantStep {
+        integrator: Integrator::Rk4,
+        ts: TS,
+        substeps: 10,
+        ground_clamp: false,
+    }
+}
+
+/// A flight of the paper's loop: the flight loop, the plant's vehicle and
+/// the noise.
+pub struct PaperFlight {
+    fc: FlightController<f32>,
+    vehicle: VehicleParams<f32>,
+    noise: Gauss,
+}
+
+impl PaperFlight {
+    pub fn new(seed: u64) -> Result<Self, Stop> {
+        let cfg = paper_flight_config();
+        let fc = FlightController::<f32>::new(&cfg).map_err(|e| {
+            Stop::Settings(match e {
+                hsmc_core::flight::FlightError::Gains(section, _) => section,
+                hsmc_core::flight::FlightError::Period(_) => "ts",
+                hsmc_core::flight::FlightError::Parameter(name) => name,
+            })
+        })?;
+        Ok(Self {
+            fc,
+            vehicle: cfg.vehicle.cast(),
+            noise: Gauss::new(seed),
+        })
+    }
+
+    pub fn fly(
+        &mut self,
+        flight: &Flight,
+        probe: &mut impl Probe,
+        each: &mut impl FnMut(&Period),
+    ) -> Result<(), Stop> {
+        let mut x = State::<f32>::zeros();
+        let none = Disturbance::<f32>::default();
+        let plant = paper_plant();
+        for k in 0..flight.periods {
+            let t = f64::from(k) * TS;
+            let y = x + State::from_fn(|_, _| self.noise.draw() * MEASUREMENT_STD);
+            let r = flight.task.reference(t).cast::<f32>();
+            probe.before();
+            let cmd = self.fc.step(&Measurement::full(y), &r, TS as f32);
+            probe.after();
+            let u = Input::new(cmd.fz, cmd.torque[0], cmd.torque[1], cmd.torque[2]);
+            each(&Period {
+                k,
+                truth: x.into(),
+                estimate: (*self.fc.estimate()).into(),
+                command: u.into(),
+            });
+            x = plant.advance(&x, &u, &self.vehicle, &none);
+            if !x.iter().all(|v| v.is_finite()) {
+                return Err(Stop::Diverged(k));
+            }
+        }
+        Ok(())
+    }
+}

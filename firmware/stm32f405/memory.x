@@ -1,0 +1,6 @@
+/* STM32F405RG: 1 MB of flash, 128 KB of SRAM (the 64 KB CCM is not used). */
+MEMORY
+{
+  FLASH : ORIGIN = 0x08000000, LENGTH = 1024K
+  RAM : ORIGIN = 0x20000000, LENGTH = 128K
+}
