@@ -6,7 +6,7 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 fail=0
 breach() { echo "invariant: $1" >&2; fail=1; }
-library="crates/hsmc-core/src crates/hsmc-sim/src crates/hsmc-studies/src crates/hsmc-report/src crates/hsmc-ffi/src crates/hsmc-py/src"
+library="crates/hsmc-core/src crates/hsmc-chip/src firmware/crazyflie/rust/src firmware/stm32f405/src crates/hsmc-sim/src crates/hsmc-studies/src crates/hsmc-report/src crates/hsmc-ffi/src crates/hsmc-py/src"
 
 # 1. No include_str!/include_bytes! reaching outside its crate (cargo
 #    package ships one crate's folder only).

@@ -38,7 +38,10 @@ elf=$out/build/thumbv7em-none-eabihf/release/hsmc-stm32f405
 timeout 900 qemu-system-arm -machine netduinoplus2 -nographic -monitor none \
     -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" > "$out/chip.txt" \
     || { echo "on_chip.sh: the image failed in QEMU (exit $?); its output is in $out/chip.txt" >&2; exit 1; }
-cargo run --release -q -p hsmc-chip --example flights > "$out/host.txt"
+# The host's side with the workspace's features, as scripts/test.sh builds
+# it (no second build of the shared crates).
+cargo build --release -q --workspace --exclude hsmc-py --example flights
+"${CARGO_TARGET_DIR:-target}/release/examples/flights" > "$out/host.txt"
 grep -E '^(flight|row|digest|final|stopped) ' "$out/chip.txt" > "$out/chip-flights.txt" || true
 if ! cmp -s "$out/host.txt" "$out/chip-flights.txt"; then
     echo "on_chip.sh: the chip and the host differ:" >&2

@@ -18,6 +18,7 @@
 
 #![no_std]
 
+mod crazyflie;
 mod imu_loop;
 pub mod noise;
 mod paper_loop;
@@ -25,6 +26,7 @@ mod paper_loop;
 use core::fmt::{self, Write};
 use hsmc_core::reference::{RefSample, Reference, Scenario};
 
+pub use crazyflie::{crazyflie_flight_config, state_of, CRAZYFLIE_RATE_HZ};
 pub use imu_loop::{imu_flight_config, imu_settings, ImuFlight};
 pub use paper_loop::{paper_flight_config, paper_plant, PaperFlight, GATE};
 

@@ -58,6 +58,41 @@ fn the_chip_flies_the_simulators_settings() {
     assert_eq!(hsmc_chip::paper_plant(), paper.simulation.plant());
 }
 
+#[test]
+fn the_crazyflie_controller_flies_the_simulators_settings() {
+    let base = with_airframe(
+        Config::default(),
+        Some(AirframeName::Crazyflie),
+        Some(GainsSource::Paper),
+    )
+    .unwrap();
+    let cfg = setup(&base, PlantChoice::default(), &[], None, None, None)
+        .unwrap()
+        .cfg;
+    assert_eq!(
+        hsmc_chip::crazyflie_flight_config(),
+        cfg.flight_config(ControllerKind::Ahsmc).unwrap()
+    );
+    assert_eq!(
+        f64::from(hsmc_chip::CRAZYFLIE_RATE_HZ) * cfg.simulation.ts,
+        1.0
+    );
+    // The state of a pose and a gyro reading is the simulator's Euler state
+    // of the same rigid body.
+    let q = hsmc_core::quat::from_euler_angles(0.2f32, -0.3, 1.1);
+    let omega = [0.5f32, -0.2, 0.9];
+    let (pos, vel) = ([1.0f32, 2.0, 3.0], [0.1f32, -0.2, 0.3]);
+    let want = hsmc_core::quat::euler_state_of(&pos.into(), &vel.into(), &q, &omega.into());
+    let euler = [want[3], want[4], want[5]];
+    let got = hsmc_chip::state_of(&pos, &vel, &euler, &omega);
+    for i in 0..12 {
+        assert!(
+            (got[i] - want[i]).abs() < 2e-6,
+            "{i}: {got:?} against {want:?}"
+        );
+    }
+}
+
 fn last_period(f: &hsmc_chip::Flight) -> Period {
     let mut last = None;
     fly(f, &mut NoProbe, &mut |p: &Period| last = Some(*p)).unwrap();

@@ -123,6 +123,19 @@ pub fn body_rates<T: Real>(phi: T, theta: T, rates: [T; 3]) -> Vector3<T> {
     )
 }
 
+/// ZYX Euler angle rates [φ̇, θ̇, ψ̇] = W(φ, θ) Ω of the body rates Ω, the
+/// inverse of [`body_rates`]: `φ̇ = p + (q sin φ + r cos φ) tan θ`,
+/// `θ̇ = q cos φ − r sin φ`, `ψ̇ = (q sin φ + r cos φ) / cos θ`. For a body
+/// rate given in its own right (a gyro's); [`euler_state_of`] codes the
+/// same map on the sine of θ it already has.
+pub fn euler_rates<T: Real>(phi: T, theta: T, omega: &Vector3<T>) -> [T; 3] {
+    let (sf, cf) = sin_cos(phi);
+    let (st, ct) = sin_cos(theta);
+    let (p, q, r) = (omega[0], omega[1], omega[2]);
+    let across = sf * q + cf * r;
+    [p + across * st / ct, cf * q - sf * r, across / ct]
+}
+
 /// ZYX Euler angles (φ, θ, ψ) of a rotation.
 pub fn euler_of<T: Real>(r: &Matrix3<T>) -> [T; 3] {
     let one = T::one();
@@ -202,5 +215,27 @@ pub fn wrap_pi<T: ScalarReal>(a: T) -> T {
         w + two_pi
     } else {
         w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn euler_rates_invert_body_rates_and_agree_with_the_pose_map() {
+        for (phi, theta, psi) in [(0.3, -0.7, 2.0), (-1.2, 0.4, -0.5), (0.0, 1.3, 0.1)] {
+            let rates = [0.4, -1.1, 0.25];
+            let omega = body_rates(phi, theta, rates);
+            let back = euler_rates(phi, theta, &omega);
+            for i in 0..3 {
+                assert!((back[i] - rates[i]).abs() < 1e-12, "{i}: {back:?}");
+            }
+            let q = from_euler_angles(phi, theta, psi);
+            let e = euler_state_of(&Vector3::zeros(), &Vector3::zeros(), &q, &omega);
+            for i in 0..3 {
+                assert!((e[9 + i] - rates[i]).abs() < 1e-12, "{i}: {e:?}");
+            }
+        }
     }
 }
