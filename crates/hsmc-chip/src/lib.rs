@@ -18,6 +18,7 @@
 
 #![no_std]
 
+pub mod c_api;
 mod crazyflie;
 mod imu_loop;
 pub mod noise;
@@ -35,6 +36,9 @@ pub use paper_loop::{paper_flight_config, paper_plant, PaperFlight, GATE};
 pub enum FlightLoop {
     /// The paper EKF on the paper's plant.
     Paper,
+    /// The same, called through the C interface for firmware
+    /// ([`c_api`]: `hsmc_fc32_create`, `hsmc_fc32_step`).
+    PaperThroughC,
     /// The IMU EKF with motion capture on the Hummingbird's rigid body.
     ImuMocap,
 }
@@ -73,7 +77,7 @@ pub struct Flight {
 pub const TS: f64 = 0.01;
 
 /// The flights the chip image flies, in order.
-pub const FLIGHTS: [Flight; 4] = [
+pub const FLIGHTS: [Flight; 5] = [
     Flight {
         name: "paper-hover",
         flight_loop: FlightLoop::Paper,
@@ -86,6 +90,13 @@ pub const FLIGHTS: [Flight; 4] = [
         flight_loop: FlightLoop::Paper,
         task: Task::Square,
         periods: 6000,
+        seed: 1,
+    },
+    Flight {
+        name: "paper-hover-c",
+        flight_loop: FlightLoop::PaperThroughC,
+        task: Task::Hover,
+        periods: 500,
         seed: 1,
     },
     Flight {
@@ -154,7 +165,8 @@ pub fn fly(
     each: &mut impl FnMut(&Period),
 ) -> Result<(), Stop> {
     match flight.flight_loop {
-        FlightLoop::Paper => PaperFlight::new(flight.seed)?.fly(flight, probe, each),
+        FlightLoop::Paper => PaperFlight::new(flight.seed, false)?.fly(flight, probe, each),
+        FlightLoop::PaperThroughC => PaperFlight::new(flight.seed, true)?.fly(flight, probe, each),
         FlightLoop::ImuMocap => ImuFlight::new(flight.seed)?.fly(flight, probe, each),
     }
 }

@@ -3,11 +3,17 @@
 //! paper EKF, gated, with AHSMC and the paper's gains: `hsmc run`'s
 //! default configuration (which has no disturbances).
 
+use crate::c_api::{
+    hsmc_fc32_create, hsmc_fc32_estimate, hsmc_fc32_step, HsmcCommand32, HsmcFc32Memory,
+    HsmcReference32, HSMC_FC32_MEMORY_BYTES, HSMC_OK,
+};
 use crate::noise::Gauss;
 use crate::{Flight, Period, Probe, Stop, TS};
+use hsmc_core::ekf::ALL_CHANNELS;
 use hsmc_core::flight::{FlightConfig, FlightController, Measurement};
 use hsmc_core::model::{Disturbance, Integrator, PlantStep};
 use hsmc_core::params::VehicleParams;
+use hsmc_core::reference::RefSample;
 use hsmc_core::{Input, State};
 
 /// σ of each measured component (`[noise] measurement_std`'s default).
@@ -52,24 +58,89 @@ pub fn paper_plant() -> PlantStep {
     }
 }
 
+/// The paper's flight loop, called in Rust or through the C interface
+/// ([`crate::c_api`]), in the memory a firmware would give it.
+// One per flight and no allocation on the chip: the C variant holds the
+// whole memory a firmware gives, as it would.
+#[allow(clippy::large_enum_variant)]
+enum Loop {
+    Rust(FlightController<f32>),
+    C(HsmcFc32Memory),
+}
+
+impl Loop {
+    /// One period: the applied wrench and the estimate it flew on.
+    fn step(
+        &mut self,
+        y: &State<f32>,
+        r: &RefSample<f32>,
+    ) -> Result<(Input<f32>, State<f32>), Stop> {
+        let dt = TS as f32;
+        match self {
+            Loop::Rust(fc) => {
+                let c = fc.step(&Measurement::full(*y), r, dt);
+                let u = Input::new(c.fz, c.torque[0], c.torque[1], c.torque[2]);
+                Ok((u, *fc.estimate()))
+            }
+            Loop::C(memory) => {
+                let y: [f32; 12] = (*y).into();
+                let r = HsmcReference32 {
+                    pos: r.pos,
+                    vel: r.vel,
+                    acc: r.acc,
+                    jerk: r.jerk,
+                };
+                let (mut c, mut x) = (HsmcCommand32::default(), [0.0f32; 12]);
+                // SAFETY: the memory was created, the arrays are 12 floats.
+                let done = unsafe {
+                    [
+                        hsmc_fc32_step(memory, y.as_ptr(), ALL_CHANNELS, &r, dt, &mut c),
+                        hsmc_fc32_estimate(memory, x.as_mut_ptr()),
+                    ]
+                };
+                if done != [HSMC_OK; 2] {
+                    return Err(Stop::Settings("hsmc_fc32_step"));
+                }
+                let u = Input::new(c.fz, c.torque[0], c.torque[1], c.torque[2]);
+                Ok((u, State::from(x)))
+            }
+        }
+    }
+}
+
 /// A flight of the paper's loop: the flight loop, the plant's vehicle and
 /// the noise.
 pub struct PaperFlight {
-    fc: FlightController<f32>,
+    fc: Loop,
     vehicle: VehicleParams<f32>,
     noise: Gauss,
 }
 
 impl PaperFlight {
-    pub fn new(seed: u64) -> Result<Self, Stop> {
+    /// The flight loop called in Rust, or (`through_c`) through the C
+    /// interface.
+    pub fn new(seed: u64, through_c: bool) -> Result<Self, Stop> {
         let cfg = paper_flight_config();
-        let fc = FlightController::<f32>::new(&cfg).map_err(|e| {
-            Stop::Settings(match e {
-                hsmc_core::flight::FlightError::Gains(section, _) => section,
-                hsmc_core::flight::FlightError::Period(_) => "ts",
-                hsmc_core::flight::FlightError::Parameter(name) => name,
-            })
-        })?;
+        let fc = if through_c {
+            let mut memory = HsmcFc32Memory {
+                bytes: [0; HSMC_FC32_MEMORY_BYTES],
+            };
+            // SAFETY: the memory is this flight's; the names are C strings.
+            let made =
+                unsafe { hsmc_fc32_create(&mut memory, c"ahsmc".as_ptr(), c"paper".as_ptr()) };
+            if made != HSMC_OK {
+                return Err(Stop::Settings("hsmc_fc32_create"));
+            }
+            Loop::C(memory)
+        } else {
+            Loop::Rust(FlightController::<f32>::new(&cfg).map_err(|e| {
+                Stop::Settings(match e {
+                    hsmc_core::flight::FlightError::Gains(section, _) => section,
+                    hsmc_core::flight::FlightError::Period(_) => "ts",
+                    hsmc_core::flight::FlightError::Parameter(name) => name,
+                })
+            })?)
+        };
         Ok(Self {
             fc,
             vehicle: cfg.vehicle.cast(),
@@ -91,13 +162,13 @@ impl PaperFlight {
             let y = x + State::from_fn(|_, _| self.noise.draw() * MEASUREMENT_STD);
             let r = flight.task.reference(t).cast::<f32>();
             probe.before();
-            let cmd = self.fc.step(&Measurement::full(y), &r, TS as f32);
+            let stepped = self.fc.step(&y, &r);
             probe.after();
-            let u = Input::new(cmd.fz, cmd.torque[0], cmd.torque[1], cmd.torque[2]);
+            let (u, estimate) = stepped?;
             each(&Period {
                 k,
                 truth: x.into(),
-                estimate: (*self.fc.estimate()).into(),
+                estimate: estimate.into(),
                 command: u.into(),
             });
             x = plant.advance(&x, &u, &self.vehicle, &none);

@@ -118,7 +118,7 @@ fn each_flight_reaches_its_target_with_its_estimate_close() {
         // f64 flight of the same set point. Every other flight ends within
         // 3 cm, and every estimate within 3 mm of the truth.
         let bound = match (f.flight_loop, f.task) {
-            (FlightLoop::Paper, hsmc_chip::Task::Hover) => 0.15,
+            (FlightLoop::Paper | FlightLoop::PaperThroughC, hsmc_chip::Task::Hover) => 0.15,
             _ => 0.03,
         };
         assert!(err < bound, "{}: {err} m from its target", f.name);
@@ -129,9 +129,11 @@ fn each_flight_reaches_its_target_with_its_estimate_close() {
 /// The digest of each flight on the host, recorded when the chip and the
 /// host first agreed: a change to any f32 path of the flight loop, the
 /// plant or the sensors changes it.
-const DIGESTS: [(&str, &str); 4] = [
+const DIGESTS: [(&str, &str); 5] = [
     ("paper-hover", "08b5083bc15d8eb7"),
     ("paper-square", "975b1e6ccc4880f2"),
+    // Through the C interface: the same flight to the bit.
+    ("paper-hover-c", "08b5083bc15d8eb7"),
     ("imu-mocap-hover", "f78785c315d04118"),
     ("imu-mocap-square", "808cab0f33745b35"),
 ];

@@ -24,14 +24,9 @@ mod plant;
 pub use imu::*;
 pub use plant::*;
 
-/// Success.
-pub const HSMC_OK: i32 = 0;
-/// A null pointer, a string that is not UTF-8, or an unknown name.
-pub const HSMC_INVALID_ARGUMENT: i32 = 1;
-/// The configuration text was refused (the message names the field).
-pub const HSMC_INVALID_CONFIG: i32 = 2;
-/// An internal error (a bug): caught before it crossed into C.
-pub const HSMC_INTERNAL_ERROR: i32 = 3;
+// The flight loop for firmware (`hsmc_fc32_*`, no std, in the caller's
+// memory) and the codes every function returns.
+pub use hsmc_chip::c_api::*;
 
 /// Arithmetic of the flight controller.
 #[repr(C)]

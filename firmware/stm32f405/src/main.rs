@@ -180,9 +180,9 @@ fn main() -> ! {
     .is_ok();
     ok &= writeln!(
         w,
-        "state paper-loop {} B, imu-loop {} B",
-        core::mem::size_of::<hsmc_chip::PaperFlight>(),
-        core::mem::size_of::<hsmc_chip::ImuFlight>(),
+        "state FlightController<f32> {} B, ImuFlightController<f32> {} B",
+        core::mem::size_of::<hsmc_core::flight::FlightController<f32>>(),
+        core::mem::size_of::<hsmc_core::flight_imu::ImuFlightController<f32>>(),
     )
     .is_ok();
     for f in &FLIGHTS {

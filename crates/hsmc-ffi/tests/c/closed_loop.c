@@ -299,6 +299,71 @@ static void imu_suites(void) {
     CHECK(n >= 2, "the table lists %zu IMU suites", n);
 }
 
+/* The firmware's flight loop (hsmc_fc32_*: floats, in a static the
+ * caller gives, no allocation) is the host's f32 one to the bit: every
+ * controller flies the square's first second on the simulator's plant
+ * through both, same measurements. */
+static HsmcFc32Memory firmware_memory;
+
+static void firmware_api(void) {
+    char name[32];
+    for (size_t i = 0; hsmc_controller_name(i, name, sizeof name) > 0; i++) {
+        HsmcFlightController *fc = NULL;
+        HsmcPlant *plant = NULL;
+        if (hsmc_fc_new(name, NULL, HsmcPrecision_F32, &fc) != HSMC_OK ||
+            hsmc_plant_new(NULL, 1, &plant) != HSMC_OK ||
+            hsmc_fc32_create(&firmware_memory, name, "paper") != HSMC_OK) {
+            CHECK(0, "%s: setup", name);
+            return;
+        }
+        double ts = 0.0, y[12];
+        hsmc_plant_period(plant, &ts);
+        int same = 1;
+        for (int k = 0; k < 100; k++) {
+            HsmcReference r;
+            HsmcReference32 r32;
+            HsmcCommand cmd;
+            HsmcCommand32 cmd32;
+            float y32[12], x32[12];
+            double x[12];
+            hsmc_scenario_reference("square", k * ts, &r);
+            for (int j = 0; j < 4; j++) {
+                r32.pos[j] = (float)r.pos[j];
+                r32.vel[j] = (float)r.vel[j];
+                r32.acc[j] = (float)r.acc[j];
+                r32.jerk[j] = (float)r.jerk[j];
+            }
+            hsmc_plant_measure(plant, y);
+            for (int j = 0; j < 12; j++) y32[j] = (float)y[j];
+            CHECK(hsmc_fc_step(fc, y, 0x0FFF, &r, ts, &cmd) == HSMC_OK, "%s: host step", name);
+            CHECK(hsmc_fc32_step(&firmware_memory, y32, 0x0FFF, &r32, (float)ts, &cmd32) == HSMC_OK,
+                  "%s: firmware step", name);
+            hsmc_fc_estimate(fc, x);
+            hsmc_fc32_estimate(&firmware_memory, x32);
+            same &= cmd.fz == (double)cmd32.fz && cmd.saturated == cmd32.saturated;
+            for (int j = 0; j < 3; j++) same &= cmd.torque[j] == (double)cmd32.torque[j];
+            for (int j = 0; j < 4; j++) same &= cmd.rotor_speed[j] == (double)cmd32.rotor_speed[j];
+            for (int j = 0; j < 12; j++) same &= x[j] == (double)x32[j];
+            hsmc_plant_step(plant, &cmd);
+        }
+        CHECK(same, "%s: the firmware's f32 loop differs from the host's", name);
+        hsmc_fc_free(fc);
+        hsmc_plant_free(plant);
+    }
+    static HsmcFc32Memory never_created;
+    float y32[12] = {0};
+    HsmcReference32 r32;
+    memset(&r32, 0, sizeof r32);
+    HsmcCommand32 c32;
+    CHECK(hsmc_fc32_step(&never_created, y32, 0x0FFF, &r32, 0.01f, &c32) == HSMC_INVALID_ARGUMENT,
+          "an uncreated flight loop stepped");
+    CHECK(hsmc_fc32_create(&never_created, "ahsmc", "mars") == HSMC_INVALID_ARGUMENT,
+          "an unknown airframe accepted");
+    CHECK(sizeof(HsmcFc32Memory) == HSMC_FC32_MEMORY_BYTES && __alignof__(HsmcFc32Memory) == 8,
+          "the memory's layout: %zu bytes", sizeof(HsmcFc32Memory));
+    printf("firmware api: every controller's f32 loop is the host's to the bit\n");
+}
+
 static void imu_clipping(void) {
     double z = imu_clipped_error(4), none = imu_clipped_error(0), x = imu_clipped_error(1);
     printf("imu clipping: worst height error %.5f m flagged on z, %.5f unflagged, %.5f on x\n", z, none, x);
@@ -331,6 +396,7 @@ int main(void) {
     imu_suites();
     imu_clipping();
     airframes();
+    firmware_api();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;
 }

@@ -97,11 +97,14 @@ pub unsafe extern "C" fn hsmc_cf_control(
     if memory.is_null() || state.is_null() || reference.is_null() || command.is_null() {
         return false;
     }
-    // Safety: checked non-null; the caller's contract for the rest.
-    let (slot, s, r) = unsafe { (&mut *(memory as *mut Slot), &*state, &*reference) };
-    if slot.mark != MARK {
+    // Safety: checked non-null, aligned and large enough. The mark is read
+    // on its own first (any 8 bytes are a u64); only memory that
+    // `hsmc_cf_create` wrote carries it, and only then is it taken as a
+    // flight loop.
+    if unsafe { core::ptr::read(memory as *const u64) } != MARK {
         return false;
     }
+    let (slot, s, r) = unsafe { (&mut *(memory as *mut Slot), &*state, &*reference) };
     let x = hsmc_chip::state_of(&s.position, &s.velocity, &s.euler, &s.body_rate);
     let reference = RefSample {
         pos: [r.position[0], r.position[1], r.position[2], r.yaw],
