@@ -5,14 +5,13 @@
 //! no flight loop is refused with a code. The host's library (`hsmc-ffi`)
 //! exports the same functions beside its own.
 
-use crate::paper_loop::GATE;
+use crate::config::default_flight_config;
 use core::ffi::{c_char, CStr};
 use core::mem::{align_of, size_of};
 use hsmc_core::controllers::ControllerKind;
-use hsmc_core::flight::{FlightConfig, FlightController, Measurement};
+use hsmc_core::flight::{FlightController, Measurement};
 use hsmc_core::params::AirframeName;
 use hsmc_core::reference::RefSample;
-use hsmc_core::rigid_body::airframes;
 use hsmc_core::State;
 
 /// Success.
@@ -76,22 +75,6 @@ const _: () = assert!(
         && align_of::<Slot>() <= align_of::<HsmcFc32Memory>()
 );
 
-/// The default configuration's flight loop for `kind` on the airframe
-/// `airframe`'s nominal vehicle and rotors: the paper EKF, gated at
-/// `[ekf] gate_probability`'s default, and the paper's gains, at 100 Hz.
-/// On the paper's airframe it is the host's `hsmc_fc_new(name, NULL,
-/// HsmcPrecision_F32)`.
-pub fn fc32_config(kind: ControllerKind, airframe: AirframeName) -> FlightConfig {
-    let (vehicle, rotors) = airframes::nominal(airframe);
-    FlightConfig {
-        controller: kind,
-        vehicle,
-        rotors,
-        gate: Some(GATE),
-        ..FlightConfig::default()
-    }
-}
-
 /// The name at `p`, if it is a NUL-terminated UTF-8 string.
 ///
 /// # Safety
@@ -122,7 +105,11 @@ unsafe fn slot<'a>(memory: *mut HsmcFc32Memory) -> Option<&'a mut Slot> {
 
 /// Creates the flight loop of `controller` ("ahsmc", ...; the host's
 /// `hsmc_controller_name` lists them) for `airframe` ("paper",
-/// "crazyflie", "hummingbird"; `hsmc_airframe_name`) in `memory`.
+/// "crazyflie", "hummingbird"; `hsmc_airframe_name`) in `memory`: the
+/// default configuration's (the paper EKF, gated; the paper's gains) on
+/// the airframe's nominal vehicle and rotors, at 100 Hz. On the paper's
+/// airframe it is the host's `hsmc_fc_new(controller, NULL,
+/// HsmcPrecision_F32)`.
 ///
 /// # Safety
 /// `memory` is null or points to an `HsmcFc32Memory` no one else uses;
@@ -144,7 +131,7 @@ pub unsafe extern "C" fn hsmc_fc32_create(
     if memory.is_null() {
         return HSMC_INVALID_ARGUMENT;
     }
-    let Ok(fc) = FlightController::<f32>::new(&fc32_config(kind, frame)) else {
+    let Ok(fc) = FlightController::<f32>::new(&default_flight_config(kind, frame)) else {
         return HSMC_INVALID_CONFIG;
     };
     // SAFETY: the caller's memory, aligned and large enough.

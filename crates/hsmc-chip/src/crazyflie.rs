@@ -3,13 +3,12 @@
 //! the paper's gains) on the Crazyflie's nominal vehicle and rotors, fed
 //! the firmware's own estimate as its full-state measurement, at 100 Hz.
 
-use crate::paper_loop::GATE;
+use crate::config::default_flight_config;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::flight::FlightConfig;
 use hsmc_core::nalgebra::Vector3;
 use hsmc_core::params::AirframeName;
 use hsmc_core::quat::euler_rates;
-use hsmc_core::rigid_body::airframes;
 use hsmc_core::State;
 
 /// The control rate (Hz): the stabilizer's 1 kHz loop calls the flight
@@ -19,14 +18,7 @@ pub const CRAZYFLIE_RATE_HZ: u32 = 100;
 /// `hsmc run --airframe crazyflie --gains paper --controller ahsmc`'s
 /// flight loop.
 pub fn crazyflie_flight_config() -> FlightConfig {
-    let (vehicle, rotors) = airframes::nominal(AirframeName::Crazyflie);
-    FlightConfig {
-        controller: ControllerKind::Ahsmc,
-        vehicle,
-        rotors,
-        gate: Some(GATE),
-        ..FlightConfig::default()
-    }
+    default_flight_config(ControllerKind::Ahsmc, AirframeName::Crazyflie)
 }
 
 /// The 12 Euler quantities of a position (m), velocity (m/s), ZYX Euler

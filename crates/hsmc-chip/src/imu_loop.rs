@@ -6,6 +6,7 @@
 //! `hsmc run --airframe hummingbird --gains paper --sensors mocap
 //! --controller se3` (docs/sensors.md), which the tests check.
 
+use crate::config::default_flight_config;
 use crate::noise::Gauss;
 use crate::{Flight, Period, Probe, Stop, TS};
 use hsmc_core::controllers::ControllerKind;
@@ -74,12 +75,10 @@ pub fn imu_settings() -> InsConfig {
 /// The flight loop's settings: SE3 with the paper configuration's gains on
 /// the Hummingbird's nominal vehicle and rotors.
 pub fn imu_flight_config() -> FlightConfig {
-    let (vehicle, rotors) = airframes::nominal(AirframeName::Hummingbird);
+    // The IMU loop has no paper EKF, so no use for its gate.
     FlightConfig {
-        controller: ControllerKind::Se3,
-        vehicle,
-        rotors,
-        ..FlightConfig::default()
+        gate: None,
+        ..default_flight_config(ControllerKind::Se3, AirframeName::Hummingbird)
     }
 }
 

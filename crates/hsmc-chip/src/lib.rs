@@ -19,6 +19,7 @@
 #![no_std]
 
 pub mod c_api;
+mod config;
 mod crazyflie;
 mod imu_loop;
 pub mod noise;
@@ -27,9 +28,10 @@ mod paper_loop;
 use core::fmt::{self, Write};
 use hsmc_core::reference::{RefSample, Reference, Scenario};
 
+pub use config::{default_flight_config, GATE};
 pub use crazyflie::{crazyflie_flight_config, state_of, CRAZYFLIE_RATE_HZ};
 pub use imu_loop::{imu_flight_config, imu_settings, ImuFlight};
-pub use paper_loop::{paper_flight_config, paper_plant, PaperFlight, GATE};
+pub use paper_loop::{paper_flight_config, paper_plant, PaperFlight};
 
 /// The flight loop a flight flies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

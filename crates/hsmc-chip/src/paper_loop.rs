@@ -7,11 +7,14 @@ use crate::c_api::{
     hsmc_fc32_create, hsmc_fc32_estimate, hsmc_fc32_step, HsmcCommand32, HsmcFc32Memory,
     HsmcReference32, HSMC_FC32_MEMORY_BYTES, HSMC_OK,
 };
+use crate::config::default_flight_config;
 use crate::noise::Gauss;
 use crate::{Flight, Period, Probe, Stop, TS};
+use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::ALL_CHANNELS;
 use hsmc_core::flight::{FlightConfig, FlightController, Measurement};
 use hsmc_core::model::{Disturbance, Integrator, PlantStep};
+use hsmc_core::params::AirframeName;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::reference::RefSample;
 use hsmc_core::{Input, State};
@@ -19,33 +22,10 @@ use hsmc_core::{Input, State};
 /// σ of each measured component (`[noise] measurement_std`'s default).
 pub const MEASUREMENT_STD: f32 = 1e-3;
 
-/// The paper EKF's innovation gate by degrees of freedom: the χ²
-/// quantiles of `[ekf] gate_probability = 0.9999` that the simulator
-/// computes (`hsmc_sim::sim::gate_thresholds`, with `statrs`, which needs
-/// `std`), written out; the tests check them against it.
-pub const GATE: [f64; 13] = [
-    f64::INFINITY,
-    15.136705226099373,
-    18.420680743953596,
-    21.107513465386106,
-    23.51274244442174,
-    25.744831959055865,
-    27.856341235206926,
-    29.877503908373797,
-    31.827628001261665,
-    33.7199484389636,
-    35.56401394195168,
-    37.36698643799599,
-    39.13440388112733,
-];
-
 /// `hsmc run`'s flight loop: AHSMC with the paper's gains over the paper
 /// EKF, gated.
 pub fn paper_flight_config() -> FlightConfig {
-    FlightConfig {
-        gate: Some(GATE),
-        ..FlightConfig::default()
-    }
+    default_flight_config(ControllerKind::Ahsmc, AirframeName::Paper)
 }
 
 /// The plant's integration (`[simulation]`'s defaults).

@@ -151,7 +151,11 @@ extern "C" {
 
 // Creates the flight loop of `controller` ("ahsmc", ...; the host's
 // `hsmc_controller_name` lists them) for `airframe` ("paper",
-// "crazyflie", "hummingbird"; `hsmc_airframe_name`) in `memory`.
+// "crazyflie", "hummingbird"; `hsmc_airframe_name`) in `memory`: the
+// default configuration's (the paper EKF, gated; the paper's gains) on
+// the airframe's nominal vehicle and rotors, at 100 Hz. On the paper's
+// airframe it is the host's `hsmc_fc_new(controller, NULL,
+// HsmcPrecision_F32)`.
 //
 // # Safety
 // `memory` is null or points to an `HsmcFc32Memory` no one else uses;
