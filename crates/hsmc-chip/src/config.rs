@@ -10,15 +10,16 @@ use hsmc_core::rigid_body::airframes;
 /// The paper EKF's innovation gate by degrees of freedom: the χ²
 /// quantiles of `[ekf] gate_probability = 0.9999` that the simulator
 /// computes (`hsmc_sim::sim::gate_thresholds`, with `statrs`, which needs
-/// `std`), written out; the tests check them against it.
+/// `std`), written out as the workspace's build of `hsmc` computes them;
+/// the tests check them against it.
 pub const GATE: [f64; 13] = [
     f64::INFINITY,
-    15.136705226099373,
+    15.136705226099377,
     18.420680743953596,
     21.107513465386106,
     23.51274244442174,
     25.744831959055865,
-    27.856341235206926,
+    27.856341236015112,
     29.877503908373797,
     31.827628001261665,
     33.7199484389636,

@@ -26,6 +26,30 @@ fn hummingbird_mocap() -> Config {
     setup(&base, choice, &[], None, None, None).unwrap().cfg
 }
 
+/// `chip` is the simulator's `sim`, its gate within 1e-9: statrs's χ²
+/// quantile, an iteration, differs by up to 3e-11 relative between builds
+/// of hsmc-sim with different features (27.856341236015112 in the
+/// workspace's build, 27.856341235206926 in `cargo test -p hsmc-chip`'s),
+/// far below what could move a gate decision.
+fn assert_same_config(chip: hsmc_core::flight::FlightConfig, sim: hsmc_core::flight::FlightConfig) {
+    let (Some(a), Some(b)) = (chip.gate, sim.gate) else {
+        panic!("gates {:?} and {:?}", chip.gate, sim.gate);
+    };
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            x == y || ((x - y) / y).abs() < 1e-9,
+            "gate {a:?} against {b:?}"
+        );
+    }
+    assert_eq!(
+        chip,
+        hsmc_core::flight::FlightConfig {
+            gate: chip.gate,
+            ..sim
+        }
+    );
+}
+
 #[test]
 fn the_chip_flies_the_simulators_settings() {
     let cfg = hummingbird_mocap();
@@ -46,13 +70,9 @@ fn the_chip_flies_the_simulators_settings() {
     assert_eq!(cfg.simulation.substeps, 10);
     // The paper loop: `hsmc run`'s default configuration.
     let paper = Config::default();
-    assert_eq!(
+    assert_same_config(
         hsmc_chip::paper_flight_config(),
-        paper.flight_config(ControllerKind::Ahsmc).unwrap()
-    );
-    assert_eq!(
-        Some(hsmc_chip::GATE),
-        hsmc_sim::sim::gate_thresholds(0.9999)
+        paper.flight_config(ControllerKind::Ahsmc).unwrap(),
     );
     assert_eq!(paper.noise.measurement_std, [1e-3; 12]);
     assert_eq!(hsmc_chip::paper_plant(), paper.simulation.plant());
@@ -69,9 +89,9 @@ fn the_crazyflie_controller_flies_the_simulators_settings() {
     let cfg = setup(&base, PlantChoice::default(), &[], None, None, None)
         .unwrap()
         .cfg;
-    assert_eq!(
+    assert_same_config(
         hsmc_chip::crazyflie_flight_config(),
-        cfg.flight_config(ControllerKind::Ahsmc).unwrap()
+        cfg.flight_config(ControllerKind::Ahsmc).unwrap(),
     );
     assert_eq!(
         f64::from(hsmc_chip::CRAZYFLIE_RATE_HZ) * cfg.simulation.ts,
