@@ -102,13 +102,8 @@ impl ImuFlight {
     pub fn new(seed: u64) -> Result<Self, Stop> {
         let cfg = imu_flight_config();
         let nav = Nav::<f32>::default();
-        let fc = ImuFlightController::<f32>::new(&cfg, imu_settings(), nav, 0.0).map_err(|e| {
-            Stop::Settings(match e {
-                hsmc_core::flight::FlightError::Gains(section, _) => section,
-                hsmc_core::flight::FlightError::Period(_) => "ts",
-                hsmc_core::flight::FlightError::Parameter(name) => name,
-            })
-        })?;
+        let fc =
+            ImuFlightController::<f32>::new(&cfg, imu_settings(), nav, 0.0).map_err(Stop::from)?;
         let a = airframes::of(AirframeName::Hummingbird);
         let alloc_inv = a
             .allocation_inverse()

@@ -150,6 +150,17 @@ pub enum Stop {
     Diverged(u32),
 }
 
+impl From<hsmc_core::flight::FlightError> for Stop {
+    fn from(e: hsmc_core::flight::FlightError) -> Self {
+        use hsmc_core::flight::FlightError;
+        Stop::Settings(match e {
+            FlightError::Gains(section, _) => section,
+            FlightError::Period(_) => "ts",
+            FlightError::Parameter(name) => name,
+        })
+    }
+}
+
 impl fmt::Display for Stop {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -113,13 +113,7 @@ impl PaperFlight {
             }
             Loop::C(memory)
         } else {
-            Loop::Rust(FlightController::<f32>::new(&cfg).map_err(|e| {
-                Stop::Settings(match e {
-                    hsmc_core::flight::FlightError::Gains(section, _) => section,
-                    hsmc_core::flight::FlightError::Period(_) => "ts",
-                    hsmc_core::flight::FlightError::Parameter(name) => name,
-                })
-            })?)
+            Loop::Rust(FlightController::<f32>::new(&cfg).map_err(Stop::from)?)
         };
         Ok(Self {
             fc,

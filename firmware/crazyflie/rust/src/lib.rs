@@ -1,35 +1,26 @@
 //! The flight loop of the Crazyflie's out-of-tree controller behind a C
-//! interface (`../src/hsmc_cf.h`): created in memory the caller gives (a
+//! interface (`../src/hsmc_cf.h`), on hsmc's C interface for firmware
+//! (`hsmc_chip::c_api`): the paper EKF and AHSMC with the paper's gains on
+//! the Crazyflie's nominal vehicle, created in memory the caller gives (a
 //! `static` of the firmware), stepped once per 10 ms period in SI units.
 //! No allocation; no panic reaches the caller (a bad pointer or an
 //! uncreated flight loop is refused with `false`).
 
 #![no_std]
 
-use core::mem::{align_of, size_of};
-use hsmc_core::flight::{FlightController, Measurement};
-use hsmc_core::reference::RefSample;
+use hsmc_chip::c_api::{
+    hsmc_fc32_create, hsmc_fc32_step, HsmcCommand32, HsmcFc32Memory, HsmcReference32,
+    HSMC_FC32_MEMORY_BYTES, HSMC_OK,
+};
+use hsmc_core::ekf::ALL_CHANNELS;
 
-/// `HSMC_CF_MEMORY_BYTES` of the header: the flight loop's state fits.
+/// `HSMC_CF_MEMORY_BYTES` of the header: hsmc's memory for one f32 flight
+/// loop.
 pub const MEMORY_BYTES: usize = 4096;
+const _: () = assert!(MEMORY_BYTES == HSMC_FC32_MEMORY_BYTES);
 
-/// The caller's memory (`HsmcCfMemory`).
-#[repr(C, align(8))]
-pub struct HsmcCfMemory {
-    bytes: [u8; MEMORY_BYTES],
-}
-
-/// What the memory holds once created: a mark, then the flight loop.
-#[repr(C)]
-struct Slot {
-    mark: u64,
-    fc: FlightController<f32>,
-}
-
-/// "hsmc-cf1" in ASCII: the memory holds a created flight loop.
-const MARK: u64 = 0x6873_6d63_2d63_6631;
-
-const _: () = assert!(size_of::<Slot>() <= MEMORY_BYTES && align_of::<Slot>() <= 8);
+/// The caller's memory (`HsmcCfMemory`): hsmc's `HsmcFc32Memory`.
+pub type HsmcCfMemory = HsmcFc32Memory;
 
 /// The vehicle's state in SI units: world x, y, z up; body x forward, y
 /// left, z up.
@@ -67,16 +58,8 @@ pub struct HsmcCfCommand {
 /// `memory` is null or points to an `HsmcCfMemory` no one else uses.
 #[no_mangle]
 pub unsafe extern "C" fn hsmc_cf_create(memory: *mut HsmcCfMemory) -> bool {
-    if memory.is_null() {
-        return false;
-    }
-    let Ok(fc) = FlightController::<f32>::new(&hsmc_chip::crazyflie_flight_config()) else {
-        return false;
-    };
-    // Safety: the memory is the caller's, aligned and large enough (the
-    // assertion above).
-    unsafe { (memory as *mut Slot).write(Slot { mark: MARK, fc }) };
-    true
+    // SAFETY: the caller's contract; the names are C strings.
+    unsafe { hsmc_fc32_create(memory, c"ahsmc".as_ptr(), c"crazyflie".as_ptr()) == HSMC_OK }
 }
 
 /// One control period of `dt` seconds: the command for `state` towards
@@ -94,30 +77,30 @@ pub unsafe extern "C" fn hsmc_cf_control(
     dt: f32,
     command: *mut HsmcCfCommand,
 ) -> bool {
-    if memory.is_null() || state.is_null() || reference.is_null() || command.is_null() {
+    if state.is_null() || reference.is_null() || command.is_null() {
         return false;
     }
-    // Safety: checked non-null, aligned and large enough. The mark is read
-    // on its own first (any 8 bytes are a u64); only memory that
-    // `hsmc_cf_create` wrote carries it, and only then is it taken as a
-    // flight loop.
-    if unsafe { core::ptr::read(memory as *const u64) } != MARK {
-        return false;
-    }
-    let (slot, s, r) = unsafe { (&mut *(memory as *mut Slot), &*state, &*reference) };
-    let x = hsmc_chip::state_of(&s.position, &s.velocity, &s.euler, &s.body_rate);
-    let reference = RefSample {
+    // SAFETY: checked non-null; the caller's contract for the rest.
+    let (s, r) = unsafe { (&*state, &*reference) };
+    let y: [f32; 12] = hsmc_chip::state_of(&s.position, &s.velocity, &s.euler, &s.body_rate).into();
+    let reference = HsmcReference32 {
         pos: [r.position[0], r.position[1], r.position[2], r.yaw],
         vel: [r.velocity[0], r.velocity[1], r.velocity[2], r.yaw_rate],
         acc: [r.acceleration[0], r.acceleration[1], r.acceleration[2], 0.0],
         jerk: [0.0; 4],
     };
-    let cmd = slot.fc.step(&Measurement::full(x), &reference, dt);
-    // Safety: checked non-null.
+    let mut c = HsmcCommand32::default();
+    // SAFETY: `memory` by the caller's contract (refused unless created).
+    if unsafe { hsmc_fc32_step(memory, y.as_ptr(), ALL_CHANNELS, &reference, dt, &mut c) }
+        != HSMC_OK
+    {
+        return false;
+    }
+    // SAFETY: checked non-null.
     unsafe {
         command.write(HsmcCfCommand {
-            thrust: cmd.fz,
-            torque: cmd.torque,
+            thrust: c.fz,
+            torque: c.torque,
         })
     };
     true
