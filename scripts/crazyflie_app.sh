@@ -6,8 +6,9 @@
 # Cortex-M4F; the host test of the glue on a simulated Crazyflie flight;
 # the flight loop's static library built for thumbv7em-none-eabihf and
 # linked with the glue. Without the headers it says so and stops (exit 0),
-# unless HSMC_REQUIRE_SHARED=1 (CI). Needs what scripts/on_chip.sh needs,
-# and target/release/hsmc (cargo build --release -p hsmc-cli).
+# unless HSMC_REQUIRE_SHARED=1 (CI). Needs what scripts/on_chip.sh needs
+# (scripts/chip_packages.sh installs it as root), and target/release/hsmc
+# (cargo build --release -p hsmc-cli).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 shared=${HSMC_SHARED_DIR:-../shared}
@@ -17,6 +18,7 @@ if [ ! -f "$cf/src/modules/interface/controller/controller.h" ]; then
     [ "${HSMC_REQUIRE_SHARED:-0}" = 1 ] && exit 1
     exit 0
 fi
+scripts/chip_packages.sh
 out=$PWD/target/crazyflie
 mkdir -p "$out"
 includes=(-I firmware/crazyflie/src -I "$cf/src/modules/interface" -I "$cf/src/modules/interface/controller"

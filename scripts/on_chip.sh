@@ -8,25 +8,11 @@
 # Needs Debian's rustc-web and rust-web-src (a rustc whose core can be
 # built for thumbv7em-none-eabihf offline), gcc-arm-none-eabi (its GNU ld
 # links the image) and qemu-system-arm; run as root, it installs them with
-# apt-get when they are missing. The host's own toolchain builds the host
-# side. Writes into target/chip/.
+# apt-get when they are missing (scripts/chip_packages.sh). The host's own
+# toolchain builds the host side. Writes into target/chip/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-packages=(rustc-web rust-web-src gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
-        export DEBIAN_FRONTEND=noninteractive
-        apt-get install -y -q "${missing[@]}" >/dev/null \
-            || { apt-get update -q >/dev/null && apt-get install -y -q "${missing[@]}" >/dev/null; }
-    else
-        echo "on_chip.sh needs Debian's ${missing[*]} (as root: apt-get install ${missing[*]})" >&2
-        exit 1
-    fi
-fi
+scripts/chip_packages.sh
 out=$PWD/target/chip
 mkdir -p "$out"
 # The image: Debian's rustc builds core for the chip (build-std, hence
