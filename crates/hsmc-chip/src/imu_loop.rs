@@ -96,6 +96,11 @@ pub struct ImuFlight {
     imu: [ImuSample<f32>; IMU_PER_PERIOD],
     /// Motion-capture fixes on their way, the oldest first.
     mocap: [Option<[Aiding<f32>; 2]>; MOCAP_DELAY],
+    /// The IMU's interval (s) and its white noise σ per sample (rad/s,
+    /// m/s²): density·√rate.
+    imu_dt: f32,
+    gyro_sigma: f32,
+    accel_sigma: f32,
 }
 
 impl ImuFlight {
@@ -108,6 +113,8 @@ impl ImuFlight {
         let alloc_inv = a
             .allocation_inverse()
             .ok_or(Stop::Settings("rotors.layout"))?;
+        let imu_dt = (TS / IMU_PER_PERIOD as f64) as f32;
+        let per_sqrt_s = libm::sqrt(1.0 / f64::from(imu_dt));
         let mut noise = Gauss::new(seed);
         let gyro_bias = noise.normal3(GYRO_TURN_ON as f32);
         let accel_bias = noise.normal3(ACCEL_TURN_ON as f32);
@@ -121,6 +128,9 @@ impl ImuFlight {
             accel_bias,
             imu: [ImuSample::default(); IMU_PER_PERIOD],
             mocap: [None; MOCAP_DELAY],
+            imu_dt,
+            gyro_sigma: (GYRO_NOISE * per_sqrt_s) as f32,
+            accel_sigma: (ACCEL_NOISE * per_sqrt_s) as f32,
         })
     }
 
@@ -130,6 +140,7 @@ impl ImuFlight {
         probe: &mut impl Probe,
         each: &mut impl FnMut(&Period),
     ) -> Result<(), Stop> {
+        let mut truth = euler_state(&self.body);
         for k in 0..flight.periods {
             let t = f64::from(k) * TS;
             let r = flight.task.reference(t).cast::<f32>();
@@ -150,12 +161,13 @@ impl ImuFlight {
             let u = Input::new(cmd.fz, cmd.torque[0], cmd.torque[1], cmd.torque[2]);
             each(&Period {
                 k,
-                truth: euler_state(&self.body).into(),
+                truth: truth.into(),
                 estimate: self.fc.estimate().into(),
                 command: u.into(),
             });
             self.advance(&u, t);
-            if !euler_state(&self.body).iter().all(|v| v.is_finite()) {
+            truth = euler_state(&self.body);
+            if !truth.iter().all(|v| v.is_finite()) {
                 return Err(Stop::Diverged(k));
             }
             self.mocap[MOCAP_DELAY - 1] = Some(self.fix(t + TS));
@@ -170,11 +182,7 @@ impl ImuFlight {
         let cmd = rotor_speed_commands(&self.alloc_inv, u);
         let (still, none) = (Vector3::zeros(), Disturbance::default());
         let a = &self.airframe;
-        let dt = (TS / IMU_PER_PERIOD as f64) as f32;
-        let (gyro_sigma, accel_sigma) = (
-            (GYRO_NOISE * libm::sqrt(1.0 / f64::from(dt))) as f32,
-            (ACCEL_NOISE * libm::sqrt(1.0 / f64::from(dt))) as f32,
-        );
+        let (dt, gyro_sigma, accel_sigma) = (self.imu_dt, self.gyro_sigma, self.accel_sigma);
         let lever = Vector3::zeros();
         for j in 0..IMU_PER_PERIOD {
             let start = derivative(a, &self.body, &cmd, &still, &none);

@@ -214,9 +214,10 @@ impl Digest {
 /// A sample row every this many periods (1 s), and the last.
 pub const SAMPLE_EVERY: u32 = 100;
 
-/// The text a flight prints: a row of position, estimate and command (as
-/// f32 bit patterns, then in decimal) every second and at the end, and the
-/// digest of every period.
+/// The text a flight prints: a row of true position and yaw, estimated
+/// position and thrust (f32 bit patterns) every second and at the end, the
+/// digest of every period, and the final position and estimate error in
+/// decimal.
 pub fn report<W: Write>(flight: &Flight, probe: &mut impl Probe, w: &mut W) -> fmt::Result {
     writeln!(w, "flight {}", flight.name)?;
     let mut digest = Digest::default();
