@@ -282,4 +282,44 @@ mod tests {
             assert_eq!(hsmc_fc32_reset(&mut m), HSMC_OK);
         }
     }
+
+    #[test]
+    fn nan_and_huge_measurements_give_a_finite_command() {
+        let mut m = memory();
+        let r = HsmcReference32 {
+            pos: [0.0, 0.0, 1.0, 0.0],
+            ..HsmcReference32::default()
+        };
+        let mut out = HsmcCommand32::default();
+        unsafe {
+            assert_eq!(
+                hsmc_fc32_create(&mut m, c"ahsmc".as_ptr(), c"paper".as_ptr()),
+                HSMC_OK
+            );
+            // A NaN channel is dropped and counted as a rejected measurement.
+            let mut y = [0.0f32; 12];
+            y[2] = f32::NAN;
+            assert_eq!(
+                hsmc_fc32_step(&mut m, y.as_ptr(), 0xFFF, &r, 0.01, &mut out),
+                HSMC_OK
+            );
+            assert!(out.measurement_rejected, "{out:?}");
+            // Every channel NaN, then absurdly large, then a NaN dt and
+            // reference: the command stays finite.
+            let mut r_bad = r;
+            r_bad.pos[0] = f32::NAN;
+            for (y, dt, r) in [
+                ([f32::NAN; 12], 0.01, &r),
+                ([3e38f32; 12], 0.01, &r),
+                ([0.0f32; 12], f32::NAN, &r_bad),
+            ] {
+                assert_eq!(
+                    hsmc_fc32_step(&mut m, y.as_ptr(), 0xFFF, r, dt, &mut out),
+                    HSMC_OK
+                );
+                let all = [out.fz, out.torque[0], out.torque[1], out.torque[2]];
+                assert!(all.iter().all(|v| v.is_finite()), "{out:?}");
+            }
+        }
+    }
 }

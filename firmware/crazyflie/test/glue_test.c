@@ -196,6 +196,28 @@ static void setpoint_modes(void) {
   CHECK(pid_calls == before + 1 && control.thrust == 1234.0f, "attitude mode not the PID's");
 }
 
+/* A NaN or absurd firmware estimate gives a finite command. */
+static void hostile_state(void) {
+  controllerOutOfTreeInit();
+  setpoint_t sp = {0};
+  sp.mode.x = sp.mode.y = sp.mode.z = sp.mode.yaw = modeAbs;
+  sp.position.z = 1.0f;
+  sensorData_t sensors = {0};
+  const float bad[3] = {NAN, 3e38f, -INFINITY};
+  for (int k = 0; k < 3; k++) {
+    state_t state = {0};
+    state.position.x = bad[k];
+    state.attitude.pitch = bad[k];
+    sensors.gyro.z = bad[k];
+    control_t c;
+    controllerOutOfTree(&c, &sp, &sensors, &state, (stabilizerStep_t)(10 * k));
+    CHECK(isfinite(c.thrustSi) && isfinite(c.torqueX) && isfinite(c.torqueY) &&
+              isfinite(c.torqueZ),
+          "state %g: command %g %g %g %g", bad[k], c.thrustSi, c.torqueX, c.torqueY,
+          c.torqueZ);
+  }
+}
+
 static void refusals(void) {
   static HsmcCfMemory never_created; /* zeroed */
   HsmcCfState s = {0};
@@ -213,6 +235,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   refusals();
+  hostile_state();
   setpoint_modes();
   fly_the_recorded_flight(argv[1]);
   if (failures) {
