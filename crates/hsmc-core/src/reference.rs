@@ -1,5 +1,5 @@
-//! References: the paper's three scenarios (paper-model.md §7) with analytic
-//! derivatives. Waypoint and CSV references (which allocate) live in hsmc-sim
+//! References: the paper's three scenarios (paper-model.md §7) and two a
+//! real vehicle flies, with analytic derivatives. Waypoint and CSV references (which allocate) live in hsmc-sim
 //! and implement the same [`Reference`] trait.
 
 use crate::math::{cos, sin};
@@ -45,7 +45,10 @@ pub trait Reference {
     fn sample(&self, t: f64) -> RefSample;
 }
 
-/// The paper's three scenarios.
+/// The paper's three scenarios, and two that a real vehicle flies (a 1 m
+/// step and a figure eight), which the paper's 12 m step is not: it
+/// saturates a 30 g Crazyflie and tilts a controller without a tilt limit
+/// past 80°.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Scenario {
@@ -58,6 +61,27 @@ pub enum Scenario {
     /// Scenario 3: six 10-s steps of a square at 3 m altitude, 60 s.
     #[cfg_attr(feature = "clap", value(alias = "3"))]
     Square,
+    /// A 1 m step forward from hover: [0, 0, 1, 0] for [`STEP_AT`]
+    /// seconds (the take-off from the start), then [1, 0, 1, 0], 10 s.
+    Step,
+    /// A figure eight at 1 m altitude, [`EIGHT_WIDTH`] wide with peak speed
+    /// [`EIGHT_PEAK_SPEED`]: x = A sin ωt, y = (A/2) sin 2ωt, 20 s.
+    FigureEight,
+}
+
+/// When the step scenario steps (s).
+pub const STEP_AT: f64 = 3.0;
+
+/// Width of the figure eight along x (m): x spans ±width/2.
+pub const EIGHT_WIDTH: f64 = 1.5;
+/// Peak speed of the figure eight (m/s), at its centre crossings.
+pub const EIGHT_PEAK_SPEED: f64 = 2.0;
+
+/// The figure eight's amplitude A (m) and angular rate ω (rad/s): at the
+/// centre ẋ = Aω and ẏ = Aω, so the peak speed is √2 A ω.
+fn eight() -> (f64, f64) {
+    let a = EIGHT_WIDTH / 2.0;
+    (a, EIGHT_PEAK_SPEED / (core::f64::consts::SQRT_2 * a))
 }
 
 /// The six set points of scenario 3, each held for [`SQUARE_STEP`] seconds.
@@ -73,7 +97,21 @@ pub const SQUARE_POINTS: [[f64; 4]; 6] = [
 pub const SQUARE_STEP: f64 = 10.0;
 
 impl Scenario {
+    /// The paper's three, in its order: what the reproduction, the
+    /// paper vehicle's lists and every published comparison fly.
     pub const ALL: [Scenario; 3] = [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square];
+    /// The real-vehicle scenarios.
+    pub const REAL_VEHICLE: [Scenario; 2] = [Scenario::Step, Scenario::FigureEight];
+    /// The names of [`Scenario::EVERY`], for messages.
+    pub const NAMES: &'static str = "setpoint, trajectory, square, step, figure-eight";
+    /// Every scenario: the paper's, then the real-vehicle ones.
+    pub const EVERY: [Scenario; 5] = [
+        Scenario::Setpoint,
+        Scenario::Trajectory,
+        Scenario::Square,
+        Scenario::Step,
+        Scenario::FigureEight,
+    ];
 
     /// Name used on the command line and in file names.
     pub const fn name(self) -> &'static str {
@@ -81,7 +119,17 @@ impl Scenario {
             Scenario::Setpoint => "setpoint",
             Scenario::Trajectory => "trajectory",
             Scenario::Square => "square",
+            Scenario::Step => "step",
+            Scenario::FigureEight => "figure-eight",
         }
+    }
+
+    /// Whether it is one of the paper's three.
+    pub const fn in_paper(self) -> bool {
+        matches!(
+            self,
+            Scenario::Setpoint | Scenario::Trajectory | Scenario::Square
+        )
     }
 
     /// Parses a name or the paper's number (`1`, `2`, `3`).
@@ -90,6 +138,8 @@ impl Scenario {
             "setpoint" | "1" => Some(Scenario::Setpoint),
             "trajectory" | "2" => Some(Scenario::Trajectory),
             "square" | "3" => Some(Scenario::Square),
+            "step" => Some(Scenario::Step),
+            "figure-eight" => Some(Scenario::FigureEight),
             _ => None,
         }
     }
@@ -99,12 +149,14 @@ impl Scenario {
         match self {
             Scenario::Setpoint => 15.0,
             Scenario::Trajectory | Scenario::Square => 60.0,
+            Scenario::Step => 10.0,
+            Scenario::FigureEight => 20.0,
         }
     }
 
     /// Whether the reference is piecewise constant (step metrics apply).
     pub const fn is_stepwise(self) -> bool {
-        !matches!(self, Scenario::Trajectory)
+        !matches!(self, Scenario::Trajectory | Scenario::FigureEight)
     }
 }
 
@@ -130,6 +182,21 @@ impl Reference for Scenario {
                 };
                 RefSample::hold(SQUARE_POINTS[k])
             }
+            Scenario::Step if t < STEP_AT => RefSample::hold([0.0, 0.0, 1.0, 0.0]),
+            Scenario::Step => RefSample::hold([1.0, 0.0, 1.0, 0.0]),
+            Scenario::FigureEight => {
+                let (a, w) = eight();
+                let (s1, c1) = (sin(w * t), cos(w * t));
+                let (s2, c2) = (sin(2.0 * w * t), cos(2.0 * w * t));
+                let b = a / 2.0;
+                let w2 = 2.0 * w;
+                RefSample {
+                    pos: [a * s1, b * s2, 1.0, 0.0],
+                    vel: [a * w * c1, b * w2 * c2, 0.0, 0.0],
+                    acc: [-a * w * w * s1, -b * w2 * w2 * s2, 0.0, 0.0],
+                    jerk: [-a * w * w * w * c1, -b * w2 * w2 * w2 * c2, 0.0, 0.0],
+                }
+            }
         }
     }
 }
@@ -140,16 +207,43 @@ mod tests {
 
     #[test]
     fn trajectory_derivatives_match_finite_differences() {
-        let s = Scenario::Trajectory;
-        let h = 1e-5;
-        for &t in &[0.0, 1.3, 7.7, 44.0] {
-            let (a, b, c) = (s.sample(t - h), s.sample(t), s.sample(t + h));
-            for i in 0..4 {
-                assert!(((c.pos[i] - a.pos[i]) / (2.0 * h) - b.vel[i]).abs() < 1e-6);
-                assert!(((c.vel[i] - a.vel[i]) / (2.0 * h) - b.acc[i]).abs() < 1e-6);
-                assert!(((c.acc[i] - a.acc[i]) / (2.0 * h) - b.jerk[i]).abs() < 1e-6);
+        for s in [Scenario::Trajectory, Scenario::FigureEight] {
+            let h = 1e-5;
+            for &t in &[0.0, 1.3, 7.7, 14.0] {
+                let (a, b, c) = (s.sample(t - h), s.sample(t), s.sample(t + h));
+                for i in 0..4 {
+                    assert!(((c.pos[i] - a.pos[i]) / (2.0 * h) - b.vel[i]).abs() < 1e-6);
+                    assert!(((c.vel[i] - a.vel[i]) / (2.0 * h) - b.acc[i]).abs() < 1e-6);
+                    assert!(((c.acc[i] - a.acc[i]) / (2.0 * h) - b.jerk[i]).abs() < 1e-6);
+                }
             }
         }
+    }
+
+    /// The figure eight is 1.5 m wide, 0.75 m deep, and 2 m/s at its
+    /// fastest (the centre crossings), over one period.
+    #[test]
+    fn the_figure_eight_has_its_width_and_peak_speed() {
+        let s = Scenario::FigureEight;
+        let (mut x, mut y, mut v) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..20000 {
+            let r = s.sample(k as f64 * 1e-3);
+            x = x.max(r.pos[0].abs());
+            y = y.max(r.pos[1].abs());
+            v = v.max(r.vel[0].hypot(r.vel[1]));
+        }
+        assert!((2.0 * x - 1.5).abs() < 1e-6, "{x}");
+        assert!((2.0 * y - 0.75).abs() < 1e-6, "{y}");
+        assert!((v - 2.0).abs() < 1e-9, "{v}");
+    }
+
+    #[test]
+    fn the_step_is_one_metre_forward_from_hover() {
+        let s = Scenario::Step;
+        assert_eq!(s.sample(0.0).pos, [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(s.sample(STEP_AT - 1e-9).pos, [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(s.sample(STEP_AT).pos, [1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(s.sample(9.0).vel, [0.0; 4]);
     }
 
     #[test]
@@ -165,8 +259,11 @@ mod tests {
 
     #[test]
     fn names_and_numbers_parse() {
-        for s in Scenario::ALL {
+        let names: [&str; 5] = Scenario::EVERY.map(Scenario::name);
+        assert_eq!(Scenario::NAMES, names.join(", "));
+        for s in Scenario::EVERY {
             assert_eq!(Scenario::from_name(s.name()), Some(s));
+            assert_eq!(s.in_paper(), Scenario::ALL.contains(&s));
         }
         assert_eq!(Scenario::from_name("3"), Some(Scenario::Square));
         assert_eq!(Scenario::from_name("circle"), None);

@@ -28,11 +28,8 @@ fn in_pool<T: Send>(
 
 /// The scenario `name`; an error names the argument `what`.
 fn scenario(name: &str, what: &str) -> PyResult<Scenario> {
-    Scenario::from_name(name).ok_or_else(|| {
-        err(format!(
-            "{what}: unknown '{name}' (setpoint, trajectory, square)"
-        ))
-    })
+    Scenario::from_name(name)
+        .ok_or_else(|| err(format!("{what}: unknown '{name}' ({})", Scenario::NAMES)))
 }
 
 /// Shard `part` of `hsmc faults --scenario S [--controller C]`: the text
@@ -53,7 +50,10 @@ pub(crate) fn faults_shard(
     let sc = self::scenario(scenario, "scenario")?;
     let kinds = match controller {
         Some(c) => vec![self::controller(c)?],
-        None => hsmc_core::controllers::ControllerKind::ALL.to_vec(),
+        None => {
+            hsmc_core::controllers::ControllerKind::defaults(!s.cfg.vehicle.airframe.is_paper())
+                .collect()
+        }
     };
     let suite = hsmc_sim::fault_suite::suite_for(&s.cfg);
     let names: Vec<&str> = suite.iter().map(|e| e.name).collect();
@@ -99,7 +99,7 @@ pub(crate) fn leaderboard_shard(
     py: Python<'_>,
     runs: usize,
     seed: u64,
-    scenarios: Vec<String>,
+    scenarios: Option<Vec<String>>,
     conditions: Option<&str>,
     airframe: Option<&str>,
     plant: Option<&str>,
@@ -108,10 +108,14 @@ pub(crate) fn leaderboard_shard(
     part: (usize, usize),
     jobs: Option<usize>,
 ) -> PyResult<String> {
-    let scenarios: Vec<Scenario> = scenarios
-        .iter()
-        .map(|s| self::scenario(s, "scenarios"))
-        .collect::<PyResult<_>>()?;
+    let airframe = self::airframe(airframe)?;
+    let scenarios: Vec<Scenario> = match scenarios {
+        Some(names) => names
+            .iter()
+            .map(|s| self::scenario(s, "scenarios"))
+            .collect::<PyResult<_>>()?,
+        None => hsmc_studies::leaderboard::default_scenarios(airframe).to_vec(),
+    };
     let plant = plant.map(crate::plant_model).transpose()?;
     let sensors = sensors.map(crate::sensor_suite).transpose()?;
     let p = prepare(&Options {
@@ -119,7 +123,7 @@ pub(crate) fn leaderboard_shard(
         seed,
         scenarios: &scenarios,
         conditions,
-        airframe: self::airframe(airframe)?,
+        airframe,
         plant,
         sensors,
         tuned: tuned.as_ref().map(|(t, n)| (t.as_str(), n.as_str())),

@@ -25,19 +25,20 @@ pub const RESIMULATION_SEEDS: std::ops::RangeInclusive<u64> = 100..=199;
 /// columns of [`PUBLISHED`].
 const PUBLISHED_METHODS: [&str; 5] = ["ahsmc", "ihsmc", "chsmc", "pid", "sosmc"];
 
-fn scenario_row(scenario: Scenario) -> usize {
+fn scenario_row(scenario: Scenario) -> Option<usize> {
     match scenario {
-        Scenario::Setpoint => 0,
-        Scenario::Trajectory => 1,
-        Scenario::Square => 2,
+        Scenario::Setpoint => Some(0),
+        Scenario::Trajectory => Some(1),
+        Scenario::Square => Some(2),
+        Scenario::Step | Scenario::FigureEight => None,
     }
 }
 
 /// Published RMSE [x, y, z (m), psi (rad)] of `kind` on `scenario`; `None`
-/// for a controller the paper did not publish.
+/// for a controller or a scenario the paper did not publish.
 pub fn published_rmse(scenario: Scenario, kind: ControllerKind) -> Option<[f64; 4]> {
     let k = PUBLISHED_METHODS.iter().position(|&m| m == kind.name())?;
-    Some(PUBLISHED[scenario_row(scenario)][k])
+    Some(PUBLISHED[scenario_row(scenario)?][k])
 }
 
 /// Rows: scenario 1, 2, 3; columns: AHSMC, IHSMC, CHSMC, PID, SO-SMC.
@@ -73,27 +74,34 @@ pub fn target_rmse(scenario: Scenario, kind: ControllerKind) -> Option<[f64; 4]>
     Some([0.8 * p[0], 0.8 * p[1], p[2], p[3]])
 }
 
-/// The best of the five published methods per axis on `scenario`.
-pub fn best_published(scenario: Scenario) -> [f64; 4] {
+/// The best of the five published methods per axis on `scenario` (None
+/// for a scenario the paper does not have).
+pub fn best_published(scenario: Scenario) -> Option<[f64; 4]> {
     let mut best = [f64::INFINITY; 4];
-    for p in PUBLISHED[scenario_row(scenario)] {
+    for p in PUBLISHED[scenario_row(scenario)?] {
         for a in 0..4 {
             best[a] = best[a].min(p[a]);
         }
     }
-    best
+    Some(best)
 }
+
+/// The per-axis scale of the real-vehicle scenarios' objectives (m, m, m,
+/// rad), which have no published values: a tenth of the 1 m step, and
+/// the same for the figure eight; 0.05 rad of yaw.
+const REAL_VEHICLE_SCALE: [f64; 4] = [0.1, 0.1, 0.1, 0.05];
 
 /// The median of the five published methods per axis on `scenario`: one
 /// scale for every controller (the best would let SO-SMC-EKF's 1.8 mm z on
 /// the trajectory dominate any sum).
+/// On a real-vehicle scenario, [`REAL_VEHICLE_SCALE`].
 pub fn median_published(scenario: Scenario) -> [f64; 4] {
+    let Some(row) = scenario_row(scenario) else {
+        return REAL_VEHICLE_SCALE;
+    };
     let mut m = [0.0; 4];
     for (a, v) in m.iter_mut().enumerate() {
-        let mut col: Vec<f64> = PUBLISHED[scenario_row(scenario)]
-            .iter()
-            .map(|p| p[a])
-            .collect();
+        let mut col: Vec<f64> = PUBLISHED[row].iter().map(|p| p[a]).collect();
         col.sort_by(f64::total_cmp);
         *v = col[col.len() / 2];
     }
@@ -222,6 +230,6 @@ mod tests {
             target_rmse(Scenario::Square, ControllerKind::Ahsmc).unwrap(),
         );
         assert_eq!(t, [0.8 * p[0], 0.8 * p[1], p[2], p[3]]);
-        assert_eq!(best_published(Scenario::Trajectory)[2], 0.0018);
+        assert_eq!(best_published(Scenario::Trajectory).unwrap()[2], 0.0018);
     }
 }

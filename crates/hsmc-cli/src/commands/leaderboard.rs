@@ -6,7 +6,7 @@ use hsmc_report::leaderboard::{page_count, page_path, write_leaderboard_page};
 use hsmc_studies::leaderboard::prepared::{
     csv_text, json_text, prepare, Context as Batch, Options,
 };
-use hsmc_studies::leaderboard::{run_cells, run_leaderboard, Cell};
+use hsmc_studies::leaderboard::{default_scenarios, run_cells, run_leaderboard, Cell};
 use hsmc_studies::shard::{self, in_shard};
 
 /// Most seeds per cell (the scores of one cell are held in memory).
@@ -38,7 +38,10 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
     let prepared = prepare(&Options {
         runs: a.runs,
         seed: a.seed,
-        scenarios: &a.scenarios.0,
+        scenarios: a
+            .scenarios
+            .as_ref()
+            .map_or(default_scenarios(a.airframe), |l| &l.0[..]),
         conditions: a.conditions.as_deref(),
         airframe: a.airframe,
         plant: a.plant,

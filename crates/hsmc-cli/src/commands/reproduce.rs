@@ -7,6 +7,12 @@ use hsmc_report::{noise_recovery, reproduce};
 use hsmc_sim::output::noise::write_noise_csv_to;
 
 pub(crate) fn cmd_reproduce(a: &ReproduceArgs) -> Result<u8> {
+    if !a.scenario.in_paper() {
+        return Err(usage(format!(
+            "--scenario {}: the paper has no published curves of it (setpoint, trajectory or square)",
+            a.scenario.name()
+        )));
+    }
     let cfg = load_config(Preset::Paper, a.config.as_deref())?;
     let dir = reference_dir(a.reference_dir.as_deref())?;
     let mut set = output_set(a.config.as_deref(), &cfg, &[]);

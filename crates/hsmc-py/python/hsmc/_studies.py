@@ -87,7 +87,7 @@ def _tuned(tuned):
     return (_args.text(tuned, "tuned"), "tuned gains (TOML text)")
 
 
-def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions=None, *, airframe=None,
+def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, airframe=None,
                 plant=None, sensors=None, tuned=None, jobs=None, shard=None):
     """The leaderboard, as ``hsmc leaderboard``: every controller with the
     paper's gains and with its tuned gains on the seeds ``seed .. seed +
@@ -96,7 +96,9 @@ def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions=None, *, air
 
     Parameters
     ----------
-    scenarios : str or list of str
+    scenarios : str or list of str, optional
+        By default the paper's three on the paper's vehicle, ``"step"`` and
+        ``"figure-eight"`` on a real airframe.
     conditions : str or list of str
         Condition names (``"nominal"`` and the rows of the fault suite) or
         ``"all"``; by default all on the paper's vehicle and the nominal one
@@ -119,7 +121,7 @@ def leaderboard(runs=100, seed=100, scenarios=SCENARIOS, conditions=None, *, air
     """
     runs = _args.integer(runs, "runs", 1, 1_000_000)
     seed = _args.integer(seed, "seed")
-    names = _args.names(scenarios, "scenarios")
+    names = None if scenarios is None else _args.names(scenarios, "scenarios")
     conds = None if conditions is None else ",".join(_args.names(conditions, "conditions"))
     text = _native.leaderboard_shard(
         runs, seed, names, conds,
@@ -155,7 +157,7 @@ MAX_SEEDS = 10_000
 def _scenarios(scenarios):
     names = _args.names(scenarios, "scenarios")
     if not names:
-        raise ValueError("scenarios: none given (setpoint, trajectory, square)")
+        raise ValueError("scenarios: none given (setpoint, trajectory, square, step, figure-eight)")
     return names
 
 

@@ -82,7 +82,7 @@ def faults(client, scenario, controller=None, runs=20, seed=1, preset="default",
     return _studies.merge(_gather(client, _studies.faults, calls))
 
 
-def leaderboard(client, runs=100, seed=100, scenarios=_studies.SCENARIOS, conditions=None, *,
+def leaderboard(client, runs=100, seed=100, scenarios=None, conditions=None, *,
                 tasks=TASKS, tuned=None, **kwargs):
     """``hsmc.leaderboard`` in ``tasks`` shards."""
     # Sent as (text, name): the document still names the file.

@@ -309,6 +309,21 @@ pub struct Durations {
     pub setpoint: f64,
     pub trajectory: f64,
     pub square: f64,
+    /// The real-vehicle scenarios' (left out of a written configuration
+    /// while they are their defaults, so that the paper's files are as
+    /// they were).
+    #[serde(skip_serializing_if = "is_step_default")]
+    pub step: f64,
+    #[serde(skip_serializing_if = "is_eight_default")]
+    pub figure_eight: f64,
+}
+
+fn is_step_default(v: &f64) -> bool {
+    *v == Scenario::Step.duration()
+}
+
+fn is_eight_default(v: &f64) -> bool {
+    *v == Scenario::FigureEight.duration()
 }
 
 impl Default for Durations {
@@ -317,6 +332,8 @@ impl Default for Durations {
             setpoint: Scenario::Setpoint.duration(),
             trajectory: Scenario::Trajectory.duration(),
             square: Scenario::Square.duration(),
+            step: Scenario::Step.duration(),
+            figure_eight: Scenario::FigureEight.duration(),
         }
     }
 }
@@ -327,6 +344,8 @@ impl Durations {
             Scenario::Setpoint => self.setpoint,
             Scenario::Trajectory => self.trajectory,
             Scenario::Square => self.square,
+            Scenario::Step => self.step,
+            Scenario::FigureEight => self.figure_eight,
         }
     }
 
@@ -335,6 +354,8 @@ impl Durations {
             Scenario::Setpoint => &mut self.setpoint,
             Scenario::Trajectory => &mut self.trajectory,
             Scenario::Square => &mut self.square,
+            Scenario::Step => &mut self.step,
+            Scenario::FigureEight => &mut self.figure_eight,
         }
     }
 }

@@ -360,10 +360,13 @@ impl Config {
             }
         }
         for name in self.per_scenario.keys() {
-            if !["setpoint", "trajectory", "square", "custom"].contains(&name.as_str()) {
+            if name != "custom" && hsmc_core::reference::Scenario::from_name(name).is_none() {
                 return Err(invalid(
                     &format!("per_scenario.{name}"),
-                    "is not a scenario (setpoint, trajectory, square, custom)".into(),
+                    format!(
+                        "is not a scenario ({}, custom)",
+                        hsmc_core::reference::Scenario::NAMES
+                    ),
                 ));
             }
         }

@@ -13,6 +13,7 @@ mod row;
 pub mod stats;
 
 pub use columns::{CellColumn, CELL_COLUMNS};
+pub use prepared::default_scenarios;
 pub use row::CSV_HEADER;
 
 use crate::suite::{standard_suite, SuiteEntry};

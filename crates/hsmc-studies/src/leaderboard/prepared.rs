@@ -19,11 +19,22 @@ use serde::{Deserialize, Serialize};
 /// The leaderboard's name in shard files.
 pub const STUDY: &str = "leaderboard";
 
+/// The scenarios a leaderboard flies when none are named: the paper's
+/// three on the paper's vehicle, the real-vehicle ones (the 1 m step and
+/// the figure eight) on a real airframe.
+pub fn default_scenarios(airframe: Option<AirframeName>) -> &'static [Scenario] {
+    match airframe {
+        Some(a) if !a.is_paper() => &Scenario::REAL_VEHICLE,
+        _ => &Scenario::ALL,
+    }
+}
+
 /// What a leaderboard is asked for. Errors name the option with `flag`
 /// before it (`"--"` for the command line, `""` for Python).
 pub struct Options<'a> {
     pub runs: usize,
     pub seed: u64,
+    /// The scenarios ([`default_scenarios`] when a front end is given none).
     pub scenarios: &'a [Scenario],
     /// Condition names, comma-separated, or `all`; None: every condition
     /// on the paper's vehicle, the nominal one on a real airframe (the

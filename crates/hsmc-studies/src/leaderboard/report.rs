@@ -163,15 +163,16 @@ pub fn target_table(cells: &[Cell], scenarios: &[Scenario], floor: &SetpointFloo
                 if met { "yes" } else { "no" }
             );
         }
-        let b = best_published(s);
-        out += &format!(
-            "\n| {} | best of the five published | | {:.4} | {:.4} | {:.4} | {:.4} | |",
-            s.name(),
-            b[0],
-            b[1],
-            b[2],
-            b[3]
-        );
+        if let Some(b) = best_published(s) {
+            out += &format!(
+                "\n| {} | best of the five published | | {:.4} | {:.4} | {:.4} | {:.4} | |",
+                s.name(),
+                b[0],
+                b[1],
+                b[2],
+                b[3]
+            );
+        }
         if s == Scenario::Setpoint {
             out += &format!(
                 "\n| setpoint | physical floor (per axis) | | {:.3} | {:.3} | {:.3} | - | |",

@@ -15,7 +15,7 @@ pub fn check_training(scenarios: &[Scenario], seeds: &[u64]) -> Result<(), Confi
     if scenarios.is_empty() {
         return Err(hsmc_sim::config::invalid(
             "scenarios",
-            "none given (setpoint, trajectory, square)".into(),
+            format!("none given ({})", Scenario::NAMES),
         ));
     }
     if seeds.is_empty() || seeds.len() > MAX_SEEDS {
