@@ -88,16 +88,16 @@ pub(crate) struct LeaderboardArgs {
     /// First seed; the tuning trained on 0..9, so the default holds them out.
     #[arg(long, default_value_t = 100)]
     pub(crate) seed: u64,
-    /// Comma-separated scenarios.
-    #[arg(long, default_value = "setpoint,trajectory,square", value_parser = parse_scenarios)]
-    pub(crate) scenarios: ScenarioList,
+    /// Comma-separated scenarios [default: setpoint,trajectory,square on the paper's vehicle, step,figure-eight on a real airframe].
+    #[arg(long, value_parser = parse_scenarios)]
+    pub(crate) scenarios: Option<ScenarioList>,
     /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all [default: all on the paper's vehicle, nominal on a real airframe, whose faults the paper vehicle's rows do not fit].
     #[arg(long)]
     pub(crate) conditions: Option<String>,
     /// TOML file of the tuned gains [default: the built-in configs/tuned.toml, or configs/<airframe>/tuned.toml].
     #[arg(long)]
     pub(crate) tuned: Option<PathBuf>,
-    /// Rank on this airframe (paper, crazyflie, hummingbird), as `run --airframe`; a real airframe ranks all six controllers with its own tuned gains.
+    /// Rank on this airframe (paper, crazyflie, hummingbird), as `run --airframe`; a real airframe ranks all ten controllers with its own tuned gains.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,
     /// Rank on this plant (paper, rigid-body), as `run --plant` [default: paper; rigid-body on a real airframe].
@@ -169,7 +169,7 @@ pub(crate) fn parse_scenarios(s: &str) -> Result<ScenarioList, String> {
     let mut v = Vec::new();
     for part in s.split(',').map(str::trim) {
         let sc = Scenario::from_name(part)
-            .ok_or_else(|| format!("'{part}' is not a scenario (setpoint, trajectory, square)"))?;
+            .ok_or_else(|| format!("'{part}' is not a scenario ({})", Scenario::NAMES))?;
         if v.contains(&sc) {
             return Err(format!("'{part}' is given twice"));
         }
@@ -195,7 +195,7 @@ pub(crate) const MAX_JOBS: usize = 256;
 
 #[derive(Args)]
 pub(crate) struct FaultsArgs {
-    /// setpoint, trajectory, square (or 1, 2, 3).
+    /// setpoint, trajectory, square (or 1, 2, 3), step, figure-eight.
     #[arg(long, value_enum)]
     pub(crate) scenario: Scenario,
     /// Only this controller [default: all].

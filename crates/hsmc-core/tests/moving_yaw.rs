@@ -97,8 +97,10 @@ const WITH: [(&str, f64, f64); 6] = [
 fn every_controller_follows_a_moving_yaw_with_its_feed_forward() {
     // One row per controller of the table; the `example-controller`
     // feature's demonstration entry is checked by scripts/example_controller.sh.
-    let table: Vec<&str> = ControllerKind::NAMES
-        .into_iter()
+    // The paper's plant and gains: the controllers the paper vehicle's
+    // lists fly (the firmware and PX4 controllers fly real airframes).
+    let table: Vec<&str> = ControllerKind::defaults(false)
+        .map(ControllerKind::name)
         .filter(|n| *n != "example")
         .collect();
     assert_eq!(WITH.map(|w| w.0).to_vec(), table, "one row per controller");

@@ -141,7 +141,7 @@ pub fn replayed_runs(
         return Ok(None);
     };
     let mut runs = Vec::new();
-    for k in ControllerKind::ALL {
+    for k in ControllerKind::defaults(false) {
         let c = paper.resolve(k, scenario.name())?;
         let spec = spec_for(&c, scenario, k)
             .seed(0)

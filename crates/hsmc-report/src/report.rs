@@ -290,7 +290,7 @@ pub fn build_report(
             } else {
                 vec![seed]
             };
-            let runs = run_set(&cfg, s, &seeds, &p.controllers())?;
+            let runs = run_set(&cfg, s, &seeds, &p.controllers(cfg.vehicle.airframe))?;
             let first: Vec<(ControllerKind, RunResult)> =
                 runs.iter().map(|(k, r)| (*k, clone_run(&r[0]))).collect();
             let mut html = format!(
@@ -346,8 +346,9 @@ pub fn build_report(
         title: "Scenarios".into(),
         views,
     }];
-    let mut controllers: Vec<String> = ControllerKind::ALL
-        .iter()
+    // The paper vehicle's controllers flew the tabs above; a leaderboard
+    // directory adds the others it ranks.
+    let mut controllers: Vec<String> = ControllerKind::defaults(false)
         .map(|k| k.name().into())
         .collect();
     crate::page::from_dir::add_dirs(&mut tabs, &mut controllers, include, published)?;

@@ -4,6 +4,7 @@
 pub mod arguments;
 pub mod batch;
 pub mod config;
+pub mod controller;
 pub mod error;
 pub mod fault_suite;
 pub mod faults;

@@ -14,7 +14,7 @@ fn run_default(s: Scenario, k: ControllerKind) -> RunResult {
 #[test]
 fn all_fifteen_runs_finish_without_nan() {
     for s in Scenario::ALL {
-        for k in ControllerKind::ALL {
+        for k in ControllerKind::defaults(false) {
             let r = run_default(s, k);
             assert!(
                 r.divergence.is_none(),
@@ -42,7 +42,7 @@ fn all_fifteen_runs_finish_without_nan() {
 #[test]
 fn step_scenarios_converge() {
     for s in [Scenario::Setpoint, Scenario::Square] {
-        for k in ControllerKind::ALL {
+        for k in ControllerKind::defaults(false) {
             let m = run_default(s, k).metrics.unwrap();
             let bound = if k.is_hsmc() { 0.05 } else { 0.1 };
             for (a, name) in ["x", "y", "z"].iter().enumerate() {
@@ -270,7 +270,11 @@ fn avx2_and_baseline_loops_are_bit_identical() {
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 let ra = run_spec(&spec, Log::Stream(&mut |r| a.push(*r)));
                 let rb = run_spec(&spec.baseline_isa(true), Log::Stream(&mut |r| b.push(*r)));
-                assert_eq!(ra.divergence, rb.divergence);
+                // Debug text: a divergence on a NaN is the same NaN.
+                assert_eq!(
+                    format!("{:?}", ra.divergence),
+                    format!("{:?}", rb.divergence)
+                );
                 assert_eq!(a.len(), b.len());
                 for (x, y) in a.iter().zip(&b) {
                     assert!(

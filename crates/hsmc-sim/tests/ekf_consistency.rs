@@ -24,7 +24,7 @@ fn pose_config() -> Config {
 fn pose_only_velocity_estimate_beats_finite_differences_fivefold() {
     let cfg = pose_config();
     for s in Scenario::ALL {
-        for k in ControllerKind::ALL {
+        for k in ControllerKind::defaults(false) {
             let r = run(&cfg, &ReferenceSource::Scenario(s), k, 3).unwrap();
             assert!(r.divergence.is_none(), "{} on {}", k.name(), s.name());
             let rows = &r.rows;

@@ -268,8 +268,10 @@ fn streamed_metrics_equal_the_logged_ones() {
                 let mut n = 0;
                 let streamed = run_spec(&spec, Log::Stream(&mut |_| n += 1));
                 assert_eq!(n, logged.rows.len());
-                assert_eq!(streamed.metrics, logged.metrics, "{kind:?} {scenario:?}");
-                assert_eq!(streamed.divergence, logged.divergence);
+                // Debug text: a divergence on a NaN is the same NaN.
+                let text =
+                    |r: &hsmc_sim::runner::RunResult| format!("{:?} {:?}", r.metrics, r.divergence);
+                assert_eq!(text(&streamed), text(&logged), "{kind:?} {scenario:?}");
             }
         }
     }

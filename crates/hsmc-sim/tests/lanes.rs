@@ -78,7 +78,12 @@ fn lane_equals(
     (rows, r): (&Rows, &Result<(), Divergence>),
 ) {
     let name = kind.name();
-    assert_eq!(res, r, "{what} {name} seed {seed}: result");
+    // Debug text: a divergence on a NaN is the same NaN.
+    assert_eq!(
+        format!("{res:?}"),
+        format!("{r:?}"),
+        "{what} {name} seed {seed}: result"
+    );
     assert_eq!(batch.len(), rows.len(), "{what} {name} seed {seed}: rows");
     for (k, (a, b)) in batch.iter().zip(rows).enumerate() {
         assert_eq!(a, b, "{what} {name} seed {seed} step {k}");
@@ -225,8 +230,8 @@ fn lanes_that_diverge_report_as_their_scalar_runs() {
         );
     }
     assert!(
-        diverged > 0 && diverged < 5 * seeds.len(),
+        diverged > 0 && diverged < ControllerKind::ALL.len() * seeds.len(),
         "the case must mix diverged and finished runs ({diverged} of {})",
-        5 * seeds.len()
+        ControllerKind::ALL.len() * seeds.len()
     );
 }

@@ -44,7 +44,7 @@ fn max_final_error(r: &RunResult) -> f64 {
 fn every_controller_flies_every_scenario_as_a_rigid_body() {
     let cfg = Config::default();
     for s in [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square] {
-        for kind in ControllerKind::ALL {
+        for kind in ControllerKind::defaults(false) {
             let r = fly(&rigid(&cfg), kind, s);
             assert!(r.divergence.is_none(), "{kind:?} {s:?}: {:?}", r.divergence);
             let (body, paper) = (max_final_error(&r), max_final_error(&fly(&cfg, kind, s)));

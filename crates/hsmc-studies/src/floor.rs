@@ -309,7 +309,7 @@ mod tests {
                 .unwrap(),
         ] {
             let f = papers_setpoint_floor(&cfg.vehicle);
-            for kind in ControllerKind::ALL {
+            for kind in ControllerKind::defaults(false) {
                 let r = run(
                     &cfg,
                     &ReferenceSource::Scenario(Scenario::Setpoint),

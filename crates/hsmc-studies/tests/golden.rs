@@ -64,7 +64,7 @@ fn snapshot() -> Value {
     let mut runs = serde_json::Map::new();
     for (preset, cfg) in [("default", Config::default()), ("paper", Config::paper())] {
         for s in Scenario::ALL {
-            for k in ControllerKind::ALL {
+            for k in ControllerKind::defaults(false) {
                 let r = run(&cfg, &ReferenceSource::Scenario(s), k, 1).unwrap();
                 runs.insert(
                     format!("{preset}/{}/{}", s.name(), k.name()),

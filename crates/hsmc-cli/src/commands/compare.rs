@@ -19,7 +19,7 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
             d.join(format!("{stem}.json")),
         )
     };
-    let kinds = a.common.preset.controllers();
+    let kinds = a.common.preset.controllers(cfg.vehicle.airframe);
     if let Some(d) = &a.out_dir {
         own_out_dir(&mut set, d)?;
         for &kind in &kinds {
@@ -36,8 +36,10 @@ pub(crate) fn cmd_compare(a: &CompareArgs) -> Result<u8> {
         cfg.world(),
         if kinds.len() == ControllerKind::ALL.len() {
             "all"
-        } else {
+        } else if a.common.preset == Preset::Paper {
             "the paper's"
+        } else {
+            "the paper vehicle's"
         }
     );
     out!("{TABLE_HEAD}");

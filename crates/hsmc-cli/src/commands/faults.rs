@@ -21,7 +21,7 @@ pub(crate) fn cmd_faults(a: &FaultsArgs) -> Result<u8> {
     )?;
     let controllers: Vec<ControllerKind> = match a.controller {
         Some(k) => vec![k],
-        None => ControllerKind::ALL.to_vec(),
+        None => ControllerKind::defaults(!cfg.vehicle.airframe.is_paper()).collect(),
     };
     let suite = suite_for(&cfg);
     let names: Vec<&str> = suite.iter().map(|e| e.name).collect();

@@ -39,10 +39,7 @@ pub(crate) fn cmd_plot(a: &PlotArgs) -> Result<u8> {
         }
     }
     // As `compare`: the paper preset flies the paper's five.
-    let kinds: Vec<ControllerKind> = match a.preset {
-        Preset::Paper => ControllerKind::paper().collect(),
-        _ => ControllerKind::ALL.to_vec(),
-    };
+    let kinds = a.preset.controllers(cfg.vehicle.airframe);
     let runs = run_all(&cfg, kinds.into_iter(), &reference, &[a.seed])?;
     if dir.is_none() {
         out!("{NO_PUBLISHED_CURVES}; figures without them");

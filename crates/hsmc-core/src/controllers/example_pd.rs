@@ -74,7 +74,7 @@ impl super::gains::Tunable for ExamplePdGains {
 #[allow(dead_code)] // the generated table has more than this test uses
 mod tests {
     use super::super::registry::{controller_table, paper_controllers};
-    use super::super::{ahsmc, chsmc, ihsmc, pid, se3, sosmc};
+    use super::super::{ahsmc, cf_pid, chsmc, ihsmc, indi, mellinger, pid, px4, se3, sosmc};
     use crate::controllers::Controller as _;
     use crate::model::{integrate, Disturbance};
     use crate::params::VehicleParams;
@@ -88,7 +88,10 @@ mod tests {
 
     #[test]
     fn an_extra_table_entry_is_a_full_controller() {
-        assert_eq!(ControllerKind::ALL.len(), 7);
+        assert_eq!(
+            ControllerKind::ALL.len(),
+            crate::controllers::ControllerKind::ALL.len() + 1
+        );
         assert_eq!(ControllerKind::paper().count(), 5);
         assert_eq!(
             ControllerKind::from_name("example_pd"),

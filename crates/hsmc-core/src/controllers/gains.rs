@@ -11,6 +11,8 @@ pub enum Rule {
     NonNegative,
     Positive,
     NonZero,
+    /// Strictly between 0 and 1.
+    Fraction,
 }
 
 impl Rule {
@@ -21,6 +23,7 @@ impl Rule {
                 Rule::NonNegative => v >= 0.0,
                 Rule::Positive => v > 0.0,
                 Rule::NonZero => v != 0.0,
+                Rule::Fraction => v > 0.0 && v < 1.0,
             }
     }
 }
@@ -63,6 +66,7 @@ impl fmt::Display for GainError {
             Rule::NonNegative => write!(f, "must be a finite number >= 0 (got {v})")?,
             Rule::Positive => write!(f, "must be a finite number > 0 (got {v})")?,
             Rule::NonZero => write!(f, "must be finite and non-zero (got {v})")?,
+            Rule::Fraction => write!(f, "must be a finite number in (0, 1) (got {v})")?,
         }
         if !self.why.is_empty() {
             write!(f, ": {}", self.why)?;

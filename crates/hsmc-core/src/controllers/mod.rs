@@ -14,15 +14,20 @@
 
 pub mod ahsmc;
 pub mod attitude;
+pub mod cf_firmware;
+pub mod cf_pid;
 pub mod chsmc;
 #[cfg(any(test, feature = "example-controller"))]
 pub mod example_pd;
 pub mod gains;
 pub mod hsmc;
 pub mod ihsmc;
+pub mod indi;
+pub mod mellinger;
 pub mod pd_smc;
 pub mod pid;
 pub mod position_pd;
+pub mod px4;
 pub mod registry;
 pub mod se3;
 pub mod sosmc;
@@ -101,6 +106,12 @@ pub trait TableEntry<T: Real = f64>: Controller<T> + Sized {
     /// Whether it takes its attitude references from the shared position
     /// PD (`[controllers.position_pd]`), so that a tuner searches those too.
     const USES_POSITION_PD: bool = true;
+    /// Whether the default lists (a comparison, a fault suite, a
+    /// leaderboard) fly it on the paper's vehicle. The controllers of
+    /// real firmware (Crazyflie, PX4) are made for real airframes, and
+    /// the paper's 12 m set point is no flight a real vehicle is given:
+    /// on the paper's vehicle they fly only when named.
+    const ON_PAPER_VEHICLE: bool = true;
     /// Builds it for a vehicle whose nominal parameters are `vehicle`, at
     /// control period `ts`.
     fn build(gains: &Self::Gains, shared: &SharedGains, vehicle: &VehicleParams<T>, ts: T) -> Self;

@@ -111,6 +111,22 @@ macro_rules! controller_table {
                 }
             }
 
+            /// Whether the default lists fly it on the paper's vehicle
+            /// ([`TableEntry::ON_PAPER_VEHICLE`](crate::controllers::TableEntry)).
+            pub fn on_paper_vehicle(self) -> bool {
+                use $crate::controllers::TableEntry;
+                match self {
+                    $(ControllerKind::$variant => <$($ctrl)::+<f64>>::ON_PAPER_VEHICLE),+
+                }
+            }
+
+            /// The controllers the default lists fly on a vehicle: every
+            /// entry on a real airframe, those with `ON_PAPER_VEHICLE` on
+            /// the paper's.
+            pub fn defaults(real_airframe: bool) -> impl Iterator<Item = ControllerKind> {
+                Self::ALL.into_iter().filter(move |k| real_airframe || k.on_paper_vehicle())
+            }
+
             /// Whether the law has a hierarchical top surface (the HSMCs).
             pub fn has_top_surface(self) -> bool {
                 top_surface(self, &ControllerGains::default(), &$crate::State::zeros(),
@@ -221,7 +237,7 @@ macro_rules! controller_table {
     };
 }
 
-/// The paper's five controllers and the SE3 baseline as table entries, followed by `$extra`
+/// The paper's five controllers and the baselines (SE3, the firmware's controllers) as table entries, followed by `$extra`
 /// entries: the table below, and a test's table with one more.
 macro_rules! paper_controllers {
     ($($extra:tt)*) => {
@@ -280,6 +296,42 @@ macro_rules! paper_controllers {
         gains: se3: se3::Se3Gains,
         controller: se3::Se3,
     },
+    Mellinger {
+        name: "mellinger",
+        label: "Mellinger-EKF",
+        short: "Mellinger",
+        colour: [227, 119, 194],
+        in_paper: false,
+        gains: mellinger: mellinger::MellingerGains,
+        controller: mellinger::Mellinger,
+    },
+    CfPid {
+        name: "cf-pid",
+        label: "CF-PID-EKF",
+        short: "CF-PID",
+        colour: [188, 189, 34],
+        in_paper: false,
+        gains: cf_pid: cf_pid::CfPidGains,
+        controller: cf_pid::CfPid,
+    },
+    Indi {
+        name: "indi",
+        label: "INDI-EKF",
+        short: "INDI",
+        colour: [23, 190, 207],
+        in_paper: false,
+        gains: indi: indi::IndiGains,
+        controller: indi::Indi,
+    },
+    Px4 {
+        name: "px4",
+        label: "PX4-EKF",
+        short: "PX4",
+        colour: [255, 152, 150],
+        in_paper: false,
+        gains: px4: px4::Px4Gains,
+        controller: px4::Px4,
+    },
             $($extra)*
         }
     };
@@ -287,7 +339,7 @@ macro_rules! paper_controllers {
 #[cfg(test)]
 pub(crate) use {controller_table, paper_controllers};
 
-use super::{ahsmc, chsmc, ihsmc, pid, se3, sosmc};
+use super::{ahsmc, cf_pid, chsmc, ihsmc, indi, mellinger, pid, px4, se3, sosmc};
 
 // The table. Order is the order of every listing (tables, figures, CSVs).
 #[cfg(not(feature = "example-controller"))]

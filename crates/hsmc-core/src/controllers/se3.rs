@@ -75,7 +75,7 @@ impl Tunable for Se3Gains {
 
 /// The unit vector along `v`; `v` itself if its norm is below 1e-12 (a
 /// degenerate direction Lee et al. leave undefined).
-fn unit<T: Real>(v: Vector3<T>) -> Vector3<T> {
+pub(crate) fn unit<T: Real>(v: Vector3<T>) -> Vector3<T> {
     let n = v.norm().max(T::lit(1e-12));
     v / n
 }
@@ -97,7 +97,7 @@ fn tilt_limited<T: Real>(f: Vector3<T>, max_tilt: f64, floor: T) -> Vector3<T> {
 }
 
 /// vee of a skew-symmetric matrix: `S = [s]×` → s.
-fn vee<T: Real>(s: &Matrix3<T>) -> Vector3<T> {
+pub(crate) fn vee<T: Real>(s: &Matrix3<T>) -> Vector3<T> {
     Vector3::new(-s[(1, 2)], s[(0, 2)], -s[(0, 1)])
 }
 

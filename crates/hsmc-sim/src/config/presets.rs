@@ -39,13 +39,20 @@ impl Preset {
         }
     }
 
-    /// The controllers a comparison on this preset flies: every entry of
-    /// the table on the default preset; the paper's five on the paper
-    /// preset, which is how the published figures were made.
-    pub fn controllers(self) -> Vec<hsmc_core::controllers::ControllerKind> {
+    /// The controllers a comparison on this preset flies on `airframe`:
+    /// the default lists of the table on the default preset
+    /// ([`ControllerKind::defaults`]: every entry on a real airframe); the
+    /// paper's five on the paper preset, which is how the published
+    /// figures were made.
+    ///
+    /// [`ControllerKind::defaults`]: hsmc_core::controllers::ControllerKind::defaults
+    pub fn controllers(
+        self,
+        airframe: hsmc_core::params::AirframeName,
+    ) -> Vec<hsmc_core::controllers::ControllerKind> {
         use hsmc_core::controllers::ControllerKind;
         match self {
-            Preset::Default => ControllerKind::ALL.to_vec(),
+            Preset::Default => ControllerKind::defaults(!airframe.is_paper()).collect(),
             Preset::Paper => ControllerKind::paper().collect(),
         }
     }
