@@ -55,6 +55,9 @@ typedef enum HsmcAidKind {
   HsmcAidKind_Magnetometer = 4,
 } HsmcAidKind;
 
+// A controller alone (opaque): no estimator, no actuator limits.
+typedef struct HsmcController HsmcController;
+
 // A flight controller (opaque).
 typedef struct HsmcFlightController HsmcFlightController;
 
@@ -145,6 +148,25 @@ typedef struct HsmcInsStats {
   uint64_t implausible[6];
 } HsmcInsStats;
 
+// What the controller tracks this period (world frame, z up).
+typedef struct HsmcStepReference {
+  // Position (m), velocity (m/s), acceleration (m/s²).
+  double pos[3];
+  double vel[3];
+  double acc[3];
+  // Yaw (rad) and yaw rate (rad/s).
+  double yaw;
+  double yaw_rate;
+} HsmcStepReference;
+
+// What it commands, before any actuator limit.
+typedef struct HsmcWrench {
+  // Collective thrust along body z (N).
+  double thrust;
+  // Body moments Mx, My, Mz (N·m, FLU).
+  double torque[3];
+} HsmcWrench;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -208,6 +230,15 @@ size_t hsmc_last_error(char *buf, size_t len);
 // `buf` is null or points to `len` writable bytes.
 size_t hsmc_controller_name(size_t index, char *buf, size_t len);
 
+// Whether the default lists (a comparison, the fault suite) fly the
+// controller named `controller` on the paper's vehicle: 1 yes, 0 no (the
+// firmware and PX4 controllers, made for real airframes, fly there only
+// when named), -1 for a NULL or unknown name.
+//
+// # Safety
+// `controller` is NULL or NUL-terminated.
+int32_t hsmc_controller_on_paper_vehicle(const char *controller);
+
 // Copies the name of the sensor table's suite `index` (from 0: "paper",
 // then the IMU EKF's suites, for `[sensors] suite`) into `buf` as
 // `hsmc_controller_name` does and returns its length; 0 past the end.
@@ -225,7 +256,8 @@ size_t hsmc_sensor_suite_name(size_t index, char *buf, size_t len);
 size_t hsmc_airframe_name(size_t index, char *buf, size_t len);
 
 // Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
+// "pid", "sosmc", "se3", "mellinger", "cf-pid", "indi", "px4";
+// `hsmc_controller_name` lists them) from the default
 // preset with the TOML text `config` merged over it (NULL for none), in
 // `precision`, into `*out`.
 //
@@ -401,6 +433,47 @@ int32_t hsmc_plant_period(const struct HsmcPlant *plant, double *ts);
 // # Safety
 // `plant` from [`hsmc_plant_new`], not used afterwards.
 void hsmc_plant_free(struct HsmcPlant *plant);
+
+// Makes the controller `controller` (a name `hsmc_controller_name` lists)
+// with the gains and nominal vehicle of the default preset with
+// `config_toml` merged over it (NULL for none; `[vehicle] airframe` picks
+// an airframe and its gains, `[simulation] ts` the period between calls),
+// into `*out`.
+//
+// # Safety
+// `controller` and `config_toml` are NULL or NUL-terminated; `out` writable.
+int32_t hsmc_controller_new(const char *controller,
+                            const char *config_toml,
+                            struct HsmcController **out);
+
+// One control period at time `t` (s): `state` holds the rigid body's 13
+// values `[x, y, z, vx, vy, vz, qw, qx, qy, qz, p, q, r]` (world z up,
+// body FLU, scalar-first unit quaternion, body rates). Writes `*out`.
+// A non-finite value, a quaternion whose norm is more than 1e-6 from 1
+// or a `t` before the last call's is refused with
+// `HSMC_INVALID_ARGUMENT`; a command that is not finite with
+// `HSMC_REFUSED` (the controller's state is kept as before the call).
+//
+// # Safety
+// `c` from [`hsmc_controller_new`]; `state` points to 13 doubles; `r`,
+// `out` valid.
+int32_t hsmc_controller_control(struct HsmcController *c,
+                                double t,
+                                const double *state,
+                                const struct HsmcStepReference *r,
+                                struct HsmcWrench *out);
+
+// Forgets the integrators and the previous step.
+//
+// # Safety
+// `c` from [`hsmc_controller_new`].
+int32_t hsmc_controller_reset(struct HsmcController *c);
+
+// Frees a controller (NULL is ignored).
+//
+// # Safety
+// `c` from [`hsmc_controller_new`], not used afterwards.
+void hsmc_controller_free(struct HsmcController *c);
 
 #ifdef __cplusplus
 }  // extern "C"

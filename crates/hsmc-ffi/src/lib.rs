@@ -21,8 +21,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod imu;
 mod plant;
+mod step;
 pub use imu::*;
 pub use plant::*;
+pub use step::*;
 
 // The flight loop for firmware (`hsmc_fc32_*`, no std, in the caller's
 // memory) and the codes every function returns.
@@ -268,6 +270,25 @@ pub unsafe extern "C" fn hsmc_controller_name(index: usize, buf: *mut c_char, le
     unsafe { copy_name(&ControllerKind::NAMES, index, buf, len) }
 }
 
+/// Whether the default lists (a comparison, the fault suite) fly the
+/// controller named `controller` on the paper's vehicle: 1 yes, 0 no (the
+/// firmware and PX4 controllers, made for real airframes, fly there only
+/// when named), -1 for a NULL or unknown name.
+///
+/// # Safety
+/// `controller` is NULL or NUL-terminated.
+#[no_mangle]
+pub unsafe extern "C" fn hsmc_controller_on_paper_vehicle(controller: *const c_char) -> i32 {
+    match text(controller, "controller")
+        .ok()
+        .flatten()
+        .and_then(ControllerKind::from_name)
+    {
+        Some(k) => i32::from(k.on_paper_vehicle()),
+        None => -1,
+    }
+}
+
 /// Copies the name of the sensor table's suite `index` (from 0: "paper",
 /// then the IMU EKF's suites, for `[sensors] suite`) into `buf` as
 /// `hsmc_controller_name` does and returns its length; 0 past the end.
@@ -297,7 +318,8 @@ pub unsafe extern "C" fn hsmc_airframe_name(index: usize, buf: *mut c_char, len:
 }
 
 /// Makes a flight controller for `controller` ("ahsmc", "ihsmc", "chsmc",
-/// "pid", "sosmc", "se3"; `hsmc_controller_name` lists them) from the default
+/// "pid", "sosmc", "se3", "mellinger", "cf-pid", "indi", "px4";
+/// `hsmc_controller_name` lists them) from the default
 /// preset with the TOML text `config` merged over it (NULL for none), in
 /// `precision`, into `*out`.
 ///

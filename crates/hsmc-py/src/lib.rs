@@ -19,6 +19,7 @@ mod flight_imu;
 mod plant;
 mod rigid;
 mod runs;
+mod step;
 mod studies;
 
 pub(crate) fn err(msg: impl std::fmt::Display) -> PyErr {
@@ -275,6 +276,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<flight_imu::ImuFlightController>()?;
     m.add_class::<rigid::RigidBody>()?;
     m.add_class::<plant::Plant>()?;
+    m.add_class::<step::Controller>()?;
     m.add("CONTROLLERS", ControllerKind::NAMES.to_vec())?;
     m.add(
         "AIRFRAMES",

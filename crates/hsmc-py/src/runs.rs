@@ -96,7 +96,7 @@ pub(crate) fn compare<'py>(
     let reference = s.reference.expect("a scenario was named");
     let p = s.perturb;
     let kinds: Vec<ControllerKind> = match controllers {
-        None => ControllerKind::ALL.to_vec(),
+        None => crate::preset(&src.0)?.controllers(s.cfg.vehicle.airframe),
         Some(names) => names
             .iter()
             .map(|n| self::controller(n))

@@ -247,5 +247,64 @@ class WrongTypes(unittest.TestCase):
             self.assertNotIn("\n", str(e.exception))
 
 
+class StepController(unittest.TestCase):
+    """hsmc.Controller: one controller alone, true state in."""
+
+    HOVER = [0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+
+    def test_every_controller_hovers_level_on_the_crazyflie(self):
+        weight = 0.03 * 9.81
+        below = list(self.HOVER)
+        below[2] = 0.5
+        for name in hsmc.CONTROLLERS:
+            c = hsmc.Controller(name, airframe="crazyflie")
+            # INDI's thrust is incremental from zero: a second below the
+            # set point first, as a take-off.
+            for k in range(100):
+                c.control(k * c.ts, below, {"pos": [0, 0, 1]})
+            out = c.control(1.0, self.HOVER, {"pos": [0, 0, 1]})
+            self.assertTrue(0 < out["thrust"] < 2 * weight, (name, out))
+            self.assertLess(np.abs(out["torque"]).max(), 1e-4, (name, out))
+
+    def test_it_is_the_flight_loops_controller(self):
+        """The same law as the simulator's: at a tilted state SE3's moment
+        is Lee et al.'s by hand (hsmc-core's tests check the rest)."""
+        c = hsmc.Controller("se3", config='gains = "paper"')
+        out = c.control(0.0, [0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0], {})
+        g = 9.81
+        n = math.hypot(6.5, g)
+        inertia_x = hsmc.config()["vehicle"]["inertia"][0]
+        self.assertAlmostEqual(out["torque"][0], inertia_x * 544.0 * 6.5 / n, places=12)
+        self.assertAlmostEqual(out["thrust"], hsmc.config()["vehicle"]["mass"] * g, places=12)
+
+    def test_bad_input_names_the_argument(self):
+        c = hsmc.Controller("mellinger", airframe="crazyflie")
+        bad = list(self.HOVER)
+        bad[11] = float("nan")
+        with self.assertRaisesRegex(ValueError, "^state: element 11 is not finite"):
+            c.control(0.0, bad, {})
+        with self.assertRaisesRegex(ValueError, "^state: needs 13 values"):
+            c.control(0.0, self.HOVER[:12], {})
+        with self.assertRaisesRegex(ValueError, "unit norm"):
+            c.control(0.0, [0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0, 0, 0], {})
+        with self.assertRaisesRegex(ValueError, "^reference: unknown key 'position'"):
+            c.control(0.0, self.HOVER, {"position": [0, 0, 1]})
+        with self.assertRaisesRegex(ValueError, "^reference pos: needs 3 values"):
+            c.control(0.0, self.HOVER, {"pos": [0, 0]})
+        with self.assertRaisesRegex(TypeError, "^reference yaw: expected a number"):
+            c.control(0.0, self.HOVER, {"yaw": "north"})
+        with self.assertRaisesRegex(TypeError, "^reference: expected a dict"):
+            c.control(0.0, self.HOVER, [0, 0, 1])
+        c.control(1.0, self.HOVER, {})
+        with self.assertRaisesRegex(ValueError, "^t: 0.5 is before the last call"):
+            c.control(0.5, self.HOVER, {})
+        c.reset()
+        c.control(0.5, self.HOVER, {})
+        with self.assertRaisesRegex(ValueError, "^controller: unknown 'lqr'"):
+            hsmc.Controller("lqr")
+        with self.assertRaisesRegex(ValueError, "^airframe"):
+            hsmc.Controller("px4", airframe="x500")
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -370,12 +370,63 @@ static void imu_clipping(void) {
     CHECK(z < 0.5 * none && z < 0.5 * x, "the z flag reaches the filter: %g, %g, %g", z, none, x);
 }
 
+/* Every controller alone on the Crazyflie, true state in: at hover on the
+ * set point it asks for thrust near the weight and no moment worth
+ * speaking of; bad input is refused and leaves it usable. */
+static void step_controllers(void) {
+    const char *cf = "[vehicle]\nairframe = \"crazyflie\"\n";
+    const double weight = 0.03 * 9.81;
+    double hover[13] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0};
+    HsmcStepReference r = {{0, 0, 1}, {0, 0, 0}, {0, 0, 0}, 0.0, 0.0};
+    char name[32];
+    CHECK(hsmc_controller_on_paper_vehicle("ahsmc") == 1, "ahsmc flies the paper vehicle");
+    CHECK(hsmc_controller_on_paper_vehicle("mellinger") == 0, "mellinger flies real airframes");
+    CHECK(hsmc_controller_on_paper_vehicle("lqr") == -1 && hsmc_controller_on_paper_vehicle(NULL) == -1,
+          "unknown names");
+    for (size_t i = 0; hsmc_controller_name(i, name, sizeof name) > 0; i++) {
+        HsmcController *c = NULL;
+        if (hsmc_controller_new(name, cf, &c) != HSMC_OK) {
+            CHECK(0, "%s: hsmc_controller_new: %s", name, "setup");
+            continue;
+        }
+        HsmcWrench w;
+        int ok = 1;
+        /* INDI's thrust is incremental from zero: a second of steps below
+         * the set point, as a take-off, before the hover. */
+        double below[13];
+        memcpy(below, hover, sizeof below);
+        below[2] = 0.5;
+        for (int k = 0; k < 100 && ok; k++) ok = hsmc_controller_control(c, 0.01 * k, below, &r, &w) == HSMC_OK;
+        ok = ok && hsmc_controller_control(c, 1.0, hover, &r, &w) == HSMC_OK;
+        CHECK(ok && w.thrust > 0 && w.thrust < 2 * weight, "%s hovers: thrust %g N", name, w.thrust);
+        CHECK(fabs(w.torque[0]) < 1e-4 && fabs(w.torque[1]) < 1e-4 && fabs(w.torque[2]) < 1e-4,
+              "%s hovers level: %g %g %g N m", name, w.torque[0], w.torque[1], w.torque[2]);
+        double bad[13];
+        memcpy(bad, hover, sizeof bad);
+        bad[11] = NAN;
+        CHECK(hsmc_controller_control(c, 1.5, bad, &r, &w) == HSMC_INVALID_ARGUMENT, "%s: NaN state", name);
+        bad[11] = 0.0;
+        bad[6] = 2.0;
+        CHECK(hsmc_controller_control(c, 1.5, bad, &r, &w) == HSMC_INVALID_ARGUMENT, "%s: quaternion", name);
+        CHECK(hsmc_controller_control(c, 0.5, hover, &r, &w) == HSMC_INVALID_ARGUMENT, "%s: time backwards", name);
+        CHECK(hsmc_controller_control(c, 1.5, NULL, &r, &w) == HSMC_INVALID_ARGUMENT, "%s: NULL state", name);
+        CHECK(hsmc_controller_reset(c) == HSMC_OK && hsmc_controller_control(c, 0.0, hover, &r, &w) == HSMC_OK,
+              "%s: usable after reset", name);
+        hsmc_controller_free(c);
+    }
+    HsmcController *c = NULL;
+    CHECK(hsmc_controller_new("lqr", NULL, &c) == HSMC_INVALID_ARGUMENT && c == NULL, "unknown controller");
+    hsmc_controller_free(NULL);
+}
+
 int main(void) {
     /* Square scenario: the first set point (3, 3, 3) m held for 10 s, by
      * every controller the library's table lists. */
     char name[32];
     size_t n = 0;
     for (size_t i = 0; hsmc_controller_name(i, name, sizeof name) > 0; i++, n++) {
+        /* The firmware and PX4 controllers fly real airframes (below). */
+        if (hsmc_controller_on_paper_vehicle(name) != 1) continue;
         double e64 = fly(name, HsmcPrecision_F64, "square", 9.99);
         double e32 = fly(name, HsmcPrecision_F32, "square", 9.99);
         printf("%s: final position error %.4f m (f64), %.4f m (f32)\n", name, e64, e32);
@@ -397,6 +448,7 @@ int main(void) {
     imu_clipping();
     airframes();
     firmware_api();
+    step_controllers();
     if (failures) fprintf(stderr, "%d failures\n", failures);
     return failures ? 1 : 0;
 }

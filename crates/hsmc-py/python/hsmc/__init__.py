@@ -19,6 +19,7 @@ Flight loop
     ``FlightController``  EKF and controller for a plant of your own
     ``ImuFlightController``  the same on an IMU and aiding sensors
     ``Plant``             the simulator's plant for a controller of your own
+    ``Controller``        one controller alone, true state in, wrench out
     ``RigidBody``         a rigid-body quadrotor (rotor speeds, aerodynamics)
     ``reference``         a scenario's reference and its derivatives
 Configuration
@@ -40,7 +41,7 @@ Example::
 """
 
 from . import _native
-from ._loop import FlightController, ImuFlightController, Plant, config, reference
+from ._loop import Controller, FlightController, ImuFlightController, Plant, config, reference
 from ._rigid import AIRFRAMES, RigidBody
 from ._run import DivergenceError, DivergenceWarning, RunResult, compare, montecarlo, run
 from ._studies import evaluate, faults, leaderboard, merge, tune, tune_space

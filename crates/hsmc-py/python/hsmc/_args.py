@@ -30,6 +30,13 @@ def number(value, name):
     return float(value)
 
 
+def scalar(value, name):
+    """`value` (a real number, not a bool) as a float."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a number (got {type(value).__name__})")
+    return float(value)
+
+
 def text(value, name):
     if not isinstance(value, str):
         raise TypeError(f"{name}: expected a string (got {type(value).__name__})")

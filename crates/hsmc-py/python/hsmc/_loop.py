@@ -211,6 +211,94 @@ class ImuFlightController:
         return self._fc.counters
 
 
+class Controller:
+    """One controller of the table on its own, one control period per
+    call: no estimator, no actuator limits, the rigid body's true state in.
+    For checking a controller against another implementation of it (a
+    firmware's) or flying it in a loop of your own.
+
+    Parameters
+    ----------
+    name : str
+        One of ``hsmc.CONTROLLERS``.
+    airframe : str, optional
+        One of ``hsmc.AIRFRAMES``: its nominal vehicle and its gains
+        (the tuned ones for a real airframe, as ``hsmc.run``).
+    config : path, TOML string or dict, optional
+        Settings over the default preset (``[controllers.<name>]`` gains,
+        ``[vehicle]``, ``[simulation] ts``).
+
+    The controller assumes one call every ``ts`` seconds (its integrators
+    and differences use it); ``t`` must not go backwards without
+    ``reset()``.
+
+    Examples
+    --------
+    >>> c = hsmc.Controller("mellinger", airframe="crazyflie")
+    >>> hover = [0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+    >>> out = c.control(0.0, hover, {"pos": [0, 0, 1]})
+    >>> round(out["thrust"] / (0.03 * 9.81), 2)
+    0.97
+    """
+
+    def __init__(self, name, airframe=None, config=None):
+        src = _args.source("default", config, airframe=airframe)
+        self._c = _native.Controller(_args.text(name, "name"), src)
+
+    def reset(self):
+        """Forgets the integrators and the previous step."""
+        self._c.reset()
+
+    def control(self, t, state, reference):
+        """One control period.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+        state : array-like of 13 floats
+            ``[x, y, z, vx, vy, vz, qw, qx, qy, qz, p, q, r]``: world
+            position and velocity (z up), the body-to-world quaternion
+            (scalar first, unit norm), body rates (FLU, rad/s).
+        reference : dict
+            ``pos``, ``vel``, ``acc`` (3 each, world frame), ``yaw`` (rad)
+            and ``yaw_rate`` (rad/s); a missing key is zero.
+
+        Returns
+        -------
+        dict
+            ``thrust`` (N, along body z) and ``torque`` ([Mx, My, Mz], N·m).
+        """
+        if not isinstance(reference, dict):
+            raise TypeError(
+                f"reference: expected a dict with pos, vel, acc, yaw, yaw_rate "
+                f"(got {type(reference).__name__})")
+        unknown = set(reference) - {"pos", "vel", "acc", "yaw", "yaw_rate"}
+        if unknown:
+            raise ValueError(f"reference: unknown key {sorted(unknown)[0]!r} "
+                             "(pos, vel, acc, yaw, yaw_rate)")
+        r = np.concatenate([
+            _args.optional_array(reference.get("pos"), "reference pos", 3),
+            _args.optional_array(reference.get("vel"), "reference vel", 3),
+            _args.optional_array(reference.get("acc"), "reference acc", 3),
+            [_args.scalar(reference.get("yaw", 0.0), "reference yaw"),
+             _args.scalar(reference.get("yaw_rate", 0.0), "reference yaw_rate")],
+        ])
+        thrust, torque = self._c.control(_args.scalar(t, "t"),
+                                         _args.array(state, "state", 13), r)
+        return {"thrust": thrust, "torque": np.array(torque)}
+
+    @property
+    def name(self):
+        """The controller's name."""
+        return self._c.name
+
+    @property
+    def ts(self):
+        """The control period (s) it assumes between calls."""
+        return self._c.ts
+
+
 class Plant:
     """The simulator's plant (its integrator, sub-steps, disturbances and
     measurement noise), stepped by a controller of your own, as the C
