@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates docs/real-vehicle/: the nominal leaderboard (100 held-out
 # seeds, 100..199, each drawing its own flight) of every controller with
-# its paper and its tuned gains, for the Crazyflie and the Hummingbird on
-# the rigid-body plant and on the paper's plant, and for the paper's
-# vehicle on the rigid-body plant. docs/real-vehicle.md quotes them.
+# its paper and its tuned gains on the paper's three scenarios (the paper
+# vehicle's six controllers: the firmware's and PX4's fly the real-vehicle
+# scenarios below), for the
+# Crazyflie and the Hummingbird on the rigid-body plant and on the paper's
+# plant, and for the paper's vehicle on the rigid-body plant; then the
+# real-vehicle scenarios (the 1 m step and the figure eight) on the IMU
+# EKF. docs/real-vehicle.md quotes them.
 # With --tune it first retunes every controller per airframe
 # (configs/regenerate-airframes.sh, 15 min on 2 cores) and rebuilds, so
 # that the leaderboards rank the new gains.
@@ -21,7 +25,11 @@ fi
 for a in crazyflie hummingbird paper; do
   for p in rigid-body paper; do
     [ "$a/$p" = paper/paper ] && continue # docs/leaderboard.md
+    # (the paper's vehicle ranks the paper's five, as its own leaderboard)
+    six=$([ "$a" = paper ] || echo "--controllers paper-vehicle")
+    # shellcheck disable=SC2086 # $six is one option and its value, or nothing
     "$HSMC" leaderboard --airframe "$a" --plant "$p" --conditions nominal \
+      --scenarios setpoint,trajectory,square $six \
       --out-dir "docs/real-vehicle/$a-$p" > /dev/null
   done
 done
@@ -30,7 +38,18 @@ done
 for a in crazyflie hummingbird; do
   for s in mocap gps; do
     "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" \
-      --conditions nominal --out-dir "docs/real-vehicle/$a-rigid-body-$s" > /dev/null
+      --scenarios setpoint,trajectory,square --controllers paper-vehicle --conditions nominal \
+      --out-dir "docs/real-vehicle/$a-rigid-body-$s" > /dev/null
+  done
+done
+# The scenarios a real vehicle flies (a real airframe's default: the 1 m
+# step and the figure eight), with the IMU EKF: all ten controllers, the
+# firmware's and PX4's among them (docs/real-vehicle.md "The controllers
+# real drones fly").
+for a in crazyflie hummingbird; do
+  for s in mocap gps; do
+    "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" \
+      --conditions nominal --out-dir "docs/real-vehicle/$a-real-scenarios-$s" > /dev/null
   done
 done
 # The IMU EKF's own sensor faults (docs/robustness.md), 20 held-out seeds
@@ -39,6 +58,7 @@ for a in crazyflie hummingbird; do
   for s in mocap gps; do
     own=$([ "$s" = gps ] && echo gps_glitch || echo mocap_dropout)
     "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" --runs 20 \
+      --scenarios setpoint,trajectory,square --controllers paper-vehicle \
       --conditions "nominal,gyro_bias,accel_saturation,$own" \
       --out-dir "docs/real-vehicle/$a-rigid-body-$s-faults" > /dev/null
   done

@@ -97,6 +97,9 @@ pub(crate) struct LeaderboardArgs {
     /// TOML file of the tuned gains [default: the built-in configs/tuned.toml, or configs/<airframe>/tuned.toml].
     #[arg(long)]
     pub(crate) tuned: Option<PathBuf>,
+    /// Comma-separated controllers to rank, or paper-vehicle (the paper vehicle's six) [default: the paper's five on the paper's vehicle, all ten on a real airframe].
+    #[arg(long)]
+    pub(crate) controllers: Option<String>,
     /// Rank on this airframe (paper, crazyflie, hummingbird), as `run --airframe`; a real airframe ranks all ten controllers with its own tuned gains.
     #[arg(long, value_parser = parse_airframe)]
     pub(crate) airframe: Option<AirframeName>,

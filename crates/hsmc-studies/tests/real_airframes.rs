@@ -188,6 +188,7 @@ fn a_real_airframes_leaderboard_defaults_to_its_rigid_body() {
         seed: 100,
         scenarios: &[Scenario::Setpoint],
         conditions: None,
+        controllers: None,
         airframe: Some(AirframeName::Crazyflie),
         plant: None,
         sensors: None,

@@ -43,6 +43,7 @@ pub(crate) fn cmd_leaderboard(a: &LeaderboardArgs) -> Result<u8> {
             .as_ref()
             .map_or(default_scenarios(a.airframe), |l| &l.0[..]),
         conditions: a.conditions.as_deref(),
+        controllers: a.controllers.as_deref(),
         airframe: a.airframe,
         plant: a.plant,
         sensors: a.sensors,

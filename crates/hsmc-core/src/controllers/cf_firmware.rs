@@ -80,6 +80,18 @@ impl<T: Real> Scale<T> {
     }
 }
 
+/// The Crazyflie as the firmware's controllers assume it (its 29 g, the
+/// inertia its moment gains are taken to act on), for the tests of the
+/// controllers that follow the firmware.
+#[cfg(test)]
+pub(crate) fn vehicle() -> VehicleParams {
+    VehicleParams {
+        mass: MASS,
+        inertia: INERTIA,
+        ..VehicleParams::default()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,12 +109,7 @@ mod tests {
         assert_eq!(t[0], t[1]);
         // A yaw count adds one count to two motors, removes it from two.
         assert!((t[2] - 4.0 * one * 0.0069928948992470565).abs() < 1e-20);
-        let v = VehicleParams {
-            mass: MASS,
-            inertia: INERTIA,
-            ..VehicleParams::default()
-        };
-        let s = Scale::for_vehicle(&v);
+        let s = Scale::for_vehicle(&vehicle());
         assert_eq!(s.mass, 1.0);
         for i in 0..3 {
             assert!((s.torque[i] / t[i] - 1.0).abs() < 1e-15, "{i}");

@@ -232,7 +232,7 @@ impl<T: Real> TableEntry<T> for CfPid<T> {
             integ: T::zero(),
             prev: T::zero(),
         };
-        let every = (gains.position_period / ts.to_f64()).round().max(1.0);
+        let every = libm::round(gains.position_period / ts.to_f64()).max(1.0);
         CfPid {
             gains: *gains,
             scale: Scale::for_vehicle(vehicle),
@@ -452,13 +452,13 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn build(ts: f64) -> CfPid {
-        let v = VehicleParams {
-            mass: cf_firmware::MASS,
-            inertia: cf_firmware::INERTIA,
-            ..VehicleParams::default()
-        };
         let g = super::super::ControllerGains::default();
-        CfPid::build(&CfPidGains::default(), &g.shared(), &v, ts)
+        CfPid::build(
+            &CfPidGains::default(),
+            &g.shared(),
+            &cf_firmware::vehicle(),
+            ts,
+        )
     }
 
     /// Level on the set point at rest: the thrust base and no moment.

@@ -394,13 +394,13 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn build(ts: f64) -> Indi {
-        let v = VehicleParams {
-            mass: cf_firmware::MASS,
-            inertia: cf_firmware::INERTIA,
-            ..VehicleParams::default()
-        };
         let g = super::super::ControllerGains::default();
-        Indi::build(&IndiGains::default(), &g.shared(), &v, ts)
+        Indi::build(
+            &IndiGains::default(),
+            &g.shared(),
+            &cf_firmware::vehicle(),
+            ts,
+        )
     }
 
     /// The filter passes a constant with unit gain and its coefficients

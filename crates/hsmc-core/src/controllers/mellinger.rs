@@ -296,13 +296,7 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
-    fn crazyflie() -> VehicleParams {
-        VehicleParams {
-            mass: cf_firmware::MASS,
-            inertia: cf_firmware::INERTIA,
-            ..VehicleParams::default()
-        }
-    }
+    use cf_firmware::vehicle as crazyflie;
 
     fn build(v: &VehicleParams) -> Mellinger {
         let g = super::super::ControllerGains::default();

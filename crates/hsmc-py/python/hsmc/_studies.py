@@ -87,8 +87,8 @@ def _tuned(tuned):
     return (_args.text(tuned, "tuned"), "tuned gains (TOML text)")
 
 
-def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, airframe=None,
-                plant=None, sensors=None, tuned=None, jobs=None, shard=None):
+def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, controllers=None,
+                airframe=None, plant=None, sensors=None, tuned=None, jobs=None, shard=None):
     """The leaderboard, as ``hsmc leaderboard``: every controller with the
     paper's gains and with its tuned gains on the seeds ``seed .. seed +
     runs - 1``, nominal and under every condition, with 95 % intervals and
@@ -103,6 +103,10 @@ def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, airframe
         Condition names (``"nominal"`` and the rows of the fault suite) or
         ``"all"``; by default all on the paper's vehicle and the nominal one
         on a real airframe (on its rigid body unless ``plant`` says otherwise).
+    controllers : str or list of str, optional
+        Controller names or ``"paper-vehicle"`` (the paper vehicle's six);
+        by default the paper's five on the paper's vehicle, all ten on a
+        real airframe.
     tuned : path, TOML text or (TOML text, name), optional
         The tuned gains (the built-in ones by default), as ``--tuned``; the
         document names the path (or ``name``).
@@ -123,8 +127,9 @@ def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, airframe
     seed = _args.integer(seed, "seed")
     names = None if scenarios is None else _args.names(scenarios, "scenarios")
     conds = None if conditions is None else ",".join(_args.names(conditions, "conditions"))
+    ctrls = None if controllers is None else ",".join(_args.names(controllers, "controllers"))
     text = _native.leaderboard_shard(
-        runs, seed, names, conds,
+        runs, seed, names, conds, ctrls,
         None if airframe is None else _args.text(airframe, "airframe"),
         None if plant is None else _args.text(plant, "plant"),
         None if sensors is None else _args.text(sensors, "sensors"),

@@ -19,6 +19,34 @@ use serde::{Deserialize, Serialize};
 /// The leaderboard's name in shard files.
 pub const STUDY: &str = "leaderboard";
 
+/// The controllers of `list`: names, comma-separated, or `paper-vehicle`
+/// (those the paper vehicle's default lists fly), each once, in the
+/// table's order.
+fn pick_controllers(list: &str, flag: &str) -> Result<Vec<ControllerKind>, StudyError> {
+    if list.trim() == "paper-vehicle" {
+        return Ok(ControllerKind::defaults(false).collect());
+    }
+    let mut picked = Vec::new();
+    for name in list.split(',').map(str::trim) {
+        let k = ControllerKind::from_name(name).ok_or_else(|| {
+            StudyError::Options(format!(
+                "{flag}controllers: unknown '{name}' ({}, or paper-vehicle)",
+                ControllerKind::NAMES.join(", ")
+            ))
+        })?;
+        if picked.contains(&k) {
+            return Err(StudyError::Options(format!(
+                "{flag}controllers: '{name}' is given twice"
+            )));
+        }
+        picked.push(k);
+    }
+    Ok(ControllerKind::ALL
+        .into_iter()
+        .filter(|k| picked.contains(k))
+        .collect())
+}
+
 /// The scenarios a leaderboard flies when none are named: the paper's
 /// three on the paper's vehicle, the real-vehicle ones (the 1 m step and
 /// the figure eight) on a real airframe.
@@ -40,6 +68,10 @@ pub struct Options<'a> {
     /// on the paper's vehicle, the nominal one on a real airframe (the
     /// fault rows are the paper vehicle's, in its units).
     pub conditions: Option<&'a str>,
+    /// Controller names, comma-separated, or `paper-vehicle` (the paper
+    /// vehicle's default list); None: the paper's five on the paper's
+    /// vehicle, every entry on a real airframe.
+    pub controllers: Option<&'a str>,
     pub airframe: Option<AirframeName>,
     pub plant: Option<PlantModel>,
     pub sensors: Option<SensorSuite>,
@@ -139,10 +171,10 @@ pub fn prepare(o: &Options) -> Result<Prepared, StudyError> {
     // their published model; anything else ranks every controller alone.
     let on_paper = airframe.is_paper() && paper.plant.model.is_paper();
     let published = on_paper.then(Config::paper);
-    let kinds: Vec<ControllerKind> = if airframe.is_paper() {
-        ControllerKind::paper().collect()
-    } else {
-        ControllerKind::ALL.to_vec()
+    let kinds: Vec<ControllerKind> = match o.controllers {
+        Some(list) => pick_controllers(list, flag)?,
+        None if airframe.is_paper() => ControllerKind::paper().collect(),
+        None => ControllerKind::ALL.to_vec(),
     };
     let (tuned, tuned_name) = match o.tuned {
         Some((text, name)) => {
@@ -269,12 +301,8 @@ impl Context {
         self.scenarios
             .iter()
             .map(|n| {
-                Scenario::ALL
-                    .into_iter()
-                    .find(|s| s.name() == n)
-                    .ok_or_else(|| {
-                        StudyError::Row(format!("scenario '{n}' is not one of the paper's"))
-                    })
+                Scenario::from_name(n)
+                    .ok_or_else(|| StudyError::Row(format!("scenario '{n}' is not a scenario")))
             })
             .collect()
     }
