@@ -279,6 +279,12 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<step::Controller>()?;
     m.add("CONTROLLERS", ControllerKind::NAMES.to_vec())?;
     m.add(
+        "PAPER_VEHICLE_CONTROLLERS",
+        ControllerKind::defaults(false)
+            .map(ControllerKind::name)
+            .collect::<Vec<_>>(),
+    )?;
+    m.add(
         "AIRFRAMES",
         hsmc_core::rigid_body::airframes::NAMES.to_vec(),
     )?;

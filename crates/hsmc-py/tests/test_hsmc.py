@@ -51,7 +51,8 @@ class RunMatchesTheCli(unittest.TestCase):
 
     def test_compare_runs_every_controller_as_run_does(self):
         c = hsmc.compare("setpoint", seed=2)
-        self.assertEqual(sorted(c), sorted(hsmc.CONTROLLERS))
+        self.assertEqual(sorted(c), sorted(hsmc.PAPER_VEHICLE_CONTROLLERS))
+        self.assertEqual(set(hsmc.CONTROLLERS) - set(c), {"mellinger", "cf-pid", "indi", "px4"})
         one = hsmc.run("setpoint", "ihsmc", seed=2)
         np.testing.assert_array_equal(c["ihsmc"]["x"], one["x"])
 

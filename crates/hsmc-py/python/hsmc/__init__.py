@@ -50,6 +50,9 @@ __version__ = _native.__version__
 
 #: The controllers, in the controller table's order.
 CONTROLLERS = list(_native.CONTROLLERS)
+#: Those the default lists (``compare``, ``faults``) fly on the paper's
+#: vehicle; on a real airframe they fly all of ``CONTROLLERS``.
+PAPER_VEHICLE_CONTROLLERS = list(_native.PAPER_VEHICLE_CONTROLLERS)
 #: The rows of the fault suite (``hsmc faults``), for ``faults=``.
 FAULT_ROWS = list(_native.fault_rows())
 #: Most runs of one ``montecarlo`` call.
@@ -63,7 +66,7 @@ def columns(plant="paper"):
 
 
 __all__ = [
-    "AIRFRAMES", "CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError",
+    "AIRFRAMES", "CONTROLLERS", "PAPER_VEHICLE_CONTROLLERS", "FAULT_ROWS", "MAX_RUNS", "DivergenceError",
     "DivergenceWarning", "FlightController", "ImuFlightController", "Plant", "RigidBody", "RunResult", "columns", "compare", "config",
     "evaluate", "faults", "leaderboard", "merge", "montecarlo", "reference", "run", "tune", "tune_space",
 ]

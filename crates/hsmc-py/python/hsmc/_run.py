@@ -160,14 +160,16 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
 
 def compare(scenario, seed=1, preset="default", config=None, controllers=None, *, faults=None,
             perturb=None, duration=None, airframe=None, plant=None, sensors=None, estimator=None, on_divergence="warn"):
-    """Every controller (or those named in ``controllers``) on one scenario
-    with one seed, in parallel: a dict from controller name to its
-    ``RunResult``. The other parameters are those of ``run``.
+    """The default list of controllers (``hsmc.PAPER_VEHICLE_CONTROLLERS``
+    on the paper's vehicle, all of ``hsmc.CONTROLLERS`` on a real airframe)
+    or those named in ``controllers``, on one scenario with one seed, in
+    parallel: a dict from controller name to its ``RunResult``. The other
+    parameters are those of ``run``.
 
     Examples
     --------
     >>> c = hsmc.compare("setpoint")
-    >>> sorted(c) == sorted(hsmc.CONTROLLERS)
+    >>> sorted(c) == sorted(hsmc.PAPER_VEHICLE_CONTROLLERS)
     True
     """
     src = _args.source(preset, config, faults, duration, airframe, plant, sensors, estimator)
