@@ -40,8 +40,15 @@ pub fn sign<T: Real>(s: T) -> T {
 /// Wraps an angle difference into `[-pi, pi)`.
 #[inline]
 pub fn wrap_angle<T: Real>(a: T) -> T {
-    let pi = T::lit(core::f64::consts::PI);
-    let inside = a.simd_ge(-pi) & a.simd_lt(pi);
+    wrap_half_period(a, core::f64::consts::PI)
+}
+
+/// `a` moved by whole periods `2 half` into `[-half, half)` (radians with
+/// `half = π`, degrees with `half = 180`).
+#[inline]
+pub fn wrap_half_period<T: Real>(a: T, half: f64) -> T {
+    let h = T::lit(half);
+    let inside = a.simd_ge(-h) & a.simd_lt(h);
     // The usual case, without fmod in every lane of a lane type.
     if T::all_lanes(inside) {
         return a;
@@ -50,10 +57,17 @@ pub fn wrap_angle<T: Real>(a: T) -> T {
         inside,
         || a,
         || {
-            let w = (a + pi).fmod(T::lit(2.0 * core::f64::consts::PI));
-            select(w.simd_lt(T::zero()), || w + pi, || w - pi)
+            let w = (a + h).fmod(T::lit(2.0 * half));
+            select(w.simd_lt(T::zero()), || w + h, || w - h)
         },
     )
+}
+
+/// acos as `atan2(√(1−x²), x)`: the core's float type has `asin` and
+/// `atan2` but no `acos`.
+#[inline]
+pub fn acos<T: Real>(x: T) -> T {
+    (T::one() - x * x).max(T::zero()).sqrt().atan2(x)
 }
 
 /// Whether every value is finite, without a branch per value: `x * 0` is 0

@@ -69,7 +69,10 @@ fn covariance<'py, T: Real<SimdBool = bool>>(
     PyArray2::from_vec2(py, &rows).map_err(err)
 }
 
-fn array<const N: usize>(a: &PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<[f64; N]> {
+pub(crate) fn array<const N: usize>(
+    a: &PyReadonlyArray1<'_, f64>,
+    what: &str,
+) -> PyResult<[f64; N]> {
     let s = a.as_slice().map_err(|e| err(format!("{what}: {e}")))?;
     s.try_into()
         .map_err(|_| err(format!("{what}: needs {N} values (got {})", s.len())))

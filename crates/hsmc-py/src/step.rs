@@ -1,6 +1,7 @@
 //! `Controller`: one controller of the table on the rigid body's true
 //! state, one control period per call (`hsmc_sim::controller`).
 
+use crate::flight::array;
 use crate::{controller, err, setup, Source};
 use hsmc_sim::controller::{StepController, StepReference, STATE_LEN};
 use numpy::PyReadonlyArray1;
@@ -8,12 +9,6 @@ use pyo3::prelude::*;
 
 #[pyclass(module = "hsmc._native")]
 pub(crate) struct Controller(StepController);
-
-fn values<const N: usize>(a: &PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<[f64; N]> {
-    let s = a.as_slice().map_err(|e| err(format!("{what}: {e}")))?;
-    s.try_into()
-        .map_err(|_| err(format!("{what}: needs {N} values (got {})", s.len())))
-}
 
 #[pymethods]
 impl Controller {
@@ -37,8 +32,8 @@ impl Controller {
         state: PyReadonlyArray1<'_, f64>,
         reference: PyReadonlyArray1<'_, f64>,
     ) -> PyResult<(f64, [f64; 3])> {
-        let s: [f64; STATE_LEN] = values(&state, "state")?;
-        let r: [f64; 11] = values(&reference, "reference")?;
+        let s: [f64; STATE_LEN] = array(&state, "state")?;
+        let r: [f64; 11] = array(&reference, "reference")?;
         let three = |k: usize| [r[k], r[k + 1], r[k + 2]];
         let r = StepReference {
             pos: three(0),

@@ -280,10 +280,7 @@ fn view<T: Real>(x: &State<T>) -> FirmwareView<T> {
 
 /// `capAngle`: into ±180 deg.
 fn cap_angle<T: Real>(a: T) -> T {
-    let full = T::lit(360.0);
-    let wrapped = (a + T::lit(180.0)).fmod(full);
-    let wrapped = select(wrapped.simd_lt(T::zero()), || wrapped + full, || wrapped);
-    wrapped - T::lit(180.0)
+    crate::math::wrap_half_period(a, 180.0)
 }
 
 impl<T: Real> CfPid<T> {

@@ -329,7 +329,7 @@ impl<T: Real> Controller<T> for Indi<T> {
         let outer = self.outer(pos, vel, att, r);
         // The firmware caps the set point's yaw to ±180 deg and does not
         // wrap the yaw error.
-        let yaw_des = -cap_pi(r.pos[3]);
+        let yaw_des = -crate::math::wrap_angle(r.pos[3]);
         let desired = [outer.roll, outer.pitch, yaw_des];
         let m = &mut self.m;
         let dt = self.dt;
@@ -377,15 +377,6 @@ impl<T: Real> Controller<T> for Indi<T> {
             lyapunov: None,
         }
     }
-}
-
-/// `a` moved by whole turns into [−π, π).
-fn cap_pi<T: Real>(a: T) -> T {
-    let full = T::lit(2.0 * core::f64::consts::PI);
-    let half = T::lit(core::f64::consts::PI);
-    let w = (a + half).fmod(full);
-    let w = select(w.simd_lt(T::zero()), || w + full, || w);
-    w - half
 }
 
 #[cfg(test)]

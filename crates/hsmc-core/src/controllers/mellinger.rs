@@ -18,7 +18,9 @@
 use super::cf_firmware::{self, Scale};
 use super::gains::{check, GainError, Rule, Validate};
 use super::se3::{unit, vee};
-use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Tunable, TunableGain};
+use super::{
+    lit3, ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Tunable, TunableGain,
+};
 use crate::math::sin_cos;
 use crate::params::VehicleParams;
 use crate::quat::{body_rates, euler_of, rotation_zyx};
@@ -164,10 +166,6 @@ impl<T: Real> TableEntry<T> for Mellinger<T> {
             prev_rates: [T::zero(); 2],
         }
     }
-}
-
-fn lit3<T: Real>(v: [f64; 3]) -> Vector3<T> {
-    Vector3::from(v.map(T::lit))
 }
 
 /// `v + d`, each element kept within ±`range`.

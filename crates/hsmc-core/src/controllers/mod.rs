@@ -42,6 +42,11 @@ pub use gains::{GainError, Rule, Tunable, TunableGain, Validate};
 pub use hsmc::{position_errors, Cascade, Hsmc, PositionLaw};
 pub use registry::{top_surface, AnyController, ControllerGains, ControllerKind};
 
+/// A gains triple as a vector of the controller's float type.
+pub(crate) fn lit3<T: Real>(v: [f64; 3]) -> nalgebra::Vector3<T> {
+    nalgebra::Vector3::from(v.map(T::lit))
+}
+
 /// Sliding surfaces a controller exposes for logging: up to five values, the
 /// last of which (`values[len - 1]`) is the top surface of a hierarchy.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -34,8 +34,10 @@
 use super::gains::{check, check_each, GainError, Rule, Validate};
 use super::indi::{Butterworth, Lpf};
 use super::se3::unit;
-use super::{ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Tunable, TunableGain};
-use crate::math::sin_cos;
+use super::{
+    lit3, ControlOutput, Controller, SharedGains, Surfaces, TableEntry, Tunable, TunableGain,
+};
+use crate::math::{acos, sin_cos};
 use crate::params::VehicleParams;
 use crate::quat::{body_rates, euler_of, from_euler_angles, quat_conj, quat_mul, rotation};
 use crate::real::{clamp, select, Real};
@@ -224,10 +226,6 @@ impl<T: Real> TableEntry<T> for Px4<T> {
     }
 }
 
-fn lit3<T: Real>(v: [f64; 3]) -> Vector3<T> {
-    Vector3::from(v.map(T::lit))
-}
-
 /// `ControlMath::constrainXY`: `v0 + v1` within `max`, keeping as much of
 /// `v0` (the position loop's part) as fits and adding of `v1` (the
 /// feed-forward) only what is left.
@@ -369,7 +367,7 @@ impl<T: Real> Px4<T> {
         let red: [T; 4] = core::array::from_fn(|i| select(degenerate, || qd[i], || red[i]));
         let dyaw = canonical(quat_mul(&quat_conj(&red), qd));
         let w = T::lit(g.yaw_weight.min(1.0));
-        let half_c = (w * clamp(dyaw[0], -T::one(), T::one()).acos_via_asin()).cos();
+        let half_c = (w * acos(clamp(dyaw[0], -T::one(), T::one()))).cos();
         let half_s = (w * clamp(dyaw[3], -T::one(), T::one()).asin()).sin();
         let qd = quat_mul(&red, &[half_c, T::zero(), T::zero(), half_s]);
         let qe = canonical(quat_mul(&quat_conj(q), &qd));
@@ -409,18 +407,6 @@ impl<T: Real> Px4<T> {
             m.rate_int[i] = clamp(next, -lim, lim);
         }
         torque
-    }
-}
-
-/// acos by `atan2(√(1−x²), x)`: the core's float type has `asin` and
-/// `atan2` but no `acos`.
-trait AcosViaAsin {
-    fn acos_via_asin(self) -> Self;
-}
-
-impl<T: Real> AcosViaAsin for T {
-    fn acos_via_asin(self) -> Self {
-        (T::one() - self * self).max(T::zero()).sqrt().atan2(self)
     }
 }
 

@@ -118,8 +118,8 @@ pub fn se3_wrench<T: Real>(
     let ex = pos - Vector3::new(r.pos[0], r.pos[1], r.pos[2]);
     let ev = vel - Vector3::new(r.vel[0], r.vel[1], r.vel[2]);
     let acc = Vector3::new(r.acc[0], r.acc[1], r.acc[2] + v.gravity);
-    let kp = Vector3::from(g.kp_pos.map(T::lit));
-    let kd = Vector3::from(g.kd_pos.map(T::lit));
+    let kp = super::lit3(g.kp_pos);
+    let kd = super::lit3(g.kd_pos);
     let f_des = tilt_limited(
         (acc - kp.component_mul(&ex) - kd.component_mul(&ev)) * v.mass,
         g.max_tilt,
