@@ -6,24 +6,32 @@
 
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
+use std::borrow::Cow;
+
+mod scale;
 use crate::perturb::Perturbation;
 use crate::sensors::{AidingKind, SensorSuite};
 use hsmc_core::ekf::MeasurementModel;
+pub use scale::{standard_suite_on, VehicleScale, MOTOR_LAG_MULTIPLE, PAPER_MOTOR_LAG};
+use scale::{PAPER_TORQUE_3X_BOUND, PAPER_TORQUE_IN_BOUND};
 
-/// Linear drag (N·s/m, all axes) of the airframe the wind rows fly. The
-/// paper's 5.6e-4 N·s/m turns a 10 m/s wind into 5.6 mN (0.03 % of the
-/// hover thrust), which no controller notices; 0.3 N·s/m is the order of
-/// the rotor drag of a 2 kg multirotor. The controller and the EKF keep
-/// the paper's drag (a model mismatch that the fault-free baseline of
-/// these rows shares, so the rows measure the wind alone).
+/// Linear drag (N·s/m, all axes) of the airframe the wind rows fly on the
+/// paper's vehicle. The paper's 5.6e-4 N·s/m turns a 10 m/s wind into
+/// 5.6 mN (0.03 % of the hover thrust), which no controller notices;
+/// 0.3 N·s/m is the order of the rotor drag of a 2 kg multirotor. The
+/// controller and the EKF keep the paper's drag (a model mismatch that the
+/// fault-free baseline of these rows shares, so the rows measure the wind
+/// alone). Another vehicle without aerodynamics of its own gets the same
+/// share of its weight per m/s ([`VehicleScale`]).
 pub const AIRFRAME_DRAG: f64 = 0.3;
 
 /// One row of the suite.
 #[derive(Clone, Debug)]
 pub struct SuiteEntry {
     pub name: &'static str,
-    /// The severity in words (docs/robustness.md shows it).
-    pub severity: &'static str,
+    /// The severity in words (docs/robustness.md shows it), on the vehicle
+    /// the row was sized for.
+    pub severity: Cow<'static, str>,
     pub faults: Vec<FaultConfig>,
     /// Plant mass/inertia/drag perturbation (the model-mismatch row).
     pub perturb: Option<Perturbation>,
@@ -44,7 +52,7 @@ impl SuiteEntry {
     fn new(name: &'static str, severity: &'static str, faults: Vec<FaultConfig>) -> Self {
         Self {
             name,
-            severity,
+            severity: Cow::Borrowed(severity),
             faults,
             perturb: None,
             airframe_drag: None,
@@ -244,7 +252,13 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         SuiteEntry::new(
             "motor_lag",
             "rotor speeds lag with tau = 50 ms",
-            vec![fault(Fault::MotorLag { tau: 0.05 }, 0.0, 0.0)],
+            vec![fault(
+                Fault::MotorLag {
+                    tau: PAPER_MOTOR_LAG,
+                },
+                0.0,
+                0.0,
+            )],
         ),
         SuiteEntry::new(
             "mismatch",
@@ -256,8 +270,8 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         match e.name {
             "wind" | "gust" | "turbulence" => e.airframe_drag = Some(AIRFRAME_DRAG),
             "outliers" => e.gate_probability = Some(0.0),
-            "torque_in_bound" => e.torque = Some([0.3e-3, 0.0, 0.0]),
-            "torque_3x_bound" => e.torque = Some([1.8e-3, 0.0, 0.0]),
+            "torque_in_bound" => e.torque = Some([PAPER_TORQUE_IN_BOUND, 0.0, 0.0]),
+            "torque_3x_bound" => e.torque = Some([PAPER_TORQUE_3X_BOUND, 0.0, 0.0]),
             "outliers_gated" => e.gate_probability = Some(0.9999),
             "pose_only" => e.measurement = Some(MeasurementModel::Pose),
             "mismatch" => {
@@ -332,9 +346,9 @@ fn sensor_rows(k: AidingKind) -> Vec<SuiteEntry> {
 /// sensor faults.
 pub fn suite_for(cfg: &Config) -> Vec<SuiteEntry> {
     if !cfg.estimator.kind.onboard() {
-        return standard_suite();
+        return standard_suite_on(cfg);
     }
-    let mut v: Vec<SuiteEntry> = standard_suite()
+    let mut v: Vec<SuiteEntry> = standard_suite_on(cfg)
         .into_iter()
         .filter(|e| {
             e.measurement.is_none()
@@ -346,10 +360,11 @@ pub fn suite_for(cfg: &Config) -> Vec<SuiteEntry> {
     v
 }
 
-/// Every row `--fault` can name: the standard suite's, then the IMU EKF's
-/// sensor faults (the IMU's, then each aiding sensor's).
-fn all_rows() -> Vec<SuiteEntry> {
-    let mut suite = standard_suite();
+/// Every row `--fault` can name, sized for `cfg`'s plant: the standard
+/// suite's, then the IMU EKF's sensor faults (the IMU's, then each aiding
+/// sensor's).
+fn all_rows(cfg: &Config) -> Vec<SuiteEntry> {
+    let mut suite = standard_suite_on(cfg);
     suite.extend(imu_rows());
     suite.extend(AidingKind::ALL.into_iter().flat_map(sensor_rows));
     suite
@@ -358,7 +373,10 @@ fn all_rows() -> Vec<SuiteEntry> {
 /// The names of every row `--fault` can name, in order: the standard
 /// suite's, then the IMU EKF's sensor faults.
 pub fn row_names() -> Vec<&'static str> {
-    all_rows().iter().map(|e| e.name).collect()
+    all_rows(&Config::default())
+        .iter()
+        .map(|e| e.name)
+        .collect()
 }
 
 /// A name that is not a row of the fault suite.
@@ -370,13 +388,14 @@ pub struct UnknownRow {
 
 /// What `hsmc run --fault` and Python's `faults=` fly: the named rows of
 /// [`row_names`] applied over `cfg` in order (faults, sensor, gate,
-/// torque and `[plant]` settings, as [`SuiteEntry::configs`]), and the
-/// per-seed plant perturbation of the mismatch row if it is named.
+/// torque and `[plant]` settings, as [`SuiteEntry::configs`]) sized for
+/// `cfg`'s plant ([`standard_suite_on`]), and the per-seed plant
+/// perturbation of the mismatch row if it is named.
 pub fn with_rows(
     cfg: &Config,
     names: &[&str],
 ) -> Result<(Config, Option<Perturbation>), UnknownRow> {
-    let suite = all_rows();
+    let suite = all_rows(cfg);
     let mut out = cfg.clone();
     let mut perturb = None;
     for &name in names {
