@@ -43,7 +43,43 @@ impl RefSample {
 pub trait Reference {
     /// Reference at time `t` (s).
     fn sample(&self, t: f64) -> RefSample;
+
+    /// The wind gusts the scenario flies through (none unless it says).
+    fn gusts(&self) -> &'static [Gust] {
+        &[]
+    }
 }
+
+/// A 1-cosine gust of the world wind: zero at `start`, `peak` (m/s) at
+/// half its `length`, zero again at `start + length` (s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gust {
+    pub start: f64,
+    pub length: f64,
+    pub peak: [f64; 3],
+}
+
+/// The gusts of the gust-hover scenario: along x, along y, then a
+/// diagonal one with an updraft, 2 s each, a second of calm between. 4 m/s
+/// is a strong indoor gust for a Crazyflie (a fan's draught) and a breeze
+/// for a Hummingbird outdoors.
+pub const HOVER_GUSTS: [Gust; 3] = [
+    Gust {
+        start: 3.0,
+        length: 2.0,
+        peak: [4.0, 0.0, 0.0],
+    },
+    Gust {
+        start: 6.0,
+        length: 2.0,
+        peak: [0.0, 4.0, 0.0],
+    },
+    Gust {
+        start: 9.0,
+        length: 2.0,
+        peak: [-3.0, -3.0, 1.0],
+    },
+];
 
 /// The paper's three scenarios, and two that a real vehicle flies (a 1 m
 /// step and a figure eight), which the paper's 12 m step is not: it
@@ -67,6 +103,9 @@ pub enum Scenario {
     /// A figure eight at 1 m altitude, [`EIGHT_WIDTH`] wide with peak speed
     /// [`EIGHT_PEAK_SPEED`]: x = A sin ωt, y = (A/2) sin 2ωt, 20 s.
     FigureEight,
+    /// Hover at [0, 0, 1, 0] (the take-off from the start) through the
+    /// gusts of [`HOVER_GUSTS`], 12 s.
+    GustHover,
 }
 
 /// When the step scenario steps (s).
@@ -101,16 +140,18 @@ impl Scenario {
     /// paper vehicle's lists and every published comparison fly.
     pub const ALL: [Scenario; 3] = [Scenario::Setpoint, Scenario::Trajectory, Scenario::Square];
     /// The real-vehicle scenarios.
-    pub const REAL_VEHICLE: [Scenario; 2] = [Scenario::Step, Scenario::FigureEight];
+    pub const REAL_VEHICLE: [Scenario; 3] =
+        [Scenario::Step, Scenario::FigureEight, Scenario::GustHover];
     /// The names of [`Scenario::EVERY`], for messages.
-    pub const NAMES: &'static str = "setpoint, trajectory, square, step, figure-eight";
+    pub const NAMES: &'static str = "setpoint, trajectory, square, step, figure-eight, gust-hover";
     /// Every scenario: the paper's, then the real-vehicle ones.
-    pub const EVERY: [Scenario; 5] = [
+    pub const EVERY: [Scenario; 6] = [
         Scenario::Setpoint,
         Scenario::Trajectory,
         Scenario::Square,
         Scenario::Step,
         Scenario::FigureEight,
+        Scenario::GustHover,
     ];
 
     /// Name used on the command line and in file names.
@@ -121,6 +162,7 @@ impl Scenario {
             Scenario::Square => "square",
             Scenario::Step => "step",
             Scenario::FigureEight => "figure-eight",
+            Scenario::GustHover => "gust-hover",
         }
     }
 
@@ -140,6 +182,7 @@ impl Scenario {
             "square" | "3" => Some(Scenario::Square),
             "step" => Some(Scenario::Step),
             "figure-eight" => Some(Scenario::FigureEight),
+            "gust-hover" => Some(Scenario::GustHover),
             _ => None,
         }
     }
@@ -151,6 +194,7 @@ impl Scenario {
             Scenario::Trajectory | Scenario::Square => 60.0,
             Scenario::Step => 10.0,
             Scenario::FigureEight => 20.0,
+            Scenario::GustHover => 12.0,
         }
     }
 
@@ -184,6 +228,7 @@ impl Reference for Scenario {
             }
             Scenario::Step if t < STEP_AT => RefSample::hold([0.0, 0.0, 1.0, 0.0]),
             Scenario::Step => RefSample::hold([1.0, 0.0, 1.0, 0.0]),
+            Scenario::GustHover => RefSample::hold([0.0, 0.0, 1.0, 0.0]),
             Scenario::FigureEight => {
                 let (a, w) = eight();
                 let (s1, c1) = (sin(w * t), cos(w * t));
@@ -197,6 +242,13 @@ impl Reference for Scenario {
                     jerk: [-a * w * w * w * c1, -b * w2 * w2 * w2 * c2, 0.0, 0.0],
                 }
             }
+        }
+    }
+
+    fn gusts(&self) -> &'static [Gust] {
+        match self {
+            Scenario::GustHover => &HOVER_GUSTS,
+            _ => &[],
         }
     }
 }
@@ -246,6 +298,26 @@ mod tests {
         assert_eq!(s.sample(9.0).vel, [0.0; 4]);
     }
 
+    /// The gust hover holds 1 m; its gusts lie inside its 12 s, one after
+    /// another, and no other scenario has any.
+    #[test]
+    fn the_gust_hover_holds_through_separate_gusts() {
+        let s = Scenario::GustHover;
+        assert_eq!(s.sample(0.0).pos, [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(s.sample(11.0), s.sample(0.0));
+        let g = s.gusts();
+        assert_eq!(g.len(), 3);
+        for (a, b) in g.iter().zip(&g[1..]) {
+            assert!(a.start + a.length < b.start);
+        }
+        let last = g[2];
+        assert!(last.start + last.length < s.duration());
+        assert!(g.iter().all(|g| g.peak.iter().any(|&p| p != 0.0)));
+        for o in Scenario::EVERY.into_iter().filter(|&o| o != s) {
+            assert!(o.gusts().is_empty(), "{}", o.name());
+        }
+    }
+
     #[test]
     fn square_steps_every_ten_seconds() {
         let s = Scenario::Square;
@@ -259,7 +331,7 @@ mod tests {
 
     #[test]
     fn names_and_numbers_parse() {
-        let names: [&str; 5] = Scenario::EVERY.map(Scenario::name);
+        let names: [&str; 6] = Scenario::EVERY.map(Scenario::name);
         assert_eq!(Scenario::NAMES, names.join(", "));
         for s in Scenario::EVERY {
             assert_eq!(Scenario::from_name(s.name()), Some(s));

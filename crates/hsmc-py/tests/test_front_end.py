@@ -399,7 +399,7 @@ class Docs(unittest.TestCase):
         bad = subprocess.run([sys.executable, "-m", "hsmc", "run", "--scenario", "circle", "--controller", "pid"],
                              capture_output=True, text=True)
         self.assertEqual(bad.returncode, 2)
-        self.assertEqual(bad.stderr.strip(), "error: scenario: unknown 'circle' (setpoint, trajectory, square, 1, 2, 3, step, figure-eight, custom)")
+        self.assertEqual(bad.stderr.strip(), "error: scenario: unknown 'circle' (setpoint, trajectory, square, 1, 2, 3, step, figure-eight, gust-hover, custom)")
 
 
 if __name__ == "__main__":

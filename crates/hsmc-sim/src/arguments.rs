@@ -24,7 +24,7 @@ pub enum ScenarioChoice {
 impl ScenarioChoice {
     /// The names [`ScenarioChoice::from_name`] accepts, for error messages.
     pub const NAMES: &'static str =
-        "setpoint, trajectory, square, 1, 2, 3, step, figure-eight, custom";
+        "setpoint, trajectory, square, 1, 2, 3, step, figure-eight, gust-hover, custom";
 
     pub fn from_name(s: &str) -> Option<Self> {
         if s == "custom" {

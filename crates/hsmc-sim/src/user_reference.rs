@@ -201,6 +201,13 @@ impl Reference for ReferenceSource {
             ReferenceSource::Custom(w) => w.sample(t),
         }
     }
+
+    fn gusts(&self) -> &'static [hsmc_core::reference::Gust] {
+        match self {
+            ReferenceSource::Scenario(s) => s.gusts(),
+            ReferenceSource::Custom(_) => &[],
+        }
+    }
 }
 
 #[cfg(test)]

@@ -235,3 +235,34 @@ fn the_set_point_losses_are_the_rotor_limits() {
         );
     }
 }
+
+/// The gust hover is a hover with its three gusts as 1-cosine gust
+/// faults of the same peaks and times: its flight equals, bit for bit, a
+/// held [0, 0, 1] with those faults configured, and differs from the
+/// calm hover (the gusts reach the plant).
+#[test]
+fn the_gust_hover_flies_its_gusts() {
+    use hsmc_core::reference::{Reference, HOVER_GUSTS};
+    use hsmc_sim::config::Interpolation;
+    use hsmc_sim::user_reference::Waypoints;
+    let base = rigid(&Config::default());
+    let kind = ControllerKind::Ahsmc;
+    let gusty = ReferenceSource::Scenario(Scenario::GustHover);
+    assert_eq!(gusty.gusts(), &HOVER_GUSTS[..]);
+    let flown = run(&base, &gusty, kind, 1).unwrap();
+    let hold = Waypoints::new(vec![[0.0, 0.0, 0.0, 1.0, 0.0]], Interpolation::Hold).unwrap();
+    let hold = ReferenceSource::Custom(hold);
+    let mut cfg = base.clone();
+    cfg.custom_reference.duration = Scenario::GustHover.duration();
+    let calm = run(&cfg, &hold, kind, 1).unwrap();
+    cfg.faults = HOVER_GUSTS
+        .iter()
+        .map(|g| FaultConfig::new(Fault::Gust { velocity: g.peak }, g.start, g.length))
+        .collect();
+    let faulted = run(&cfg, &hold, kind, 1).unwrap();
+    let states = |r: &RunResult| r.rows.iter().map(|r| r.x).collect::<Vec<_>>();
+    assert_eq!(flown.rows.len(), faulted.rows.len());
+    assert_eq!(states(&flown), states(&faulted));
+    // The paper's airframe drag (5.6e-4 N·s/m) moves it little, but it moves.
+    assert_ne!(states(&flown), states(&calm));
+}

@@ -30,7 +30,7 @@ fn scenario_row(scenario: Scenario) -> Option<usize> {
         Scenario::Setpoint => Some(0),
         Scenario::Trajectory => Some(1),
         Scenario::Square => Some(2),
-        Scenario::Step | Scenario::FigureEight => None,
+        Scenario::Step | Scenario::FigureEight | Scenario::GustHover => None,
     }
 }
 

@@ -88,7 +88,7 @@ pub(crate) const MAX_JOBS: usize = 256;
 
 #[derive(Args)]
 pub(crate) struct FaultsArgs {
-    /// setpoint, trajectory, square (or 1, 2, 3), step, figure-eight.
+    /// setpoint, trajectory, square (or 1, 2, 3), step, figure-eight, gust-hover.
     #[arg(long, value_enum)]
     pub(crate) scenario: Scenario,
     /// Only this controller [default: all].

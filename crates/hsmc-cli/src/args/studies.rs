@@ -17,7 +17,7 @@ pub(crate) struct LeaderboardArgs {
     /// First seed; the tuning trained on 0..9, so the default holds them out.
     #[arg(long, default_value_t = 100)]
     pub(crate) seed: u64,
-    /// Comma-separated scenarios [default: setpoint,trajectory,square on the paper's vehicle, step,figure-eight on a real airframe].
+    /// Comma-separated scenarios [default: setpoint,trajectory,square on the paper's vehicle, step,figure-eight,gust-hover on a real airframe].
     #[arg(long, value_parser = parse_scenarios)]
     pub(crate) scenarios: Option<ScenarioList>,
     /// Comma-separated conditions (nominal and the rows of `hsmc faults`), or all [default: all on the paper's vehicle, nominal on a real airframe, whose faults the paper vehicle's rows do not fit].

@@ -10,7 +10,7 @@ import hsmc
 
 
 def _common(p):
-    p.add_argument("--scenario", required=True, help="setpoint, trajectory, square (1, 2, 3), step, figure-eight or custom")
+    p.add_argument("--scenario", required=True, help="setpoint, trajectory, square (1, 2, 3), step, figure-eight, gust-hover or custom")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--preset", default="default", help="default or paper")
     p.add_argument("--config", help="TOML file over the preset")

@@ -98,8 +98,8 @@ def run(scenario, controller, seed=1, preset="default", config=None, *, faults=N
     ----------
     scenario : str
         ``"setpoint"``, ``"trajectory"``, ``"square"`` (or ``"1"``, ``"2"``,
-        ``"3"``), the real-vehicle ``"step"`` (1 m) and ``"figure-eight"``,
-        or ``"custom"`` (the ``[custom_reference]`` of ``config``).
+        ``"3"``), the real-vehicle ``"step"`` (1 m), ``"figure-eight"`` and
+        ``"gust-hover"`` (hover through three gusts), or ``"custom"`` (the ``[custom_reference]`` of ``config``).
     controller : str
         One of ``hsmc.CONTROLLERS``: ``"ahsmc"``, ``"ihsmc"``, ``"chsmc"``,
         ``"pid"``, ``"sosmc"``, ``"se3"``, ``"mellinger"``, ``"cf-pid"``,

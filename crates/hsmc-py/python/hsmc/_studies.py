@@ -97,8 +97,8 @@ def leaderboard(runs=100, seed=100, scenarios=None, conditions=None, *, controll
     Parameters
     ----------
     scenarios : str or list of str, optional
-        By default the paper's three on the paper's vehicle, ``"step"`` and
-        ``"figure-eight"`` on a real airframe.
+        By default the paper's three on the paper's vehicle, ``"step"``,
+        ``"figure-eight"`` and ``"gust-hover"`` on a real airframe.
     conditions : str or list of str
         Condition names (``"nominal"`` and the rows of the fault suite) or
         ``"all"``; by default all on the paper's vehicle and the nominal one
@@ -162,7 +162,7 @@ MAX_SEEDS = 10_000
 def _scenarios(scenarios):
     names = _args.names(scenarios, "scenarios")
     if not names:
-        raise ValueError("scenarios: none given (setpoint, trajectory, square, step, figure-eight)")
+        raise ValueError("scenarios: none given (setpoint, trajectory, square, step, figure-eight, gust-hover)")
     return names
 
 

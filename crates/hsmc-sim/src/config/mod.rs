@@ -316,6 +316,8 @@ pub struct Durations {
     pub step: f64,
     #[serde(skip_serializing_if = "is_eight_default")]
     pub figure_eight: f64,
+    #[serde(skip_serializing_if = "is_gust_hover_default")]
+    pub gust_hover: f64,
 }
 
 fn is_step_default(v: &f64) -> bool {
@@ -326,6 +328,10 @@ fn is_eight_default(v: &f64) -> bool {
     *v == Scenario::FigureEight.duration()
 }
 
+fn is_gust_hover_default(v: &f64) -> bool {
+    *v == Scenario::GustHover.duration()
+}
+
 impl Default for Durations {
     fn default() -> Self {
         Self {
@@ -334,6 +340,7 @@ impl Default for Durations {
             square: Scenario::Square.duration(),
             step: Scenario::Step.duration(),
             figure_eight: Scenario::FigureEight.duration(),
+            gust_hover: Scenario::GustHover.duration(),
         }
     }
 }
@@ -346,6 +353,7 @@ impl Durations {
             Scenario::Square => self.square,
             Scenario::Step => self.step,
             Scenario::FigureEight => self.figure_eight,
+            Scenario::GustHover => self.gust_hover,
         }
     }
 
@@ -356,6 +364,7 @@ impl Durations {
             Scenario::Square => &mut self.square,
             Scenario::Step => &mut self.step,
             Scenario::FigureEight => &mut self.figure_eight,
+            Scenario::GustHover => &mut self.gust_hover,
         }
     }
 }

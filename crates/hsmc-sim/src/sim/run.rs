@@ -10,7 +10,7 @@ use super::plant::{PlantInput, SimPlant};
 use super::stages::{estimate_finite, gate_thresholds, tracking, Sensor};
 use super::{LogRow, ReferenceSeen, RunSpec};
 use crate::config::DivergenceConfig;
-use crate::faults::{ActuatorFaults, SensorFaults, Wind};
+use crate::faults::{ActuatorFaults, Fault, FaultConfig, SensorFaults, Wind};
 use crate::fleet::FleetDraw;
 use crate::noise::NoiseSources;
 use hsmc_core::controllers::{AnyController, ControlOutput, Controller};
@@ -22,7 +22,7 @@ use hsmc_core::model::Disturbance;
 use hsmc_core::params::VehicleParams;
 use hsmc_core::period::{period, Actuators, CommandGuard, ControlLaw};
 use hsmc_core::real::{lane_of, pack, Lanes};
-use hsmc_core::reference::{RefSample, Reference};
+use hsmc_core::reference::{Gust, RefSample, Reference};
 use hsmc_core::{Input, State};
 use std::marker::PhantomData;
 
@@ -267,6 +267,17 @@ impl LaneIo<'_> {
     }
 }
 
+/// The wind faults of a run with its scenario's gusts (the gust hover's)
+/// added: part of the scenario, so its fault-free flights fly them too.
+fn with_gusts(gusts: &[Gust], mut faults: Vec<FaultConfig>) -> Vec<FaultConfig> {
+    faults.extend(
+        gusts
+            .iter()
+            .map(|g| FaultConfig::new(Fault::Gust { velocity: g.peak }, g.start, g.length)),
+    );
+    faults
+}
+
 /// Runs the loop over `specs` (one per lane; they share the
 /// configuration, the controller, the reference and the duration) and
 /// hands each lane's rows to `deliver`.
@@ -286,7 +297,10 @@ pub(super) fn run<R: Reference, L: Lanes, S: Stages<L>>(
     let plant_vehicle = cfg.plant_vehicle();
     let dim = cfg.ekf.measurement.dim();
     let fleet: Vec<FleetDraw> = specs.iter().map(|s| cfg.fleet.draw(s.seed)).collect();
-    let faults = cfg.fleet.with_turbulence(&cfg.faults);
+    let faults = with_gusts(
+        first.reference.gusts(),
+        cfg.fleet.with_turbulence(&cfg.faults),
+    );
     // One generator per run; each of its sources (measurement, disturbance,
     // initial error, fleet) draws from its own stream of the seed.
     let mut io: Vec<LaneIo> = specs
