@@ -109,8 +109,10 @@ pub fn write_leaderboard_figure(
     let panels = scenarios.len().max(1);
     let rows = conditions.len().max(1);
     // Wide enough for the title with one panel (about 11 px a character
-    // at 20 px).
-    let width = (420 * panels as u32 + 40).max(11 * title.chars().count() as u32 + 40);
+    // at 20 px), and 60 px a controller so that ten labels do not run
+    // into each other.
+    let panel_width = (60 * slots as u32).max(420);
+    let width = (panel_width * panels as u32 + 40).max(11 * title.chars().count() as u32 + 40);
     let root = BitMapBackend::new(path, (width, 480 * rows as u32 + 40)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
     let root = root
@@ -159,9 +161,11 @@ pub fn write_leaderboard_figure(
             .label_style((FONT, 13))
             .draw()
             .map_err(|e| err(e.to_string()))?;
-        for (gains, dx, colour) in [
-            (Gains::Paper, -0.18, RGBColor(150, 150, 150)),
-            (Gains::Tuned, 0.18, RGBColor(40, 90, 200)),
+        // The tuned bar's count of diverged runs goes a line above the
+        // paper bar's: side by side they would overlap.
+        for (gains, dx, colour, line) in [
+            (Gains::Paper, -0.18, RGBColor(150, 150, 150), 1.0),
+            (Gains::Tuned, 0.18, RGBColor(40, 90, 200), 2.0),
         ] {
             let pts: Vec<(f64, &Cell)> = here
                 .iter()
@@ -225,7 +229,7 @@ pub fn write_leaderboard_figure(
                 chart
                     .draw_series(std::iter::once(Text::new(
                         format!("{}/{}", c.diverged, c.runs),
-                        (x - 0.17, at + top * 0.07),
+                        (x - 0.17, at + top * 0.065 * line),
                         (FONT, 14).into_font().color(&red),
                     )))
                     .map_err(|e| err(e.to_string()))?;
