@@ -4,8 +4,9 @@
 # search: objective effort-weighted (the published targets belong to the
 # paper's vehicle), budget 240, training seeds 0..9 (each drawing its own
 # flight: [fleet]), search seed 1 (the PID from configs/<airframe>/start-pid.toml,
-# its paper gains scaled by mass and inertia); and configs/<airframe>/tuned.toml, all
-# six in one file (a link to crates/hsmc-sim/configs/<airframe>/tuned.toml,
+# its paper gains scaled by mass and inertia; the firmware's and PX4's
+# controllers on the IMU EKF with motion capture, configs/imu-mocap.toml);
+# and configs/<airframe>/tuned.toml, all ten in one file (a link to crates/hsmc-sim/configs/<airframe>/tuned.toml,
 # which `hsmc leaderboard --airframe A` builds in).
 # HSMC names the binary (default: a release build of this checkout).
 set -euo pipefail
@@ -24,11 +25,17 @@ for a in crazyflie hummingbird; do
     if [ -f "configs/$a/start-$c.toml" ]; then
       start=(--config "configs/$a/start-$c.toml")
     fi
+    # The firmware's and PX4's rate loops go unstable through the paper
+    # EKF's estimated rates (docs/real-vehicle.md): they are tuned on the
+    # IMU EKF with motion capture, the rest of the search the same.
+    case $c in
+      mellinger | cf-pid | indi | px4) start=(--config configs/imu-mocap.toml) ;;
+    esac
     "$HSMC" tune --controller "$c" --airframe "$a" --gains paper --plant rigid-body \
       --objective effort-weighted "${start[@]}" --out "configs/$a/tuned-$c.toml"
   done
   {
-    echo "# All six tuned configurations of configs/$a/tuned-<controller>.toml in one file"
+    echo "# All ten tuned configurations of configs/$a/tuned-<controller>.toml in one file"
     echo "# (each changes its own controller only); written by configs/regenerate-airframes.sh."
     for c in $controllers; do
       echo
