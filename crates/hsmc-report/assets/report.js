@@ -246,7 +246,11 @@
 
   function leaderboardTab(sec, tab) {
     const cells = tab.cells;
-    sec.append(el('p', { class: 'intro', html: 'Per scenario and condition, ranked by position RMSE (mean over the runs); the published model\'s rows (gains <i>published_model</i>) are shown, not ranked. Bars: the 95 % bootstrap interval of the mean position RMSE, its mean as a black tick' + (tab.floor ? `, the set point's physical floor (${fmt(tab.floor.position)} m: no controller can go below it) as the dashed orange line` : '') + '. Click a heading to sort.' }));
+    // The floor is the set point's: a leaderboard without it (a real
+    // airframe's scenarios) has none to draw or name.
+    const hasFloor = tab.floor && cells.some((c) => c.scenario === 'setpoint');
+    const published = cells.some((c) => c.gains === 'published_model');
+    sec.append(el('p', { class: 'intro', html: 'Per scenario and condition, ranked by position RMSE (mean over the runs)' + (published ? '; the published model\'s rows (gains <i>published_model</i>) are shown, not ranked' : '') + '. Bars: the 95 % bootstrap interval of the mean position RMSE, its mean as a black tick' + (hasFloor ? `, the set point's physical floor (${fmt(tab.floor.position)} m: no controller can go below it) as the dashed orange line` : '') + '. Click a heading to sort.' }));
     const groups = new Map();
     for (const c of cells) {
       const k = c.scenario + ' · ' + c.condition;
