@@ -107,6 +107,18 @@ impl SuiteEntry {
 pub fn standard_suite() -> Vec<SuiteEntry> {
     let fault = FaultConfig::new;
     let pos = || Some(vec!["x".to_string(), "y".to_string(), "z".to_string()]);
+    // The two outlier rows differ in the gate alone.
+    let outliers = || {
+        vec![fault(
+            Fault::Outliers {
+                fraction: 0.05,
+                sigma: 100.0,
+                channels: None,
+            },
+            0.0,
+            0.0,
+        )]
+    };
     let mut v = vec![
         SuiteEntry::new(
             "wind",
@@ -151,28 +163,12 @@ pub fn standard_suite() -> Vec<SuiteEntry> {
         SuiteEntry::new(
             "outliers",
             "5 % of samples, 100 σ on every channel, gate off",
-            vec![fault(
-                Fault::Outliers {
-                    fraction: 0.05,
-                    sigma: 100.0,
-                    channels: None,
-                },
-                0.0,
-                0.0,
-            )],
+            outliers(),
         ),
         SuiteEntry::new(
             "outliers_gated",
             "as outliers, chi-square gate p = 0.9999 (the default)",
-            vec![fault(
-                Fault::Outliers {
-                    fraction: 0.05,
-                    sigma: 100.0,
-                    channels: None,
-                },
-                0.0,
-                0.0,
-            )],
+            outliers(),
         ),
         SuiteEntry::new(
             "bias",
