@@ -6,10 +6,11 @@
 # scenarios below), for the
 # Crazyflie and the Hummingbird on the rigid-body plant and on the paper's
 # plant, and for the paper's vehicle on the rigid-body plant; then the
-# real-vehicle scenarios (the 1 m step and the figure eight) on the IMU
-# EKF. docs/real-vehicle.md quotes them.
+# real-vehicle scenarios (the 1 m step, the figure eight and the gust
+# hover) on the IMU EKF, nominal and under the fault suite sized per
+# airframe. docs/real-vehicle.md quotes them.
 # With --tune it first retunes every controller per airframe
-# (configs/regenerate-airframes.sh, 15 min on 2 cores) and rebuilds, so
+# (configs/regenerate-airframes.sh, 40 min on 2 cores) and rebuilds, so
 # that the leaderboards rank the new gains.
 # HSMC names the binary (default: a release build of this checkout).
 set -euo pipefail
@@ -43,9 +44,9 @@ for a in crazyflie hummingbird; do
   done
 done
 # The scenarios a real vehicle flies (a real airframe's default: the 1 m
-# step and the figure eight), with the IMU EKF: all ten controllers, the
-# firmware's and PX4's among them (docs/real-vehicle.md "The controllers
-# real drones fly").
+# step, the figure eight and the gust hover), with the IMU EKF: all ten
+# controllers, the firmware's and PX4's among them (docs/real-vehicle.md
+# "The controllers real drones fly").
 for a in crazyflie hummingbird; do
   for s in mocap gps; do
     "$HSMC" leaderboard --airframe "$a" --plant rigid-body --sensors "$s" \
@@ -63,3 +64,31 @@ for a in crazyflie hummingbird; do
       --out-dir "docs/real-vehicle/$a-rigid-body-$s-faults" > /dev/null
   done
 done
+# The fault suite sized for each airframe (docs/robustness.md, "Sized per
+# vehicle") on the real-vehicle scenarios, all ten controllers, 20
+# held-out seeds per cell: the leaderboard under every row (RMSE and
+# lost flights with 95 % intervals, next to the nominal flights of the
+# same seeds) and the suite's held / degraded / lost classification, on
+# the rigid body with the paper's EKF (full-state measurement) and with
+# the IMU EKF (motion capture, GPS) (docs/real-vehicle.md "Under the fault
+# suite").
+for a in crazyflie hummingbird; do
+  for s in paper mocap gps; do
+    dir="docs/real-vehicle/$a-real-scenarios-$([ "$s" = paper ] || echo "$s-")faults"
+    sensors=$([ "$s" = paper ] || echo "--sensors $s")
+    # shellcheck disable=SC2086 # $sensors is one option and its value, or nothing
+    "$HSMC" leaderboard --airframe "$a" --plant rigid-body $sensors --runs 20 \
+      --conditions all --out-dir "$dir" > /dev/null
+    # The heat maps below are these folders' figures: the leaderboard's
+    # bar charts of every condition would add 3.7 MB a folder.
+    rm -f "$dir"/leaderboard*.png
+    for sc in step figure-eight gust-hover; do
+      # shellcheck disable=SC2086
+      "$HSMC" faults --airframe "$a" --plant rigid-body $sensors --runs 20 --seed 100 \
+        --scenario "$sc" --out-dir "$dir" > "$dir/faults_$sc.md"
+    done
+  done
+done
+# Their summary: every controller's flights held, degraded, lost and
+# diverged per airframe and estimator, and per row.
+python3 scripts/fault_summary.py docs/real-vehicle
