@@ -81,10 +81,10 @@ pub const HOVER_GUSTS: [Gust; 3] = [
     },
 ];
 
-/// The paper's three scenarios, and two that a real vehicle flies (a 1 m
-/// step and a figure eight), which the paper's 12 m step is not: it
-/// saturates a 30 g Crazyflie and tilts a controller without a tilt limit
-/// past 80°.
+/// The paper's three scenarios, and three that a real vehicle flies (a 1 m
+/// step, a figure eight and a hover through gusts), which the paper's 12 m
+/// step is not: it saturates a 30 g Crazyflie and tilts a controller
+/// without a tilt limit past 80°.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Scenario {
