@@ -6,12 +6,12 @@
 
 use crate::config::Config;
 use crate::faults::{Fault, FaultConfig};
-use std::borrow::Cow;
-
-mod scale;
 use crate::perturb::Perturbation;
 use crate::sensors::{AidingKind, SensorSuite};
 use hsmc_core::ekf::MeasurementModel;
+use std::borrow::Cow;
+
+mod scale;
 pub use scale::{standard_suite_on, VehicleScale, MOTOR_LAG_MULTIPLE, PAPER_MOTOR_LAG};
 use scale::{PAPER_TORQUE_3X_BOUND, PAPER_TORQUE_IN_BOUND};
 

@@ -75,15 +75,17 @@ impl VehicleScale {
     }
 
     /// The roll torque (N·m) of the row that gives the paper's vehicle
-    /// `paper`: the same share of the largest roll moment.
-    pub fn roll_torque(&self, paper: f64) -> f64 {
-        paper * (self.max_roll / Self::paper().max_roll)
+    /// (`paper`, [`Self::paper`]) `value`: the same share of the largest
+    /// roll moment.
+    pub fn roll_torque(&self, paper: &Self, value: f64) -> f64 {
+        value * (self.max_roll / paper.max_roll)
     }
 
     /// The wind rows' linear drag (N·s/m), None on an aerodynamic plant:
-    /// [`AIRFRAME_DRAG`] as the same share of the weight per m/s.
-    pub fn wind_drag(&self) -> Option<f64> {
-        (!self.aerodynamic).then(|| AIRFRAME_DRAG * (self.weight / Self::paper().weight))
+    /// [`AIRFRAME_DRAG`] as the same share of the weight per m/s as on the
+    /// paper's vehicle (`paper`, [`Self::paper`]).
+    pub fn wind_drag(&self, paper: &Self) -> Option<f64> {
+        (!self.aerodynamic).then(|| AIRFRAME_DRAG * (self.weight / paper.weight))
     }
 
     /// The motor-lag row's time constant (s).
@@ -107,10 +109,10 @@ pub fn standard_suite_on(cfg: &Config) -> Vec<SuiteEntry> {
     let mut v = standard_suite();
     for e in &mut v {
         match e.name {
-            "wind" | "gust" | "turbulence" => e.airframe_drag = scale.wind_drag(),
+            "wind" | "gust" | "turbulence" => e.airframe_drag = scale.wind_drag(&paper),
             "torque_in_bound" | "torque_3x_bound" => {
                 let p = e.torque.map_or(0.0, |t| t[0]);
-                let t = scale.roll_torque(p);
+                let t = scale.roll_torque(&paper, p);
                 if t != p {
                     e.torque = Some([t, 0.0, 0.0]);
                     e.severity = Cow::Owned(format!(
