@@ -77,7 +77,9 @@ pub fn with_duration(
 /// The configuration field that sets a reference's duration.
 pub fn duration_field(reference: &ReferenceSource) -> String {
     match reference {
-        ReferenceSource::Scenario(s) => format!("simulation.durations.{}", s.name()),
+        ReferenceSource::Scenario(s) => {
+            format!("simulation.durations.{}", crate::config::Durations::key(*s))
+        }
         ReferenceSource::Custom(_) => "custom_reference.duration".into(),
     }
 }

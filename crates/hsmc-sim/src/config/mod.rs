@@ -357,6 +357,18 @@ impl Durations {
         }
     }
 
+    /// The key of `s`'s duration under `[simulation.durations]`.
+    pub fn key(s: Scenario) -> &'static str {
+        match s {
+            Scenario::Setpoint => "setpoint",
+            Scenario::Trajectory => "trajectory",
+            Scenario::Square => "square",
+            Scenario::Step => "step",
+            Scenario::FigureEight => "figure_eight",
+            Scenario::GustHover => "gust_hover",
+        }
+    }
+
     pub fn of_mut(&mut self, s: Scenario) -> &mut f64 {
         match s {
             Scenario::Setpoint => &mut self.setpoint,
@@ -606,5 +618,29 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("simulation.filter_input"), "{e}");
+    }
+
+    /// Every scenario's duration key is the one `[simulation.durations]`
+    /// reads (it sets that scenario's duration and no other), and a NaN or
+    /// non-positive duration under it is refused, naming it.
+    #[test]
+    fn every_scenario_duration_is_read_and_checked_under_its_key() {
+        for s in Scenario::EVERY {
+            let key = Durations::key(s);
+            let c = Config::default()
+                .overlay_toml(&format!("[simulation.durations]\n{key} = 7.5\n"), "t")
+                .unwrap();
+            for o in Scenario::EVERY {
+                let want = if o == s { 7.5 } else { o.duration() };
+                assert_eq!(c.simulation.durations.of(o), want, "{key} / {}", o.name());
+            }
+            for bad in ["nan", "-1.0", "0.0"] {
+                let e = Config::default()
+                    .overlay_toml(&format!("[simulation.durations]\n{key} = {bad}\n"), "t")
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains(&format!("simulation.durations.{key}")), "{e}");
+            }
+        }
     }
 }

@@ -1,10 +1,11 @@
 //! Range checks of every field; the first problem names the field.
 
-use super::{finite, invalid, non_negative, positive, Config, ConfigError, FilterInput};
+use super::{finite, invalid, non_negative, positive, Config, ConfigError, Durations, FilterInput};
 use crate::faults::Fault;
 use hsmc_core::controllers::ControllerKind;
 use hsmc_core::ekf::{EkfImplementation, EkfVariant, MeasurementModel};
 use hsmc_core::estimator::MAX_ESTIMATE_DELAY;
+use hsmc_core::reference::Scenario;
 
 /// Most control steps in one run (1e7: 27.8 h at the paper's Ts = 0.01 s).
 /// Memory does not grow with the steps where outputs stream (`hsmc run
@@ -128,9 +129,17 @@ impl Config {
                 format!("must be at most 1 s (got {})", s.ts),
             ));
         }
-        positive("simulation.durations.setpoint", s.durations.setpoint)?;
-        positive("simulation.durations.trajectory", s.durations.trajectory)?;
-        positive("simulation.durations.square", s.durations.square)?;
+        // Every scenario's, the real-vehicle ones too: a NaN duration
+        // would fly a run of NaN seconds.
+        let durations = Scenario::EVERY.map(|sc| {
+            (
+                format!("simulation.durations.{}", Durations::key(sc)),
+                s.durations.of(sc),
+            )
+        });
+        for (field, d) in &durations {
+            positive(field, *d)?;
+        }
         let v = &self.vehicle;
         positive("vehicle.mass", v.mass)?;
         non_negative("vehicle.gravity", v.gravity)?;
@@ -174,12 +183,8 @@ impl Config {
             .validate(&self.estimator, s.ts, self.plant.model.entry().rotors)?;
         super::sensors::faults_match_sensors(self)?;
         // After the sensors: their rates are part of a step's work.
-        for (name, d) in [
-            ("setpoint", s.durations.setpoint),
-            ("trajectory", s.durations.trajectory),
-            ("square", s.durations.square),
-        ] {
-            check_steps(&format!("simulation.durations.{name}"), d, self)?;
+        for (field, d) in &durations {
+            check_steps(field, *d, self)?;
         }
         if self.plant.model.entry().rotors {
             self.validate_rigid_body()?;
