@@ -109,7 +109,7 @@ impl<const B: usize, const M: usize, T: ScalarReal> Ins<B, M, T> {
                 *sigma > T::zero()
                     && libm::fabs((n - T::one()).to_f64()) <= QUATERNION_NORM_TOLERANCE
             }
-            Aid::Height { sigma, .. } => *sigma > T::zero(),
+            Aid::Height { sigma, .. } | Aid::Horizontal { sigma, .. } => *sigma > T::zero(),
             Aid::Magnetometer { m, sigma } => {
                 let w = self.out.rotation() * Vector3::from(*m);
                 let n = w.norm().to_f64();

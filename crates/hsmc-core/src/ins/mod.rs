@@ -325,6 +325,13 @@ impl<const B: usize, const M: usize, T: ScalarReal> Ins<B, M, T> {
         (&self.nav, &self.p, self.t_delayed)
     }
 
+    /// The σ of the constant-position pseudo-measurement from now on (m;
+    /// 0 turns it off): PX4 EKF2 holds the vehicle tighter on the ground
+    /// than in the air.
+    pub fn set_no_aid_sigma(&mut self, sigma: f64) {
+        self.cfg.no_aid_sigma = sigma;
+    }
+
     pub fn stats(&self) -> &InsStats {
         &self.stats
     }
@@ -400,7 +407,7 @@ impl<const B: usize, const M: usize, T: ScalarReal> Ins<B, M, T> {
         if rows.len > 0 {
             self.fuse_rows(rows.as_slice(), aid.kind());
         }
-        if let Aid::Position { .. } = aid {
+        if let Aid::Position { .. } | Aid::Horizontal { .. } = aid {
             self.last_position = self.t_delayed;
             self.hold = self.nav.p;
         }

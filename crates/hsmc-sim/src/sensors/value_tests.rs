@@ -57,6 +57,7 @@ fn aiding_noise_settings_set_each_readings_spread_and_reported_sigma() {
                     mag.push(m);
                 }
                 Aid::Attitude { .. } => panic!("GPS suite gives no attitude"),
+                Aid::Horizontal { .. } => panic!("GPS suite gives its height"),
             }
         }
     }
@@ -304,6 +305,7 @@ fn the_aiding_readings_of_a_seed_are_pinned() {
                     Aid::Height { z, .. } => ("height", vec![z]),
                     Aid::Magnetometer { m, .. } => ("magnetometer", m.to_vec()),
                     Aid::Attitude { q, .. } => ("attitude", q.to_vec()),
+                    Aid::Horizontal { p, .. } => ("horizontal", p.to_vec()),
                 };
                 if seen.insert(kind) {
                     got.push((kind, v));

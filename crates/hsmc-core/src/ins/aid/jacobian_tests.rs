@@ -72,6 +72,35 @@ fn position_velocity_and_height_rows_are_their_jacobians() {
         1e-8,
     );
     check(&Aid::Height { z: 3.0, sigma: 0.5 }, &x, 0.0, false, 1, 1e-8);
+    check(
+        &Aid::Horizontal {
+            p: [1.0, -2.0],
+            sigma: 0.5,
+        },
+        &x,
+        0.0,
+        false,
+        2,
+        1e-8,
+    );
+    // The horizontal fix's rows are the position's x and y rows, its
+    // innovations the fix's offsets, and the height is left alone.
+    let fix = |p: [f64; 3]| rows(&Aid::Position { p, sigma: [0.3; 3] }, &x, 0.0, false);
+    let flat = rows(
+        &Aid::Horizontal {
+            p: [1.5, -2.25],
+            sigma: 0.3,
+        },
+        &x,
+        0.0,
+        false,
+    );
+    let full = fix([1.5, -2.25, 9.0]);
+    for k in 0..2 {
+        assert_eq!(flat.rows[k].0, full.rows[k].0);
+        assert_eq!(flat.rows[k].2, 0.3);
+    }
+    assert_eq!((flat.rows[0].1, flat.rows[1].1), (0.5, -0.25));
     let r = rows(
         &Aid::Position {
             p: [2.0, -2.0, 3.5],

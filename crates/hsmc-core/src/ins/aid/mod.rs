@@ -85,6 +85,10 @@ impl Gates {
 pub enum Aid<T = f64> {
     /// World position (m) with its per-axis σ (m).
     Position { p: [T; 3], sigma: [T; 3] },
+    /// World horizontal position x, y (m) with its σ (m): a GPS fix whose
+    /// height is not used, as PX4 EKF2 fuses GPS when the barometer is its
+    /// height source (`EKF2_HGT_MODE` barometer). Counted as a position.
+    Horizontal { p: [T; 2], sigma: T },
     /// World velocity (m/s) with its per-axis σ.
     Velocity { v: [T; 3], sigma: [T; 3] },
     /// Attitude (w, x, y, z), body to world, with its per-axis σ (rad).
@@ -99,7 +103,7 @@ pub enum Aid<T = f64> {
 impl<T: ScalarReal> Aid<T> {
     pub fn kind(&self) -> AidKind {
         match self {
-            Aid::Position { .. } => AidKind::Position,
+            Aid::Position { .. } | Aid::Horizontal { .. } => AidKind::Position,
             Aid::Velocity { .. } => AidKind::Velocity,
             Aid::Attitude { .. } => AidKind::Attitude,
             Aid::Height { .. } => AidKind::Height,
@@ -114,6 +118,7 @@ impl<T: ScalarReal> Aid<T> {
     pub(super) fn rows(&self, nav: &Nav<T>, declination: T, heading_only: bool) -> Rows<T> {
         match self {
             Aid::Position { p, sigma } => position::rows(nav, p, sigma),
+            Aid::Horizontal { p, sigma } => position::horizontal_rows(nav, p, *sigma),
             Aid::Velocity { v, sigma } => velocity::rows(nav, v, sigma),
             Aid::Attitude { q, sigma } => attitude::rows(nav, q, *sigma),
             Aid::Height { z, sigma } => height::rows(nav, *z, *sigma),
@@ -127,6 +132,7 @@ impl<T: ScalarReal> Aid<T> {
         let ok = |v: &[T]| v.iter().all(|c| c.finite());
         match self {
             Aid::Position { p, sigma } => ok(p) && ok(sigma),
+            Aid::Horizontal { p, sigma } => ok(p) && sigma.finite(),
             Aid::Velocity { v, sigma } => ok(v) && ok(sigma),
             Aid::Attitude { q, sigma } => ok(q) && sigma.finite(),
             Aid::Height { z, sigma } => z.finite() && sigma.finite(),
@@ -141,6 +147,10 @@ impl<T: ScalarReal> Aid<T> {
             Aid::Position { p, sigma } => Aid::Position {
                 p: p.each_ref().map(c),
                 sigma: sigma.each_ref().map(c),
+            },
+            Aid::Horizontal { p, sigma } => Aid::Horizontal {
+                p: p.each_ref().map(c),
+                sigma: c(sigma),
             },
             Aid::Velocity { v, sigma } => Aid::Velocity {
                 v: v.each_ref().map(c),
@@ -205,6 +215,14 @@ impl<T: ScalarReal> Rows<T> {
         let mut r = Self::none();
         r.rows[0] = (h, nu, sigma);
         r.len = 1;
+        r
+    }
+
+    /// The first `n` (at most 3) components along the error state's axes
+    /// `offset..offset + n`.
+    fn first_axes(offset: usize, nu: &nalgebra::Vector3<T>, sigma: &[T; 3], n: usize) -> Self {
+        let mut r = Self::axes(offset, nu, sigma);
+        r.len = n.min(3);
         r
     }
 
