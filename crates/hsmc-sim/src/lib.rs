@@ -5,6 +5,7 @@ pub mod arguments;
 pub mod batch;
 pub mod config;
 pub mod controller;
+pub mod ecl;
 pub mod error;
 pub mod fault_suite;
 pub mod faults;

@@ -12,6 +12,10 @@ use std::path::{Path, PathBuf};
 pub const PUBLISHED_CURVES: &str = "reference/scenario1";
 /// The PX4 flight log (ULog) of the shared folder.
 pub const PX4_LOG: &str = "reference/px4/sample.ulg";
+/// One of PX4-ECL's replay flights: the sensor stream EKF2's tests replay,
+/// and EKF2's output on it.
+pub const ECL_STREAM: &str = "reference/px4-ecl/replay_data/ekf_gsf_reset.csv";
+pub const ECL_EKF2: &str = "reference/px4-ecl/change_indication/ekf_gsf_reset.csv";
 
 /// A file or folder that should be in the shared folder and is not.
 #[derive(Debug, thiserror::Error)]

@@ -62,24 +62,37 @@ pub(crate) enum Command {
 }
 
 #[derive(Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["ulog", "replay"])))]
 pub(crate) struct EstimateArgs {
     /// The PX4 ULog file (topics sensor_combined and vehicle_attitude).
     #[arg(long)]
-    pub(crate) ulog: PathBuf,
-    /// Write t, roll, pitch, yaw, roll_px4, pitch_px4, yaw_px4 (s, degrees, PX4's frames) here.
+    pub(crate) ulog: Option<PathBuf>,
+    /// A PX4-ECL replay stream (t_us,kind,values: imu, mag, baro, gps, landed), fused as EKF2 fuses it.
+    #[arg(long)]
+    pub(crate) replay: Option<PathBuf>,
+    /// With --replay: EKF2's output on that stream (PX4-ECL's change_indication CSV), to compare with.
+    #[arg(long, requires = "replay")]
+    pub(crate) reference: Option<PathBuf>,
+    /// With --replay: a TOML file with a [replay] table (noises, gates, delay, declination).
+    #[arg(long, requires = "replay")]
+    pub(crate) config: Option<PathBuf>,
+    /// With --reference: seconds after EKF2's start before the comparison starts (its alignment).
+    #[arg(long, requires = "reference", default_value_t = 5.0)]
+    pub(crate) skip: f64,
+    /// Write the estimate here. --ulog: t, roll, pitch, yaw, roll_px4, pitch_px4, yaw_px4 (s, degrees, PX4's frames). --replay: t, roll, pitch, yaw (deg), vn, ve, vd (m/s), pn, pe, pd (m, NED about the first fix), and with --reference EKF2's same names with the suffix _ekf2.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
     /// The magnetometer's heading σ (rad).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, conflicts_with = "replay")]
     pub(crate) mag_noise: f64,
     /// Let the magnetometer correct the tilt too (the exact heading row); by default it corrects the yaw only, as PX4's heading fusion.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "replay")]
     pub(crate) mag_tilt: bool,
     /// Leave the magnetometer out.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "replay")]
     pub(crate) no_mag: bool,
     /// Initial σ of the accelerometer bias (m/s²; PX4 EKF2's EKF2_ABIAS_INIT is 0.2); the default takes the accelerometer as calibrated, as PX4's Q estimator does.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = 0.02, conflicts_with = "replay")]
     pub(crate) accel_bias: f64,
 }
 

@@ -115,6 +115,9 @@ fn write_rows(w: &mut dyn Write, rows: &[Row], t0: f64) -> csv::Result<()> {
 }
 
 pub(crate) fn cmd_estimate(a: &EstimateArgs) -> Result<u8> {
+    let Some(ulog_path) = &a.ulog else {
+        return super::estimate_replay::cmd_replay(a);
+    };
     for (flag, v) in [("--mag-noise", a.mag_noise), ("--accel-bias", a.accel_bias)] {
         if !(v.is_finite() && v > 0.0) {
             return Err(usage(format!(
@@ -123,12 +126,12 @@ pub(crate) fn cmd_estimate(a: &EstimateArgs) -> Result<u8> {
         }
     }
     let mut set = OutputSet::new();
-    set.input("--ulog", &a.ulog);
+    set.input("--ulog", ulog_path);
     if let Some(path) = &a.out {
         declare(&mut set, &[("--out", path)])?;
     }
-    let log = ulog::read(&a.ulog)?;
-    let bad = |why: String| usage(format!("--ulog {}: {why}", a.ulog.display()));
+    let log = ulog::read(ulog_path)?;
+    let bad = |why: String| usage(format!("--ulog {}: {why}", ulog_path.display()));
     if log.attitude.is_empty() {
         return Err(bad(
             "no vehicle_attitude samples: there is no PX4 attitude to compare with".into(),

@@ -4,6 +4,7 @@ mod bench;
 mod compare;
 mod config;
 mod estimate;
+mod estimate_replay;
 mod faults;
 mod leaderboard;
 mod merge;
