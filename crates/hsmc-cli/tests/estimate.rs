@@ -245,7 +245,9 @@ fn an_ekf2_replay_flight_agrees_with_ekf2() {
 #[test]
 fn a_bad_replay_is_refused_naming_the_flag() {
     let d = dir("estimate-replay-bad");
-    let good = "4000,imu,0,0,-9.8,0,0,0\n8000,imu,0,0,-9.8,0,0,0\n";
+    let good: String = (1..=100)
+        .map(|k| format!("{},imu,0,0,-9.8,0,0,0\n", k * 4000))
+        .collect();
     std::fs::write(d.join("good.csv"), good).unwrap();
     std::fs::write(
         d.join("unsorted.csv"),
@@ -253,6 +255,12 @@ fn a_bad_replay_is_refused_naming_the_flag() {
     )
     .unwrap();
     std::fs::write(d.join("nan.csv"), "4000,imu,0,0,nan,0,0,0\n").unwrap();
+    std::fs::write(d.join("brief.csv"), "4000,imu,0,0,-9.8,0,0,0\n".repeat(100)).unwrap();
+    let mut same: String = (1..=50)
+        .map(|k| format!("{},imu,0,0,-9.8,0,0,0\n", k * 4000))
+        .collect();
+    same += &"400000,imu,0,0,-9.8,0,0,0\n".repeat(200);
+    std::fs::write(d.join("same.csv"), same).unwrap();
     let mut header = String::from("Timestamp");
     for i in 0..24 {
         header += &format!(",state[{i}]");
@@ -270,7 +278,12 @@ fn a_bad_replay_is_refused_naming_the_flag() {
     std::fs::write(d.join("short.csv"), "Timestamp,state[0]\n1,1\n").unwrap();
     std::fs::write(d.join("bad.toml"), "[replay]\nbaro_noise = -1\n").unwrap();
     std::fs::write(d.join("typo.toml"), "[replay]\nbaro_nois = 1\n").unwrap();
-    let cases: [(&[&str], &[&str]); 8] = [
+    let cases: [(&[&str], &[&str]); 10] = [
+        (&["--replay", "same.csv"], &["--replay", "fewer than half"]),
+        (
+            &["--replay", "brief.csv"],
+            &["--replay", "nothing replayed"],
+        ),
         (
             &["--replay", "unsorted.csv"],
             &["--replay", "line 2", "time order"],

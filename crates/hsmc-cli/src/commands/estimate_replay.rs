@@ -136,7 +136,28 @@ pub(crate) fn cmd_replay(a: &EstimateArgs) -> Result<u8> {
         ),
         None => (0.0, s.declination_deg.unwrap_or(0.0)),
     };
+    let end = stream.samples.last().map_or(0.0, |(t, _)| *t);
+    if start >= end {
+        return Err(bad_ref(format!(
+            "EKF2 starts at {start} s, after the stream ends ({end} s): nothing to compare"
+        )));
+    }
     let out = replay(&stream, &s, declination, start);
+    if out.estimates.is_empty() {
+        return Err(usage(format!(
+            "--replay {}: no IMU sample after the {} s of alignment: nothing replayed",
+            path.display(),
+            s.align
+        )));
+    }
+    let imu_lines = stream.counts()[0] as u64;
+    if 2 * out.stats.imu_refused > imu_lines {
+        return Err(usage(format!(
+            "--replay {}: {} of {imu_lines} IMU samples refused (repeated times or not finite): fewer than half usable",
+            path.display(),
+            out.stats.imu_refused
+        )));
+    }
     let c = match &ekf2 {
         Some(rows) => Some(
             compare::compare(&out.estimates, rows, a.skip).ok_or_else(|| {

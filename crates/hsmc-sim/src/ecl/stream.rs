@@ -76,6 +76,9 @@ impl fmt::Display for StreamError {
 
 impl std::error::Error for StreamError {}
 
+/// The longest time between two lines of one stream (µs).
+pub const MAX_GAP_US: u64 = 10_000_000;
+
 /// PX4's frames to the project's: a rotation by π about x.
 fn flip(v: [f64; 3]) -> [f64; 3] {
     [v[0], -v[1], -v[2]]
@@ -120,6 +123,13 @@ pub fn parse(text: &str) -> Result<Stream, StreamError> {
         if let Some(prev) = last_us.filter(|p| us < *p) {
             return Err(err(format!(
                 "timestamp {us} µs is before the previous line's {prev} µs: the stream must be in time order"
+            )));
+        }
+        if let Some(prev) = last_us.filter(|p| us - *p > MAX_GAP_US) {
+            return Err(err(format!(
+                "timestamp {us} µs is {:.1} s after the previous line's: a gap of more than {} s is not one flight's stream",
+                (us - prev) as f64 / 1e6,
+                MAX_GAP_US / 1_000_000
             )));
         }
         last_us = Some(us);
@@ -203,6 +213,10 @@ pub fn parse(text: &str) -> Result<Stream, StreamError> {
 /// magnetometer, barometer, GPS.
 pub const SIMULATOR_RATES: [u64; 4] = [200, 80, 80, 5];
 
+/// How old a sensor's latest line may be and still be sent again (µs):
+/// longer than the slowest receiver's 0.4 s between fixes.
+pub const STALE_US: u64 = 1_000_000;
+
 /// The stream as EKF2's replay tests hand it to EKF2
 /// (`runReplayMicroseconds` of `sensor_simulator.cpp`): time advances in
 /// 1 ms steps; at each, every line stamped before it is applied, then each
@@ -212,7 +226,9 @@ pub const SIMULATOR_RATES: [u64; 4] = [200, 80, 80, 5];
 /// next, each fix twice at 5 Hz, and every sample up to a period later
 /// than it was read. One departure: before a sensor's first line the
 /// simulator sends its placeholder (a barometer at 122.2 m, a field of
-/// (0.2, 0, 0.4) gauss); here a sensor sends nothing until its first line.
+/// (0.2, 0, 0.4) gauss); here a sensor sends nothing until its first line,
+/// and nothing once its latest line is older than [`STALE_US`] (the simulator
+/// repeats it for as long as the stream lasts).
 pub fn as_simulator_sends(s: &Stream) -> Stream {
     let slot = |x: &Sample| match x {
         Sample::Imu { .. } => Some(0),
@@ -222,7 +238,7 @@ pub fn as_simulator_sends(s: &Stream) -> Stream {
         Sample::Landed(_) => None,
     };
     let periods = SIMULATOR_RATES.map(|r| 1_000_000 / r);
-    let mut latest: [Option<Sample>; 4] = [None; 4];
+    let mut latest: [Option<(u64, Sample)>; 4] = [None; 4];
     let mut last_sent = [0u64; 4];
     let mut out = Stream {
         samples: Vec::with_capacity(s.samples.len()),
@@ -238,9 +254,9 @@ pub fn as_simulator_sends(s: &Stream) -> Stream {
         let t_now = now as f64 / 1e6;
         // Lines stamped before this step (the simulator's `<`).
         while next < s.samples.len() && (s.samples[next].0 * 1e6).round() < now as f64 {
-            let x = s.samples[next].1;
+            let (t, x) = s.samples[next];
             match slot(&x) {
-                Some(k) => latest[k] = Some(x),
+                Some(k) => latest[k] = Some(((t * 1e6).round() as u64, x)),
                 None => out.samples.push((t_now, x)),
             }
             next += 1;
@@ -248,7 +264,7 @@ pub fn as_simulator_sends(s: &Stream) -> Stream {
         for k in 0..4 {
             if now >= last_sent[k] && now - last_sent[k] >= periods[k] {
                 last_sent[k] = now;
-                if let Some(x) = latest[k] {
+                if let Some((_, x)) = latest[k].filter(|(t, _)| now - t <= STALE_US) {
                     out.samples.push((t_now, x));
                 }
             }
@@ -357,6 +373,16 @@ mod tests {
             ("0,baro,1,2\n", 1, "expected 1"),
             ("0,gps,0,1e10,1e10,0,0,0\n", 1, "off the globe"),
             ("0,mag,0.2,0,0.4\n", 0, "no imu lines"),
+            (
+                "0,imu,0,0,-9.8,0,0,0\n10000001,imu,0,0,-9.8,0,0,0\n",
+                2,
+                "gap of more than 10 s",
+            ),
+            (
+                "0,imu,0,0,-9.8,0,0,0\n18446744073709551615,imu,0,0,-9.8,0,0,0\n",
+                2,
+                "gap",
+            ),
             ("", 0, "no imu lines"),
         ];
         for (text, line, why) in cases {

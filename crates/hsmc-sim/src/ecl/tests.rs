@@ -316,3 +316,31 @@ fn an_east_declination_is_a_yaw_east() {
     let yaw = out.estimates.last().unwrap().euler[2].to_degrees();
     assert!((yaw - 10.0).abs() < 1e-6, "{yaw}");
 }
+
+/// A sensor that stops is not sent again for ever: its last line is
+/// resent for a second, then no more.
+#[test]
+fn a_stopped_sensor_is_not_resent_past_a_second() {
+    let mut text = String::new();
+    for k in 1..=750 {
+        text += &format!("{},imu,0,0,-9.8,0,0,0\n", k * 4000);
+        if k == 25 {
+            text += &format!("{},baro,100.0\n", k * 4000);
+        }
+    }
+    let sent = stream::as_simulator_sends(&parse(&text).unwrap());
+    let baro: Vec<f64> = sent
+        .samples
+        .iter()
+        .filter(|(_, x)| matches!(x, Sample::Baro { .. }))
+        .map(|(t, _)| *t)
+        .collect();
+    assert!(
+        baro.first().is_some_and(|t| *t > 0.1 && *t < 0.115),
+        "{baro:?}"
+    );
+    assert!(
+        baro.last().is_some_and(|t| *t <= 1.1 && *t > 1.08),
+        "{baro:?}"
+    );
+}
