@@ -57,7 +57,7 @@ pub(crate) enum Command {
     Tune(TuneArgs),
     /// Paper vs tuned gains of every controller on held-out seeds, nominal and under the fault suite, with 95 % intervals and ranks.
     Leaderboard(LeaderboardArgs),
-    /// Replay a PX4 log's IMU and magnetometer through the IMU EKF and compare its attitude with PX4's.
+    /// Replay a PX4 log's IMU and magnetometer (--ulog) or one of PX4-ECL's sensor streams (--replay) through the IMU EKF and compare it with PX4's own estimate.
     Estimate(EstimateArgs),
 }
 
