@@ -361,6 +361,22 @@ impl MetricsAccumulator {
     }
 }
 
+/// The median of the finite values of `v`: the middle one, or the mean of
+/// the two middle ones; `None` without a finite value.
+pub fn median(mut v: Vec<f64>) -> Option<f64> {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
 /// Metrics of a logged run; `None` for an empty log.
 pub fn compute(rows: &[LogRow], ts: f64) -> Option<Metrics> {
     let mut acc = MetricsAccumulator::new(ts);
@@ -372,6 +388,19 @@ pub fn compute(rows: &[LogRow], ts: f64) -> Option<Metrics> {
 
 #[cfg(test)]
 mod tests {
+    /// The median of the finite values: the middle one, or the mean of the
+    /// two middle ones.
+    #[test]
+    fn median_of_odd_even_and_non_finite_samples() {
+        use super::median;
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(vec![5.0, 1.0, 4.0, 2.0, 3.0]), Some(3.0));
+        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median(vec![f64::NAN, 5.0, f64::INFINITY, 1.0]), Some(3.0));
+        assert_eq!(median(vec![f64::NAN]), None);
+        assert_eq!(median(vec![]), None);
+    }
+
     use super::*;
     use hsmc_core::reference::RefSample;
     use hsmc_core::{Input, State};

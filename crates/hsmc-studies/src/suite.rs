@@ -5,6 +5,7 @@
 use hsmc_core::controllers::ControllerKind;
 use hsmc_sim::batch::run_all;
 use hsmc_sim::config::{Config, ConfigError};
+use hsmc_sim::metrics::median;
 use hsmc_sim::montecarlo::{summary_batch, Member, RunSummary};
 use hsmc_sim::user_reference::ReferenceSource;
 use serde::{Deserialize, Serialize};
@@ -42,20 +43,6 @@ pub struct SuiteCell {
     pub median_final_error_fault_free: f64,
     /// Why the row could not run with this configuration (else None).
     pub not_applicable: Option<String>,
-}
-
-fn median(mut v: Vec<f64>) -> Option<f64> {
-    v.retain(|x| x.is_finite());
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    Some(if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    })
 }
 
 /// The suite's run `i` under `cfg`: seed `base_seed + i`, the entry's plant
@@ -258,18 +245,6 @@ mod tests {
             drag_y: 0.0,
             drag_z: 0.0,
         }
-    }
-
-    /// The median of the finite values: the middle one, or the mean of the
-    /// two middle ones.
-    #[test]
-    fn median_of_odd_even_and_non_finite_samples() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
-        assert_eq!(median(vec![5.0, 1.0, 4.0, 2.0, 3.0]), Some(3.0));
-        assert_eq!(median(vec![4.0, 1.0, 3.0, 2.0]), Some(2.5));
-        assert_eq!(median(vec![f64::NAN, 5.0, f64::INFINITY, 1.0]), Some(3.0));
-        assert_eq!(median(vec![f64::NAN]), None);
-        assert_eq!(median(vec![]), None);
     }
 
     /// Both norms over x, y and z (3-4-12 → 13), psi left out.

@@ -5,6 +5,7 @@
 
 use super::stream::StreamError;
 use super::Estimate;
+use crate::metrics::median;
 use hsmc_core::nalgebra::{Quaternion, UnitQuaternion};
 use hsmc_core::quat::wrap_pi;
 
@@ -117,20 +118,12 @@ pub fn start(rows: &[Ekf2Row]) -> Option<f64> {
 /// EKF2's declination (degrees east): the azimuth of its earth field,
 /// the median over its running rows.
 pub fn declination_deg(rows: &[Ekf2Row]) -> Option<f64> {
-    let mut d: Vec<f64> = rows
+    let d: Vec<f64> = rows
         .iter()
         .filter(|r| !r.blank && r.field[0].hypot(r.field[1]) > 1e-3)
         .map(|r| r.field[1].atan2(r.field[0]).to_degrees())
         .collect();
-    median(&mut d)
-}
-
-fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[v.len() / 2])
+    median(d)
 }
 
 /// A jump in EKF2's position or velocity between two rows that its
@@ -235,8 +228,8 @@ pub fn compare(ours: &[Estimate], rows: &[Ekf2Row], skip: f64) -> Option<Compari
     if pairs.is_empty() {
         return None;
     }
-    let mut dz: Vec<f64> = pairs.iter().map(|p| p.ekf2.p[2] - p.ours.p[2]).collect();
-    let height_offset = median(&mut dz)?;
+    let dz: Vec<f64> = pairs.iter().map(|p| p.ekf2.p[2] - p.ours.p[2]).collect();
+    let height_offset = median(dz)?;
     let n = pairs.len() as f64;
     let rms =
         |f: &dyn Fn(&Pair) -> f64| (pairs.iter().map(|p| f(p).powi(2)).sum::<f64>() / n).sqrt();
