@@ -39,6 +39,34 @@ pub fn replay_config(declination: f64, heading_only: bool) -> InsConfig {
     }
 }
 
+/// The mean of the vectors `v`; `None` without any.
+pub fn mean3(v: impl IntoIterator<Item = [f64; 3]>) -> Option<[f64; 3]> {
+    let (mut s, mut n) = ([0.0; 3], 0.0);
+    for x in v {
+        for i in 0..3 {
+            s[i] += x[i];
+        }
+        n += 1.0;
+    }
+    (n > 0.0).then(|| s.map(|c| c / n))
+}
+
+/// Roll, pitch and yaw (rad, ZYX) of a quaternion (w, x, y, z).
+pub fn euler(q: &[f64; 4]) -> [f64; 3] {
+    let zero = hsmc_core::nalgebra::Vector3::zeros();
+    let e = hsmc_core::quat::euler_state_of(&zero, &zero, q, &zero);
+    [e[3], e[4], e[5]]
+}
+
+/// The roll, pitch and yaw in PX4's frames (body forward-right-down to
+/// north-east-down) of the project's attitude `q` (body forward-left-up
+/// to x north, y west, z up): both frames rotated by π about x, so the
+/// roll is kept and the pitch and yaw negated.
+pub fn px4_euler(q: &[f64; 4]) -> [f64; 3] {
+    let e = euler(q);
+    [e[0], -e[1], -e[2]]
+}
+
 /// One magnetometer sample: time (s) and the field in the body frame
 /// (gauss).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,20 +102,10 @@ pub fn replay(
             last: Nav::default(),
         };
     };
-    let mean = |v: &mut dyn Iterator<Item = [f64; 3]>| {
-        let (mut s, mut n) = ([0.0; 3], 0.0);
-        for x in v {
-            for i in 0..3 {
-                s[i] += x[i];
-            }
-            n += 1.0;
-        }
-        (n > 0.0).then(|| s.map(|c| c / n))
-    };
     let t_end = first.t + align;
     let accel =
-        mean(&mut imu.iter().take_while(|s| s.t <= t_end).map(|s| s.accel)).unwrap_or(first.accel);
-    let field = mean(&mut mag.iter().take_while(|s| s.t <= t_end).map(|s| s.m));
+        mean3(imu.iter().take_while(|s| s.t <= t_end).map(|s| s.accel)).unwrap_or(first.accel);
+    let field = mean3(mag.iter().take_while(|s| s.t <= t_end).map(|s| s.m));
     let mut ins: Ins = Ins::aligned(cfg, &accel, field.as_ref(), first.t);
     let mut next_mag = mag.iter().peekable();
     let mut attitude = Vec::with_capacity(imu.len());

@@ -7,25 +7,9 @@ use crate::exit::usage;
 use crate::ulog;
 use anyhow::Result;
 use hsmc_core::quat::wrap_pi;
-use hsmc_core::rigid_body::{euler_state, RigidState};
 use hsmc_sim::output::OutputSet;
-use hsmc_sim::replay::{replay, replay_config};
+use hsmc_sim::replay::{euler, px4_euler, replay, replay_config};
 use std::io::Write;
-
-/// Roll, pitch and yaw (rad) of a quaternion (w, x, y, z).
-fn euler(q: &[f64; 4]) -> [f64; 3] {
-    let e = euler_state(&RigidState::<f64, 4> {
-        q: *q,
-        ..RigidState::at_rest(Default::default(), 0.0)
-    });
-    [e[3], e[4], e[5]]
-}
-
-/// The project's attitude in PX4's frames (rotated by π about x: roll
-/// kept, pitch and yaw negated).
-fn to_px4(e: [f64; 3]) -> [f64; 3] {
-    [e[0], -e[1], -e[2]]
-}
 
 /// The attitudes compared: PX4's at its own timestamps against the
 /// replay's latest estimate at or before each, and what was left out.
@@ -77,7 +61,7 @@ fn compare(px4: &[(f64, [f64; 4])], ours: &[(f64, [f64; 4])]) -> Compared {
             c.not_finite += 1;
             continue;
         }
-        let (o, p) = (to_px4(euler(q)), euler(q_px4));
+        let (o, p) = (px4_euler(q), euler(q_px4));
         if o.iter().chain(&p).any(|v| !v.is_finite()) {
             c.not_finite += 1;
             continue;

@@ -6,7 +6,7 @@
 use super::stream::StreamError;
 use super::Estimate;
 use crate::metrics::median;
-use hsmc_core::nalgebra::{Quaternion, UnitQuaternion};
+use hsmc_core::nalgebra::Quaternion;
 use hsmc_core::quat::wrap_pi;
 
 /// One row of EKF2's output in PX4's frames, and its earth field.
@@ -89,11 +89,11 @@ pub fn parse_ekf2(text: &str) -> Result<Vec<Ekf2Row>, StreamError> {
                 format!("the quaternion's norm is {}, not 1", q.norm()),
             ));
         }
-        let r = UnitQuaternion::from_quaternion(q).to_rotation_matrix();
+        let u = q.normalize();
         rows.push(Ekf2Row {
             est: Estimate {
                 t,
-                euler: hsmc_core::quat::euler_of(r.matrix()),
+                euler: crate::replay::euler(&[u.w, u.i, u.j, u.k]),
                 v: [x[4], x[5], x[6]],
                 p: [x[7], x[8], x[9]],
             },

@@ -10,7 +10,7 @@ pub mod stream;
 
 use hsmc_core::ins::filter::ProcessNoise;
 use hsmc_core::ins::{Aid, Aiding, Gates, ImuLimits, ImuSample, Ins, InsConfig, InsStats, Nav};
-use hsmc_core::nalgebra::{Matrix3, Vector3};
+use hsmc_core::nalgebra::Vector3;
 pub use settings::{GpsColumns, ReplayFile, ReplayGates, ReplaySettings};
 use stream::{about_origin, Sample, Stream};
 
@@ -33,11 +33,9 @@ fn flip(v: &Vector3<f64>) -> [f64; 3] {
 impl Estimate {
     /// `nav` (the project's frames) at `t`, in PX4's.
     pub fn of(t: f64, nav: &Nav) -> Self {
-        let f = Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0));
-        let r = f * nav.rotation() * f;
         Self {
             t,
-            euler: hsmc_core::quat::euler_of(&r),
+            euler: crate::replay::px4_euler(&nav.q),
             v: flip(&nav.v),
             p: flip(&nav.p),
         }
@@ -169,22 +167,19 @@ fn fake_sigma(sigma_per_fifth: f64) -> f64 {
     sigma_per_fifth * (0.2f64 / 0.01).sqrt()
 }
 
-/// The mean of `v` over the samples before `until`, if any.
+/// The mean of what `pick` takes of the samples before `until`, if any.
 fn mean_before(
     stream: &Stream,
     until: f64,
     pick: impl Fn(&Sample) -> Option<[f64; 3]>,
 ) -> Option<[f64; 3]> {
-    let (mut s, mut n) = ([0.0; 3], 0.0);
-    for (_, x) in stream.samples.iter().take_while(|(t, _)| *t <= until) {
-        if let Some(v) = pick(x) {
-            for i in 0..3 {
-                s[i] += v[i];
-            }
-            n += 1.0;
-        }
-    }
-    (n > 0.0).then(|| s.map(|c| c / n))
+    crate::replay::mean3(
+        stream
+            .samples
+            .iter()
+            .take_while(|(t, _)| *t <= until)
+            .filter_map(|(_, x)| pick(x)),
+    )
 }
 
 /// Replays `stream` with `settings`, the estimate starting at `start` (s;
