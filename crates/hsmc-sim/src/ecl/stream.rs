@@ -45,15 +45,24 @@ impl Stream {
     pub fn counts(&self) -> [usize; 5] {
         let mut n = [0; 5];
         for (_, s) in &self.samples {
-            n[match s {
-                Sample::Imu { .. } => 0,
-                Sample::Mag { .. } => 1,
-                Sample::Baro { .. } => 2,
-                Sample::Gps { .. } => 3,
-                Sample::Landed(_) => 4,
-            }] += 1;
+            n[s.kind()] += 1;
         }
         n
+    }
+}
+
+impl Sample {
+    /// The sample's kind in the order of [`Stream::counts`] and
+    /// [`SIMULATOR_RATES`]: IMU, magnetometer, barometer, GPS, land
+    /// detector.
+    fn kind(&self) -> usize {
+        match self {
+            Sample::Imu { .. } => 0,
+            Sample::Mag { .. } => 1,
+            Sample::Baro { .. } => 2,
+            Sample::Gps { .. } => 3,
+            Sample::Landed(_) => 4,
+        }
     }
 }
 
@@ -230,13 +239,6 @@ pub const STALE_US: u64 = 1_000_000;
 /// and nothing once its latest line is older than [`STALE_US`] (the simulator
 /// repeats it for as long as the stream lasts).
 pub fn as_simulator_sends(s: &Stream) -> Stream {
-    let slot = |x: &Sample| match x {
-        Sample::Imu { .. } => Some(0),
-        Sample::Mag { .. } => Some(1),
-        Sample::Baro { .. } => Some(2),
-        Sample::Gps { .. } => Some(3),
-        Sample::Landed(_) => None,
-    };
     let periods = SIMULATOR_RATES.map(|r| 1_000_000 / r);
     let mut latest: [Option<(u64, Sample)>; 4] = [None; 4];
     let mut last_sent = [0u64; 4];
@@ -255,8 +257,9 @@ pub fn as_simulator_sends(s: &Stream) -> Stream {
         // Lines stamped before this step (the simulator's `<`).
         while next < s.samples.len() && (s.samples[next].0 * 1e6).round() < now as f64 {
             let (t, x) = s.samples[next];
-            match slot(&x) {
-                Some(k) => latest[k] = Some(((t * 1e6).round() as u64, x)),
+            // The land detector is applied at once, never resent.
+            match latest.get_mut(x.kind()) {
+                Some(slot) => *slot = Some(((t * 1e6).round() as u64, x)),
                 None => out.samples.push((t_now, x)),
             }
             next += 1;
