@@ -112,7 +112,8 @@ struct Averager {
     sum: [f64; 3],
     t_sum: f64,
     n: f64,
-    last: f64,
+    /// When the last sample was let through.
+    last: Option<f64>,
 }
 
 impl Averager {
@@ -122,10 +123,10 @@ impl Averager {
         }
         self.t_sum += t;
         self.n += 1.0;
-        if t - self.last <= interval && self.last > 0.0 {
+        if self.last.is_some_and(|l| t - l <= interval) {
             return None;
         }
-        self.last = t;
+        self.last = Some(t);
         let n = core::mem::take(&mut self.n);
         let mean = core::mem::take(&mut self.sum).map(|s| s / n);
         let tm = core::mem::take(&mut self.t_sum) / n;
@@ -254,7 +255,8 @@ pub fn replay(
         declination_deg,
     };
     let mut last_delayed = f64::NEG_INFINITY;
-    let (mut mag_in, mut baro_in, mut last_fix) = (Averager::default(), Averager::default(), 0.0);
+    let (mut mag_in, mut baro_in) = (Averager::default(), Averager::default());
+    let mut last_fix: Option<f64> = None;
     let mut landed = true;
     for (t, s) in stream.samples.iter().filter(|(t, _)| *t > t0) {
         let (t, s) = (*t, *s);
@@ -298,11 +300,11 @@ pub fn replay(
             Sample::Gps { lat, lon, v, .. } => {
                 let Some((tf, o)) = first_fix else { continue };
                 if t < tf + settings.gps_health_time
-                    || (t - last_fix <= settings.obs_interval && last_fix > 0.0)
+                    || last_fix.is_some_and(|l| t - l <= settings.obs_interval)
                 {
                     continue;
                 }
-                last_fix = t;
+                last_fix = Some(t);
                 out.gps_from.get_or_insert(t);
                 let (lat, lon) = columns.lat_lon(lat, lon);
                 let aids = gps_aids(settings, t, about_origin(o[0], o[1], lat, lon), v);
