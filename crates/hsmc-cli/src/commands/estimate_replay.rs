@@ -39,12 +39,10 @@ fn settings(path: Option<&Path>) -> Result<ReplaySettings> {
     Ok(file.replay)
 }
 
-/// One row of `--out`: ours, and EKF2's if compared.
-fn record(e: &Estimate, t0: f64) -> Vec<String> {
-    let mut r = vec![format!("{:.6}", e.t - t0)];
-    r.extend(e.euler.iter().map(|a| format!("{:.4}", a.to_degrees())));
-    r.extend(e.v.iter().chain(&e.p).map(|x| format!("{x:.4}")));
-    r
+/// The nine values of [`NAMES`] of an estimate: degrees, m/s, m.
+fn values(e: &Estimate) -> impl Iterator<Item = String> + '_ {
+    let angles = e.euler.iter().map(|a| format!("{:.4}", a.to_degrees()));
+    angles.chain(e.v.iter().chain(&e.p).map(|x| format!("{x:.4}")))
 }
 
 const NAMES: [&str; 9] = ["roll", "pitch", "yaw", "vn", "ve", "vd", "pn", "pe", "pd"];
@@ -62,19 +60,17 @@ fn write_out(w: &mut dyn Write, ours: &[Estimate], c: Option<&Comparison>) -> cs
     match c {
         Some(c) => {
             for p in &c.pairs {
-                let mut r = record(&p.ours, 0.0);
                 let mut e = p.ekf2;
                 e.p[2] -= c.height_offset;
-                r.extend(record(&e, 0.0).into_iter().skip(1));
-                r[0] = format!("{:.6}", p.ekf2.t);
-                w.write_record(&r)?;
+                let t = std::iter::once(format!("{:.6}", e.t));
+                w.write_record(t.chain(values(&p.ours)).chain(values(&e)))?;
             }
         }
         None => {
             let mut next = f64::NEG_INFINITY;
             for e in ours {
                 if e.t + 1e-9 >= next {
-                    w.write_record(record(e, 0.0))?;
+                    w.write_record(std::iter::once(format!("{:.6}", e.t)).chain(values(e)))?;
                     next = e.t + 0.1;
                 }
             }
