@@ -9,7 +9,7 @@ use anyhow::Result;
 use hsmc_core::ins::AidKind;
 use hsmc_sim::ecl::compare::{self, Comparison, Ekf2Row};
 use hsmc_sim::ecl::stream;
-use hsmc_sim::ecl::{replay, Estimate, ReplayFile, ReplaySettings};
+use hsmc_sim::ecl::{replay, Estimate, ReplaySettings};
 use hsmc_sim::output::OutputSet;
 use std::io::Write;
 use std::path::Path;
@@ -25,18 +25,7 @@ fn settings(path: Option<&Path>) -> Result<ReplaySettings> {
     let Some(p) = path else {
         return Ok(ReplaySettings::default());
     };
-    let text = read_text("--config", p)?;
-    let file: ReplayFile = toml::from_str(&text).map_err(|e| {
-        usage(format!(
-            "--config {}: {}",
-            p.display(),
-            e.message().replace('\n', " ")
-        ))
-    })?;
-    file.replay
-        .validate()
-        .map_err(|e| usage(format!("--config {}: {e}", p.display())))?;
-    Ok(file.replay)
+    ReplaySettings::from_file(p).map_err(|e| usage(format!("--config {e}")))
 }
 
 /// The nine values of [`NAMES`] of an estimate: degrees, m/s, m.

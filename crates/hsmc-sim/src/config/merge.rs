@@ -61,7 +61,7 @@ pub(super) fn parse_patch(text: &str, file: &str) -> Result<toml::Table, ConfigE
     text.parse().map_err(|e| parse_error(&e, text, file))
 }
 
-fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
+pub(crate) fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
     parse_error_at(e, text, file, true)
 }
 

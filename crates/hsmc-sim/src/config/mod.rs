@@ -8,6 +8,7 @@
 
 mod gains;
 mod merge;
+pub(crate) use merge::parse_error;
 pub mod presets;
 mod sensors;
 mod validate;

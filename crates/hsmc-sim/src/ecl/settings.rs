@@ -138,6 +138,26 @@ pub struct ReplayFile {
 }
 
 impl ReplaySettings {
+    /// The `[replay]` table of the TOML file `path`, checked: an error names
+    /// the file, and the line or the field.
+    pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
+        let name = path.display().to_string();
+        let io = |source| ConfigError::Io {
+            file: name.clone(),
+            source,
+        };
+        let bytes = crate::files::read_capped(path).map_err(io)?;
+        let text =
+            String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
+        let file: ReplayFile =
+            toml::from_str(&text).map_err(|e| crate::config::parse_error(&e, &text, &name))?;
+        file.replay.validate().map_err(|e| ConfigError::Parse {
+            file: name.clone(),
+            msg: e.to_string(),
+        })?;
+        Ok(file.replay)
+    }
+
     /// Each setting is a finite number in its range, named as the file
     /// names it.
     pub fn validate(&self) -> Result<(), ConfigError> {
