@@ -323,6 +323,27 @@ fn a_bad_replay_is_refused_naming_the_flag() {
         }
         assert!(!text(&o.stdout).contains("RMS"));
     }
+    // An IMU beyond any sensor's range drives the estimate to NaN: the
+    // replay stops there (exit 3), and what is written is finite.
+    let huge: String = (1..=200)
+        .map(|k| {
+            format!(
+                "{},imu,0,0,-9.8,0,0,{}\n",
+                k * 4000,
+                if k > 50 { "1e300" } else { "0" }
+            )
+        })
+        .collect();
+    std::fs::write(d.join("huge.csv"), huge).unwrap();
+    let o = run_in(&d, &["estimate", "--replay", "huge.csv", "--out", "h.csv"]);
+    assert_eq!(o.status.code(), Some(3), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stdout).contains("stopped being finite"),
+        "{}",
+        text(&o.stdout)
+    );
+    let h = std::fs::read_to_string(d.join("h.csv")).unwrap();
+    assert!(h.lines().count() > 1 && !h.contains("NaN"), "{h}");
     // The log's flags are not the replay's.
     let o = run_in(&d, &["estimate", "--replay", "good.csv", "--no-mag"]);
     assert_eq!(o.status.code(), Some(2));

@@ -4,7 +4,7 @@
 
 use super::{declare, set_error};
 use crate::args::EstimateArgs;
-use crate::exit::usage;
+use crate::exit::{usage, EXIT_DIVERGED};
 use anyhow::Result;
 use hsmc_core::ins::AidKind;
 use hsmc_sim::ecl::compare::{self, Comparison, Ekf2Row};
@@ -233,6 +233,13 @@ pub(crate) fn cmd_replay(a: &EstimateArgs) -> Result<u8> {
             c.horizontal[2],
             c.height
         );
+    }
+    if let Some(t) = out.diverged {
+        out!(
+            "the estimate stopped being finite at {t:.3} s (an IMU sample beyond any sensor's range?): the replay stopped there; the {} estimates before it are the output",
+            out.estimates.len()
+        );
+        return Ok(EXIT_DIVERGED);
     }
     Ok(0)
 }

@@ -54,6 +54,9 @@ pub struct Replayed {
     pub gps_from: Option<f64>,
     /// The declination fused (degrees east).
     pub declination_deg: f64,
+    /// When the estimate stopped being finite (s, its delayed time), if it
+    /// did: the replay stops there, the estimates before it kept.
+    pub diverged: Option<f64>,
 }
 
 /// The estimator settings of a replay: EKF2's library defaults for the
@@ -253,6 +256,7 @@ pub fn replay(
         origin: first_fix.map(|(_, o)| o),
         gps_from: None,
         declination_deg,
+        diverged: None,
     };
     let mut last_delayed = f64::NEG_INFINITY;
     let (mut mag_in, mut baro_in) = (Averager::default(), Averager::default());
@@ -270,6 +274,10 @@ pub fn replay(
                     clipped: [false; 3],
                 });
                 let (nav, _, td) = ins.delayed();
+                if !nav.is_finite() {
+                    out.diverged = Some(td);
+                    break;
+                }
                 if td > last_delayed {
                     last_delayed = td;
                     out.estimates.push(Estimate::of(td, nav));
