@@ -61,6 +61,19 @@ pub(super) fn parse_patch(text: &str, file: &str) -> Result<toml::Table, ConfigE
     text.parse().map_err(|e| parse_error(&e, text, file))
 }
 
+/// A configuration file's name and its text: read within the input cap,
+/// UTF-8, or an error naming the file.
+pub(crate) fn read_config_text(path: &Path) -> Result<(String, String), ConfigError> {
+    let name = path.display().to_string();
+    let io = |source| ConfigError::Io {
+        file: name.clone(),
+        source,
+    };
+    let bytes = crate::files::read_capped(path).map_err(io)?;
+    let text = String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
+    Ok((name, text))
+}
+
 pub(crate) fn parse_error(e: &toml::de::Error, text: &str, file: &str) -> ConfigError {
     parse_error_at(e, text, file, true)
 }
@@ -303,14 +316,7 @@ impl Config {
         path: &Path,
         airframe: Option<&str>,
     ) -> Result<Self, ConfigError> {
-        let name = path.display().to_string();
-        let io = |source| ConfigError::Io {
-            file: name.clone(),
-            source,
-        };
-        let bytes = crate::files::read_capped(path).map_err(io)?;
-        let text =
-            String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
+        let (name, text) = read_config_text(path)?;
         self.overlay_toml_as(&text, &name, airframe)
     }
 

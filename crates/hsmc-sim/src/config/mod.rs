@@ -8,7 +8,7 @@
 
 mod gains;
 mod merge;
-pub(crate) use merge::parse_error;
+pub(crate) use merge::{parse_error, read_config_text};
 pub mod presets;
 mod sensors;
 mod validate;

@@ -141,14 +141,7 @@ impl ReplaySettings {
     /// The `[replay]` table of the TOML file `path`, checked: an error names
     /// the file, and the line or the field.
     pub fn from_file(path: &std::path::Path) -> Result<Self, ConfigError> {
-        let name = path.display().to_string();
-        let io = |source| ConfigError::Io {
-            file: name.clone(),
-            source,
-        };
-        let bytes = crate::files::read_capped(path).map_err(io)?;
-        let text =
-            String::from_utf8(bytes).map_err(|_| io(std::io::Error::other("not UTF-8 text")))?;
+        let (name, text) = crate::config::read_config_text(path)?;
         let file: ReplayFile =
             toml::from_str(&text).map_err(|e| crate::config::parse_error(&e, &text, &name))?;
         file.replay.validate().map_err(|e| ConfigError::Parse {
